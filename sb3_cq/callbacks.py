@@ -1,0 +1,318 @@
+"""TensorBoard callbacks for the paper's per-episode metrics and pictures, for any SB3 algorithm.
+
+Millán, Posenato & Dedieu (2002), section 4, measure every 250-step episode by its *failures* (steps
+out of the lane), accumulated *reward*, *steering* (total degrees steered) and the *units* the map
+created; figure 1 shows, for units of the map, the area of the arena where each one is active.
+
+- :class:`EpisodeMetricsCallback` writes those per-episode figures as TensorBoard scalars (one point
+  per episode, at the step the episode ended), plus collisions, length and the map's size, and writes
+  the model's hyperparameters as a text table and as TensorBoard hparams at the start of training. The
+  rows are also kept in :attr:`EpisodeMetricsCallback.episodes` for Python use.
+- :class:`TrajectoryImageCallback` logs, after the first episode and then every ``picture_freq``
+  episodes, two images: the robot's trajectory over that episode drawn in the arena with the lane band,
+  and (for a model with a map, ``model.policy.itpm``) the same trajectory's points coloured by the unit
+  that was active there (the nearest unit, section 2), like figure 1.
+
+Both work from Python (``model.learn(..., callback=[EpisodeMetricsCallback(), TrajectoryImageCallback()])``)
+and from an RL Zoo YAML (``callback: [sb3_cq.callbacks.EpisodeMetricsCallback, ...]``), for CAQ and for
+the SB3 baselines, so all runs compare in one TensorBoard view. They read what the env puts in ``info``
+(``failures``, ``collisions``, ``steer_total_deg``, ``pose``: docs/architecture.md) and draw through
+the env's ``draw(paths, points)``; they do not import :mod:`wallfollow`. Metrics an env does not
+report are simply not logged. Both need a TensorBoard output (``tensorboard_log=`` or the zoo's
+``-tb``) to write anything there; without one they warn once and only keep their Python records (and
+the picture files when ``save_dir`` is given).
+"""
+
+from __future__ import annotations
+
+import colorsys
+import inspect
+import os
+import warnings
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.callbacks import BaseCallback
+from stable_baselines3.common.logger import TensorBoardOutputFormat
+
+__all__ = ["EpisodeMetricsCallback", "TrajectoryImageCallback", "unit_colors"]
+
+# Per-episode metric name -> the env's running total in info (docs/architecture.md).
+_ENV_TOTALS = (("failures", "failures"), ("collisions", "collisions"), ("steer_deg", "steer_total_deg"))
+
+# Constructor arguments that are plumbing, not hyperparameters.
+_NOT_HYPERPARAMETERS = frozenset(
+    {"self", "policy", "env", "tensorboard_log", "verbose", "seed", "device", "_init_setup_model", "reflex"}
+)
+
+
+def _tensorboard_writer(callback: BaseCallback) -> Any | None:
+    """The SummaryWriter of the model's logger, or None when it has no TensorBoard output."""
+    for output in callback.logger.output_formats:
+        if isinstance(output, TensorBoardOutputFormat):
+            return output.writer
+    return None
+
+
+def _itpm(model: Any) -> Any | None:
+    """The model's map (``model.policy.itpm``, docs/architecture.md), or None for other algorithms."""
+    return getattr(getattr(model, "policy", None), "itpm", None)
+
+
+def _hparam_value(value: Any) -> bool | int | float | str:
+    """A value TensorBoard's hparams plugin accepts (bool, int, float, str)."""
+    if isinstance(value, (bool, int, float, str)):
+        return value
+    if isinstance(value, np.generic):
+        return value.item()
+    return repr(value)
+
+
+def hyperparameters(model: Any) -> dict[str, bool | int | float | str]:
+    """The model's constructor hyperparameters, read back from the model.
+
+    :param model: an SB3 algorithm
+    :return: ``{"algo": class name, name: value, ...}`` for every constructor argument stored on the model
+    """
+    params: dict[str, bool | int | float | str] = {"algo": type(model).__name__}
+    for name in inspect.signature(type(model).__init__).parameters:
+        if name in _NOT_HYPERPARAMETERS or not hasattr(model, name):
+            continue
+        params[name] = _hparam_value(getattr(model, name))
+    return params
+
+
+class EpisodeMetricsCallback(BaseCallback):
+    """The paper's per-episode metrics (Millán, Posenato & Dedieu 2002, section 4) as TensorBoard scalars.
+
+    At the end of each episode of each env it writes, at ``x = num_timesteps``:
+    ``episode/reward``, ``episode/length``, ``episode/failures`` (steps out of the lane),
+    ``episode/steer_deg`` (total degrees steered), ``episode/collisions``; for a model with a map also
+    ``episode/units_created`` (units added since the previous episode end; with several envs sharing
+    one map, by all of them) and the map's size ``episode/map_units``, ``episode/map_edges``. The
+    reward and length come from Monitor's ``info["episode"]`` when present, else are summed here; the
+    other metrics are the env's running totals in the episode's last ``info`` (``failures``,
+    ``collisions``, ``steer_total_deg``). At the start of training the hyperparameters are written as a
+    text table (``hyperparameters``) and as TensorBoard hparams.
+
+    :param log_hparams: write the hyperparameters at the start of training
+    :param verbose: 0 silent, 1 warns when there is no TensorBoard output
+    """
+
+    def __init__(self, log_hparams: bool = True, verbose: int = 1) -> None:
+        super().__init__(verbose)
+        self.log_hparams = log_hparams
+        #: One dict per finished episode, in order: episode, env, timesteps, reward, length and the
+        #: metrics above that the env and model provide.
+        self.episodes: list[dict[str, float | int]] = []
+        self._writer: Any | None = None
+        self._returns = np.zeros(0)
+        self._lengths = np.zeros(0, dtype=np.int64)
+        self._units_seen = 0
+
+    def _on_training_start(self) -> None:
+        self._writer = _tensorboard_writer(self)
+        if self._writer is None and self.verbose > 0:
+            warnings.warn(
+                "EpisodeMetricsCallback: the model has no TensorBoard output (pass tensorboard_log= or the "
+                "zoo's -tb); the per-episode metrics are only kept in .episodes",
+                stacklevel=2,
+            )
+        n_envs = self.training_env.num_envs
+        self._returns = np.zeros(n_envs)
+        self._lengths = np.zeros(n_envs, dtype=np.int64)
+        itpm = _itpm(self.model)
+        self._units_seen = 0 if itpm is None else int(itpm.n_units)
+        if self._writer is not None and self.log_hparams:
+            self._write_hyperparameters()
+
+    def _write_hyperparameters(self) -> None:
+        from torch.utils.tensorboard.summary import hparams
+
+        params = hyperparameters(self.model)
+        table = "| hyperparameter | value |\n| --- | --- |\n" + "\n".join(
+            f"| {name} | {value} |" for name, value in params.items()
+        )
+        self._writer.add_text("hyperparameters", table, self.num_timesteps)
+        # The metric names tell the hparams plugin which scalar series to show beside the parameters
+        # (their values are read from those series, not from here).
+        metrics = dict.fromkeys(("episode/reward", "episode/failures", "episode/steer_deg"), 0.0)
+        experiment, session_start, session_end = hparams(params, metrics)
+        for summary in (experiment, session_start, session_end):
+            self._writer.file_writer.add_summary(summary)
+
+    def _on_step(self) -> bool:
+        self._returns += np.asarray(self.locals["rewards"], dtype=np.float64)
+        self._lengths += 1
+        dones = np.asarray(self.locals["dones"])
+        infos = self.locals["infos"]
+        for env_index in np.flatnonzero(dones):
+            self._end_episode(int(env_index), infos[env_index])
+        return True
+
+    def _end_episode(self, env_index: int, info: dict[str, Any]) -> None:
+        monitor = info.get("episode", {})
+        row: dict[str, float | int] = {
+            "episode": len(self.episodes) + 1,
+            "env": env_index,
+            "timesteps": self.num_timesteps,
+            "reward": float(monitor.get("r", self._returns[env_index])),
+            "length": int(monitor.get("l", self._lengths[env_index])),
+        }
+        for name, key in _ENV_TOTALS:
+            if key in info:
+                row[name] = info[key]
+        itpm = _itpm(self.model)
+        if itpm is not None:
+            n_units = int(itpm.n_units)
+            row["units_created"] = n_units - self._units_seen
+            row["map_units"] = n_units
+            row["map_edges"] = len(itpm.edges)
+            self._units_seen = n_units
+        self._returns[env_index] = 0.0
+        self._lengths[env_index] = 0
+        self.episodes.append(row)
+        if self._writer is not None:
+            for name, value in row.items():
+                if name not in ("episode", "env", "timesteps"):
+                    self._writer.add_scalar(f"episode/{name}", value, self.num_timesteps)
+
+
+def unit_colors(n: int) -> list[tuple[int, int, int]]:
+    """``n`` distinct, saturated colours (golden-ratio hue steps), one per map unit.
+
+    :param n: number of colours
+    :return: a list of ``(r, g, b)`` in 0..255
+    """
+    golden = 0.618033988749895
+    return [
+        tuple(round(255 * c) for c in colorsys.hsv_to_rgb((i * golden) % 1.0, 0.85, 0.9))  # type: ignore[misc]
+        for i in range(n)
+    ]
+
+
+def units_points(
+    positions_xy: np.ndarray, observations: np.ndarray, unit_positions: np.ndarray
+) -> list[tuple[np.ndarray, tuple[int, int, int]]]:
+    """The points of a trajectory grouped by the map unit active at each (figure 1 of the paper).
+
+    The active unit for an observation is the nearest one, in Euclidean distance (section 2, note 1).
+
+    :param positions_xy: (T, 2) robot positions [m]
+    :param observations: (T, D) the observations sensed at those positions
+    :param unit_positions: (n, D) the units' positions w_i in observation space
+    :return: ``[(points (k, 2) [m], (r, g, b)), ...]``, one entry per unit active somewhere on the path,
+        each unit keeping its colour from :func:`unit_colors` (indexed by unit number)
+    """
+    if len(unit_positions) == 0 or len(observations) == 0:
+        return []
+    squared = ((observations[:, None, :] - unit_positions[None, :, :]) ** 2).sum(axis=-1)
+    winners = squared.argmin(axis=1)
+    colors = unit_colors(int(winners.max()) + 1)
+    return [(positions_xy[winners == unit], colors[unit]) for unit in np.unique(winners)]
+
+
+class TrajectoryImageCallback(BaseCallback):
+    """Pictures of the robot's last episode in TensorBoard (Millán, Posenato & Dedieu 2002, figures 1 and 6).
+
+    After the first episode and every ``picture_freq``-th one (episodes 1, N, 2N, ... of env
+    ``env_index``) it logs ``pictures/trajectory``: the episode's path drawn in the arena with the lane
+    band (the env's ``draw``), and, for a model with a map, ``pictures/map_units``: the same path's
+    points coloured by the unit active at each, like figure 1 (units live in sensor space; this shows
+    where in the arena each one is in charge). The map is the one at the end of the episode.
+
+    :param picture_freq: log pictures every this many episodes (and after the first one)
+    :param env_index: which env of the VecEnv to follow
+    :param save_dir: if given, also write ``trajectory_<episode>.png`` (and ``map_units_<episode>.png``)
+        there; needs imageio (the ``render`` extra)
+    :param verbose: 0 silent, 1 warns when there is nothing to write to or the env reports no ``pose``
+    """
+
+    def __init__(
+        self,
+        picture_freq: int = 10,
+        env_index: int = 0,
+        save_dir: str | os.PathLike[str] | None = None,
+        verbose: int = 1,
+    ) -> None:
+        super().__init__(verbose)
+        is_int = isinstance(picture_freq, (int, np.integer)) and not isinstance(picture_freq, bool)
+        if not is_int or picture_freq < 1:
+            raise ValueError(f"picture_freq must be a positive number of episodes, got {picture_freq!r}")
+        if not isinstance(env_index, (int, np.integer)) or env_index < 0:
+            raise ValueError(f"env_index must be a non-negative env index, got {env_index!r}")
+        self.picture_freq = int(picture_freq)
+        self.env_index = int(env_index)
+        self.save_dir = None if save_dir is None else Path(save_dir)
+        #: The last pictures drawn, as (H, W, 3) uint8 arrays ("trajectory", "map_units").
+        self.last_images: dict[str, np.ndarray] = {}
+        #: Files written, in order.
+        self.saved_files: list[Path] = []
+        self._writer: Any | None = None
+        self._episode = 0
+        self._path: list[tuple[float, float]] = []
+        self._observations: list[np.ndarray] = []
+        self._warned_no_pose = False
+
+    def _on_training_start(self) -> None:
+        if self.env_index >= self.training_env.num_envs:
+            raise ValueError(
+                f"env_index={self.env_index} but the training VecEnv has {self.training_env.num_envs} env(s)"
+            )
+        self._writer = _tensorboard_writer(self)
+        if self._writer is None and self.save_dir is None and self.verbose > 0:
+            warnings.warn(
+                "TrajectoryImageCallback: no TensorBoard output (pass tensorboard_log= or the zoo's -tb) and "
+                "no save_dir: the pictures are only kept in .last_images",
+                stacklevel=2,
+            )
+        if self.save_dir is not None:
+            self.save_dir.mkdir(parents=True, exist_ok=True)
+
+    def _on_step(self) -> bool:
+        info = self.locals["infos"][self.env_index]
+        done = bool(np.asarray(self.locals["dones"])[self.env_index])
+        pose = info.get("pose")
+        if pose is None:
+            if not self._warned_no_pose and self.verbose > 0:
+                warnings.warn(
+                    "TrajectoryImageCallback: the env reports no info['pose']; no pictures", stacklevel=2
+                )
+            self._warned_no_pose = True
+            return True
+        self._path.append((float(pose[0]), float(pose[1])))
+        if _itpm(self.model) is not None:
+            # The observation sensed at this pose: on the last step the VecEnv has already reset, and the
+            # true last observation is in info["terminal_observation"].
+            obs = info["terminal_observation"] if done else self.locals["new_obs"][self.env_index]
+            self._observations.append(np.asarray(obs, dtype=np.float64).ravel())
+        if done:
+            self._episode += 1
+            if self._episode == 1 or self._episode % self.picture_freq == 0:
+                self._log_pictures()
+            self._path, self._observations = [], []
+        return True
+
+    def _draw(self, paths: list[np.ndarray], points: list[Any] | None) -> np.ndarray:
+        image = self.training_env.env_method("draw", paths=paths, points=points, indices=[self.env_index])[0]
+        return np.asarray(image, dtype=np.uint8)
+
+    def _log_pictures(self) -> None:
+        path = np.asarray(self._path, dtype=np.float64)
+        self.last_images = {"trajectory": self._draw([path], None)}
+        itpm = _itpm(self.model)
+        if itpm is not None and self._observations:
+            points = units_points(path, np.stack(self._observations), np.asarray(itpm.positions))
+            self.last_images["map_units"] = self._draw([path], points)
+        for name, image in self.last_images.items():
+            if self._writer is not None:
+                self._writer.add_image(f"pictures/{name}", image, self.num_timesteps, dataformats="HWC")
+            if self.save_dir is not None:
+                import imageio.v3 as iio
+
+                file = self.save_dir / f"{name}_{self._episode:04d}.png"
+                iio.imwrite(file, image)
+                self.saved_files.append(file)
+        if self._writer is not None:
+            self._writer.flush()

@@ -1,0 +1,224 @@
+"""RL Zoo glue: run :class:`sb3_cq.ContinuousActionQ` with rl_zoo3 itself (2.9.x), not a look-alike.
+
+RL Zoo has no plugin API. Its documented way to add an algorithm without forking it is a wrapper
+script that puts the class into ``rl_zoo3.ALGOS`` and then calls the zoo's own ``train()`` (the zoo's
+docs do exactly this for SBX). :func:`register` does that for ``"caq"``, adds a CAQ hyperparameter
+sampler to ``rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER`` (and its converter to
+``HYPERPARAMS_CONVERTER``) so that ``-optimize`` works, and imports :mod:`wallfollow` so that our env
+ids are registered without ``--gym-packages wallfollow``.
+
+:func:`main` (``python -m sb3_cq.zoo train|enjoy|plot_train|all_plots|plot_from_file ...``) registers,
+then hands every argument to the zoo's own script, so every zoo flag works. Two defaults differ from
+the bare zoo, and only when the user did not set them:
+
+- ``train``: without ``-conf``, the hyperparameters come from the files shipped in
+  ``sb3_cq/zoo/hyperparams/<algo>.yml`` when that file has an entry for the env id (our ids); for any
+  other env id the zoo's own files are used, as usual.
+- ``enjoy``: without ``-f``, the folder is ``logs`` (where ``train`` writes), not the zoo's
+  ``rl-trained-agents``, which would try to download from the Hugging Face hub.
+
+This module is top glue (docs/architecture.md): it is the only layer, with the demo and watch, that
+imports :mod:`wallfollow`, and it does so lazily, inside :func:`register`.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from collections.abc import Callable, Sequence
+from functools import cache
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+__all__ = [
+    "HYPERPARAMS_DIR",
+    "SCRIPTS",
+    "config_for",
+    "convert_caq_params",
+    "main",
+    "register",
+    "sample_caq_params",
+]
+
+#: The rl-zoo-format hyperparameter files shipped with the package (one per algorithm, keyed by env id).
+HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
+
+#: The zoo scripts that ``python -m sb3_cq.zoo`` hands over to (as rl_zoo3's own ``cli.py`` does).
+SCRIPTS = ("train", "enjoy", "plot_train", "plot_from_file", "all_plots")
+
+
+def convert_caq_params(sampled_params: dict[str, Any]) -> dict[str, Any]:
+    """Turn Optuna's raw CAQ parameters into ``ContinuousActionQ`` keyword arguments.
+
+    Used by the sampler and, as ``HYPERPARAMS_CONVERTER["caq"]``, by the zoo when it reloads a trial
+    (``--storage ... --study-name ... --trial-id``). ``one_minus_gamma`` becomes ``gamma`` (as the zoo's
+    own converters do) and ``neighbor_ratio`` becomes ``neighbor_lr = neighbor_ratio * nearest_lr``
+    (δ_r as a fraction of δ, so the neighbours never move more than the nearest unit).
+
+    :param sampled_params: the trial's parameters, as named by :func:`sample_caq_params`
+    :return: keyword arguments for ``ContinuousActionQ``
+    """
+    hyperparams = dict(sampled_params)
+    if "one_minus_gamma" in hyperparams:
+        hyperparams["gamma"] = 1.0 - hyperparams.pop("one_minus_gamma")
+    if "neighbor_ratio" in hyperparams:
+        ratio = hyperparams.pop("neighbor_ratio")
+        if "nearest_lr" not in hyperparams:
+            raise ValueError("neighbor_ratio needs nearest_lr in the same trial (δ_r = ratio · δ)")
+        hyperparams["neighbor_lr"] = ratio * hyperparams["nearest_lr"]
+    return hyperparams
+
+
+def sample_caq_params(
+    trial: Any, n_actions: int, n_envs: int, additional_args: dict[str, Any]
+) -> dict[str, Any]:
+    """Optuna sampler for ContinuousActionQ, with the zoo's sampler signature.
+
+    The ranges bracket the paper's Table 1 values (Millán, Posenato & Dedieu 2002, section 4), which the
+    authors found "in an initial exploratory phase" without searching exhaustively. The observation is
+    d_i = 1/(1 + dist_i) in about [0.29, 1] over 16 dimensions, so receptive fields from 0.05 (very many
+    units) to 0.5 (a handful) cover the useful range. Not sampled: ``n_actions`` (M = 5 is the task's
+    action set), ``exploration_rate`` (Table 1: ε = 0 was best, and the continuous method does not use
+    it), ``action_mode`` and ``reward_mode`` (the variant is chosen in the YAML or with ``-params``).
+    ``average_reward_lr`` is sampled but only used by ``reward_mode="average"``.
+
+    :param trial: the Optuna trial
+    :param n_actions: dimension of a Box action space (unused: the zoo passes it to every sampler)
+    :param n_envs: number of envs (unused)
+    :param additional_args: the zoo's extra arguments (unused)
+    :return: keyword arguments for ``ContinuousActionQ``
+    """
+    del n_actions, n_envs, additional_args  # the zoo's sampler signature; CAQ needs none of them
+    sampled = {
+        "receptive_field": trial.suggest_float("receptive_field", 0.05, 0.5, log=True),  # k_r, Table 1: 0.2
+        "initial_q": trial.suggest_float("initial_q", 0.5, 6.0),  # k_q, Table 1: 3.0
+        "nearest_lr": trial.suggest_float("nearest_lr", 0.005, 0.2, log=True),  # δ, Table 1: 0.05
+        "neighbor_ratio": trial.suggest_float("neighbor_ratio", 0.01, 0.5, log=True),  # δ_r/δ, Table 1: 0.1
+        "trace_decay": trial.suggest_float("trace_decay", 0.0, 0.95),  # λ, Table 1: 0.7
+        "one_minus_gamma": trial.suggest_float("one_minus_gamma", 0.005, 0.2, log=True),  # 1-γ, T. 1: 0.05
+        "learning_rate": trial.suggest_float("learning_rate", 0.01, 0.5, log=True),  # α, Table 1: 0.1
+        "average_reward_lr": trial.suggest_float("average_reward_lr", 0.01, 0.5, log=True),  # β0, T. 1: 0.1
+    }
+    return convert_caq_params(sampled)
+
+
+_registered = False
+
+
+def register() -> None:
+    """Make RL Zoo know ContinuousActionQ as ``"caq"`` and our env ids. Idempotent.
+
+    Puts the class into ``rl_zoo3.ALGOS`` (the dict the zoo's train/enjoy read, also at import time for
+    their ``--algo`` choices, so call this before them), the sampler and converter into
+    ``rl_zoo3.hyperparams_opt``, and imports :mod:`wallfollow` (which registers its ids).
+    """
+    global _registered
+    if _registered:
+        return
+    import rl_zoo3
+    import rl_zoo3.hyperparams_opt as zoo_opt
+    import wallfollow  # noqa: F401  (registers WallFollowing-v0 and friends in gymnasium's registry)
+
+    from sb3_cq import ContinuousActionQ
+
+    rl_zoo3.ALGOS["caq"] = ContinuousActionQ
+    zoo_opt.HYPERPARAMS_SAMPLER["caq"] = sample_caq_params
+    zoo_opt.HYPERPARAMS_CONVERTER["caq"] = convert_caq_params
+    _registered = True
+
+
+@cache
+def _env_ids_in(path: Path) -> frozenset[str]:
+    with open(path) as file:
+        return frozenset(yaml.safe_load(file) or {})
+
+
+def config_for(algo: str, env_id: str) -> Path | None:
+    """The shipped hyperparameter file for ``algo`` if it has an entry for ``env_id``, else None.
+
+    :param algo: the zoo's algorithm name (``caq``, ``dqn``, ``ppo``, ``sac``, ...)
+    :param env_id: a Gymnasium env id
+    :return: the path to ``sb3_cq/zoo/hyperparams/<algo>.yml``, or None (the zoo's own files apply)
+    """
+    path = HYPERPARAMS_DIR / f"{algo}.yml"
+    if path.is_file() and env_id in _env_ids_in(path):
+        return path
+    return None
+
+
+def _with_default_config(args: list[str]) -> list[str]:
+    """Add ``--conf-file <ours>`` to a train command line that has no ``-conf`` and names one of our ids."""
+    parser = argparse.ArgumentParser(add_help=False)
+    # The zoo's own defaults for these three (rl_zoo3/train.py).
+    parser.add_argument("--algo", default="ppo")
+    parser.add_argument("--env", default="CartPole-v1")
+    parser.add_argument("-conf", "--conf-file", default=None)
+    known, _ = parser.parse_known_args(args)
+    if known.conf_file is not None:
+        return args
+    path = config_for(known.algo, known.env)
+    return args if path is None else [*args, "--conf-file", str(path)]
+
+
+def _with_default_folder(args: list[str]) -> list[str]:
+    """Add ``-f logs`` to an enjoy command line that has no ``-f``: where ``train`` writes by default."""
+    parser = argparse.ArgumentParser(add_help=False)
+    parser.add_argument("-f", "--folder", default=None)
+    known, _ = parser.parse_known_args(args)
+    return args if known.folder is not None else [*args, "--folder", "logs"]
+
+
+def _script(name: str) -> Callable[[], None]:
+    if name == "train":
+        from rl_zoo3.train import train
+
+        return train
+    if name == "enjoy":
+        from rl_zoo3.enjoy import enjoy
+
+        return enjoy
+    from rl_zoo3 import plots
+
+    return getattr(plots, name)
+
+
+_USAGE = f"""usage: python -m sb3_cq.zoo {{{",".join(SCRIPTS)}}} [zoo arguments ...]
+
+Runs RL Zoo's own script with ContinuousActionQ registered as --algo caq and the wallfollow ids known.
+Every rl_zoo3 argument works; see `python -m sb3_cq.zoo train --help`.
+Without -conf, `train` reads sb3_cq/zoo/hyperparams/<algo>.yml for our env ids.
+Without -f, `enjoy` loads from ./logs (where train writes).
+
+example:
+  python -m sb3_cq.zoo train --algo caq --env WallFollowing-v0 --seed 0 -tb runs/
+  python -m sb3_cq.zoo enjoy --algo caq --env WallFollowing-v0 --no-render -n 250
+"""
+
+
+def main(argv: Sequence[str] | None = None) -> None:
+    """Entry point of ``python -m sb3_cq.zoo SCRIPT [zoo arguments]``.
+
+    :param argv: the command line without the program name (default: ``sys.argv[1:]``)
+    """
+    args = list(sys.argv[1:] if argv is None else argv)
+    if not args or args[0] in ("-h", "--help"):
+        print(_USAGE)
+        return
+    name, rest = args[0], args[1:]
+    if name not in SCRIPTS:
+        raise SystemExit(f"unknown script {name!r}: expected one of {', '.join(SCRIPTS)}\n\n{_USAGE}")
+    register()
+    if name == "train":
+        rest = _with_default_config(rest)
+    elif name == "enjoy":
+        rest = _with_default_folder(rest)
+    script = _script(name)
+    saved_argv = sys.argv
+    # The zoo's scripts parse sys.argv themselves.
+    sys.argv = [f"python -m sb3_cq.zoo {name}", *rest]
+    try:
+        script()
+    finally:
+        sys.argv = saved_argv

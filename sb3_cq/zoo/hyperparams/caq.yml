@@ -1,0 +1,55 @@
+# ContinuousActionQ (sb3_cq), rl-zoo format: top-level keys are env ids, read by rl_zoo3 itself.
+#   python -m sb3_cq.zoo train --algo caq --env WallFollowing-v0 [--seed 0] [-tb runs/]
+#
+# Values: Table 1 of Millán, Posenato & Dedieu (2002), "Parameter values used in the experiments",
+# section 4; they are also ContinuousActionQ's constructor defaults and are repeated here so that the
+# saved config.yml of every run states them.
+#
+# The paper's four learners are selected with two settings (defaults: continuous, discounted):
+#   action_mode: continuous | discrete     (section 3.2 vs 3.1)
+#   reward_mode: discounted | average      (Sarsa(λ) vs R-learning, section 3.3)
+# e.g. discrete-action average-reward Q-learning:
+#   python -m sb3_cq.zoo train --algo caq --env WallFollowing-v0 -params "action_mode:'discrete'" "reward_mode:'average'"
+# (-params values are evaluated as Python by the zoo, hence the inner quotes).
+
+WallFollowing-v0: &caq-room
+  # Section 4: the learning curves (figures 3-7) and the trajectories of figure 6 span 10,000 steps.
+  n_timesteps: 10000
+  policy: ITPMPolicy
+  action_mode: continuous     # section 3.2, the paper's proposed method
+  reward_mode: discounted     # section 3.2 (discounted), the best of the four in figure 7
+  receptive_field: 0.2        # k_r, width of receptive field (Table 1)
+  initial_q: 3.0              # k_q, initial Q-value of the reflex action (Table 1)
+  nearest_lr: 0.05            # δ, ITPM learning rate of the nearest unit (Table 1)
+  neighbor_lr: 0.005          # δ_r, ITPM learning rate of its neighbours (Table 1)
+  exploration_rate: 0.0       # ε, exploration rate of the discrete methods (Table 1)
+  trace_decay: 0.7            # λ, trace-decay factor (Table 1)
+  gamma: 0.95                 # γ, discount factor (Table 1)
+  learning_rate: 0.1          # α, TD learning rate (Table 1); the zoo turns it into a constant schedule
+  average_reward_lr: 0.1      # β0, initial average-reward rate (Table 1), used by reward_mode: average
+  n_actions: 5                # M = 5: -30, -15, 0, +15, +30 degrees (Table 1), evenly spaced over the Box
+  # The per-episode totals the env puts in info (envs/wallfollow, docs/architecture.md) reach Monitor,
+  # monitor.csv, rollout/ep_*_mean and TensorBoard.
+  monitor_kwargs:
+    info_keywords: [failures, collisions, steer_total_deg]
+  # TensorBoard (with -tb): per-episode metrics and the hyperparameters, and every 10 episodes the last
+  # trajectory in the arena and the map's units where they are active (like the paper's figure 1).
+  callback:
+    - sb3_cq.callbacks.EpisodeMetricsCallback
+    - sb3_cq.callbacks.TrajectoryImageCallback:
+        picture_freq: 10
+
+# The paper's discrete-action methods on the env with the 5 discrete actions themselves (section 3.1).
+WallFollowingDiscrete-v0:
+  <<: *caq-room
+  action_mode: discrete       # a Discrete(5) action space has no continuum to blend over
+
+# Figure 8 room with shelves and tables: section 4 reports about 25,000 learning steps from scratch.
+WallFollowingFurnished-v0:
+  <<: *caq-room
+  n_timesteps: 25000
+
+WallFollowingFurnishedDiscrete-v0:
+  <<: *caq-room
+  n_timesteps: 25000
+  action_mode: discrete
