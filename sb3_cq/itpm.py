@@ -1,0 +1,284 @@
+"""The incremental topology preserving map (ITPM) of Millán, Posenato & Dedieu (2002), section 2.
+
+Pure numpy: no SB3, no torch. The map holds units (a position in observation space, M Q-values and M
+eligibility traces each) and undirected edges between them. It knows how to find the nearest units,
+insert a unit and apply the self-organising rules 1A-1D and 2 of section 2.2. Which units are inserted
+and what their Q-values are is decided by the learner (`sb3_cq.learners`), which owns the TD rules.
+
+Units are never removed (section 2.2). Arrays grow by doubling, so inserting is amortised O(1) and the
+per-step hot path allocates nothing proportional to the map size except one distance vector.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterator
+from typing import Any
+
+import numpy as np
+
+__all__ = ["ITPM"]
+
+
+class ITPM:
+    """
+    Incremental topology preserving map (Millán 1997; the paper's section 2).
+
+    A unit i holds a position w_i (the centre of its receptive field), Q-values Q(i, ϱ) and eligibility
+    traces e(i, ϱ) for the M discrete actions ϱ = 0 ... M-1. Every receptive field has the same radius
+    k_r (the paper's note 2); distances are Euclidean (note 1). Edges are undirected and never join a
+    unit to itself.
+
+    :param obs_dim: Dimension D of the observation space (the paper: 16 sensor values).
+    :param n_actions: Number M of discrete actions (the paper: 5).
+    :param receptive_field: Radius k_r of every unit's receptive field (Table 1: 0.2).
+    :param nearest_lr: δ, the rate at which the nearest unit moves toward x' (Table 1: 0.05).
+    :param neighbor_lr: δ_r, the rate at which its neighbours move toward x' (Table 1: 0.005).
+    :param initial_capacity: Number of units preallocated; the arrays double when full.
+    :param max_units: Upper bound on the number of units (None: unbounded). The map itself only
+        refuses to grow past it (``is_full``); the learner decides what to do instead.
+    """
+
+    def __init__(
+        self,
+        obs_dim: int,
+        n_actions: int,
+        receptive_field: float = 0.2,
+        nearest_lr: float = 0.05,
+        neighbor_lr: float = 0.005,
+        initial_capacity: int = 64,
+        max_units: int | None = None,
+    ) -> None:
+        if obs_dim < 1 or n_actions < 1:
+            raise ValueError(f"ITPM needs obs_dim >= 1 and n_actions >= 1, got {obs_dim} and {n_actions}")
+        if max_units is not None and max_units < 1:
+            raise ValueError(f"max_units must be None or a positive integer, got {max_units}")
+        self.obs_dim = int(obs_dim)
+        self.n_actions = int(n_actions)
+        self.receptive_field = float(receptive_field)  # k_r
+        self.nearest_lr = float(nearest_lr)  # δ
+        self.neighbor_lr = float(neighbor_lr)  # δ_r
+        self.max_units = None if max_units is None else int(max_units)
+        capacity = max(1, int(initial_capacity))
+        self._pos = np.zeros((capacity, self.obs_dim), dtype=np.float64)
+        self._sqnorm = np.zeros(capacity, dtype=np.float64)  # |w_i|², kept in step with _pos
+        self._q = np.zeros((capacity, self.n_actions), dtype=np.float64)
+        self._e = np.zeros((capacity, self.n_actions), dtype=np.float64)
+        self._adj: list[set[int]] = []
+        self._n = 0
+        self._n_edges = 0
+
+    # ------------------------------------------------------------------ views
+    @property
+    def n_units(self) -> int:
+        """Number of units in the map."""
+        return self._n
+
+    @property
+    def positions(self) -> np.ndarray:
+        """Unit positions w_i, shape (n_units, D) (a view: do not resize)."""
+        return self._pos[: self._n]
+
+    @property
+    def q_values(self) -> np.ndarray:
+        """Q(i, ϱ), shape (n_units, M) (a view)."""
+        return self._q[: self._n]
+
+    @property
+    def traces(self) -> np.ndarray:
+        """Eligibility traces e(i, ϱ), shape (n_units, M) (a view)."""
+        return self._e[: self._n]
+
+    @property
+    def n_edges(self) -> int:
+        """Number of undirected edges."""
+        return self._n_edges
+
+    @property
+    def edges(self) -> set[tuple[int, int]]:
+        """The undirected edges as a set of (i, j) with i < j."""
+        return {(i, j) for i in range(self._n) for j in self._adj[i] if i < j}
+
+    def iter_edges(self) -> Iterator[tuple[int, int]]:
+        """The edges (i, j), i < j, in a deterministic order (by i, then j)."""
+        for i in range(self._n):
+            for j in sorted(self._adj[i]):
+                if i < j:
+                    yield i, j
+
+    def neighbors(self, i: int) -> list[int]:
+        """The units joined to unit i by an edge, in increasing order."""
+        return sorted(self._adj[i])
+
+    @property
+    def mean_degree(self) -> float:
+        """Mean number of neighbours per unit (the paper reports about 5 at the end of learning)."""
+        return 2.0 * self._n_edges / self._n if self._n else 0.0
+
+    @property
+    def is_full(self) -> bool:
+        """True when ``max_units`` is set and reached."""
+        return self.max_units is not None and self._n >= self.max_units
+
+    # ------------------------------------------------------------ nearest units
+    def _sq_distances(self, x: np.ndarray) -> np.ndarray:
+        # ‖x − w_i‖² = |w_i|² − 2 w_i·x + |x|² (one matrix-vector product; note 1: Euclidean)
+        n = self._n
+        return self._sqnorm[:n] - 2.0 * (self._pos[:n] @ x) + float(x @ x)
+
+    def nearest(self, x: np.ndarray) -> tuple[int, float]:
+        """
+        The unit nearest to x and its Euclidean distance.
+
+        :param x: An observation, shape (D,).
+        :return: (index, distance), or (-1, inf) when the map is empty.
+        """
+        if self._n == 0:
+            return -1, float("inf")
+        b = int(np.argmin(self._sq_distances(x)))
+        return b, float(np.sqrt(np.sum((self._pos[b] - x) ** 2)))
+
+    def nearest_two(self, x: np.ndarray) -> tuple[int, float, int]:
+        """
+        b', its distance, and b'' (section 2.2: the nearest and the second nearest unit for x').
+
+        With one unit, b' = b'' (section 2.2); with none, (-1, inf, -1). Ties go to the lower index.
+        """
+        n = self._n
+        if n == 0:
+            return -1, float("inf"), -1
+        d2 = self._sq_distances(x)
+        b1 = int(np.argmin(d2))
+        dist = float(np.sqrt(np.sum((self._pos[b1] - x) ** 2)))
+        if n == 1:
+            return b1, dist, b1
+        d2[b1] = np.inf
+        return b1, dist, int(np.argmin(d2))
+
+    def nearest_batch(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Nearest unit index and distance for each row of x, shape (n, D); (-1, inf) when empty."""
+        n = self._n
+        if n == 0:
+            return np.full(len(x), -1, dtype=np.int64), np.full(len(x), np.inf)
+        d2 = self._sqnorm[:n][None, :] - 2.0 * (x @ self._pos[:n].T) + np.einsum("ij,ij->i", x, x)[:, None]
+        idx = np.argmin(d2, axis=1)
+        dist = np.sqrt(np.sum((self._pos[idx] - x) ** 2, axis=1))
+        return idx.astype(np.int64), dist
+
+    # --------------------------------------------------------------- mutation
+    def _grow(self) -> None:
+        cap = 2 * len(self._pos)
+        for name in ("_pos", "_q", "_e"):
+            old = getattr(self, name)
+            new = np.zeros((cap, old.shape[1]), dtype=old.dtype)
+            new[: self._n] = old[: self._n]
+            setattr(self, name, new)
+        sq = np.zeros(cap, dtype=np.float64)
+        sq[: self._n] = self._sqnorm[: self._n]
+        self._sqnorm = sq
+
+    def add_unit(self, x: np.ndarray, q_row: np.ndarray, trace_row: np.ndarray) -> int:
+        """
+        Insert a unit centred on x (section 2.1: w_u = x'), with the given Q-values and traces.
+
+        :return: The new unit's index.
+        :raises RuntimeError: when the map is full (``max_units`` reached).
+        """
+        if self.is_full:
+            raise RuntimeError(f"the map is full: max_units={self.max_units} units")
+        if self._n == len(self._pos):
+            self._grow()
+        u = self._n
+        self._pos[u] = x
+        self._sqnorm[u] = float(self._pos[u] @ self._pos[u])
+        self._q[u] = q_row
+        self._e[u] = trace_row
+        self._adj.append(set())
+        self._n += 1
+        return u
+
+    def add_edge(self, i: int, j: int) -> None:
+        """Join units i and j (nothing happens for i == j or an existing edge)."""
+        if i != j and j not in self._adj[i]:
+            self._adj[i].add(j)
+            self._adj[j].add(i)
+            self._n_edges += 1
+
+    def remove_edge(self, i: int, j: int) -> None:
+        """Remove the edge between i and j if it exists."""
+        if j in self._adj[i]:
+            self._adj[i].discard(j)
+            self._adj[j].discard(i)
+            self._n_edges -= 1
+
+    def self_organize(self, x: np.ndarray, b1: int, b2: int, new_unit: int) -> int:
+        """
+        The self-organising rules of section 2.2 for the situation x' just perceived.
+
+        Rule 1: if a unit u was added (``new_unit >= 0``): (A) create the edges u–b' and u–b'' (when
+        they exist), (B) remove the edge b'–b'' if there is one, (C) b' ← u; else (D) create the edge
+        b'–b'' if absent (not when b' = b'', i.e. a one-unit map: no self-loops).
+        Rule 2: Δw_b' = δ (x' − w_b') and Δw_r = δ_r (x' − w_r) for every neighbour r of b'.
+
+        :param x: The situation x', shape (D,).
+        :param b1: b', the nearest unit before any insertion (-1 when the map was empty).
+        :param b2: b'', the second nearest unit before any insertion (-1 when the map was empty).
+        :param new_unit: The index of the unit u just inserted at x', or -1.
+        :return: The unit that classifies x' (u or b').
+        """
+        if new_unit >= 0:
+            if b1 >= 0:
+                self.add_edge(new_unit, b1)  # 1A
+                self.add_edge(new_unit, b2)  # 1A (the same edge when b' = b'')
+                self.remove_edge(b1, b2)  # 1B
+            b1 = new_unit  # 1C
+        elif b1 >= 0:
+            self.add_edge(b1, b2)  # 1D
+        else:
+            return -1
+        pos = self._pos
+        pos[b1] += self.nearest_lr * (x - pos[b1])  # rule 2, nearest unit: δ (x' − w_b')
+        self._sqnorm[b1] = float(pos[b1] @ pos[b1])
+        nbrs = self._adj[b1]
+        if nbrs:
+            r = np.fromiter(nbrs, dtype=np.int64, count=len(nbrs))
+            pos[r] += self.neighbor_lr * (x - pos[r])  # rule 2, neighbours: δ_r (x' − w_r)
+            self._sqnorm[r] = np.einsum("ij,ij->i", pos[r], pos[r])
+        return b1
+
+    # -------------------------------------------------------------- state I/O
+    def get_state(self) -> dict[str, Any]:
+        """The whole map as numpy arrays and Python scalars (see ``set_state``)."""
+        edges = np.array(list(self.iter_edges()), dtype=np.int64).reshape(-1, 2)
+        return {
+            "positions": self.positions.copy(),
+            "q_values": self.q_values.copy(),
+            "traces": self.traces.copy(),
+            "edges": edges,
+        }
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore a map saved by ``get_state`` (same D and M)."""
+        pos = np.asarray(state["positions"], dtype=np.float64)
+        q = np.asarray(state["q_values"], dtype=np.float64)
+        e = np.asarray(state["traces"], dtype=np.float64)
+        edges = np.asarray(state["edges"], dtype=np.int64).reshape(-1, 2)
+        n = len(pos)
+        if pos.shape != (n, self.obs_dim) or q.shape != (n, self.n_actions) or e.shape != q.shape:
+            raise ValueError(
+                f"map state does not fit this map: positions {pos.shape}, q_values {q.shape}, traces "
+                f"{e.shape}; expected (n, {self.obs_dim}) and (n, {self.n_actions})"
+            )
+        if len(edges) and (edges.min() < 0 or edges.max() >= n or np.any(edges[:, 0] == edges[:, 1])):
+            raise ValueError("map state has an edge to a missing unit or a self-loop")
+        cap = max(64, 1 << max(0, (n - 1).bit_length()))
+        self._pos = np.zeros((cap, self.obs_dim))
+        self._q = np.zeros((cap, self.n_actions))
+        self._e = np.zeros((cap, self.n_actions))
+        self._sqnorm = np.zeros(cap)
+        self._pos[:n], self._q[:n], self._e[:n] = pos, q, e
+        self._sqnorm[:n] = np.einsum("ij,ij->i", pos, pos)
+        self._n = n
+        self._adj = [set() for _ in range(n)]
+        self._n_edges = 0
+        for i, j in edges.tolist():
+            self.add_edge(i, j)

@@ -1,0 +1,432 @@
+"""Action selection and the four TD rules of Millán, Posenato & Dedieu (2002), section 3, on an ITPM.
+
+Pure numpy (no SB3, no torch). `TDLearner` runs the paper's general learning algorithm (section 2.3)
+one transition at a time: it classifies each new situation x' with the map (inserting a unit from the
+reflex when x' is outside the nearest receptive field or is a failure state), selects the next action
+a' (discrete ε-greedy, section 3.1, or the continuous blend, section 3.2), applies the TD update
+(discounted Sarsa(λ), sections 3.1-3.2, or R-learning, section 3.3) with replacing eligibility traces,
+and applies the self-organising rules (section 2.2).
+
+Readings of passages the paper leaves open (see ``/work/shared/design/algorithm.md``; each is tested in
+``tests/test_learners.py``):
+
+* Traces (3.1 writes the replacing condition with the next pair (i', a'); 3.2 and 3.3 with the current
+  pair): standard replacing-trace Sarsa(λ). Every trace is first multiplied by λγ, then the trace(s) of
+  the current pair (i, a) are *set* (discrete: e(i, a) = 1; continuous: 1/(1+right+left) on l,
+  right/(1+right+left) on l+1, left/(1+right+left) on l-1), so the TD error of a transition reaches the
+  pair that caused it in full. A unit u inserted at x' gets e(u, a') = 1 (3.1) after the decay, so it
+  shares this step's TD error as the paper's 3.1 rule implies. The decay factor is λγ in all four
+  variants, average reward included, as the paper writes it.
+* Q(i, a) and Q(i', a') are read at update time (after the previous step's update), with the blend
+  weights recorded when a was selected.
+* Continuous selection: l = argmax Q(i, ·) with ties to the lowest index; at the ends of the action range
+  the missing neighbour's weight is 0.
+* R-learning's "if Q(i, a) = max Q(i, ϱ)" (3.3) is read as "the step was greedy": every step in
+  continuous mode (no ε there), and in discrete mode the steps whose action had the maximal Q-value when it
+  was selected. ρ is updated with the same TD error as the Q-values, i.e. with the Q-values and the ρ
+  *before* this step's update: ρ ← ρ + β (z − ρ + Q(i', a') − Q(i, a)); then β ← β / (1 + β) (once per
+  ρ update, so ρ is a running average over greedy steps).
+* The reflex's action is mapped to the nearest of the M discrete actions (by the caller); on a reflex
+  step that discrete action itself is taken (blend weights 0), so Q(u, a') = k_q exactly.
+* The first situation of an episode is classified like any x' (inserting a unit when needed) but no TD
+  update happens for it. A truncation (time limit) bootstraps from the true last observation; a true
+  termination uses the target z (discounted) or z − ρ (average). Traces are cleared when an episode ends.
+* ``max_units``: when the map holds that many units, no unit is inserted any more; the nearest unit b'
+  classifies x' as if it were inside its receptive field (a warning is issued once).
+* Unbiased initialisation (``reflex_index=None``, asked for explicitly by the caller): an inserted unit's
+  favoured action ϱ* is drawn uniformly at random instead of coming from a reflex; Q(u, ϱ*) = k_q and the
+  others are uniform in [0, k_q/2] as usual.
+
+Traces are kept sparse: only units with a trace above ``trace_cutoff`` (default 1e-10; with λγ = 0.665
+a trace falls below it about 56 steps after it was last set) are decayed and updated; smaller traces are
+set to exactly 0. The change this makes to any Q-value is below α·|δ|·1e-10 per step: float noise
+(``tests/test_learners.py`` compares it with ``trace_cutoff=0``, which keeps every trace).
+"""
+
+from __future__ import annotations
+
+import json
+import warnings
+from collections.abc import Callable, Sequence
+from typing import Any
+
+import numpy as np
+
+from sb3_cq.itpm import ITPM
+
+__all__ = [
+    "TRACE_CUTOFF",
+    "TDLearner",
+    "blended_action",
+    "blended_q",
+    "continuous_selection",
+    "discrete_selection",
+]
+
+TRACE_CUTOFF = 1e-10
+ACTION_MODES = ("continuous", "discrete")
+REWARD_MODES = ("discounted", "average")
+_PRUNE_EVERY = 16  # [steps] how often traces under the cutoff are dropped from the active set
+
+
+def continuous_selection(q: Sequence[float]) -> tuple[int, float, float]:
+    """
+    Section 3.2: the best discrete action l and the weights of its two neighbours.
+
+    left = 1 / (2 + (Q(i,l) − Q(i,l−1))²) (0 when l = 0), right = 1 / (2 + (Q(i,l) − Q(i,l+1))²)
+    (0 when l = M−1). Ties in argmax go to the lowest index.
+
+    :param q: Q(i, ·) of the nearest unit, length M.
+    :return: (l, right, left).
+    """
+    m = len(q)
+    best = max(range(m), key=q.__getitem__)  # max() returns the first maximum: lowest index on ties
+    qb = q[best]
+    left = 1.0 / (2.0 + (qb - q[best - 1]) ** 2) if best > 0 else 0.0
+    right = 1.0 / (2.0 + (qb - q[best + 1]) ** 2) if best < m - 1 else 0.0
+    return best, right, left
+
+
+def blended_action(actions: Sequence[float], best: int, right: float, left: float) -> float:
+    """Section 3.2: a = a_l + right (a_{l+1} − a_l) + left (a_{l−1} − a_l)."""
+    a = actions[best]
+    if right:
+        a += right * (actions[best + 1] - actions[best])
+    if left:
+        a += left * (actions[best - 1] - actions[best])
+    return a
+
+
+def blended_q(q: Sequence[float], best: int, right: float, left: float) -> float:
+    """Section 3.2: Q(i, a) = (Q(i,l) + right Q(i,l+1) + left Q(i,l−1)) / (1 + right + left)."""
+    total = q[best]
+    if right:
+        total += right * q[best + 1]
+    if left:
+        total += left * q[best - 1]
+    return total / (1.0 + right + left)
+
+
+def discrete_selection(
+    q: Sequence[float], exploration_rate: float, rng: np.random.Generator
+) -> tuple[int, bool]:
+    """
+    Section 3.1: ε-greedy over Q(i, ·); ties in argmax go to the lowest index.
+
+    The RNG is only drawn from when ε > 0, so ε = 0 is deterministic and uses no randomness.
+
+    :return: (action index, greedy), greedy meaning Q(i, a) = max_ϱ Q(i, ϱ) (used by R-learning, 3.3).
+    """
+    m = len(q)
+    best = max(range(m), key=q.__getitem__)
+    if exploration_rate > 0.0 and rng.random() < exploration_rate:
+        a = int(rng.integers(m))
+        return a, q[a] == q[best]
+    return best, True
+
+
+class TDLearner:
+    """
+    The general learning algorithm of section 2.3 with the RL methods of section 3, on an ITPM.
+
+    Use: ``start(x0)`` at the beginning of an episode, then ``step(z, x', failure)`` after every
+    environment step (``terminated=True`` on a true terminal state), ``end_episode()`` when the episode
+    ends (after the last ``step``). The action to take next is ``action_value`` (in the units of
+    ``actions``) or ``action_index`` (the discrete action l, or the reflex's action).
+
+    :param obs_dim: Dimension D of the observations.
+    :param actions: The values a_0 < ... < a_{M−1} of the M discrete actions (ordered).
+    :param action_mode: "continuous" (section 3.2) or "discrete" (section 3.1).
+    :param reward_mode: "discounted" (Sarsa(λ), 3.1-3.2) or "average" (R-learning, 3.3).
+    :param receptive_field: k_r (Table 1: 0.2).
+    :param initial_q: k_q, the Q-value of the reflex action in a new unit (Table 1: 3.0).
+    :param nearest_lr: δ (Table 1: 0.05).
+    :param neighbor_lr: δ_r (Table 1: 0.005).
+    :param exploration_rate: ε of the discrete methods (Table 1: 0.0); unused in continuous mode.
+    :param trace_decay: λ (Table 1: 0.7).
+    :param gamma: γ (Table 1: 0.95); traces decay by λγ in every variant.
+    :param average_reward_lr: β0, the initial R-learning rate (Table 1: 0.1).
+    :param reflex_index: Maps an observation (D,) to the index of the reflex's discrete action; None for
+        unbiased initialisation (see the module docstring).
+    :param max_units: Cap on the number of units (None: unbounded).
+    :param seed: Seed of the learner's single RNG (Q initialisation of new units, ε-exploration).
+    :param trace_cutoff: Traces below this are set to 0 and no longer updated (0 keeps every trace).
+    """
+
+    def __init__(
+        self,
+        obs_dim: int,
+        actions: Sequence[float],
+        action_mode: str = "continuous",
+        reward_mode: str = "discounted",
+        receptive_field: float = 0.2,
+        initial_q: float = 3.0,
+        nearest_lr: float = 0.05,
+        neighbor_lr: float = 0.005,
+        exploration_rate: float = 0.0,
+        trace_decay: float = 0.7,
+        gamma: float = 0.95,
+        average_reward_lr: float = 0.1,
+        reflex_index: Callable[[np.ndarray], int] | None = None,
+        max_units: int | None = None,
+        seed: int | None = None,
+        trace_cutoff: float = TRACE_CUTOFF,
+    ) -> None:
+        if action_mode not in ACTION_MODES:
+            raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
+        if reward_mode not in REWARD_MODES:
+            raise ValueError(f"unknown reward_mode {reward_mode!r}: expected one of {REWARD_MODES}")
+        self.actions = [float(a) for a in actions]
+        self.n_actions = len(self.actions)
+        self.continuous = action_mode == "continuous"
+        self.average = reward_mode == "average"
+        self.action_mode, self.reward_mode = action_mode, reward_mode
+        self.initial_q = float(initial_q)  # k_q
+        self.exploration_rate = float(exploration_rate)  # ε
+        self.trace_decay = float(trace_decay)  # λ
+        self.gamma = float(gamma)  # γ
+        self.average_reward_lr = float(average_reward_lr)  # β0
+        self.trace_cutoff = float(trace_cutoff)
+        self.reflex_index = reflex_index
+        self.itpm = ITPM(
+            obs_dim, self.n_actions, receptive_field, nearest_lr, neighbor_lr, max_units=max_units
+        )
+        self.rng = np.random.default_rng(seed)
+        self.learning_rate = 0.1  # α, set by the caller before each step (it may follow a schedule)
+        self.rho = 0.0  # ρ, the average reward estimate (3.3), starts at 0
+        self.beta = self.average_reward_lr  # β, starts at β0
+        # the current pair (i, a): unit, best discrete action l and the blend weights right/left
+        self.unit = -1
+        self.action_index = 0
+        self.right = 0.0
+        self.left = 0.0
+        self.greedy = True
+        self.action_value = self.actions[0]
+        self.max_units_warned = False
+        self._active: list[int] = []  # units whose trace row is not all zero
+        self._active_set: set[int] = set()
+        self._active_idx = np.zeros(0, dtype=np.int64)
+        self._since_prune = 0
+
+    # ------------------------------------------------------------ primitives
+    def _q_of(self, unit: int, best: int, right: float, left: float) -> float:
+        # Q(i, a): the discrete value, or the section-3.2 blend for a continuous action
+        row = self.itpm._q[unit]
+        if not right and not left:
+            return float(row[best])
+        return blended_q(row.tolist(), best, right, left)
+
+    def _activate(self, unit: int) -> None:
+        if unit not in self._active_set:
+            self._active_set.add(unit)
+            self._active.append(unit)
+            self._active_idx = np.array(self._active, dtype=np.int64)
+
+    def _select(self, unit: int) -> tuple[int, float, float, bool]:
+        # step 5: the next action from the Q-values of the unit that classifies x'
+        q = self.itpm._q[unit].tolist()
+        if self.continuous:
+            best, right, left = continuous_selection(q)
+            return best, right, left, True
+        best, greedy = discrete_selection(q, self.exploration_rate, self.rng)
+        return best, 0.0, 0.0, greedy
+
+    def _new_unit(self, x: np.ndarray) -> tuple[int, int]:
+        # step 4 / section 2.1: a unit at x' whose greedy action is the reflex's a'
+        k_q = self.initial_q
+        favoured = (
+            int(self.rng.integers(self.n_actions)) if self.reflex_index is None else int(self.reflex_index(x))
+        )
+        q_row = self.rng.uniform(0.0, k_q / 2.0, size=self.n_actions)  # others uniform in [0, k_q/2]
+        q_row[favoured] = k_q  # Q(u, a') = k_q
+        trace_row = np.zeros(self.n_actions)
+        trace_row[favoured] = 1.0  # e(u, a') = 1, the others 0 (3.1)
+        return self.itpm.add_unit(x, q_row, trace_row), favoured
+
+    def _perceive(self, x: np.ndarray, failure: bool) -> tuple[int, int, float, float, bool, int, int, int]:
+        # steps 3-5: classify x', inserting a unit from the reflex when needed, and select a'
+        itpm = self.itpm
+        b1, dist, b2 = itpm.nearest_two(x)
+        new = -1
+        if b1 < 0 or dist > itpm.receptive_field or failure:
+            if itpm.is_full:
+                if not self.max_units_warned:
+                    self.max_units_warned = True
+                    warnings.warn(
+                        f"the map reached max_units={itpm.max_units}: no more units are inserted; the "
+                        "nearest unit is reused instead",
+                        RuntimeWarning,
+                        stacklevel=3,
+                    )
+            else:
+                new, favoured = self._new_unit(x)
+                self._activate(new)
+                return new, favoured, 0.0, 0.0, True, b1, b2, new
+        best, right, left, greedy = self._select(b1)
+        return b1, best, right, left, greedy, b1, b2, new
+
+    def _commit(self, unit: int, best: int, right: float, left: float, greedy: bool) -> None:
+        # step 8: b ← i', a ← a'
+        self.unit, self.action_index, self.right, self.left, self.greedy = unit, best, right, left, greedy
+        if self.continuous:
+            self.action_value = blended_action(self.actions, best, right, left)
+        else:
+            self.action_value = self.actions[best]
+
+    # -------------------------------------------------------------- episodes
+    def start(self, x: np.ndarray) -> None:
+        """Step 1 (initialisation): classify the first situation of an episode and select its action."""
+        unit, best, right, left, greedy, b1, b2, new = self._perceive(x, failure=False)
+        self.itpm.self_organize(x, b1, b2, new)
+        self._commit(unit, best, right, left, greedy)
+
+    def end_episode(self) -> None:
+        """Clear every trace (the robot is placed anew, section 4); the next call must be ``start``."""
+        if self._active:
+            self.itpm._e[self._active_idx] = 0.0
+        self._active, self._active_set = [], set()
+        self._active_idx = np.zeros(0, dtype=np.int64)
+        self.unit = -1
+
+    def step(
+        self, reward: float, x_next: np.ndarray, failure: bool = False, terminated: bool = False
+    ) -> float:
+        """
+        Steps 2-8 of section 2.3 for one transition (x, a) → (z, x').
+
+        :param reward: z.
+        :param x_next: x', shape (D,) (the true last observation at a truncation).
+        :param failure: x' is a failure state (a unit is then inserted from the reflex).
+        :param terminated: x' is a true terminal state: target z (no bootstrap, no classification).
+        :return: The TD error δ.
+        """
+        if self.unit < 0:
+            raise RuntimeError("TDLearner.step() called before start(): no current situation")
+        itpm = self.itpm
+        e = itpm._e
+        b, best, right, left = self.unit, self.action_index, self.right, self.left
+        # 6.1 replacing traces: every trace × λγ, then the current pair's trace(s) set
+        idx = self._active_idx
+        if len(idx):
+            e[idx] *= self.trace_decay * self.gamma
+        self._activate(b)
+        if right or left:
+            norm = 1.0 + right + left
+            e[b, best] = 1.0 / norm
+            if right:
+                e[b, best + 1] = right / norm
+            if left:
+                e[b, best - 1] = left / norm
+        else:
+            e[b, best] = 1.0
+        q_sa = self._q_of(b, best, right, left)
+        if terminated:
+            nxt = None
+            q_next = 0.0
+        else:
+            nxt = self._perceive(x_next, failure)  # steps 3-5 (may insert u with e(u, a') = 1)
+            q_next = self._q_of(nxt[0], nxt[1], nxt[2], nxt[3])
+        # TD error: discounted δ = z + γ Q(i', a') − Q(i, a) (3.1, 3.2);
+        # average reward δ = z − ρ + Q(i', a') − Q(i, a) (3.3)
+        if self.average:
+            delta = reward - self.rho + q_next - q_sa
+        else:
+            delta = reward + self.gamma * q_next - q_sa
+        # 6.2: ΔQ(j, ϱ) = α δ e(j, ϱ) for every unit with a trace
+        idx = self._active_idx
+        itpm._q[idx] += (self.learning_rate * delta) * itpm._e[idx]  # (arrays may have grown: re-read)
+        if self.average and self.greedy:
+            # 6.3: Δρ = β (z − ρ + Q(i', a') − Q(i, a)) on greedy steps, then β ← β / (1 + β)
+            self.rho += self.beta * delta
+            self.beta = self.beta / (1.0 + self.beta)
+        self._since_prune += 1
+        if self._since_prune >= _PRUNE_EVERY:
+            self._prune()
+        if nxt is not None:
+            unit, best, right, left, greedy, b1, b2, new = nxt
+            itpm.self_organize(x_next, b1, b2, new)  # step 7 (section 2.2)
+            self._commit(unit, best, right, left, greedy)
+        return float(delta)
+
+    def _prune(self) -> None:
+        self._since_prune = 0
+        idx = self._active_idx
+        if not len(idx):
+            return
+        e = self.itpm._e
+        small = e[idx].max(axis=1) <= self.trace_cutoff
+        if small.any():
+            e[idx[small]] = 0.0
+            keep = idx[~small]
+            self._active = keep.tolist()
+            self._active_set = set(self._active)
+            self._active_idx = keep
+
+    # ---------------------------------------------------------------- policy
+    def greedy_actions(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """
+        The greedy action of the nearest unit for each row of obs (n, D), without changing anything.
+
+        :return: (action values (n,), action indices (n,), inside (n,) bool: x was inside the nearest
+            unit's receptive field; where it is not, the caller must use the reflex, as the paper does).
+        """
+        idx, dist = self.itpm.nearest_batch(obs)
+        inside = (idx >= 0) & (dist <= self.itpm.receptive_field)
+        values = np.zeros(len(obs))
+        best = np.zeros(len(obs), dtype=np.int64)
+        for k in np.flatnonzero(inside).tolist():
+            q = self.itpm._q[idx[k]].tolist()
+            if self.continuous:
+                bk, right, left = continuous_selection(q)
+                values[k] = blended_action(self.actions, bk, right, left)
+            else:
+                bk = max(range(self.n_actions), key=q.__getitem__)
+                values[k] = self.actions[bk]
+            best[k] = bk
+        return values, best, inside
+
+    # ----------------------------------------------------------------- state
+    def get_state(self) -> dict[str, Any]:
+        """All learning state: the map, ρ, β, the current pair, the active traces and the RNG."""
+        state = self.itpm.get_state()
+        state.update(
+            rho=float(self.rho),
+            beta=float(self.beta),
+            unit=int(self.unit),
+            action_index=int(self.action_index),
+            right=float(self.right),
+            left=float(self.left),
+            greedy=bool(self.greedy),
+            max_units_warned=bool(self.max_units_warned),
+            since_prune=int(self._since_prune),
+            active=np.array(self._active, dtype=np.int64),
+            rng_state=json.dumps(self.rng.bit_generator.state),
+        )
+        return state
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore a state saved by ``get_state``."""
+        self.itpm.set_state(state)
+        self.rho, self.beta = float(state["rho"]), float(state["beta"])
+        self.max_units_warned = bool(state["max_units_warned"])
+        self._since_prune = int(state["since_prune"])
+        self._active = [int(i) for i in np.asarray(state["active"]).tolist()]
+        self._active_set = set(self._active)
+        self._active_idx = np.array(self._active, dtype=np.int64)
+        rng_state = json.loads(state["rng_state"])
+        if rng_state.get("bit_generator") != type(self.rng.bit_generator).__name__:
+            self.rng = np.random.Generator(getattr(np.random, rng_state["bit_generator"])())
+        self.rng.bit_generator.state = rng_state
+        unit = int(state["unit"])
+        if unit >= self.itpm.n_units:
+            raise ValueError(f"learner state names unit {unit} but the map has {self.itpm.n_units} units")
+        if unit >= 0:
+            self._commit(
+                unit,
+                int(state["action_index"]),
+                float(state["right"]),
+                float(state["left"]),
+                bool(state["greedy"]),
+            )
+        else:
+            self.unit = -1
