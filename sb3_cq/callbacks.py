@@ -168,7 +168,7 @@ class EpisodeMetricsCallback(BaseCallback):
             n_units = int(itpm.n_units)
             row["units_created"] = n_units - self._units_seen
             row["map_units"] = n_units
-            row["map_edges"] = len(itpm.edges)
+            row["map_edges"] = int(itpm.n_edges)
             self._units_seen = n_units
         self._returns[env_index] = 0.0
         self._lengths[env_index] = 0
@@ -247,6 +247,8 @@ class TrajectoryImageCallback(BaseCallback):
         self.save_dir = None if save_dir is None else Path(save_dir)
         #: The last pictures drawn, as (H, W, 3) uint8 arrays ("trajectory", "map_units").
         self.last_images: dict[str, np.ndarray] = {}
+        #: The episode (1-based, of env ``env_index``) the last pictures show; 0 before the first.
+        self.last_episode_drawn = 0
         #: Files written, in order.
         self.saved_files: list[Path] = []
         self._writer: Any | None = None
@@ -300,6 +302,7 @@ class TrajectoryImageCallback(BaseCallback):
 
     def _log_pictures(self) -> None:
         path = np.asarray(self._path, dtype=np.float64)
+        self.last_episode_drawn = self._episode
         self.last_images = {"trajectory": self._draw([path], None)}
         itpm = _itpm(self.model)
         if itpm is not None and self._observations:

@@ -1,0 +1,239 @@
+"""Watch a trained robot: ``python -m sb3_cq.watch MODEL.zip [options]``.
+
+With a display it shows one episode in a window (``--render human``). On a headless machine (or with
+``--output``) it writes the episode to a file instead, chosen by the extension: an animated ``.gif``,
+an ``.mp4`` video (needs ``imageio-ffmpeg``) or a ``.png`` strip of frames. ``--units`` draws the map's
+units along the path in the file's frames: each point of the path coloured by the unit active there
+(the nearest one, section 2 of Millán, Posenato & Dedieu 2002), like the paper's figure 1.
+
+The model may be ContinuousActionQ or an SB3 baseline: the algorithm is read from the model file (its
+policy's module) unless ``--algo`` is given, and the env from its action space (Box ->
+``WallFollowing-v0``, Discrete -> ``WallFollowingDiscrete-v0``) unless ``--env`` is given.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import sys
+import zipfile
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from sb3_cq.callbacks import units_points
+
+__all__ = ["ALGORITHMS", "algorithm_of", "main", "record_episode"]
+
+#: ``--algo`` name -> ``(module, class)``.
+ALGORITHMS: dict[str, tuple[str, str]] = {
+    "caq": ("sb3_cq", "ContinuousActionQ"),
+    "a2c": ("stable_baselines3", "A2C"),
+    "ddpg": ("stable_baselines3", "DDPG"),
+    "dqn": ("stable_baselines3", "DQN"),
+    "ppo": ("stable_baselines3", "PPO"),
+    "sac": ("stable_baselines3", "SAC"),
+    "td3": ("stable_baselines3", "TD3"),
+}
+VIDEO_SUFFIXES = (".gif", ".mp4", ".png")
+
+
+def algorithm_of(model_path: Path) -> str | None:
+    """The ``--algo`` name of a saved SB3 model, from its policy class's module, or None if unknown.
+
+    :param model_path: an SB3 ``.zip`` model file
+    :return: a key of :data:`ALGORITHMS`, or None
+    """
+    try:
+        with zipfile.ZipFile(model_path) as archive:
+            if "sb3_cq_format.json" in archive.namelist():  # sb3_cq.serialization's safe format
+                return "caq"
+            data = json.loads(archive.read("data"))
+    except (OSError, KeyError, zipfile.BadZipFile, json.JSONDecodeError):
+        return None
+    policy = data.get("policy_class")
+    module = policy.get("__module__", "") if isinstance(policy, dict) else ""
+    if module.startswith("sb3_cq"):
+        return "caq"
+    parts = module.split(".")
+    if len(parts) >= 2 and parts[0] == "stable_baselines3" and parts[1] in ALGORITHMS:
+        return parts[1]
+    return None
+
+
+def _load(model_path: Path, algo: str) -> Any:
+    import importlib
+
+    module, name = ALGORITHMS[algo]
+    cls = getattr(importlib.import_module(module), name)
+    return cls.load(model_path, device="cpu")
+
+
+def _default_env_id(model: Any) -> str:
+    from gymnasium import spaces
+
+    discrete = isinstance(model.action_space, spaces.Discrete)
+    return "WallFollowingDiscrete-v0" if discrete else "WallFollowing-v0"
+
+
+def record_episode(
+    model: Any, env: Any, seed: int, steps: int | None, units: bool, collect_frames: bool
+) -> tuple[list[np.ndarray], dict[str, Any]]:
+    """Run one episode with ``model.predict(deterministic=True)`` and collect its frames.
+
+    :param model: an SB3 model
+    :param env: a wallfollow env made with ``render_mode="rgb_array"`` or ``"human"``
+    :param seed: the episode's seed
+    :param steps: stop after this many steps (default: the end of the episode)
+    :param units: draw the frames with the map's units along the path (needs ``model.policy.itpm``)
+    :param collect_frames: collect (H, W, 3) frames (False with a window)
+    :return: the frames and the episode's last info (with its totals)
+    """
+    itpm = getattr(getattr(model, "policy", None), "itpm", None)
+    if units and itpm is None:
+        raise ValueError(
+            f"--units needs a model with a map (ContinuousActionQ); {type(model).__name__} has none"
+        )
+    obs, info = env.reset(seed=seed)
+    path: list[tuple[float, float]] = []
+    observations: list[np.ndarray] = []
+    frames: list[np.ndarray] = []
+    total, step, done = 0.0, 0, False
+    while not done and (steps is None or step < steps):
+        action, _ = model.predict(obs, deterministic=True)
+        obs, reward, terminated, truncated, info = env.step(action)
+        total += float(reward)
+        step += 1
+        done = terminated or truncated
+        path.append((float(info["pose"][0]), float(info["pose"][1])))
+        observations.append(np.asarray(obs, dtype=np.float64))
+        if not collect_frames:
+            continue
+        if units:
+            xy = np.asarray(path)
+            points = units_points(xy, np.stack(observations), np.asarray(itpm.positions))
+            frames.append(np.asarray(env.unwrapped.draw(paths=[xy], points=points), dtype=np.uint8))
+        else:
+            frames.append(np.asarray(env.render(), dtype=np.uint8))
+    info = dict(info, reward=total, steps=step)
+    return frames, info
+
+
+def _strip(frames: list[np.ndarray], n: int = 8) -> np.ndarray:
+    """``n`` frames evenly spaced over the episode, side by side in two rows."""
+    picked = [frames[i] for i in np.linspace(0, len(frames) - 1, min(n, len(frames))).round().astype(int)]
+    while len(picked) % 2:
+        picked.append(np.full_like(picked[0], 255))
+    half = len(picked) // 2
+    return np.concatenate([np.concatenate(picked[:half], axis=1), np.concatenate(picked[half:], axis=1)])
+
+
+def write_frames(frames: list[np.ndarray], output: Path, fps: int) -> None:
+    """Write frames as an animated GIF, an MP4 video or a PNG strip, by ``output``'s extension.
+
+    :param frames: (H, W, 3) uint8 frames
+    :param output: ``.gif``, ``.mp4`` or ``.png`` file
+    :param fps: frames per second of the animation [1/s]
+    """
+    import imageio.v3 as iio
+
+    output.parent.mkdir(parents=True, exist_ok=True)
+    suffix = output.suffix.lower()
+    if suffix == ".png":
+        iio.imwrite(output, _strip(frames))
+    elif suffix == ".gif":
+        iio.imwrite(output, np.stack(frames), duration=1000.0 / fps, loop=0)
+    elif suffix == ".mp4":
+        try:
+            import imageio_ffmpeg  # noqa: F401
+        except ImportError as error:
+            raise ImportError(
+                "writing .mp4 needs imageio-ffmpeg: pip install imageio-ffmpeg (or write a .gif)"
+            ) from error
+        iio.imwrite(output, np.stack(frames), fps=fps)
+    else:
+        expected = ", ".join(VIDEO_SUFFIXES)
+        raise ValueError(f"unknown output type {output.suffix!r}: expected one of {expected}")
+
+
+def _has_display() -> bool:
+    if sys.platform.startswith("linux"):
+        return bool(os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY"))
+    return True
+
+
+def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
+    parser = argparse.ArgumentParser(
+        prog="python -m sb3_cq.watch",
+        description="Show one episode of a trained wall-following robot in a window, or write it to a "
+        "GIF/MP4/PNG file on a headless machine.",
+    )
+    parser.add_argument("model", type=Path, help="a saved model (.zip)")
+    parser.add_argument("--algo", choices=sorted(ALGORITHMS), help="algorithm (default: read from the model)")
+    parser.add_argument("--env", help="env id (default: WallFollowing-v0, or its Discrete twin)")
+    parser.add_argument(
+        "--render",
+        choices=("human", "rgb_array"),
+        help="human: a window; rgb_array: a file (default: human if a display is available)",
+    )
+    parser.add_argument("--output", type=Path, help="file to write: .gif, .mp4 or .png strip")
+    parser.add_argument("--units", action="store_true", help="draw the map's units (files only)")
+    parser.add_argument("--seed", type=int, default=0, help="the episode's seed")
+    parser.add_argument("--steps", type=int, default=None, help="stop after this many steps")
+    parser.add_argument("--fps", type=int, default=10, help="frames per second of a GIF/MP4 (default: 10)")
+    args = parser.parse_args(argv)
+    if not args.model.is_file():
+        parser.error(f"model file not found: {args.model}")
+    if args.output is not None and args.output.suffix.lower() not in VIDEO_SUFFIXES:
+        parser.error(f"--output must end in {', '.join(VIDEO_SUFFIXES)}, got {args.output.name!r}")
+    if args.steps is not None and args.steps < 1:
+        parser.error(f"--steps must be positive, got {args.steps}")
+    if args.fps < 1:
+        parser.error(f"--fps must be positive, got {args.fps}")
+    if args.render is None:
+        args.render = "rgb_array" if args.output is not None or not _has_display() else "human"
+    if args.render == "human" and args.output is not None:
+        parser.error("--output writes a file: use it with --render rgb_array (or leave --render out)")
+    if args.render == "rgb_array" and args.output is None:
+        args.output = Path("watch_output") / f"{args.model.stem}.gif"
+    return args
+
+
+def main(argv: Sequence[str] | None = None) -> Path | None:
+    """Run ``python -m sb3_cq.watch``.
+
+    :param argv: command-line arguments (default: ``sys.argv[1:]``)
+    :return: the file written, or None when shown in a window
+    """
+    args = _parse(argv)
+    import gymnasium as gym
+    import wallfollow  # noqa: F401  (registers the env ids; only the top glue imports it)
+
+    algo = args.algo or algorithm_of(args.model)
+    if algo is None:
+        names = ", ".join(sorted(ALGORITHMS))
+        raise SystemExit(f"cannot tell the algorithm of {args.model}: pass --algo ({names})")
+    model = _load(args.model, algo)
+    env_id = args.env or _default_env_id(model)
+    env = gym.make(env_id, render_mode=args.render)
+    frames, info = record_episode(
+        model, env, args.seed, args.steps, units=args.units, collect_frames=args.render == "rgb_array"
+    )
+    env.close()
+    print(
+        f"{algo} on {env_id}, seed {args.seed}: {info['steps']} steps, {info['failures']} failures, "
+        f"{info['reward']:.1f} reward, {info['steer_total_deg']:.0f} deg steering, "
+        f"{info['collisions']} collisions"
+    )
+    if args.render == "human":
+        return None
+    write_frames(frames, args.output, args.fps)
+    print(f"wrote {args.output}")
+    return args.output
+
+
+if __name__ == "__main__":
+    main()
