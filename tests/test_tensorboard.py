@@ -1,0 +1,170 @@
+"""TensorBoard output, read back with tensorboard's own event reader.
+
+CAQ and a baseline trained by the zoo with one ``-tb`` folder land under it (one TensorBoard view);
+the per-episode scalars, the hyperparameters and the pictures are there; the callbacks also work from
+Python, for CAQ and for an SB3 baseline without a map.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from stable_baselines3 import DQN
+from stable_baselines3.common.monitor import Monitor
+from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+from sb3_cq import ContinuousActionQ
+from sb3_cq.callbacks import EpisodeMetricsCallback, TrajectoryImageCallback, unit_colors, units_points
+from sb3_cq.zoo import main
+
+EPISODE_SCALARS = {
+    "episode/reward",
+    "episode/length",
+    "episode/failures",
+    "episode/steer_deg",
+    "episode/collisions",
+}
+MAP_SCALARS = {"episode/units_created", "episode/map_units", "episode/map_edges"}
+
+
+def _events(run_dir: Path) -> EventAccumulator:
+    accumulator = EventAccumulator(str(run_dir), size_guidance={"scalars": 0, "images": 0, "tensors": 0})
+    accumulator.Reload()
+    return accumulator
+
+
+def _run_dirs(root: Path) -> dict[str, Path]:
+    """Each TensorBoard run under ``root`` (a folder holding event files), by its path relative to root."""
+    return {
+        str(path.parent.relative_to(root)): path.parent
+        for path in sorted(root.rglob("events.out.tfevents.*"))
+    }
+
+
+@pytest.fixture(scope="module")
+def zoo_runs(tmp_path_factory) -> tuple[Path, dict[str, Path]]:
+    """CAQ on WallFollowing-v0 and DQN on WallFollowingDiscrete-v0 by the zoo, both with ``-tb root``."""
+    tmp = tmp_path_factory.mktemp("zoo_tb")
+    root = tmp / "runs"
+    for algo, env_id in (("caq", "WallFollowing-v0"), ("dqn", "WallFollowingDiscrete-v0")):
+        main(
+            ["train", "--algo", algo, "--env", env_id, "-n", "600", "--seed", "1", "--eval-freq", "-1"]
+            + ["-f", str(tmp / "logs"), "-tb", str(root)]
+        )
+    return root, _run_dirs(root)
+
+
+def test_caq_and_baseline_land_under_one_log_dir(zoo_runs):
+    root, runs = zoo_runs
+    assert len(runs) == 2, runs
+    envs = sorted(name.split("/")[0] for name in runs)
+    assert envs == ["WallFollowing-v0", "WallFollowingDiscrete-v0"]
+    assert any(name.startswith("WallFollowingDiscrete-v0/DQN") for name in runs)
+
+
+@pytest.mark.parametrize("algo", ["caq", "dqn"])
+def test_scalars_text_and_images_exist(zoo_runs, algo):
+    _, runs = zoo_runs
+    run = next(
+        path for name, path in runs.items() if (name.split("/")[0] == "WallFollowing-v0") == (algo == "caq")
+    )
+    events = _events(run)
+    tags = events.Tags()
+    expected = EPISODE_SCALARS | (MAP_SCALARS if algo == "caq" else set())
+    assert expected <= set(tags["scalars"]), expected - set(tags["scalars"])
+    if algo == "caq":
+        assert {"itpm/n_units", "rollout/ep_failures_mean", "rollout/ep_steer_mean"} <= set(tags["scalars"])
+    # 600 steps: episodes end at 250 and 500, one point each, at the step they ended.
+    failures = events.Scalars("episode/failures")
+    assert [point.step for point in failures] == [250, 500]
+    assert all(point.value >= 0 for point in failures)
+    steer = events.Scalars("episode/steer_deg")
+    assert all(point.value > 0 for point in steer), "a 250-step episode steers"
+    # The hyperparameters, as a text table and as hparams.
+    assert "hyperparameters/text_summary" in tags["tensors"]
+    text = events.Tensors("hyperparameters/text_summary")[0].tensor_proto.string_val[0].decode()
+    assert "| gamma | 0.95 |" in text
+    assert any(tag.startswith("_hparams_/") for tag in tags["tensors"])
+    # Pictures after episode 1 (and every 10th): the trajectory, and the map's units for CAQ.
+    images = {"pictures/trajectory"} | ({"pictures/map_units"} if algo == "caq" else set())
+    assert images <= set(tags["images"]), tags["images"]
+    picture = events.Images("pictures/trajectory")[0]
+    assert picture.step == 250 and picture.width > 100 and picture.height > 100
+
+
+@pytest.mark.parametrize("algo", ["caq", "dqn"])
+def test_callbacks_from_python(tmp_path, algo):
+    env_id = "WallFollowing-v0" if algo == "caq" else "WallFollowingDiscrete-v0"
+    import wallfollow  # noqa: F401
+
+    env = Monitor(gym.make(env_id), info_keywords=("failures", "collisions", "steer_total_deg"))
+    if algo == "caq":
+        model = ContinuousActionQ("ITPMPolicy", env, seed=0, tensorboard_log=str(tmp_path))
+    else:
+        model = DQN("MlpPolicy", env, seed=0, learning_starts=100, tensorboard_log=str(tmp_path))
+    metrics = EpisodeMetricsCallback()
+    pictures = TrajectoryImageCallback(picture_freq=2, save_dir=tmp_path / "png")
+    model.learn(750, callback=[metrics, pictures])
+    assert [row["timesteps"] for row in metrics.episodes] == [250, 500, 750]
+    assert all(row["length"] == 250 for row in metrics.episodes)
+    for row in metrics.episodes:
+        assert {"reward", "failures", "collisions", "steer_deg"} <= set(row)
+        # The paper's reward (section 4): +0.1 for in-lane straight steps, -3 per failure, 0 otherwise.
+        failures, length = row["failures"], row["length"]
+        assert -3.0 * failures - 1e-6 <= row["reward"] <= 0.1 * (length - failures) - 3.0 * failures + 1e-6
+    if algo == "caq":
+        assert sum(row["units_created"] for row in metrics.episodes) == metrics.episodes[-1]["map_units"] > 0
+    # Episodes 1 and 2 drawn (1, then every 2nd), as files too.
+    assert pictures.last_episode_drawn == 2
+    names = sorted(path.name for path in pictures.saved_files)
+    expected = ["trajectory_0001.png", "trajectory_0002.png"]
+    if algo == "caq":
+        expected += ["map_units_0001.png", "map_units_0002.png"]
+    assert names == sorted(expected)
+    image = pictures.last_images["trajectory"]
+    assert image.dtype == np.uint8 and image.ndim == 3 and image.shape[2] == 3
+    runs = _run_dirs(tmp_path)
+    assert len(runs) == 1
+    assert "pictures/trajectory" in _events(next(iter(runs.values()))).Tags()["images"]
+
+
+def test_units_points_groups_the_path_by_the_nearest_unit():
+    units = np.array([[0.0, 0.0], [1.0, 1.0]])
+    observations = np.array([[0.1, 0.0], [0.9, 1.0], [0.2, 0.1], [0.6, 0.7]])
+    xy = np.arange(8.0).reshape(4, 2)
+    groups = units_points(xy, observations, units)
+    colors = unit_colors(2)
+    assert len(groups) == 2
+    np.testing.assert_array_equal(groups[0][0], xy[[0, 2]])
+    np.testing.assert_array_equal(groups[1][0], xy[[1, 3]])
+    assert [color for _, color in groups] == colors
+    assert len(set(unit_colors(50))) == 50
+    assert units_points(xy, observations, np.zeros((0, 2))) == []
+
+
+@pytest.mark.parametrize("bad", [0, -3, 2.5, True, "10"])
+def test_picture_freq_must_be_a_positive_int(bad):
+    with pytest.raises(ValueError, match="picture_freq must be a positive number of episodes"):
+        TrajectoryImageCallback(picture_freq=bad)
+
+
+def test_env_index_beyond_the_vecenv_is_named(tmp_path):
+    import wallfollow  # noqa: F401
+
+    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v0", seed=0)
+    with pytest.raises(ValueError, match="env_index=3 but the training VecEnv has 1 env"):
+        model.learn(10, callback=TrajectoryImageCallback(env_index=3))
+
+
+def test_without_tensorboard_the_callbacks_warn_and_keep_records():
+    import wallfollow  # noqa: F401
+
+    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v0", seed=0)
+    metrics, pictures = EpisodeMetricsCallback(), TrajectoryImageCallback(picture_freq=1)
+    with pytest.warns(UserWarning, match="no TensorBoard output"):
+        model.learn(250, callback=[metrics, pictures])
+    assert len(metrics.episodes) == 1
+    assert set(pictures.last_images) == {"trajectory", "map_units"}
