@@ -51,14 +51,16 @@ def zoo_runs(tmp_path_factory) -> tuple[Path, dict[str, Path]]:
     root = tmp / "runs"
     for algo, env_id in (("caq", "WallFollowing-v0"), ("dqn", "WallFollowingDiscrete-v0")):
         main(
-            ["train", "--algo", algo, "--env", env_id, "-n", "600", "--seed", "1", "--eval-freq", "-1"]
-            + ["-f", str(tmp / "logs"), "-tb", str(root)]
+            [
+                *("train", "--algo", algo, "--env", env_id, "-n", "600", "--seed", "1", "--eval-freq", "-1"),
+                *("-f", str(tmp / "logs"), "-tb", str(root)),
+            ]
         )
     return root, _run_dirs(root)
 
 
 def test_caq_and_baseline_land_under_one_log_dir(zoo_runs):
-    root, runs = zoo_runs
+    _root, runs = zoo_runs
     assert len(runs) == 2, runs
     envs = sorted(name.split("/")[0] for name in runs)
     assert envs == ["WallFollowing-v0", "WallFollowingDiscrete-v0"]
