@@ -1,0 +1,122 @@
+"""The main job (``make demo`` = ``python -m sb3_cq.demo``), end to end, and its pieces."""
+
+from __future__ import annotations
+
+import re
+import subprocess
+import sys
+from pathlib import Path
+
+import gymnasium as gym
+import imageio.v3 as iio
+import numpy as np
+import pytest
+
+from sb3_cq.demo import EpisodeSeeds, run_reflex
+
+
+def _demo(tmp_path: Path, *args: str, timeout: float = 120.0) -> subprocess.CompletedProcess[str]:
+    return subprocess.run(
+        [sys.executable, "-m", "sb3_cq.demo", *args],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=timeout,
+        check=False,
+    )
+
+
+@pytest.fixture(scope="module")
+def demo_run(tmp_path_factory):
+    """The demo with 1,500 steps (6 episodes: one table row), seed 3, in a fresh folder."""
+    tmp = tmp_path_factory.mktemp("demo")
+    result = _demo(tmp, "--steps", "1500", "--seed", "3", "--output", "out", "--tensorboard-log", "tb")
+    assert result.returncode == 0, result.stderr[-3000:]
+    return tmp, result.stdout
+
+
+def test_demo_prints_a_table_beside_the_reflex_robot(demo_run):
+    _, out = demo_run
+    assert "same seeds for both" in out
+    rows = [line for line in out.splitlines() if re.match(r"^\s*\d+-\d+\s+\d+ \|", line)]
+    assert len(rows) == 1, out  # episodes 1-5; the 6th is not a full block
+    learner, reflex = rows[0].split("|")[1:]
+    assert rows[0].lstrip().startswith("1-5") and rows[0].split()[1] == "1250"
+    # The reflex column is the reflex-only robot on the demo's seeds 3..7.
+    expected = run_reflex(5, seed=3)
+    failures, reward, steer, collisions = (float(value) for value in reflex.split())
+    assert failures == pytest.approx(np.mean([row["failures"] for row in expected]), abs=0.051)
+    assert reward == pytest.approx(np.mean([row["reward"] for row in expected]), abs=0.051)
+    assert steer == pytest.approx(np.mean([row["steer_deg"] for row in expected]), abs=0.51)
+    assert collisions == pytest.approx(np.mean([row["collisions"] for row in expected]), abs=0.051)
+    units_new, map_units = (int(value) for value in learner.split()[4:6])
+    assert 0 < units_new <= map_units
+
+
+def test_demo_writes_model_png_and_tensorboard_and_says_where(demo_run):
+    tmp, out = demo_run
+    model_file = tmp / "out" / "caq_wallfollowing.zip"
+    assert f"model:       {Path('out') / 'caq_wallfollowing.zip'}" in out
+    assert "open it with: tensorboard --logdir tb" in out
+    assert re.search(r"1500 steps, 6 episodes in [\d.]+ s", out)
+    from sb3_cq import ContinuousActionQ
+
+    model = ContinuousActionQ.load(model_file)
+    action, _ = model.predict(np.full(16, 0.5, dtype=np.float32), deterministic=True)
+    assert action.shape == (1,) and -1.0 <= float(action[0]) <= 1.0
+    for name in ("last_trajectory.png", "last_map_units.png"):
+        image = iio.imread(tmp / "out" / name)
+        assert image.ndim == 3 and image.shape[2] in (3, 4) and image.shape[0] > 100
+        assert image.std() > 0, f"{name} is blank"
+    assert "(episode 5)" in out  # pictures after episode 1 and every 5th
+    assert list((tmp / "tb").rglob("events.out.tfevents.*"))
+
+
+def test_default_demo_is_well_under_a_minute(tmp_path):
+    """Exactly what ``make demo`` runs: 10,000 steps, outputs under demo_output/ and runs/."""
+    result = _demo(tmp_path, "--no-progress", timeout=60.0)
+    assert result.returncode == 0, result.stderr[-3000:]
+    seconds = float(re.search(r"10000 steps, 40 episodes in ([\d.]+) s", result.stdout).group(1))
+    assert seconds < 30.0
+    assert (tmp_path / "demo_output" / "caq_wallfollowing.zip").is_file()
+    assert (tmp_path / "demo_output" / "last_trajectory.png").is_file()
+    assert list((tmp_path / "runs").rglob("events.out.tfevents.*"))
+    rows = [line for line in result.stdout.splitlines() if re.match(r"^\s*\d+-\d+\s+\d+ \|", line)]
+    assert len(rows) == 8
+
+
+@pytest.mark.parametrize("steps", ["0", "-5"])
+def test_bad_step_count_is_named(tmp_path, steps):
+    result = _demo(tmp_path, "--steps", steps)
+    assert result.returncode == 2
+    assert f"--steps must be a positive number of steps, got {steps}" in result.stderr
+
+
+def test_episode_seeds_give_both_robots_the_same_starts():
+    import wallfollow  # noqa: F401
+
+    first, second = (EpisodeSeeds(gym.make("WallFollowing-v0"), seed=11) for _ in range(2))
+    obs_a, _ = first.reset()
+    obs_b, _ = second.reset()
+    np.testing.assert_array_equal(obs_a, obs_b)
+    # Different actions in episode 1 ...
+    for _ in range(20):
+        first.step(np.array([1.0], dtype=np.float32))
+        second.step(np.array([-1.0], dtype=np.float32))
+    # ... the same start in episode 2, equal to a fresh env reset with seed 12.
+    obs_a, _ = first.reset()
+    obs_b, _ = second.reset()
+    np.testing.assert_array_equal(obs_a, obs_b)
+    fresh, _ = gym.make("WallFollowing-v0").reset(seed=12)
+    np.testing.assert_array_equal(obs_a, fresh)
+    # An explicit seed restarts the sequence.
+    again, _ = first.reset(seed=11)
+    start, _ = gym.make("WallFollowing-v0").reset(seed=11)
+    np.testing.assert_array_equal(again, start)
+
+
+def test_reflex_run_is_deterministic_and_complete():
+    rows = run_reflex(2, seed=4)
+    assert rows == run_reflex(2, seed=4)
+    assert all(row["length"] == 250 for row in rows)
+    assert all(row["collisions"] == 0 for row in rows)  # the reflexes are safe (section 4)
