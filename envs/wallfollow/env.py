@@ -1,0 +1,452 @@
+"""The wall-following environment of Millán, Posenato & Dedieu (2002), section 4."""
+
+from __future__ import annotations
+
+import itertools
+import math
+from pathlib import Path
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+from wallfollow.reflex import ACTIONS_DEG, WallFollowingReflex
+from wallfollow.task import (
+    LANE_REWARD,
+    OUT_OF_LANE_REWARD,
+    R_MINUS,
+    R_PLUS,
+    STRAIGHT_DEG,
+    control_step,
+    perceive,
+)
+from wallfollow.world.arena import Arena, load_arena
+from wallfollow.world.geometry import nearest_distance
+from wallfollow.world.grid import N_SECTORS, GridSpec
+from wallfollow.world.robot import N_TACTILE, RobotSpec
+from wallfollow.world.sensors import N_RING, SensorSpec
+
+SENSING_MODES = ("grid", "ideal")
+NOISE_BLOCK = 256  # control steps of sensor noise drawn from np_random at once
+
+
+class WallFollowingEnv(gym.Env):
+    """The simulated wall-following robot of Millán, Posenato & Dedieu, "Continuous-Action Q-Learning",
+    Machine Learning 49 (2002), section 4: a Nomad-200-like robot that must follow the walls of a room.
+
+    ## Description
+
+    A disc-shaped synchro-drive robot moves at constant speed; each control step the agent picks a
+    steering angle. Its input is derived from a robot-centred local occupancy grid (33 × 33 cells of
+    15 cm) integrated over time from 16 sonars and 16 infrared sensors, split into 16 sectors. It must
+    move as straight as possible while staying in the lane r− = 0.5 m < r < r+ = 1.1 m, r being the
+    perceived distance to the nearest obstacle. Following the paper, the robot runs clockwise around
+    the room (the wall on its left). Choices the paper leaves open follow ``environment.md`` and are
+    stated with every argument below.
+
+    ## Action Space
+
+    ``continuous=True``: ``Box(-1, 1, (1,), float32)``, mapped linearly to −``max_steer_deg``..+``max_steer_deg``
+    (−30°..+30°); + is a right (clockwise) turn. ``continuous=False``: ``Discrete(5)``, the paper's actions
+    −30°, −15°, 0°, +15°, +30° (index 0 = totally left … 4 = totally right). An action outside the space,
+    of the wrong shape or NaN raises ``ValueError``: nothing is clipped.
+
+    ## Observation Space
+
+    ``Box(0, 1, (16,), float32)``: d_i = 1 / (1 + dist_i) for the 16 sectors of 22.5°, sector 0 centred
+    straight ahead, numbered counter-clockwise (4 = left, 8 = behind, 12 = right). dist_i [m] is the
+    distance from the robot's centre to the nearest occupied grid cell of sector i, or, with none, to
+    the grid's edge in the sector's direction (so d_i lies in about [0.22, 0.8]). With ``sensing="ideal"``
+    dist_i is the exact distance to the nearest wall point in the sector, capped at the grid's half
+    width (2.475 m), without sensors or grid.
+
+    | index | sector centre (from heading, counter-clockwise) | unit |
+    |-------|---------------------------------------------------|------|
+    | i     | i × 22.5°                                         | d_i = 1/(1 + dist_i), dist_i [m] |
+
+    ## Rewards
+
+    The paper's z, after each action a, from a and the next situation: +0.1 if r− < r < r+ and
+    |a| ≤ 5°; −3.0 if r ≤ r− or r ≥ r+ (a failure); 0 otherwise, with r = min_i dist_i (the perceived
+    distance).
+
+    ## Failures, collisions, back-off
+
+    When an action takes the robot out of the lane (paper: "it stops, moves back to return inside,
+    receives the punishment, and invokes the reflexes"), the step is a failure: the robot backs up to
+    its position before the move and senses again there. It keeps the heading it turned to (a
+    synchro-drive robot backs up along its track; restoring the old heading too would give the reflex
+    the same observation again, and the same failing action). A move that would make the body overlap
+    an obstacle stops at contact, fires the tactile sensor facing it (``env.tactile``, 20 switches of
+    18°), marks the contact in the grid, and counts as a collision.
+
+    ## Starting State
+
+    ``reset(seed=...)`` puts the robot at a random point along a random wall or obstacle edge, at a
+    random distance in [r− + ``start_margin``, r+ − ``start_margin``] from it (and that far from
+    everything else), heading along it with the wall on the followed side. The grid starts unknown and
+    integrates ``warmup_scans`` scans taken standing still. Everything random (start, sensor noise)
+    comes from the env's own ``np_random``.
+
+    ## Episode End
+
+    The task has no end: never terminated. The registered ids truncate after 250 steps (TimeLimit), the
+    paper's episode length.
+
+    ## Info
+
+    At every step: ``failure`` (bool), ``collision`` (bool), ``steer_deg`` (float, the commanded steering
+    [deg]), ``distance`` (perceived r [m]) and ``true_distance`` (the geometric distance from the centre to
+    the nearest obstacle [m]) of the situation the action led to, ``reflex_action`` (the reflex's action
+    for the returned observation), the episode totals ``failures`` (int), ``collisions`` (int),
+    ``steer_total_deg`` (float, sum of |a| [deg]), and ``pose`` (x [m], y [m], heading [rad]) after any
+    back-off. ``reset`` returns the same keys with zero totals.
+
+    ## Arguments
+
+    :param arena: a shipped arena name (``"room"``, ``"furnished"``) or a path to an arena JSON file
+        (see ``wallfollow.world.arena``)
+    :param continuous: Box steering (True) or the paper's 5 discrete actions (False)
+    :param sensing: ``"grid"`` (noisy sonar + infrared, occupancy grid; the paper) or ``"ideal"`` (exact
+        sector distances by ray casting: for ablations, fast tests, and as an upper bound)
+    :param follow_side: ``"left"`` (clockwise around the room, as in the paper) or ``"right"``
+    :param max_steer_deg: the steering of Box action ±1 [deg]; the paper's largest action, 30°
+    :param r_minus: r−, the lane's inner edge [m] (paper: 0.5)
+    :param r_plus: r+, the lane's outer edge [m] (paper: 1.1)
+    :param lane_reward: z inside the lane with a straight action (paper: 0.1)
+    :param out_of_lane_reward: z out of the lane (paper: −3.0)
+    :param straight_deg: |a| up to this counts as straight [deg] (paper: 5)
+    :param robot_radius: body radius [m]; the Nomad 200 is 45–53 cm across
+    :param speed: forward speed [m/s]; the Nomad 200 reaches 0.5–0.6 m/s, 0.25 m/s keeps one step
+        (12.5 cm) small against the 60 cm lane
+    :param control_period: one control step [s]; the Nomad 200 steers at 60°/s, so 30° needs 0.5 s
+    :param sensor_noise: sonar/infrared noise and specular misses on (True) or exact readings (False)
+    :param sonar_noise: σ of the sonar range noise, relative (1 %)
+    :param sonar_beam_width_deg: the sonar cone [deg] (Polaroid 6500: 25°)
+    :param sonar_max_range: sonar range from the rim [m] (Polaroid: 6.5 m; min 0.15 m)
+    :param sonar_specular_angle_deg: echoes off surfaces hit beyond this angle from their normal may be
+        lost [deg]
+    :param sonar_specular_prob: the probability that such an echo is lost (a max-range reading)
+    :param ir_max_range: infrared range from the rim [m] (Nomad 200: about 0.6 m)
+    :param ir_noise: σ of the infrared range noise [m]
+    :param grid_size: cells per grid side (paper: 33)
+    :param grid_cell: grid cell side [m] (paper: 0.15)
+    :param warmup_scans: scans integrated standing still at reset, so the first grid is not empty
+    :param start_margin: start at least this far inside the lane's edges [m]
+    :param render_mode: None, ``"rgb_array"`` (top view, H × W × 3 uint8) or ``"human"`` (a window);
+        both need the ``render`` extra (pygame)
+
+    ## Version History
+
+    * v0: initial version.
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 8}
+
+    def __init__(
+        self,
+        arena: str | Path = "room",
+        continuous: bool = True,
+        sensing: str = "grid",
+        follow_side: str = "left",
+        max_steer_deg: float = 30.0,
+        r_minus: float = R_MINUS,
+        r_plus: float = R_PLUS,
+        lane_reward: float = LANE_REWARD,
+        out_of_lane_reward: float = OUT_OF_LANE_REWARD,
+        straight_deg: float = STRAIGHT_DEG,
+        robot_radius: float = 0.25,
+        speed: float = 0.25,
+        control_period: float = 0.5,
+        sensor_noise: bool = True,
+        sonar_noise: float = 0.01,
+        sonar_beam_width_deg: float = 25.0,
+        sonar_max_range: float = 6.5,
+        sonar_specular_angle_deg: float = 60.0,
+        sonar_specular_prob: float = 0.5,
+        ir_max_range: float = 0.6,
+        ir_noise: float = 0.01,
+        grid_size: int = 33,
+        grid_cell: float = 0.15,
+        warmup_scans: int = 3,
+        start_margin: float = 0.15,
+        render_mode: str | None = None,
+    ) -> None:
+        if sensing not in SENSING_MODES:
+            raise ValueError(f"sensing must be one of {SENSING_MODES}, got {sensing!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}"
+            )
+        for name, value in (
+            ("max_steer_deg", max_steer_deg),
+            ("r_minus", r_minus),
+            ("r_plus", r_plus),
+            ("straight_deg", straight_deg),
+        ):
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, int | float)
+                or not math.isfinite(value)
+                or value <= 0
+            ):
+                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        if not r_minus < r_plus:
+            raise ValueError(f"the lane needs r_minus < r_plus, got {r_minus} and {r_plus}")
+        if not isinstance(warmup_scans, int) or warmup_scans < 0:
+            raise ValueError(f"warmup_scans must be an int >= 0, got {warmup_scans!r}")
+        if not (math.isfinite(start_margin) and 0 <= start_margin < (r_plus - r_minus) / 2):
+            raise ValueError(f"start_margin must be in [0, (r_plus - r_minus) / 2), got {start_margin!r}")
+        self.robot = RobotSpec(radius=robot_radius, speed=speed, control_period=control_period)
+        self.sensors = SensorSpec(
+            noise=bool(sensor_noise),
+            sonar_noise=sonar_noise,
+            sonar_beam_width_deg=sonar_beam_width_deg,
+            sonar_max_range=sonar_max_range,
+            sonar_specular_angle_deg=sonar_specular_angle_deg,
+            sonar_specular_prob=sonar_specular_prob,
+            ir_max_range=ir_max_range,
+            ir_noise=ir_noise,
+        )
+        self.grid_spec = GridSpec(size=grid_size, cell=grid_cell)
+        self.reflex = WallFollowingReflex(
+            continuous=continuous, follow_side=follow_side, max_steer_deg=max_steer_deg
+        )
+        self.arena: Arena = load_arena(arena, robot_radius=robot_radius, clearance=r_minus + start_margin)
+        self.arena_name = str(arena)
+        self.continuous = bool(continuous)
+        self.sensing = sensing
+        self.follow_side = follow_side
+        self.max_steer_deg = float(max_steer_deg)
+        self.r_minus = float(r_minus)
+        self.r_plus = float(r_plus)
+        self.straight_deg = float(straight_deg)
+        self.lane_reward = float(lane_reward)
+        self.out_of_lane_reward = float(out_of_lane_reward)
+        self.warmup_scans = int(warmup_scans)
+        self.start_margin = float(start_margin)
+        self.render_mode = render_mode
+
+        if self.continuous:
+            self.action_space = spaces.Box(-1.0, 1.0, shape=(1,), dtype=np.float32)
+        else:
+            self.action_space = spaces.Discrete(len(ACTIONS_DEG))
+        self.observation_space = spaces.Box(0.0, 1.0, shape=(N_SECTORS,), dtype=np.float32)
+
+        # constant arrays for the kernels
+        self._segs = self.arena.segments
+        self._sense_params = self.sensors.kernel_params(self.robot.radius)
+        self._grid_params = self.grid_spec.kernel_params()
+        self._off = self.grid_spec.offsets()
+        self._task = np.array(
+            [self.r_minus, self.r_plus, self.lane_reward, self.out_of_lane_reward, self.straight_deg],
+            dtype=np.float64,
+        )
+        self._ideal_range = self.grid_spec.half_extent
+        self._use_grid = sensing == "grid"
+        self._start_edges = self._start_edge_table()
+        # state
+        n = self.grid_spec.size
+        self.pose = np.zeros(3, dtype=np.float64)  # x [m], y [m], heading [rad]
+        self.grid = np.zeros((n, n), dtype=np.float64)  # log-odds, [i along x, j along y]
+        self.grid_origin = np.zeros(2, dtype=np.int64)  # world index of the centre cell
+        self._scratch = np.zeros((n, n), dtype=np.float64)
+        self.sonar = np.zeros(N_RING, dtype=np.float64)  # [m] from the centre
+        self.infrared = np.zeros(N_RING, dtype=np.float64)  # [m] from the centre
+        self.sector_distances = np.zeros(N_SECTORS, dtype=np.float64)  # dist_i [m]
+        self.tactile = np.zeros(N_TACTILE, dtype=np.bool_)
+        self._normal = np.zeros((NOISE_BLOCK, 2, 2 * N_RING))
+        self._uniform = np.zeros((NOISE_BLOCK, 2, N_RING))
+        self._noise_i = NOISE_BLOCK
+        self.failures = 0
+        self.collisions = 0
+        self.steer_total_deg = 0.0
+        self._obs = np.zeros(N_SECTORS, dtype=np.float32)
+        self._renderer = None
+        self._window = None
+        self._clock = None
+
+    # ---------------------------------------------------------------------------------------------------
+    def _start_edge_table(self) -> np.ndarray:
+        """Per edge: ax, ay, ex, ey (unit direction along which the followed wall is on the correct side),
+        nx, ny (unit normal into free space), length."""
+        rows = []
+        side = 1.0 if self.follow_side == "left" else -1.0
+        for k, poly in enumerate(self.arena.polygons):
+            inward = 1.0 if k == 0 else -1.0  # walls (counter-clockwise): free space on the left of each edge
+            for (ax, ay), (bx, by) in itertools.pairwise(poly):
+                ex, ey = bx - ax, by - ay
+                length = math.hypot(ex, ey)
+                ux, uy = ex / length, ey / length
+                nx, ny = -uy * inward, ux * inward
+                # heading h with the wall (at −n) on the left: left of h = −n  →  h = (−ny, nx)
+                hx, hy = -ny * side, nx * side
+                rows.append((ax, ay, ux, uy, nx, ny, length, hx, hy))
+        return np.asarray(rows, dtype=np.float64)
+
+    def _sample_start(self) -> None:
+        table = self._start_edges
+        lengths = table[:, 6]
+        lo = self.r_minus + self.start_margin
+        hi = self.r_plus - self.start_margin
+        for _ in range(10_000):
+            k = int(self.np_random.choice(len(table), p=lengths / lengths.sum()))
+            ax, ay, ux, uy, nx, ny, length, hx, hy = table[k]
+            t = self.np_random.uniform(0.0, length)
+            d = self.np_random.uniform(lo, hi)
+            x, y = ax + t * ux + d * nx, ay + t * uy + d * ny
+            clearance = nearest_distance(x, y, self._segs)
+            if clearance >= lo - 1e-9 and abs(clearance - d) < 1e-6 and bool(self.arena.is_free(x, y)):
+                self.pose[:] = (x, y, math.atan2(hy, hx))
+                return
+        raise RuntimeError(
+            f"arena {self.arena.source}: found no start pose {lo:.2f}..{hi:.2f} m from a wall in 10000 tries"
+        )
+
+    def _draw_noise(self) -> tuple[np.ndarray, np.ndarray]:
+        if self._noise_i >= NOISE_BLOCK:
+            self._normal = self.np_random.standard_normal(self._normal.shape)
+            self._uniform = self.np_random.random(self._uniform.shape)
+            self._noise_i = 0
+        i = self._noise_i
+        self._noise_i += 1
+        return self._normal[i], self._uniform[i]
+
+    def _perceive(self) -> None:
+        normal, uniform = self._draw_noise() if self._use_grid else (self._normal[0], self._uniform[0])
+        perceive(
+            self.pose[0], self.pose[1], self.pose[2], self._segs, self._use_grid, self.robot.radius,
+            self.grid, self.grid_origin, self._scratch, self._sense_params, self._grid_params, *self._off,
+            normal[0], uniform[0], self.sonar, self.infrared, self.sector_distances, self._ideal_range,
+        )  # fmt: skip
+
+    def _observation(self) -> np.ndarray:
+        # d_i = 1 / (1 + dist_i) (paper, section 4)
+        return (1.0 / (1.0 + self.sector_distances)).astype(np.float32)
+
+    def _steer_deg(self, action: Any) -> float:
+        """The commanded steering [deg] of a valid action; ValueError naming what was expected otherwise."""
+        if self.continuous:
+            a = np.asarray(action)
+            if a.shape != (1,):
+                raise ValueError(
+                    f"expected an action of shape (1,) in Box(-1, 1, (1,), float32), got shape {a.shape}: {action!r}"
+                )
+            if a.dtype.kind not in "fiu":
+                raise ValueError(f"expected a numeric action in [-1, 1], got dtype {a.dtype}: {action!r}")
+            v = float(a[0])
+            if math.isnan(v):
+                raise ValueError("expected an action in [-1, 1], got NaN")
+            if not -1.0 <= v <= 1.0:
+                raise ValueError(
+                    f"expected an action in [-1, 1] (the Box action space), got {v!r}; it is not clipped"
+                )
+            return v * self.max_steer_deg
+        a = np.asarray(action)
+        if a.shape != () or a.dtype.kind not in "iu":
+            raise ValueError(
+                f"expected an integer action in Discrete(5) (0..4 = -30, -15, 0, +15, +30 deg), got {action!r}"
+            )
+        idx = int(a)
+        if not 0 <= idx < len(ACTIONS_DEG):
+            raise ValueError(f"expected an action in Discrete(5), i.e. 0..4, got {idx}")
+        return ACTIONS_DEG[idx]
+
+    def _info(
+        self, failure: bool, collision: bool, steer: float, r: float, true_d: float, obs: np.ndarray
+    ) -> dict:
+        return {
+            "failure": failure,
+            "collision": collision,
+            "steer_deg": steer,
+            "distance": r,
+            "true_distance": true_d,
+            "reflex_action": self.reflex(obs),
+            "failures": self.failures,
+            "collisions": self.collisions,
+            "steer_total_deg": self.steer_total_deg,
+            "pose": (float(self.pose[0]), float(self.pose[1]), float(self.pose[2])),
+        }
+
+    # ---------------------------------------------------------------------------------------------------
+    def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
+        super().reset(seed=seed)
+        self._noise_i = NOISE_BLOCK  # fresh noise from the (re)seeded generator
+        self._sample_start()
+        self.grid[:] = 0.0
+        h = self.grid_spec.cell
+        self.grid_origin[:] = (math.floor(self.pose[0] / h), math.floor(self.pose[1] / h))
+        self.tactile[:] = False
+        for _ in range(max(1, self.warmup_scans) if self._use_grid else 1):
+            self._perceive()
+        self.failures = 0
+        self.collisions = 0
+        self.steer_total_deg = 0.0
+        obs = self._observation()
+        r = float(self.sector_distances.min())
+        true_d = float(nearest_distance(self.pose[0], self.pose[1], self._segs))
+        if self.render_mode == "human":
+            self.render()
+        return obs, self._info(False, False, 0.0, r, true_d, obs)
+
+    def step(self, action: Any):
+        steer = self._steer_deg(action)
+        if self._use_grid:
+            normal, uniform = self._draw_noise()
+        else:
+            normal, uniform = self._normal[0], self._uniform[0]
+        z, failure, collided, r, true_d = control_step(
+            self.pose, steer, self._segs, self.robot.step_length, self.robot.radius, self._use_grid,
+            self.grid, self.grid_origin, self._scratch, self._sense_params, self._grid_params, *self._off,
+            normal, uniform, self.sonar, self.infrared, self.sector_distances, self.tactile,
+            self._ideal_range, self._task,
+        )  # fmt: skip
+        failure = bool(failure)
+        collided = bool(collided)
+        self.failures += failure
+        self.collisions += collided
+        self.steer_total_deg += abs(steer)
+        obs = self._observation()
+        info = self._info(failure, collided, float(steer), float(r), float(true_d), obs)
+        if self.render_mode == "human":
+            self.render()
+        return obs, float(z), False, False, info
+
+    # ---------------------------------------------------------------------------------------------------
+    def draw(self, paths: list[np.ndarray] | None = None, points: list | None = None) -> np.ndarray:
+        """The top view (walls, obstacles, lane band, robot, sonar returns, grid inset) as (H, W, 3) uint8,
+        with extra polylines ``paths`` ((N, 2) arrays [m]) and coloured point sets ``points``
+        (list of ((N, 2) array [m], (r, g, b))). Needs the ``render`` extra (pygame)."""
+        from wallfollow.rendering import TopView
+
+        if self._renderer is None:
+            self._renderer = TopView(self.arena, r_minus=self.r_minus, r_plus=self.r_plus)
+        return self._renderer.draw(self, paths=paths, points=points)
+
+    def render(self):
+        if self.render_mode is None:
+            gym.logger.warn("render() called without a render_mode; pass render_mode='rgb_array' or 'human'")
+            return None
+        frame = self.draw()
+        if self.render_mode == "rgb_array":
+            return frame
+        from wallfollow.rendering import show_frame
+
+        self._window, self._clock = show_frame(frame, self._window, self._clock, self.metadata["render_fps"])
+        return None
+
+    def close(self) -> None:
+        if self._window is not None:
+            from wallfollow.rendering import close_window
+
+            close_window()
+            self._window = None
+            self._clock = None
+
+    def __getstate__(self) -> dict:
+        state = self.__dict__.copy()
+        state["_renderer"] = None
+        state["_window"] = None
+        state["_clock"] = None
+        return state

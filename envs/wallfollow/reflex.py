@@ -1,0 +1,217 @@
+"""The built-in reflexes of the wall-following robot (paper, section 4, after Matarić 1992).
+
+Two reactive behaviours, as a pure function of the 16 inputs d_i = 1 / (1 + dist_i):
+
+- **avoid-obstacle**: something close ahead (sectors 15, 0, 1 nearer than ``avoid_distance``) → turn
+  hard away from the followed side (+30° when following the left wall).
+- **track-boundary**: with r = min_i dist_i, turn away from the nearest obstacle when r nears r−
+  (within ``near_distance``; hard when within ``hard_near_distance``), towards the followed side when
+  r nears r+ (beyond ``far_distance``; hard beyond ``hard_far_distance``); in the lane's middle, turn
+  15° to undo a heading that converges on (nearest sector ahead of the side) or diverges from (behind
+  it) the wall, else go straight.
+
+Bang-bang by design (environment.md, note 13): safe, but jerky and inefficient. The result is one of
+the paper's M = 5 actions −30°, −15°, 0°, +15°, +30° (+ = right turn), returned in the env's own action
+space: for a Box env the float32 action ``steer / 30°`` (shape (1,), or (n, 1) for a batch), for a
+Discrete env the action index 0..4 (an int, or an int64 array (n,) for a batch).
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+N_SECTORS = 16
+ACTIONS_DEG = (-30.0, -15.0, 0.0, 15.0, 30.0)  # the paper's M = 5 actions, left to right
+FOLLOW_SIDES = {"left": 1, "right": -1}
+
+
+@njit(cache=True)
+def reflex_index(
+    d: np.ndarray,
+    side: int,
+    avoid_distance: float,
+    hard_near_distance: float,
+    near_distance: float,
+    far_distance: float,
+    hard_far_distance: float,
+) -> int:
+    """The reflex's discrete action index (0 = −30° … 4 = +30°) for one observation d (16,).
+
+    ``side`` is +1 when following the left wall, −1 for the right wall (sectors mirrored).
+    """
+    dist = np.empty(N_SECTORS)
+    for s in range(N_SECTORS):
+        # mirror the sectors for right-wall following: then "left" below always means the followed side
+        ds = d[s if side > 0 else (N_SECTORS - s) % N_SECTORS]
+        dist[s] = 1.0 / max(ds, 1e-6) - 1.0  # [m] d = 1 / (1 + dist)
+    k = 0
+    for s in range(1, N_SECTORS):
+        if dist[s] < dist[k]:
+            k = s
+    r = dist[k]
+    front = min(dist[15], min(dist[0], dist[1]))
+    away = 4  # +30°: away from the followed side
+    toward = 0  # −30°: towards it
+    if front < avoid_distance:  # avoid-obstacle
+        idx = away
+    elif r < near_distance:  # track-boundary: too close
+        hard = r < hard_near_distance
+        if 9 <= k <= 15:  # the nearest obstacle is on the other side: turn towards the followed side
+            idx = toward if hard else 1
+        else:
+            idx = away if hard else 3
+    elif r > far_distance:  # track-boundary: too far
+        idx = toward if r > hard_far_distance else 1
+    elif 1 <= k <= 3:  # converging on the wall
+        idx = 3
+    elif 5 <= k <= 7:  # diverging from it
+        idx = 1
+    else:
+        idx = 2
+    if side < 0:
+        idx = 4 - idx  # mirror left and right turns
+    return idx
+
+
+@njit(cache=True)
+def reflex_indices(
+    d: np.ndarray,
+    side: int,
+    avoid_distance: float,
+    hard_near_distance: float,
+    near_distance: float,
+    far_distance: float,
+    hard_far_distance: float,
+) -> np.ndarray:
+    """``reflex_index`` for every row of a batch (n, 16)."""
+    out = np.empty(d.shape[0], dtype=np.int64)
+    for i in range(d.shape[0]):
+        out[i] = reflex_index(
+            d[i], side, avoid_distance, hard_near_distance, near_distance, far_distance, hard_far_distance
+        )
+    return out
+
+
+class WallFollowingReflex:
+    """The paper's built-in reflexes (section 4): avoid-obstacle and track-boundary, after Matarić (1992).
+
+    A picklable callable from an observation (16,) or a batch (n, 16) to an action of the env's own
+    action space; ``type(reflex)(**reflex.get_params())`` rebuilds an equal reflex.
+
+    :param continuous: return Box actions (float32 ``steer / max_steer_deg``) instead of Discrete indices
+    :param follow_side: ``"left"`` (the paper's clockwise run around the room) or ``"right"``
+    :param max_steer_deg: the steering [deg] of the Box action 1.0 (the env's ``max_steer_deg``)
+    :param avoid_distance: avoid-obstacle fires when an obstacle ahead is nearer than this [m]
+    :param hard_near_distance: r below this turns away by 30° [m]
+    :param near_distance: r below this turns away by 15° [m] (r− = 0.5 m)
+    :param far_distance: r above this turns towards the wall by 15° [m] (r+ = 1.1 m)
+    :param hard_far_distance: r above this turns towards the wall by 30° [m]
+    """
+
+    def __init__(
+        self,
+        continuous: bool = True,
+        follow_side: str = "left",
+        max_steer_deg: float = 30.0,
+        avoid_distance: float = 1.0,
+        hard_near_distance: float = 0.58,
+        near_distance: float = 0.68,
+        far_distance: float = 0.92,
+        hard_far_distance: float = 1.02,
+    ) -> None:
+        if follow_side not in FOLLOW_SIDES:
+            raise ValueError(f"follow_side must be one of {sorted(FOLLOW_SIDES)}, got {follow_side!r}")
+        values = {
+            "max_steer_deg": max_steer_deg,
+            "avoid_distance": avoid_distance,
+            "hard_near_distance": hard_near_distance,
+            "near_distance": near_distance,
+            "far_distance": far_distance,
+            "hard_far_distance": hard_far_distance,
+        }
+        for name, value in values.items():
+            if (
+                isinstance(value, bool)
+                or not isinstance(value, int | float)
+                or not math.isfinite(value)
+                or value <= 0
+            ):
+                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        if not hard_near_distance <= near_distance < far_distance <= hard_far_distance:
+            raise ValueError(
+                "need hard_near_distance <= near_distance < far_distance <= hard_far_distance, got "
+                f"{hard_near_distance}, {near_distance}, {far_distance}, {hard_far_distance}"
+            )
+        self.continuous = bool(continuous)
+        self.follow_side = follow_side
+        self.max_steer_deg = float(max_steer_deg)
+        self.avoid_distance = float(avoid_distance)
+        self.hard_near_distance = float(hard_near_distance)
+        self.near_distance = float(near_distance)
+        self.far_distance = float(far_distance)
+        self.hard_far_distance = float(hard_far_distance)
+        self._box_actions = (np.asarray(ACTIONS_DEG, dtype=np.float64) / self.max_steer_deg).astype(
+            np.float32
+        )
+
+    def get_params(self) -> dict:
+        """The constructor arguments as plain JSON values."""
+        return {
+            "continuous": self.continuous,
+            "follow_side": self.follow_side,
+            "max_steer_deg": self.max_steer_deg,
+            "avoid_distance": self.avoid_distance,
+            "hard_near_distance": self.hard_near_distance,
+            "near_distance": self.near_distance,
+            "far_distance": self.far_distance,
+            "hard_far_distance": self.hard_far_distance,
+        }
+
+    def _args(self) -> tuple:
+        return (
+            FOLLOW_SIDES[self.follow_side],
+            self.avoid_distance,
+            self.hard_near_distance,
+            self.near_distance,
+            self.far_distance,
+            self.hard_far_distance,
+        )
+
+    def index(self, observation: np.ndarray) -> int:
+        """The discrete action index (0..4) for one observation (16,)."""
+        return int(reflex_index(np.asarray(observation, dtype=np.float64), *self._args()))
+
+    def __call__(self, observation: np.ndarray) -> np.ndarray | int:
+        obs = np.asarray(observation, dtype=np.float64)
+        if obs.ndim == 1 and obs.shape[0] == N_SECTORS:
+            idx = reflex_index(obs, *self._args())
+            if self.continuous:
+                return self._box_actions[idx : idx + 1].copy()
+            return int(idx)
+        if obs.ndim == 2 and obs.shape[1] == N_SECTORS:
+            idxs = reflex_indices(np.ascontiguousarray(obs), *self._args())
+            if self.continuous:
+                return self._box_actions[idxs].reshape(-1, 1)
+            return idxs
+        raise ValueError(
+            f"the reflex expects an observation of shape (16,) or a batch (n, 16), got {obs.shape}"
+        )
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is type(self) and other.get_params() == self.get_params()  # type: ignore[attr-defined]
+
+    def __hash__(self) -> int:
+        return hash(tuple(sorted(self.get_params().items())))
+
+    def __repr__(self) -> str:
+        args = ", ".join(f"{k}={v!r}" for k, v in self.get_params().items())
+        return f"{type(self).__name__}({args})"
+
+    def __getstate__(self) -> dict:
+        return self.get_params()
+
+    def __setstate__(self, state: dict) -> None:
+        self.__init__(**state)  # type: ignore[misc]
