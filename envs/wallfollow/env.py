@@ -47,10 +47,11 @@ class WallFollowingEnv(gym.Env):
 
     ## Action Space
 
-    ``continuous=True``: ``Box(-1, 1, (1,), float32)``, mapped linearly to −``max_steer_deg``..+``max_steer_deg``
-    (−30°..+30°); + is a right (clockwise) turn. ``continuous=False``: ``Discrete(5)``, the paper's actions
-    −30°, −15°, 0°, +15°, +30° (index 0 = totally left … 4 = totally right). An action outside the space,
-    of the wrong shape or NaN raises ``ValueError``: nothing is clipped.
+    ``continuous=True``: ``Box(-1, 1, (1,), float32)``, mapped linearly to
+    −``max_steer_deg``..+``max_steer_deg`` (−30°..+30°); + is a right (clockwise) turn.
+    ``continuous=False``: ``Discrete(5)``, the paper's actions −30°, −15°, 0°, +15°, +30° (index 0 =
+    totally left … 4 = totally right). An action outside the space, of the wrong shape or NaN raises
+    ``ValueError``: nothing is clipped.
 
     ## Observation Space
 
@@ -331,7 +332,8 @@ class WallFollowingEnv(gym.Env):
             a = np.asarray(action)
             if a.shape != (1,):
                 raise ValueError(
-                    f"expected an action of shape (1,) in Box(-1, 1, (1,), float32), got shape {a.shape}: {action!r}"
+                    f"expected an action of shape (1,) in Box(-1, 1, (1,), float32), "
+                    f"got shape {a.shape}: {action!r}"
                 )
             if a.dtype.kind not in "fiu":
                 raise ValueError(f"expected a numeric action in [-1, 1], got dtype {a.dtype}: {action!r}")
@@ -346,7 +348,8 @@ class WallFollowingEnv(gym.Env):
         a = np.asarray(action)
         if a.shape != () or a.dtype.kind not in "iu":
             raise ValueError(
-                f"expected an integer action in Discrete(5) (0..4 = -30, -15, 0, +15, +30 deg), got {action!r}"
+                f"expected an integer action in Discrete(5) (0..4 = -30, -15, 0, +15, +30 deg), "
+                f"got {action!r}"
             )
         idx = int(a)
         if not 0 <= idx < len(ACTIONS_DEG):

@@ -141,7 +141,8 @@ def control_step(
         y = y0
         perceive(
             x, y, h, segs, use_grid, radius, grid, origin, scratch, sense_params, grid_params,
-            off_x, off_y, off_r, off_b, normal_noise[1], uniform_noise[1], sonar, infrared, sectors, ideal_range,
+            off_x, off_y, off_r, off_b, normal_noise[1], uniform_noise[1], sonar, infrared, sectors,
+            ideal_range,
         )  # fmt: skip
     pose[0] = x
     pose[1] = y

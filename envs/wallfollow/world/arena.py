@@ -125,7 +125,8 @@ def resolve_arena_path(arena: str | Path) -> Path:
         path = Path(str(resources.files("wallfollow") / "arenas" / f"{arena}.json"))
         if not path.is_file():
             raise ArenaError(
-                f"unknown arena {arena!r}: shipped arenas are {shipped_arenas()}; or pass a path to a JSON file"
+                f"unknown arena {arena!r}: shipped arenas are {shipped_arenas()}; "
+                "or pass a path to a JSON file"
             )
         return path
     path = Path(arena)
@@ -138,7 +139,8 @@ def _polygon(raw, scale: float, what: str, where: str) -> np.ndarray:
     if not isinstance(raw, list) or len(raw) < 4:
         raise ArenaError(
             f"{where}: {what} must be a list of at least 4 [x, y] points (a closed polygon repeats its first "
-            f"point at the end), got {type(raw).__name__} of length {len(raw) if isinstance(raw, list) else '-'}"
+            f"point at the end), got {type(raw).__name__} "
+            f"of length {len(raw) if isinstance(raw, list) else '-'}"
         )
     pts = []
     for i, p in enumerate(raw):
@@ -171,6 +173,28 @@ def _polygon(raw, scale: float, what: str, where: str) -> np.ndarray:
     return points
 
 
+def _obstacle(k: int, ob: object, walls: np.ndarray, scale: float, where: str) -> Obstacle:
+    label = f"obstacle {k}"
+    if not isinstance(ob, dict):
+        raise ArenaError(f"{where}: {label} must be an object with a 'polygon', got {type(ob).__name__}")
+    bad = sorted(set(ob) - OBSTACLE_KEYS)
+    if bad:
+        raise ArenaError(f"{where}: {label}: unknown keys {bad}; allowed keys are {sorted(OBSTACLE_KEYS)}")
+    if "polygon" not in ob:
+        raise ArenaError(f"{where}: {label}: missing key 'polygon'")
+    name = ob.get("name", label)
+    kind = ob.get("kind", "obstacle")
+    if not isinstance(name, str) or not isinstance(kind, str):
+        raise ArenaError(f"{where}: {label}: 'name' and 'kind' must be strings")
+    poly = _polygon(ob["polygon"], scale, f"{label} ({name}) polygon", where)
+    wall_segs = polygon_segments(walls)
+    inside = points_in_polygon(poly[:-1, 0], poly[:-1, 1], walls)
+    for (x, y), ok in zip(poly[:-1], inside, strict=True):
+        if not ok and nearest_distance(float(x), float(y), wall_segs) > 1e-9:
+            raise ArenaError(f"{where}: {label} ({name}) has a corner ({x:g}, {y:g}) [m] outside the walls")
+    return Obstacle(name=name, kind=kind, polygon=poly)
+
+
 def parse_arena(data: object, where: str, robot_radius: float = 0.25, clearance: float = 0.6) -> Arena:
     """Validate a decoded arena file and build the Arena.
 
@@ -190,7 +214,8 @@ def parse_arena(data: object, where: str, robot_radius: float = 0.25, clearance:
     units = data.get("units", "m")
     if not isinstance(units, str):
         raise ArenaError(
-            f"{where}: 'units' must be a string, one of {sorted(UNIT_SCALE)}, got {type(units).__name__} {units!r}"
+            f"{where}: 'units' must be a string, one of {sorted(UNIT_SCALE)}, "
+            f"got {type(units).__name__} {units!r}"
         )
     if units not in UNIT_SCALE:
         raise ArenaError(f"{where}: unknown units {units!r}; use one of {sorted(UNIT_SCALE)}")
@@ -202,31 +227,7 @@ def parse_arena(data: object, where: str, robot_radius: float = 0.25, clearance:
     raw_obstacles = data.get("obstacles", [])
     if not isinstance(raw_obstacles, list):
         raise ArenaError(f"{where}: 'obstacles' must be a list, got {type(raw_obstacles).__name__}")
-    obstacles = []
-    for k, ob in enumerate(raw_obstacles):
-        label = f"obstacle {k}"
-        if not isinstance(ob, dict):
-            raise ArenaError(f"{where}: {label} must be an object with a 'polygon', got {type(ob).__name__}")
-        bad = sorted(set(ob) - OBSTACLE_KEYS)
-        if bad:
-            raise ArenaError(
-                f"{where}: {label}: unknown keys {bad}; allowed keys are {sorted(OBSTACLE_KEYS)}"
-            )
-        if "polygon" not in ob:
-            raise ArenaError(f"{where}: {label}: missing key 'polygon'")
-        name = ob.get("name", label)
-        kind = ob.get("kind", "obstacle")
-        if not isinstance(name, str) or not isinstance(kind, str):
-            raise ArenaError(f"{where}: {label}: 'name' and 'kind' must be strings")
-        poly = _polygon(ob["polygon"], scale, f"{label} ({name}) polygon", where)
-        wall_segs = polygon_segments(walls)
-        inside = points_in_polygon(poly[:-1, 0], poly[:-1, 1], walls)
-        for (x, y), ok in zip(poly[:-1], inside, strict=True):
-            if not ok and nearest_distance(float(x), float(y), wall_segs) > 1e-9:
-                raise ArenaError(
-                    f"{where}: {label} ({name}) has a corner ({x:g}, {y:g}) [m] outside the walls"
-                )
-        obstacles.append(Obstacle(name=name, kind=kind, polygon=poly))
+    obstacles = [_obstacle(k, ob, walls, scale, where) for k, ob in enumerate(raw_obstacles)]
     arena = Arena(
         name=str(data.get("name", Path(where).stem)),
         walls=walls,
@@ -238,7 +239,8 @@ def parse_arena(data: object, where: str, robot_radius: float = 0.25, clearance:
     need = max(robot_radius, clearance)
     if best < need:
         raise ArenaError(
-            f"{where}: no room for the robot: the freest point is {best:.3f} m from the nearest wall or obstacle, "
+            f"{where}: no room for the robot: the freest point is {best:.3f} m "
+            "from the nearest wall or obstacle, "
             f"but at least {need:.3f} m is needed (robot radius {robot_radius} m, clearance {clearance} m)"
         )
     return arena

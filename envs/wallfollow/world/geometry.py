@@ -217,7 +217,7 @@ def wedge_distance(
 
 
 def polygon_segments(points: np.ndarray) -> np.ndarray:
-    """Segments ``(n, 4)`` of a closed polygon given as ``(n + 1, 2)`` points with the last equal to the first."""
+    """Segments ``(n, 4)`` of a closed polygon given as ``(n + 1, 2)`` points, the last equal to the first."""
     return np.concatenate([points[:-1], points[1:]], axis=1).astype(np.float64)
 
 

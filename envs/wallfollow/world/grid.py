@@ -77,7 +77,7 @@ class GridSpec:
         )
 
     def offsets(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Per cell (i along x, j along y): offset x, offset y [m], range [m] and world bearing [rad] from the centre."""
+        """Per cell (i along x, j along y): offset x, y [m], range [m], world bearing [rad] from the centre"""
         c = self.size // 2
         idx = (np.arange(self.size) - c) * self.cell
         ox, oy = np.meshgrid(idx, idx, indexing="ij")
@@ -141,6 +141,20 @@ def _edge_distance(ox: float, oy: float, dx: float, dy: float, half: float) -> f
 
 
 @njit(cache=True)
+def _inverse_model(
+    lv: float, rho: float, reading: float, max_range: float, band: float, l_free: float, l_occ: float
+):
+    """Log-odds of a cell at range rho [m] after one reading [m] of a beam through it (environment.md, 6)."""
+    if reading >= max_range:  # no echo: the beam only clears
+        return lv + l_free if rho < reading else lv
+    if rho < reading - band:
+        return lv + l_free
+    if rho <= reading + band:
+        return lv + l_occ
+    return lv
+
+
+@njit(cache=True)
 def grid_update(
     grid: np.ndarray,
     x: float,
@@ -195,24 +209,9 @@ def grid_update(
             dev = rel - k * RING_STEP
             if dev > math.pi:
                 dev -= two_pi
-            lv = grid[i, j]
-            r_s = sonar[k]
-            if r_s >= sonar_max:
-                if rho < r_s:
-                    lv += l_free
-            elif rho < r_s - band:
-                lv += l_free
-            elif rho <= r_s + band:
-                lv += l_occ
+            lv = _inverse_model(grid[i, j], rho, sonar[k], sonar_max, band, l_free, l_occ)
             if rho * abs(math.sin(dev)) <= ir_lateral and rho <= ir_max + band:
-                r_i = infrared[k]
-                if r_i >= ir_max:
-                    if rho < r_i:
-                        lv += l_free
-                elif rho < r_i - band:
-                    lv += l_free
-                elif rho <= r_i + band:
-                    lv += l_occ
+                lv = _inverse_model(lv, rho, infrared[k], ir_max, band, l_free, l_occ)
             if lv > l_max:
                 lv = l_max
             elif lv < -l_max:

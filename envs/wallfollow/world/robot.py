@@ -52,7 +52,7 @@ class RobotSpec:
 def move(
     x: float, y: float, heading: float, steer: float, step_length: float, radius: float, segs: np.ndarray
 ):
-    """One kinematic step: turn by ``steer`` [rad] (+ = clockwise, a right turn), then drive ``step_length`` [m].
+    """One kinematic step: turn by ``steer`` [rad] (+ = clockwise, a right turn), drive ``step_length`` [m].
 
     Returns ``(x, y, heading, collided, contact_bearing)``: the new pose, whether the drive was blocked,
     and the world bearing [rad] of the contact point (nan without contact).
@@ -78,8 +78,8 @@ def move(
 
 @njit(cache=True)
 def tactile(contact_bearing: float, heading: float, out: np.ndarray) -> None:
-    """Fire the bumper switch (of ``out``'s 20, 18° each, switch 0 centred ahead, counter-clockwise) facing the
-    contact; clear all when ``contact_bearing`` is nan."""
+    """Fire the bumper switch facing the contact (of ``out``'s 20, 18° each, switch 0 centred ahead,
+    counter-clockwise); clear all when ``contact_bearing`` is nan."""
     out[:] = False
     if math.isnan(contact_bearing):
         return

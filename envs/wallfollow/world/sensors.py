@@ -36,7 +36,8 @@ class SensorSpec:
     :param sonar_max_range: farthest measurable range from the rim [m]
     :param sonar_beam_width_deg: full width of the sonar cone [deg]
     :param sonar_noise: standard deviation of the sonar range noise, relative to the range
-    :param sonar_specular_angle_deg: incidence angle from the surface normal beyond which echoes may be lost [deg]
+    :param sonar_specular_angle_deg: incidence angle from the surface normal beyond which echoes may be
+        lost [deg]
     :param sonar_specular_prob: probability that such an echo is lost (a max-range reading)
     :param ir_max_range: farthest infrared range from the rim [m]
     :param ir_noise: standard deviation of the infrared range noise [m]
@@ -71,7 +72,8 @@ class SensorSpec:
             )
         if not 0.0 <= self.sonar_specular_angle_deg <= 90.0:
             raise ValueError(
-                f"SensorSpec.sonar_specular_angle_deg must be in [0, 90], got {self.sonar_specular_angle_deg!r}"
+                "SensorSpec.sonar_specular_angle_deg must be in [0, 90], "
+                f"got {self.sonar_specular_angle_deg!r}"
             )
         if self.sonar_min_range >= self.sonar_max_range:
             raise ValueError("SensorSpec.sonar_min_range must be below sonar_max_range")
