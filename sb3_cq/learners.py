@@ -363,15 +363,19 @@ class TDLearner:
             self._active_idx = keep
 
     # ---------------------------------------------------------------- policy
-    def greedy_actions(self, obs: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    def greedy_actions(
+        self, obs: np.ndarray, require_inside: bool = True
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """
         The greedy action of the nearest unit for each row of obs (n, D), without changing anything.
 
-        :return: (action values (n,), action indices (n,), inside (n,) bool: x was inside the nearest
-            unit's receptive field; where it is not, the caller must use the reflex, as the paper does).
+        :param require_inside: Only act where x is inside the nearest unit's receptive field (else: act
+            wherever the map has a unit).
+        :return: (action values (n,), action indices (n,), inside (n,) bool: a unit acted; where none did
+            (outside every receptive field), the caller must use the reflex, as the paper does).
         """
         idx, dist = self.itpm.nearest_batch(obs)
-        inside = (idx >= 0) & (dist <= self.itpm.receptive_field)
+        inside = (idx >= 0) & (dist <= self.itpm.receptive_field) if require_inside else idx >= 0
         values = np.zeros(len(obs))
         best = np.zeros(len(obs), dtype=np.int64)
         for k in np.flatnonzero(inside).tolist():

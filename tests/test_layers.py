@@ -1,22 +1,45 @@
 """The layers of docs/architecture.md: the algorithm never imports the environment."""
 
+import ast
+import pathlib
 import subprocess
 import sys
 
 import pytest
 
-CORE_MODULES = ["sb3_cq", "sb3_cq.itpm", "sb3_cq.learners", "sb3_cq.caq"]
+CORE_MODULES = ["sb3_cq", "sb3_cq.itpm", "sb3_cq.learners", "sb3_cq.validation", "sb3_cq.caq"]
 
 
 @pytest.mark.parametrize("module", CORE_MODULES)
 def test_core_does_not_import_wallfollow(module):
     code = (
-        "import importlib, importlib.util, sys\n"
-        f"if importlib.util.find_spec({module!r}) is None: raise SystemExit(3)\n"
+        "import importlib, sys\n"
         f"importlib.import_module({module!r})\n"
         "raise SystemExit(1 if 'wallfollow' in sys.modules else 0)\n"
     )
     result = subprocess.run([sys.executable, "-c", code], check=False)
-    if result.returncode == 3:
-        pytest.skip(f"{module} does not exist yet")
     assert result.returncode == 0, f"importing {module} imported wallfollow"
+
+
+
+@pytest.mark.parametrize(
+    ("path", "allowed"),
+    [("sb3_cq/itpm.py", {"numpy"}), ("sb3_cq/learners.py", {"numpy", "sb3_cq"})],
+)
+def test_map_and_learners_are_pure_numpy(path, allowed):
+    root = pathlib.Path(__file__).resolve().parents[1]
+    tree = ast.parse((root / path).read_text())
+    imported = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Import):
+            imported.update(alias.name.split(".")[0] for alias in node.names)
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            imported.add(node.module.split(".")[0])
+    third_party = imported - set(sys.stdlib_module_names) - {"__future__"}
+    assert third_party <= allowed, f"{path} imports {sorted(third_party - allowed)}"
+    if "sb3_cq" in third_party:
+        assert all(
+            node.module == "sb3_cq.itpm"
+            for node in ast.walk(tree)
+            if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("sb3_cq")
+        )

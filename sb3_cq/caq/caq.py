@@ -1,0 +1,352 @@
+"""ContinuousActionQ: continuous-action Q-learning (Millán, Posenato & Dedieu, 2002) as an SB3 algorithm."""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections import deque
+from typing import Any, ClassVar, TypeVar
+
+import numpy as np
+from gymnasium import spaces
+from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
+from stable_baselines3.common.utils import safe_mean
+
+from sb3_cq.caq.policies import ITPMPolicy
+from sb3_cq.validation import (
+    NO_REFLEX,
+    action_values,
+    check_hyperparameters,
+    check_learn_observation,
+    check_reflex,
+    check_spaces,
+)
+
+__all__ = ["ContinuousActionQ"]
+
+SelfContinuousActionQ = TypeVar("SelfContinuousActionQ", bound="ContinuousActionQ")
+
+# episode metrics read from the last info of an episode (Monitor's info keywords or the env's running
+# totals, docs/architecture.md) -> logger key
+EPISODE_METRICS = {
+    "failures": "rollout/ep_failures_mean",
+    "steer_total_deg": "rollout/ep_steer_mean",
+    "collisions": "rollout/ep_collisions_mean",
+}
+
+
+class ContinuousActionQ(BaseAlgorithm):
+    """
+    Continuous-action Q-learning with an incremental topology preserving map (Millán, Posenato & Dedieu,
+    "Continuous-Action Q-Learning", Machine Learning 49, 2002).
+
+    Units of an ITPM (section 2) partition the observation space; each holds the Q-values of M discrete
+    actions. A unit is inserted from the env's built-in reflex whenever a situation lies outside the nearest
+    receptive field or is a failure state (``info["failure"]``), with Q-values such that a greedy policy
+    takes the reflex's action. Only the nearest unit acts: in continuous mode the action is the blend of
+    the best discrete action with its two neighbours (section 3.2); in discrete mode ε-greedy (3.1). The
+    Q-values learn by Sarsa(λ) (discounted reward, 3.1-3.2) or R-learning (average reward, 3.3) with
+    replacing traces. The readings of the paper's ambiguous passages are in ``sb3_cq.learners``.
+    Defaults are the paper's Table 1.
+
+    :param policy: The policy ("ITPMPolicy" or the class).
+    :param env: The environment (a Gymnasium env, a VecEnv with one env, or a registered id).
+    :param learning_rate: α, the TD learning rate (Table 1: 0.1); a float or an SB3 schedule of the
+        remaining progress.
+    :param receptive_field: k_r, the radius of every unit's receptive field (Table 1: 0.2).
+    :param initial_q: k_q, the Q-value of the reflex's action in a new unit; the others are drawn from
+        [0, k_q/2] (Table 1: 3.0).
+    :param nearest_lr: δ, how fast the nearest unit moves toward the situation (Table 1: 0.05).
+    :param neighbor_lr: δ_r, how fast its neighbours move (Table 1: 0.005).
+    :param exploration_rate: ε of the discrete methods (Table 1: 0.0); not used in continuous mode.
+    :param trace_decay: λ (Table 1: 0.7); traces decay by λγ.
+    :param gamma: γ, the discount factor (Table 1: 0.95).
+    :param average_reward_lr: β0, the initial rate of the average-reward estimate ρ (Table 1: 0.1).
+    :param n_actions: M, the number of discrete actions (Table 1: 5). For a Box action space they are
+        evenly spaced over its bounds; for Discrete(M) they are its M actions, in order.
+    :param action_mode: "continuous" (section 3.2) or "discrete" (section 3.1).
+    :param reward_mode: "discounted" (Sarsa(λ)) or "average" (R-learning, section 3.3).
+    :param reflex: The built-in reflex, a callable observation -> env action; None takes the env's
+        ``reflex`` attribute; "none" asks for unbiased initialisation (no reflex: a new unit's favoured
+        action is drawn uniformly at random).
+    :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
+        unit is inserted any more and the nearest unit is reused; a warning is issued once.
+    :param policy_kwargs: Additional arguments for the policy.
+    :param stats_window_size: Window of episodes for the rollout logging averages.
+    :param tensorboard_log: The TensorBoard log folder (None: no TensorBoard).
+    :param verbose: 0 nothing, 1 training information, 2 debug.
+    :param seed: Seed of the learner's random generator (Q initialisation, ε-exploration) and the env.
+    :param device: Kept for SB3's signature; everything runs in numpy on the CPU.
+    :param _init_setup_model: Whether to build the policy at creation.
+    """
+
+    policy_aliases: ClassVar[dict[str, type[BasePolicy]]] = {"ITPMPolicy": ITPMPolicy}
+    policy: ITPMPolicy
+
+    def __init__(
+        self,
+        policy: str | type[ITPMPolicy] = "ITPMPolicy",
+        env: GymEnv | str | None = None,
+        learning_rate: float | Schedule = 0.1,
+        receptive_field: float = 0.2,
+        initial_q: float = 3.0,
+        nearest_lr: float = 0.05,
+        neighbor_lr: float = 0.005,
+        exploration_rate: float = 0.0,
+        trace_decay: float = 0.7,
+        gamma: float = 0.95,
+        average_reward_lr: float = 0.1,
+        n_actions: int = 5,
+        action_mode: str = "continuous",
+        reward_mode: str = "discounted",
+        reflex: Any = None,
+        max_units: int | None = None,
+        policy_kwargs: dict[str, Any] | None = None,
+        stats_window_size: int = 100,
+        tensorboard_log: str | None = None,
+        verbose: int = 0,
+        seed: int | None = None,
+        device: str = "auto",
+        _init_setup_model: bool = True,
+    ) -> None:
+        check_hyperparameters(
+            learning_rate=learning_rate,
+            receptive_field=receptive_field,
+            initial_q=initial_q,
+            nearest_lr=nearest_lr,
+            neighbor_lr=neighbor_lr,
+            exploration_rate=exploration_rate,
+            trace_decay=trace_decay,
+            gamma=gamma,
+            average_reward_lr=average_reward_lr,
+            n_actions=n_actions,
+            action_mode=action_mode,
+            reward_mode=reward_mode,
+            reflex=reflex,
+            max_units=max_units,
+        )
+        super().__init__(
+            policy,
+            env,
+            learning_rate=learning_rate,
+            policy_kwargs=policy_kwargs,
+            stats_window_size=stats_window_size,
+            tensorboard_log=tensorboard_log,
+            verbose=verbose,
+            device=device,
+            support_multi_env=True,
+            seed=seed,
+        )
+        self.receptive_field = float(receptive_field)
+        self.initial_q = float(initial_q)
+        self.nearest_lr = float(nearest_lr)
+        self.neighbor_lr = float(neighbor_lr)
+        self.exploration_rate = float(exploration_rate)
+        self.trace_decay = float(trace_decay)
+        self.gamma = float(gamma)
+        self.average_reward_lr = float(average_reward_lr)
+        self.n_actions = int(n_actions)
+        self.action_mode = action_mode
+        self.reward_mode = reward_mode
+        self.max_units = max_units
+        self.reflex = reflex
+        self._n_units_at_dump = 0
+        self._td_abs_sum = 0.0
+        self._td_count = 0
+        self._ep_metric_buffers: dict[str, deque] = {}
+        if self.env is not None:
+            if self.n_envs != 1:
+                raise ValueError(
+                    f"ContinuousActionQ learns from one env (the paper's single robot), got a VecEnv with "
+                    f"n_envs={self.n_envs}: use n_envs=1"
+                )
+            check_spaces(self.observation_space, self.action_space, action_mode, self.n_actions)
+            if action_mode == "continuous" and self.exploration_rate > 0.0 and verbose >= 1:
+                print("exploration_rate is only used by the discrete methods (Table 1): ignored")
+            self.reflex = self._resolve_reflex(reflex)
+        if _init_setup_model:
+            self._setup_model()
+
+    def _resolve_reflex(self, reflex: Any) -> Any:
+        assert self.env is not None
+        if reflex is None:
+            try:
+                reflex = self.env.get_attr("reflex")[0]
+            except AttributeError:
+                raise ValueError(
+                    "the env has no `reflex` attribute: pass reflex=<callable observation -> action>, or "
+                    "reflex='none' to ask for unbiased initialisation (no built-in reflex)"
+                ) from None
+            if not callable(reflex):
+                raise ValueError(f"the env's `reflex` attribute is not callable: {reflex!r}")
+        if reflex != NO_REFLEX:
+            check_reflex(
+                reflex,
+                self.observation_space,  # type: ignore[arg-type]
+                self.action_space,
+                action_values(self.action_space, self.n_actions),
+            )
+        return reflex
+
+    def _setup_model(self) -> None:
+        self._setup_lr_schedule()
+        self.set_random_seed(self.seed)
+        actions = action_values(self.action_space, self.n_actions)
+        learner_kwargs = {
+            "action_mode": self.action_mode,
+            "reward_mode": self.reward_mode,
+            "receptive_field": self.receptive_field,  # k_r
+            "initial_q": self.initial_q,  # k_q
+            "nearest_lr": self.nearest_lr,  # δ
+            "neighbor_lr": self.neighbor_lr,  # δ_r
+            "exploration_rate": self.exploration_rate,  # ε
+            "trace_decay": self.trace_decay,  # λ
+            "gamma": self.gamma,  # γ
+            "average_reward_lr": self.average_reward_lr,  # β0
+            "max_units": self.max_units,
+            "seed": self.seed,
+        }
+        self.policy = self.policy_class(  # type: ignore[assignment]
+            self.observation_space,
+            self.action_space,
+            self.lr_schedule,
+            actions=actions,
+            learner_kwargs=learner_kwargs,
+            **self.policy_kwargs,
+        )
+        self.policy = self.policy.to(self.device)
+        self.policy.set_reflex(self.reflex)
+
+    # ------------------------------------------------------------------ learn
+    def _env_actions(self) -> np.ndarray:
+        learner = self.policy.learner
+        if isinstance(self.action_space, spaces.Discrete):
+            return np.array([learner.action_index + int(self.action_space.start)])
+        return np.array([[learner.action_value]], dtype=self.action_space.dtype)
+
+    def _record_episode(self, info: dict[str, Any]) -> None:
+        episode = info.get("episode") or {}
+        for key in EPISODE_METRICS:
+            value = episode.get(key, info.get(key))
+            if value is not None:
+                buffer = self._ep_metric_buffers.setdefault(key, deque(maxlen=self._stats_window_size))
+                buffer.append(float(value))
+
+    def learn(
+        self: SelfContinuousActionQ,
+        total_timesteps: int,
+        callback: MaybeCallback = None,
+        log_interval: int = 4,
+        tb_log_name: str = "CAQ",
+        reset_num_timesteps: bool = True,
+        progress_bar: bool = False,
+    ) -> SelfContinuousActionQ:
+        """
+        Learn on-line for ``total_timesteps`` env steps (the paper's section 2.3 loop, one step at a time).
+
+        :param total_timesteps: Number of env steps.
+        :param callback: Callback(s) called at every step (``on_step`` returning False stops learning).
+        :param log_interval: Log every ``log_interval`` episodes (and once at the end of learning).
+        :param tb_log_name: Name of the TensorBoard run.
+        :param reset_num_timesteps: Whether to reset the step counter (and the env).
+        :param progress_bar: Show a progress bar (tqdm, rich).
+        :return: The trained model.
+        """
+        if self.env is None:
+            raise ValueError("this model has no env: pass one with model.set_env(env) before learn()")
+        obs_before = self._last_obs
+        total_timesteps, callback = self._setup_learn(
+            total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar
+        )
+        env = self.env
+        learner = self.policy.learner
+        obs_space = self.observation_space
+        assert self._last_obs is not None and isinstance(self._last_obs, np.ndarray)
+        if self._last_obs is not obs_before or learner.unit < 0:
+            # a fresh episode (the env was reset): step 1 of section 2.3
+            check_learn_observation(self._last_obs[0], obs_space, "reset")  # type: ignore[arg-type]
+            learner.end_episode()
+            learner.start(self._last_obs[0])
+        callback.on_training_start(locals(), globals())
+        callback.on_rollout_start()
+        in_rollout = True
+        steps_since_dump = 0
+        while self.num_timesteps < total_timesteps:
+            actions = self._env_actions()
+            new_obs, rewards, dones, infos = env.step(actions)
+            self.num_timesteps += 1
+            steps_since_dump += 1
+            info = infos[0]
+            learner.learning_rate = self.lr_schedule(self._current_progress_remaining)  # α
+            failure = bool(info.get("failure", False))
+            if dones[0]:
+                terminal = info.get("terminal_observation")
+                if info.get("TimeLimit.truncated", False) and terminal is not None:
+                    # a time limit is not a terminal state: bootstrap from the true last observation
+                    check_learn_observation(terminal, obs_space, "terminal")  # type: ignore[arg-type]
+                    delta = learner.step(float(rewards[0]), terminal, failure)
+                else:
+                    delta = learner.step(float(rewards[0]), terminal, failure, terminated=True)
+                learner.end_episode()
+                check_learn_observation(new_obs[0], obs_space, "reset")  # type: ignore[arg-type]
+                learner.start(new_obs[0])
+            else:
+                x = new_obs[0]
+                if not np.isfinite(x).all() or x.shape != obs_space.shape:
+                    check_learn_observation(x, obs_space, "step")  # type: ignore[arg-type]
+                delta = learner.step(float(rewards[0]), x, failure)
+            self._td_abs_sum += abs(delta)
+            self._td_count += 1
+            self._last_obs = new_obs
+            self._last_episode_starts = dones
+            callback.update_locals(locals())
+            if not callback.on_step():
+                break
+            self._update_info_buffer(infos, dones)
+            self._update_current_progress_remaining(self.num_timesteps, self._total_timesteps)
+            if dones[0]:
+                self._episode_num += 1
+                self._record_episode(info)
+                callback.on_rollout_end()
+                in_rollout = False
+                if log_interval is not None and log_interval > 0 and self._episode_num % log_interval == 0:
+                    self.dump_logs()
+                    steps_since_dump = 0
+                if self.num_timesteps < total_timesteps:
+                    callback.on_rollout_start()
+                    in_rollout = True
+        if in_rollout:
+            callback.on_rollout_end()
+        if steps_since_dump and log_interval is not None and log_interval > 0:
+            self.dump_logs()
+        callback.on_training_end()
+        return self
+
+    def dump_logs(self) -> None:
+        """Write the logs: episode statistics, the map's size, the TD error, ρ, α and the speed."""
+        time_elapsed = max((time.time_ns() - self.start_time) / 1e9, sys.float_info.epsilon)
+        fps = int((self.num_timesteps - self._num_timesteps_at_start) / time_elapsed)
+        itpm = self.policy.itpm
+        self.logger.record("time/episodes", self._episode_num, exclude="tensorboard")
+        if self.ep_info_buffer:
+            self.logger.record("rollout/ep_rew_mean", safe_mean([ep["r"] for ep in self.ep_info_buffer]))
+            self.logger.record("rollout/ep_len_mean", safe_mean([ep["l"] for ep in self.ep_info_buffer]))
+        for key, name in EPISODE_METRICS.items():
+            if self._ep_metric_buffers.get(key):
+                self.logger.record(name, safe_mean(list(self._ep_metric_buffers[key])))
+        self.logger.record("itpm/n_units", itpm.n_units)
+        self.logger.record("itpm/n_edges", itpm.n_edges)
+        self.logger.record("itpm/mean_degree", itpm.mean_degree)
+        self.logger.record("itpm/units_created", itpm.n_units - self._n_units_at_dump)
+        self._n_units_at_dump = itpm.n_units
+        if self._td_count:
+            self.logger.record("train/td_error", self._td_abs_sum / self._td_count)
+        self._td_abs_sum, self._td_count = 0.0, 0
+        self.logger.record("train/avg_reward", self.policy.learner.rho)
+        self.logger.record("train/learning_rate", self.lr_schedule(self._current_progress_remaining))
+        self.logger.record("time/fps", fps)
+        self.logger.record("time/time_elapsed", int(time_elapsed), exclude="tensorboard")
+        self.logger.record("time/total_timesteps", self.num_timesteps, exclude="tensorboard")
+        self.logger.dump(step=self.num_timesteps)

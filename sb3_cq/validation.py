@@ -1,0 +1,269 @@
+"""Input checks for ContinuousActionQ: hyperparameters, spaces, observations and the reflex.
+
+Every check raises a ``ValueError`` (``TypeError`` for a value of the wrong kind) whose message names the
+argument, the value received and what is expected. They are called by the constructor before any work,
+by ``learn()`` on every observation the env returns, and by ``predict()``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable
+from numbers import Integral, Real
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+
+__all__ = [
+    "ACTION_MODES",
+    "NO_REFLEX",
+    "REWARD_MODES",
+    "action_values",
+    "check_hyperparameters",
+    "check_learn_observation",
+    "check_observation",
+    "check_reflex",
+    "check_spaces",
+    "reflex_to_index",
+]
+
+ACTION_MODES = ("continuous", "discrete")
+REWARD_MODES = ("discounted", "average")
+NO_REFLEX = "none"  # reflex="none": unbiased initialisation, asked for explicitly
+
+
+def _number(name: str, value: Any) -> float:
+    if isinstance(value, bool) or not isinstance(value, Real):
+        raise TypeError(f"{name} must be a real number, got {value!r} ({type(value).__name__})")
+    value = float(value)
+    if not math.isfinite(value):
+        raise ValueError(f"{name} must be finite, got {value}")
+    return value
+
+
+def _rate(name: str, value: Any, symbol: str) -> None:
+    v = _number(name, value)
+    if not 0.0 < v <= 1.0:
+        raise ValueError(f"{name} ({symbol}) must be in (0, 1], got {v}")
+
+
+def _unit_interval(name: str, value: Any, symbol: str) -> None:
+    v = _number(name, value)
+    if not 0.0 <= v <= 1.0:
+        raise ValueError(f"{name} ({symbol}) must be in [0, 1], got {v}")
+
+
+def check_hyperparameters(
+    *,
+    learning_rate: Any,
+    receptive_field: Any,
+    initial_q: Any,
+    nearest_lr: Any,
+    neighbor_lr: Any,
+    exploration_rate: Any,
+    trace_decay: Any,
+    gamma: Any,
+    average_reward_lr: Any,
+    n_actions: Any,
+    action_mode: Any,
+    reward_mode: Any,
+    reflex: Any,
+    max_units: Any,
+) -> None:
+    """Check every hyperparameter of ContinuousActionQ (the paper's Table 1 gives the defaults)."""
+    if action_mode not in ACTION_MODES:
+        raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
+    if reward_mode not in REWARD_MODES:
+        raise ValueError(f"unknown reward_mode {reward_mode!r}: expected one of {REWARD_MODES}")
+    if callable(learning_rate):
+        try:
+            start = learning_rate(1.0)
+        except Exception as error:
+            raise ValueError(f"the learning_rate schedule raised when called with 1.0: {error!r}") from error
+        _rate("learning_rate (the schedule's value at progress 1.0)", start, "α")
+    else:
+        _rate("learning_rate", learning_rate, "α")
+    if _number("receptive_field", receptive_field) <= 0.0:
+        raise ValueError(f"receptive_field (k_r) must be > 0, got {receptive_field}")
+    if _number("initial_q", initial_q) <= 0.0:
+        raise ValueError(
+            f"initial_q (k_q) must be > 0 so that a new unit's greedy action is the reflex's (the others are "
+            f"drawn from [0, k_q/2]), got {initial_q}"
+        )
+    _rate("nearest_lr", nearest_lr, "δ")
+    _rate("neighbor_lr", neighbor_lr, "δ_r")
+    _rate("average_reward_lr", average_reward_lr, "β0")
+    _unit_interval("exploration_rate", exploration_rate, "ε")
+    _unit_interval("trace_decay", trace_decay, "λ")
+    g = _number("gamma", gamma)
+    if not 0.0 <= g < 1.0:
+        raise ValueError(f"gamma (γ) must be in [0, 1), got {g}")
+    if isinstance(n_actions, bool) or not isinstance(n_actions, Integral):
+        raise TypeError(f"n_actions (M) must be an integer, got {n_actions!r}")
+    if n_actions < 2:
+        raise ValueError(f"n_actions (M) must be at least 2, got {n_actions}")
+    if action_mode == "continuous" and n_actions < 3:
+        raise ValueError(
+            f"action_mode='continuous' needs n_actions >= 3 (the blend of section 3.2 uses the best action's "
+            f"two neighbours), got {n_actions}"
+        )
+    if max_units is not None and (
+        isinstance(max_units, bool) or not isinstance(max_units, Integral) or max_units < 1
+    ):
+        raise ValueError(f"max_units must be None or a positive integer, got {max_units!r}")
+    if not (reflex is None or reflex == NO_REFLEX or callable(reflex)):
+        raise TypeError(
+            f"reflex must be None (take the env's `reflex`), {NO_REFLEX!r} (unbiased initialisation) or a "
+            f"callable observation -> action, got {reflex!r}"
+        )
+
+
+def check_spaces(
+    observation_space: gym.Space, action_space: gym.Space, action_mode: str, n_actions: int
+) -> list[float]:
+    """
+    Check that the env fits the learner and return the M discrete action values.
+
+    Observations must be a 1-D Box (the map's units live in it). Actions: a Box of shape (1,) (M values
+    evenly spaced over its bounds, ordered) in either mode, or Discrete(M) (its M actions, in order) in
+    discrete mode only.
+    """
+    if not isinstance(observation_space, spaces.Box):
+        raise ValueError(
+            f"ContinuousActionQ needs a Box observation space (the map's units are points in it), got "
+            f"{observation_space}"
+        )
+    if len(observation_space.shape) != 1:
+        raise ValueError(
+            f"ContinuousActionQ needs a 1-D Box observation space, got shape {observation_space.shape}: "
+            "flatten it (gymnasium.wrappers.FlattenObservation)"
+        )
+    if isinstance(action_space, spaces.Discrete):
+        if action_mode == "continuous":
+            raise ValueError(
+                f"action_mode='continuous' needs a Box action space (the action is a blend of neighbouring "
+                f"action values, section 3.2), got {action_space}: use action_mode='discrete'"
+            )
+        if int(action_space.n) != n_actions:
+            raise ValueError(
+                f"the env's action space is {action_space} but n_actions={n_actions}: pass "
+                f"n_actions={int(action_space.n)}"
+            )
+        return [float(a) for a in range(int(action_space.n))]
+    if isinstance(action_space, spaces.Box):
+        if action_space.shape != (1,):
+            raise ValueError(
+                f"ContinuousActionQ needs a Box action space of shape (1,) (one command, e.g. the steering "
+                f"angle), got shape {action_space.shape}"
+            )
+        low, high = float(action_space.low[0]), float(action_space.high[0])
+        if not (math.isfinite(low) and math.isfinite(high) and low < high):
+            raise ValueError(f"the Box action space needs finite bounds low < high, got [{low}, {high}]")
+        return np.linspace(low, high, n_actions).tolist()
+    raise ValueError(
+        f"ContinuousActionQ supports a Box of shape (1,) or a Discrete action space, got {action_space}"
+    )
+
+
+def action_values(action_space: gym.Space, n_actions: int) -> list[float]:
+    """The M discrete action values for an action space already checked by ``check_spaces``."""
+    if isinstance(action_space, spaces.Discrete):
+        return [float(a) for a in range(int(action_space.n))]
+    return np.linspace(float(action_space.low[0]), float(action_space.high[0]), n_actions).tolist()
+
+
+def check_observation(observation: Any, space: spaces.Box) -> tuple[np.ndarray, bool]:
+    """
+    Check an observation for ``predict()``: one (``space.shape``) or a batch (``(n, *space.shape)``).
+
+    :return: (the observations as a float64 array of shape (n, D), whether a batch was given).
+    """
+    if isinstance(observation, tuple) and len(observation) == 2 and isinstance(observation[1], dict):
+        raise ValueError(
+            "You have passed a tuple to the predict() function instead of a Numpy array or a Dict. "
+            "You are probably mixing Gym API with SB3 VecEnv API: `obs, info = env.reset()` (Gym) "
+            "vs `obs = vec_env.reset()` (SB3 VecEnv). See related issue "
+            "https://github.com/DLR-RM/stable-baselines3/issues/1694 and documentation for more information: "
+            "https://stable-baselines3.readthedocs.io/en/master/guide/vec_envs.html#vecenv-api-vs-gym-api"
+        )
+    if isinstance(observation, dict):
+        raise ValueError(f"expected an array observation of shape {space.shape}, got a dict")
+    obs = np.asarray(observation)
+    if obs.dtype.kind not in "fiub":
+        raise ValueError(f"observation must be numeric, got dtype {obs.dtype}")
+    if obs.shape == space.shape:
+        batch, vectorized = obs.reshape(1, -1), False
+    elif obs.ndim == 2 and obs.shape[1:] == space.shape:
+        batch, vectorized = obs, True
+    else:
+        raise ValueError(
+            f"Unexpected observation shape {obs.shape} for Box environment, please use {space.shape} "
+            f"or (n_env, {', '.join(map(str, space.shape))}) for the observation shape."
+        )
+    batch = batch.astype(np.float64, copy=False)
+    if not np.isfinite(batch).all():
+        bad = np.argwhere(~np.isfinite(batch))[0].tolist()
+        raise ValueError(f"observation contains NaN or inf (first at index {bad if vectorized else bad[1:]})")
+    return batch, vectorized
+
+
+def check_learn_observation(obs: np.ndarray, space: spaces.Box, where: str) -> None:
+    """Check an observation returned by the env during ``learn()`` (shape (D,), finite, numeric)."""
+    if obs.shape != space.shape or obs.dtype.kind not in "fiu" or not np.isfinite(obs).all():
+        if obs.shape != space.shape:
+            problem = f"has shape {obs.shape}, expected {space.shape}"
+        elif obs.dtype.kind not in "fiu":
+            problem = f"has dtype {obs.dtype}, expected a numeric dtype"
+        else:
+            problem = "contains NaN or inf"
+        raise ValueError(f"the env's {where} observation {problem}: {obs!r}")
+
+
+def reflex_to_index(output: Any, action_space: gym.Space, actions: list[float]) -> int:
+    """
+    Map a reflex's action (in the env's action space) to the nearest of the M discrete actions.
+
+    :raises ValueError: when the action is not a valid action of the space (wrong shape, NaN, outside).
+    """
+    if isinstance(action_space, spaces.Discrete):
+        value = np.asarray(output)
+        if value.size != 1 or value.dtype.kind not in "iu":
+            raise ValueError(f"the reflex returned {output!r}, expected one integer action of {action_space}")
+        index = int(value.reshape(-1)[0]) - int(action_space.start)
+        if not 0 <= index < int(action_space.n):
+            raise ValueError(
+                f"the reflex returned action {output!r}, outside the action space {action_space}"
+            )
+        return index
+    value = np.asarray(output, dtype=np.float64) if np.asarray(output).dtype.kind in "fiu" else None
+    if value is None or value.size != 1:
+        raise ValueError(
+            f"the reflex returned {output!r}, expected one action of shape (1,) in {action_space}"
+        )
+    v = float(value.reshape(-1)[0])
+    low, high = float(action_space.low[0]), float(action_space.high[0])
+    tol = 1e-6 * max(1.0, high - low)
+    if not (math.isfinite(v) and low - tol <= v <= high + tol):
+        raise ValueError(f"the reflex returned action {v}, outside the action space [{low}, {high}]")
+    return int(np.argmin(np.abs(np.asarray(actions) - v)))
+
+
+def check_reflex(
+    reflex: Callable[[np.ndarray], Any],
+    observation_space: spaces.Box,
+    action_space: gym.Space,
+    actions: list[float],
+) -> None:
+    """Call the reflex once on the centre of the observation space and check what it returns."""
+    low = np.where(np.isfinite(observation_space.low), observation_space.low, 0.0)
+    high = np.where(np.isfinite(observation_space.high), observation_space.high, 0.0)
+    probe = ((low + high) / 2.0).astype(observation_space.dtype)
+    try:
+        output = reflex(probe)
+    except Exception as error:
+        raise ValueError(
+            f"the reflex {reflex!r} raised on the observation {probe.tolist()}: {error!r}"
+        ) from error
+    reflex_to_index(output, action_space, actions)
