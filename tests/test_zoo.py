@@ -72,7 +72,9 @@ def test_yaml_keys_are_zoo_keys_or_constructor_arguments(algo):
     for env_id, hyperparams in _load_yaml(algo).items():
         unknown = set(hyperparams) - ZOO_KEYS - accepted
         assert not unknown, f"{algo}.yml {env_id}: not a zoo key nor a {algo} argument: {unknown}"
-        assert hyperparams["monitor_kwargs"]["info_keywords"] == ["failures", "collisions", "steer_total_deg"]
+        # The zoo evaluates a string monitor_kwargs (exp_manager._preprocess_hyperparams): a tuple.
+        monitor_kwargs = eval(hyperparams["monitor_kwargs"], {})
+        assert monitor_kwargs == {"info_keywords": ("failures", "collisions", "steer_total_deg")}
         assert "sb3_cq.callbacks.EpisodeMetricsCallback" in hyperparams["callback"]
 
 
@@ -154,16 +156,16 @@ def test_default_config(args, expected):
         assert result == [*args, "--conf-file", str(expected)]
 
 
-@pytest.mark.parametrize(
-    ("args", "expected"),
-    [([], ["--folder", "logs"]), (["-f", "x"], []), (["--folder", "x"], []), (["--folder=x"], [])],
-)
 def test_config_for():
     assert config_for("caq", "WallFollowing-v0") == HYPERPARAMS_DIR / "caq.yml"
     assert config_for("caq", "CartPole-v1") is None
     assert config_for("nope", "WallFollowing-v0") is None
 
 
+@pytest.mark.parametrize(
+    ("args", "expected"),
+    [([], ["--folder", "logs"]), (["-f", "x"], []), (["--folder", "x"], []), (["--folder=x"], [])],
+)
 def test_enjoy_default_folder(args, expected):
     assert zoo._with_default_folder(list(args)) == [*args, *expected]
 

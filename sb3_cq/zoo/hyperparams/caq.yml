@@ -15,7 +15,7 @@
 WallFollowing-v0: &caq-room
   # Section 4: the learning curves (figures 3-7) and the trajectories of figure 6 span 10,000 steps.
   n_timesteps: 10000
-  policy: ITPMPolicy
+  policy: ITPMPolicy          # the map of section 2 (sb3_cq.ITPMPolicy), the only CAQ policy
   action_mode: continuous     # section 3.2, the paper's proposed method
   reward_mode: discounted     # section 3.2 (discounted), the best of the four in figure 7
   receptive_field: 0.2        # k_r, width of receptive field (Table 1)
@@ -30,8 +30,8 @@ WallFollowing-v0: &caq-room
   n_actions: 5                # M = 5: -30, -15, 0, +15, +30 degrees (Table 1), evenly spaced over the Box
   # The per-episode totals the env puts in info (envs/wallfollow, docs/architecture.md) reach Monitor,
   # monitor.csv, rollout/ep_*_mean and TensorBoard.
-  monitor_kwargs:
-    info_keywords: [failures, collisions, steer_total_deg]
+  # Monitor wants a tuple, which YAML cannot write: the zoo evaluates this string (as it does policy_kwargs).
+  monitor_kwargs: "dict(info_keywords=('failures', 'collisions', 'steer_total_deg'))"
   # TensorBoard (with -tb): per-episode metrics and the hyperparameters, and every 10 episodes the last
   # trajectory in the arena and the map's units where they are active (like the paper's figure 1).
   callback:
@@ -47,9 +47,9 @@ WallFollowingDiscrete-v0:
 # Figure 8 room with shelves and tables: section 4 reports about 25,000 learning steps from scratch.
 WallFollowingFurnished-v0:
   <<: *caq-room
-  n_timesteps: 25000
+  n_timesteps: 25000         # section 4: ~25,000 steps to learn this room from scratch
 
 WallFollowingFurnishedDiscrete-v0:
   <<: *caq-room
-  n_timesteps: 25000
-  action_mode: discrete
+  n_timesteps: 25000         # section 4: ~25,000 steps to learn this room from scratch
+  action_mode: discrete       # section 3.1: the Discrete(5) actions themselves

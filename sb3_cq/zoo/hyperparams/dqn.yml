@@ -8,7 +8,7 @@
 
 WallFollowingDiscrete-v0: &dqn-room
   n_timesteps: 10000             # the paper's learning budget (section 4), as for caq.yml
-  policy: MlpPolicy
+  policy: MlpPolicy              # SB3: a 16-dim vector observation
   learning_rate: !!float 6.3e-4  # rl_zoo3 dqn.yml LunarLander-v3
   batch_size: 128                # rl_zoo3 dqn.yml LunarLander-v3
   buffer_size: 50000             # rl_zoo3 dqn.yml LunarLander-v3 (holds the whole 10,000-step run)
@@ -22,8 +22,9 @@ WallFollowingDiscrete-v0: &dqn-room
   # 16 inputs and 5 actions: two layers of 64 (SB3's default for DQN) are ample; the zoo's 256x256
   # for LunarLander would cost 10x the compute for a 16-dim input on our 2 CPU cores.
   policy_kwargs: "dict(net_arch=[64, 64])"
-  monitor_kwargs:                # the env's per-episode totals reach Monitor and TensorBoard
-    info_keywords: [failures, collisions, steer_total_deg]
+  # The env's per-episode totals reach Monitor, monitor.csv and TensorBoard. Monitor wants a tuple,
+  # which YAML cannot write: the zoo evaluates this string (as it does policy_kwargs).
+  monitor_kwargs: "dict(info_keywords=('failures', 'collisions', 'steer_total_deg'))"
   callback:                      # per-episode metrics, hyperparameters and pictures in TensorBoard (-tb)
     - sb3_cq.callbacks.EpisodeMetricsCallback
     - sb3_cq.callbacks.TrajectoryImageCallback:
@@ -32,4 +33,4 @@ WallFollowingDiscrete-v0: &dqn-room
 # Figure 8 furnished room: the paper's from-scratch budget there (section 4: about 25,000 steps).
 WallFollowingFurnishedDiscrete-v0:
   <<: *dqn-room
-  n_timesteps: 25000
+  n_timesteps: 25000         # section 4: ~25,000 steps to learn this room from scratch

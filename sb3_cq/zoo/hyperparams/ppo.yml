@@ -7,7 +7,7 @@
 
 WallFollowing-v0: &ppo-room
   n_timesteps: 10000         # the paper's learning budget (section 4), as for caq.yml
-  policy: MlpPolicy
+  policy: MlpPolicy          # SB3: a 16-dim vector observation
   n_envs: 4                  # rl_zoo3 ppo.yml Pendulum-v1
   n_steps: 256               # 4 x 256 = 1,024 steps per update: ~10 updates in the 10k budget (zoo: 1024)
   batch_size: 64             # SB3 default
@@ -20,8 +20,9 @@ WallFollowing-v0: &ppo-room
   use_sde: True              # rl_zoo3 ppo.yml Pendulum-v1 (smooth exploration for a steering command)
   sde_sample_freq: 4         # rl_zoo3 ppo.yml Pendulum-v1
   policy_kwargs: "dict(net_arch=dict(pi=[64, 64], vf=[64, 64]))"  # SB3's default size, ample for 16 inputs
-  monitor_kwargs:            # the env's per-episode totals reach Monitor and TensorBoard
-    info_keywords: [failures, collisions, steer_total_deg]
+  # The env's per-episode totals reach Monitor, monitor.csv and TensorBoard. Monitor wants a tuple,
+  # which YAML cannot write: the zoo evaluates this string (as it does policy_kwargs).
+  monitor_kwargs: "dict(info_keywords=('failures', 'collisions', 'steer_total_deg'))"
   callback:                  # per-episode metrics, hyperparameters and pictures in TensorBoard (-tb)
     - sb3_cq.callbacks.EpisodeMetricsCallback
     - sb3_cq.callbacks.TrajectoryImageCallback:
@@ -30,4 +31,4 @@ WallFollowing-v0: &ppo-room
 # Figure 8 furnished room: the paper's from-scratch budget there (section 4: about 25,000 steps).
 WallFollowingFurnished-v0:
   <<: *ppo-room
-  n_timesteps: 25000
+  n_timesteps: 25000         # section 4: ~25,000 steps to learn this room from scratch

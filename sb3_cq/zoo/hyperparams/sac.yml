@@ -11,7 +11,7 @@
 
 WallFollowing-v0: &sac-room
   n_timesteps: 10000            # the paper's learning budget (section 4), as for caq.yml
-  policy: MlpPolicy
+  policy: MlpPolicy          # SB3: a 16-dim vector observation
   learning_rate: !!float 1e-3   # rl_zoo3 sac.yml Pendulum-v1
   buffer_size: 50000            # holds the whole 10,000-step run (SB3 default: 1e6)
   learning_starts: 500          # two episodes of 250 steps before the first update (SB3 default: 100)
@@ -22,8 +22,9 @@ WallFollowing-v0: &sac-room
   gradient_steps: 1             # SB3 default
   ent_coef: auto                # SB3 default: entropy coefficient learned
   policy_kwargs: "dict(net_arch=[64, 64])"  # small MLP for a 16-dim input: see the cost note above
-  monitor_kwargs:               # the env's per-episode totals reach Monitor and TensorBoard
-    info_keywords: [failures, collisions, steer_total_deg]
+  # The env's per-episode totals reach Monitor, monitor.csv and TensorBoard. Monitor wants a tuple,
+  # which YAML cannot write: the zoo evaluates this string (as it does policy_kwargs).
+  monitor_kwargs: "dict(info_keywords=('failures', 'collisions', 'steer_total_deg'))"
   callback:                     # per-episode metrics, hyperparameters and pictures in TensorBoard (-tb)
     - sb3_cq.callbacks.EpisodeMetricsCallback
     - sb3_cq.callbacks.TrajectoryImageCallback:
@@ -32,4 +33,4 @@ WallFollowing-v0: &sac-room
 # Figure 8 furnished room: the paper's from-scratch budget there (section 4: about 25,000 steps).
 WallFollowingFurnished-v0:
   <<: *sac-room
-  n_timesteps: 25000
+  n_timesteps: 25000         # section 4: ~25,000 steps to learn this room from scratch
