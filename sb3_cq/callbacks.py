@@ -220,7 +220,8 @@ class TrajectoryImageCallback(BaseCallback):
     ``env_index``) it logs ``pictures/trajectory``: the episode's path drawn in the arena with the lane
     band (the env's ``draw``), and, for a model with a map, ``pictures/map_units``: the same path's
     points coloured by the unit active at each, like figure 1 (units live in sensor space; this shows
-    where in the arena each one is in charge). The map is the one at the end of the episode.
+    where in the arena each one is in charge). The map is the one at the end of the episode. The pictures
+    are drawn after the VecEnv's automatic reset, so the robot itself appears at the next episode's start.
 
     :param picture_freq: log pictures every this many episodes (and after the first one)
     :param env_index: which env of the VecEnv to follow

@@ -110,6 +110,8 @@ def record_episode(
         done = terminated or truncated
         path.append((float(info["pose"][0]), float(info["pose"][1])))
         observations.append(np.asarray(obs, dtype=np.float64))
+        if env.render_mode == "human":
+            env.render()  # the env draws its window on render() (gymnasium's human mode)
         if not collect_frames:
             continue
         if units:

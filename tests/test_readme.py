@@ -1,0 +1,181 @@
+"""Every command and every Python block of README.md is run, here or by the test named for it.
+
+Fenced ``bash`` blocks: each line is a command. ``python -m sb3_cq.zoo|watch|demo`` commands are run
+here as written, in a fresh folder, with a smaller budget appended (later flags win in argparse:
+``-n 300`` for train, ``--n-trials 2`` for -optimize, ``--steps`` for watch and demo); other commands must
+be listed in :data:`COVERED` with the test that runs them. Fenced ``python`` blocks are run as written.
+A command nobody runs fails :func:`test_every_command_is_run_somewhere`: add it here when you add it
+to the README.
+"""
+
+from __future__ import annotations
+
+import re
+import shlex
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "README.md"
+
+#: Commands run elsewhere (prefix -> who runs it, checked by test_covered_commands_are_real).
+COVERED = {
+    "make demo": "tests/test_demo.py runs `python -m sb3_cq.demo`, the Makefile's demo recipe",
+    "make test": ".ci/run runs exactly `make test` (the whole suite, this file included)",
+    "tensorboard --logdir": "tests/test_tensorboard.py reads the event files; here: the executable exists",
+}
+#: Budget flags appended to our own commands so that they run in seconds (argparse: the last one wins).
+SMALL_BUDGET = {
+    ("sb3_cq.zoo", "train"): ["-n", "300", "--eval-freq", "-1"],
+    ("sb3_cq.zoo", "optimize"): [
+        "--n-trials",
+        "2",
+        "-n",
+        "300",
+        "--n-evaluations",
+        "1",
+        "--eval-episodes",
+        "1",
+    ],
+    ("sb3_cq.zoo", "enjoy"): ["-n", "260", "--no-render"],
+    ("sb3_cq.watch", ""): ["--steps", "20"],
+    ("sb3_cq.demo", ""): ["--steps", "500", "--no-progress"],
+}
+
+
+def code_blocks(text: str) -> list[tuple[str, str, int]]:
+    """The fenced code blocks of a Markdown text: (language, code, line number of the fence)."""
+    blocks, language, lines, start = [], None, [], 0
+    for number, line in enumerate(text.splitlines(), 1):
+        fence = re.match(r"^```(\w*)\s*$", line)
+        if fence and language is None:
+            language, lines, start = fence.group(1), [], number
+        elif line.startswith("```") and language is not None:
+            blocks.append((language, "\n".join(lines), start))
+            language = None
+        elif language is not None:
+            lines.append(line)
+    return blocks
+
+
+def commands() -> list[tuple[str, int]]:
+    """Every command line of the README's bash blocks (comments stripped), with its block's line."""
+    found = []
+    for language, code, line in code_blocks(README.read_text()):
+        if language not in ("bash", "sh", "shell", "console"):
+            continue
+        for command in code.splitlines():
+            command = command.split("  #")[0].strip()
+            if command and not command.startswith("#"):
+                found.append((command, line))
+    return found
+
+
+def _ours(command: str) -> tuple[str, list[str]] | None:
+    """``(module, args)`` for ``python -m sb3_cq.<module> ...``, else None."""
+    words = shlex.split(command)
+    if (
+        len(words) >= 3
+        and words[0] in ("python", "python3")
+        and words[1] == "-m"
+        and words[2].startswith("sb3_cq.")
+    ):
+        return words[2], words[3:]
+    return None
+
+
+def _covered(command: str) -> str | None:
+    return next((where for prefix, where in COVERED.items() if command.startswith(prefix)), None)
+
+
+def test_readme_has_commands_and_python():
+    assert len(commands()) >= 5
+    assert any(language == "python" for language, _, _ in code_blocks(README.read_text()))
+
+
+def test_every_command_is_run_somewhere():
+    orphans = [
+        f"README.md:{line}: {command}"
+        for command, line in commands()
+        if not (_ours(command) or _covered(command))
+    ]
+    assert not orphans, "commands no test runs (add them to tests/test_readme.py):\n" + "\n".join(orphans)
+
+
+def test_covered_commands_are_real():
+    make = shutil.which("make")
+    if make is not None:
+        demo = subprocess.run([make, "-n", "demo"], cwd=ROOT, capture_output=True, text=True, check=False)
+        assert "-m sb3_cq.demo" in demo.stdout, demo.stdout + demo.stderr
+        test = subprocess.run([make, "-n", "test"], cwd=ROOT, capture_output=True, text=True, check=False)
+        assert "pytest" in test.stdout and "ruff check" in test.stdout, test.stdout + test.stderr
+    assert "make test" in (ROOT / ".ci" / "run").read_text()
+    assert (Path(sys.executable).parent / "tensorboard").exists(), "tensorboard is a runtime dependency"
+
+
+def _run_ours(module: str, args: list[str]) -> None:
+    if module == "sb3_cq.zoo":
+        from sb3_cq.zoo import main
+
+        script = "optimize" if "-optimize" in args or "--optimize-hyperparameters" in args else args[0]
+        main([*args, *SMALL_BUDGET.get((module, script), [])])
+    elif module in ("sb3_cq.watch", "sb3_cq.demo"):
+        budget = SMALL_BUDGET[(module, "")]
+        result = subprocess.run(
+            [sys.executable, "-m", module, *args, *budget],
+            capture_output=True,
+            text=True,
+            check=False,
+            timeout=180,
+        )
+        assert result.returncode == 0, result.stderr[-3000:]
+    else:
+        pytest.fail(f"no budget rule for python -m {module}: add one to tests/test_readme.py")
+
+
+def _model_for_watch(tmp_path: Path, args: list[str]) -> None:
+    """The model file a watch command names, trained briefly (the README's comes from `make demo`)."""
+    import wallfollow  # noqa: F401
+
+    from sb3_cq import ContinuousActionQ
+
+    model_path = tmp_path / args[0]
+    if not model_path.exists():
+        model_path.parent.mkdir(parents=True, exist_ok=True)
+        model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v0", seed=0)
+        model.learn(300)
+        model.save(model_path)
+
+
+def test_our_commands_run_as_written(tmp_path, monkeypatch):
+    """All ``python -m sb3_cq...`` commands, in README order, in one fresh folder (enjoy needs a train)."""
+    monkeypatch.chdir(tmp_path)
+    ours = [(_ours(command), command) for command, _ in commands() if _ours(command)]
+    assert ours
+    for (module, args), command in ours:
+        if module == "sb3_cq.watch":
+            _model_for_watch(tmp_path, args)
+        try:
+            _run_ours(module, args)
+        except SystemExit as error:  # argparse errors inside the zoo's scripts
+            pytest.fail(f"`{command}` exited with {error.code}")
+    if any(module == "sb3_cq.zoo" for (module, _), _ in ours):
+        assert list(tmp_path.glob("logs/*/*/*.zip")), "the zoo commands wrote no model"
+
+
+def python_blocks() -> list[tuple[str, int]]:
+    return [(code, line) for language, code, line in code_blocks(README.read_text()) if language == "python"]
+
+
+@pytest.mark.parametrize(
+    ("code", "line"), python_blocks(), ids=[f"README.md:{line}" for _, line in python_blocks()]
+)
+def test_python_blocks_run(tmp_path, code, line):
+    result = subprocess.run(
+        [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=False, timeout=180
+    )
+    assert result.returncode == 0, f"README.md:{line} failed:\n{result.stderr[-3000:]}"
