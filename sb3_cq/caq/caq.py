@@ -156,18 +156,23 @@ class ContinuousActionQ(BaseAlgorithm):
         self._td_abs_sum = 0.0
         self._td_count = 0
         self._ep_metric_buffers: dict[str, deque] = {}
-        if self.env is not None:
-            if self.n_envs != 1:
-                raise ValueError(
-                    f"ContinuousActionQ learns from one env (the paper's single robot), got a VecEnv with "
-                    f"n_envs={self.n_envs}: use n_envs=1"
-                )
-            check_spaces(self.observation_space, self.action_space, action_mode, self.n_actions)
-            if action_mode == "continuous" and self.exploration_rate > 0.0 and verbose >= 1:
-                print("exploration_rate is only used by the discrete methods (Table 1): ignored")
-            self.reflex = self._resolve_reflex(reflex)
+        # load() builds the model with default arguments and _init_setup_model=False, then restores the
+        # saved attributes (SB3 checks the spaces itself): the env-fit checks are for a new model only
+        if self.env is not None and _init_setup_model:
+            self._check_env_fits(reflex)
         if _init_setup_model:
             self._setup_model()
+
+    def _check_env_fits(self, reflex: Any) -> None:
+        if self.n_envs != 1:
+            raise ValueError(
+                f"ContinuousActionQ learns from one env (the paper's single robot), got a VecEnv with "
+                f"n_envs={self.n_envs}: use n_envs=1"
+            )
+        check_spaces(self.observation_space, self.action_space, self.action_mode, self.n_actions)
+        if self.action_mode == "continuous" and self.exploration_rate > 0.0 and self.verbose >= 1:
+            print("exploration_rate is only used by the discrete methods (Table 1): ignored")
+        self.reflex = self._resolve_reflex(reflex)
 
     def _resolve_reflex(self, reflex: Any) -> Any:
         assert self.env is not None
@@ -256,6 +261,11 @@ class ContinuousActionQ(BaseAlgorithm):
         """
         if self.env is None:
             raise ValueError("this model has no env: pass one with model.set_env(env) before learn()")
+        if self.env.num_envs != 1:
+            raise ValueError(
+                f"ContinuousActionQ learns from one env (the paper's single robot), got a VecEnv with "
+                f"n_envs={self.env.num_envs}: use n_envs=1"
+            )
         obs_before = self._last_obs
         total_timesteps, callback = self._setup_learn(
             total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar
