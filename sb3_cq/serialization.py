@@ -74,7 +74,7 @@ __all__ = [
     "UnsafeEntryError",
     "UnsupportedFormatVersionError",
     "WrongFormatError",
-    "check_spaces",
+    "check_spaces_match",
     "decode_value",
     "describe_import_policy",
     "encode_value",
@@ -718,7 +718,7 @@ def read_model_file(
 
 
 # ------------------------------------------------------------------------------------------------ spaces
-def check_spaces(
+def check_spaces_match(
     saved_observation_space: gym.spaces.Space,
     saved_action_space: gym.spaces.Space,
     observation_space: gym.spaces.Space,

@@ -13,10 +13,13 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.wrappers import TimeLimit
 
+from sb3_cq.serialization import register_safe_class
+
 CENTRES = np.linspace(-1.0, 1.0, 16)
 STEPS = np.linspace(-1.0, 1.0, 5)
 
 
+@register_safe_class  # a user's own reflex: model files may name it (sb3_cq.serialization's allowlist)
 class CorridorReflex:
     """Steer back toward the middle (a track-boundary reflex): action = clip(-gain · offset)."""
 

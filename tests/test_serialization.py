@@ -30,7 +30,7 @@ from sb3_cq.serialization import (
     UnsafeEntryError,
     UnsupportedFormatVersionError,
     WrongFormatError,
-    check_spaces,
+    check_spaces_match,
     decode_value,
     encode_value,
     read_model_file,
@@ -541,9 +541,9 @@ def test_pickle_module_is_not_needed_to_read_our_files(tmp_path, monkeypatch):
 def test_space_mismatch_names_the_space(obs_space, act_space, which):
     saved_obs = gym.spaces.Box(0.0, 1.0, (16,), np.float32)
     saved_act = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
-    check_spaces(saved_obs, saved_act, saved_obs, saved_act)
+    check_spaces_match(saved_obs, saved_act, saved_obs, saved_act)
     with pytest.raises(SpaceMismatchError, match=f"model's {which} space"):
-        check_spaces(saved_obs, saved_act, obs_space, act_space)
+        check_spaces_match(saved_obs, saved_act, obs_space, act_space)
 
 
 def test_register_safe_class_rejects_non_classes():

@@ -2,19 +2,33 @@
 
 from __future__ import annotations
 
+import io
+import json
+import pathlib
+import random
 import sys
 import time
 from collections import deque
+from collections.abc import Iterable
 from typing import Any, ClassVar, TypeVar
 
 import numpy as np
+import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.policies import BasePolicy
+from stable_baselines3.common.save_util import recursive_getattr
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
-from stable_baselines3.common.utils import safe_mean
+from stable_baselines3.common.utils import get_system_info, safe_mean
 
 from sb3_cq.caq.policies import ITPMPolicy
+from sb3_cq.serialization import (
+    CorruptModelFileError,
+    WrongFormatError,
+    check_spaces_match,
+    read_model_file,
+    write_model_file,
+)
 from sb3_cq.validation import (
     NO_REFLEX,
     action_values,
@@ -360,3 +374,179 @@ class ContinuousActionQ(BaseAlgorithm):
         self.logger.record("time/time_elapsed", int(time_elapsed), exclude="tensorboard")
         self.logger.record("time/total_timesteps", self.num_timesteps, exclude="tensorboard")
         self.logger.dump(step=self.num_timesteps)
+
+    # ------------------------------------------------------------ save / load
+    # The constructor arguments restored from a model file: (argument, attribute in the file).
+    _SAVED_ARGUMENTS: ClassVar[tuple[tuple[str, str], ...]] = (
+        ("learning_rate", "learning_rate"),
+        ("receptive_field", "receptive_field"),
+        ("initial_q", "initial_q"),
+        ("nearest_lr", "nearest_lr"),
+        ("neighbor_lr", "neighbor_lr"),
+        ("exploration_rate", "exploration_rate"),
+        ("trace_decay", "trace_decay"),
+        ("gamma", "gamma"),
+        ("average_reward_lr", "average_reward_lr"),
+        ("n_actions", "n_actions"),
+        ("action_mode", "action_mode"),
+        ("reward_mode", "reward_mode"),
+        ("reflex", "reflex"),
+        ("max_units", "max_units"),
+    )
+
+    def save(
+        self,
+        path: str | pathlib.Path | io.BufferedIOBase,
+        exclude: Iterable[str] | None = None,
+        include: Iterable[str] | None = None,
+    ) -> None:
+        """
+        Save the model atomically in sb3-cq's pickle-free format (``sb3_cq.serialization``).
+
+        The file has SB3's zip layout (``data``, ``policy.pth``, ``pytorch_variables.pth``,
+        ``_stable_baselines3_version``, ``system_info.txt``) plus ``sb3_cq_format.json`` (format version and
+        SHA-256 of every entry). The map and the learner's state (units, edges, Q-values, traces, ρ, β, the
+        current pair and the learner's RNG) are plain tensors in ``policy.pth``; every other attribute is
+        plain JSON (spaces, schedules and the reflex as data). It is written to a temporary file in the same
+        folder, fsynced and renamed over ``path``, so a failing save never damages the previous file.
+
+        :param path: Where to save (``.zip`` is added when there is no suffix), or a binary file object.
+        :param exclude: Names of attributes not to save, in addition to the default ones.
+        :param include: Names of attributes to save even if they are excluded by default.
+        """
+        data = self.__dict__.copy()
+        excluded = set(exclude or ()).union(self._excluded_save_params())
+        if include is not None:
+            excluded = excluded.difference(include)
+        state_dicts, torch_variables = self._get_torch_save_params()
+        excluded.update(name.split(".")[0] for name in (*state_dicts, *torch_variables))
+        for name in excluded:
+            data.pop(name, None)
+        variables = {name: recursive_getattr(self, name) for name in torch_variables}
+        write_model_file(path, data, self.get_parameters(), variables)
+
+    @classmethod
+    def load(  # type: ignore[override]
+        cls: type[SelfContinuousActionQ],
+        path: str | pathlib.Path | io.BufferedIOBase,
+        env: GymEnv | None = None,
+        device: th.device | str = "auto",
+        custom_objects: dict[str, Any] | None = None,
+        print_system_info: bool = False,
+        force_reset: bool = True,
+        allow_pickle: bool = False,
+        **kwargs: Any,
+    ) -> SelfContinuousActionQ:
+        """
+        Load a model saved by :meth:`save`, without running any code from the file.
+
+        Only plain data is read: tensors with ``torch.load(weights_only=True)``, JSON for the rest, and the
+        classes that ``sb3_cq.serialization.describe_import_policy()`` lists (the policy class, the reflex
+        class, SB3's schedules). Everything is checked before the model is built; any problem raises a
+        ``sb3_cq.serialization.ModelFileError`` (a ``ValueError``) saying what is wrong: a truncated or
+        corrupted file, a foreign format, an unsupported format version, a pickled entry (named), spaces
+        that do not match ``env`` (which space), or a map state that does not fit. Nothing is changed
+        then: not the file, not ``env``, not the global random generators.
+
+        :param path: The file (``.zip`` is tried when there is no suffix), or a binary file object.
+        :param env: The env to continue learning in (None: predict only); its spaces must equal the saved
+            ones.
+        :param device: Kept for SB3's signature (everything runs in numpy).
+        :param custom_objects: Values replacing the saved attributes of the same names, which are then not
+            read (e.g. ``{"learning_rate": 0.05}`` for a file whose schedule was pickled).
+        :param print_system_info: Print the saving and the current system's information.
+        :param force_reset: Reset ``env`` before learning (SB3's default; the env is seeded with the model's
+            seed, as SB3 does). ``force_reset=False`` resumes exactly where the file left off: the saved last
+            observation and the learner's current pair are kept and ``env`` is not touched, so it must be in
+            the state it was at saving time (e.g. the same env object, or a copy of it).
+        :param allow_pickle: Unpickle pickled entries (files written by SB3's generic ``save``, or attributes
+            that had no plain form). Unpickling runs code from the file: only for files you trust.
+        :param kwargs: Attributes to change on the loaded model.
+        :return: The loaded model.
+        """
+        model_file = read_model_file(path, allow_pickle=allow_pickle, custom_objects=custom_objects)
+        data, params = model_file.data, model_file.params
+        label = str(path) if isinstance(path, (str, pathlib.Path)) else repr(path)
+        if print_system_info:
+            print("== CURRENT SYSTEM INFO ==")
+            get_system_info()
+        policy_class = cls._check_loaded(data, params, label)
+        if "policy_kwargs" in kwargs and kwargs["policy_kwargs"] != data.get("policy_kwargs"):
+            raise ValueError(
+                f"the given policy_kwargs {kwargs['policy_kwargs']} differ from the saved ones "
+                f"{data.get('policy_kwargs')}"
+            )
+        vec_env = None
+        if env is not None:
+            vec_env = cls._wrap_env(env, data.get("verbose", 0))
+            check_spaces_match(
+                data["observation_space"],
+                data["action_space"],
+                vec_env.observation_space,
+                vec_env.action_space,
+            )
+            if vec_env.num_envs != 1:
+                raise ValueError(
+                    f"ContinuousActionQ learns from one env, got a VecEnv with n_envs={vec_env.num_envs}"
+                )
+        arguments = {arg: data[attr] for arg, attr in cls._SAVED_ARGUMENTS if attr in data}
+        rng_states = (random.getstate(), np.random.get_state(), th.get_rng_state())
+        try:
+            # built without the env: the env is only attached once everything has loaded
+            model = cls(policy=policy_class, env=None, device=device, _init_setup_model=False, **arguments)
+            excluded = set(model._excluded_save_params())
+            model.__dict__.update({key: value for key, value in data.items() if key not in excluded})
+            model.__dict__.update(kwargs)
+            model.env = None
+            try:
+                check_spaces(model.observation_space, model.action_space, model.action_mode, model.n_actions)
+                if model.reflex is not None and model.reflex != NO_REFLEX:
+                    actions = action_values(model.action_space, model.n_actions)
+                    check_reflex(model.reflex, model.observation_space, model.action_space, actions)
+            except ValueError as error:
+                raise WrongFormatError(f"{label}: the saved model is inconsistent: {error}") from error
+            model._setup_model()
+            try:
+                model.set_parameters(params, exact_match=True, device=device)
+            except (RuntimeError, ValueError, KeyError, TypeError, IndexError) as error:
+                raise CorruptModelFileError(
+                    f"{label}: the saved map state does not fit the model: {error}"
+                ) from error
+        except BaseException:
+            random.setstate(rng_states[0])
+            np.random.set_state(rng_states[1])
+            th.set_rng_state(rng_states[2])
+            raise
+        if vec_env is not None:
+            model.set_env(vec_env, force_reset=force_reset)
+            if force_reset and model.seed is not None:
+                vec_env.seed(model.seed)  # as SB3's load: the env's next reset uses the model's seed
+        return model
+
+    @classmethod
+    def _check_loaded(cls, data: dict[str, Any], params: dict[str, Any], label: str) -> type[ITPMPolicy]:
+        """The checks of a decoded model file that need no model: what it holds, and of which types."""
+        missing = [key for key in ("policy_class", "observation_space", "action_space") if key not in data]
+        if missing or "policy" not in params:
+            raise WrongFormatError(
+                f"{label} is not a ContinuousActionQ model file: missing {missing or ['policy.pth']}"
+            )
+        policy_class = data["policy_class"]
+        if isinstance(policy_class, str):
+            policy_class = cls.policy_aliases.get(policy_class, policy_class)
+        if not (isinstance(policy_class, type) and issubclass(policy_class, ITPMPolicy)):
+            raise WrongFormatError(f"{label}: the saved policy {policy_class!r} is not an ITPMPolicy")
+        for key in ("observation_space", "action_space"):
+            if not isinstance(data[key], spaces.Space):
+                raise WrongFormatError(f"{label}: the saved {key} is not a gymnasium space: {data[key]!r}")
+        extra = params["policy"].get("_extra_state") if isinstance(params["policy"], dict) else None
+        if not isinstance(extra, dict):
+            raise WrongFormatError(f"{label}: policy.pth holds no map state")
+        rng = extra.get("rng_state")
+        try:
+            bit_generator = json.loads(rng)["bit_generator"] if isinstance(rng, str) else None
+        except (ValueError, KeyError, TypeError):
+            bit_generator = None
+        if bit_generator not in ("PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64"):
+            raise CorruptModelFileError(f"{label}: the learner's random state in policy.pth is malformed")
+        return policy_class
