@@ -28,6 +28,23 @@ def _rss_mib() -> float:
     return psutil.Process(os.getpid()).memory_info().rss / 2**20
 
 
+def _git_revision() -> str:
+    import subprocess
+
+    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
+    try:
+        head = subprocess.run(
+            ["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True, text=True, check=True
+        ).stdout.strip()
+        dirty = subprocess.run(
+            ["git", "status", "--porcelain", "--untracked-files=no"], cwd=root, capture_output=True, text=True
+        ).stdout.split()
+    except (OSError, subprocess.CalledProcessError):
+        return "unknown"
+    changed = [path for path in dirty[1::2] if path.endswith(".py")]
+    return head + (f" with uncommitted changes to {', '.join(changed)}" if changed else "")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=1_000_000)
@@ -63,6 +80,7 @@ def main(argv: list[str] | None = None) -> int:
         f"# {args.env}, action_mode={args.action_mode}, reward_mode={args.reward_mode}, seed={args.seed},"
         f" max_units={args.max_units}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}"
     )
+    print(f"# git {_git_revision()}")
     model = ContinuousActionQ(
         "ITPMPolicy",
         args.env,
