@@ -75,7 +75,9 @@ def test_yaml_keys_are_zoo_keys_or_constructor_arguments(algo):
         # The zoo evaluates a string monitor_kwargs (exp_manager._preprocess_hyperparams): a tuple.
         monitor_kwargs = eval(hyperparams["monitor_kwargs"], {})
         assert monitor_kwargs == {"info_keywords": ("failures", "collisions", "steer_total_deg")}
-        assert "sb3_cq.callbacks.EpisodeMetricsCallback" in hyperparams["callback"]
+        names = [next(iter(entry)) if isinstance(entry, dict) else entry for entry in hyperparams["callback"]]
+        ours = ("EpisodeMetricsCallback", "TrajectoryImageCallback")
+        assert names == [f"sb3_cq.callbacks.{name}" for name in ours]
 
 
 @pytest.mark.parametrize("algo", sorted(SHIPPED))

@@ -170,6 +170,23 @@ def _with_default_folder(args: list[str]) -> list[str]:
     return args if known.folder is not None else [*args, "--folder", "logs"]
 
 
+# rl_zoo3's enjoy always loads with these custom_objects: placeholders for the cloudpickled learning-rate and
+# clip-range schedules of old SB3 files (rl_zoo3/enjoy.py). A CAQ file stores its schedule as plain data
+# (sb3_cq.serialization), and α = 0.0 is not a valid CAQ learning rate, so they are dropped for CAQ.
+_ZOO_ENJOY_PLACEHOLDERS = ("learning_rate", "lr_schedule", "clip_range")
+
+
+class _EnjoyLoader:
+    """What enjoy finds in ``ALGOS["caq"]``: ``ContinuousActionQ.load`` without the zoo's placeholders."""
+
+    def __init__(self, algorithm: type) -> None:
+        self.algorithm = algorithm
+
+    def load(self, path: Any, *args: Any, custom_objects: dict[str, Any] | None = None, **kwargs: Any) -> Any:
+        kept = {k: v for k, v in (custom_objects or {}).items() if k not in _ZOO_ENJOY_PLACEHOLDERS}
+        return self.algorithm.load(path, *args, custom_objects=kept or None, **kwargs)
+
+
 def _script(name: str) -> Callable[[], None]:
     if name == "train":
         from rl_zoo3.train import train
@@ -215,10 +232,16 @@ def main(argv: Sequence[str] | None = None) -> None:
     elif name == "enjoy":
         rest = _with_default_folder(rest)
     script = _script(name)
+    import rl_zoo3
+
+    algorithm = rl_zoo3.ALGOS["caq"]
     saved_argv = sys.argv
     # The zoo's scripts parse sys.argv themselves.
     sys.argv = [f"python -m sb3_cq.zoo {name}", *rest]
+    if name == "enjoy":
+        rl_zoo3.ALGOS["caq"] = _EnjoyLoader(algorithm)  # type: ignore[assignment]
     try:
         script()
     finally:
         sys.argv = saved_argv
+        rl_zoo3.ALGOS["caq"] = algorithm

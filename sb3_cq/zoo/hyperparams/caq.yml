@@ -35,9 +35,11 @@ WallFollowing-v0: &caq-room
   # TensorBoard (with -tb): per-episode metrics and the hyperparameters, and every 10 episodes the last
   # trajectory in the arena and the map's units where they are active (like the paper's figure 1).
   callback:
-    - sb3_cq.callbacks.EpisodeMetricsCallback
+    - sb3_cq.callbacks.EpisodeMetricsCallback:
+        verbose: 0                # no warning when run without -tb
     - sb3_cq.callbacks.TrajectoryImageCallback:
-        picture_freq: 10
+        picture_freq: 10          # episodes between two pictures (and after the first)
+        verbose: 0
 
 # The paper's discrete-action methods on the env with the 5 discrete actions themselves (section 3.1).
 WallFollowingDiscrete-v0:

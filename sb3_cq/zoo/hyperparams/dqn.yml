@@ -26,9 +26,11 @@ WallFollowingDiscrete-v0: &dqn-room
   # which YAML cannot write: the zoo evaluates this string (as it does policy_kwargs).
   monitor_kwargs: "dict(info_keywords=('failures', 'collisions', 'steer_total_deg'))"
   callback:                      # per-episode metrics, hyperparameters and pictures in TensorBoard (-tb)
-    - sb3_cq.callbacks.EpisodeMetricsCallback
+    - sb3_cq.callbacks.EpisodeMetricsCallback:
+        verbose: 0                # no warning when run without -tb
     - sb3_cq.callbacks.TrajectoryImageCallback:
-        picture_freq: 10
+        picture_freq: 10          # episodes between two pictures (and after the first)
+        verbose: 0
 
 # Figure 8 furnished room: the paper's from-scratch budget there (section 4: about 25,000 steps).
 WallFollowingFurnishedDiscrete-v0:
