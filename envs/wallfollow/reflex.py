@@ -2,13 +2,16 @@
 
 Two reactive behaviours, as a pure function of the 16 inputs d_i = 1 / (1 + dist_i):
 
-- **avoid-obstacle**: something close ahead (sectors 15, 0, 1 nearer than ``avoid_distance``) → turn
-  hard away from the followed side (+30° when following the left wall).
-- **track-boundary**: with r = min_i dist_i, turn away from the nearest obstacle when r nears r−
-  (within ``near_distance``; hard when within ``hard_near_distance``), towards the followed side when
-  r nears r+ (beyond ``far_distance``; hard beyond ``hard_far_distance``); in the lane's middle, turn
-  15° to undo a heading that converges on (nearest sector ahead of the side) or diverges from (behind
-  it) the wall, else go straight.
+- **avoid-obstacle**: something close ahead (sector 0, or sector 1 ahead on the followed side, nearer
+  than ``avoid_distance``) → turn hard away from the followed side (+30° when following the left
+  wall). Obstacles ahead on the other side are left to track-boundary, which turns away from them
+  towards the followed side (else a robot in a narrow passage would spin on the spot).
+- **track-boundary**: with r = min_i dist_i and k its sector: when r nears r− (below
+  ``near_distance``; by 30° below ``hard_near_distance``) turn away from the side of sector k; when r
+  nears r+ (above ``far_distance``) head for the nearest obstacle: straight on if it lies ahead or
+  ahead on the followed side, else turn towards the followed side (by 30° if it lies behind, on the
+  other side, or beyond ``hard_far_distance``); in the lane's middle, turn 15° to undo a heading that
+  converges on (k ahead of the side) or diverges from (k behind it) the wall, else go straight.
 
 Bang-bang by design (environment.md, note 13): safe, but jerky and inefficient. The result is one of
 the paper's M = 5 actions −30°, −15°, 0°, +15°, +30° (+ = right turn), returned in the env's own action
@@ -52,7 +55,7 @@ def reflex_index(
         if dist[s] < dist[k]:
             k = s
     r = dist[k]
-    front = min(dist[15], min(dist[0], dist[1]))
+    front = min(dist[0], dist[1])  # ahead, and ahead on the followed side
     away = 4  # +30°: away from the followed side
     toward = 0  # −30°: towards it
     if front < avoid_distance:  # avoid-obstacle
@@ -63,11 +66,16 @@ def reflex_index(
             idx = toward if hard else 1
         else:
             idx = away if hard else 3
-    elif r > far_distance:  # track-boundary: too far
-        idx = toward if r > hard_far_distance else 1
-    elif 1 <= k <= 3:  # converging on the wall
+    elif r > far_distance:  # track-boundary: too far: head for the nearest obstacle
+        if k <= 3:  # ahead or ahead on the followed side: approaching already
+            idx = 2
+        elif k == 4:
+            idx = 1 if r <= hard_far_distance else toward
+        else:  # behind, or on the other side: turn round towards the followed side
+            idx = toward
+    elif 1 <= k <= 3:  # in the lane, converging on the wall
         idx = 3
-    elif 5 <= k <= 7:  # diverging from it
+    elif 5 <= k <= 7:  # in the lane, diverging from it
         idx = 1
     else:
         idx = 2

@@ -79,7 +79,8 @@ def perceive(
     cy = (iy + 0.5) * h
     sense(x, y, heading, segs, sense_params, normal_noise, uniform_noise, sonar, infrared)
     grid_update(
-        grid, x, y, heading, cx, cy, radius, sonar, infrared, sense_params[1], sense_params[6], grid_params,
+        grid, x, y, heading, cx, cy, radius, sonar, infrared, sense_params[1], sense_params[6],
+        sense_params[2], grid_params,
         off_x, off_y, off_r, off_b, sectors,
     )  # fmt: skip
 
@@ -115,10 +116,17 @@ def control_step(
     ``task`` = (r−, r+, z_lane, z_out, straight_deg). Returns (z, failure, collided, r, true_distance)
     where r and true_distance [m] describe the situation the action led to (the one z judges). On a
     failure (paper, section 4: the robot "stops, moves back to return inside") the robot backs up to
-    its position before the move, keeping the heading it turned to, and senses again there.
+    its position before the move, keeping the heading it turned to, and senses again there. Backing up
+    returns inside only if the robot was inside before the move: from a situation already out of the
+    lane (seen so after a back-off, as the grid integrates new readings) it moves on, so that the
+    reflexes can bring it back instead of failing at the same spot for ever.
     """
     x0 = pose[0]
     y0 = pose[1]
+    r0 = sectors[0]  # the perceived r of the situation the action was chosen in
+    for s in range(1, N_SECTORS):
+        r0 = min(r0, sectors[s])
+    was_inside = task[0] < r0 < task[1]
     x, y, h, collided, contact = move(x0, y0, pose[2], math.radians(steer_deg), step_length, radius, segs)
     tactile(contact, h, touch)
     perceive(
@@ -136,7 +144,7 @@ def control_step(
         r = min(r, sectors[s])
     true_distance = nearest_distance(x, y, segs)
     z, failure = reward(r, steer_deg, task[0], task[1], task[2], task[3], task[4])
-    if failure:
+    if failure and was_inside:
         x = x0
         y = y0
         perceive(

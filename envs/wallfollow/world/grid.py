@@ -167,6 +167,7 @@ def grid_update(
     infrared: np.ndarray,
     sonar_max: float,
     ir_max: float,
+    half_cone: float,
     params: np.ndarray,
     off_x: np.ndarray,
     off_y: np.ndarray,
@@ -191,7 +192,8 @@ def grid_update(
         a = heading + s * SECTOR_WIDTH
         sectors[s] = _edge_distance(ox, oy, math.cos(a), math.sin(a), half)
     n = grid.shape[0]
-    two_pi = 2.0 * math.pi
+    inv_step = 1.0 / RING_STEP
+    ir_reach = ir_max + band
     for i in range(n):
         for j in range(n):
             dx = off_x[i, j] - ox
@@ -203,15 +205,16 @@ def grid_update(
             if off_r[i, j] < NEAR_EXACT:
                 b = math.atan2(dy, dx)
             else:
-                b = off_b[i, j]  # the bearing from the grid centre; error < 5° this far out
-            rel = (b - heading) % two_pi
-            k = int(rel / RING_STEP + 0.5) % N_RING  # the nearest beam of each ring, and the sector
-            dev = rel - k * RING_STEP
-            if dev > math.pi:
-                dev -= two_pi
-            lv = _inverse_model(grid[i, j], rho, sonar[k], sonar_max, band, l_free, l_occ)
-            if rho * abs(math.sin(dev)) <= ir_lateral and rho <= ir_max + band:
-                lv = _inverse_model(lv, rho, infrared[k], ir_max, band, l_free, l_occ)
+                b = off_b[i, j]  # the bearing from the grid centre; error < 6.1° this far out
+            kf = math.floor((b - heading) * inv_step + 0.5)
+            k = int(kf) % N_RING  # the nearest beam of each ring, and the sector
+            dev = b - heading - kf * RING_STEP  # [rad] off the beam's axis, |dev| <= 11.25°
+            # Elfes' sonar model: an echo is most likely from the cone's axis, less so towards its edge
+            q = dev / half_cone
+            lv = _inverse_model(grid[i, j], rho, sonar[k], sonar_max, band, l_free, l_occ * (1.0 - q * q))
+            if rho <= ir_reach:
+                if rho * abs(dev) <= ir_lateral:
+                    lv = _inverse_model(lv, rho, infrared[k], ir_max, band, l_free, l_occ)
             if lv > l_max:
                 lv = l_max
             elif lv < -l_max:

@@ -1,0 +1,181 @@
+"""Top-view rendering of the wall-following world with pygame (the ``render`` extra).
+
+pygame is imported here only, inside functions: ``import wallfollow`` never needs it. Drawing uses an
+offscreen Surface, so ``rgb_array`` needs no display; only ``render_mode="human"`` opens a window.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from wallfollow.world.geometry import nearest_distance, points_in_polygon
+
+if TYPE_CHECKING:
+    from wallfollow.env import WallFollowingEnv
+    from wallfollow.world.arena import Arena
+
+PIXELS_PER_M = 80.0  # [px/m]
+MARGIN = 20  # [px]
+GRID_CELL_PX = 4  # [px] per grid cell in the inset
+INSET_PX = 33 * GRID_CELL_PX  # [px]
+BACKGROUND = (255, 255, 255)
+WALL = (30, 30, 30)
+OBSTACLE_FILL = (150, 120, 90)
+OUTSIDE = (200, 200, 200)
+LANE = (215, 235, 215)
+ROBOT = (40, 90, 200)
+HEADING = (250, 250, 250)
+SONAR = (220, 60, 60)
+INFRARED = (240, 160, 0)
+PATH = (60, 60, 200)
+
+
+def _pygame():
+    try:
+        import pygame
+    except ImportError as exc:  # pragma: no cover - depends on the install
+        raise ImportError(
+            "rendering the wall-following world needs pygame: install the 'render' extra, "
+            "e.g. pip install 'sb3-cq[render]'"
+        ) from exc
+    return pygame
+
+
+class TopView:
+    """Draws an arena and a robot's state as an (H, W, 3) uint8 image, north up.
+
+    :param arena: the arena to draw
+    :param r_minus: the lane's inner edge [m]
+    :param r_plus: the lane's outer edge [m]
+    :param pixels_per_m: scale [px/m]
+    """
+
+    def __init__(self, arena: Arena, r_minus: float, r_plus: float, pixels_per_m: float = PIXELS_PER_M):
+        self.arena = arena
+        self.scale = float(pixels_per_m)
+        x0, y0, x1, y1 = arena.bounds
+        self.x0 = x0
+        self.y1 = y1
+        # the arena, plus a side panel for the grid inset
+        self.width = math.ceil((x1 - x0) * self.scale) + 3 * MARGIN + INSET_PX
+        self.height = max(math.ceil((y1 - y0) * self.scale) + 2 * MARGIN, INSET_PX + 2 * MARGIN)
+        self._background = self._draw_background(r_minus, r_plus)
+
+    def to_px(self, x: float, y: float) -> tuple[int, int]:
+        """World point [m] → pixel (column, row)."""
+        return (
+            round(MARGIN + (x - self.x0) * self.scale),
+            round(MARGIN + (self.y1 - y) * self.scale),
+        )
+
+    def _draw_background(self, r_minus: float, r_plus: float) -> np.ndarray:
+        """The static layer: outside grey, the lane band shaded, walls and obstacles."""
+        img = np.empty((self.height, self.width, 3), dtype=np.uint8)
+        img[:] = OUTSIDE
+        cols = np.arange(self.width)
+        rows = np.arange(self.height)
+        xs = self.x0 + (cols + 0.5 - MARGIN) / self.scale
+        ys = self.y1 - (rows + 0.5 - MARGIN) / self.scale
+        gx, gy = np.meshgrid(xs, ys)
+        free = self.arena.is_free(gx.ravel(), gy.ravel()).reshape(gx.shape)
+        img[free] = BACKGROUND
+        # the lane band: free pixels whose clearance lies in (r−, r+), on a coarse lattice for speed
+        step = 2
+        for r in range(0, self.height, step):
+            for c in range(0, self.width, step):
+                if free[r, c]:
+                    d = nearest_distance(float(gx[r, c]), float(gy[r, c]), self.arena.segments)
+                    if r_minus < d < r_plus:
+                        img[r : r + step, c : c + step][free[r : r + step, c : c + step]] = LANE
+        for o in self.arena.obstacles:
+            mask = points_in_polygon(gx.ravel(), gy.ravel(), o.polygon).reshape(gx.shape)
+            img[mask] = OBSTACLE_FILL
+        return img
+
+    def draw(
+        self,
+        env: WallFollowingEnv | None = None,
+        paths: list[np.ndarray] | None = None,
+        points: list[tuple[np.ndarray, tuple[int, int, int]]] | None = None,
+        grid_inset: bool = True,
+    ) -> np.ndarray:
+        """The picture: background, ``paths`` (polylines [m]), ``points`` ((N, 2) [m], colour), and, with
+        ``env``, the robot, its heading, its sonar and infrared returns and its local grid as an inset."""
+        pygame = _pygame()
+        surf = pygame.surfarray.make_surface(np.ascontiguousarray(self._background.transpose(1, 0, 2)))
+        for poly in self.arena.polygons:
+            pygame.draw.lines(surf, WALL, True, [self.to_px(x, y) for x, y in poly[:-1]], 2)
+        for path in paths or []:
+            path = np.asarray(path, dtype=float)
+            if len(path) >= 2:
+                pygame.draw.lines(surf, PATH, False, [self.to_px(x, y) for x, y in path], 2)
+        for pts, colour in points or []:
+            for x, y in np.asarray(pts, dtype=float).reshape(-1, 2):
+                pygame.draw.circle(surf, tuple(int(c) for c in colour), self.to_px(x, y), 3)
+        if env is not None:
+            self._draw_robot(pygame, surf, env)
+            if grid_inset and env.sensing == "grid":
+                self._draw_grid(pygame, surf, env)
+        return np.ascontiguousarray(pygame.surfarray.array3d(surf).transpose(1, 0, 2))
+
+    def _draw_robot(self, pygame: Any, surf: Any, env: WallFollowingEnv) -> None:
+        x, y, h = (float(v) for v in env.pose)
+        if env.sensing == "grid":
+            from wallfollow.world.sensors import N_RING, RING_STEP
+
+            for k in range(N_RING):
+                a = h + k * RING_STEP
+                for rng, cap, colour in (
+                    (env.sonar[k], env._sense_params[1], SONAR),
+                    (env.infrared[k], env._sense_params[6], INFRARED),
+                ):
+                    if rng < cap:
+                        pygame.draw.circle(
+                            surf, colour, self.to_px(x + rng * math.cos(a), y + rng * math.sin(a)), 3
+                        )
+        centre = self.to_px(x, y)
+        pygame.draw.circle(surf, ROBOT, centre, max(2, round(env.robot.radius * self.scale)))
+        tip = self.to_px(x + env.robot.radius * math.cos(h), y + env.robot.radius * math.sin(h))
+        pygame.draw.line(surf, HEADING, centre, tip, 3)
+
+    def _draw_grid(self, pygame: Any, surf: Any, env: WallFollowingEnv) -> None:
+        """The local grid (darker = more occupied), north up, in the side panel."""
+        lv = env.grid  # [i along x, j along y]
+        p = 1.0 / (1.0 + np.exp(-lv))
+        shade = (255 * (1.0 - p)).astype(np.uint8)
+        img = np.repeat(shade[:, ::-1, None], 3, axis=2)  # pygame surfaces are [x, y] with y down
+        cell_px = GRID_CELL_PX
+        img = np.repeat(np.repeat(img, cell_px, axis=0), cell_px, axis=1)
+        inset = pygame.surfarray.make_surface(np.ascontiguousarray(img))
+        w = inset.get_width()
+        pos = (self.width - w - MARGIN, MARGIN)
+        surf.blit(inset, pos)
+        pygame.draw.rect(surf, WALL, (*pos, w, w), 1)
+        c = lv.shape[0] // 2
+        pygame.draw.circle(surf, ROBOT, (pos[0] + c * cell_px + 2, pos[1] + c * cell_px + 2), 3)
+
+
+def show_frame(frame: np.ndarray, window: Any, clock: Any, fps: int) -> tuple[Any, Any]:
+    """Show a frame in a pygame window (render_mode="human"), opening it on the first call."""
+    pygame = _pygame()
+    if window is None:
+        pygame.init()
+        pygame.display.init()
+        window = pygame.display.set_mode((frame.shape[1], frame.shape[0]))
+        pygame.display.set_caption("wallfollow")
+        clock = pygame.time.Clock()
+    pygame.event.pump()
+    window.blit(pygame.surfarray.make_surface(frame.transpose(1, 0, 2)), (0, 0))
+    pygame.display.flip()
+    clock.tick(fps)
+    return window, clock
+
+
+def close_window() -> None:
+    """Close the human-mode window."""
+    pygame = _pygame()
+    pygame.display.quit()
+    pygame.quit()
