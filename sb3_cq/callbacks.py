@@ -123,7 +123,9 @@ class EpisodeMetricsCallback(BaseCallback):
         self._returns = np.zeros(n_envs)
         self._lengths = np.zeros(n_envs, dtype=np.int64)
         itpm = _itpm(self.model)
-        self._units_seen = 0 if itpm is None else int(itpm.n_units)
+        # On a fresh start the unit made for the first observation (at the first reset) is episode 1's.
+        fresh = self.model.num_timesteps == 0
+        self._units_seen = 0 if itpm is None or fresh else int(itpm.n_units)
         if self._writer is not None and self.log_hparams:
             self._write_hyperparameters()
 

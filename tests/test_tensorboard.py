@@ -89,7 +89,11 @@ def test_scalars_text_and_images_exist(zoo_runs, algo):
     assert "hyperparameters/text_summary" in tags["tensors"]
     text = events.Tensors("hyperparameters/text_summary")[0].tensor_proto.string_val[0].decode()
     assert "| gamma | 0.95 |" in text
-    assert any(tag.startswith("_hparams_/") for tag in tags["tensors"])
+    hparams = events.PluginTagToContent("hparams")
+    assert {"_hparams_/experiment", "_hparams_/session_start_info"} <= set(hparams)
+    assert (b"receptive_field" if algo == "caq" else b"target_update_interval") in hparams[
+        "_hparams_/session_start_info"
+    ]
     # Pictures after episode 1 (and every 10th): the trajectory, and the map's units for CAQ.
     images = {"pictures/trajectory"} | ({"pictures/map_units"} if algo == "caq" else set())
     assert images <= set(tags["images"]), tags["images"]
