@@ -11,6 +11,7 @@ per-step hot path allocates nothing proportional to the map size except one dist
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterator
 from typing import Any
 
@@ -64,6 +65,7 @@ class ITPM:
         self._q = np.zeros((capacity, self.n_actions), dtype=np.float64)
         self._e = np.zeros((capacity, self.n_actions), dtype=np.float64)
         self._adj: list[set[int]] = []
+        self._nbr_idx: list[np.ndarray | None] = []  # cached neighbour index arrays (None: stale)
         self._n = 0
         self._n_edges = 0
 
@@ -147,12 +149,13 @@ class ITPM:
         if n == 0:
             return -1, float("inf"), -1
         d2 = self._sq_distances(x)
-        b1 = int(np.argmin(d2))
-        dist = float(np.sqrt(np.sum((self._pos[b1] - x) ** 2)))
+        b1 = int(d2.argmin())
+        diff = self._pos[b1] - x
+        dist = math.sqrt(diff @ diff)  # exact, not from the expanded form
         if n == 1:
             return b1, dist, b1
         d2[b1] = np.inf
-        return b1, dist, int(np.argmin(d2))
+        return b1, dist, int(d2.argmin())
 
     def nearest_batch(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Nearest unit index and distance for each row of x, shape (n, D); (-1, inf) when empty."""
@@ -193,6 +196,7 @@ class ITPM:
         self._q[u] = q_row
         self._e[u] = trace_row
         self._adj.append(set())
+        self._nbr_idx.append(None)
         self._n += 1
         return u
 
@@ -201,6 +205,7 @@ class ITPM:
         if i != j and j not in self._adj[i]:
             self._adj[i].add(j)
             self._adj[j].add(i)
+            self._nbr_idx[i] = self._nbr_idx[j] = None
             self._n_edges += 1
 
     def remove_edge(self, i: int, j: int) -> None:
@@ -208,6 +213,7 @@ class ITPM:
         if j in self._adj[i]:
             self._adj[i].discard(j)
             self._adj[j].discard(i)
+            self._nbr_idx[i] = self._nbr_idx[j] = None
             self._n_edges -= 1
 
     def self_organize(self, x: np.ndarray, b1: int, b2: int, new_unit: int) -> int:
@@ -236,13 +242,17 @@ class ITPM:
         else:
             return -1
         pos = self._pos
-        pos[b1] += self.nearest_lr * (x - pos[b1])  # rule 2, nearest unit: δ (x' − w_b')
-        self._sqnorm[b1] = float(pos[b1] @ pos[b1])
-        nbrs = self._adj[b1]
-        if nbrs:
-            r = np.fromiter(nbrs, dtype=np.int64, count=len(nbrs))
-            pos[r] += self.neighbor_lr * (x - pos[r])  # rule 2, neighbours: δ_r (x' − w_r)
-            self._sqnorm[r] = np.einsum("ij,ij->i", pos[r], pos[r])
+        w = pos[b1]
+        w += self.nearest_lr * (x - w)  # rule 2, nearest unit: Δw_b' = δ (x' − w_b')
+        self._sqnorm[b1] = w @ w
+        r = self._nbr_idx[b1]
+        if r is None:
+            r = self._nbr_idx[b1] = np.array(sorted(self._adj[b1]), dtype=np.int64)
+        if len(r):
+            wr = pos.take(r, axis=0)
+            wr += self.neighbor_lr * (x - wr)  # rule 2, neighbours: Δw_r = δ_r (x' − w_r)
+            pos[r] = wr
+            self._sqnorm[r] = np.einsum("ij,ij->i", wr, wr)
         return b1
 
     # -------------------------------------------------------------- state I/O
@@ -279,6 +289,7 @@ class ITPM:
         self._sqnorm[:n] = np.einsum("ij,ij->i", pos, pos)
         self._n = n
         self._adj = [set() for _ in range(n)]
+        self._nbr_idx = [None] * n
         self._n_edges = 0
         for i, j in edges.tolist():
             self.add_edge(i, j)

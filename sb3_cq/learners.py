@@ -205,7 +205,8 @@ class TDLearner:
         self.max_units_warned = False
         self._active: list[int] = []  # units whose trace row is not all zero
         self._active_set: set[int] = set()
-        self._active_idx = np.zeros(0, dtype=np.int64)
+        self._active_buf = np.zeros(64, dtype=np.int64)  # the same units, as an index array
+        self._active_idx = self._active_buf[:0]
         self._since_prune = 0
 
     # ------------------------------------------------------------ primitives
@@ -220,7 +221,19 @@ class TDLearner:
         if unit not in self._active_set:
             self._active_set.add(unit)
             self._active.append(unit)
-            self._active_idx = np.array(self._active, dtype=np.int64)
+            k = len(self._active)
+            if k > len(self._active_buf):
+                self._active_buf = np.concatenate([self._active_buf, np.zeros_like(self._active_buf)])
+            self._active_buf[k - 1] = unit
+            self._active_idx = self._active_buf[:k]
+
+    def _set_active(self, units: list[int]) -> None:
+        self._active = units
+        self._active_set = set(units)
+        if len(units) > len(self._active_buf):
+            self._active_buf = np.zeros(2 * len(units), dtype=np.int64)
+        self._active_buf[: len(units)] = units
+        self._active_idx = self._active_buf[: len(units)]
 
     def _select(self, unit: int) -> tuple[int, float, float, bool]:
         # step 5: the next action from the Q-values of the unit that classifies x'
@@ -231,11 +244,14 @@ class TDLearner:
         best, greedy = discrete_selection(q, self.exploration_rate, self.rng)
         return best, 0.0, 0.0, greedy
 
-    def _new_unit(self, x: np.ndarray) -> tuple[int, int]:
-        # step 4 / section 2.1: a unit at x' whose greedy action is the reflex's a'
+    def _new_unit(self, x: np.ndarray, x_env: np.ndarray) -> tuple[int, int]:
+        # step 4 / section 2.1: a unit at x' whose greedy action is the reflex's a' (the reflex sees the
+        # observation exactly as the env returned it)
         k_q = self.initial_q
         favoured = (
-            int(self.rng.integers(self.n_actions)) if self.reflex_index is None else int(self.reflex_index(x))
+            int(self.rng.integers(self.n_actions))
+            if self.reflex_index is None
+            else int(self.reflex_index(x_env))
         )
         q_row = self.rng.uniform(0.0, k_q / 2.0, size=self.n_actions)  # others uniform in [0, k_q/2]
         q_row[favoured] = k_q  # Q(u, a') = k_q
@@ -243,7 +259,9 @@ class TDLearner:
         trace_row[favoured] = 1.0  # e(u, a') = 1, the others 0 (3.1)
         return self.itpm.add_unit(x, q_row, trace_row), favoured
 
-    def _perceive(self, x: np.ndarray, failure: bool) -> tuple[int, int, float, float, bool, int, int, int]:
+    def _perceive(
+        self, x: np.ndarray, failure: bool, x_env: np.ndarray
+    ) -> tuple[int, int, float, float, bool, int, int, int]:
         # steps 3-5: classify x', inserting a unit from the reflex when needed, and select a'
         itpm = self.itpm
         b1, dist, b2 = itpm.nearest_two(x)
@@ -259,7 +277,7 @@ class TDLearner:
                         stacklevel=3,
                     )
             else:
-                new, favoured = self._new_unit(x)
+                new, favoured = self._new_unit(x, x_env)
                 self._activate(new)
                 return new, favoured, 0.0, 0.0, True, b1, b2, new
         best, right, left, greedy = self._select(b1)
@@ -276,16 +294,16 @@ class TDLearner:
     # -------------------------------------------------------------- episodes
     def start(self, x: np.ndarray) -> None:
         """Step 1 (initialisation): classify the first situation of an episode and select its action."""
-        unit, best, right, left, greedy, b1, b2, new = self._perceive(x, failure=False)
-        self.itpm.self_organize(x, b1, b2, new)
+        x64 = np.asarray(x, dtype=np.float64)  # one conversion: every map operation is then float64
+        unit, best, right, left, greedy, b1, b2, new = self._perceive(x64, False, x)
+        self.itpm.self_organize(x64, b1, b2, new)
         self._commit(unit, best, right, left, greedy)
 
     def end_episode(self) -> None:
         """Clear every trace (the robot is placed anew, section 4); the next call must be ``start``."""
         if self._active:
             self.itpm._e[self._active_idx] = 0.0
-        self._active, self._active_set = [], set()
-        self._active_idx = np.zeros(0, dtype=np.int64)
+        self._set_active([])
         self.unit = -1
 
     def step(
@@ -306,25 +324,31 @@ class TDLearner:
         e = itpm._e
         b, best, right, left = self.unit, self.action_index, self.right, self.left
         # 6.1 replacing traces: every trace × λγ, then the current pair's trace(s) set
-        idx = self._active_idx
-        if len(idx):
-            e[idx] *= self.trace_decay * self.gamma
         self._activate(b)
+        idx = self._active_idx
+        if len(idx) > 1:
+            rows = e.take(idx, axis=0)  # take() is faster than fancy indexing on these small sets
+            rows *= self.trace_decay * self.gamma
+            e[idx] = rows
+        else:
+            e[b] *= self.trace_decay * self.gamma
+        row = e[b]
         if right or left:
             norm = 1.0 + right + left
-            e[b, best] = 1.0 / norm
+            row[best] = 1.0 / norm
             if right:
-                e[b, best + 1] = right / norm
+                row[best + 1] = right / norm
             if left:
-                e[b, best - 1] = left / norm
+                row[best - 1] = left / norm
         else:
-            e[b, best] = 1.0
+            row[best] = 1.0
         q_sa = self._q_of(b, best, right, left)
         if terminated:
             nxt = None
             q_next = 0.0
         else:
-            nxt = self._perceive(x_next, failure)  # steps 3-5 (may insert u with e(u, a') = 1)
+            x64 = np.asarray(x_next, dtype=np.float64)
+            nxt = self._perceive(x64, failure, x_next)  # steps 3-5 (may insert u with e(u, a') = 1)
             q_next = self._q_of(nxt[0], nxt[1], nxt[2], nxt[3])
         # TD error: discounted δ = z + γ Q(i', a') − Q(i, a) (3.1, 3.2);
         # average reward δ = z − ρ + Q(i', a') − Q(i, a) (3.3)
@@ -334,7 +358,8 @@ class TDLearner:
             delta = reward + self.gamma * q_next - q_sa
         # 6.2: ΔQ(j, ϱ) = α δ e(j, ϱ) for every unit with a trace
         idx = self._active_idx
-        itpm._q[idx] += (self.learning_rate * delta) * itpm._e[idx]  # (arrays may have grown: re-read)
+        q, e = itpm._q, itpm._e  # (re-read: the arrays may have grown)
+        q[idx] = q.take(idx, axis=0) + (self.learning_rate * delta) * e.take(idx, axis=0)
         if self.average and self.greedy:
             # 6.3: Δρ = β (z − ρ + Q(i', a') − Q(i, a)) on greedy steps, then β ← β / (1 + β)
             self.rho += self.beta * delta
@@ -344,7 +369,7 @@ class TDLearner:
             self._prune()
         if nxt is not None:
             unit, best, right, left, greedy, b1, b2, new = nxt
-            itpm.self_organize(x_next, b1, b2, new)  # step 7 (section 2.2)
+            itpm.self_organize(x64, b1, b2, new)  # step 7 (section 2.2)
             self._commit(unit, best, right, left, greedy)
         return float(delta)
 
@@ -357,10 +382,7 @@ class TDLearner:
         small = e[idx].max(axis=1) <= self.trace_cutoff
         if small.any():
             e[idx[small]] = 0.0
-            keep = idx[~small]
-            self._active = keep.tolist()
-            self._active_set = set(self._active)
-            self._active_idx = keep
+            self._set_active(idx[~small].tolist())
 
     # ---------------------------------------------------------------- policy
     def greedy_actions(
@@ -414,9 +436,7 @@ class TDLearner:
         self.rho, self.beta = float(state["rho"]), float(state["beta"])
         self.max_units_warned = bool(state["max_units_warned"])
         self._since_prune = int(state["since_prune"])
-        self._active = [int(i) for i in np.asarray(state["active"]).tolist()]
-        self._active_set = set(self._active)
-        self._active_idx = np.array(self._active, dtype=np.int64)
+        self._set_active([int(i) for i in np.asarray(state["active"]).tolist()])
         rng_state = json.loads(state["rng_state"])
         if rng_state.get("bit_generator") != type(self.rng.bit_generator).__name__:
             self.rng = np.random.Generator(getattr(np.random, rng_state["bit_generator"])())
