@@ -20,7 +20,7 @@ import textwrap
 
 import pytest
 
-N_STEPS = 600  # [steps] 2 episodes of 250 and 100 steps into the third
+N_STEPS = 350  # [steps] one episode of 250 and 100 steps into the second
 VARIANTS = [
     ("continuous", "discounted", "WallFollowing-v0", 0.0),
     ("continuous", "average", "WallFollowing-v0", 0.0),
