@@ -73,6 +73,8 @@ def run_reflex(n_episodes: int, seed: int, env_id: str = ENV_ID) -> list[dict[st
     :param env_id: a wallfollow env id
     :return: one dict per episode: reward, length, failures, collisions, steer_deg
     """
+    import wallfollow  # noqa: F401  (registers the env ids)
+
     env = gym.make(env_id)
     reflex = env.unwrapped.reflex  # type: ignore[attr-defined]
     rows = []

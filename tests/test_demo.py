@@ -13,6 +13,7 @@ import numpy as np
 import pytest
 
 from sb3_cq.demo import EpisodeSeeds, run_reflex
+from sb3_cq.demo import main as demo_main
 
 
 def _demo(tmp_path: Path, *args: str, timeout: float = 120.0) -> subprocess.CompletedProcess[str]:
@@ -28,22 +29,32 @@ def _demo(tmp_path: Path, *args: str, timeout: float = 120.0) -> subprocess.Comp
 
 @pytest.fixture(scope="module")
 def demo_run(tmp_path_factory):
-    """The demo with 1,500 steps (6 episodes: one table row), seed 3, in a fresh folder."""
+    """Exactly what ``make demo`` runs (``python -m sb3_cq.demo``, defaults), in a fresh folder."""
     tmp = tmp_path_factory.mktemp("demo")
-    result = _demo(tmp, "--steps", "1500", "--seed", "3", "--output", "out", "--tensorboard-log", "tb")
+    result = _demo(tmp, timeout=60.0)
     assert result.returncode == 0, result.stderr[-3000:]
     return tmp, result.stdout
+
+
+def _table(out: str) -> list[str]:
+    return [line for line in out.splitlines() if re.match(r"^\s*\d+-\d+\s+\d+ \|", line)]
+
+
+def test_demo_is_well_under_a_minute(demo_run):
+    _, out = demo_run
+    seconds = float(re.search(r"10000 steps, 40 episodes in ([\d.]+) s", out).group(1))
+    assert seconds < 30.0
 
 
 def test_demo_prints_a_table_beside_the_reflex_robot(demo_run):
     _, out = demo_run
     assert "same seeds for both" in out
-    rows = [line for line in out.splitlines() if re.match(r"^\s*\d+-\d+\s+\d+ \|", line)]
-    assert len(rows) == 1, out  # episodes 1-5; the 6th is not a full block
+    rows = _table(out)
+    assert [row.split()[0] for row in rows] == [f"{k + 1}-{k + 5}" for k in range(0, 40, 5)]
+    assert [int(row.split()[1]) for row in rows] == list(range(1250, 10_001, 1250))
+    # The reflex column is the reflex-only robot on the demo's episode seeds 0..4.
     learner, reflex = rows[0].split("|")[1:]
-    assert rows[0].lstrip().startswith("1-5") and rows[0].split()[1] == "1250"
-    # The reflex column is the reflex-only robot on the demo's seeds 3..7.
-    expected = run_reflex(5, seed=3)
+    expected = run_reflex(5, seed=0)
     failures, reward, steer, collisions = (float(value) for value in reflex.split())
     assert failures == pytest.approx(np.mean([row["failures"] for row in expected]), abs=0.051)
     assert reward == pytest.approx(np.mean([row["reward"] for row in expected]), abs=0.051)
@@ -51,45 +62,46 @@ def test_demo_prints_a_table_beside_the_reflex_robot(demo_run):
     assert collisions == pytest.approx(np.mean([row["collisions"] for row in expected]), abs=0.051)
     units_new, map_units = (int(value) for value in learner.split()[4:6])
     assert 0 < units_new <= map_units
+    # The map only grows: its size column never decreases, and the new units add up to it.
+    sizes = [int(row.split("|")[1].split()[5]) for row in rows]
+    assert sizes == sorted(sizes)
+    assert sum(int(row.split("|")[1].split()[4]) for row in rows) == sizes[-1]
 
 
 def test_demo_writes_model_png_and_tensorboard_and_says_where(demo_run):
     tmp, out = demo_run
-    model_file = tmp / "out" / "caq_wallfollowing.zip"
-    assert f"model:       {Path('out') / 'caq_wallfollowing.zip'}" in out
-    assert "open it with: tensorboard --logdir tb" in out
-    assert re.search(r"1500 steps, 6 episodes in [\d.]+ s", out)
+    model_file = tmp / "demo_output" / "caq_wallfollowing.zip"
+    assert f"model:       {Path('demo_output') / 'caq_wallfollowing.zip'}" in out
+    assert "open it with: tensorboard --logdir runs" in out
     from sb3_cq import ContinuousActionQ
 
     model = ContinuousActionQ.load(model_file)
     action, _ = model.predict(np.full(16, 0.5, dtype=np.float32), deterministic=True)
     assert action.shape == (1,) and -1.0 <= float(action[0]) <= 1.0
     for name in ("last_trajectory.png", "last_map_units.png"):
-        image = iio.imread(tmp / "out" / name)
+        image = iio.imread(tmp / "demo_output" / name)
         assert image.ndim == 3 and image.shape[2] in (3, 4) and image.shape[0] > 100
         assert image.std() > 0, f"{name} is blank"
-    assert "(episode 5)" in out  # pictures after episode 1 and every 5th
-    assert list((tmp / "tb").rglob("events.out.tfevents.*"))
-
-
-def test_default_demo_is_well_under_a_minute(tmp_path):
-    """Exactly what ``make demo`` runs: 10,000 steps, outputs under demo_output/ and runs/."""
-    result = _demo(tmp_path, "--no-progress", timeout=60.0)
-    assert result.returncode == 0, result.stderr[-3000:]
-    seconds = float(re.search(r"10000 steps, 40 episodes in ([\d.]+) s", result.stdout).group(1))
-    assert seconds < 30.0
-    assert (tmp_path / "demo_output" / "caq_wallfollowing.zip").is_file()
-    assert (tmp_path / "demo_output" / "last_trajectory.png").is_file()
-    assert list((tmp_path / "runs").rglob("events.out.tfevents.*"))
-    rows = [line for line in result.stdout.splitlines() if re.match(r"^\s*\d+-\d+\s+\d+ \|", line)]
-    assert len(rows) == 8
+    assert "(episode 40)" in out  # pictures after episode 1 and every 5th: the last one is episode 40
+    assert list((tmp / "runs").rglob("events.out.tfevents.*"))
 
 
 @pytest.mark.parametrize("steps", ["0", "-5"])
-def test_bad_step_count_is_named(tmp_path, steps):
-    result = _demo(tmp_path, "--steps", steps)
-    assert result.returncode == 2
-    assert f"--steps must be a positive number of steps, got {steps}" in result.stderr
+def test_bad_step_count_is_named(capsys, steps):
+    with pytest.raises(SystemExit) as error:
+        demo_main(["--steps", steps])
+    assert error.value.code == 2
+    assert f"--steps must be a positive number of steps, got {steps}" in capsys.readouterr().err
+
+
+def test_short_demo_in_process(tmp_path, capsys):
+    files = demo_main(
+        ["--steps", "300", "--output", str(tmp_path / "o"), "--tensorboard-log", str(tmp_path / "tb")]
+    )
+    out = capsys.readouterr().out
+    assert "300 steps, 1 episodes" in out and not _table(out)  # fewer than 5 episodes: no table row
+    assert files["model"].is_file() and files["trajectory"].is_file()
+    assert "(episode 1)" in out
 
 
 def test_episode_seeds_give_both_robots_the_same_starts():

@@ -110,7 +110,8 @@ def test_callbacks_from_python(tmp_path, algo):
     if algo == "caq":
         model = ContinuousActionQ("ITPMPolicy", env, seed=0, tensorboard_log=str(tmp_path))
     else:
-        model = DQN("MlpPolicy", env, seed=0, learning_starts=100, tensorboard_log=str(tmp_path))
+        # No gradient step within 750 steps: the callbacks do not need DQN to learn.
+        model = DQN("MlpPolicy", env, seed=0, learning_starts=1000, tensorboard_log=str(tmp_path))
     metrics = EpisodeMetricsCallback()
     pictures = TrajectoryImageCallback(picture_freq=2, save_dir=tmp_path / "png")
     model.learn(750, callback=[metrics, pictures])
