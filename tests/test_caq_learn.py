@@ -19,6 +19,7 @@ from stable_baselines3.common.callbacks import (
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.monitor import Monitor
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnvWrapper
 
 from sb3_cq import ContinuousActionQ
 
@@ -188,3 +189,54 @@ def test_same_seed_same_map_in_two_processes():
         for _ in range(2)
     ]
     assert outs[0] == outs[1] and len(outs[0].strip()) == 64
+
+
+class Passthrough(VecEnvWrapper):
+    """A VecEnv wrapper that changes nothing (forces learn()'s generic VecEnv path)."""
+
+    def reset(self):
+        return self.venv.reset()
+
+    def step_wait(self):
+        return self.venv.step_wait()
+
+
+class InfoRecorder(BaseCallback):
+    def __init__(self):
+        super().__init__()
+        self.infos = []
+
+    def _on_step(self):
+        self.infos.append(dict(self.locals["infos"][0]))
+        assert self.locals["new_obs"].shape == (1, 16) and self.locals["new_obs"].dtype == np.float32
+        assert self.locals["rewards"].dtype == np.float32 and self.locals["dones"].shape == (1,)
+        return True
+
+
+@pytest.mark.parametrize(("action_mode", "reward_mode", "discrete_env"), VARIANTS, ids=IDS)
+def test_direct_dummy_vec_env_path_equals_the_generic_vec_env_path(action_mode, reward_mode, discrete_env):
+    kwargs = {"exploration_rate": 0.2} if action_mode == "discrete" else {}
+    states, infos = [], []
+    for wrap in (False, True):
+        venv = DummyVecEnv([lambda: Monitor(make_corridor(discrete=discrete_env))])
+        model = ContinuousActionQ(
+            "ITPMPolicy",
+            Passthrough(venv) if wrap else venv,
+            action_mode=action_mode,
+            reward_mode=reward_mode,
+            seed=2,
+            **kwargs,
+        )
+        rec = InfoRecorder()
+        model.learn(160, callback=rec)
+        states.append(model.policy.learner.get_state())
+        infos.append(rec.infos)
+    for key in ("positions", "q_values", "traces", "edges"):
+        np.testing.assert_array_equal(states[0][key], states[1][key])
+    assert len(infos[0]) == len(infos[1]) == 160
+    assert sum("terminal_observation" in info for info in infos[0]) == 3
+    for a, b in zip(infos[0], infos[1], strict=True):
+        assert a.keys() == b.keys()
+        assert a["TimeLimit.truncated"] == b["TimeLimit.truncated"]
+        if "terminal_observation" in a:
+            np.testing.assert_array_equal(a["terminal_observation"], b["terminal_observation"])

@@ -20,6 +20,7 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.save_util import recursive_getattr
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import get_system_info, safe_mean
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 from sb3_cq.caq.policies import ITPMPolicy
 from sb3_cq.serialization import (
@@ -253,6 +254,48 @@ class ContinuousActionQ(BaseAlgorithm):
                 buffer = self._ep_metric_buffers.setdefault(key, deque(maxlen=self._stats_window_size))
                 buffer.append(float(value))
 
+    @staticmethod
+    def _step_env(
+        env: VecEnv, env0: Any, actions: np.ndarray, obs_dtype: Any
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+        # VecEnv.step, or DummyVecEnv.step_wait's semantics on its single env without the deepcopy
+        if env0 is None:
+            return env.step(actions)  # type: ignore[return-value]
+        obs, reward, terminated, truncated, info = env0.step(actions[0])
+        done = terminated or truncated
+        info["TimeLimit.truncated"] = truncated and not terminated
+        if done:
+            info["terminal_observation"] = obs
+            obs, env.reset_infos[0] = env0.reset()  # type: ignore[attr-defined]
+        return (
+            np.array(obs, dtype=obs_dtype)[None],
+            np.array([reward], dtype=np.float32),
+            np.array([done]),
+            [info],
+        )
+
+    def _learn_step(
+        self, learner: Any, reward: float, x: np.ndarray, done: bool, info: dict[str, Any]
+    ) -> float:
+        # one transition of section 2.3; at an episode end, bootstrap from the true last observation on a
+        # truncation (a time limit is not a terminal state), clear the traces and classify the reset obs
+        obs_space = self.observation_space
+        failure = bool(info.get("failure", False))
+        if not done:
+            if x.shape != obs_space.shape or not np.isfinite(x).all():
+                check_learn_observation(x, obs_space, "step")  # type: ignore[arg-type]
+            return learner.step(reward, x, failure)
+        terminal = info.get("terminal_observation")
+        if info.get("TimeLimit.truncated", False) and terminal is not None:
+            check_learn_observation(terminal, obs_space, "terminal")  # type: ignore[arg-type]
+            delta = learner.step(reward, terminal, failure)
+        else:
+            delta = learner.step(reward, terminal, failure, terminated=True)
+        learner.end_episode()
+        check_learn_observation(x, obs_space, "reset")  # type: ignore[arg-type]
+        learner.start(x)
+        return delta
+
     def learn(
         self: SelfContinuousActionQ,
         total_timesteps: int,
@@ -293,34 +336,23 @@ class ContinuousActionQ(BaseAlgorithm):
             check_learn_observation(self._last_obs[0], obs_space, "reset")  # type: ignore[arg-type]
             learner.end_episode()
             learner.start(self._last_obs[0])
+        # A bare DummyVecEnv of one env is stepped directly, with DummyVecEnv.step_wait's semantics
+        # (TimeLimit.truncated, terminal_observation, auto-reset) but without its deepcopy of the infos,
+        # the largest per-step cost of the VecEnv layer; any VecEnv wrapper takes the generic path.
+        env0 = env.envs[0] if type(env) is DummyVecEnv else None
+        obs_dtype = obs_space.dtype
         callback.on_training_start(locals(), globals())
         callback.on_rollout_start()
         in_rollout = True
         steps_since_dump = 0
         while self.num_timesteps < total_timesteps:
             actions = self._env_actions()
-            new_obs, rewards, dones, infos = env.step(actions)
+            new_obs, rewards, dones, infos = self._step_env(env, env0, actions, obs_dtype)
             self.num_timesteps += 1
             steps_since_dump += 1
             info = infos[0]
             learner.learning_rate = self.lr_schedule(self._current_progress_remaining)  # α
-            failure = bool(info.get("failure", False))
-            if dones[0]:
-                terminal = info.get("terminal_observation")
-                if info.get("TimeLimit.truncated", False) and terminal is not None:
-                    # a time limit is not a terminal state: bootstrap from the true last observation
-                    check_learn_observation(terminal, obs_space, "terminal")  # type: ignore[arg-type]
-                    delta = learner.step(float(rewards[0]), terminal, failure)
-                else:
-                    delta = learner.step(float(rewards[0]), terminal, failure, terminated=True)
-                learner.end_episode()
-                check_learn_observation(new_obs[0], obs_space, "reset")  # type: ignore[arg-type]
-                learner.start(new_obs[0])
-            else:
-                x = new_obs[0]
-                if not np.isfinite(x).all() or x.shape != obs_space.shape:
-                    check_learn_observation(x, obs_space, "step")  # type: ignore[arg-type]
-                delta = learner.step(float(rewards[0]), x, failure)
+            delta = self._learn_step(learner, float(rewards[0]), new_obs[0], bool(dones[0]), info)
             self._td_abs_sum += abs(delta)
             self._td_count += 1
             self._last_obs = new_obs
