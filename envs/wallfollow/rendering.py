@@ -11,7 +11,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from wallfollow.world.geometry import nearest_distance, points_in_polygon
+from wallfollow.world.geometry import nearest_distances, points_in_polygon
 
 if TYPE_CHECKING:
     from wallfollow.env import WallFollowingEnv
@@ -82,14 +82,9 @@ class TopView:
         gx, gy = np.meshgrid(xs, ys)
         free = self.arena.is_free(gx.ravel(), gy.ravel()).reshape(gx.shape)
         img[free] = BACKGROUND
-        # the lane band: free pixels whose clearance lies in (r−, r+), on a coarse lattice for speed
-        step = 2
-        for r in range(0, self.height, step):
-            for c in range(0, self.width, step):
-                if free[r, c]:
-                    d = nearest_distance(float(gx[r, c]), float(gy[r, c]), self.arena.segments)
-                    if r_minus < d < r_plus:
-                        img[r : r + step, c : c + step][free[r : r + step, c : c + step]] = LANE
+        # the lane band: free pixels whose clearance lies in (r−, r+)
+        d = nearest_distances(gx.ravel(), gy.ravel(), self.arena.segments).reshape(gx.shape)
+        img[free & (d > r_minus) & (d < r_plus)] = LANE
         for o in self.arena.obstacles:
             mask = points_in_polygon(gx.ravel(), gy.ravel(), o.polygon).reshape(gx.shape)
             img[mask] = OBSTACLE_FILL
@@ -162,8 +157,7 @@ def show_frame(frame: np.ndarray, window: Any, clock: Any, fps: int) -> tuple[An
     """Show a frame in a pygame window (render_mode="human"), opening it on the first call."""
     pygame = _pygame()
     if window is None:
-        pygame.init()
-        pygame.display.init()
+        pygame.display.init()  # the display only: no audio, no other subsystem
         window = pygame.display.set_mode((frame.shape[1], frame.shape[0]))
         pygame.display.set_caption("wallfollow")
         clock = pygame.time.Clock()
@@ -178,4 +172,3 @@ def close_window() -> None:
     """Close the human-mode window."""
     pygame = _pygame()
     pygame.display.quit()
-    pygame.quit()

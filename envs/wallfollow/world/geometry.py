@@ -70,6 +70,15 @@ def nearest_distance(px: float, py: float, segs: np.ndarray) -> float:
 
 
 @njit(cache=True)
+def nearest_distances(px: np.ndarray, py: np.ndarray, segs: np.ndarray) -> np.ndarray:
+    """``nearest_distance`` for every point of two flat arrays [m]."""
+    out = np.empty(px.shape[0])
+    for i in range(px.shape[0]):
+        out[i] = nearest_distance(px[i], py[i], segs)
+    return out
+
+
+@njit(cache=True)
 def nearest_point(px: float, py: float, segs: np.ndarray):
     """The point of the segments nearest to p, as (x, y, distance)."""
     best = np.inf
