@@ -622,7 +622,17 @@ def _damaged_copies(path, tmp_path):
         entries["policy.pth"] = buffer.getvalue()
 
     _rewrite(misfit, shrink_map)
+    shadow = tmp_path / "shadow.zip"
+    shadow.write_bytes(blob)
+
+    def shadow_predict(entries):
+        data = json.loads(entries["data"])
+        data["predict"] = {":sb3_cq:": "class", "cls": "sb3_cq.caq.caq:ContinuousActionQ"}
+        entries["data"] = json.dumps(data).encode()
+
+    _rewrite(shadow, shadow_predict)
     return {
+        "shadows a method": (shadow, WrongFormatError, r"\['predict'\] would replace methods"),
         "truncated": (truncated, CorruptModelFileError, "truncated"),
         "pickled": (pickled, UnsafeEntryError, r"data\['reflex'\] is a pickled object"),
         "map does not fit": (misfit, CorruptModelFileError, "does not fit"),
@@ -630,7 +640,9 @@ def _damaged_copies(path, tmp_path):
     }, marker
 
 
-@pytest.mark.parametrize("case", ["truncated", "pickled", "map does not fit", "wrong env"])
+@pytest.mark.parametrize(
+    "case", ["truncated", "pickled", "map does not fit", "shadows a method", "wrong env"]
+)
 def test_bad_model_file_raises_and_changes_nothing(model_file, tmp_path, case):
     from sb3_cq import ContinuousActionQ
 

@@ -568,6 +568,10 @@ class ContinuousActionQ(BaseAlgorithm):
             policy_class = cls.policy_aliases.get(policy_class, policy_class)
         if not (isinstance(policy_class, type) and issubclass(policy_class, ITPMPolicy)):
             raise WrongFormatError(f"{label}: the saved policy {policy_class!r} is not an ITPMPolicy")
+        shadowing = sorted(key for key in data if hasattr(cls, key) or not key.isidentifier())
+        if shadowing:
+            # save() writes instance attributes only: a name of a method or class attribute is not ours
+            raise WrongFormatError(f"{label}: entries {shadowing} would replace methods or class attributes")
         for key in ("observation_space", "action_space"):
             if not isinstance(data[key], spaces.Space):
                 raise WrongFormatError(f"{label}: the saved {key} is not a gymnasium space: {data[key]!r}")
