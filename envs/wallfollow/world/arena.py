@@ -159,8 +159,6 @@ def _polygon(raw, scale: float, what: str, where: str) -> np.ndarray:
             f"{where}: {what} is not closed: its last point {raw[-1]} must equal its first point {raw[0]}"
         )
     points[-1] = points[0]
-    if abs(polygon_area(points)) < 1e-9:
-        raise ArenaError(f"{where}: {what} has zero area")
     crossing = first_self_intersection(points)
     if crossing is not None:
         i, j = crossing
@@ -168,6 +166,8 @@ def _polygon(raw, scale: float, what: str, where: str) -> np.ndarray:
             f"{where}: {what} is self-intersecting: edge {i} ({raw[i]} -> {raw[i + 1]}) crosses edge {j} "
             f"({raw[j]} -> {raw[j + 1]})"
         )
+    if abs(polygon_area(points)) < 1e-9:
+        raise ArenaError(f"{where}: {what} has zero area")
     if polygon_area(points) < 0:  # store counter-clockwise
         points = points[::-1].copy()
     return points

@@ -1,0 +1,127 @@
+"""The built-in reflexes: action types, the two behaviours, and reflex-only episodes in both rooms."""
+
+from __future__ import annotations
+
+import pickle
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from wallfollow import WallFollowingReflex
+
+
+def observation(default: float = 2.4, **sectors: float) -> np.ndarray:
+    """d_i = 1 / (1 + dist_i) from sector distances [m], e.g. observation(s4=0.8)."""
+    dist = np.full(16, default)
+    for key, value in sectors.items():
+        dist[int(key[1:])] = value
+    return (1.0 / (1.0 + dist)).astype(np.float32)
+
+
+LEFT = WallFollowingReflex(continuous=False)
+
+
+@pytest.mark.parametrize(
+    "sectors,index,why",
+    [
+        ({"s4": 0.8}, 2, "in the middle of the lane, parallel: straight"),
+        (
+            {"s4": 0.8, "s0": 0.9},
+            4,
+            "avoid-obstacle: a wall ahead, turn hard right (away from the left wall)",
+        ),
+        ({"s4": 0.8, "s1": 0.95}, 4, "avoid-obstacle: a wall ahead on the followed side"),
+        ({"s4": 0.55}, 4, "track-boundary: very close to the left wall, hard right"),
+        ({"s4": 0.63}, 3, "track-boundary: close to the left wall, 15° right"),
+        ({"s12": 0.55}, 0, "track-boundary: very close on the right, hard left"),
+        ({"s4": 0.97}, 1, "track-boundary: far from the left wall, 15° left"),
+        ({"s4": 1.05}, 0, "track-boundary: farther, hard left"),
+        ({"s2": 1.0}, 2, "far, but the wall is ahead on the left: approaching already"),
+        ({"s7": 1.0}, 0, "far, the wall behind on the left: turn round towards it"),
+        ({"s3": 0.8}, 3, "in the lane, converging on the wall: 15° right"),
+        ({"s6": 0.8}, 1, "in the lane, diverging from the wall: 15° left"),
+    ],
+)
+def test_reflex_behaviours(sectors, index, why):
+    assert LEFT(observation(**sectors)) == index, why
+
+
+@pytest.mark.parametrize("sectors", [{"s4": 0.8, "s0": 0.9}, {"s4": 0.55}, {"s4": 0.97}, {"s3": 0.8}])
+def test_right_wall_following_is_the_mirror_image(sectors):
+    right = WallFollowingReflex(continuous=False, follow_side="right")
+    mirrored = {f"s{(16 - int(k[1:])) % 16}": v for k, v in sectors.items()}
+    assert right(observation(**mirrored)) == 4 - LEFT(observation(**sectors))
+
+
+def test_action_types_single_and_batched():
+    obs = np.stack([observation(s4=0.8), observation(s4=0.55), observation(s4=1.05)])
+    box = WallFollowingReflex(continuous=True)
+    single = box(obs[1])
+    assert single.dtype == np.float32 and single.shape == (1,) and single[0] == 1.0
+    batch = box(obs)
+    assert batch.dtype == np.float32 and batch.shape == (3, 1)
+    assert batch[:, 0].tolist() == [0.0, 1.0, -1.0]
+    disc = WallFollowingReflex(continuous=False)
+    assert type(disc(obs[0])) is int and disc(obs[0]) == 2
+    idx = disc(obs)
+    assert idx.dtype == np.int64 and idx.tolist() == [2, 4, 0]
+    # batched and single agree
+    assert [disc(o) for o in obs] == idx.tolist()
+
+
+def test_box_actions_scale_with_max_steer():
+    reflex = WallFollowingReflex(continuous=True, max_steer_deg=60.0)
+    assert reflex(observation(s4=0.55))[0] == 0.5  # 30° of a 60° range
+
+
+def test_get_params_rebuilds_and_pickles():
+    reflex = WallFollowingReflex(continuous=False, follow_side="right", avoid_distance=1.2)
+    params = reflex.get_params()
+    assert all(isinstance(v, bool | int | float | str) for v in params.values())
+    assert WallFollowingReflex(**params) == reflex
+    assert pickle.loads(pickle.dumps(reflex)) == reflex
+    assert reflex != WallFollowingReflex(continuous=False)
+
+
+@pytest.mark.parametrize(
+    "kwargs,message",
+    [
+        ({"follow_side": "up"}, "follow_side"),
+        ({"avoid_distance": -1.0}, "avoid_distance"),
+        ({"near_distance": 1.0, "far_distance": 0.9}, "near_distance < far_distance"),
+    ],
+)
+def test_bad_reflex_parameters(kwargs, message):
+    with pytest.raises(ValueError, match=message):
+        WallFollowingReflex(**kwargs)
+
+
+@pytest.mark.parametrize("shape", [(15,), (2, 17), (2, 3, 16)])
+def test_bad_observation_shapes(shape):
+    with pytest.raises(ValueError, match="shape \\(16,\\) or a batch \\(n, 16\\)"):
+        LEFT(np.zeros(shape))
+
+
+# Reflex-only episodes (seeds 0..9, 250 steps): no collision ever; failures within a range that the
+# 100-episode benchmark (benchmarks/reflex_baseline.py) brackets with room to spare.
+EPISODE_RANGES = {
+    "WallFollowing-v0": (0.05, 3.0),
+    "WallFollowingDiscrete-v0": (0.05, 3.0),
+    "WallFollowingFurnished-v0": (1.0, 20.0),
+    "WallFollowingFurnishedDiscrete-v0": (1.0, 20.0),
+}
+
+
+@pytest.mark.parametrize("env_id", list(EPISODE_RANGES))
+def test_reflex_only_episodes_follow_the_walls_safely(env_id):
+    env = gym.make(env_id)
+    failures = []
+    for seed in range(10):
+        _, info = env.reset(seed=seed)
+        for _ in range(250):
+            _, _, _, _, info = env.step(info["reflex_action"])
+            assert info["true_distance"] > env.unwrapped.robot.radius
+        assert info["collisions"] == 0
+        failures.append(info["failures"])
+    lo, hi = EPISODE_RANGES[env_id]
+    assert lo <= np.mean(failures) <= hi, failures
