@@ -95,6 +95,7 @@ TAG = ":sb3_cq:"
 PICKLE_TAG = ":serialized:"  # SB3's key for a cloudpickled, base64-encoded entry
 
 TRUSTED_PACKAGES: tuple[str, ...] = ("sb3_cq", "wallfollow")
+MAX_UNCOMPRESSED_BYTES = 8 * 2**30  # [bytes] refuse files that would inflate to more (raise it for huge maps)
 
 # name -> attribute names (equal to the constructor's keyword arguments)
 SCHEDULE_CLASSES: dict[str, tuple[str, ...]] = {
@@ -610,7 +611,16 @@ def _read_bytes(path: str | os.PathLike[str] | io.BufferedIOBase) -> tuple[bytes
 def _read_entries(blob: bytes, label: str) -> dict[str, bytes]:
     try:
         with zipfile.ZipFile(io.BytesIO(blob)) as archive:
+            # zipfile never inflates an entry past its declared size, so this bounds the memory used
+            declared = sum(info.file_size for info in archive.infolist())
+            if declared > MAX_UNCOMPRESSED_BYTES:
+                raise CorruptModelFileError(
+                    f"{label} declares {declared:,} bytes of content, more than the limit"
+                    f" sb3_cq.serialization.MAX_UNCOMPRESSED_BYTES = {MAX_UNCOMPRESSED_BYTES:,} (a zip bomb?)"
+                )
             return {name: archive.read(name) for name in archive.namelist()}
+    except ModelFileError:
+        raise
     except (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError) as error:
         if blob[:2] != b"PK":
             raise WrongFormatError(f"{label} is not a model file (not a zip archive)") from error

@@ -719,3 +719,10 @@ def test_checkpoint_callback_writes_safe_files(tmp_path):
     files = sorted(tmp_path.glob("caq_*_steps.zip"))
     assert [f.name for f in files] == ["caq_100_steps.zip", "caq_200_steps.zip"]
     assert read_model_file(files[0]).data["num_timesteps"] == 100
+
+
+def test_file_inflating_past_the_limit_is_refused_before_inflating(tmp_path, monkeypatch):
+    path, _, _ = _example(tmp_path)
+    monkeypatch.setattr(ser, "MAX_UNCOMPRESSED_BYTES", 1_000)
+    with pytest.raises(CorruptModelFileError, match=r"^\S+ declares [0-9,]+ bytes.*zip bomb"):
+        read_model_file(path)
