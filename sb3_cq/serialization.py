@@ -595,6 +595,7 @@ class ModelFile:
     params: dict[str, Any]
     pytorch_variables: dict[str, Any]
     version: int
+    system_info: str = ""
 
 
 def _read_bytes(path: str | os.PathLike[str] | io.BufferedIOBase) -> tuple[bytes, str]:
@@ -724,7 +725,8 @@ def read_model_file(
             pytorch_variables = tensors or {}
         else:
             params[entry[: -len(".pth")]] = tensors
-    return ModelFile(data=data, params=params, pytorch_variables=pytorch_variables, version=version)
+    system_info = entries.get(SYSTEM_INFO_ENTRY, b"").decode(errors="replace")
+    return ModelFile(data, params, pytorch_variables, version, system_info)
 
 
 # ------------------------------------------------------------------------------------------------ spaces

@@ -591,6 +591,7 @@ def test_model_file_is_plain_data_and_round_trips(model_file, tmp_path):
         type(loaded.reflex) is type(model.reflex) and loaded.reflex.get_params() == model.reflex.get_params()
     )
     assert loaded.lr_schedule(0.3) == model.lr_schedule(0.3)
+    assert "Stable-Baselines3" in read_model_file(path).system_info
     # SB3's own generic tools read it without unpickling anything
     fresh = ContinuousActionQ("ITPMPolicy", "WallFollowing-v0", seed=1)
     fresh.set_parameters(str(path))

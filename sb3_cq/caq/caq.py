@@ -500,6 +500,8 @@ class ContinuousActionQ(BaseAlgorithm):
         data, params = model_file.data, model_file.params
         label = str(path) if isinstance(path, (str, pathlib.Path)) else repr(path)
         if print_system_info:
+            print("== SAVED MODEL SYSTEM INFO ==")
+            print(model_file.system_info)
             print("== CURRENT SYSTEM INFO ==")
             get_system_info()
         policy_class = cls._check_loaded(data, params, label)
