@@ -90,9 +90,28 @@ def main(argv: list[str] | None = None) -> int:
         seed=args.seed,
     )
     itpm = model.policy.itpm
+    from stable_baselines3.common.callbacks import BaseCallback
+
+    class FailureCounter(BaseCallback):
+        """Failures (each one inserts a unit, section 2.3) and episodes seen since the last report."""
+
+        def __init__(self) -> None:
+            super().__init__()
+            self.failures = self.episodes = 0
+
+        def _on_step(self) -> bool:
+            self.failures += bool(self.locals["infos"][0].get("failure", False))
+            self.episodes += int(self.locals["dones"][0])
+            return True
+
+    counter = FailureCounter()
     print(
-        f"{'steps':>9} {'units':>6} {'edges':>7} {'degree':>6} {'RSS MiB':>8} {'steps/s':>8}"
-        f" {'max|Q|':>8} finite"
+        "# new: units inserted in the interval; failures: failure steps in the interval (each inserts a unit"
+        " while the map is not full, section 2.3); fail/ep: failures per episode"
+    )
+    print(
+        f"{'steps':>9} {'units':>6} {'new':>5} {'failures':>8} {'fail/ep':>7} {'edges':>7} {'degree':>6}"
+        f" {'RSS MiB':>8} {'steps/s':>8} {'max|Q|':>8} finite"
     )
     rows: list[tuple[int, int, int, float]] = []
     all_finite = True
@@ -101,8 +120,9 @@ def main(argv: list[str] | None = None) -> int:
         warnings.simplefilter("always", RuntimeWarning)
         while done < args.steps:
             chunk = min(args.report_every, args.steps - done)
+            units_before, counter.failures, counter.episodes = itpm.n_units, 0, 0
             start = time.perf_counter()
-            model.learn(chunk, reset_num_timesteps=done == 0)
+            model.learn(chunk, callback=counter, reset_num_timesteps=done == 0)
             elapsed = time.perf_counter() - start
             done += chunk
             q = itpm.q_values
@@ -110,8 +130,11 @@ def main(argv: list[str] | None = None) -> int:
             all_finite &= finite
             rss = _rss_mib()
             rows.append((done, itpm.n_units, itpm.n_edges, rss))
+            new_units = itpm.n_units - units_before
+            per_episode = counter.failures / max(counter.episodes, 1)
             print(
-                f"{done:>9,} {itpm.n_units:>6} {itpm.n_edges:>7} {itpm.mean_degree:>6.2f} {rss:>8.1f}"
+                f"{done:>9,} {itpm.n_units:>6} {new_units:>5} {counter.failures:>8} {per_episode:>7.2f}"
+                f" {itpm.n_edges:>7} {itpm.mean_degree:>6.2f} {rss:>8.1f}"
                 f" {chunk / elapsed:>8.0f} {float(np.abs(q).max()) if len(q) else 0.0:>8.3f} {finite}",
                 flush=True,
             )
