@@ -114,12 +114,10 @@ def record_episode(
             env.render()  # the env draws its window on render() (gymnasium's human mode)
         if not collect_frames:
             continue
-        if units:
-            xy = np.asarray(path)
-            points = units_points(xy, np.stack(observations), np.asarray(itpm.positions))
-            frames.append(np.asarray(env.unwrapped.draw(paths=[xy], points=points), dtype=np.uint8))
-        else:
-            frames.append(np.asarray(env.render(), dtype=np.uint8))
+        # The top view with the path so far (the env's draw: what render() shows, plus the trail).
+        xy = np.asarray(path)
+        points = units_points(xy, np.stack(observations), np.asarray(itpm.positions)) if units else None
+        frames.append(np.asarray(env.unwrapped.draw(paths=[xy], points=points), dtype=np.uint8))
     info = dict(info, reward=total, steps=step)
     return frames, info
 
