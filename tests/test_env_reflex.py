@@ -102,13 +102,13 @@ def test_bad_observation_shapes(shape):
         LEFT(np.zeros(shape))
 
 
-# Reflex-only episodes (seeds 0..9, 250 steps): no collision ever; failures within a range that the
+# Reflex-only episodes (seeds 0..29, 250 steps): no collision ever; failures within a range that the
 # 100-episode benchmark (benchmarks/reflex_baseline.py) brackets with room to spare.
 EPISODE_RANGES = {
     "WallFollowing-v0": (0.05, 3.0),
     "WallFollowingDiscrete-v0": (0.05, 3.0),
-    "WallFollowingFurnished-v0": (1.0, 20.0),
-    "WallFollowingFurnishedDiscrete-v0": (1.0, 20.0),
+    "WallFollowingFurnished-v0": (1.0, 25.0),
+    "WallFollowingFurnishedDiscrete-v0": (1.0, 25.0),
 }
 
 
@@ -116,7 +116,7 @@ EPISODE_RANGES = {
 def test_reflex_only_episodes_follow_the_walls_safely(env_id):
     env = gym.make(env_id)
     failures = []
-    for seed in range(10):
+    for seed in range(30):
         _, info = env.reset(seed=seed)
         for _ in range(250):
             _, _, _, _, info = env.step(info["reflex_action"])

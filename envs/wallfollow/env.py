@@ -11,7 +11,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from wallfollow.reflex import ACTIONS_DEG, WallFollowingReflex
+from wallfollow.reflex import ACTIONS_DEG, WallFollowingReflex, reflex_index
 from wallfollow.task import (
     LANE_REWARD,
     OUT_OF_LANE_REWARD,
@@ -214,6 +214,8 @@ class WallFollowingEnv(gym.Env):
         self.reflex = WallFollowingReflex(
             continuous=continuous, follow_side=follow_side, max_steer_deg=max_steer_deg
         )
+        self._reflex_args = self.reflex.kernel_args()
+        self._reflex_box = self.reflex.box_actions()
         self.arena: Arena = load_arena(arena, robot_radius=robot_radius, clearance=r_minus + start_margin)
         self.arena_name = str(arena)
         self.continuous = bool(continuous)
@@ -318,7 +320,7 @@ class WallFollowingEnv(gym.Env):
         normal, uniform = self._draw_noise() if self._use_grid else (self._normal[0], self._uniform[0])
         perceive(
             self.pose[0], self.pose[1], self.pose[2], self._segs, self._use_grid, self.robot.radius,
-            self.grid, self.grid_origin, self._scratch, self._sense_params, self._grid_params, *self._off,
+            self.grid, self.grid_origin, self._scratch, self._sense_params, self._grid_params, self._off,
             normal[0], uniform[0], self.sonar, self.infrared, self.sector_distances, self._ideal_range,
         )  # fmt: skip
 
@@ -329,6 +331,10 @@ class WallFollowingEnv(gym.Env):
     def _steer_deg(self, action: Any) -> float:
         """The commanded steering [deg] of a valid action; ValueError naming what was expected otherwise."""
         if self.continuous:
+            if type(action) is np.ndarray and action.shape == (1,) and action.dtype == np.float32:
+                v = float(action[0])  # the common case (SB3, Gymnasium): a float32 array (1,)
+                if -1.0 <= v <= 1.0:  # False for NaN
+                    return v * self.max_steer_deg
             a = np.asarray(action)
             if a.shape != (1,):
                 raise ValueError(
@@ -356,6 +362,13 @@ class WallFollowingEnv(gym.Env):
             raise ValueError(f"expected an action in Discrete(5), i.e. 0..4, got {idx}")
         return ACTIONS_DEG[idx]
 
+    def _reflex_action(self, obs: np.ndarray) -> np.ndarray | int:
+        """``self.reflex(obs)`` for one observation, without the batch handling."""
+        idx = reflex_index(obs, *self._reflex_args)
+        if self.continuous:
+            return self._reflex_box[idx : idx + 1].copy()
+        return int(idx)
+
     def _info(
         self, failure: bool, collision: bool, steer: float, r: float, true_d: float, obs: np.ndarray
     ) -> dict:
@@ -365,7 +378,7 @@ class WallFollowingEnv(gym.Env):
             "steer_deg": steer,
             "distance": r,
             "true_distance": true_d,
-            "reflex_action": self.reflex(obs),
+            "reflex_action": self._reflex_action(obs),
             "failures": self.failures,
             "collisions": self.collisions,
             "steer_total_deg": self.steer_total_deg,
@@ -401,7 +414,7 @@ class WallFollowingEnv(gym.Env):
             normal, uniform = self._normal[0], self._uniform[0]
         z, failure, collided, r, true_d = control_step(
             self.pose, steer, self._segs, self.robot.step_length, self.robot.radius, self._use_grid,
-            self.grid, self.grid_origin, self._scratch, self._sense_params, self._grid_params, *self._off,
+            self.grid, self.grid_origin, self._scratch, self._sense_params, self._grid_params, self._off,
             normal, uniform, self.sonar, self.infrared, self.sector_distances, self.tactile,
             self._ideal_range, self._task,
         )  # fmt: skip

@@ -178,7 +178,8 @@ class WallFollowingReflex:
             "hard_far_distance": self.hard_far_distance,
         }
 
-    def _args(self) -> tuple:
+    def kernel_args(self) -> tuple:
+        """The arguments of ``reflex_index`` after the observation."""
         return (
             FOLLOW_SIDES[self.follow_side],
             self.avoid_distance,
@@ -188,19 +189,23 @@ class WallFollowingReflex:
             self.hard_far_distance,
         )
 
+    def box_actions(self) -> np.ndarray:
+        """The Box action (float32) of each of the 5 discrete actions."""
+        return self._box_actions.copy()
+
     def index(self, observation: np.ndarray) -> int:
         """The discrete action index (0..4) for one observation (16,)."""
-        return int(reflex_index(np.asarray(observation, dtype=np.float64), *self._args()))
+        return int(reflex_index(np.asarray(observation, dtype=np.float64), *self.kernel_args()))
 
     def __call__(self, observation: np.ndarray) -> np.ndarray | int:
         obs = np.asarray(observation, dtype=np.float64)
         if obs.ndim == 1 and obs.shape[0] == N_SECTORS:
-            idx = reflex_index(obs, *self._args())
+            idx = reflex_index(obs, *self.kernel_args())
             if self.continuous:
                 return self._box_actions[idx : idx + 1].copy()
             return int(idx)
         if obs.ndim == 2 and obs.shape[1] == N_SECTORS:
-            idxs = reflex_indices(np.ascontiguousarray(obs), *self._args())
+            idxs = reflex_indices(np.ascontiguousarray(obs), *self.kernel_args())
             if self.continuous:
                 return self._box_actions[idxs].reshape(-1, 1)
             return idxs

@@ -54,10 +54,7 @@ def perceive(
     scratch: np.ndarray,
     sense_params: np.ndarray,
     grid_params: np.ndarray,
-    off_x: np.ndarray,
-    off_y: np.ndarray,
-    off_r: np.ndarray,
-    off_b: np.ndarray,
+    off: np.ndarray,
     normal_noise: np.ndarray,
     uniform_noise: np.ndarray,
     sonar: np.ndarray,
@@ -81,7 +78,7 @@ def perceive(
     grid_update(
         grid, x, y, heading, cx, cy, radius, sonar, infrared, sense_params[1], sense_params[6],
         sense_params[2], grid_params,
-        off_x, off_y, off_r, off_b, sectors,
+        off, sectors,
     )  # fmt: skip
 
 
@@ -98,10 +95,7 @@ def control_step(
     scratch: np.ndarray,
     sense_params: np.ndarray,
     grid_params: np.ndarray,
-    off_x: np.ndarray,
-    off_y: np.ndarray,
-    off_r: np.ndarray,
-    off_b: np.ndarray,
+    off: np.ndarray,
     normal_noise: np.ndarray,
     uniform_noise: np.ndarray,
     sonar: np.ndarray,
@@ -131,7 +125,7 @@ def control_step(
     tactile(contact, h, touch)
     perceive(
         x, y, h, segs, use_grid, radius, grid, origin, scratch, sense_params, grid_params,
-        off_x, off_y, off_r, off_b, normal_noise[0], uniform_noise[0], sonar, infrared, sectors, ideal_range,
+        off, normal_noise[0], uniform_noise[0], sonar, infrared, sectors, ideal_range,
     )  # fmt: skip
     if collided and use_grid:
         hh = grid_params[0]
@@ -149,7 +143,7 @@ def control_step(
         y = y0
         perceive(
             x, y, h, segs, use_grid, radius, grid, origin, scratch, sense_params, grid_params,
-            off_x, off_y, off_r, off_b, normal_noise[1], uniform_noise[1], sonar, infrared, sectors,
+            off, normal_noise[1], uniform_noise[1], sonar, infrared, sectors,
             ideal_range,
         )  # fmt: skip
     pose[0] = x

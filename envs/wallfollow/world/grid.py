@@ -9,7 +9,8 @@ the return get freer (l += log(0.3/0.7)), the cells at the return (a band of one
 ±``clamp`` so that the grid can forget. A cell is occupied when p > 0.5, i.e. l > 0.
 
 Speed (environment.md, speed notes): every cell's offset, range and bearing from the grid centre are
-constants, precomputed once; a cell is updated only by the beam of each ring nearest its bearing.
+constants, precomputed once (the bearing from the robot, which sits within half a cell of the centre,
+follows to first order); a cell is updated only by the beam of each ring nearest its bearing.
 
 Sectors (paper, section 4): 16 sectors of 22.5°, relative to the heading, sector 0 centred straight
 ahead and numbered counter-clockwise (4 = left, 8 = behind, 12 = right) like the sensors. dist_i is the
@@ -30,7 +31,7 @@ from wallfollow.world.sensors import N_RING, RING_STEP
 
 N_SECTORS = 16
 SECTOR_WIDTH = 2.0 * math.pi / N_SECTORS  # [rad] 22.5°
-NEAR_EXACT = 1.0  # [m] cells closer than this get their bearing from the robot computed exactly
+NEAR_EXACT = 0.5  # [m] cells closer than this get their bearing from the robot by atan2 (error < 2° beyond)
 
 
 @dataclass(frozen=True)
@@ -76,16 +77,18 @@ class GridSpec:
             dtype=np.float64,
         )
 
-    def offsets(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-        """Per cell (i along x, j along y): offset x, y [m], range [m], world bearing [rad] from the centre"""
+    def offsets(self) -> np.ndarray:
+        """Per cell (i along x, j along y), from the grid centre: ``(6, n, n)`` = offset x, offset y [m],
+        range ρ0 [m], bearing b0 [rad], sin(b0)/ρ0 and cos(b0)/ρ0 [1/m] (0 for the centre cell)."""
         c = self.size // 2
         idx = (np.arange(self.size) - c) * self.cell
         ox, oy = np.meshgrid(idx, idx, indexing="ij")
-        return (
-            np.ascontiguousarray(ox),
-            np.ascontiguousarray(oy),
-            np.hypot(ox, oy),
-            np.arctan2(oy, ox),
+        rho = np.hypot(ox, oy)
+        bearing = np.arctan2(oy, ox)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            inv = np.where(rho > 0, 1.0 / rho, 0.0)
+        return np.ascontiguousarray(
+            np.stack([ox, oy, rho, bearing, np.sin(bearing) * inv, np.cos(bearing) * inv])
         )
 
 
@@ -169,10 +172,7 @@ def grid_update(
     ir_max: float,
     half_cone: float,
     params: np.ndarray,
-    off_x: np.ndarray,
-    off_y: np.ndarray,
-    off_r: np.ndarray,
-    off_b: np.ndarray,
+    off: np.ndarray,
     sectors: np.ndarray,
 ) -> None:
     """Integrate one set of range readings (centre ranges [m]) and write the 16 sector distances [m].
@@ -196,16 +196,17 @@ def grid_update(
     ir_reach = ir_max + band
     for i in range(n):
         for j in range(n):
-            dx = off_x[i, j] - ox
-            dy = off_y[i, j] - oy
+            dx = off[0, i, j] - ox
+            dy = off[1, i, j] - oy
             rho = math.sqrt(dx * dx + dy * dy)  # [m] cell centre to robot centre
             if rho < radius:
                 grid[i, j] = -l_max  # under the body: free for sure
                 continue
-            if off_r[i, j] < NEAR_EXACT:
+            if off[2, i, j] < NEAR_EXACT:
                 b = math.atan2(dy, dx)
             else:
-                b = off_b[i, j]  # the bearing from the grid centre; error < 6.1° this far out
+                # the bearing from the robot, to first order in its offset from the grid centre
+                b = off[3, i, j] + ox * off[4, i, j] - oy * off[5, i, j]
             kf = math.floor((b - heading) * inv_step + 0.5)
             k = int(kf) % N_RING  # the nearest beam of each ring, and the sector
             dev = b - heading - kf * RING_STEP  # [rad] off the beam's axis, |dev| <= 11.25°

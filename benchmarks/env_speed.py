@@ -1,0 +1,85 @@
+"""Raw env.step() throughput of the wall-following environment, default (grid) vs ideal sensing.
+
+    python benchmarks/env_speed.py [--steps 50000] [--env WallFollowing-v0]
+
+Steps the env made by ``gym.make`` (with its TimeLimit, OrderEnforcing and PassiveEnvChecker wrappers)
+driven by its own reflex (the action each step is the ``reflex_action`` of the previous info, so the
+robot follows the walls as it would under a learner), resetting every 250 steps, on one core. The
+whole step is timed: physics, 16 sonars + 16 infrared, grid update, 16 sector distances, reward,
+failure/back-off, the reflex and the info dict. Also reported: the time to import wallfollow, make
+the env and take its first step in a fresh process (numba kernels loaded from their cache).
+"""
+
+from __future__ import annotations
+
+import argparse
+import subprocess
+import sys
+import time
+
+FIRST_STEP = """
+import time
+t0 = time.perf_counter()
+import gymnasium as gym
+import wallfollow
+t1 = time.perf_counter()
+env = gym.make({env_id!r})
+_, info = env.reset(seed=0)
+env.step(info["reflex_action"])
+t2 = time.perf_counter()
+print(f"{{t1 - t0:.3f}} {{t2 - t1:.3f}}")
+"""
+
+
+def steps_per_second(env_id: str, sensing: str, steps: int, repeats: int) -> tuple[float, float]:
+    """Best and median steps/s over ``repeats`` timed runs of ``steps`` steps."""
+    import gymnasium as gym
+    import wallfollow  # noqa: F401  (registers the ids)
+
+    env = gym.make(env_id, sensing=sensing)
+    _, info = env.reset(seed=0)
+    for _ in range(500):  # warm up (compiles nothing: the kernels are cached, but fills caches)
+        _, _, _, truncated, info = env.step(info["reflex_action"])
+        if truncated:
+            _, info = env.reset()
+    rates = []
+    for r in range(repeats):
+        _, info = env.reset(seed=r)
+        t = time.perf_counter()
+        for _ in range(steps):
+            _, _, _, truncated, info = env.step(info["reflex_action"])
+            if truncated:
+                _, info = env.reset()
+        rates.append(steps / (time.perf_counter() - t))
+    rates.sort()
+    return rates[-1], rates[len(rates) // 2]
+
+
+def first_step_seconds(env_id: str) -> tuple[float, float]:
+    """(import, make + reset + first step) [s] in a fresh interpreter."""
+    out = subprocess.run(
+        [sys.executable, "-c", FIRST_STEP.format(env_id=env_id)], check=True, capture_output=True, text=True
+    )
+    imp, first = out.stdout.split()
+    return float(imp), float(first)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--env", default="WallFollowing-v0")
+    parser.add_argument("--steps", type=int, default=50_000)
+    parser.add_argument("--repeats", type=int, default=3)
+    args = parser.parse_args()
+    first_step_seconds(args.env)  # make sure the numba cache is filled
+    imp, first = first_step_seconds(args.env)
+    print(f"env {args.env}, {args.steps} steps x {args.repeats} runs, one process (one core)")
+    print(f"fresh process: import wallfollow {imp:.2f} s, make + reset + first step {first:.2f} s")
+    print("| sensing | best steps/s | median steps/s | µs/step (best) |")
+    print("|---|---|---|---|")
+    for sensing in ("grid", "ideal"):
+        best, median = steps_per_second(args.env, sensing, args.steps, args.repeats)
+        print(f"| {sensing} | {best:,.0f} | {median:,.0f} | {1e6 / best:.1f} |")
+
+
+if __name__ == "__main__":
+    main()
