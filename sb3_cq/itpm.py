@@ -1,12 +1,13 @@
 """The incremental topology preserving map (ITPM) of Millán, Posenato & Dedieu (2002), section 2.
 
-Pure numpy: no SB3, no torch. The map holds units (a position in observation space, M Q-values and M
+numpy and numba only: no SB3, no torch. The map holds units (a position in observation space, M Q-values and M
 eligibility traces each) and undirected edges between them. It knows how to find the nearest units,
 insert a unit and apply the self-organising rules 1A-1D and 2 of section 2.2. Which units are inserted
 and what their Q-values are is decided by the learner (`sb3_cq.learners`), which owns the TD rules.
 
-Units are never removed (section 2.2). Arrays grow by doubling, so inserting is amortised O(1) and the
-per-step hot path allocates nothing proportional to the map size except one distance vector.
+Units are never removed (section 2.2). Arrays grow by doubling, so inserting is amortised O(1). The two
+per-step loops (the nearest-unit search and rule 2's moves) are small numba kernels (``cache=True``):
+exact Euclidean distances, no allocation; everything else is numpy and Python.
 """
 
 from __future__ import annotations
@@ -16,8 +17,46 @@ from collections.abc import Iterator
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 __all__ = ["ITPM"]
+
+
+@njit(cache=True)
+def _nearest_two_kernel(pos: np.ndarray, n: int, x: np.ndarray) -> tuple[int, float, int]:
+    # b', ‖x − w_b'‖ and b'' by exact Euclidean distance (note 1); ties go to the lower index
+    b1, b2 = -1, -1
+    d1, d2 = np.inf, np.inf
+    for i in range(n):
+        s = 0.0
+        for j in range(x.shape[0]):
+            t = pos[i, j] - x[j]
+            s += t * t
+        if s < d1:
+            b2, d2 = b1, d1
+            b1, d1 = i, s
+        elif s < d2:
+            b2, d2 = i, s
+    return b1, math.sqrt(d1), b2
+
+
+@njit(cache=True)
+def _move_kernel(
+    pos: np.ndarray, sqnorm: np.ndarray, b: int, nbrs: np.ndarray, x: np.ndarray, lr: float, lr_r: float
+) -> None:
+    # rule 2 (section 2.2): Δw_b' = δ (x' − w_b'), Δw_r = δ_r (x' − w_r) for each neighbour r of b'
+    s = 0.0
+    for j in range(x.shape[0]):
+        pos[b, j] += lr * (x[j] - pos[b, j])
+        s += pos[b, j] * pos[b, j]
+    sqnorm[b] = s
+    for k in range(nbrs.shape[0]):
+        r = nbrs[k]
+        s = 0.0
+        for j in range(x.shape[0]):
+            pos[r, j] += lr_r * (x[j] - pos[r, j])
+            s += pos[r, j] * pos[r, j]
+        sqnorm[r] = s
 
 
 class ITPM:
@@ -145,17 +184,10 @@ class ITPM:
 
         With one unit, b' = b'' (section 2.2); with none, (-1, inf, -1). Ties go to the lower index.
         """
-        n = self._n
-        if n == 0:
+        if self._n == 0:
             return -1, float("inf"), -1
-        d2 = self._sq_distances(x)
-        b1 = int(d2.argmin())
-        diff = self._pos[b1] - x
-        dist = math.sqrt(diff @ diff)  # exact, not from the expanded form
-        if n == 1:
-            return b1, dist, b1
-        d2[b1] = np.inf
-        return b1, dist, int(d2.argmin())
+        b1, dist, b2 = _nearest_two_kernel(self._pos, self._n, np.asarray(x, dtype=np.float64))
+        return b1, dist, (b1 if b2 < 0 else b2)
 
     def nearest_batch(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Nearest unit index and distance for each row of x, shape (n, D); (-1, inf) when empty."""
@@ -241,18 +273,13 @@ class ITPM:
             self.add_edge(b1, b2)  # 1D
         else:
             return -1
-        pos = self._pos
-        w = pos[b1]
-        w += self.nearest_lr * (x - w)  # rule 2, nearest unit: Δw_b' = δ (x' − w_b')
-        self._sqnorm[b1] = w @ w
         r = self._nbr_idx[b1]
         if r is None:
             r = self._nbr_idx[b1] = np.array(sorted(self._adj[b1]), dtype=np.int64)
-        if len(r):
-            wr = pos.take(r, axis=0)
-            wr += self.neighbor_lr * (x - wr)  # rule 2, neighbours: Δw_r = δ_r (x' − w_r)
-            pos[r] = wr
-            self._sqnorm[r] = np.einsum("ij,ij->i", wr, wr)
+        # rule 2: Δw_b' = δ (x' − w_b'), Δw_r = δ_r (x' − w_r)
+        _move_kernel(
+            self._pos, self._sqnorm, b1, r, np.asarray(x, dtype=np.float64), self.nearest_lr, self.neighbor_lr
+        )
         return b1
 
     # -------------------------------------------------------------- state I/O

@@ -1,9 +1,9 @@
 """Action selection and the four TD rules of Millán, Posenato & Dedieu (2002), section 3, on an ITPM.
 
-Pure numpy (no SB3, no torch). `TDLearner` runs the paper's general learning algorithm (section 2.3)
-one transition at a time: it classifies each new situation x' with the map (inserting a unit from the
-reflex when x' is outside the nearest receptive field or is a failure state), selects the next action
-a' (discrete ε-greedy, section 3.1, or the continuous blend, section 3.2), applies the TD update
+numpy and one numba kernel (no SB3, no torch). `TDLearner` runs the paper's general learning algorithm
+(section 2.3) one transition at a time: it classifies each new situation x' with the map (inserting a
+unit from the reflex when x' is outside the nearest receptive field or is a failure state), selects the
+next action a' (discrete ε-greedy, section 3.1, or the continuous blend, section 3.2), applies the TD update
 (discounted Sarsa(λ), sections 3.1-3.2, or R-learning, section 3.3) with replacing eligibility traces,
 and applies the self-organising rules (section 2.2).
 
@@ -51,6 +51,7 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
+from numba import njit
 
 from sb3_cq.itpm import ITPM
 
@@ -67,6 +68,41 @@ TRACE_CUTOFF = 1e-10
 ACTION_MODES = ("continuous", "discrete")
 REWARD_MODES = ("discounted", "average")
 _PRUNE_EVERY = 16  # [steps] how often traces under the cutoff are dropped from the active set
+
+
+@njit(cache=True)
+def _trace_td_kernel(
+    q: np.ndarray,
+    e: np.ndarray,
+    active: np.ndarray,
+    n_decay: int,
+    n_update: int,
+    unit: int,
+    best: int,
+    right: float,
+    left: float,
+    decay: float,
+    step: float,
+) -> None:
+    # 6.1: e × λγ on the units active before this step, then the current pair's replacing trace(s);
+    # 6.2: ΔQ(j, ϱ) = α δ e(j, ϱ) on every active unit (``step`` = α δ)
+    for a in range(n_decay):
+        i = active[a]
+        for m in range(e.shape[1]):
+            e[i, m] *= decay
+    if right != 0.0 or left != 0.0:
+        norm = 1.0 + right + left
+        e[unit, best] = 1.0 / norm
+        if right != 0.0:
+            e[unit, best + 1] = right / norm
+        if left != 0.0:
+            e[unit, best - 1] = left / norm
+    else:
+        e[unit, best] = 1.0
+    for a in range(n_update):
+        i = active[a]
+        for m in range(q.shape[1]):
+            q[i, m] += step * e[i, m]
 
 
 def continuous_selection(q: Sequence[float]) -> tuple[int, float, float]:
@@ -321,27 +357,9 @@ class TDLearner:
         if self.unit < 0:
             raise RuntimeError("TDLearner.step() called before start(): no current situation")
         itpm = self.itpm
-        e = itpm._e
         b, best, right, left = self.unit, self.action_index, self.right, self.left
-        # 6.1 replacing traces: every trace × λγ, then the current pair's trace(s) set
         self._activate(b)
-        idx = self._active_idx
-        if len(idx) > 1:
-            rows = e.take(idx, axis=0)  # take() is faster than fancy indexing on these small sets
-            rows *= self.trace_decay * self.gamma
-            e[idx] = rows
-        else:
-            e[b] *= self.trace_decay * self.gamma
-        row = e[b]
-        if right or left:
-            norm = 1.0 + right + left
-            row[best] = 1.0 / norm
-            if right:
-                row[best + 1] = right / norm
-            if left:
-                row[best - 1] = left / norm
-        else:
-            row[best] = 1.0
+        n_decay = len(self._active)  # the units whose traces decay: all but a unit inserted at x'
         q_sa = self._q_of(b, best, right, left)
         if terminated:
             nxt = None
@@ -356,10 +374,20 @@ class TDLearner:
             delta = reward - self.rho + q_next - q_sa
         else:
             delta = reward + self.gamma * q_next - q_sa
-        # 6.2: ΔQ(j, ϱ) = α δ e(j, ϱ) for every unit with a trace
-        idx = self._active_idx
-        q, e = itpm._q, itpm._e  # (re-read: the arrays may have grown)
-        q[idx] = q.take(idx, axis=0) + (self.learning_rate * delta) * e.take(idx, axis=0)
+        # 6.1 replacing traces (every trace × λγ, then the current pair's set) and 6.2 ΔQ = α δ e
+        _trace_td_kernel(
+            itpm._q,
+            itpm._e,
+            self._active_buf,
+            n_decay,
+            len(self._active),
+            b,
+            best,
+            right,
+            left,
+            self.trace_decay * self.gamma,
+            self.learning_rate * delta,
+        )
         if self.average and self.greedy:
             # 6.3: Δρ = β (z − ρ + Q(i', a') − Q(i, a)) on greedy steps, then β ← β / (1 + β)
             self.rho += self.beta * delta

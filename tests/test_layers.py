@@ -21,12 +21,11 @@ def test_core_does_not_import_wallfollow(module):
     assert result.returncode == 0, f"importing {module} imported wallfollow"
 
 
-
 @pytest.mark.parametrize(
     ("path", "allowed"),
-    [("sb3_cq/itpm.py", {"numpy"}), ("sb3_cq/learners.py", {"numpy", "sb3_cq"})],
+    [("sb3_cq/itpm.py", {"numpy", "numba"}), ("sb3_cq/learners.py", {"numpy", "numba", "sb3_cq"})],
 )
-def test_map_and_learners_are_pure_numpy(path, allowed):
+def test_map_and_learners_use_only_numpy_and_numba(path, allowed):
     root = pathlib.Path(__file__).resolve().parents[1]
     tree = ast.parse((root / path).read_text())
     imported = set()
