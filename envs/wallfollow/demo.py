@@ -1,0 +1,86 @@
+"""The reflex-only robot following the walls: ``python -m wallfollow.demo``.
+
+Runs the built-in reflexes (no learning) for a few 250-step episodes, prints each episode's metrics
+(the paper's failures, reward and steering, plus collisions and the true distance kept from the
+walls) and writes a top view with every episode's trajectory to a PNG file whose path it prints.
+Needs the ``render`` extra (pygame, imageio).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+import gymnasium as gym
+import numpy as np
+
+import wallfollow
+
+DEFAULT_OUT = Path("demo_output") / "wallfollow_reflex.png"
+PATH_COLOURS = [(60, 60, 200), (200, 60, 160), (0, 140, 140), (200, 120, 0), (100, 100, 100)]
+
+
+def run_episode(env: gym.Env, seed: int) -> tuple[dict, np.ndarray, np.ndarray]:
+    """One reflex-only episode: (metrics, trajectory (N, 2) [m], failure points (K, 2) [m])."""
+    _, info = env.reset(seed=seed)
+    poses = [info["pose"][:2]]
+    failures_at = []
+    reward = 0.0
+    true_d = []
+    truncated = False
+    while not truncated:
+        _, z, _, truncated, info = env.step(info["reflex_action"])
+        reward += z
+        poses.append(info["pose"][:2])
+        true_d.append(info["true_distance"])
+        if info["failure"]:
+            failures_at.append(info["pose"][:2])
+    metrics = {
+        "seed": seed,
+        "steps": len(true_d),
+        "failures": info["failures"],
+        "reward": reward,
+        "steer_total_deg": info["steer_total_deg"],
+        "collisions": info["collisions"],
+        "min_true_distance": min(true_d),
+        "mean_true_distance": float(np.mean(true_d)),
+    }
+    return metrics, np.asarray(poses), np.asarray(failures_at).reshape(-1, 2)
+
+
+def main(argv: list[str] | None = None) -> None:
+    parser = argparse.ArgumentParser(description="Run the reflex-only wall-following robot, draw its paths.")
+    parser.add_argument("--env", default="WallFollowing-v0", choices=sorted(wallfollow.ENV_IDS))
+    parser.add_argument("--episodes", type=int, default=3)
+    parser.add_argument("--seed", type=int, default=0, help="seed of the first episode (then +1, +2, ...)")
+    parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="PNG file to write")
+    args = parser.parse_args(argv)
+    if args.episodes < 1:
+        parser.error("--episodes must be >= 1")
+    try:
+        import imageio.v3 as iio
+    except ImportError as exc:  # pragma: no cover - depends on the install
+        raise SystemExit("the demo needs the 'render' extra: pip install 'sb3-cq[render]'") from exc
+
+    env = gym.make(args.env)
+    print(f"{args.env}: reflex-only robot (avoid-obstacle + track-boundary), {args.episodes} episodes")
+    header = ("seed", "failures", "reward", "steer [deg]", "collisions", "min d [m]")
+    print("{:>5} {:>8} {:>8} {:>11} {:>10} {:>9}".format(*header))
+    paths, fails = [], []
+    for k in range(args.episodes):
+        m, path, failed = run_episode(env, args.seed + k)
+        paths.append(path)
+        fails.append(failed)
+        print(
+            f"{m['seed']:>5} {m['failures']:>8} {m['reward']:>8.1f} {m['steer_total_deg']:>11.1f} "
+            f"{m['collisions']:>10} {m['min_true_distance']:>9.3f}"
+        )
+    points = [(f, (220, 0, 0)) for f in fails if len(f)]
+    image = env.unwrapped.draw(paths=paths, points=points)
+    args.out.parent.mkdir(parents=True, exist_ok=True)
+    iio.imwrite(args.out, image)
+    print(f"top view (trajectories, failures as red dots, final pose and grid): {args.out.resolve()}")
+
+
+if __name__ == "__main__":
+    main()
