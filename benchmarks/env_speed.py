@@ -13,6 +13,7 @@ the env and take its first step in a fresh process (numba kernels loaded from th
 from __future__ import annotations
 
 import argparse
+import os
 import subprocess
 import sys
 import time
@@ -32,7 +33,11 @@ print(f"{{t1 - t0:.3f}} {{t2 - t1:.3f}}")
 
 
 def steps_per_second(env_id: str, sensing: str, steps: int, repeats: int) -> tuple[float, float]:
-    """Best and median steps/s over ``repeats`` timed runs of ``steps`` steps."""
+    """Best steps per CPU second and per wall-clock second over ``repeats`` runs of ``steps`` steps.
+
+    CPU time (``time.process_time``) counts only this process's time on its core, so it stays meaningful
+    on a machine shared with other jobs; wall-clock time is what a user waits for on an idle machine.
+    """
     import gymnasium as gym
     import wallfollow  # noqa: F401  (registers the ids)
 
@@ -42,17 +47,18 @@ def steps_per_second(env_id: str, sensing: str, steps: int, repeats: int) -> tup
         _, _, _, truncated, info = env.step(info["reflex_action"])
         if truncated:
             _, info = env.reset()
-    rates = []
+    cpu, wall = [], []
     for r in range(repeats):
         _, info = env.reset(seed=r)
         t = time.perf_counter()
+        c = time.process_time()
         for _ in range(steps):
             _, _, _, truncated, info = env.step(info["reflex_action"])
             if truncated:
                 _, info = env.reset()
-        rates.append(steps / (time.perf_counter() - t))
-    rates.sort()
-    return rates[-1], rates[len(rates) // 2]
+        cpu.append(steps / (time.process_time() - c))
+        wall.append(steps / (time.perf_counter() - t))
+    return max(cpu), max(wall)
 
 
 def first_step_seconds(env_id: str) -> tuple[float, float]:
@@ -74,11 +80,15 @@ def main() -> None:
     imp, first = first_step_seconds(args.env)
     print(f"env {args.env}, {args.steps} steps x {args.repeats} runs, one process (one core)")
     print(f"fresh process: import wallfollow {imp:.2f} s, make + reset + first step {first:.2f} s")
-    print("| sensing | best steps/s | median steps/s | µs/step (best) |")
+    print(f"load average before: {' '.join(f'{x:.1f}' for x in os.getloadavg())} ({os.cpu_count()} cores)")
+    print("| sensing | steps per CPU second | µs of CPU per step | steps per wall-clock second |")
     print("|---|---|---|---|")
+    results = {}
     for sensing in ("grid", "ideal"):
-        best, median = steps_per_second(args.env, sensing, args.steps, args.repeats)
-        print(f"| {sensing} | {best:,.0f} | {median:,.0f} | {1e6 / best:.1f} |")
+        cpu, wall = steps_per_second(args.env, sensing, args.steps, args.repeats)
+        results[sensing] = cpu
+        print(f"| {sensing} | {cpu:,.0f} | {1e6 / cpu:.1f} | {wall:,.0f} |")
+    print(f"grid sensing costs {results['ideal'] / results['grid']:.2f} x ideal sensing (CPU time ratio)")
 
 
 if __name__ == "__main__":
