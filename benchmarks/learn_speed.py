@@ -1,0 +1,179 @@
+"""Speed of ContinuousActionQ.learn() (issue 3), and of SB3's DQN, PPO and SAC in the same run.
+
+For each of the four variants it runs ``learn()`` for ``--steps`` steps on the wall-following robot
+(continuous mode on WallFollowing-v0, discrete mode on WallFollowingDiscrete-v0) and prints the steps per
+second end to end and the share of the step time spent outside the env's ``step``/``reset`` (the agent:
+map, TD update, SB3's loop and callbacks). The env time is measured by a thin Gymnasium wrapper around
+the registered env and its Monitor. In the same run it trains SB3's DQN (WallFollowingDiscrete-v0), PPO
+and SAC (WallFollowing-v0) with their default settings for a fixed number of steps and prints CAQ's
+throughput ratio to each. Everything runs in one process with torch on one thread.
+
+Targets (issue 3): CAQ >= 10,000 steps/s end to end, agent share <= 30%, >= 5x DQN, >= 100x SAC.
+The figures depend on the machine and on its load: compare the ratios, which are measured in one run.
+
+    .venv/bin/python benchmarks/learn_speed.py                  # the full run (about two minutes)
+    .venv/bin/python benchmarks/learn_speed.py --steps 2000 --baseline-steps 300 --json out.json
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+from typing import Any
+
+import gymnasium as gym
+import numpy as np
+import torch as th
+import wallfollow  # noqa: F401  (registers the env ids)
+from stable_baselines3 import DQN, PPO, SAC
+from stable_baselines3.common.monitor import Monitor
+
+from sb3_cq import ContinuousActionQ
+
+VARIANTS = [
+    ("continuous", "discounted", "WallFollowing-v0"),
+    ("continuous", "average", "WallFollowing-v0"),
+    ("discrete", "discounted", "WallFollowingDiscrete-v0"),
+    ("discrete", "average", "WallFollowingDiscrete-v0"),
+]
+BASELINES = [
+    (DQN, "WallFollowingDiscrete-v0", 3.0),
+    (PPO, "WallFollowing-v0", 3.0),
+    (SAC, "WallFollowing-v0", 0.3),
+]
+TARGETS = {"steps_per_s": 10_000.0, "agent_share": 0.30, "x_dqn": 5.0, "x_sac": 100.0}
+
+
+class EnvTimer(gym.Wrapper):
+    """Accumulates the wall time spent in the wrapped env's step() and reset() [s]."""
+
+    def __init__(self, env: gym.Env) -> None:
+        super().__init__(env)
+        self.seconds = 0.0
+
+    def step(self, action: Any) -> Any:
+        t = time.perf_counter()
+        out = self.env.step(action)
+        self.seconds += time.perf_counter() - t
+        return out
+
+    def reset(self, **kwargs: Any) -> Any:
+        t = time.perf_counter()
+        out = self.env.reset(**kwargs)
+        self.seconds += time.perf_counter() - t
+        return out
+
+
+def timed_learn(model: Any, timer: EnvTimer, steps: int) -> dict[str, float]:
+    timer.seconds = 0.0
+    start = time.perf_counter()
+    model.learn(steps)
+    total = time.perf_counter() - start
+    return {
+        "steps": steps,
+        "seconds": total,
+        "steps_per_s": steps / total,
+        "env_us_per_step": 1e6 * timer.seconds / steps,
+        "agent_us_per_step": 1e6 * (total - timer.seconds) / steps,
+        "agent_share": (total - timer.seconds) / total,
+    }
+
+
+def warm_up(env_id: str) -> None:
+    # load the env's and the learner's numba kernels before anything is timed
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    for _ in range(20):
+        env.step(env.action_space.sample())
+    mode = "continuous" if isinstance(env.action_space, gym.spaces.Box) else "discrete"
+    ContinuousActionQ("ITPMPolicy", env, action_mode=mode, seed=0).learn(300)
+
+
+def run(steps: int, baseline_steps: int, seed: int) -> dict[str, Any]:
+    th.set_num_threads(1)
+    for env_id in ("WallFollowing-v0", "WallFollowingDiscrete-v0"):
+        warm_up(env_id)
+    results: dict[str, Any] = {"caq": {}, "baselines": {}}
+    for action_mode, reward_mode, env_id in VARIANTS:
+        timer = EnvTimer(Monitor(gym.make(env_id)))  # Monitor (SB3's episode wrapper) counts as env time
+        model = ContinuousActionQ(
+            "ITPMPolicy", timer, action_mode=action_mode, reward_mode=reward_mode, seed=seed
+        )
+        row = timed_learn(model, timer, steps)
+        row["n_units"] = model.policy.itpm.n_units
+        results["caq"][f"{action_mode}-{reward_mode}"] = row
+        print(
+            f"CAQ {action_mode:>10}-{reward_mode:<10} {row['steps_per_s']:8.0f} steps/s  "
+            f"agent {row['agent_us_per_step']:6.1f} us/step  env {row['env_us_per_step']:6.1f} us/step  "
+            f"agent share {100 * row['agent_share']:5.1f}%  units {row['n_units']}",
+            flush=True,
+        )
+    for algo, env_id, scale in BASELINES:
+        timer = EnvTimer(Monitor(gym.make(env_id)))
+        n = max(1, int(baseline_steps * scale))
+        if algo is PPO:
+            n = max(n, 2048)  # one rollout of PPO's default n_steps
+        if algo is SAC:
+            n = max(n, 1000)  # well past SAC's default learning_starts (100)
+        model = algo("MlpPolicy", timer, seed=seed, device="cpu")
+        row = timed_learn(model, timer, n)
+        results["baselines"][algo.__name__] = row
+        print(f"{algo.__name__:>4} on {env_id:<25} {row['steps_per_s']:8.0f} steps/s ({n} steps)", flush=True)
+    caq_rate = results["caq"]["continuous-discounted"]["steps_per_s"]
+    ratios = {name: caq_rate / row["steps_per_s"] for name, row in results["baselines"].items()}
+    results["ratios_continuous_discounted"] = ratios
+    rates = [row["steps_per_s"] for row in results["caq"].values()]
+    shares = [row["agent_share"] for row in results["caq"].values()]
+    checks = {
+        f"CAQ >= {TARGETS['steps_per_s']:.0f} steps/s (slowest variant)": min(rates)
+        >= TARGETS["steps_per_s"],
+        f"agent share <= {100 * TARGETS['agent_share']:.0f}% (largest)": max(shares)
+        <= TARGETS["agent_share"],
+        f"CAQ >= {TARGETS['x_dqn']:.0f}x DQN": ratios["DQN"] >= TARGETS["x_dqn"],
+        f"CAQ >= {TARGETS['x_sac']:.0f}x SAC": ratios["SAC"] >= TARGETS["x_sac"],
+    }
+    results["targets_met"] = checks
+    print(
+        "CAQ (continuous, discounted) throughput ratio: "
+        + ", ".join(f"{k} {v:.1f}x" for k, v in ratios.items())
+    )
+    for name, ok in checks.items():
+        print(f"  {'met    ' if ok else 'NOT met'}  {name}")
+    results["machine"] = {
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "processor": platform.processor(),
+        "numpy": np.__version__,
+        "torch": th.__version__,
+    }
+    return results
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    parser.add_argument("--steps", type=int, default=20_000, help="learn() steps per CAQ variant")
+    parser.add_argument(
+        "--baseline-steps",
+        type=int,
+        default=2_000,
+        help="base step count for the SB3 baselines (DQN and PPO: 3x, SAC: 0.3x; PPO >= 2048, SAC >= 1000)",
+    )
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--json", default=None, help="also write the figures to this JSON file")
+    args = parser.parse_args()
+    results = run(args.steps, args.baseline_steps, args.seed)
+    results["command"] = " ".join(
+        [
+            "benchmarks/learn_speed.py",
+            *[f"--{k.replace('_', '-')}={v}" for k, v in vars(args).items() if v is not None],
+        ]
+    )
+    if args.json:
+        with open(args.json, "w") as f:
+            json.dump(results, f, indent=2)
+
+
+if __name__ == "__main__":
+    main()
