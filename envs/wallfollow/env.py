@@ -78,17 +78,31 @@ class WallFollowingEnv(gym.Env):
     receives the punishment, and invokes the reflexes"), the step is a failure: the robot backs up to
     its position before the move and senses again there. It keeps the heading it turned to (a
     synchro-drive robot backs up along its track; restoring the old heading too would give the reflex
-    the same observation again, and the same failing action). A move that would make the body overlap
+    the same observation again, and the same failing action). Backing up returns the robot inside only
+    if it was inside before the move; from a situation already out of the lane (which the grid can
+    show after a back-off, as it integrates new readings) the robot moves on and each such step is a
+    failure, so that the reflexes bring it back instead of failing at one spot for ever. A move that
+    would make the body overlap
     an obstacle stops at contact, fires the tactile sensor facing it (``env.tactile``, 20 switches of
     18°), marks the contact in the grid, and counts as a collision.
+
+    ## Sensing (``sensing="grid"``, the default)
+
+    Each step both rings are read at the new pose (``wallfollow.world.sensors``): a sonar returns the
+    nearest surface in its 25° cone (5 rays), with 1 % Gaussian range noise, and loses echoes off
+    surfaces hit more than 60° from their normal with probability 0.5 (a max-range reading); an
+    infrared sensor is one ray up to 0.6 m with 1 cm noise. The grid (``wallfollow.world.grid``)
+    integrates them with a log-odds inverse sensor model (free before the return, occupied at it,
+    weighted across the sonar cone after Elfes; max-range readings only clear; clamped at ±3.5 so that
+    it forgets), world-aligned and shifted by whole cells as the robot moves. A bumper contact marks
+    its cell occupied. ``reset`` integrates ``warmup_scans`` scans standing still.
 
     ## Starting State
 
     ``reset(seed=...)`` puts the robot at a random point along a random wall or obstacle edge, at a
     random distance in [r− + ``start_margin``, r+ − ``start_margin``] from it (and that far from
-    everything else), heading along it with the wall on the followed side. The grid starts unknown and
-    integrates ``warmup_scans`` scans taken standing still. Everything random (start, sensor noise)
-    comes from the env's own ``np_random``.
+    everything else), heading along it with the wall on the followed side. Everything random (start,
+    sensor noise) comes from the env's own ``np_random``.
 
     ## Episode End
 
