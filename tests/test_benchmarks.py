@@ -231,3 +231,105 @@ def test_poi_vectorised_statistic_matches_rliable(seed):
     rng = np.random.default_rng(seed)
     x, y = rng.integers(0, 5, 15).astype(float), rng.integers(0, 5, 5).astype(float)  # with ties
     assert st._poi_stat(x, y) == pytest.approx(st.probability_of_improvement(x, y))
+
+
+# ------------------------------------------------------------------------------------------------
+# a tiny suite through the local process pool and through a local Ray instance
+# ------------------------------------------------------------------------------------------------
+
+#: What may differ between two executions of one spec: timings, the worker's process id, and the
+#: source hash (other engineers edit the shared tree between the two executions of this test).
+TIMING_KEYS = ("wall_time", "learn_seconds", "steps_per_second", "wall_to_learned", "pid", "code_version")
+
+
+def _tiny_specs():
+    caq = (("action_mode", "continuous"), ("reward_mode", "discounted"))
+    return [
+        RunSpec(
+            "caq",
+            "tiny-caq",
+            0,
+            (
+                Phase("WallFollowing-v0", 500, name="room"),
+                Phase("WallFollowingFurnished-v0", 500, name="furnished"),
+            ),
+            hyperparams=caq,
+            eval_episodes=1,
+            record_trajectory=True,
+        ),
+        RunSpec(
+            "caq",
+            "tiny-caq",
+            1,
+            (Phase("WallFollowing-v0", 500, name="room"),),
+            hyperparams=caq,
+            eval_episodes=0,
+        ),
+        RunSpec(
+            "reflex",
+            "tiny-reflex",
+            0,
+            (Phase("WallFollowingFurnished-v0", 250, name="furnished"),),
+            eval_episodes=0,
+        ),
+        RunSpec(
+            "dqn",
+            "tiny-dqn",
+            0,
+            (Phase("WallFollowingDiscrete-v0", 300, name="room"),),
+            hyperparams=(("learning_starts", 100), ("policy_kwargs", "dict(net_arch=[16])")),
+            eval_episodes=1,
+        ),
+    ]
+
+
+def _strip_timing(result):
+    out = {}
+    for key in ("summary", "episodes", "evaluation", "trajectory"):
+        value = result[key]
+        rows = [value] if isinstance(value, dict) else value
+        out[key] = [
+            {k: _nan_free(v) for k, v in row.items() if not any(k.endswith(t) for t in TIMING_KEYS)}
+            for row in rows
+        ]
+    return out
+
+
+def _nan_free(v):
+    return "NaN" if isinstance(v, float) and np.isnan(v) else v
+
+
+def _by_id(results):
+    return {r["summary"]["run_id"]: _strip_timing(r) for r in results}
+
+
+@pytest.fixture(scope="module")
+def pool_results():
+    from benchmarks.suite import run_local
+
+    return run_local(_tiny_specs(), workers=2, progress=False)
+
+
+def test_tiny_suite_pool_records_everything(pool_results):
+    by_id = {r["summary"]["run_id"]: r for r in pool_results}
+    assert set(by_id) == {s.run_id for s in _tiny_specs()}
+    two_phase = by_id["tiny-caq-s0"]
+    assert [e["phase"] for e in two_phase["episodes"]] == ["room", "room", "furnished", "furnished"]
+    assert two_phase["summary"]["room/steps"] == 500 and two_phase["summary"]["furnished/steps"] == 500
+    assert two_phase["summary"]["n_units"] > 0 and np.isfinite(two_phase["summary"]["mean_degree"])
+    assert len(two_phase["trajectory"]) == 250  # the last training episode's poses
+    assert sum(e["units_created"] for e in two_phase["episodes"]) == two_phase["summary"]["n_units"]
+    assert len(by_id["tiny-dqn-s0"]["evaluation"]) == 1
+    assert np.isnan(by_id["tiny-reflex-s0"]["episodes"][0]["units_created"])
+
+
+@pytest.mark.slow
+def test_tiny_suite_same_per_seed_results_in_pool_and_ray(pool_results):
+    pytest.importorskip("ray")
+    from benchmarks.suite import run_ray
+
+    ray_results = run_ray(_tiny_specs(), address="local", workers=2, progress=False)
+    assert _by_id(ray_results) == _by_id(pool_results)
+    # and the seeds matter: two seeds of one setting differ
+    a, b = _by_id(pool_results)["tiny-caq-s0"], _by_id(pool_results)["tiny-caq-s1"]
+    assert a["episodes"][:2] != b["episodes"][:2]

@@ -1,0 +1,130 @@
+"""Figures of the benchmark reports (matplotlib, Agg backend: no display needed).
+
+- :func:`four_panel`: the paper's figures 3, 4, 5, 7 and 9: failures, reward, steer and units per
+  episode, mean over runs with a 95% band, one line per method;
+- :func:`metric_curves`: one metric, every algorithm, against environment steps (the baselines);
+- :func:`trajectory`: a trajectory drawn on the env's own top view (figures 6 and 8).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Mapping, Sequence
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt
+import numpy as np
+
+from benchmarks.stats import mean_band
+
+PANELS = (
+    ("failures", "failures per episode"),
+    ("reward", "reward per episode"),
+    ("steer", "steer per episode [deg]"),
+    ("units_created", "units created per episode"),
+)
+
+COLORS = ("tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown")
+
+
+def _band(ax, x: np.ndarray, curves: np.ndarray, label: str, color: str) -> None:
+    mean, lo, hi = mean_band(curves)
+    ax.plot(x, mean, color=color, label=f"{label} (n={curves.shape[0]})", lw=1.5)
+    ax.fill_between(x, lo, hi, color=color, alpha=0.2, lw=0)
+
+
+def four_panel(
+    curves: Mapping[str, Mapping[str, np.ndarray]],
+    path: Path,
+    title: str,
+    reference: Mapping[str, float] | None = None,
+    reference_label: str = "reflex only",
+) -> Path:
+    """``curves[method][metric]`` is a (runs, episodes) array; ``reference[metric]`` a dashed line."""
+    fig, axes = plt.subplots(2, 2, figsize=(10, 7), sharex=True)
+    for ax, (metric, ylabel) in zip(axes.ravel(), PANELS, strict=True):
+        for color, (method, by_metric) in zip(COLORS, curves.items(), strict=False):
+            c = np.asarray(by_metric[metric], dtype=float)
+            _band(ax, np.arange(1, c.shape[1] + 1), c, method, color)
+        if reference and metric in reference and np.isfinite(reference[metric]):
+            ax.axhline(reference[metric], color="gray", ls="--", lw=1, label=reference_label)
+        ax.set_ylabel(ylabel)
+        ax.grid(alpha=0.3)
+    for ax in axes[1]:
+        ax.set_xlabel("episode (250 steps)")
+    axes[0, 0].legend(fontsize=8)
+    fig.suptitle(f"{title}\nmean over runs, shaded: 95% confidence band of the mean")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def metric_curves(
+    curves: Mapping[str, np.ndarray],
+    steps_per_point: float,
+    path: Path,
+    ylabel: str,
+    title: str,
+    smooth: int = 1,
+) -> Path:
+    """One metric, one line per algorithm: ``curves[algo]`` is (runs, episodes); points are averaged
+    over ``smooth`` consecutive episodes per run before the band is computed."""
+    fig, ax = plt.subplots(figsize=(8, 4.5))
+    for color, (algo, c) in zip(COLORS, curves.items(), strict=False):
+        c = np.asarray(c, dtype=float)
+        if smooth > 1 and c.shape[1] >= smooth:
+            n = c.shape[1] // smooth
+            c = c[:, : n * smooth].reshape(c.shape[0], n, smooth).mean(axis=2)
+            x = (np.arange(n) + 1) * smooth * steps_per_point
+        else:
+            x = (np.arange(c.shape[1]) + 1) * steps_per_point
+        _band(ax, x, c, algo, color)
+    ax.set_xlabel("environment steps")
+    ax.set_ylabel(ylabel)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=8)
+    note = f", {smooth}-episode averages" if smooth > 1 else ""
+    ax.set_title(f"{title}\nmean over seeds, shaded: 95% band{note}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def trajectory(env_id: str, paths: Sequence[np.ndarray], path: Path, title: str) -> Path:
+    """Draw trajectories ((N, 2) arrays [m]) on the env's top view (``env.unwrapped.draw``, which needs
+    the ``render`` extra); without it, draw the arena's polygons and the paths with matplotlib."""
+    import gymnasium as gym
+    import wallfollow  # noqa: F401
+
+    env = gym.make(env_id)
+    env.reset(seed=0)
+    paths = [np.asarray(p, dtype=float) for p in paths]
+    try:
+        image = env.unwrapped.draw(paths=paths)
+    except ImportError:
+        image = None
+    fig, ax = plt.subplots(figsize=(8, 6.5))
+    if image is not None:
+        ax.imshow(image)
+        ax.set_axis_off()
+    else:
+        for poly in env.unwrapped.arena.polygons:
+            ax.fill(poly[:, 0], poly[:, 1], facecolor="none", edgecolor="black", lw=1.5)
+        for color, p in zip(COLORS, paths, strict=False):
+            ax.plot(p[:, 0], p[:, 1], color=color, lw=1.2)
+            ax.plot(p[:1, 0], p[:1, 1], "o", color=color, ms=5)
+        ax.set_aspect("equal")
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("y [m]")
+        ax.grid(alpha=0.2)
+        title += "\n(arena polygons; dot: start of the episode)"
+    env.close()
+    ax.set_title(title, fontsize=10)
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
