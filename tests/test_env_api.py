@@ -235,3 +235,38 @@ def test_reflex_is_exposed_and_rebuildable():
         assert isinstance(reflex, WallFollowingReflex)
         assert type(reflex)(**reflex.get_params()) == reflex
         assert pickle.loads(pickle.dumps(reflex)) == reflex
+
+
+def test_drawing_without_pygame_names_the_render_extra(monkeypatch):
+    import sys
+
+    env = WallFollowingEnv(sensing="ideal", render_mode="rgb_array")
+    env.reset(seed=0)
+    monkeypatch.setitem(sys.modules, "pygame", None)  # as if pygame were not installed
+    with pytest.raises(ImportError, match="'render' extra"):
+        env.render()
+
+
+def test_import_does_not_load_pygame():
+    import subprocess
+    import sys
+
+    code = "import sys, gymnasium as gym, wallfollow; gym.make('WallFollowing-v0').reset(seed=0); "
+    code += "raise SystemExit(1 if 'pygame' in sys.modules else 0)"
+    assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
+
+
+def test_reset_from_a_given_pose():
+    env = gym.make("WallFollowing-v0")
+    _, info = env.reset(seed=0, options={"pose": (1.0, 3.0, 1.5)})
+    assert info["pose"] == (1.0, 3.0, 1.5)
+    assert info["true_distance"] == pytest.approx(1.0)
+    for bad, message in [
+        ((0.1, 3.0, 0.0), "into a wall"),
+        ((9.0, 3.0, 0.0), "into a wall"),
+        ((1.0, 2.0), "pose"),
+    ]:
+        with pytest.raises(ValueError, match=message):
+            env.reset(options={"pose": bad})
+    with pytest.raises(ValueError, match="unknown reset options"):
+        env.reset(options={"start": 1})

@@ -102,7 +102,8 @@ class WallFollowingEnv(gym.Env):
     ``reset(seed=...)`` puts the robot at a random point along a random wall or obstacle edge, at a
     random distance in [r− + ``start_margin``, r+ − ``start_margin``] from it (and that far from
     everything else), heading along it with the wall on the followed side. Everything random (start,
-    sensor noise) comes from the env's own ``np_random``.
+    sensor noise) comes from the env's own ``np_random``. ``reset(options={"pose": (x, y, heading)})``
+    starts from a given pose instead ([m], [m], [rad]; the body must be free).
 
     ## Episode End
 
@@ -321,6 +322,20 @@ class WallFollowingEnv(gym.Env):
             f"arena {self.arena.source}: found no start pose {lo:.2f}..{hi:.2f} m from a wall in 10000 tries"
         )
 
+    def _set_pose(self, pose: Any) -> None:
+        values = np.asarray(pose, dtype=np.float64)
+        if values.shape != (3,) or not np.all(np.isfinite(values)):
+            raise ValueError(
+                f"reset option 'pose' must be (x [m], y [m], heading [rad]), finite, got {pose!r}"
+            )
+        x, y, heading = (float(v) for v in values)
+        if not bool(self.arena.is_free(x, y)) or self.arena.clearance(x, y) < self.robot.radius:
+            raise ValueError(
+                f"reset option 'pose' ({x}, {y}) puts the robot's body (radius {self.robot.radius} m) "
+                f"into a wall or obstacle of arena {self.arena.source}"
+            )
+        self.pose[:] = (x, y, heading)
+
     def _draw_noise(self) -> tuple[np.ndarray, np.ndarray]:
         if self._noise_i >= NOISE_BLOCK:
             self._normal = self.np_random.standard_normal(self._normal.shape)
@@ -403,7 +418,14 @@ class WallFollowingEnv(gym.Env):
     def reset(self, *, seed: int | None = None, options: dict[str, Any] | None = None):
         super().reset(seed=seed)
         self._noise_i = NOISE_BLOCK  # fresh noise from the (re)seeded generator
-        self._sample_start()
+        options = options or {}
+        unknown = sorted(set(options) - {"pose"})
+        if unknown:
+            raise ValueError(f"unknown reset options {unknown}; the only option is 'pose'")
+        if "pose" in options:
+            self._set_pose(options["pose"])
+        else:
+            self._sample_start()
         self.grid[:] = 0.0
         h = self.grid_spec.cell
         self.grid_origin[:] = (math.floor(self.pose[0] / h), math.floor(self.pose[1] / h))
