@@ -10,6 +10,7 @@ to the README.
 
 from __future__ import annotations
 
+import importlib
 import re
 import shlex
 import shutil
@@ -122,17 +123,13 @@ def _run_ours(module: str, args: list[str]) -> None:
         from sb3_cq.zoo import main
 
         script = "optimize" if "-optimize" in args or "--optimize-hyperparameters" in args else args[0]
-        main([*args, *SMALL_BUDGET.get((module, script), [])])
+        budget = SMALL_BUDGET.get((module, script), [])
+        if script == "train" and "ppo" in args and "-params" not in args:
+            budget = [*budget, "-params", "n_steps:32", "n_epochs:1"]  # PPO collects n_envs * n_steps
+        main([*args, *budget])
     elif module in ("sb3_cq.watch", "sb3_cq.demo"):
-        budget = SMALL_BUDGET[(module, "")]
-        result = subprocess.run(
-            [sys.executable, "-m", module, *args, *budget],
-            capture_output=True,
-            text=True,
-            check=False,
-            timeout=180,
-        )
-        assert result.returncode == 0, result.stderr[-3000:]
+        main = importlib.import_module(module).main
+        main([*args, *SMALL_BUDGET[(module, "")]])
     else:
         pytest.fail(f"no budget rule for python -m {module}: add one to tests/test_readme.py")
 
