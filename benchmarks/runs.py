@@ -18,6 +18,7 @@ robot has "learned" (see :func:`benchmarks.stats.steps_to_learned`) and a minimu
 from __future__ import annotations
 
 import copy
+import functools
 import os
 import time
 from collections.abc import Callable
@@ -395,6 +396,7 @@ def eval_seeds(spec: RunSpec) -> list[int]:
     return [1_000_003 + 1_000 * spec.seed + k for k in range(spec.eval_episodes)]
 
 
+@functools.lru_cache(maxsize=1)
 def code_version() -> str:
     """A short hash of the environment's and the algorithm's source and data files, so that a report
     can tell whether all of its runs used the same code (runs may be collected over several sessions)."""
@@ -424,6 +426,7 @@ def execute_run(spec: RunSpec) -> dict[str, Any]:
     import torch
 
     torch.set_num_threads(1)
+    version = code_version()  # of the code this process imported (hashed once, at its first run)
     callback_cls = _make_callback_class()
     first = spec.phases[0]
     env = _make_vec_env(first.env_id, spec.n_envs, spec.seed)
@@ -480,7 +483,7 @@ def execute_run(spec: RunSpec) -> dict[str, Any]:
         "n_units": float(itpm.n_units) if itpm is not None else float("nan"),
         "mean_degree": _mean_degree(itpm),
         "pid": os.getpid(),
-        "code_version": code_version(),
+        "code_version": version,
     }
     for name, row in phase_rows.items():
         for key, value in row.items():

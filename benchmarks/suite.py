@@ -400,7 +400,8 @@ def machine_info() -> dict[str, Any]:
         "platform": platform.platform(),
         "python": platform.python_version(),
         "versions": versions,
-        "git_commit": git("rev-parse", "HEAD").strip(),
+        # A run from an exported snapshot (git archive: no .git) names its commit in BENCH_CODE_COMMIT.
+        "git_commit": os.environ.get("BENCH_CODE_COMMIT") or git("rev-parse", "HEAD").strip(),
         "git_dirty_paths": [
             ln[3:]
             for ln in git("status", "--porcelain").splitlines()
