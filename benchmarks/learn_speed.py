@@ -8,8 +8,10 @@ the registered env and its Monitor. In the same run it trains SB3's DQN (WallFol
 and SAC (WallFollowing-v0) with their default settings for a fixed number of steps and prints CAQ's
 throughput ratio to each. Everything runs in one process with torch on one thread.
 
-Targets (issue 3): CAQ >= 10,000 steps/s end to end, agent share <= 30%, >= 5x DQN, >= 100x SAC.
-The figures depend on the machine and on its load: compare the ratios, which are measured in one run.
+Targets (issue 3): CAQ >= 10,000 steps/s end to end, agent share <= 30%, >= 5x DQN, >= 100x SAC (checked
+on wall time). Every figure is also given in the process's CPU time, which other processes on a busy
+machine disturb less. The figures depend on the machine and on its load: compare the ratios, which are
+measured in one run.
 
     .venv/bin/python benchmarks/learn_speed.py                  # the full run (about two minutes)
     .venv/bin/python benchmarks/learn_speed.py --steps 2000 --baseline-steps 300 --json out.json
@@ -47,30 +49,32 @@ TARGETS = {"steps_per_s": 10_000.0, "agent_share": 0.30, "x_dqn": 5.0, "x_sac": 
 
 
 class EnvTimer(gym.Wrapper):
-    """Accumulates the wall time spent in the wrapped env's step() and reset() [s]."""
+    """Accumulates the wall and the process CPU time spent in the wrapped env's step() and reset() [s]."""
 
     def __init__(self, env: gym.Env) -> None:
         super().__init__(env)
         self.seconds = 0.0
+        self.cpu_seconds = 0.0
+
+    def _timed(self, fn: Any, *args: Any, **kwargs: Any) -> Any:
+        t, c = time.perf_counter(), time.process_time()
+        out = fn(*args, **kwargs)
+        self.cpu_seconds += time.process_time() - c
+        self.seconds += time.perf_counter() - t
+        return out
 
     def step(self, action: Any) -> Any:
-        t = time.perf_counter()
-        out = self.env.step(action)
-        self.seconds += time.perf_counter() - t
-        return out
+        return self._timed(self.env.step, action)
 
     def reset(self, **kwargs: Any) -> Any:
-        t = time.perf_counter()
-        out = self.env.reset(**kwargs)
-        self.seconds += time.perf_counter() - t
-        return out
+        return self._timed(self.env.reset, **kwargs)
 
 
 def timed_learn(model: Any, timer: EnvTimer, steps: int) -> dict[str, float]:
-    timer.seconds = 0.0
-    start = time.perf_counter()
+    timer.seconds = timer.cpu_seconds = 0.0
+    start, cpu_start = time.perf_counter(), time.process_time()
     model.learn(steps)
-    total = time.perf_counter() - start
+    total, cpu_total = time.perf_counter() - start, time.process_time() - cpu_start
     return {
         "steps": steps,
         "seconds": total,
@@ -78,6 +82,11 @@ def timed_learn(model: Any, timer: EnvTimer, steps: int) -> dict[str, float]:
         "env_us_per_step": 1e6 * timer.seconds / steps,
         "agent_us_per_step": 1e6 * (total - timer.seconds) / steps,
         "agent_share": (total - timer.seconds) / total,
+        # CPU time of this process: less disturbed than wall time by other processes on the machine
+        "cpu_steps_per_s": steps / cpu_total,
+        "env_cpu_us_per_step": 1e6 * timer.cpu_seconds / steps,
+        "agent_cpu_us_per_step": 1e6 * (cpu_total - timer.cpu_seconds) / steps,
+        "agent_cpu_share": (cpu_total - timer.cpu_seconds) / cpu_total,
     }
 
 
@@ -107,7 +116,10 @@ def run(steps: int, baseline_steps: int, seed: int) -> dict[str, Any]:
         print(
             f"CAQ {action_mode:>10}-{reward_mode:<10} {row['steps_per_s']:8.0f} steps/s  "
             f"agent {row['agent_us_per_step']:6.1f} us/step  env {row['env_us_per_step']:6.1f} us/step  "
-            f"agent share {100 * row['agent_share']:5.1f}%  units {row['n_units']}",
+            f"agent share {100 * row['agent_share']:5.1f}%  "
+            f"| CPU time: {row['cpu_steps_per_s']:6.0f} steps/s  "
+            f"agent {row['agent_cpu_us_per_step']:5.1f} us  env {row['env_cpu_us_per_step']:5.1f} us  "
+            f"share {100 * row['agent_cpu_share']:5.1f}%  | units {row['n_units']}",
             flush=True,
         )
     for algo, env_id, scale in BASELINES:
@@ -120,10 +132,18 @@ def run(steps: int, baseline_steps: int, seed: int) -> dict[str, Any]:
         model = algo("MlpPolicy", timer, seed=seed, device="cpu")
         row = timed_learn(model, timer, n)
         results["baselines"][algo.__name__] = row
-        print(f"{algo.__name__:>4} on {env_id:<25} {row['steps_per_s']:8.0f} steps/s ({n} steps)", flush=True)
+        print(
+            f"{algo.__name__:>4} on {env_id:<25} {row['steps_per_s']:8.0f} steps/s ({n} steps)  "
+            f"| CPU time: {row['cpu_steps_per_s']:6.0f} steps/s",
+            flush=True,
+        )
     caq_rate = results["caq"]["continuous-discounted"]["steps_per_s"]
     ratios = {name: caq_rate / row["steps_per_s"] for name, row in results["baselines"].items()}
     results["ratios_continuous_discounted"] = ratios
+    caq_cpu = results["caq"]["continuous-discounted"]["cpu_steps_per_s"]
+    results["cpu_ratios_continuous_discounted"] = {
+        name: caq_cpu / row["cpu_steps_per_s"] for name, row in results["baselines"].items()
+    }
     rates = [row["steps_per_s"] for row in results["caq"].values()]
     shares = [row["agent_share"] for row in results["caq"].values()]
     checks = {

@@ -271,14 +271,14 @@ class TDLearner:
         self._active_buf[: len(units)] = units
         self._active_idx = self._active_buf[: len(units)]
 
-    def _select(self, unit: int) -> tuple[int, float, float, bool]:
-        # step 5: the next action from the Q-values of the unit that classifies x'
+    def _select(self, unit: int) -> tuple[int, float, float, bool, float]:
+        # step 5: the next action from the Q-values of the unit that classifies x', and its Q(i', a')
         q = self.itpm._q[unit].tolist()
         if self.continuous:
             best, right, left = continuous_selection(q)
-            return best, right, left, True
+            return best, right, left, True, (blended_q(q, best, right, left) if right or left else q[best])
         best, greedy = discrete_selection(q, self.exploration_rate, self.rng)
-        return best, 0.0, 0.0, greedy
+        return best, 0.0, 0.0, greedy, q[best]
 
     def _new_unit(self, x: np.ndarray, x_env: np.ndarray) -> tuple[int, int]:
         # step 4 / section 2.1: a unit at x' whose greedy action is the reflex's a' (the reflex sees the
@@ -297,8 +297,8 @@ class TDLearner:
 
     def _perceive(
         self, x: np.ndarray, failure: bool, x_env: np.ndarray
-    ) -> tuple[int, int, float, float, bool, int, int, int]:
-        # steps 3-5: classify x', inserting a unit from the reflex when needed, and select a'
+    ) -> tuple[int, int, float, float, bool, int, int, int, float]:
+        # steps 3-5: classify x', inserting a unit from the reflex when needed, and select a' (with Q(i', a'))
         itpm = self.itpm
         b1, dist, b2 = itpm.nearest_two(x)
         new = -1
@@ -315,9 +315,9 @@ class TDLearner:
             else:
                 new, favoured = self._new_unit(x, x_env)
                 self._activate(new)
-                return new, favoured, 0.0, 0.0, True, b1, b2, new
-        best, right, left, greedy = self._select(b1)
-        return b1, best, right, left, greedy, b1, b2, new
+                return new, favoured, 0.0, 0.0, True, b1, b2, new, self.initial_q  # Q(u, a') = k_q
+        best, right, left, greedy, q_value = self._select(b1)
+        return b1, best, right, left, greedy, b1, b2, new, q_value
 
     def _commit(self, unit: int, best: int, right: float, left: float, greedy: bool) -> None:
         # step 8: b ← i', a ← a'
@@ -331,7 +331,7 @@ class TDLearner:
     def start(self, x: np.ndarray) -> None:
         """Step 1 (initialisation): classify the first situation of an episode and select its action."""
         x64 = np.asarray(x, dtype=np.float64)  # one conversion: every map operation is then float64
-        unit, best, right, left, greedy, b1, b2, new = self._perceive(x64, False, x)
+        unit, best, right, left, greedy, b1, b2, new, _ = self._perceive(x64, False, x)
         self.itpm.self_organize(x64, b1, b2, new)
         self._commit(unit, best, right, left, greedy)
 
@@ -367,7 +367,7 @@ class TDLearner:
         else:
             x64 = np.asarray(x_next, dtype=np.float64)
             nxt = self._perceive(x64, failure, x_next)  # steps 3-5 (may insert u with e(u, a') = 1)
-            q_next = self._q_of(nxt[0], nxt[1], nxt[2], nxt[3])
+            q_next = nxt[8]
         # TD error: discounted δ = z + γ Q(i', a') − Q(i, a) (3.1, 3.2);
         # average reward δ = z − ρ + Q(i', a') − Q(i, a) (3.3)
         if self.average:
@@ -396,7 +396,7 @@ class TDLearner:
         if self._since_prune >= _PRUNE_EVERY:
             self._prune()
         if nxt is not None:
-            unit, best, right, left, greedy, b1, b2, new = nxt
+            unit, best, right, left, greedy, b1, b2, new, _ = nxt
             itpm.self_organize(x64, b1, b2, new)  # step 7 (section 2.2)
             self._commit(unit, best, right, left, greedy)
         return float(delta)

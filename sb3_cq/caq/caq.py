@@ -345,14 +345,20 @@ class ContinuousActionQ(BaseAlgorithm):
         callback.on_rollout_start()
         in_rollout = True
         steps_since_dump = 0
+        constant_lr = not callable(self.learning_rate)
+        learner.learning_rate = self.lr_schedule(self._current_progress_remaining)  # α
+        ep_info_buffer, ep_success_buffer = self.ep_info_buffer, self.ep_success_buffer
+        assert ep_info_buffer is not None and ep_success_buffer is not None
         while self.num_timesteps < total_timesteps:
             actions = self._env_actions()
             new_obs, rewards, dones, infos = self._step_env(env, env0, actions, obs_dtype)
             self.num_timesteps += 1
             steps_since_dump += 1
             info = infos[0]
-            learner.learning_rate = self.lr_schedule(self._current_progress_remaining)  # α
-            delta = self._learn_step(learner, float(rewards[0]), new_obs[0], bool(dones[0]), info)
+            if not constant_lr:
+                learner.learning_rate = self.lr_schedule(self._current_progress_remaining)  # α
+            done = bool(dones[0])
+            delta = self._learn_step(learner, float(rewards[0]), new_obs[0], done, info)
             self._td_abs_sum += abs(delta)
             self._td_count += 1
             self._last_obs = new_obs
@@ -360,8 +366,13 @@ class ContinuousActionQ(BaseAlgorithm):
             callback.update_locals(locals())
             if not callback.on_step():
                 break
-            self._update_info_buffer(infos, dones)
-            self._update_current_progress_remaining(self.num_timesteps, self._total_timesteps)
+            # BaseAlgorithm._update_info_buffer and _update_current_progress_remaining, for one env
+            maybe_ep_info = info.get("episode")
+            if maybe_ep_info is not None:
+                ep_info_buffer.append(maybe_ep_info)
+            if done and info.get("is_success") is not None:
+                ep_success_buffer.append(info["is_success"])
+            self._current_progress_remaining = 1.0 - float(self.num_timesteps) / float(self._total_timesteps)
             if dones[0]:
                 self._episode_num += 1
                 self._record_episode(info)
