@@ -386,11 +386,11 @@ def test_optimize_runs_two_trials(tmp_path, monkeypatch):
     assert trials[0]["params_receptive_field"] != trials[1]["params_receptive_field"]
 
 
-@pytest.mark.parametrize("module", ["sb3_cq.callbacks", "sb3_cq.zoo", "sb3_cq.demo", "sb3_cq.watch"])
-def test_the_glue_imports_wallfollow_only_when_it_runs(module):
+def test_the_glue_imports_wallfollow_only_when_it_runs():
     """docs/architecture.md: only the top glue imports wallfollow, lazily; the callbacks never do."""
     import subprocess
     import sys
 
-    code = f"import sys, {module}\nraise SystemExit(1 if 'wallfollow' in sys.modules else 0)\n"
-    assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0, module
+    modules = ("sb3_cq.callbacks", "sb3_cq.zoo", "sb3_cq.demo", "sb3_cq.watch")
+    code = f"import sys, {', '.join(modules)}\nraise SystemExit(1 if 'wallfollow' in sys.modules else 0)\n"
+    assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
