@@ -82,16 +82,26 @@ def _trace_td_kernel(
     right: float,
     left: float,
     decay: float,
-    step: float,
-) -> None:
+    alpha: float,
+    target: float,
+) -> float:
+    # δ = target − Q(i, a), target = z + γ Q(i', a') (3.1, 3.2) or z − ρ + Q(i', a') (3.3), with Q(i, a)
+    # the section-3.2 blend for a continuous action (the same operations as blended_q);
     # 6.1: e × λγ on the units active before this step, then the current pair's replacing trace(s);
-    # 6.2: ΔQ(j, ϱ) = α δ e(j, ϱ) on every active unit (``step`` = α δ)
+    # 6.2: ΔQ(j, ϱ) = α δ e(j, ϱ) on every active unit. Returns δ.
+    q_sa = q[unit, best]
+    if right != 0.0:
+        q_sa += right * q[unit, best + 1]
+    if left != 0.0:
+        q_sa += left * q[unit, best - 1]
+    norm = 1.0 + right + left
+    q_sa = q_sa / norm
+    delta = target - q_sa
     for a in range(n_decay):
         i = active[a]
         for m in range(e.shape[1]):
             e[i, m] *= decay
     if right != 0.0 or left != 0.0:
-        norm = 1.0 + right + left
         e[unit, best] = 1.0 / norm
         if right != 0.0:
             e[unit, best + 1] = right / norm
@@ -99,10 +109,12 @@ def _trace_td_kernel(
             e[unit, best - 1] = left / norm
     else:
         e[unit, best] = 1.0
+    step = alpha * delta
     for a in range(n_update):
         i = active[a]
         for m in range(q.shape[1]):
             q[i, m] += step * e[i, m]
+    return delta
 
 
 def continuous_selection(q: Sequence[float]) -> tuple[int, float, float]:
@@ -360,7 +372,6 @@ class TDLearner:
         b, best, right, left = self.unit, self.action_index, self.right, self.left
         self._activate(b)
         n_decay = len(self._active)  # the units whose traces decay: all but a unit inserted at x'
-        q_sa = self._q_of(b, best, right, left)
         if terminated:
             nxt = None
             q_next = 0.0
@@ -368,14 +379,11 @@ class TDLearner:
             x64 = np.asarray(x_next, dtype=np.float64)
             nxt = self._perceive(x64, failure, x_next)  # steps 3-5 (may insert u with e(u, a') = 1)
             q_next = nxt[8]
-        # TD error: discounted δ = z + γ Q(i', a') − Q(i, a) (3.1, 3.2);
-        # average reward δ = z − ρ + Q(i', a') − Q(i, a) (3.3)
-        if self.average:
-            delta = reward - self.rho + q_next - q_sa
-        else:
-            delta = reward + self.gamma * q_next - q_sa
-        # 6.1 replacing traces (every trace × λγ, then the current pair's set) and 6.2 ΔQ = α δ e
-        _trace_td_kernel(
+        # TD target: discounted z + γ Q(i', a') (3.1, 3.2); average reward z − ρ + Q(i', a') (3.3)
+        target = reward - self.rho + q_next if self.average else reward + self.gamma * q_next
+        # δ = target − Q(i, a); 6.1 replacing traces (every trace × λγ, then the current pair's set);
+        # 6.2 ΔQ = α δ e
+        delta = _trace_td_kernel(
             itpm._q,
             itpm._e,
             self._active_buf,
@@ -386,7 +394,8 @@ class TDLearner:
             right,
             left,
             self.trace_decay * self.gamma,
-            self.learning_rate * delta,
+            self.learning_rate,
+            target,
         )
         if self.average and self.greedy:
             # 6.3: Δρ = β (z − ρ + Q(i', a') − Q(i, a)) on greedy steps, then β ← β / (1 + β)

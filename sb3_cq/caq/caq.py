@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import io
 import json
+import math
 import pathlib
 import random
 import sys
@@ -282,7 +283,7 @@ class ContinuousActionQ(BaseAlgorithm):
         obs_space = self.observation_space
         failure = bool(info.get("failure", False))
         if not done:
-            if x.shape != obs_space.shape or not np.isfinite(x).all():
+            if x.shape != obs_space.shape or not math.isfinite(x.sum()):  # a NaN/inf makes the sum one
                 check_learn_observation(x, obs_space, "step")  # type: ignore[arg-type]
             return learner.step(reward, x, failure)
         terminal = info.get("terminal_observation")
