@@ -394,3 +394,14 @@ def test_the_glue_imports_wallfollow_only_when_it_runs():
     modules = ("sb3_cq.callbacks", "sb3_cq.zoo", "sb3_cq.demo", "sb3_cq.watch")
     code = f"import sys, {', '.join(modules)}\nraise SystemExit(1 if 'wallfollow' in sys.modules else 0)\n"
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
+
+
+def test_an_explicit_conf_file_replaces_ours(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    mine = _load_yaml("caq")["WallFollowing-v0"]
+    mine.update(receptive_field=0.3, callback=None)
+    (tmp_path / "mine.yml").write_text(yaml.safe_dump({"WallFollowing-v0": mine}))
+    run = _train(tmp_path, "caq", "WallFollowing-v0", "-conf", "mine.yml")
+    config = yaml.load((run / "WallFollowing-v0" / "config.yml").read_text(), Loader=yaml.UnsafeLoader)
+    assert config["receptive_field"] == 0.3
+    assert _algo_class("caq").load(run / "WallFollowing-v0.zip").receptive_field == 0.3
