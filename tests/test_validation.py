@@ -188,3 +188,9 @@ def test_bad_observations_in_learn(bad, at_step, match):
     if at_step:
         assert np.isfinite(model.policy.itpm.q_values).all()  # the model stays consistent
         model.predict(np.zeros(16, dtype=np.float32))
+
+
+def test_exploration_rate_in_continuous_mode_warns_that_it_is_ignored():
+    with pytest.warns(UserWarning, match=r"exploration_rate=0.3 is ignored in action_mode='continuous'"):
+        model = ContinuousActionQ("ITPMPolicy", make_corridor(), exploration_rate=0.3)
+    assert model.exploration_rate == 0.3

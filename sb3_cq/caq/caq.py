@@ -9,6 +9,7 @@ import pathlib
 import random
 import sys
 import time
+import warnings
 from collections import deque
 from collections.abc import Iterable
 from typing import Any, ClassVar, TypeVar
@@ -186,8 +187,13 @@ class ContinuousActionQ(BaseAlgorithm):
                 f"n_envs={self.n_envs}: use n_envs=1"
             )
         check_spaces(self.observation_space, self.action_space, self.action_mode, self.n_actions)
-        if self.action_mode == "continuous" and self.exploration_rate > 0.0 and self.verbose >= 1:
-            print("exploration_rate is only used by the discrete methods (Table 1): ignored")
+        if self.action_mode == "continuous" and self.exploration_rate > 0.0:
+            warnings.warn(
+                f"exploration_rate={self.exploration_rate} is ignored in action_mode='continuous': ε is the "
+                "exploration rate of the discrete methods (Table 1); the continuous blend explores by itself",
+                UserWarning,
+                stacklevel=3,
+            )
         self.reflex = self._resolve_reflex(reflex)
 
     def _resolve_reflex(self, reflex: Any) -> Any:
