@@ -40,6 +40,8 @@ LEFT = WallFollowingReflex(continuous=False)
         ({"s7": 1.0}, 0, "far, the wall behind on the left: turn round towards it"),
         ({"s3": 0.8}, 3, "in the lane, converging on the wall: 15° right"),
         ({"s6": 0.8}, 1, "in the lane, diverging from the wall: 15° left"),
+        ({"s6": 0.85, "s12": 0.75}, 1, "furniture nearer on the right: still tracks the left wall"),
+        ({"s12": 0.75, "s6": 2.0}, 0, "the followed wall far behind on the left: turn round towards it"),
     ],
 )
 def test_reflex_behaviours(sectors, index, why):

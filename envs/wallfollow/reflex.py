@@ -6,12 +6,14 @@ Two reactive behaviours, as a pure function of the 16 inputs d_i = 1 / (1 + dist
   than ``avoid_distance``) → turn hard away from the followed side (+30° when following the left
   wall). Obstacles ahead on the other side are left to track-boundary, which turns away from them
   towards the followed side (else a robot in a narrow passage would spin on the spot).
-- **track-boundary**: with r = min_i dist_i and k its sector: when r nears r− (below
-  ``near_distance``; by 30° below ``hard_near_distance``) turn away from the side of sector k; when r
-  nears r+ (above ``far_distance``) head for the nearest obstacle: straight on if it lies ahead or
-  ahead on the followed side, else turn towards the followed side (by 30° if it lies behind, on the
-  other side, or beyond ``hard_far_distance``); in the lane's middle, turn 15° to undo a heading that
-  converges on (k ahead of the side) or diverges from (k behind it) the wall, else go straight.
+- **track-boundary**: with r = min_i dist_i and k its sector, when r nears r− (below
+  ``near_distance``; by 30° below ``hard_near_distance``) turn away from the side of sector k.
+  Otherwise track the followed wall, read off the followed side's sectors 1..7 (their minimum r_s,
+  in sector k_s): when r_s nears r+ (above ``far_distance``) head for it (straight on if k_s lies
+  ahead of the side, else turn towards the side, by 30° if k_s lies behind it or r_s is beyond
+  ``hard_far_distance``); in the lane, turn 15° to undo a heading that converges on (k_s ahead of the
+  side) or diverges from (k_s behind it) the wall, else go straight. Tracking the followed side, not
+  the nearest obstacle, keeps the robot on its wall when furniture on the other side comes nearer.
 
 Bang-bang by design (environment.md, note 13): safe, but jerky and inefficient. The result is one of
 the paper's M = 5 actions −30°, −15°, 0°, +15°, +30° (+ = right turn), returned in the env's own action
@@ -66,19 +68,26 @@ def reflex_index(
             idx = toward if hard else 1
         else:
             idx = away if hard else 3
-    elif r > far_distance:  # track-boundary: too far: head for the nearest obstacle
-        if k <= 3:  # ahead or ahead on the followed side: approaching already
-            idx = 2
-        elif k == 4:
-            idx = 1 if r <= hard_far_distance else toward
-        else:  # behind, or on the other side: turn round towards the followed side
-            idx = toward
-    elif 1 <= k <= 3:  # in the lane, converging on the wall
-        idx = 3
-    elif 5 <= k <= 7:  # in the lane, diverging from it
-        idx = 1
     else:
-        idx = 2
+        # track the followed side's boundary: its nearest sector among 1..7 and its distance
+        ks = 1
+        for s in range(2, 8):
+            if dist[s] < dist[ks]:
+                ks = s
+        rs = dist[ks]
+        if rs > far_distance:  # too far from the followed wall: head for it
+            if ks <= 3:  # ahead on the followed side: approaching already
+                idx = 2
+            elif ks == 4:
+                idx = 1 if rs <= hard_far_distance else toward
+            else:  # behind on the followed side: turn round towards it
+                idx = toward
+        elif ks <= 3:  # in the lane, converging on the wall
+            idx = 3
+        elif ks >= 5:  # in the lane, diverging from it
+            idx = 1
+        else:
+            idx = 2
     if side < 0:
         idx = 4 - idx  # mirror left and right turns
     return idx
