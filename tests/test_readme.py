@@ -151,6 +151,7 @@ def _model_for_watch(tmp_path: Path, args: list[str]) -> None:
 def test_our_commands_run_as_written(tmp_path, monkeypatch):
     """All ``python -m sb3_cq...`` commands, in README order, in one fresh folder (enjoy needs a train)."""
     monkeypatch.chdir(tmp_path)
+    monkeypatch.setenv("MPLBACKEND", "Agg")  # the zoo's plot scripts: no window
     ours = [(_ours(command), command) for command, _ in commands() if _ours(command)]
     assert ours
     for (module, args), command in ours:
@@ -162,6 +163,9 @@ def test_our_commands_run_as_written(tmp_path, monkeypatch):
             pytest.fail(f"`{command}` exited with {error.code}")
     if any(module == "sb3_cq.zoo" for (module, _), _ in ours):
         assert list(tmp_path.glob("logs/*/*/*.zip")), "the zoo commands wrote no model"
+    import matplotlib.pyplot as plt
+
+    plt.close("all")
 
 
 def python_blocks() -> list[tuple[str, int]]:
