@@ -204,17 +204,18 @@ class WallFollowingReflex:
 
     def index(self, observation: np.ndarray) -> int:
         """The discrete action index (0..4) for one observation (16,)."""
-        return int(reflex_index(np.asarray(observation, dtype=np.float64), *self.kernel_args()))
+        return int(reflex_index(np.ascontiguousarray(observation, dtype=np.float32), *self.kernel_args()))
 
     def __call__(self, observation: np.ndarray) -> np.ndarray | int:
-        obs = np.asarray(observation, dtype=np.float64)
+        # float32, the observation space's dtype (one compiled specialisation for the env and for users)
+        obs = np.ascontiguousarray(observation, dtype=np.float32)
         if obs.ndim == 1 and obs.shape[0] == N_SECTORS:
             idx = reflex_index(obs, *self.kernel_args())
             if self.continuous:
                 return self._box_actions[idx : idx + 1].copy()
             return int(idx)
         if obs.ndim == 2 and obs.shape[1] == N_SECTORS:
-            idxs = reflex_indices(np.ascontiguousarray(obs), *self.kernel_args())
+            idxs = reflex_indices(obs, *self.kernel_args())
             if self.continuous:
                 return self._box_actions[idxs].reshape(-1, 1)
             return idxs
