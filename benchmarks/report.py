@@ -92,8 +92,8 @@ class Data:
 
 def load(out: Path) -> Data:
     out = Path(out)
-    runs = pd.read_csv(out / "runs.csv", keep_default_na=True)
-    runs["budget"] = runs["budget"].fillna("").astype(str)
+    runs = pd.read_csv(out / "runs.csv", dtype={"budget": str})
+    runs["budget"] = runs["budget"].fillna("")
     frames = [pd.read_csv(p) for p in sorted((out / "episodes").glob("*.csv"))]
     frames = [f for f in frames if not f.empty]
     episodes = pd.concat(frames, ignore_index=True) if frames else pd.DataFrame(columns=["run_id"])
@@ -1075,7 +1075,6 @@ def header(d: Data) -> str:
         seeds.setdefault(key, []).append(int(spec["seed"]))
     seed_rows = [[k, _ranges(sorted(v))] for k, v in sorted(seeds.items())]
     versions = ", ".join(f"{k} {v}" for k, v in m["versions"].items())
-    dirty = m.get("git_dirty_paths") or []
     return "\n".join(
         [
             f"# Benchmark report: `{m['suite']}` suite",
@@ -1088,8 +1087,8 @@ def header(d: Data) -> str:
             f"load average at start {', '.join(f'{x:.2f}' for x in m['loadavg_at_start'])} "
             "(the machine was shared: throughput figures are noisy, compare them as ratios)",
             f"- packages: {versions}",
-            f"- code: git {m['git_commit'][:12]}"
-            + (f" with uncommitted changes in {', '.join(dirty)}" if dirty else ""),
+            code_line(d),
+            partial_line(d),
             "- rebuild this report from the CSVs: `python -m benchmarks.report " + _rel(d.out) + "`",
             "",
             "Seeds (training; evaluation uses seeds 1,000,003 + 1,000 × seed + k, never used in training):",
@@ -1108,6 +1107,42 @@ def header(d: Data) -> str:
             "Raw data: `runs.csv` (one row per run), `episodes/<run_id>.csv` (every training episode), "
             "`evaluation.csv`, `trajectories.csv`, `specs.json`, `meta.json`.",
         ]
+    )
+
+
+def code_line(d: Data) -> str:
+    """Which code the runs used: the commit, and the per-run hash of the env's and the algorithm's
+    source (``runs.code_version``), so that a suite collected over several sessions says so."""
+    m = d.meta
+    dirty = m.get("git_dirty_paths") or []
+    env = m.get("environment") or {}
+    line = f"- code: git {m['git_commit'][:12]}"
+    if env.get("BENCH_CODE_COMMIT"):
+        line += (
+            " (run from an exported copy of that commit, `git archive`, so that edits to the shared tree"
+            " during the run did not reach it)"
+        )
+    elif dirty:
+        line += f" with uncommitted changes in {', '.join(dirty)}"
+    if "code_version" in d.runs:
+        versions = d.runs["code_version"].value_counts()
+        if len(versions) == 1:
+            line += f"; every run used the same env + algorithm source (hash {versions.index[0]})"
+        else:
+            line += "; **runs used different env/algorithm sources**: " + ", ".join(
+                f"{v} ({n} runs)" for v, n in versions.items()
+            )
+    return line
+
+
+def partial_line(d: Data) -> str:
+    missing = d.meta.get("missing_runs") or []
+    planned = d.meta.get("n_planned", len(d.runs))
+    if not missing:
+        return f"- complete: all {planned} planned runs are present"
+    return (
+        f"- **PARTIAL: {planned - len(missing)} of {planned} planned runs are present**; missing "
+        f"(not run before the deadline): {', '.join(missing)}"
     )
 
 

@@ -56,7 +56,7 @@ BASELINE_ENVS = {"dqn": ROOM_DISCRETE, "ppo": ROOM, "sac": ROOM}
 
 #: Relative cost of one learning step, for the progress display's time-left estimate and for
 #: scheduling the longest runs first (measured roughly on this machine; only the ETA depends on them).
-STEP_COST = {"reflex": 1.0, "caq": 1.5, "dqn": 6.0, "ppo": 5.0, "sac": 40.0}
+STEP_COST = {"reflex": 0.5, "caq": 1.0, "dqn": 12.0, "ppo": 6.0, "sac": 80.0}
 
 
 @dataclass(frozen=True)
@@ -499,6 +499,7 @@ def run_suite(
         backend=f"ray ({ray_address})" if ray_address else f"local process pool ({workers} workers)",
         workers=workers,
         n_planned=len(specs),
+        environment={k: os.environ[k] for k in ("PYTHONPATH", "BENCH_CODE_COMMIT") if k in os.environ},
         started_utc=previous.get("started_utc")
         if resume and previous
         else time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime()),

@@ -244,41 +244,38 @@ TIMING_KEYS = ("wall_time", "learn_seconds", "steps_per_second", "wall_to_learne
 
 def _tiny_specs():
     caq = (("action_mode", "continuous"), ("reward_mode", "discounted"))
+    room, furnished = (
+        Phase("WallFollowing-v0", 500, name="room"),
+        Phase("WallFollowingFurnished-v0", 500, name="furnished"),
+    )
+    dqn = (("learning_starts", 100), ("policy_kwargs", "dict(net_arch=[16])"))
     return [
         RunSpec(
             "caq",
-            "tiny-caq",
+            "caq",
             0,
-            (
-                Phase("WallFollowing-v0", 500, name="room"),
-                Phase("WallFollowingFurnished-v0", 500, name="furnished"),
-            ),
+            (room, furnished),
             hyperparams=caq,
             eval_episodes=1,
             record_trajectory=True,
+            budget="tiny",
         ),
-        RunSpec(
-            "caq",
-            "tiny-caq",
-            1,
-            (Phase("WallFollowing-v0", 500, name="room"),),
-            hyperparams=caq,
-            eval_episodes=0,
-        ),
+        RunSpec("caq", "caq", 1, (room,), hyperparams=caq, eval_episodes=1, budget="tiny"),
         RunSpec(
             "reflex",
-            "tiny-reflex",
+            "reflex-furnished",
             0,
             (Phase("WallFollowingFurnished-v0", 250, name="furnished"),),
             eval_episodes=0,
         ),
         RunSpec(
             "dqn",
-            "tiny-dqn",
+            "dqn",
             0,
             (Phase("WallFollowingDiscrete-v0", 300, name="room"),),
-            hyperparams=(("learning_starts", 100), ("policy_kwargs", "dict(net_arch=[16])")),
+            hyperparams=dqn,
             eval_episodes=1,
+            budget="tiny",
         ),
     ]
 
@@ -313,14 +310,14 @@ def pool_results():
 def test_tiny_suite_pool_records_everything(pool_results):
     by_id = {r["summary"]["run_id"]: r for r in pool_results}
     assert set(by_id) == {s.run_id for s in _tiny_specs()}
-    two_phase = by_id["tiny-caq-s0"]
+    two_phase = by_id["caq-tiny-s0"]
     assert [e["phase"] for e in two_phase["episodes"]] == ["room", "room", "furnished", "furnished"]
     assert two_phase["summary"]["room/steps"] == 500 and two_phase["summary"]["furnished/steps"] == 500
     assert two_phase["summary"]["n_units"] > 0 and np.isfinite(two_phase["summary"]["mean_degree"])
     assert len(two_phase["trajectory"]) == 250  # the last training episode's poses
     assert sum(e["units_created"] for e in two_phase["episodes"]) == two_phase["summary"]["n_units"]
-    assert len(by_id["tiny-dqn-s0"]["evaluation"]) == 1
-    assert np.isnan(by_id["tiny-reflex-s0"]["episodes"][0]["units_created"])
+    assert len(by_id["dqn-tiny-s0"]["evaluation"]) == 1
+    assert np.isnan(by_id["reflex-furnished-s0"]["episodes"][0]["units_created"])
 
 
 @pytest.mark.slow
@@ -331,5 +328,35 @@ def test_tiny_suite_same_per_seed_results_in_pool_and_ray(pool_results):
     ray_results = run_ray(_tiny_specs(), address="local", workers=2, progress=False)
     assert _by_id(ray_results) == _by_id(pool_results)
     # and the seeds matter: two seeds of one setting differ
-    a, b = _by_id(pool_results)["tiny-caq-s0"], _by_id(pool_results)["tiny-caq-s1"]
+    a, b = _by_id(pool_results)["caq-tiny-s0"], _by_id(pool_results)["caq-tiny-s1"]
     assert a["episodes"][:2] != b["episodes"][:2]
+
+
+def test_report_from_the_tiny_suite(pool_results, tmp_path):
+    from benchmarks.report import build_report, load
+    from benchmarks.suite import machine_info, write_results
+
+    meta = {
+        **machine_info(),
+        "suite": "tiny",
+        "command": "pytest",
+        "backend": "pool",
+        "n_runs": 4,
+        "n_planned": 5,
+        "missing_runs": ["sac-tiny-s0"],
+        "started_utc": "t0",
+        "finished_utc": "t1",
+        "wall_seconds": 1.0,
+    }
+    write_results(tmp_path, pool_results, meta)
+    assert sorted(p.name for p in (tmp_path / "episodes").glob("*.csv")) == sorted(
+        f"{s.run_id}.csv" for s in _tiny_specs()
+    )
+    data = load(tmp_path)
+    assert data.curves("caq", "failures", phase="room", budget="tiny").shape == (2, 2)
+    report = build_report(tmp_path).read_text()
+    assert "PARTIAL: 4 of 5 planned runs" in report and "sac-tiny-s0" in report
+    assert "## Budget tiny" in report and "CAQ vs dqn" in report
+    for metric in ("failures", "reward", "steer", "collisions"):
+        assert (tmp_path / f"baselines-tiny-{metric}.png").stat().st_size > 1000
+    assert (tmp_path / "summary.md").read_text().startswith("From [")
