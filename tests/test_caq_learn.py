@@ -144,6 +144,36 @@ def test_logger_keys_in_csv(tmp_path):
     assert (frame["train/learning_rate"] == 0.1).all() and (frame["train/td_error"] > 0).all()
 
 
+def test_logger_keys_on_stdout_and_in_tensorboard(tmp_path, capsys):
+    from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
+
+    model = ContinuousActionQ("ITPMPolicy", make_corridor(), seed=0, verbose=1, tensorboard_log=str(tmp_path))
+    model.learn(100, log_interval=1, tb_log_name="caq")
+    out = capsys.readouterr().out
+    for key in ("itpm/", "n_units", "td_error", "avg_reward", "ep_failures_mean", "fps"):
+        assert key in out
+    (run,) = tmp_path.iterdir()
+    assert run.name == "caq_1"
+    events = EventAccumulator(str(run))
+    events.Reload()
+    tags = set(events.Tags()["scalars"])
+    assert {
+        "itpm/n_units",
+        "itpm/n_edges",
+        "itpm/mean_degree",
+        "itpm/units_created",
+        "train/td_error",
+        "train/avg_reward",
+        "train/learning_rate",
+        "time/fps",
+        "rollout/ep_rew_mean",
+        "rollout/ep_failures_mean",
+        "rollout/ep_steer_mean",
+        "rollout/ep_collisions_mean",
+    } <= tags
+    assert [e.step for e in events.Scalars("itpm/n_units")] == [50, 100]
+
+
 def test_learning_rate_schedule_reaches_the_learner():
     model = make_model(seed=0, learning_rate=lambda progress: 0.1 * progress)
     model.learn(100)
