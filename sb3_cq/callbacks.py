@@ -194,8 +194,36 @@ def unit_colors(n: int) -> list[tuple[int, int, int]]:
     ]
 
 
+#: Qualitative colours (matplotlib's tab10 without its grey) for the highlighted units; the rest are grey.
+HIGHLIGHT_COLORS = (
+    (31, 119, 180),
+    (255, 127, 14),
+    (44, 160, 44),
+    (214, 39, 40),
+    (148, 103, 189),
+    (140, 86, 75),
+    (227, 119, 194),
+    (188, 189, 34),
+    (23, 190, 207),
+)
+OTHER_UNITS_COLOR = (190, 190, 190)
+
+
+def _check_highlight(highlight: Any) -> None:
+    valid = highlight is None or (
+        isinstance(highlight, (int, np.integer))
+        and not isinstance(highlight, bool)
+        and 1 <= highlight <= len(HIGHLIGHT_COLORS)
+    )
+    if not valid:
+        raise ValueError(f"highlight must be None or 1..{len(HIGHLIGHT_COLORS)} units, got {highlight!r}")
+
+
 def units_points(
-    positions_xy: np.ndarray, observations: np.ndarray, unit_positions: np.ndarray
+    positions_xy: np.ndarray,
+    observations: np.ndarray,
+    unit_positions: np.ndarray,
+    highlight: int | None = None,
 ) -> list[tuple[np.ndarray, tuple[int, int, int]]]:
     """The points of a trajectory grouped by the map unit active at each (figure 1 of the paper).
 
@@ -204,15 +232,28 @@ def units_points(
     :param positions_xy: (T, 2) robot positions [m]
     :param observations: (T, D) the observations sensed at those positions
     :param unit_positions: (n, D) the units' positions w_i in observation space
-    :return: ``[(points (k, 2) [m], (r, g, b)), ...]``, one entry per unit active somewhere on the path,
-        each unit keeping its colour from :func:`unit_colors` (indexed by unit number)
+    :param highlight: None: every unit in its own colour from :func:`unit_colors` (indexed by unit
+        number, so a unit keeps its colour from one picture to the next); k: only the k units active at
+        the most points get a colour (:data:`HIGHLIGHT_COLORS`, by rank; at most 9), the others are grey,
+        which shows the regions of the arena a unit is in charge of, as figure 1 does for two units
+    :return: ``[(points (k, 2) [m], (r, g, b)), ...]``, one entry per unit active somewhere on the path
+        (grey ones first, so the highlighted ones are drawn on top)
     """
+    _check_highlight(highlight)
     if len(unit_positions) == 0 or len(observations) == 0:
         return []
     squared = ((observations[:, None, :] - unit_positions[None, :, :]) ** 2).sum(axis=-1)
     winners = squared.argmin(axis=1)
-    colors = unit_colors(int(winners.max()) + 1)
-    return [(positions_xy[winners == unit], colors[unit]) for unit in np.unique(winners)]
+    units, counts = np.unique(winners, return_counts=True)
+    if highlight is None:
+        colors = unit_colors(int(units.max()) + 1)
+        return [(positions_xy[winners == unit], colors[unit]) for unit in units]
+    # Most active first; ties by unit number (a stable sort of the units, which are ascending).
+    ranked = units[np.argsort(-counts, kind="stable")][:highlight]
+    grey = [(positions_xy[winners == unit], OTHER_UNITS_COLOR) for unit in units if unit not in ranked]
+    return grey + [
+        (positions_xy[winners == unit], HIGHLIGHT_COLORS[rank]) for rank, unit in enumerate(ranked)
+    ]
 
 
 class TrajectoryImageCallback(BaseCallback):
@@ -229,6 +270,8 @@ class TrajectoryImageCallback(BaseCallback):
     :param env_index: which env of the VecEnv to follow
     :param save_dir: if given, also write ``trajectory_<episode>.png`` (and ``map_units_<episode>.png``)
         there; needs imageio (the ``render`` extra)
+    :param highlight_units: in ``map_units``, colour only the this-many units active at the most points
+        of the episode and draw the others grey (figure 1 shows two); None colours every unit
     :param verbose: 0 silent, 1 warns when there is nothing to write to or the env reports no ``pose``
     """
 
@@ -237,6 +280,7 @@ class TrajectoryImageCallback(BaseCallback):
         picture_freq: int = 10,
         env_index: int = 0,
         save_dir: str | os.PathLike[str] | None = None,
+        highlight_units: int | None = 6,
         verbose: int = 1,
     ) -> None:
         super().__init__(verbose)
@@ -248,6 +292,8 @@ class TrajectoryImageCallback(BaseCallback):
         self.picture_freq = int(picture_freq)
         self.env_index = int(env_index)
         self.save_dir = None if save_dir is None else Path(save_dir)
+        _check_highlight(highlight_units)
+        self.highlight_units = highlight_units
         #: The last pictures drawn, as (H, W, 3) uint8 arrays ("trajectory", "map_units").
         self.last_images: dict[str, np.ndarray] = {}
         #: The episode (1-based, of env ``env_index``) the last pictures show; 0 before the first.
@@ -309,7 +355,8 @@ class TrajectoryImageCallback(BaseCallback):
         self.last_images = {"trajectory": self._draw([path], None)}
         itpm = _itpm(self.model)
         if itpm is not None and self._observations:
-            points = units_points(path, np.stack(self._observations), np.asarray(itpm.positions))
+            positions = np.asarray(itpm.positions)
+            points = units_points(path, np.stack(self._observations), positions, self.highlight_units)
             self.last_images["map_units"] = self._draw([path], points)
         for name, image in self.last_images.items():
             if self._writer is not None:

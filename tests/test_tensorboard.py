@@ -17,7 +17,14 @@ from stable_baselines3.common.monitor import Monitor
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from sb3_cq import ContinuousActionQ
-from sb3_cq.callbacks import EpisodeMetricsCallback, TrajectoryImageCallback, unit_colors, units_points
+from sb3_cq.callbacks import (
+    HIGHLIGHT_COLORS,
+    OTHER_UNITS_COLOR,
+    EpisodeMetricsCallback,
+    TrajectoryImageCallback,
+    unit_colors,
+    units_points,
+)
 from sb3_cq.zoo import main
 
 EPISODE_SCALARS = {
@@ -150,6 +157,24 @@ def test_units_points_groups_the_path_by_the_nearest_unit():
     assert [color for _, color in groups] == colors
     assert len(set(unit_colors(50))) == 50
     assert units_points(xy, observations, np.zeros((0, 2))) == []
+
+
+def test_units_points_highlights_the_most_active_units():
+    units = np.array([[0.0], [1.0], [2.0]])
+    observations = np.array([[0.1], [1.9], [2.1], [1.1], [2.0]])  # unit 2 at 3 points, units 0, 1 at 1
+    xy = np.arange(10.0).reshape(5, 2)
+    groups = units_points(xy, observations, units, highlight=2)
+    # Grey first (drawn below), then by rank: unit 2, then unit 0 (ties by unit number).
+    assert [color for _, color in groups] == [OTHER_UNITS_COLOR, HIGHLIGHT_COLORS[0], HIGHLIGHT_COLORS[1]]
+    np.testing.assert_array_equal(groups[0][0], xy[[3]])
+    np.testing.assert_array_equal(groups[1][0], xy[[1, 2, 4]])
+    np.testing.assert_array_equal(groups[2][0], xy[[0]])
+
+
+@pytest.mark.parametrize("bad", [0, 10, True, 2.0])
+def test_highlight_must_be_a_small_count(bad):
+    with pytest.raises(ValueError, match=r"highlight must be None or 1\.\.9 units"):
+        TrajectoryImageCallback(highlight_units=bad)
 
 
 @pytest.mark.parametrize("bad", [0, -3, 2.5, True, "10"])
