@@ -727,3 +727,28 @@ def test_file_inflating_past_the_limit_is_refused_before_inflating(tmp_path, mon
     monkeypatch.setattr(ser, "MAX_UNCOMPRESSED_BYTES", 1_000)
     with pytest.raises(CorruptModelFileError, match=r"^\S+ declares [0-9,]+ bytes.*zip bomb"):
         read_model_file(path)
+
+
+def test_loaded_model_saves_again_identically(model_file, tmp_path):
+    from sb3_cq import ContinuousActionQ
+
+    _, path = model_file
+    again = tmp_path / "again.zip"
+    ContinuousActionQ.load(path).save(again)  # env=None: a predict-only model saves too
+    first, second = read_model_file(path), read_model_file(again)
+    assert first.data.keys() == second.data.keys()
+    extra_a, extra_b = first.params["policy"]["_extra_state"], second.params["policy"]["_extra_state"]
+    assert extra_a.keys() == extra_b.keys()
+    for key, value in extra_a.items():
+        assert th.equal(value, extra_b[key]) if isinstance(value, th.Tensor) else value == extra_b[key], key
+
+
+def test_load_with_several_envs_is_refused(model_file):
+    import wallfollow  # noqa: F401
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from sb3_cq import ContinuousActionQ
+
+    _, path = model_file
+    with pytest.raises(ValueError, match="n_envs=2"):
+        ContinuousActionQ.load(path, env=make_vec_env("WallFollowing-v0", n_envs=2))
