@@ -127,3 +127,17 @@ def test_reflex_only_episodes_follow_the_walls_safely(env_id):
         failures.append(info["failures"])
     lo, hi = EPISODE_RANGES[env_id]
     assert lo <= np.mean(failures) <= hi, failures
+
+
+def test_the_envs_reflex_sits_in_its_lane():
+    from wallfollow import WallFollowingEnv
+
+    # the paper's lane: exactly the defaults
+    assert WallFollowingEnv(sensing="ideal").reflex == WallFollowingReflex(continuous=True)
+    wide = WallFollowingEnv(sensing="ideal", r_minus=0.4, r_plus=1.6, continuous=False).reflex
+    p = wide.get_params()
+    assert (
+        0.4 < p["hard_near_distance"] < p["near_distance"] < p["far_distance"] < p["hard_far_distance"] < 1.6
+    )
+    assert p["near_distance"] == pytest.approx(0.4 + 0.3 * 1.2)
+    assert p["avoid_distance"] == pytest.approx(1.6 - 1.2 / 6)

@@ -128,7 +128,7 @@ class WallFollowingEnv(gym.Env):
         sector distances by ray casting: for ablations, fast tests, and as an upper bound)
     :param follow_side: ``"left"`` (clockwise around the room, as in the paper) or ``"right"``
     :param max_steer_deg: the steering of Box action ±1 [deg]; the paper's largest action, 30°
-    :param r_minus: r−, the lane's inner edge [m] (paper: 0.5)
+    :param r_minus: r−, the lane's inner edge [m] (paper: 0.5); the reflex's distances follow the lane
     :param r_plus: r+, the lane's outer edge [m] (paper: 1.1)
     :param lane_reward: z inside the lane with a straight action (paper: 0.1)
     :param out_of_lane_reward: z out of the lane (paper: −3.0)
@@ -226,8 +226,8 @@ class WallFollowingEnv(gym.Env):
             ir_noise=ir_noise,
         )
         self.grid_spec = GridSpec(size=grid_size, cell=grid_cell)
-        self.reflex = WallFollowingReflex(
-            continuous=continuous, follow_side=follow_side, max_steer_deg=max_steer_deg
+        self.reflex = WallFollowingReflex.for_lane(
+            r_minus, r_plus, continuous=continuous, follow_side=follow_side, max_steer_deg=max_steer_deg
         )
         self._reflex_args = self.reflex.kernel_args()
         self._reflex_box = self.reflex.box_actions()

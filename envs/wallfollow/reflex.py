@@ -174,6 +174,23 @@ class WallFollowingReflex:
             np.float32
         )
 
+    @classmethod
+    def for_lane(cls, r_minus: float, r_plus: float, **kwargs) -> WallFollowingReflex:
+        """The reflex with its distances placed in the lane (r−, r+) [m] as the defaults sit in the paper's
+        (0.5, 1.1): hard/near at 13 % / 30 % of the lane's width inside r−, far/hard at 30 % / 13 % inside
+        r+, avoid-obstacle at 17 % inside r+."""
+        w = r_plus - r_minus  # [m] lane width
+        if not w > 0:
+            raise ValueError(f"the lane needs r_minus < r_plus, got {r_minus} and {r_plus}")
+        return cls(
+            avoid_distance=round(r_plus - w / 6.0, 9),
+            hard_near_distance=round(r_minus + w * 0.08 / 0.6, 9),
+            near_distance=round(r_minus + w * 0.3, 9),
+            far_distance=round(r_plus - w * 0.3, 9),
+            hard_far_distance=round(r_plus - w * 0.08 / 0.6, 9),
+            **kwargs,
+        )
+
     def get_params(self) -> dict:
         """The constructor arguments as plain JSON values."""
         return {
