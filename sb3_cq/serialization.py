@@ -422,7 +422,10 @@ def _decode_object(obj: dict[str, Any], where: str, ctx: _DecodeContext) -> Any:
     try:
         return cls(**params)
     except (TypeError, ValueError) as error:
-        raise CorruptModelFileError(f"entry {where}: {name}(**params) failed: {error}") from error
+        raise WrongFormatError(
+            f"entry {where}: {name}(**{params}) failed ({error}): the file was probably written with another"
+            f" version of {name.split(':')[0]}; replace the entry with custom_objects={{name: value}}"
+        ) from error
 
 
 def _decode_tagged(obj: dict[str, Any], where: str, ctx: _DecodeContext) -> Any:

@@ -752,3 +752,10 @@ def test_load_with_several_envs_is_refused(model_file):
     _, path = model_file
     with pytest.raises(ValueError, match="n_envs=2"):
         ContinuousActionQ.load(path, env=make_vec_env("WallFollowing-v0", n_envs=2))
+
+
+def test_object_whose_class_changed_its_parameters_is_refused_with_advice():
+    entry = encode_value(StepReflex())
+    entry["params"]["renamed_in_a_later_version"] = 1
+    with pytest.raises(WrongFormatError, match=r"another version of .*custom_objects"):
+        decode_value(entry, where="data['reflex']")
