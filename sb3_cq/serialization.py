@@ -50,7 +50,7 @@ import os
 import pathlib
 import pickle
 import re
-import tempfile
+import secrets
 import warnings
 import zipfile
 import zlib
@@ -534,10 +534,16 @@ def _write_archive(file: Any, entries: dict[str, bytes]) -> None:
         archive.writestr(FORMAT_ENTRY, json.dumps(manifest, indent=2))
 
 
-def _default_file_mode() -> int:
-    umask = os.umask(0)
-    os.umask(umask)
-    return 0o666 & ~umask
+def _create_temporary(target: pathlib.Path) -> tuple[int, str]:
+    """A new file next to ``target``, with the permissions an ordinary ``open()`` would give (umask)."""
+    for _ in range(100):
+        name = str(target.parent / f".{target.name}.{secrets.token_hex(6)}.tmp")
+        try:
+            flags = os.O_WRONLY | os.O_CREAT | os.O_EXCL | getattr(os, "O_BINARY", 0)
+            return os.open(name, flags, 0o666), name
+        except FileExistsError:
+            continue
+    raise FileExistsError(f"cannot create a temporary file next to {target}")
 
 
 def write_model_file(
@@ -568,14 +574,15 @@ def write_model_file(
         return
     target = _resolve_path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
-    mode = target.stat().st_mode & 0o777 if target.exists() else _default_file_mode()
-    fd, tmp_name = tempfile.mkstemp(prefix=f".{target.name}.", suffix=".tmp", dir=target.parent)
+    mode = target.stat().st_mode & 0o777 if target.exists() else None  # keep an existing file's mode
+    fd, tmp_name = _create_temporary(target)
     try:
         with os.fdopen(fd, "wb") as file:
             _write_archive(file, entries)
             file.flush()
             os.fsync(file.fileno())
-        os.chmod(tmp_name, mode)
+        if mode is not None:
+            os.chmod(tmp_name, mode)
         os.replace(tmp_name, target)
     except BaseException:
         with contextlib.suppress(OSError):

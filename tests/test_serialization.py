@@ -759,3 +759,13 @@ def test_object_whose_class_changed_its_parameters_is_refused_with_advice():
     entry["params"]["renamed_in_a_later_version"] = 1
     with pytest.raises(WrongFormatError, match=r"another version of .*custom_objects"):
         decode_value(entry, where="data['reflex']")
+
+
+@pytest.mark.parametrize("umask", [0o022, 0o077])
+def test_new_file_gets_the_umask_mode_like_any_file(tmp_path, umask):
+    old = os.umask(umask)
+    try:
+        write_model_file(tmp_path / "new.zip", {"a": 1}, {})
+    finally:
+        os.umask(old)
+    assert ((tmp_path / "new.zip").stat().st_mode & 0o777) == 0o666 & ~umask
