@@ -187,7 +187,8 @@ def _resolve_class(name: Any, where: str, *, need_get_params: bool) -> type:
     if name in _registered_classes:
         return _registered_classes[name]
     module_name, qualname = name.split(":")
-    if not _MODULE_NAME.match(module_name) or not _QUALNAME.match(qualname):
+    dunder = any(part.startswith("__") for part in (*module_name.split("."), qualname))
+    if not _MODULE_NAME.match(module_name) or not _QUALNAME.match(qualname) or dunder:
         raise UnsafeEntryError(f"entry {where}: {name!r} is not a plain module-level class name; refused")
     if name not in SCHEDULE_CLASSES and module_name.split(".")[0] not in TRUSTED_PACKAGES:
         raise UnsafeEntryError(

@@ -206,6 +206,8 @@ def test_unregistered_class_outside_trusted_packages_is_refused():
         ("sb3_cq.serialization:Popen", "not a class defined in module"),
         ("sb3_cq.serialization:os.system", "not a plain module-level class name"),
         ("sb3_cq.serialization", "not of the form"),
+        ("sb3_cq.zoo.__main__:main", "not a plain module-level class name"),
+        ("sb3_cq.serialization:__builtins__", "not a plain module-level class name"),
     ],
 )
 def test_object_entries_only_build_allowlisted_classes(monkeypatch, cls_name, message):
