@@ -891,7 +891,11 @@ class PaperReport:
             + self.claims_table()
         )
         body = "# Reproduction of the paper (section 4)\n\n" + claims + "\n\n" + "\n\n".join(self.sections)
-        return body, claims
+        short = f"{held} of {tested} tested claims of the paper hold.\n\n" + table(
+            ["where", "claim", "measured", "verdict"],
+            [[c.source, c.claim, c.measured, c.holds] for c in self.claims],
+        )
+        return body, short
 
 
 # --------------------------------------------------------------------------------------------------
@@ -948,7 +952,7 @@ def baselines_section(d: Data) -> tuple[str, str]:
     parts.append("## Settings\n\n" + table(["algorithm", "env", "settings from", "n_envs", "values"], rows))
     for budget in budgets:
         m = _baseline_metrics(d, budget)
-        steps = int(max(np.nanmax(v["steps"]) for v in m.values()))
+        steps = max(sp["phases"][0]["steps"] for sp in d.specs if sp.get("budget") == budget)
         n_eval = int(d.evaluation[d.evaluation["budget"].fillna("") == budget].groupby("run_id").size().max())
         rows = []
         for algo, v in m.items():
@@ -1041,7 +1045,22 @@ def baselines_section(d: Data) -> tuple[str, str]:
             + "\n\n"
             + "\n\n".join(figs)
         )
-        summary_parts.append(f"**Budget {budget}** ({steps:,} steps)\n\n" + main)
+        short_rows = [[r[0], r[1], r[2], r[3], r[4], r[-3], r[-1]] for r in rows]
+        summary_parts.append(
+            f"**Budget {budget}** ({steps:,} steps; IQM over runs [95% bootstrap CI])\n\n"
+            + table(
+                [
+                    "algorithm",
+                    "runs",
+                    "failures per eval. episode",
+                    "reward per eval. episode",
+                    "failures during learning",
+                    "steps to learned (runs learned)",
+                    "learn() steps/s",
+                ],
+                short_rows,
+            )
+        )
     return "\n\n".join(parts), "\n\n".join(summary_parts)
 
 
@@ -1171,8 +1190,9 @@ def build_report(out: Path, log: Callable[[str], None] | None = None) -> Path:
         f"From [{rel}/report.md]({rel}/report.md), written by `{d.meta['command']}` "
         f"({d.meta['finished_utc']} UTC, {d.meta['backend']})."
     ]
+    summary.append(partial_line(d)[2:] + ".")
     if paper_claims:
-        summary.append(paper_claims.replace("## Claims of section 4 and the conclusions", "").strip())
+        summary.append(paper_claims)
     if base_summary:
         summary.append(base_summary)
     (d.out / "summary.md").write_text("\n\n".join(summary) + "\n")

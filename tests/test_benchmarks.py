@@ -360,3 +360,22 @@ def test_report_from_the_tiny_suite(pool_results, tmp_path):
     for metric in ("failures", "reward", "steer", "collisions"):
         assert (tmp_path / f"baselines-tiny-{metric}.png").stat().st_size > 1000
     assert (tmp_path / "summary.md").read_text().startswith("From [")
+
+
+def test_readme_rewrites_only_the_results_section(tmp_path):
+    from benchmarks import readme
+
+    path = tmp_path / "README.md"
+    path.write_text(
+        "# x\n\n<!-- section: zoo -->\nzoo text\n\n<!-- section: results -->\nold\n\n"
+        "<!-- section: reliability -->\nkept\n"
+    )
+    readme.rewrite(path)
+    text = path.read_text()
+    assert "zoo text" in text and text.endswith("<!-- section: reliability -->\nkept\n")
+    assert "old" not in text and "python -m benchmarks.suite paper" in text
+    readme.rewrite(path)  # idempotent
+    assert path.read_text() == text
+    path.write_text("no marker")
+    with pytest.raises(ValueError, match="section: results"):
+        readme.rewrite(path)
