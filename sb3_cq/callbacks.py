@@ -66,6 +66,12 @@ def _hparam_value(value: Any) -> bool | int | float | str:
         return value
     if isinstance(value, np.generic):
         return value.item()
+    if callable(value) and not isinstance(value, type):
+        # A schedule (the zoo turns learning_rate: 0.1 into ConstantSchedule): its value at the start.
+        try:
+            return float(value(1.0))
+        except (TypeError, ValueError):
+            pass
     return repr(value)
 
 
@@ -134,7 +140,10 @@ class EpisodeMetricsCallback(BaseCallback):
 
         params = hyperparameters(self.model)
         table = "| hyperparameter | value |\n| --- | --- |\n" + "\n".join(
-            f"| {name} | {value} |" for name, value in params.items()
+            f"| {name} | {getattr(self.model, name, value)!r} |"
+            if callable(getattr(self.model, name, None))
+            else f"| {name} | {value} |"
+            for name, value in params.items()
         )
         self._writer.add_text("hyperparameters", table, self.num_timesteps)
         # The metric names tell the hparams plugin which scalar series to show beside the parameters

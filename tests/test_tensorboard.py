@@ -200,3 +200,17 @@ def test_without_tensorboard_the_callbacks_warn_and_keep_records():
         model.learn(250, callback=[metrics, pictures])
     assert len(metrics.episodes) == 1
     assert set(pictures.last_images) == {"trajectory", "map_units"}
+
+
+def test_hyperparameters_are_plain_values():
+    import wallfollow  # noqa: F401
+
+    from sb3_cq.callbacks import hyperparameters
+
+    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v0", learning_rate=lambda p: 0.05 * p)
+    params = hyperparameters(model)
+    assert params["algo"] == "ContinuousActionQ"
+    assert params["learning_rate"] == pytest.approx(0.05)  # a schedule: its value at the start
+    assert params["receptive_field"] == 0.2 and params["action_mode"] == "continuous"
+    assert all(isinstance(value, (bool, int, float, str)) for value in params.values())
+    assert "env" not in params and "seed" not in params
