@@ -42,7 +42,7 @@ LOWER_IS_BETTER = {
 }
 #: The paper's reflex-only robot (section 4), per 250-step episode.
 PAPER_REFLEX = {"failures": 7.0, "reward": -11.5, "steer": 1220.0}
-ALGO_ORDER = ("caq", "dqn", "ppo", "sac")
+ALGO_ORDER = ("caq", "dqn", "ppo", "sac", "reflex")
 
 
 # --------------------------------------------------------------------------------------------------
@@ -978,7 +978,7 @@ def baselines_section(d: Data) -> tuple[str, str]:
         main = table(header, rows)
         # probability of improvement and Welch + Holm, CAQ vs each baseline
         tests, poi_rows = [], []
-        for algo in ("dqn", "ppo", "sac"):
+        for algo in ("dqn", "ppo", "sac", "reflex"):
             if algo not in m or "caq" not in m:
                 continue
             for key, label, higher in BASELINE_TESTED:

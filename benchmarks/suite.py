@@ -181,6 +181,19 @@ def baseline_specs(sizes: BaselineSizes) -> list[RunSpec]:
             )
             for s in range(sizes.caq_seeds)
         ]
+        # the reflex-only robot CAQ starts from, as a reference line (it does not learn)
+        specs += [
+            RunSpec(
+                "reflex",
+                "reflex",
+                s,
+                (Phase(ROOM, steps, name="room"),),
+                eval_episodes=sizes.eval_episodes,
+                budget=budget,
+                hyperparams_source="the env's reflex",
+            )
+            for s in range(sizes.baseline_seeds)
+        ]
         for algo, env_id in BASELINE_ENVS.items():
             kwargs, n_envs, source = baseline_settings(algo, env_id)
             specs += [
