@@ -18,8 +18,6 @@ import subprocess
 import sys
 import textwrap
 
-import pytest
-
 N_STEPS = 350  # [steps] one episode of 250 and 100 steps into the second
 VARIANTS = [
     ("continuous", "discounted", "WallFollowing-v0", 0.0),
@@ -104,38 +102,25 @@ def run_worker(mode: str, folder, variants=VARIANTS) -> dict:
     return json.loads(result.stdout.strip().splitlines()[-1])
 
 
-@pytest.fixture(scope="module")
-def straight_runs(tmp_path_factory):
-    """The same seeded 2N-step training in two separate processes."""
-    folder = tmp_path_factory.mktemp("straight")
-    return run_worker("straight", folder), run_worker("straight", folder)
-
-
-@pytest.fixture(scope="module")
-def resumed_run(tmp_path_factory):
-    """N steps and a save in one process; load and N more steps in another."""
-    folder = tmp_path_factory.mktemp("resume")
-    first = run_worker("first", folder)
-    return first, run_worker("resume", folder)
-
-
-@pytest.mark.parametrize("variant", [f"{a}-{r}" for a, r, _, _ in VARIANTS])
-def test_same_seed_same_everything_in_two_processes(straight_runs, variant):
-    one, two = (run[variant] for run in straight_runs)
-    assert one["num_timesteps"] == 2 * N_STEPS
-    assert one["n_units"] > 10, "the map did not grow: the comparison would be empty"
-    assert len(one["curve"]) == (2 * N_STEPS) // 250
-    for key in ("state", "actions", "curve", "predict", "rho", "n_units"):
-        assert one[key] == two[key], f"{key} differs between two processes with the same seed"
-
-
-@pytest.mark.parametrize("variant", [f"{a}-{r}" for a, r, _, _ in VARIANTS])
-def test_train_save_load_in_new_process_train_equals_straight(straight_runs, resumed_run, variant):
-    straight = straight_runs[0][variant]
-    first, resumed = (run[variant] for run in resumed_run)
-    assert first["num_timesteps"] == N_STEPS and resumed["num_timesteps"] == 2 * N_STEPS
-    assert first["state"] != straight["state"], "the second half changed nothing: the test would be empty"
-    assert first["actions"] + resumed["actions"] == straight["actions"], "the actions taken differ"
-    assert first["curve"] + resumed["curve"] == straight["curve"], "the learning curve differs"
-    for key in ("state", "predict", "rho", "n_units"):
-        assert resumed[key] == straight[key], f"{key} differs from straight training"
+def test_determinism_and_resuming_across_processes(tmp_path):
+    """One test (not one per variant): the four worker processes run once, however xdist splits tests."""
+    one = run_worker("straight", tmp_path)
+    two = run_worker("straight", tmp_path)  # the same seeded 2N-step training in a second process
+    first = run_worker("first", tmp_path)  # N steps and a save ...
+    resumed = run_worker("resume", tmp_path)  # ... load in a new process and N more
+    for action_mode, reward_mode, _, _ in VARIANTS:
+        variant = f"{action_mode}-{reward_mode}"
+        a, b, half, rest = one[variant], two[variant], first[variant], resumed[variant]
+        # the same seed, two processes
+        assert a["num_timesteps"] == 2 * N_STEPS
+        assert a["n_units"] > 10, f"{variant}: the map did not grow: the comparison would be empty"
+        assert len(a["curve"]) == (2 * N_STEPS) // 250
+        for key in ("state", "actions", "curve", "predict", "rho", "n_units"):
+            assert a[key] == b[key], f"{variant}: {key} differs between two processes with the same seed"
+        # N, save, load in a new process, N more == 2N straight
+        assert half["num_timesteps"] == N_STEPS and rest["num_timesteps"] == 2 * N_STEPS
+        assert half["state"] != a["state"], f"{variant}: the second half changed nothing"
+        assert half["actions"] + rest["actions"] == a["actions"], f"{variant}: the actions taken differ"
+        assert half["curve"] + rest["curve"] == a["curve"], f"{variant}: the learning curve differs"
+        for key in ("state", "predict", "rho", "n_units"):
+            assert rest[key] == a[key], f"{variant}: {key} differs from straight training"
