@@ -126,6 +126,12 @@ def fmt_p(p: float) -> str:
     return "< 1e-4" if p < 1e-4 else f"{p:.4f}"
 
 
+def p_text(p: float) -> str:
+    """'= 0.0123' or '< 1e-4', to follow a 'p'."""
+    text = fmt_p(p)
+    return text if text.startswith("<") else f"= {text}"
+
+
 def table(header: list[str], rows: list[list[str]]) -> str:
     lines = ["| " + " | ".join(header) + " |", "| " + " | ".join("---" for _ in header) + " |"]
     lines += ["| " + " | ".join(str(c) for c in row) + " |" for row in rows]
@@ -816,7 +822,7 @@ class PaperReport:
                 "## The map at the end of learning\n\nUnits, and neighbours per unit (2 × edges / units), "
                 f"after {self.n_ep * 250:,} steps, mean ± sd over runs.\n\n"
                 + table(["method", "units", "neighbours per unit"], rows)
-                + f"\n\nOne-way ANOVA of neighbours per unit across methods: p = {fmt_p(p)}."
+                + f"\n\nOne-way ANOVA of neighbours per unit across methods: p {p_text(p)}."
             )
             self.claims.append(
                 Claim(
@@ -873,7 +879,7 @@ class PaperReport:
 
     def claims_table(self) -> str:
         rows = [[c.source, c.claim, c.measured, c.p, f"**{c.holds}**", c.criterion] for c in self.claims]
-        return table(["where", "claim", "measured", "p (Welch)", "verdict", "criterion"], rows)
+        return table(["where", "claim", "measured", "p", "verdict", "criterion"], rows)
 
     def build(self) -> tuple[str, str]:
         if self.n_ep == 0:
@@ -887,8 +893,9 @@ class PaperReport:
         held = sum(c.holds == "holds" for c in self.claims)
         tested = sum(c.holds in ("holds", "does not hold") for c in self.claims)
         claims = (
-            f"## Claims of section 4 and the conclusions\n\n{held} of {tested} tested claims hold.\n\n"
-            + self.claims_table()
+            f"## Claims of section 4 and the conclusions\n\n{held} of {tested} tested claims hold. "
+            "p: two-sided Welch t-test unless the criterion names another test; every criterion was fixed "
+            "before the results were seen, from the wording of the claim.\n\n" + self.claims_table()
         )
         body = "# Reproduction of the paper (section 4)\n\n" + claims + "\n\n" + "\n\n".join(self.sections)
         short = f"{held} of {tested} tested claims of the paper hold.\n\n" + table(
