@@ -894,8 +894,9 @@ class PaperReport:
         tested = sum(c.holds in ("holds", "does not hold") for c in self.claims)
         claims = (
             f"## Claims of section 4 and the conclusions\n\n{held} of {tested} tested claims hold. "
-            "p: two-sided Welch t-test unless the criterion names another test; every criterion was fixed "
-            "before the results were seen, from the wording of the claim.\n\n" + self.claims_table()
+            "p: two-sided Welch t-test unless the criterion names another test; each criterion was written "
+            "from the wording of the claim before any full-size result existed, and not changed after.\n\n"
+            + self.claims_table()
         )
         body = "# Reproduction of the paper (section 4)\n\n" + claims + "\n\n" + "\n\n".join(self.sections)
         short = f"{held} of {tested} tested claims of the paper hold.\n\n" + table(
