@@ -7,15 +7,18 @@ driven by its own reflex (the action each step is the ``reflex_action`` of the p
 robot follows the walls as it would under a learner), resetting every 250 steps, on one core. The
 whole step is timed: physics, 16 sonars + 16 infrared, grid update, 16 sector distances, reward,
 failure/back-off, the reflex and the info dict. Also reported: the time to import wallfollow, make
-the env and take its first step in a fresh process (numba kernels loaded from their cache).
+the env and take its first step in a fresh process, with an empty numba cache (every kernel compiled,
+as on a fresh clone; skip with ``--no-cold``) and with the cache filled (every later process).
 """
 
 from __future__ import annotations
 
 import argparse
 import os
+import resource
 import subprocess
 import sys
+import tempfile
 import time
 
 FIRST_STEP = """
@@ -61,13 +64,24 @@ def steps_per_second(env_id: str, sensing: str, steps: int, repeats: int) -> tup
     return max(cpu), max(wall)
 
 
-def first_step_seconds(env_id: str) -> tuple[float, float]:
-    """(import, make + reset + first step) [s] in a fresh interpreter."""
+def first_step_seconds(env_id: str, cache_dir: str | None = None) -> tuple[float, float, float]:
+    """(import, make + reset + first step, CPU time of the whole child) [s] in a fresh interpreter;
+    with ``cache_dir`` an empty numba cache, so every kernel is compiled."""
+    env = dict(os.environ)
+    if cache_dir is not None:
+        env["NUMBA_CACHE_DIR"] = cache_dir
+    before = resource.getrusage(resource.RUSAGE_CHILDREN)
     out = subprocess.run(
-        [sys.executable, "-c", FIRST_STEP.format(env_id=env_id)], check=True, capture_output=True, text=True
+        [sys.executable, "-c", FIRST_STEP.format(env_id=env_id)],
+        check=True,
+        capture_output=True,
+        text=True,
+        env=env,
     )
+    after = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = (after.ru_utime - before.ru_utime) + (after.ru_stime - before.ru_stime)
     imp, first = out.stdout.split()
-    return float(imp), float(first)
+    return float(imp), float(first), cpu
 
 
 def main() -> None:
@@ -75,11 +89,22 @@ def main() -> None:
     parser.add_argument("--env", default="WallFollowing-v0")
     parser.add_argument("--steps", type=int, default=50_000)
     parser.add_argument("--repeats", type=int, default=3)
+    parser.add_argument("--no-cold", action="store_true", help="skip the empty-cache (compile) measurement")
     args = parser.parse_args()
-    first_step_seconds(args.env)  # make sure the numba cache is filled
-    imp, first = first_step_seconds(args.env)
     print(f"env {args.env}, {args.steps} steps x {args.repeats} runs, one process (one core)")
-    print(f"fresh process: import wallfollow {imp:.2f} s, make + reset + first step {first:.2f} s")
+    if not args.no_cold:
+        with tempfile.TemporaryDirectory() as empty:
+            imp, first, cpu = first_step_seconds(args.env, cache_dir=empty)
+        print(
+            f"fresh process, empty numba cache: import {imp:.2f} s, make + reset + first step {first:.2f} s "
+            f"(compiling; {cpu:.1f} s of CPU in all)"
+        )
+    first_step_seconds(args.env)  # make sure the numba cache is filled
+    imp, first, cpu = first_step_seconds(args.env)
+    print(
+        f"fresh process, numba cache filled: import wallfollow {imp:.2f} s, make + reset + first step "
+        f"{first:.2f} s ({cpu:.1f} s of CPU in all)"
+    )
     print(f"load average before: {' '.join(f'{x:.1f}' for x in os.getloadavg())} ({os.cpu_count()} cores)")
     print("| sensing | steps per CPU second | µs of CPU per step | steps per wall-clock second |")
     print("|---|---|---|---|")

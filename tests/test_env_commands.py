@@ -31,7 +31,15 @@ def test_reflex_demo_prints_metrics_and_writes_a_picture(tmp_path):
 
 
 def test_env_speed_benchmark_runs(tmp_path):
-    out = run(str(ROOT / "benchmarks" / "env_speed.py"), "--steps", "300", "--repeats", "1", cwd=tmp_path)
+    out = run(
+        str(ROOT / "benchmarks" / "env_speed.py"),
+        "--steps",
+        "300",
+        "--repeats",
+        "1",
+        "--no-cold",
+        cwd=tmp_path,
+    )
     assert "| grid |" in out and "| ideal |" in out and "x ideal sensing" in out
 
 
