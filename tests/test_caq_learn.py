@@ -270,3 +270,12 @@ def test_direct_dummy_vec_env_path_equals_the_generic_vec_env_path(action_mode, 
         assert a["TimeLimit.truncated"] == b["TimeLimit.truncated"]
         if "terminal_observation" in a:
             np.testing.assert_array_equal(a["terminal_observation"], b["terminal_observation"])
+
+
+def test_max_units_caps_the_map_with_one_warning():
+    model = make_model(seed=0, max_units=5, receptive_field=0.02)
+    with pytest.warns(RuntimeWarning, match="max_units=5") as record:
+        model.learn(300)
+    assert model.policy.itpm.n_units == 5
+    assert sum("max_units" in str(w.message) for w in record) == 1
+    assert np.isfinite(model.policy.itpm.q_values).all()
