@@ -146,6 +146,13 @@ class ITPM:
                 if i < j:
                     yield i, j
 
+    def neighbor_index(self, i: int) -> np.ndarray:
+        """The neighbours of unit i as a cached int64 array, in increasing order (do not modify)."""
+        r = self._nbr_idx[i]
+        if r is None:
+            r = self._nbr_idx[i] = np.array(sorted(self._adj[i]), dtype=np.int64)
+        return r
+
     def neighbors(self, i: int) -> list[int]:
         """The units joined to unit i by an edge, in increasing order."""
         return sorted(self._adj[i])
@@ -273,9 +280,7 @@ class ITPM:
             self.add_edge(b1, b2)  # 1D
         else:
             return -1
-        r = self._nbr_idx[b1]
-        if r is None:
-            r = self._nbr_idx[b1] = np.array(sorted(self._adj[b1]), dtype=np.int64)
+        r = self.neighbor_index(b1)
         # rule 2: Δw_b' = δ (x' − w_b'), Δw_r = δ_r (x' − w_r)
         _move_kernel(
             self._pos, self._sqnorm, b1, r, np.asarray(x, dtype=np.float64), self.nearest_lr, self.neighbor_lr

@@ -53,10 +53,11 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from sb3_cq.itpm import ITPM
+from sb3_cq.itpm import ITPM, _move_kernel
 
 __all__ = [
     "TRACE_CUTOFF",
+    "NonFiniteObservationError",
     "TDLearner",
     "blended_action",
     "blended_q",
@@ -65,6 +66,12 @@ __all__ = [
 ]
 
 TRACE_CUTOFF = 1e-10
+
+
+class NonFiniteObservationError(ValueError):
+    """An observation given to the learner contains NaN or inf (nothing was changed)."""
+
+
 ACTION_MODES = ("continuous", "discrete")
 REWARD_MODES = ("discounted", "average")
 _PRUNE_EVERY = 16  # [steps] how often traces under the cutoff are dropped from the active set
@@ -115,6 +122,64 @@ def _trace_td_kernel(
         for m in range(q.shape[1]):
             q[i, m] += step * e[i, m]
     return delta
+
+
+@njit(cache=True)
+def _inside_step_kernel(
+    q: np.ndarray,
+    e: np.ndarray,
+    active: np.ndarray,
+    n_decay: int,
+    n_update: int,
+    unit: int,
+    best: int,
+    right: float,
+    left: float,
+    decay: float,
+    alpha: float,
+    reward: float,
+    gamma: float,
+    rho: float,
+    average: bool,
+    continuous: bool,
+    b1: int,
+    pos: np.ndarray,
+    sqnorm: np.ndarray,
+    nbrs: np.ndarray,
+    x: np.ndarray,
+    lr: float,
+    lr_r: float,
+) -> tuple[float, int, float, float]:
+    # One step when x' falls inside b1's receptive field (no insertion) and the selection is greedy:
+    # step 5 (the greedy or continuous selection at b1, with the same operations as
+    # continuous_selection/blended_q), step 6 (_trace_td_kernel) and rule 2's moves (_move_kernel).
+    n_actions = q.shape[1]
+    nb = 0
+    qb = q[b1, 0]
+    for m in range(1, n_actions):
+        if q[b1, m] > qb:  # the first maximum: the lowest index on ties
+            nb = m
+            qb = q[b1, m]
+    nr = 0.0
+    nl = 0.0
+    if continuous:
+        if nb > 0:
+            d = qb - q[b1, nb - 1]
+            nl = 1.0 / (2.0 + d * d)  # left = 1 / (2 + (Q(i,l) − Q(i,l−1))²)
+        if nb < n_actions - 1:
+            d = qb - q[b1, nb + 1]
+            nr = 1.0 / (2.0 + d * d)  # right = 1 / (2 + (Q(i,l) − Q(i,l+1))²)
+    q_next = q[b1, nb]
+    if nr != 0.0 or nl != 0.0:
+        if nr != 0.0:
+            q_next += nr * q[b1, nb + 1]
+        if nl != 0.0:
+            q_next += nl * q[b1, nb - 1]
+        q_next = q_next / (1.0 + nr + nl)
+    target = reward - rho + q_next if average else reward + gamma * q_next
+    delta = _trace_td_kernel(q, e, active, n_decay, n_update, unit, best, right, left, decay, alpha, target)
+    _move_kernel(pos, sqnorm, b1, nbrs, x, lr, lr_r)
+    return delta, nb, nr, nl
 
 
 def continuous_selection(q: Sequence[float]) -> tuple[int, float, float]:
@@ -313,6 +378,8 @@ class TDLearner:
         # steps 3-5: classify x', inserting a unit from the reflex when needed, and select a' (with Q(i', a'))
         itpm = self.itpm
         b1, dist, b2 = itpm.nearest_two(x)
+        if b1 < 0 and (itpm.n_units or not np.isfinite(x).all()):
+            raise NonFiniteObservationError(f"the observation contains NaN or inf: {x!r}")
         new = -1
         if b1 < 0 or dist > itpm.receptive_field or failure:
             if itpm.is_full:
@@ -372,6 +439,13 @@ class TDLearner:
         b, best, right, left = self.unit, self.action_index, self.right, self.left
         self._activate(b)
         n_decay = len(self._active)  # the units whose traces decay: all but a unit inserted at x'
+        if not terminated and not failure and (self.continuous or self.exploration_rate == 0.0):
+            x64 = np.asarray(x_next, dtype=np.float64)
+            b1, dist, b2 = itpm.nearest_two(x64)
+            if 0 <= b1 and dist <= itpm.receptive_field:
+                return self._inside_step(reward, x64, b1, b2, n_decay)
+            if b1 < 0 and itpm.n_units:  # every distance is NaN/inf: so is the observation
+                raise NonFiniteObservationError(f"the observation contains NaN or inf: {x_next!r}")
         if terminated:
             nxt = None
             q_next = 0.0
@@ -409,6 +483,47 @@ class TDLearner:
             itpm.self_organize(x64, b1, b2, new)  # step 7 (section 2.2)
             self._commit(unit, best, right, left, greedy)
         return float(delta)
+
+    def _inside_step(self, reward: float, x: np.ndarray, b1: int, b2: int, n_decay: int) -> float:
+        # The common case of step(): x' inside b1's field, no failure, greedy selection. The same
+        # operations as the general path (bit-identical results) in one compiled call: rule 1D first (edges
+        # do not touch Q), then selection at b1, δ, traces, ΔQ and rule 2 (section 2.2).
+        itpm = self.itpm
+        itpm.add_edge(b1, b2)  # 1D (nothing when b' = b'')
+        delta, best, right, left = _inside_step_kernel(
+            itpm._q,
+            itpm._e,
+            self._active_buf,
+            n_decay,
+            len(self._active),
+            self.unit,
+            self.action_index,
+            self.right,
+            self.left,
+            self.trace_decay * self.gamma,
+            self.learning_rate,
+            reward,
+            self.gamma,
+            self.rho,
+            self.average,
+            self.continuous,
+            b1,
+            itpm._pos,
+            itpm._sqnorm,
+            itpm.neighbor_index(b1),
+            x,
+            itpm.nearest_lr,
+            itpm.neighbor_lr,
+        )
+        if self.average and self.greedy:
+            # 6.3: Δρ = β (z − ρ + Q(i', a') − Q(i, a)) on greedy steps, then β ← β / (1 + β)
+            self.rho += self.beta * delta
+            self.beta = self.beta / (1.0 + self.beta)
+        self._since_prune += 1
+        if self._since_prune >= _PRUNE_EVERY:
+            self._prune()
+        self._commit(b1, best, right, left, True)
+        return delta
 
     def _prune(self) -> None:
         self._since_prune = 0

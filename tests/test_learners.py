@@ -6,6 +6,7 @@ import numpy as np
 import pytest
 
 from sb3_cq.learners import (
+    NonFiniteObservationError,
     TDLearner,
     blended_action,
     blended_q,
@@ -265,3 +266,21 @@ def test_greedy_actions_do_not_change_the_learner():
     after = lrn.get_state()
     for key, value in before.items():
         np.testing.assert_array_equal(np.asarray(after[key]), np.asarray(value))
+
+
+@pytest.mark.parametrize("bad", [np.nan, np.inf, -np.inf])
+@pytest.mark.parametrize("action_mode", ["discrete", "continuous"])
+def test_non_finite_observation_is_refused_before_any_change(bad, action_mode):
+    lrn = make(action_mode)
+    with pytest.raises(NonFiniteObservationError, match="NaN or inf"):
+        lrn.start(np.array([bad, 0.0]))  # empty map
+    lrn.start(np.array([0.0, 0.0]))
+    lrn.step(0.1, np.array([0.05, 0.0]))
+    before = lrn.get_state()
+    for failure in (False, True):
+        with pytest.raises(NonFiniteObservationError, match="NaN or inf"):
+            lrn.step(0.1, np.array([0.0, bad]), failure=failure)
+    after = lrn.get_state()
+    for key, value in before.items():
+        if key != "active":
+            np.testing.assert_array_equal(np.asarray(after[key]), np.asarray(value))

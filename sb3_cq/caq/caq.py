@@ -4,7 +4,6 @@ from __future__ import annotations
 
 import io
 import json
-import math
 import pathlib
 import random
 import sys
@@ -25,6 +24,7 @@ from stable_baselines3.common.utils import get_system_info, safe_mean
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 from sb3_cq.caq.policies import ITPMPolicy
+from sb3_cq.learners import NonFiniteObservationError
 from sb3_cq.serialization import (
     CorruptModelFileError,
     WrongFormatError,
@@ -289,9 +289,13 @@ class ContinuousActionQ(BaseAlgorithm):
         obs_space = self.observation_space
         failure = bool(info.get("failure", False))
         if not done:
-            if x.shape != obs_space.shape or not math.isfinite(x.sum()):  # a NaN/inf makes the sum one
+            if x.shape != obs_space.shape:
                 check_learn_observation(x, obs_space, "step")  # type: ignore[arg-type]
-            return learner.step(reward, x, failure)
+            try:
+                return learner.step(reward, x, failure)
+            except NonFiniteObservationError:  # the learner found NaN/inf before changing anything
+                check_learn_observation(x, obs_space, "step")  # type: ignore[arg-type]
+                raise
         terminal = info.get("terminal_observation")
         if info.get("TimeLimit.truncated", False) and terminal is not None:
             check_learn_observation(terminal, obs_space, "terminal")  # type: ignore[arg-type]
