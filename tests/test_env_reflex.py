@@ -141,3 +141,18 @@ def test_the_envs_reflex_sits_in_its_lane():
     )
     assert p["near_distance"] == pytest.approx(0.4 + 0.3 * 1.2)
     assert p["avoid_distance"] == pytest.approx(1.6 - 1.2 / 6)
+
+
+@pytest.mark.parametrize("follow_side,sign", [("left", -1.0), ("right", 1.0)])
+def test_the_reflex_robot_runs_clockwise_with_the_wall_on_its_left(follow_side, sign):
+    # the paper's robot runs clockwise around the room (its figure 6): the wall on its left
+    env = gym.make("WallFollowing-v0", follow_side=follow_side)
+    _, info = env.reset(seed=0)
+    centre = np.array([4.0, 3.0])  # [m] inside the room's free middle
+    angles = [np.arctan2(*(np.array(info["pose"][:2]) - centre)[::-1])]
+    for _ in range(250):
+        _, _, _, _, info = env.step(info["reflex_action"])
+        assert info["collisions"] == 0
+        angles.append(np.arctan2(*(np.array(info["pose"][:2]) - centre)[::-1]))
+    swept = np.sum(np.angle(np.exp(1j * np.diff(angles))))  # [rad] total angle swept around the centre
+    assert sign * swept > np.pi  # more than half a lap, in the expected direction
