@@ -71,13 +71,25 @@ def test_grid_moves_with_the_robot_and_forgets_what_leaves_it():
 
 
 def test_grid_integrates_and_forgets(tmp_path):
-    # a wall seen, then gone: the clamp lets the grid forget it after a few scans
+    # a wall seen for a while saturates at the clamp; a phantom obstacle in free space is forgotten
     path = write_arena(tmp_path, box(0.0, 0.0, 8.0, 6.0), name="room")
     env = settled(path, 4.0, 5.3, 0.0, scans=10)
-    assert env.grid.max() == pytest.approx(GridSpec().clamp)
-    assert env.grid.min() == pytest.approx(-GridSpec().clamp)
-    occupied_cells = int((env.grid > 0).sum())
-    assert occupied_cells > 5
+    clamp = GridSpec().clamp
+    assert env.grid.max() == pytest.approx(clamp)
+    assert env.grid.min() == pytest.approx(-clamp)
+    c = 33 // 2
+    phantom = (c, c - 6)  # 0.9 m south of the robot, in free space seen by the south-facing sensors
+    env.grid[phantom] = clamp
+    env._perceive()
+    assert env.grid[phantom] > 0  # still believed after one scan
+    scans = 1
+    while env.grid[phantom] > 0:
+        env._perceive()
+        scans += 1
+    # clamped log-odds: forgotten after clamp / |log(0.3/0.7)| ≈ 4.1 free updates (sonar and infrared)
+    assert scans <= math.ceil(clamp / abs(GridSpec().log_odds_free))
+    # the wall north of the robot stays
+    assert env.sector_distances[4] == pytest.approx(0.7, abs=CELL)
 
 
 @pytest.mark.parametrize("kwargs", [{"size": 32}, {"size": 1}, {"cell": 0.0}, {"clamp": -1.0}])
