@@ -45,6 +45,14 @@ class WallFollowingEnv(gym.Env):
     the room (the wall on its left). Choices the paper leaves open follow ``environment.md`` and are
     stated with every argument below.
 
+    ## Arenas
+
+    ``"room"``: 8 × 6 m (environment.md, note 14), a 1.6 × 1.6 m pillar jutting out of the north wall and
+    the south-east corner cut away, so the walls have concave and convex corners. ``"furnished"``: the
+    same room with shelves along three walls, a free-standing table and a corner desk (the paper's
+    figure 8). Tables are solid blocks, for the body and the sensors: the Nomad 200 (76 cm tall) cannot
+    pass under a 72–75 cm table top. Any JSON file of polygons can be passed instead.
+
     ## Action Space
 
     ``continuous=True``: ``Box(-1, 1, (1,), float32)``, mapped linearly to
