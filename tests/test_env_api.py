@@ -270,3 +270,32 @@ def test_reset_from_a_given_pose():
             env.reset(options={"pose": bad})
     with pytest.raises(ValueError, match="unknown reset options"):
         env.reset(options={"start": 1})
+
+
+def test_same_seed_same_rollout_in_another_process():
+    import hashlib
+    import subprocess
+    import sys
+
+    code = (
+        "import hashlib, numpy as np, gymnasium as gym, wallfollow\n"
+        "env = gym.make('WallFollowingFurnished-v0')\n"
+        "obs, info = env.reset(seed=123)\n"
+        "h = hashlib.sha256(obs.tobytes())\n"
+        "for _ in range(300):\n"
+        "    obs, z, te, tr, info = env.step(info['reflex_action'])\n"
+        "    h.update(obs.tobytes()); h.update(np.array(info['pose'] + (z,)).tobytes())\n"
+        "    if tr: obs, info = env.reset()\n"
+        "print(h.hexdigest())\n"
+    )
+    env = gym.make("WallFollowingFurnished-v0")
+    obs, info = env.reset(seed=123)
+    h = hashlib.sha256(obs.tobytes())
+    for _ in range(300):
+        obs, z, _, truncated, info = env.step(info["reflex_action"])
+        h.update(obs.tobytes())
+        h.update(np.array((*info["pose"], z)).tobytes())
+        if truncated:
+            obs, info = env.reset()
+    other = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
+    assert other.stdout.strip() == h.hexdigest()
