@@ -1143,6 +1143,22 @@ def code_line(d: Data) -> str:
     m = d.meta
     dirty = m.get("git_dirty_paths") or []
     env = m.get("environment") or {}
+    sessions = m.get("sessions") or []
+    if len(sessions) > 1:
+        lines = ["- collected over several sessions (`--resume`), each running the runs still missing:"]
+        for k, ses in enumerate(sessions, 1):
+            lines.append(
+                f"  {k}. `{ses.get('command')}`: git {str(ses.get('git_commit') or '?')[:12]}, "
+                f"{ses.get('runs_executed')} runs executed, {ses.get('backend')}, "
+                f"until {ses.get('finished_utc')} UTC"
+            )
+        if "code_version" in d.runs:
+            per_algo = d.runs.groupby("algo")["code_version"].agg(lambda v: ", ".join(sorted(set(v))))
+            lines.append(
+                "- env + algorithm source hash per algorithm: "
+                + "; ".join(f"{a}: {v}" for a, v in per_algo.items())
+            )
+        return "\n".join(lines)
     line = f"- code: git {m['git_commit'][:12]}"
     if env.get("BENCH_CODE_COMMIT"):
         line += (

@@ -442,8 +442,12 @@ def write_results(out: Path, results: list[dict[str, Any]], meta: dict[str, Any]
         (r["evaluation"] for r in results),
         ["run_id", "eval_episode", "eval_seed", "failures", "reward", "steer", "collisions"],
     )
+    # poses to 0.1 mm and 1e-4 rad: plenty for drawing, half the file
     _concat_csv(
-        out / "trajectories.csv", (r["trajectory"] for r in results), ["run_id", "t", "x", "y", "heading"]
+        out / "trajectories.csv",
+        (r["trajectory"] for r in results),
+        ["run_id", "t", "x", "y", "heading"],
+        float_format="%.4f",
     )
     with (out / "specs.json").open("w") as fh:
         json.dump([r["spec"] for r in results], fh, indent=1, default=str)
@@ -451,11 +455,13 @@ def write_results(out: Path, results: list[dict[str, Any]], meta: dict[str, Any]
         json.dump(meta, fh, indent=1, default=str)
 
 
-def _concat_csv(path: Path, chunks: Iterable[list[dict[str, Any]]], columns: list[str]) -> None:
+def _concat_csv(
+    path: Path, chunks: Iterable[list[dict[str, Any]]], columns: list[str], float_format: str | None = None
+) -> None:
     import pandas as pd
 
     rows = [row for chunk in chunks for row in chunk]
-    pd.DataFrame(rows, columns=columns).to_csv(path, index=False)
+    pd.DataFrame(rows, columns=columns).to_csv(path, index=False, float_format=float_format)
 
 
 def _raw_dir(out: Path) -> Path:
@@ -474,6 +480,25 @@ def _save_raw(out: Path, result: dict[str, Any]) -> None:
 def load_raw(out: Path) -> dict[str, dict[str, Any]]:
     raw = _raw_dir(out)
     return {p.stem: json.loads(p.read_text()) for p in sorted(raw.glob("*.json"))} if raw.exists() else {}
+
+
+def _now_started(t0: float) -> str:
+    return time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime(time.time() - (time.perf_counter() - t0)))
+
+
+def _sessions(previous: dict[str, Any]) -> list[dict[str, Any]]:
+    """The sessions that produced a resumed suite's saved runs (older meta files had none: one)."""
+    if not previous:
+        return []
+    if "sessions" in previous:
+        return list(previous["sessions"])
+    return [
+        {
+            k: previous.get(k)
+            for k in ("command", "git_commit", "environment", "backend", "started_utc", "finished_utc")
+        }
+        | {"runs_executed": previous.get("n_runs")}
+    ]
 
 
 def run_suite(
@@ -531,6 +556,18 @@ def run_suite(
     )
     meta["n_runs"] = len(results)
     meta["missing_runs"] = sorted(planned - {r["summary"]["run_id"] for r in results})
+    meta["sessions"] = [
+        *_sessions(previous),
+        {
+            "command": command,
+            "git_commit": meta["git_commit"],
+            "environment": meta["environment"],
+            "backend": meta["backend"],
+            "started_utc": meta["started_utc"] if not previous else _now_started(t0),
+            "finished_utc": meta["finished_utc"],
+            "runs_executed": len(todo),
+        },
+    ]
     write_results(out, results, meta)
     if report:
         from benchmarks.report import build_report

@@ -300,14 +300,18 @@ def _by_id(results):
     return {r["summary"]["run_id"]: _strip_timing(r) for r in results}
 
 
-@pytest.fixture(scope="module")
-def pool_results():
+@pytest.mark.slow
+def test_tiny_suite_pool_ray_and_report(tmp_path):
+    """One test, so that the tiny suite runs once per test session even under pytest-xdist."""
     from benchmarks.suite import run_local
 
-    return run_local(_tiny_specs(), workers=2, progress=False)
+    pool_results = run_local(_tiny_specs(), workers=2, progress=False)
+    _check_records(pool_results)
+    _check_report(pool_results, tmp_path)
+    _check_same_as_ray(pool_results)
 
 
-def test_tiny_suite_pool_records_everything(pool_results):
+def _check_records(pool_results):
     by_id = {r["summary"]["run_id"]: r for r in pool_results}
     assert set(by_id) == {s.run_id for s in _tiny_specs()}
     two_phase = by_id["caq-tiny-s0"]
@@ -320,9 +324,7 @@ def test_tiny_suite_pool_records_everything(pool_results):
     assert np.isnan(by_id["reflex-furnished-s0"]["episodes"][0]["units_created"])
 
 
-@pytest.mark.slow
-def test_tiny_suite_same_per_seed_results_in_pool_and_ray(pool_results):
-    pytest.importorskip("ray")
+def _check_same_as_ray(pool_results):
     from benchmarks.suite import run_ray
 
     ray_results = run_ray(_tiny_specs(), address="local", workers=2, progress=False)
@@ -332,7 +334,7 @@ def test_tiny_suite_same_per_seed_results_in_pool_and_ray(pool_results):
     assert a["episodes"][:2] != b["episodes"][:2]
 
 
-def test_report_from_the_tiny_suite(pool_results, tmp_path):
+def _check_report(pool_results, tmp_path):
     from benchmarks.report import build_report, load
     from benchmarks.suite import machine_info, write_results
 
