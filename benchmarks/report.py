@@ -742,7 +742,9 @@ class PaperReport:
                     "room from scratch",
                     f"total {fmt(np.mean(a_c))} vs scratch {fmt(np.mean(s_c))} (mean, unlearned runs at "
                     "the cap)",
-                    fmt_p(cs.welch.p_value) if cs else "n/a",
+                    "n/a: no run learned in either arm"
+                    if not (np.isfinite(tot).any() or np.isfinite(scratch).any())
+                    else (fmt_p(cs.welch.p_value) if cs else "n/a"),
                     verdict(bool(cs) and better("steps_to_learned", cs, 0.05)),
                     "mean total steps (censored at the cap) lower, Welch p < 0.05",
                 )

@@ -327,7 +327,9 @@ def _check_records(pool_results):
 def _check_same_as_ray(pool_results):
     from benchmarks.suite import run_ray
 
-    ray_results = run_ray(_tiny_specs(), address="local", workers=2, progress=False)
+    ray_results = run_ray(
+        _tiny_specs(), address="local", workers=1, progress=False
+    )  # 1 CPU: other process layout
     assert _by_id(ray_results) == _by_id(pool_results)
     # and the seeds matter: two seeds of one setting differ
     a, b = _by_id(pool_results)["caq-tiny-s0"], _by_id(pool_results)["caq-tiny-s1"]
