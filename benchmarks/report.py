@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shlex
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -1108,7 +1109,7 @@ def header(d: Data) -> str:
         [
             f"# Benchmark report: `{m['suite']}` suite",
             "",
-            f"- command: `{m['command']}`",
+            f"- command: `{command_text(m)}`",
             f"- backend: {m['backend']}; {m['n_runs']} runs; started {m['started_utc']} UTC, finished "
             f"{m['finished_utc']} UTC ({fmt(m['wall_seconds'] / 60, 1)} min)",
             f"- machine: {m['cpu']}, {m['cores']} cores, {m['ram']} RAM; {m['platform']}; Python "
@@ -1139,6 +1140,23 @@ def header(d: Data) -> str:
     )
 
 
+def command_text(meta: dict[str, Any]) -> str:
+    """The command as the user typed it: a run through ``benchmarks.frozen`` records the inner
+    ``benchmarks.suite`` command (with ``--out`` back into the tree), so write the outer one."""
+    command = str(meta.get("command") or "")
+    sha = (meta.get("environment") or {}).get("BENCH_CODE_COMMIT")
+    if not sha or "benchmarks.suite" not in command:
+        return command
+    args = shlex.split(command.split("benchmarks.suite", 1)[1])
+    if "--out" in args:
+        i = args.index("--out")
+        default = str(Path(__file__).resolve().parent / "results" / args[0]) if args else ""
+        if i + 1 < len(args) and args[i + 1] == default:
+            del args[i : i + 2]
+    suite, rest = args[0], args[1:]
+    return " ".join(["python -m benchmarks.frozen", suite, "--commit", sha[:12], *map(shlex.quote, rest)])
+
+
 def code_line(d: Data) -> str:
     """Which code the runs used: the commit, and the per-run hash of the env's and the algorithm's
     source (``runs.code_version``), so that a suite collected over several sessions says so."""
@@ -1150,7 +1168,7 @@ def code_line(d: Data) -> str:
         lines = ["- collected over several sessions (`--resume`), each running the runs still missing:"]
         for k, ses in enumerate(sessions, 1):
             lines.append(
-                f"  {k}. `{ses.get('command')}`: git {str(ses.get('git_commit') or '?')[:12]}, "
+                f"  {k}. `{command_text(ses)}`: git {str(ses.get('git_commit') or '?')[:12]}, "
                 f"{ses.get('runs_executed')} runs executed, {ses.get('backend')}, "
                 f"until {ses.get('finished_utc')} UTC"
             )
@@ -1213,7 +1231,7 @@ def build_report(out: Path, log: Callable[[str], None] | None = None) -> Path:
     (d.out / "report.md").write_text(report)
     rel = _rel(d.out)
     summary = [
-        f"From [{rel}/report.md]({rel}/report.md), written by `{d.meta['command']}` "
+        f"From [{rel}/report.md]({rel}/report.md), written by `{command_text(d.meta)}` "
         f"({d.meta['finished_utc']} UTC, {d.meta['backend']})."
     ]
     summary.append(partial_line(d)[2:] + ".")
