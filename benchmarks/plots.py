@@ -29,8 +29,10 @@ PANELS = (
 COLORS = ("tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown")
 
 
-def _band(ax, x: np.ndarray, curves: np.ndarray, label: str, color: str) -> None:
+def _band(ax, x: np.ndarray, curves: np.ndarray, label: str, color: str, floor: float | None = None) -> None:
     mean, lo, hi = mean_band(curves)
+    if floor is not None:  # counts cannot go below 0: do not draw a band there
+        lo = np.maximum(lo, floor)
     ax.plot(x, mean, color=color, label=f"{label} (n={curves.shape[0]})", lw=1.5)
     ax.fill_between(x, lo, hi, color=color, alpha=0.2, lw=0)
 
@@ -47,7 +49,8 @@ def four_panel(
     for ax, (metric, ylabel) in zip(axes.ravel(), PANELS, strict=True):
         for color, (method, by_metric) in zip(COLORS, curves.items(), strict=False):
             c = np.asarray(by_metric[metric], dtype=float)
-            _band(ax, np.arange(1, c.shape[1] + 1), c, method, color)
+            floor = 0.0 if metric in ("failures", "units_created", "steer") else None
+            _band(ax, np.arange(1, c.shape[1] + 1), c, method, color, floor=floor)
         if reference and metric in reference and np.isfinite(reference[metric]):
             ax.axhline(reference[metric], color="gray", ls="--", lw=1, label=reference_label)
         ax.set_ylabel(ylabel)
@@ -69,9 +72,11 @@ def metric_curves(
     ylabel: str,
     title: str,
     smooth: int = 1,
+    counts: bool = False,
 ) -> Path:
     """One metric, one line per algorithm: ``curves[algo]`` is (runs, episodes); points are averaged
-    over ``smooth`` consecutive episodes per run before the band is computed."""
+    over ``smooth`` consecutive episodes per run before the band is computed. ``counts``: a
+    non-negative count (failures, collisions), drawn on a symmetric-log axis with the band cut at 0."""
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for color, (algo, c) in zip(COLORS, curves.items(), strict=False):
         c = np.asarray(c, dtype=float)
@@ -81,7 +86,9 @@ def metric_curves(
             x = (np.arange(n) + 1) * smooth * steps_per_point
         else:
             x = (np.arange(c.shape[1]) + 1) * steps_per_point
-        _band(ax, x, c, algo, color)
+        _band(ax, x, c, algo, color, floor=0.0 if counts else None)
+    if counts:  # failures range over two orders of magnitude between algorithms
+        ax.set_yscale("symlog", linthresh=1.0)
     ax.set_xlabel("environment steps")
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3)

@@ -943,6 +943,8 @@ BASELINE_TESTED = (
 
 def baselines_section(d: Data) -> tuple[str, str]:
     budgets = [b for b in dict.fromkeys(d.runs[d.runs["algo"].isin(["dqn", "ppo", "sac"])]["budget"]) if b]
+    budget_steps = {sp["budget"]: sp["phases"][0]["steps"] for sp in d.specs if sp.get("budget")}
+    budgets.sort(key=lambda b: budget_steps.get(b, 0))
     if not budgets:
         return "", ""
     parts = ["# CAQ against SB3's DQN, PPO and SAC"]
@@ -1038,6 +1040,7 @@ def baselines_section(d: Data) -> tuple[str, str]:
                 label,
                 f"On-line learning, {budget} steps: {label}",
                 smooth=1 if n_points <= 60 else 10,
+                counts=metric in ("failures", "collisions"),
             )
             figs.append(f"![{metric}]({png.name})")
         parts.append(
