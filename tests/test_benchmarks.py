@@ -371,13 +371,13 @@ def test_readme_rewrites_only_the_results_section(tmp_path):
 
     path = tmp_path / "README.md"
     path.write_text(
-        "# x\n\n<!-- section: zoo -->\nzoo text\n\n<!-- section: results -->\nold\n\n"
+        "# x\n\n<!-- section: zoo -->\nzoo text\n\n<!-- section: results -->\nOLD-CONTENT-42\n\n"
         "<!-- section: reliability -->\nkept\n"
     )
     readme.rewrite(path)
     text = path.read_text()
     assert "zoo text" in text and text.endswith("<!-- section: reliability -->\nkept\n")
-    assert "old" not in text and "python -m benchmarks.suite paper" in text
+    assert "OLD-CONTENT-42" not in text and "python -m benchmarks.suite paper" in text
     readme.rewrite(path)  # idempotent
     assert path.read_text() == text
     path.write_text("no marker")
