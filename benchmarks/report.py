@@ -1121,6 +1121,7 @@ def header(d: Data) -> str:
             "(the machine was shared: throughput figures are noisy, compare them as ratios)",
             f"- packages: {versions}",
             code_line(d),
+            *[f"- note: {n}" for n in d.meta.get("notes") or []],
             partial_line(d),
             "- rebuild this report from the CSVs: `python -m benchmarks.report " + _rel(d.out) + "`",
             "",

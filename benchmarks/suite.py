@@ -512,6 +512,7 @@ def run_suite(
     report: bool = True,
     resume: bool = False,
     algos: tuple[str, ...] | None = None,
+    note: str | None = None,
 ) -> Path:
     """Run the suite ``name`` (or the given ``specs``) and write everything under ``out``.
 
@@ -554,6 +555,9 @@ def run_suite(
     meta["wall_seconds"] = (
         previous.get("wall_seconds", 0.0) + time.perf_counter() - t0 if resume else (time.perf_counter() - t0)
     )
+    meta["notes"] = (
+        [*previous.get("notes", []), *([note] if note else [])] if resume else ([note] if note else [])
+    )
     meta["n_runs"] = len(results)
     meta["missing_runs"] = sorted(planned - {r["summary"]["run_id"] for r in results})
     meta["sessions"] = [
@@ -594,6 +598,7 @@ def main(argv: list[str] | None = None) -> int:
         action="store_true",
         help="keep the runs already saved in OUT/raw/ and run only the missing ones",
     )
+    parser.add_argument("--note", default=None, help="a free-text note for the report's header")
     parser.add_argument(
         "--algos", default=None, help="comma-separated algorithms to run now (e.g. dqn,ppo,sac); default: all"
     )
@@ -614,6 +619,7 @@ def main(argv: list[str] | None = None) -> int:
         argv=full_argv,
         progress=not args.no_progress,
         resume=args.resume,
+        note=args.note,
         algos=algos,
     )
     print(f"results, plots and report: {out}/report.md")
