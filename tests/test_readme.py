@@ -28,6 +28,13 @@ COVERED = {
     "make demo": "tests/test_demo.py runs `python -m sb3_cq.demo`, the Makefile's demo recipe",
     "make test": ".ci/run runs exactly `make test` (the whole suite, this file included)",
     "tensorboard --logdir": "tests/test_tensorboard.py reads the event files; here: the executable exists",
+    # the full suites are benchmarks (minutes to an hour): their code path runs on tiny specs in
+    # tests/test_benchmarks.py (run_local, run_ray, write_results, build_report), their committed
+    # outputs are checked by tests/test_results.py
+    "python -m benchmarks.suite": "tests/test_benchmarks.py::test_tiny_suite_pool_ray_and_report",
+    "python -m benchmarks.frozen": "tests/test_benchmarks.py (the suite it runs from a git-archive copy)",
+    "python -m benchmarks.report": "tests/test_results.py::test_paper_report_rebuilds_from_its_csvs",
+    "python -m benchmarks.readme": "tests/test_results.py::test_readme_results_section_is_the_generated_one",
 }
 #: Budget flags appended to our own commands so that they run in seconds (argparse: the last one wins).
 SMALL_BUDGET = {
