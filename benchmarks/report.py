@@ -1173,7 +1173,8 @@ def code_line(d: Data) -> str:
         for k, ses in enumerate(sessions, 1):
             lines.append(
                 f"  {k}. `{command_text(ses)}`: git {str(ses.get('git_commit') or '?')[:12]}, "
-                f"{ses.get('runs_executed')} runs executed, {ses.get('backend')}, "
+                f"{ses.get('runs_executed') if ses.get('runs_executed') is not None else 'an unrecorded number of'} "
+                f"runs executed, {ses.get('backend')}, "
                 f"until {ses.get('finished_utc')} UTC"
             )
         if "code_version" in d.runs:

@@ -497,7 +497,7 @@ def _sessions(previous: dict[str, Any]) -> list[dict[str, Any]]:
             k: previous.get(k)
             for k in ("command", "git_commit", "environment", "backend", "started_utc", "finished_utc")
         }
-        | {"runs_executed": previous.get("n_runs")}
+        | {"runs_executed": None}  # not recorded by older versions
     ]
 
 
