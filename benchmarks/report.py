@@ -1171,9 +1171,10 @@ def code_line(d: Data) -> str:
     if len(sessions) > 1:
         lines = ["- collected over several sessions (`--resume`), each running the runs still missing:"]
         for k, ses in enumerate(sessions, 1):
+            executed = ses.get("runs_executed")
             lines.append(
                 f"  {k}. `{command_text(ses)}`: git {str(ses.get('git_commit') or '?')[:12]}, "
-                f"{ses.get('runs_executed') if ses.get('runs_executed') is not None else 'an unrecorded number of'} "
+                f"{executed if executed is not None else 'an unrecorded number of'} "
                 f"runs executed, {ses.get('backend')}, "
                 f"until {ses.get('finished_utc')} UTC"
             )
