@@ -1148,6 +1148,10 @@ def command_text(meta: dict[str, Any]) -> str:
     """The command as the user typed it: a run through ``benchmarks.frozen`` records the inner
     ``benchmarks.suite`` command (with ``--out`` back into the tree), so write the outer one."""
     command = str(meta.get("command") or "")
+    if "--note" in command:  # the note has its own line in the header
+        words = shlex.split(command)
+        i = words.index("--note")
+        command = " ".join(map(shlex.quote, [*words[:i], "--note", "…", *words[i + 2 :]]))
     sha = (meta.get("environment") or {}).get("BENCH_CODE_COMMIT")
     if not sha or "benchmarks.suite" not in command:
         return command
