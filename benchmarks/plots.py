@@ -73,10 +73,12 @@ def metric_curves(
     title: str,
     smooth: int = 1,
     counts: bool = False,
+    symlog: float | None = None,
 ) -> Path:
     """One metric, one line per algorithm: ``curves[algo]`` is (runs, episodes); points are averaged
     over ``smooth`` consecutive episodes per run before the band is computed. ``counts``: a
-    non-negative count (failures, collisions), drawn on a symmetric-log axis with the band cut at 0."""
+    non-negative count (failures, collisions), drawn on a symmetric-log axis with the band cut at 0;
+    ``symlog``: a symmetric-log axis, linear within ±``symlog`` (the reward)."""
     fig, ax = plt.subplots(figsize=(8, 4.5))
     for color, (algo, c) in zip(COLORS, curves.items(), strict=False):
         c = np.asarray(c, dtype=float)
@@ -87,8 +89,8 @@ def metric_curves(
         else:
             x = (np.arange(c.shape[1]) + 1) * steps_per_point
         _band(ax, x, c, algo, color, floor=0.0 if counts else None)
-    if counts:  # failures range over two orders of magnitude between algorithms
-        ax.set_yscale("symlog", linthresh=1.0)
+    if counts or symlog:  # values span orders of magnitude between algorithms: linear near 0 only
+        ax.set_yscale("symlog", linthresh=symlog or 1.0)
     ax.set_xlabel("environment steps")
     ax.set_ylabel(ylabel)
     ax.grid(alpha=0.3)

@@ -1041,6 +1041,7 @@ def baselines_section(d: Data) -> tuple[str, str]:
                 f"On-line learning, {budget} steps: {label}",
                 smooth=1 if n_points <= 60 else 10,
                 counts=metric in ("failures", "collisions"),
+                symlog=10.0 if metric == "reward" else None,
             )
             figs.append(f"![{metric}]({png.name})")
         parts.append(
