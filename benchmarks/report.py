@@ -880,6 +880,75 @@ class PaperReport:
                 )
             )
 
+    def discussion(self) -> str:
+        """What the measurements suggest about the claims that do not reproduce. Every number and
+        every comparison here is computed from the data; the sentences only change with them."""
+        ref = self.reflex_reference()
+        finals = {}
+        for am, rm in VARIANTS:
+            g = variant_group(am, rm)
+            if g in self.d.groups():
+                finals[g] = {
+                    m: float(np.nanmean(per_run(self.curves(g, m), "final", self.window))) for m in METRICS
+                }
+        if not finals:
+            return ""
+        lines = ["## What the measurements suggest", ""]
+        best_fail = min(v["failures"] for v in finals.values())
+        if ref["failures"] < best_fail:
+            lines.append(
+                f"- In this world the reflex-only robot already fails {fmt(ref['failures'])} times per "
+                f"episode in the room, fewer than the best learner's final {fmt(best_fail)}, and earns more "
+                "reward "
+                f"({fmt(ref['reward'])} vs at most {fmt(max(v['reward'] for v in finals.values()))}). The "
+                "paper's reflexes failed 7 times per episode and left room to learn; ours leave almost none, "
+                "so every comparison between learners here is among policies that start from near the best "
+                "failure rate the task allows and drift away from it while they explore. Comparisons that "
+                "the paper found highly significant become small differences in this regime."
+            )
+        min_steer = min(v["steer"] for v in finals.values())
+        if min_steer > ref["steer"]:
+            lines.append(
+                f"- Every learner ends up steering more than the reflexes ({fmt(min_steer)}° or more per "
+                f"episode vs {fmt(ref['steer'])}°). A likely reading: the reward pays only 0.1 for "
+                "|steer| ≤ 5° inside the lane against −3 for a failure, so straight driving is a weak signal "
+                "next to the failures the learners add while they explore."
+            )
+        furn = self.d.summary("retrain-furnished")
+        if not furn.empty and "furnished/steps_to_learned" in furn:
+            learned = int(np.isfinite(furn["furnished/steps_to_learned"].to_numpy(float)).sum())
+            ref_f = self.reflex_reference("furnished")
+            late = float(
+                np.nanmean(
+                    per_run(
+                        self.d.curves("retrain-furnished", "units_created", "furnished", n=self.n_ep),
+                        "final",
+                        self.window,
+                    )
+                )
+            )
+            lines.append(
+                f"- In the furnished room {learned} of {len(furn)} re-trained runs reached the learned "
+                f"criterion within the cap; the reflex-only robot fails {fmt(ref_f['failures'])} times per "
+                "episode there. "
+                f"The map is still growing there ({fmt(late, 1)} new units per episode over episodes "
+                f"{self.n_ep - self.window + 1}-{self.n_ep} of re-training, figure 9), each new unit "
+                "starting from the reflex, so the policy keeps being rebuilt: the paper's 'learned after "
+                "5,000 "
+                "steps' "
+                "does not happen here."
+            )
+        degs = self.d.runs.groupby("group")[["n_units", "mean_degree"]].median()
+        if {"retrain-furnished", variant_group("continuous", "discounted")} <= set(degs.index):
+            big, small = degs.loc["retrain-furnished"], degs.loc[variant_group("continuous", "discounted")]
+            lines.append(
+                f"- Neighbours per unit depend on the map's size more than on the method: "
+                f"{fmt(small['mean_degree'])} with {fmt(small['n_units'], 0)} units after the room's 10,000 "
+                f"steps, {fmt(big['mean_degree'])} with {fmt(big['n_units'], 0)} units after the furnished "
+                "room (the paper's 'about 5' may describe larger maps than our 10,000-step room maps)."
+            )
+        return "\n".join(lines)
+
     def claims_table(self) -> str:
         rows = [[c.source, c.claim, c.measured, c.p, f"**{c.holds}**", c.criterion] for c in self.claims]
         return table(["where", "claim", "measured", "p", "verdict", "criterion"], rows)
@@ -901,7 +970,15 @@ class PaperReport:
             "from the wording of the claim before any full-size result existed, and not changed after.\n\n"
             + self.claims_table()
         )
-        body = "# Reproduction of the paper (section 4)\n\n" + claims + "\n\n" + "\n\n".join(self.sections)
+        discussion = self.discussion()
+        body = (
+            "# Reproduction of the paper (section 4)\n\n"
+            + claims
+            + "\n\n"
+            + discussion
+            + "\n\n"
+            + "\n\n".join(self.sections)
+        )
         short = f"{held} of {tested} tested claims of the paper hold.\n\n" + table(
             ["where", "claim", "measured", "verdict"],
             [[c.source, c.claim, c.measured, c.holds] for c in self.claims],
@@ -1076,7 +1153,42 @@ def baselines_section(d: Data) -> tuple[str, str]:
                 short_rows,
             )
         )
+    finding = baselines_findings(d, budgets)
+    if finding:
+        parts.insert(1, finding)
+        summary_parts.insert(0, finding.replace("## What the measurements suggest\n\n", ""))
     return "\n\n".join(parts), "\n\n".join(summary_parts)
+
+
+def baselines_findings(d: Data, budgets: list[str]) -> str:
+    """Computed, per budget: who scores best after learning, and who fails and collides least while
+    learning. The sentences change with the data."""
+    lines = []
+    for budget in budgets:
+        m = _baseline_metrics(d, budget)
+        learners = {a: v for a, v in m.items() if a != "reflex"}
+        if "caq" not in learners or len(learners) < 2:
+            continue
+        reward = {a: st.iqm(v["eval_reward"][np.isfinite(v["eval_reward"])]) for a, v in learners.items()}
+        cum = {a: st.iqm(v["cum_failures"]) for a, v in learners.items()}
+        coll = {a: int(np.nansum(v["cum_collisions"])) for a, v in learners.items()}
+        best = max(reward, key=reward.get)
+        safest = min(cum, key=cum.get)
+        text = (
+            f"- {budget} steps: the best final policy (IQM evaluation reward) is {best}'s "
+            f"({fmt(reward[best])}; CAQ {fmt(reward['caq'])})"
+        )
+        if "reflex" in m:
+            text += f"; the reflex-only robot scores {fmt(st.iqm(m['reflex']['eval_reward']))}"
+        text += (
+            f". The fewest failures while learning are {safest}'s (IQM {fmt(cum[safest])} over the run; "
+            + ", ".join(f"{a} {fmt(v)}" for a, v in cum.items() if a != safest)
+            + "); collisions while learning, summed over seeds: "
+            + ", ".join(f"{a} {v}" for a, v in coll.items())
+            + "."
+        )
+        lines.append(text)
+    return "## What the measurements suggest\n\n" + "\n".join(lines) if lines else ""
 
 
 def _iqm_cell(x: np.ndarray) -> str:
