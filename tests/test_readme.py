@@ -32,7 +32,7 @@ COVERED = {
     # tests/test_benchmarks.py (run_local, run_ray, write_results, build_report), their committed
     # outputs are checked by tests/test_results.py
     "python -m benchmarks.suite": "tests/test_benchmarks.py::test_tiny_suite_pool_ray_and_report",
-    "python -m benchmarks.frozen": "tests/test_benchmarks.py (the suite it runs from a git-archive copy)",
+    "python -m benchmarks.frozen": "tests/test_results.py::test_frozen_runs_the_suite_from_an_export",
     "python -m benchmarks.report": "tests/test_results.py::test_paper_report_rebuilds_from_its_csvs",
     "python -m benchmarks.readme": "tests/test_results.py::test_readme_results_section_is_the_generated_one",
 }

@@ -39,3 +39,22 @@ def test_paper_report_rebuilds_from_its_csvs(tmp_path):
     assert (copy / "figure3.png").stat().st_size > 10_000
     with pytest.raises(SystemExit):
         report.main([str(tmp_path / "nothing-here")])
+
+
+def test_frozen_runs_the_suite_from_an_export():
+    """`python -m benchmarks.frozen SUITE` exports the commit with git archive and runs the suite there."""
+    import subprocess
+    import sys
+
+    result = subprocess.run(
+        [sys.executable, "-m", "benchmarks.frozen", "no-such-suite"],
+        cwd=ROOT, capture_output=True, text=True, check=False, timeout=120,
+    )
+    # the exported copy's benchmarks.suite parsed the arguments (and refused the suite's name)
+    assert "from an export of" in result.stdout, result.stdout + result.stderr
+    assert result.returncode == 2 and "invalid choice: 'no-such-suite'" in result.stderr
+    bad = subprocess.run(
+        [sys.executable, "-m", "benchmarks.frozen", "quick", "--commit", "no-such-commit"],
+        cwd=ROOT, capture_output=True, text=True, check=False, timeout=60,
+    )
+    assert bad.returncode == 2 and "is not a commit" in bad.stderr
