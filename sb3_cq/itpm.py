@@ -5,9 +5,12 @@ eligibility traces each) and undirected edges between them. It knows how to find
 insert a unit and apply the self-organising rules 1A-1D and 2 of section 2.2. Which units are inserted
 and what their Q-values are is decided by the learner (`sb3_cq.learners`), which owns the TD rules.
 
-Units are never removed (section 2.2). Arrays grow by doubling, so inserting is amortised O(1). The two
-per-step loops (the nearest-unit search and rule 2's moves) are small numba kernels (``cache=True``):
-exact Euclidean distances, no allocation; everything else is numpy and Python.
+Units are never removed (section 2.2). Arrays grow by doubling, so inserting is amortised O(1). The edges
+are held as a padded adjacency array (row i: the neighbours of unit i, in no particular order, then
+padding; ``_deg[i]`` of them), whose width doubles when a unit's degree reaches it, so that the learner's
+compiled step can read and extend them. The per-step loops (the nearest-unit search and rule 2's moves)
+are small numba kernels (``cache=True``): exact Euclidean distances, no allocation; everything else is
+numpy and Python.
 """
 
 from __future__ import annotations
@@ -21,22 +24,32 @@ from numba import njit
 
 __all__ = ["ITPM"]
 
+_INITIAL_DEGREE_CAPACITY = 16  # columns of the adjacency array (doubled when a unit's degree reaches it)
+
 
 @njit(cache=True)
-def _nearest_two_kernel(pos: np.ndarray, n: int, x: np.ndarray) -> tuple[int, float, int]:
-    # b', ‖x − w_b'‖ and b'' by exact Euclidean distance (note 1); ties go to the lower index
+def _nearest_two_kernel(pos_t: np.ndarray, n: int, x: np.ndarray, s: np.ndarray) -> tuple[int, float, int]:
+    # b', ‖x − w_b'‖ and b'' by exact Euclidean distance (note 1); ties go to the lower index.
+    # pos_t is the transposed position array (D, capacity) and s a scratch row (capacity): the squared
+    # distances ‖x − w_i‖² = Σ_j (w_ij − x_j)² are summed over j in order for all units at once (the
+    # same operations, in the same order, per unit as a unit-by-unit loop, but vectorisable)
+    for i in range(n):
+        s[i] = 0.0
+    for j in range(x.shape[0]):
+        xj = x[j]
+        row = pos_t[j]
+        for i in range(n):
+            t = row[i] - xj
+            s[i] += t * t
     b1, b2 = -1, -1
     d1, d2 = np.inf, np.inf
     for i in range(n):
-        s = 0.0
-        for j in range(x.shape[0]):
-            t = pos[i, j] - x[j]
-            s += t * t
-        if s < d1:
+        v = s[i]
+        if v < d1:
             b2, d2 = b1, d1
-            b1, d1 = i, s
-        elif s < d2:
-            b2, d2 = i, s
+            b1, d1 = i, v
+        elif v < d2:
+            b2, d2 = i, v
     return b1, math.sqrt(d1), b2
 
 
@@ -99,16 +112,25 @@ class ITPM:
         self.neighbor_lr = float(neighbor_lr)  # δ_r
         self.max_units = None if max_units is None else int(max_units)
         capacity = max(1, int(initial_capacity))
-        self._pos = np.zeros((capacity, self.obs_dim), dtype=np.float64)
+        # positions stored transposed, (D, capacity), for the nearest-unit search; _pos is its (capacity, D)
+        # view
+        self._pos_t = np.zeros((self.obs_dim, capacity), dtype=np.float64)
+        self._scratch = np.zeros(capacity, dtype=np.float64)  # the search's squared distances
         self._sqnorm = np.zeros(capacity, dtype=np.float64)  # |w_i|², kept in step with _pos
         self._q = np.zeros((capacity, self.n_actions), dtype=np.float64)
         self._e = np.zeros((capacity, self.n_actions), dtype=np.float64)
-        self._adj: list[set[int]] = []
-        self._nbr_idx: list[np.ndarray | None] = []  # cached neighbour index arrays (None: stale)
+        # undirected edges: row i of _nbr holds the _deg[i] neighbours of unit i (unordered), then padding
+        self._nbr = np.zeros((capacity, _INITIAL_DEGREE_CAPACITY), dtype=np.int64)
+        self._deg = np.zeros(capacity, dtype=np.int64)
         self._n = 0
         self._n_edges = 0
 
     # ------------------------------------------------------------------ views
+    @property
+    def _pos(self) -> np.ndarray:
+        # w_i for every allocated unit, shape (capacity, D): a view of the transposed store
+        return self._pos_t.T
+
     @property
     def n_units(self) -> int:
         """Number of units in the map."""
@@ -137,25 +159,22 @@ class ITPM:
     @property
     def edges(self) -> set[tuple[int, int]]:
         """The undirected edges as a set of (i, j) with i < j."""
-        return {(i, j) for i in range(self._n) for j in self._adj[i] if i < j}
+        return set(self.iter_edges())
 
     def iter_edges(self) -> Iterator[tuple[int, int]]:
         """The edges (i, j), i < j, in a deterministic order (by i, then j)."""
         for i in range(self._n):
-            for j in sorted(self._adj[i]):
+            for j in self.neighbors(i):
                 if i < j:
                     yield i, j
 
     def neighbor_index(self, i: int) -> np.ndarray:
-        """The neighbours of unit i as a cached int64 array, in increasing order (do not modify)."""
-        r = self._nbr_idx[i]
-        if r is None:
-            r = self._nbr_idx[i] = np.array(sorted(self._adj[i]), dtype=np.int64)
-        return r
+        """The neighbours of unit i as an int64 array, in increasing order."""
+        return np.sort(self._nbr[i, : self._deg[i]])
 
     def neighbors(self, i: int) -> list[int]:
         """The units joined to unit i by an edge, in increasing order."""
-        return sorted(self._adj[i])
+        return sorted(self._nbr[i, : self._deg[i]].tolist())
 
     @property
     def mean_degree(self) -> float:
@@ -171,7 +190,7 @@ class ITPM:
     def _sq_distances(self, x: np.ndarray) -> np.ndarray:
         # ‖x − w_i‖² = |w_i|² − 2 w_i·x + |x|² (one matrix-vector product; note 1: Euclidean)
         n = self._n
-        return self._sqnorm[:n] - 2.0 * (self._pos[:n] @ x) + float(x @ x)
+        return self._sqnorm[:n] - 2.0 * (np.ascontiguousarray(self._pos[:n]) @ x) + float(x @ x)
 
     def nearest(self, x: np.ndarray) -> tuple[int, float]:
         """
@@ -193,7 +212,9 @@ class ITPM:
         """
         if self._n == 0:
             return -1, float("inf"), -1
-        b1, dist, b2 = _nearest_two_kernel(self._pos, self._n, np.asarray(x, dtype=np.float64))
+        b1, dist, b2 = _nearest_two_kernel(
+            self._pos_t, self._n, np.asarray(x, dtype=np.float64), self._scratch
+        )
         return b1, dist, (b1 if b2 < 0 else b2)
 
     def nearest_batch(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -201,7 +222,8 @@ class ITPM:
         n = self._n
         if n == 0:
             return np.full(len(x), -1, dtype=np.int64), np.full(len(x), np.inf)
-        d2 = self._sqnorm[:n][None, :] - 2.0 * (x @ self._pos[:n].T) + np.einsum("ij,ij->i", x, x)[:, None]
+        pos = np.ascontiguousarray(self._pos[:n])  # the (n, D) layout the products were always computed on
+        d2 = self._sqnorm[:n][None, :] - 2.0 * (x @ pos.T) + np.einsum("ij,ij->i", x, x)[:, None]
         idx = np.argmin(d2, axis=1)
         dist = np.sqrt(np.sum((self._pos[idx] - x) ** 2, axis=1))
         return idx.astype(np.int64), dist
@@ -209,7 +231,11 @@ class ITPM:
     # --------------------------------------------------------------- mutation
     def _grow(self) -> None:
         cap = 2 * len(self._pos)
-        for name in ("_pos", "_q", "_e"):
+        pos_t = np.zeros((self.obs_dim, cap), dtype=np.float64)
+        pos_t[:, : self._n] = self._pos_t[:, : self._n]
+        self._pos_t = pos_t
+        self._scratch = np.zeros(cap, dtype=np.float64)
+        for name in ("_q", "_e"):
             old = getattr(self, name)
             new = np.zeros((cap, old.shape[1]), dtype=old.dtype)
             new[: self._n] = old[: self._n]
@@ -217,6 +243,22 @@ class ITPM:
         sq = np.zeros(cap, dtype=np.float64)
         sq[: self._n] = self._sqnorm[: self._n]
         self._sqnorm = sq
+        nbr = np.zeros((cap, self._nbr.shape[1]), dtype=np.int64)
+        nbr[: self._n] = self._nbr[: self._n]
+        self._nbr = nbr
+        deg = np.zeros(cap, dtype=np.int64)
+        deg[: self._n] = self._deg[: self._n]
+        self._deg = deg
+
+    def _grow_degree(self) -> None:
+        # double the width of the adjacency array (a unit's degree reached it)
+        old = self._nbr
+        self._nbr = np.zeros((len(old), 2 * old.shape[1]), dtype=np.int64)
+        self._nbr[:, : old.shape[1]] = old
+
+    def has_edge(self, i: int, j: int) -> bool:
+        """True when units i and j are joined by an edge."""
+        return j in self._nbr[i, : self._deg[i]].tolist()
 
     def add_unit(self, x: np.ndarray, q_row: np.ndarray, trace_row: np.ndarray) -> int:
         """
@@ -231,28 +273,33 @@ class ITPM:
             self._grow()
         u = self._n
         self._pos[u] = x
-        self._sqnorm[u] = float(self._pos[u] @ self._pos[u])
+        w = np.ascontiguousarray(self._pos[u])
+        self._sqnorm[u] = float(w @ w)
         self._q[u] = q_row
         self._e[u] = trace_row
-        self._adj.append(set())
-        self._nbr_idx.append(None)
+        self._deg[u] = 0
         self._n += 1
         return u
 
     def add_edge(self, i: int, j: int) -> None:
         """Join units i and j (nothing happens for i == j or an existing edge)."""
-        if i != j and j not in self._adj[i]:
-            self._adj[i].add(j)
-            self._adj[j].add(i)
-            self._nbr_idx[i] = self._nbr_idx[j] = None
+        if i != j and not self.has_edge(i, j):
+            deg = self._deg
+            if max(deg[i], deg[j]) >= self._nbr.shape[1]:
+                self._grow_degree()
+            self._nbr[i, deg[i]] = j
+            self._nbr[j, deg[j]] = i
+            deg[i] += 1
+            deg[j] += 1
             self._n_edges += 1
 
     def remove_edge(self, i: int, j: int) -> None:
         """Remove the edge between i and j if it exists."""
-        if j in self._adj[i]:
-            self._adj[i].discard(j)
-            self._adj[j].discard(i)
-            self._nbr_idx[i] = self._nbr_idx[j] = None
+        if self.has_edge(i, j):
+            for a, b in ((i, j), (j, i)):
+                row, k = self._nbr[a], int(self._deg[a]) - 1
+                row[row[: k + 1].tolist().index(b)] = row[k]  # the last neighbour takes b's place
+                self._deg[a] = k
             self._n_edges -= 1
 
     def self_organize(self, x: np.ndarray, b1: int, b2: int, new_unit: int) -> int:
@@ -280,7 +327,7 @@ class ITPM:
             self.add_edge(b1, b2)  # 1D
         else:
             return -1
-        r = self.neighbor_index(b1)
+        r = self._nbr[b1, : self._deg[b1]]  # any order: each unit's move depends on x' and itself only
         # rule 2: Δw_b' = δ (x' − w_b'), Δw_r = δ_r (x' − w_r)
         _move_kernel(
             self._pos, self._sqnorm, b1, r, np.asarray(x, dtype=np.float64), self.nearest_lr, self.neighbor_lr
@@ -313,15 +360,16 @@ class ITPM:
         if len(edges) and (edges.min() < 0 or edges.max() >= n or np.any(edges[:, 0] == edges[:, 1])):
             raise ValueError("map state has an edge to a missing unit or a self-loop")
         cap = max(64, 1 << max(0, (n - 1).bit_length()))
-        self._pos = np.zeros((cap, self.obs_dim))
+        self._pos_t = np.zeros((self.obs_dim, cap))
+        self._scratch = np.zeros(cap)
         self._q = np.zeros((cap, self.n_actions))
         self._e = np.zeros((cap, self.n_actions))
         self._sqnorm = np.zeros(cap)
         self._pos[:n], self._q[:n], self._e[:n] = pos, q, e
         self._sqnorm[:n] = np.einsum("ij,ij->i", pos, pos)
         self._n = n
-        self._adj = [set() for _ in range(n)]
-        self._nbr_idx = [None] * n
+        self._nbr = np.zeros((cap, _INITIAL_DEGREE_CAPACITY), dtype=np.int64)
+        self._deg = np.zeros(cap, dtype=np.int64)
         self._n_edges = 0
         for i, j in edges.tolist():
             self.add_edge(i, j)

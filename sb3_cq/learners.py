@@ -53,7 +53,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from sb3_cq.itpm import ITPM, _move_kernel
+from sb3_cq.itpm import ITPM, _move_kernel, _nearest_two_kernel
 
 __all__ = [
     "TRACE_CUTOFF",
@@ -125,12 +125,69 @@ def _trace_td_kernel(
 
 
 @njit(cache=True)
+def _add_edge_kernel(nbr: np.ndarray, deg: np.ndarray, i: int, j: int) -> int:
+    # The edge i–j in the adjacency array (ITPM.add_edge): 0 nothing to do (i = j, no self-loops, or
+    # the edge exists), 1 added, 2 a row is full (nothing changed: the caller widens the array)
+    if i == j:
+        return 0
+    for k in range(deg[i]):
+        if nbr[i, k] == j:
+            return 0
+    if deg[i] >= nbr.shape[1] or deg[j] >= nbr.shape[1]:
+        return 2
+    nbr[i, deg[i]] = j
+    nbr[j, deg[j]] = i
+    deg[i] += 1
+    deg[j] += 1
+    return 1
+
+
+@njit(cache=True)
+def _select_kernel(q: np.ndarray, unit: int, continuous: bool) -> tuple[int, float, float, float]:
+    # Step 5 at a unit, with the same operations as continuous_selection/blended_q (or the greedy
+    # discrete action): (l, right, left, Q(i', a'))
+    n_actions = q.shape[1]
+    nb = 0
+    qb = q[unit, 0]
+    for m in range(1, n_actions):
+        if q[unit, m] > qb:  # the first maximum: the lowest index on ties
+            nb = m
+            qb = q[unit, m]
+    nr = 0.0
+    nl = 0.0
+    if continuous:
+        if nb > 0:
+            d = qb - q[unit, nb - 1]
+            nl = 1.0 / (2.0 + d * d)  # left = 1 / (2 + (Q(i,l) − Q(i,l−1))²)
+        if nb < n_actions - 1:
+            d = qb - q[unit, nb + 1]
+            nr = 1.0 / (2.0 + d * d)  # right = 1 / (2 + (Q(i,l) − Q(i,l+1))²)
+    # Q(i', a'): the discrete value, or the section-3.2 blend (Q(i,l) + right Q(i,l+1) + left Q(i,l−1)) /
+    # (1 + right + left)
+    q_next = q[unit, nb]
+    if nr != 0.0 or nl != 0.0:
+        if nr != 0.0:
+            q_next += nr * q[unit, nb + 1]
+        if nl != 0.0:
+            q_next += nl * q[unit, nb - 1]
+        q_next = q_next / (1.0 + nr + nl)
+    return nb, nr, nl, q_next
+
+
+@njit(cache=True)
 def _inside_step_kernel(
+    pos_t: np.ndarray,
+    scratch: np.ndarray,
+    sqnorm: np.ndarray,
+    n_units: int,
+    nbr: np.ndarray,
+    deg: np.ndarray,
+    receptive_field: float,
+    x: np.ndarray,
     q: np.ndarray,
     e: np.ndarray,
     active: np.ndarray,
-    n_decay: int,
-    n_update: int,
+    n_active: int,
     unit: int,
     best: int,
     right: float,
@@ -142,44 +199,65 @@ def _inside_step_kernel(
     rho: float,
     average: bool,
     continuous: bool,
-    b1: int,
-    pos: np.ndarray,
-    sqnorm: np.ndarray,
-    nbrs: np.ndarray,
-    x: np.ndarray,
     lr: float,
     lr_r: float,
-) -> tuple[float, int, float, float]:
-    # One step when x' falls inside b1's receptive field (no insertion) and the selection is greedy:
-    # step 5 (the greedy or continuous selection at b1, with the same operations as
+    actions: np.ndarray,
+) -> tuple[int, float, int, int, float, float, bool, float]:
+    # One step when x' falls inside b1's receptive field (no insertion) and the selection is greedy, in
+    # the general path's order: steps 3-4 (b', ‖x' − w_b'‖ and b'', _nearest_two_kernel), rule 1D (edges
+    # do not touch Q), step 5 (the greedy or continuous selection at b1, with the same operations as
     # continuous_selection/blended_q), step 6 (_trace_td_kernel) and rule 2's moves (_move_kernel).
-    n_actions = q.shape[1]
-    nb = 0
-    qb = q[b1, 0]
-    for m in range(1, n_actions):
-        if q[b1, m] > qb:  # the first maximum: the lowest index on ties
-            nb = m
-            qb = q[b1, m]
-    nr = 0.0
-    nl = 0.0
-    if continuous:
-        if nb > 0:
-            d = qb - q[b1, nb - 1]
-            nl = 1.0 / (2.0 + d * d)  # left = 1 / (2 + (Q(i,l) − Q(i,l−1))²)
-        if nb < n_actions - 1:
-            d = qb - q[b1, nb + 1]
-            nr = 1.0 / (2.0 + d * d)  # right = 1 / (2 + (Q(i,l) − Q(i,l+1))²)
-    q_next = q[b1, nb]
-    if nr != 0.0 or nl != 0.0:
-        if nr != 0.0:
-            q_next += nr * q[b1, nb + 1]
-        if nl != 0.0:
-            q_next += nl * q[b1, nb - 1]
-        q_next = q_next / (1.0 + nr + nl)
+    # Returns (status, δ, b', l', right', left', edge added, a'); status 0: x' is outside every receptive
+    # field or the map is empty (b' = -1: no finite distance), 2: a unit's adjacency row is full (the
+    # caller widens it and calls again); nothing is changed unless status is 1.
+    if n_units == 0:
+        return 0, 0.0, -1, 0, 0.0, 0.0, False, 0.0
+    b1, dist, b2 = _nearest_two_kernel(pos_t, n_units, x, scratch)
+    if b1 < 0 or not dist <= receptive_field:
+        return 0, 0.0, b1, 0, 0.0, 0.0, False, 0.0
+    if b2 < 0:
+        b2 = b1  # a one-unit map: b' = b'' (section 2.2)
+    added = _add_edge_kernel(nbr, deg, b1, b2)  # rule 1D: create the edge b'–b'' if absent
+    if added == 2:
+        return 2, 0.0, b1, 0, 0.0, 0.0, False, 0.0
+    nb, nr, nl, q_next = _select_kernel(q, b1, continuous)
+    # TD target: discounted z + γ Q(i', a') (3.1, 3.2); average reward z − ρ + Q(i', a') (3.3)
     target = reward - rho + q_next if average else reward + gamma * q_next
-    delta = _trace_td_kernel(q, e, active, n_decay, n_update, unit, best, right, left, decay, alpha, target)
-    _move_kernel(pos, sqnorm, b1, nbrs, x, lr, lr_r)
-    return delta, nb, nr, nl
+    delta = _trace_td_kernel(q, e, active, n_active, n_active, unit, best, right, left, decay, alpha, target)
+    # rule 2 (section 2.2): Δw_b' = δ (x' − w_b'), Δw_r = δ_r (x' − w_r), the neighbours in any order
+    _move_kernel(pos_t.T, sqnorm, b1, nbr[b1, : deg[b1]], x, lr, lr_r)
+    # step 8's action a' (blended_action): a_l + right (a_{l+1} − a_l) + left (a_{l−1} − a_l)
+    a = actions[nb]
+    if nr != 0.0:
+        a += nr * (actions[nb + 1] - actions[nb])
+    if nl != 0.0:
+        a += nl * (actions[nb - 1] - actions[nb])
+    return 1, delta, b1, nb, nr, nl, added == 1, a
+
+
+@njit(cache=True)
+def _prune_kernel(e: np.ndarray, active: np.ndarray, n: int, cutoff: float) -> int:
+    # Drop the active units whose largest trace is at most the cutoff (their traces set to exactly 0),
+    # keeping the others' order at the front of ``active``; returns how many are kept. A NaN trace keeps
+    # its unit (as numpy's max, which propagates NaN).
+    k = 0
+    for a in range(n):
+        i = active[a]
+        mx = e[i, 0]
+        for m in range(1, e.shape[1]):
+            v = e[i, m]
+            if v != v or mx != mx:
+                mx = np.nan
+                break
+            if v > mx:
+                mx = v
+        if mx <= cutoff:
+            for m in range(e.shape[1]):
+                e[i, m] = 0.0
+        else:
+            active[k] = i
+            k += 1
+    return k
 
 
 def continuous_selection(q: Sequence[float]) -> tuple[int, float, float]:
@@ -290,6 +368,7 @@ class TDLearner:
         if reward_mode not in REWARD_MODES:
             raise ValueError(f"unknown reward_mode {reward_mode!r}: expected one of {REWARD_MODES}")
         self.actions = [float(a) for a in actions]
+        self._actions_arr = np.array(self.actions, dtype=np.float64)
         self.n_actions = len(self.actions)
         self.continuous = action_mode == "continuous"
         self.average = reward_mode == "average"
@@ -318,8 +397,7 @@ class TDLearner:
         self.max_units_warned = False
         self._active: list[int] = []  # units whose trace row is not all zero
         self._active_set: set[int] = set()
-        self._active_buf = np.zeros(64, dtype=np.int64)  # the same units, as an index array
-        self._active_idx = self._active_buf[:0]
+        self._active_buf = np.zeros(64, dtype=np.int64)  # the same units, first in an index array
         self._since_prune = 0
 
     # ------------------------------------------------------------ primitives
@@ -338,7 +416,6 @@ class TDLearner:
             if k > len(self._active_buf):
                 self._active_buf = np.concatenate([self._active_buf, np.zeros_like(self._active_buf)])
             self._active_buf[k - 1] = unit
-            self._active_idx = self._active_buf[:k]
 
     def _set_active(self, units: list[int]) -> None:
         self._active = units
@@ -346,7 +423,6 @@ class TDLearner:
         if len(units) > len(self._active_buf):
             self._active_buf = np.zeros(2 * len(units), dtype=np.int64)
         self._active_buf[: len(units)] = units
-        self._active_idx = self._active_buf[: len(units)]
 
     def _select(self, unit: int) -> tuple[int, float, float, bool, float]:
         # step 5: the next action from the Q-values of the unit that classifies x', and its Q(i', a')
@@ -417,7 +493,7 @@ class TDLearner:
     def end_episode(self) -> None:
         """Clear every trace (the robot is placed anew, section 4); the next call must be ``start``."""
         if self._active:
-            self.itpm._e[self._active_idx] = 0.0
+            self.itpm._e[self._active_buf[: len(self._active)]] = 0.0
         self._set_active([])
         self.unit = -1
 
@@ -437,15 +513,71 @@ class TDLearner:
             raise RuntimeError("TDLearner.step() called before start(): no current situation")
         itpm = self.itpm
         b, best, right, left = self.unit, self.action_index, self.right, self.left
-        self._activate(b)
+        if b not in self._active_set:
+            self._activate(b)
         n_decay = len(self._active)  # the units whose traces decay: all but a unit inserted at x'
         if not terminated and not failure and (self.continuous or self.exploration_rate == 0.0):
-            x64 = np.asarray(x_next, dtype=np.float64)
-            b1, dist, b2 = itpm.nearest_two(x64)
-            if 0 <= b1 and dist <= itpm.receptive_field:
-                return self._inside_step(reward, x64, b1, b2, n_decay)
+            xk = np.asarray(x_next, dtype=np.float64)  # one conversion (faster in the kernel than float32)
+            # the common case: x' inside b1's field, no failure, greedy selection. The same operations as
+            # the general path below (bit-identical results) in one compiled call: the nearest two units,
+            # rule 1D, selection at b1, δ, traces, ΔQ, rule 2 (section 2.2) and the action a'
+            while True:
+                status, delta, b1, l1, right1, left1, added, value = _inside_step_kernel(
+                    itpm._pos_t,
+                    itpm._scratch,
+                    itpm._sqnorm,
+                    itpm._n,
+                    itpm._nbr,
+                    itpm._deg,
+                    itpm.receptive_field,
+                    xk,
+                    itpm._q,
+                    itpm._e,
+                    self._active_buf,
+                    n_decay,
+                    b,
+                    best,
+                    right,
+                    left,
+                    self.trace_decay * self.gamma,
+                    self.learning_rate,
+                    reward,
+                    self.gamma,
+                    self.rho,
+                    self.average,
+                    self.continuous,
+                    itpm.nearest_lr,
+                    itpm.neighbor_lr,
+                    self._actions_arr,
+                )
+                if status != 2:
+                    break
+                itpm._grow_degree()  # a unit's adjacency row is full (rare): widen it and redo the step
+            if status:
+                if added:
+                    itpm._n_edges += 1  # rule 1D added the edge b'–b''
+                if self.average and self.greedy:
+                    # 6.3: Δρ = β (z − ρ + Q(i', a') − Q(i, a)) on greedy steps, then β ← β / (1 + β)
+                    self.rho += self.beta * delta
+                    self.beta = self.beta / (1.0 + self.beta)
+                self._since_prune += 1
+                if self._since_prune >= _PRUNE_EVERY:
+                    self._prune()
+                # step 8: b ← i', a ← a' (as _commit)
+                self.unit, self.action_index, self.right, self.left, self.greedy = b1, l1, right1, left1, True
+                self.action_value = value if self.continuous else self.actions[l1]
+                return delta
             if b1 < 0 and itpm.n_units:  # every distance is NaN/inf: so is the observation
                 raise NonFiniteObservationError(f"the observation contains NaN or inf: {x_next!r}")
+        return self._general_step(reward, x_next, failure, terminated, n_decay)
+
+    def _general_step(
+        self, reward: float, x_next: np.ndarray, failure: bool, terminated: bool, n_decay: int
+    ) -> float:
+        # step() when x' is outside every receptive field, a failure or terminal state, or the selection
+        # may explore: steps 3-8 of section 2.3 one by one
+        itpm = self.itpm
+        b, best, right, left = self.unit, self.action_index, self.right, self.left
         if terminated:
             nxt = None
             q_next = 0.0
@@ -484,57 +616,15 @@ class TDLearner:
             self._commit(unit, best, right, left, greedy)
         return float(delta)
 
-    def _inside_step(self, reward: float, x: np.ndarray, b1: int, b2: int, n_decay: int) -> float:
-        # The common case of step(): x' inside b1's field, no failure, greedy selection. The same
-        # operations as the general path (bit-identical results) in one compiled call: rule 1D first (edges
-        # do not touch Q), then selection at b1, δ, traces, ΔQ and rule 2 (section 2.2).
-        itpm = self.itpm
-        itpm.add_edge(b1, b2)  # 1D (nothing when b' = b'')
-        delta, best, right, left = _inside_step_kernel(
-            itpm._q,
-            itpm._e,
-            self._active_buf,
-            n_decay,
-            len(self._active),
-            self.unit,
-            self.action_index,
-            self.right,
-            self.left,
-            self.trace_decay * self.gamma,
-            self.learning_rate,
-            reward,
-            self.gamma,
-            self.rho,
-            self.average,
-            self.continuous,
-            b1,
-            itpm._pos,
-            itpm._sqnorm,
-            itpm.neighbor_index(b1),
-            x,
-            itpm.nearest_lr,
-            itpm.neighbor_lr,
-        )
-        if self.average and self.greedy:
-            # 6.3: Δρ = β (z − ρ + Q(i', a') − Q(i, a)) on greedy steps, then β ← β / (1 + β)
-            self.rho += self.beta * delta
-            self.beta = self.beta / (1.0 + self.beta)
-        self._since_prune += 1
-        if self._since_prune >= _PRUNE_EVERY:
-            self._prune()
-        self._commit(b1, best, right, left, True)
-        return delta
-
     def _prune(self) -> None:
         self._since_prune = 0
-        idx = self._active_idx
-        if not len(idx):
+        n = len(self._active)
+        if not n:
             return
-        e = self.itpm._e
-        small = e[idx].max(axis=1) <= self.trace_cutoff
-        if small.any():
-            e[idx[small]] = 0.0
-            self._set_active(idx[~small].tolist())
+        k = _prune_kernel(self.itpm._e, self._active_buf, n, self.trace_cutoff)
+        if k < n:  # the kept units are now the first k of the buffer, in their order
+            self._active = self._active_buf[:k].tolist()
+            self._active_set = set(self._active)
 
     # ---------------------------------------------------------------- policy
     def greedy_actions(

@@ -307,7 +307,7 @@ class ContinuousActionQ(BaseAlgorithm):
         learner.start(x)
         return delta
 
-    def learn(
+    def learn(  # noqa: C901  (the per-step loop is kept inline: it runs 20,000+ times a second)
         self: SelfContinuousActionQ,
         total_timesteps: int,
         callback: MaybeCallback = None,
@@ -360,16 +360,45 @@ class ContinuousActionQ(BaseAlgorithm):
         learner.learning_rate = self.lr_schedule(self._current_progress_remaining)  # α
         ep_info_buffer, ep_success_buffer = self.ep_info_buffer, self.ep_success_buffer
         assert ep_info_buffer is not None and ep_success_buffer is not None
+        discrete_actions = isinstance(self.action_space, spaces.Discrete)
+        action_start = int(self.action_space.start) if discrete_actions else 0  # type: ignore[attr-defined]
+        action_dtype = self.action_space.dtype
+        obs_shape = obs_space.shape
+        learner_step = learner.step
         while self.num_timesteps < total_timesteps:
-            actions = self._env_actions()
-            new_obs, rewards, dones, infos = self._step_env(env, env0, actions, obs_dtype)
+            # the action a of the current pair (as _env_actions)
+            if discrete_actions:
+                actions = np.array([learner.action_index + action_start])
+            else:
+                actions = np.array([[learner.action_value]], dtype=action_dtype)
+            if env0 is None:
+                new_obs, rewards, dones, infos = env.step(actions)
+            else:  # _step_env, inlined: DummyVecEnv.step_wait's semantics on its single env
+                obs, reward, terminated, truncated, info = env0.step(actions[0])
+                done = terminated or truncated
+                info["TimeLimit.truncated"] = truncated and not terminated
+                if done:
+                    info["terminal_observation"] = obs
+                    obs, env.reset_infos[0] = env0.reset()  # type: ignore[attr-defined]
+                new_obs = np.array(obs, dtype=obs_dtype)[None]
+                rewards = np.array([reward], dtype=np.float32)
+                dones = np.array([done])
+                infos = [info]
             self.num_timesteps += 1
             steps_since_dump += 1
             info = infos[0]
             if not constant_lr:
                 learner.learning_rate = self.lr_schedule(self._current_progress_remaining)  # α
             done = bool(dones[0])
-            delta = self._learn_step(learner, float(rewards[0]), new_obs[0], done, info)
+            x = new_obs[0]
+            if not done and x.shape == obs_shape:  # the common case of _learn_step
+                try:
+                    delta = learner_step(float(rewards[0]), x, bool(info.get("failure", False)))
+                except NonFiniteObservationError:  # the learner found NaN/inf before changing anything
+                    check_learn_observation(x, obs_space, "step")  # type: ignore[arg-type]
+                    raise
+            else:
+                delta = self._learn_step(learner, float(rewards[0]), x, done, info)
             self._td_abs_sum += abs(delta)
             self._td_count += 1
             self._last_obs = new_obs
