@@ -21,6 +21,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import platform
 import time
 from typing import Any
@@ -161,6 +162,7 @@ def run(steps: int, baseline_steps: int, seed: int) -> dict[str, Any]:
     )
     for name, ok in checks.items():
         print(f"  {'met    ' if ok else 'NOT met'}  {name}")
+    print("load average at the end: " + " ".join(f"{x:.2f}" for x in os.getloadavg()))
     results["machine"] = {
         "python": platform.python_version(),
         "platform": platform.platform(),
