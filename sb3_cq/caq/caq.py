@@ -21,7 +21,7 @@ from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.save_util import recursive_getattr
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import get_system_info, safe_mean
-from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
+from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sb3_cq.caq.policies import ITPMPolicy
 from sb3_cq.learners import NonFiniteObservationError
@@ -247,12 +247,6 @@ class ContinuousActionQ(BaseAlgorithm):
         self.policy.set_reflex(self.reflex)
 
     # ------------------------------------------------------------------ learn
-    def _env_actions(self) -> np.ndarray:
-        learner = self.policy.learner
-        if isinstance(self.action_space, spaces.Discrete):
-            return np.array([learner.action_index + int(self.action_space.start)])
-        return np.array([[learner.action_value]], dtype=self.action_space.dtype)
-
     def _record_episode(self, info: dict[str, Any]) -> None:
         episode = info.get("episode") or {}
         for key in EPISODE_METRICS:
@@ -260,26 +254,6 @@ class ContinuousActionQ(BaseAlgorithm):
             if value is not None:
                 buffer = self._ep_metric_buffers.setdefault(key, deque(maxlen=self._stats_window_size))
                 buffer.append(float(value))
-
-    @staticmethod
-    def _step_env(
-        env: VecEnv, env0: Any, actions: np.ndarray, obs_dtype: Any
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
-        # VecEnv.step, or DummyVecEnv.step_wait's semantics on its single env without the deepcopy
-        if env0 is None:
-            return env.step(actions)  # type: ignore[return-value]
-        obs, reward, terminated, truncated, info = env0.step(actions[0])
-        done = terminated or truncated
-        info["TimeLimit.truncated"] = truncated and not terminated
-        if done:
-            info["terminal_observation"] = obs
-            obs, env.reset_infos[0] = env0.reset()  # type: ignore[attr-defined]
-        return (
-            np.array(obs, dtype=obs_dtype)[None],
-            np.array([reward], dtype=np.float32),
-            np.array([done]),
-            [info],
-        )
 
     def _learn_step(
         self, learner: Any, reward: float, x: np.ndarray, done: bool, info: dict[str, Any]
@@ -366,14 +340,14 @@ class ContinuousActionQ(BaseAlgorithm):
         obs_shape = obs_space.shape
         learner_step = learner.step
         while self.num_timesteps < total_timesteps:
-            # the action a of the current pair (as _env_actions)
+            # the action a of the current pair, in the env's action space
             if discrete_actions:
                 actions = np.array([learner.action_index + action_start])
             else:
                 actions = np.array([[learner.action_value]], dtype=action_dtype)
             if env0 is None:
                 new_obs, rewards, dones, infos = env.step(actions)
-            else:  # _step_env, inlined: DummyVecEnv.step_wait's semantics on its single env
+            else:  # DummyVecEnv.step_wait's semantics on its single env, without the deepcopy
                 obs, reward, terminated, truncated, info = env0.step(actions[0])
                 done = terminated or truncated
                 info["TimeLimit.truncated"] = truncated and not terminated
