@@ -184,6 +184,6 @@ def python_blocks() -> list[tuple[str, int]]:
 )
 def test_python_blocks_run(tmp_path, code, line):
     result = subprocess.run(
-        [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=False, timeout=180
+        [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=False, timeout=1800
     )
     assert result.returncode == 0, f"README.md:{line} failed:\n{result.stderr[-3000:]}"
