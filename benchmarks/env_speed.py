@@ -1,6 +1,6 @@
 """Raw env.step() throughput of the wall-following environment, default (grid) vs ideal sensing.
 
-    python benchmarks/env_speed.py [--steps 50000] [--env WallFollowing-v0]
+    python benchmarks/env_speed.py [--steps 50000] [--env WallFollowing-v1]
 
 Steps the env made by ``gym.make`` (with its TimeLimit, OrderEnforcing and PassiveEnvChecker wrappers)
 driven by its own reflex (the action each step is the ``reflex_action`` of the previous info, so the
@@ -86,7 +86,7 @@ def first_step_seconds(env_id: str, cache_dir: str | None = None) -> tuple[float
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("--env", default="WallFollowing-v0")
+    parser.add_argument("--env", default="WallFollowing-v1")
     parser.add_argument("--steps", type=int, default=50_000)
     parser.add_argument("--repeats", type=int, default=3)
     parser.add_argument("--no-cold", action="store_true", help="skip the empty-cache (compile) measurement")

@@ -1,11 +1,11 @@
 """Speed of ContinuousActionQ.learn() (issue 3), and of SB3's DQN, PPO and SAC in the same run.
 
 For each of the four variants it runs ``learn()`` for ``--steps`` steps on the wall-following robot
-(continuous mode on WallFollowing-v0, discrete mode on WallFollowingDiscrete-v0) and prints the steps per
+(continuous mode on WallFollowing-v1, discrete mode on WallFollowingDiscrete-v1) and prints the steps per
 second end to end and the share of the step time spent outside the env's ``step``/``reset`` (the agent:
 map, TD update, SB3's loop and callbacks). The env time is measured by a thin Gymnasium wrapper around
-the registered env and its Monitor. In the same run it trains SB3's DQN (WallFollowingDiscrete-v0), PPO
-and SAC (WallFollowing-v0) with their default settings for a fixed number of steps and prints CAQ's
+the registered env and its Monitor. In the same run it trains SB3's DQN (WallFollowingDiscrete-v1), PPO
+and SAC (WallFollowing-v1) with their default settings for a fixed number of steps and prints CAQ's
 throughput ratio to each. Everything runs in one process with torch on one thread.
 
 Targets (issue 3): CAQ >= 10,000 steps/s end to end, agent share <= 30%, >= 5x DQN, >= 100x SAC (checked
@@ -36,15 +36,15 @@ from stable_baselines3.common.monitor import Monitor
 from sb3_cq import ContinuousActionQ
 
 VARIANTS = [
-    ("continuous", "discounted", "WallFollowing-v0"),
-    ("continuous", "average", "WallFollowing-v0"),
-    ("discrete", "discounted", "WallFollowingDiscrete-v0"),
-    ("discrete", "average", "WallFollowingDiscrete-v0"),
+    ("continuous", "discounted", "WallFollowing-v1"),
+    ("continuous", "average", "WallFollowing-v1"),
+    ("discrete", "discounted", "WallFollowingDiscrete-v1"),
+    ("discrete", "average", "WallFollowingDiscrete-v1"),
 ]
 BASELINES = [
-    (DQN, "WallFollowingDiscrete-v0", 3.0),
-    (PPO, "WallFollowing-v0", 3.0),
-    (SAC, "WallFollowing-v0", 0.3),
+    (DQN, "WallFollowingDiscrete-v1", 3.0),
+    (PPO, "WallFollowing-v1", 3.0),
+    (SAC, "WallFollowing-v1", 0.3),
 ]
 TARGETS = {"steps_per_s": 10_000.0, "agent_share": 0.30, "x_dqn": 5.0, "x_sac": 100.0}
 
@@ -103,7 +103,7 @@ def warm_up(env_id: str) -> None:
 
 def run(steps: int, baseline_steps: int, seed: int) -> dict[str, Any]:
     th.set_num_threads(1)
-    for env_id in ("WallFollowing-v0", "WallFollowingDiscrete-v0"):
+    for env_id in ("WallFollowing-v1", "WallFollowingDiscrete-v1"):
         warm_up(env_id)
     results: dict[str, Any] = {"caq": {}, "baselines": {}}
     for action_mode, reward_mode, env_id in VARIANTS:

@@ -1,4 +1,4 @@
-"""The learning check of issue 3: continuous discounted CAQ against the reflex-only robot on WallFollowing-v0.
+"""The learning check of issue 3: continuous discounted CAQ against the reflex-only robot on WallFollowing-v1.
 
 For each seed, CAQ (the paper's Table 1 defaults) learns for ``--steps`` steps (40 episodes of 250 steps
 for the default 10,000) and the failures of each episode are recorded; the reflex-only robot runs the same
@@ -20,7 +20,7 @@ from stable_baselines3.common.monitor import Monitor
 
 from sb3_cq import ContinuousActionQ
 
-ENV_ID = "WallFollowing-v0"
+ENV_ID = "WallFollowing-v1"
 WINDOW = 5  # [episodes] compared at the start and at the end of learning
 
 

@@ -1,4 +1,4 @@
-"""Long run: 1,000,000 learning steps of ContinuousActionQ on WallFollowing-v0, watched for growth.
+"""Long run: 1,000,000 learning steps of ContinuousActionQ on WallFollowing-v1, watched for growth.
 
 Every ``--report-every`` steps it prints the number of units and edges of the map, the process's resident
 memory (RSS), the steps per second over the last interval, and whether every Q-value is finite. At the end
@@ -49,7 +49,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=1_000_000)
     parser.add_argument("--report-every", type=int, default=50_000)
-    parser.add_argument("--env", default="WallFollowing-v0")
+    parser.add_argument("--env", default="WallFollowing-v1")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--max-units", type=int, default=None)
     parser.add_argument("--action-mode", default="continuous", choices=["continuous", "discrete"])

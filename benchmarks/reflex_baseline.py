@@ -2,10 +2,11 @@
 
     python benchmarks/reflex_baseline.py [--episodes 100]
 
-For each room (``WallFollowing-v0``, ``WallFollowingFurnished-v0``) and each sensing mode (the default
-occupancy grid; exact "ideal" sector distances for reference), runs 250-step episodes with seeds
-0..N-1 driven only by ``env.unwrapped.reflex`` and reports per-episode failures, reward and steering
-(the paper's three criteria), collisions, and, from the true geometry, the closest approach to any wall
+For each room (``WallFollowing-v1``, ``WallFollowingFurnished-v1``), each reflex (``reflex="paper"``, the
+v1 default, and ``reflex="safe"``, the v0 one) and each sensing mode (the default occupancy grid; exact
+"ideal" sector distances for reference), runs 250-step episodes with seeds 0..N-1 driven only by
+``env.unwrapped.reflex`` (``wallfollow.run_reflex_episode``) and reports per-episode failures, reward
+and steering (the paper's three criteria), collisions, and, from the true geometry, the closest approach to any wall
 and the share of steps whose true distance lies inside the lane. Writes
 ``benchmarks/results/reflex_baseline.md`` and prints it.
 
@@ -16,6 +17,7 @@ of steering per episode. Our world is not the paper's simulator, so our numbers 
 from __future__ import annotations
 
 import argparse
+import itertools
 import platform
 import time
 from pathlib import Path
@@ -23,35 +25,21 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 import wallfollow
+from wallfollow import run_reflex_episode
 
 RESULTS = Path(__file__).resolve().parent / "results" / "reflex_baseline.md"
 PAPER = {"failures": 7.0, "reward": -11.5, "steer": 1220.0}  # per 250-step episode (paper, section 4)
-ROOMS = ("WallFollowing-v0", "WallFollowingFurnished-v0")
+ROOMS = ("WallFollowing-v1", "WallFollowingFurnished-v1")
+REFLEX_NAMES = ("paper", "safe")
+KEYS = {"failures": "failures", "reward": "reward", "steer": "steer_deg", "collisions": "collisions",
+        "min_d": "min_true_distance", "in_lane": "in_lane"}  # fmt: skip
 
 
-def episodes(env_id: str, sensing: str, n: int) -> dict[str, np.ndarray]:
-    env = gym.make(env_id, sensing=sensing)
-    out: dict[str, list[float]] = {
-        k: [] for k in ("failures", "reward", "steer", "collisions", "min_d", "in_lane")
-    }
-    lo, hi = env.unwrapped.r_minus, env.unwrapped.r_plus
-    for seed in range(n):
-        _, info = env.reset(seed=seed)
-        reward = 0.0
-        true_d = []
-        truncated = False
-        while not truncated:
-            _, z, _, truncated, info = env.step(info["reflex_action"])
-            reward += z
-            true_d.append(info["true_distance"])
-        d = np.asarray(true_d)
-        out["failures"].append(info["failures"])
-        out["reward"].append(reward)
-        out["steer"].append(info["steer_total_deg"])
-        out["collisions"].append(info["collisions"])
-        out["min_d"].append(d.min())
-        out["in_lane"].append(float(np.mean((d > lo) & (d < hi))))
-    return {k: np.asarray(v, dtype=float) for k, v in out.items()}
+def episodes(env_id: str, sensing: str, n: int, reflex: str = "paper") -> dict[str, np.ndarray]:
+    env = gym.make(env_id, sensing=sensing, reflex=reflex)
+    rows = [run_reflex_episode(env, seed=seed) for seed in range(n)]
+    env.close()
+    return {k: np.asarray([row[key] for row in rows], dtype=float) for k, key in KEYS.items()}
 
 
 def fmt(x: np.ndarray, digits: int = 1) -> str:
@@ -65,15 +53,15 @@ def main() -> None:
     args = parser.parse_args()
     t0 = time.perf_counter()
     rows = []
-    for env_id in ROOMS:
-        for sensing in ("grid", "ideal"):
-            r = episodes(env_id, sensing, args.episodes)
-            f = r["failures"]
-            rows.append(
-                f"| {env_id} | {sensing} | {fmt(f)} | {int(f.max())} | {int((f > 0).sum())}/{args.episodes} "
-                f"| {fmt(r['reward'])} | {fmt(r['steer'], 0)} | {int(r['collisions'].sum())} "
-                f"| {r['min_d'].min():.3f} | {100 * r['in_lane'].mean():.1f} % |"
-            )
+    for reflex, env_id, sensing in itertools.product(REFLEX_NAMES, ROOMS, ("grid", "ideal")):
+        r = episodes(env_id, sensing, args.episodes, reflex)
+        f = r["failures"]
+        rows.append(
+            f"| {env_id} | {reflex} | {sensing} | {fmt(f)} | {int(f.max())} "
+            f"| {int((f > 0).sum())}/{args.episodes} "
+            f"| {fmt(r['reward'])} | {fmt(r['steer'], 0)} | {int(r['collisions'].sum())} "
+            f"| {r['min_d'].min():.3f} | {100 * r['in_lane'].mean():.1f} % |"
+        )
     lines = [
         "# Reflex-only robot: 100-episode baseline",
         "",
@@ -82,11 +70,11 @@ def main() -> None:
         f"{time.perf_counter() - t0:.0f} s). Seeds 0..{args.episodes - 1}, 250 steps per episode, actions "
         "from `env.unwrapped.reflex` only; mean ± standard deviation over episodes.",
         "",
-        "| env | sensing | failures / episode | max | episodes with a failure | reward / episode "
+        "| env | reflex | sensing | failures / episode | max | episodes with a failure | reward / episode "
         "| steer [deg] / episode | collisions (total) | closest approach [m] | true distance in lane |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
         *rows,
-        f"| paper's simulator (section 4) | grid | {PAPER['failures']:.0f} | | | {PAPER['reward']} "
+        f"| paper's simulator (section 4) | paper's | grid | {PAPER['failures']:.0f} | | | {PAPER['reward']} "
         f"| {PAPER['steer']:.0f} | 0 | | |",
         "",
         "Closest approach: the smallest true distance from the robot's centre to any wall over all episodes "

@@ -564,7 +564,7 @@ class PaperReport:
                 "a",
                 variant_group("discrete", "average"),
                 "room",
-                "WallFollowing-v0",
+                "WallFollowing-v1",
                 "discrete average-reward, last training episode",
             ),
             (
@@ -572,7 +572,7 @@ class PaperReport:
                 "b",
                 variant_group("discrete", "discounted"),
                 "room",
-                "WallFollowing-v0",
+                "WallFollowing-v1",
                 "discrete discounted, last training episode",
             ),
             (
@@ -580,7 +580,7 @@ class PaperReport:
                 "",
                 "retrain-furnished",
                 "furnished",
-                "WallFollowingFurnished-v0",
+                "WallFollowingFurnished-v1",
                 "continuous discounted in the furnished room, last episode of re-training",
             ),
         ]

@@ -11,7 +11,7 @@ world or the paper's settings anywhere else:
    at the lane's centre (0.8 m) is printed. A unit's receptive field (radius k_r, note 1) covers every
    situation closer than k_r to its centre: where the whole lane lies inside k_r, one unit, and so one
    action, serves both edges of the lane.
-2. **A sweep of k_r** (everything else Table 1, continuous-action discounted CAQ, WallFollowing-v0,
+2. **A sweep of k_r** (everything else Table 1, continuous-action discounted CAQ, WallFollowing-v1,
    10,000 steps = 40 episodes, ``--seeds`` runs per value, through the same run code as the suites,
    :func:`benchmarks.runs.execute_run`): failures, reward and steer per episode over the first and
    last 5 training episodes, the units created, and the *reflex agreement* of the final map: the share
@@ -45,7 +45,7 @@ import numpy as np
 
 from benchmarks.runs import EpisodeRecorder, Phase, RunSpec, _make_callback_class, eval_seeds, execute_run
 
-ENV_ID = "WallFollowing-v0"
+ENV_ID = "WallFollowing-v1"
 TABLE1_RECEPTIVE_FIELD = 0.2  # k_r, Table 1
 RECEPTIVE_FIELDS = (0.05, 0.1, 0.2, 0.4)
 LANE_CENTRE = 0.8  # [m] halfway between r− = 0.5 m and r+ = 1.1 m

@@ -6,7 +6,7 @@
   the reflex-only robot (both rooms), the four learners (figures 3, 4, 5, 7, trajectories of figure 6),
   re-training in the furnished room after the room (figures 8 and 9) and learning the furnished room
   from scratch (the shaping effect).
-- ``baselines``: SB3's DQN (WallFollowingDiscrete-v0), PPO and SAC (WallFollowing-v0) with the shipped
+- ``baselines``: SB3's DQN (WallFollowingDiscrete-v1), PPO and SAC (WallFollowing-v1) with the shipped
   RL-Zoo settings against continuous discounted CAQ with Table 1, at 10,000 and 100,000 steps.
 - ``quick``: both of the above in miniature (fewer seeds and steps), through the same code.
 
@@ -39,9 +39,9 @@ from benchmarks.runs import ALGORITHMS, Phase, RunSpec, execute_run, zoo_hyperpa
 
 RESULTS_DIR = Path(__file__).resolve().parent / "results"
 
-ROOM = "WallFollowing-v0"
-ROOM_DISCRETE = "WallFollowingDiscrete-v0"
-FURNISHED = "WallFollowingFurnished-v0"
+ROOM = "WallFollowing-v1"
+ROOM_DISCRETE = "WallFollowingDiscrete-v1"
+FURNISHED = "WallFollowingFurnished-v1"
 
 #: The four learners of the paper (sections 3.1-3.3): (action_mode, reward_mode).
 VARIANTS = (

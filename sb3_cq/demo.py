@@ -3,7 +3,7 @@
 ``python -m sb3_cq.demo [--steps 10000] [--seed 0] [--output demo_output] [--tensorboard-log runs]``
 
 Trains :class:`sb3_cq.ContinuousActionQ` (continuous actions, discounted reward: section 3.2 of
-Millán, Posenato & Dedieu 2002, with Table 1's parameters) on ``WallFollowing-v0`` with a progress bar.
+Millán, Posenato & Dedieu 2002, with Table 1's parameters) on ``WallFollowing-v1`` with a progress bar.
 Every 5 episodes (of 250 steps) it prints the means of the paper's per-episode measures (section 4:
 failures, reward, steering, units created, plus collisions) beside those of the reflex-only robot on
 the same episode seeds: episode k of both starts from the same seed, so both robots start from the same
@@ -29,7 +29,7 @@ from sb3_cq.callbacks import EpisodeMetricsCallback, TrajectoryImageCallback
 
 __all__ = ["EpisodeSeeds", "main", "run_reflex"]
 
-ENV_ID = "WallFollowing-v0"
+ENV_ID = "WallFollowing-v1"
 INFO_KEYWORDS = ("failures", "collisions", "steer_total_deg")
 TABLE_EVERY = 5  # [episodes] between two table rows
 
@@ -140,7 +140,7 @@ class _TableCallback(BaseCallback):
 def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
         prog="python -m sb3_cq.demo",
-        description="Train continuous-action discounted CAQ on WallFollowing-v0 and compare it with the "
+        description="Train continuous-action discounted CAQ on WallFollowing-v1 and compare it with the "
         "reflex-only robot on the same seeds.",
     )
     parser.add_argument("--steps", type=int, default=10_000, help="training steps (default: 10000)")

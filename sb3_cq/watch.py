@@ -8,7 +8,7 @@ units along the path in the file's frames: each point of the path coloured by th
 
 The model may be ContinuousActionQ or an SB3 baseline: the algorithm is read from the model file (its
 policy's module) unless ``--algo`` is given, and the env from its action space (Box ->
-``WallFollowing-v0``, Discrete -> ``WallFollowingDiscrete-v0``) unless ``--env`` is given.
+``WallFollowing-v1``, Discrete -> ``WallFollowingDiscrete-v1``) unless ``--env`` is given.
 """
 
 from __future__ import annotations
@@ -76,7 +76,7 @@ def _default_env_id(model: Any) -> str:
     from gymnasium import spaces
 
     discrete = isinstance(model.action_space, spaces.Discrete)
-    return "WallFollowingDiscrete-v0" if discrete else "WallFollowing-v0"
+    return "WallFollowingDiscrete-v1" if discrete else "WallFollowing-v1"
 
 
 def record_episode(
@@ -173,7 +173,7 @@ def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
     )
     parser.add_argument("model", type=Path, help="a saved model (.zip)")
     parser.add_argument("--algo", choices=sorted(ALGORITHMS), help="algorithm (default: read from the model)")
-    parser.add_argument("--env", help="env id (default: WallFollowing-v0, or its Discrete twin)")
+    parser.add_argument("--env", help="env id (default: WallFollowing-v1, or its Discrete twin)")
     parser.add_argument(
         "--render",
         choices=("human", "rgb_array"),

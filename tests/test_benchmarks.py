@@ -219,11 +219,11 @@ def test_recorder_learned_needs_min_steps():
 
 def test_run_spec_validation():
     with pytest.raises(ValueError, match="unknown algorithm"):
-        RunSpec("a2c", "g", 0, (Phase("WallFollowing-v0", 10),))
+        RunSpec("a2c", "g", 0, (Phase("WallFollowing-v1", 10),))
     with pytest.raises(ValueError, match="no learning phase"):
         RunSpec("caq", "g", 0, ())
     with pytest.raises(ValueError, match="positive step budget"):
-        RunSpec("caq", "g", 0, (Phase("WallFollowing-v0", 0),))
+        RunSpec("caq", "g", 0, (Phase("WallFollowing-v1", 0),))
 
 
 @pytest.mark.parametrize("seed", [0, 1])
@@ -245,8 +245,8 @@ TIMING_KEYS = ("wall_time", "learn_seconds", "steps_per_second", "wall_to_learne
 def _tiny_specs():
     caq = (("action_mode", "continuous"), ("reward_mode", "discounted"))
     room, furnished = (
-        Phase("WallFollowing-v0", 500, name="room"),
-        Phase("WallFollowingFurnished-v0", 500, name="furnished"),
+        Phase("WallFollowing-v1", 500, name="room"),
+        Phase("WallFollowingFurnished-v1", 500, name="furnished"),
     )
     dqn = (("learning_starts", 100), ("policy_kwargs", "dict(net_arch=[16])"))
     return [
@@ -265,14 +265,14 @@ def _tiny_specs():
             "reflex",
             "reflex-furnished",
             0,
-            (Phase("WallFollowingFurnished-v0", 250, name="furnished"),),
+            (Phase("WallFollowingFurnished-v1", 250, name="furnished"),),
             eval_episodes=0,
         ),
         RunSpec(
             "dqn",
             "dqn",
             0,
-            (Phase("WallFollowingDiscrete-v0", 300, name="room"),),
+            (Phase("WallFollowingDiscrete-v1", 300, name="room"),),
             hyperparams=dqn,
             eval_episodes=1,
             budget="tiny",

@@ -1,4 +1,4 @@
-"""The learning check of issue 3 on WallFollowing-v0 (Table 1 defaults, continuous discounted, 10,000 steps).
+"""The learning check of issue 3 on WallFollowing-v1 (Table 1 defaults, continuous discounted, 10,000 steps).
 
 benchmarks/learning_check.py prints the same figures. The issue asks that CAQ's failures per episode over
 its last 5 episodes be below the reflex-only robot's, on 3 seeds. With this env's reflex (far better than

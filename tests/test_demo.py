@@ -111,7 +111,7 @@ def test_short_demo_in_process(tmp_path, capsys):
 def test_episode_seeds_give_both_robots_the_same_starts():
     import wallfollow  # noqa: F401
 
-    first, second = (EpisodeSeeds(gym.make("WallFollowing-v0"), seed=11) for _ in range(2))
+    first, second = (EpisodeSeeds(gym.make("WallFollowing-v1"), seed=11) for _ in range(2))
     obs_a, _ = first.reset()
     obs_b, _ = second.reset()
     np.testing.assert_array_equal(obs_a, obs_b)
@@ -123,11 +123,11 @@ def test_episode_seeds_give_both_robots_the_same_starts():
     obs_a, _ = first.reset()
     obs_b, _ = second.reset()
     np.testing.assert_array_equal(obs_a, obs_b)
-    fresh, _ = gym.make("WallFollowing-v0").reset(seed=12)
+    fresh, _ = gym.make("WallFollowing-v1").reset(seed=12)
     np.testing.assert_array_equal(obs_a, fresh)
     # An explicit seed restarts the sequence.
     again, _ = first.reset(seed=11)
-    start, _ = gym.make("WallFollowing-v0").reset(seed=11)
+    start, _ = gym.make("WallFollowing-v1").reset(seed=11)
     np.testing.assert_array_equal(again, start)
 
 

@@ -20,10 +20,10 @@ import textwrap
 
 N_STEPS = 350  # [steps] one episode of 250 and 100 steps into the second
 VARIANTS = [
-    ("continuous", "discounted", "WallFollowing-v0", 0.0),
-    ("continuous", "average", "WallFollowing-v0", 0.0),
-    ("discrete", "discounted", "WallFollowingDiscrete-v0", 0.2),
-    ("discrete", "average", "WallFollowingDiscrete-v0", 0.2),
+    ("continuous", "discounted", "WallFollowing-v1", 0.0),
+    ("continuous", "average", "WallFollowing-v1", 0.0),
+    ("discrete", "discounted", "WallFollowingDiscrete-v1", 0.2),
+    ("discrete", "average", "WallFollowingDiscrete-v1", 0.2),
 ]
 
 WORKER = textwrap.dedent(

@@ -12,7 +12,7 @@ import wallfollow
 from gymnasium.utils.env_checker import check_env as gym_check_env
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 from stable_baselines3.common.monitor import Monitor
-from wallfollow import ENV_IDS, WallFollowingEnv, WallFollowingReflex
+from wallfollow import ENV_IDS, PaperReflex, WallFollowingEnv
 
 IDS = list(ENV_IDS)
 INFO_TYPES = {
@@ -112,7 +112,7 @@ def test_same_seed_same_rollout_bit_for_bit(env_id):
 
 
 def test_reset_with_the_same_seed_replays_on_one_env():
-    env = gym.make("WallFollowing-v0")
+    env = gym.make("WallFollowing-v1")
     a = rollout(env, seed=5)
     rollout(env, seed=6)
     assert np.array_equal(a, rollout(env, seed=5))
@@ -138,7 +138,7 @@ def test_pickle_round_trip_continues_identically(env_id):
 
 @pytest.mark.parametrize("sensing", ["grid", "ideal"])
 def test_ideal_and_grid_sensing(sensing):
-    env = gym.make("WallFollowing-v0", sensing=sensing)
+    env = gym.make("WallFollowing-v1", sensing=sensing)
     obs, info = env.reset(seed=0)
     assert env.observation_space.contains(obs)
     # ideal sensing is exact: dist_i = 1/d_i - 1 gives the perceived r equal to the true distance
@@ -209,7 +209,7 @@ def test_bad_constructor_arguments_raise(kwargs, message):
         WallFollowingEnv(**kwargs)
 
 
-@pytest.mark.parametrize("env_id", ["WallFollowing-v0", "WallFollowingFurnishedDiscrete-v0"])
+@pytest.mark.parametrize("env_id", ["WallFollowing-v1", "WallFollowingFurnishedDiscrete-v1"])
 def test_rgb_array_render_and_draw(env_id):
     env = gym.make(env_id, render_mode="rgb_array")
     _, info = env.reset(seed=0)
@@ -232,7 +232,7 @@ def test_rgb_array_render_and_draw(env_id):
 def test_reflex_is_exposed_and_rebuildable():
     for env_id in IDS:
         reflex = gym.make(env_id).unwrapped.reflex
-        assert isinstance(reflex, WallFollowingReflex)
+        assert isinstance(reflex, PaperReflex)
         assert type(reflex)(**reflex.get_params()) == reflex
         assert pickle.loads(pickle.dumps(reflex)) == reflex
 
@@ -251,13 +251,13 @@ def test_import_does_not_load_pygame():
     import subprocess
     import sys
 
-    code = "import sys, gymnasium as gym, wallfollow; gym.make('WallFollowing-v0').reset(seed=0); "
+    code = "import sys, gymnasium as gym, wallfollow; gym.make('WallFollowing-v1').reset(seed=0); "
     code += "raise SystemExit(1 if 'pygame' in sys.modules else 0)"
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
 
 
 def test_reset_from_a_given_pose():
-    env = gym.make("WallFollowing-v0")
+    env = gym.make("WallFollowing-v1")
     _, info = env.reset(seed=0, options={"pose": (1.0, 3.0, 1.5)})
     assert info["pose"] == (1.0, 3.0, 1.5)
     assert info["true_distance"] == pytest.approx(1.0)
@@ -279,7 +279,7 @@ def test_same_seed_same_rollout_in_another_process():
 
     code = (
         "import hashlib, numpy as np, gymnasium as gym, wallfollow\n"
-        "env = gym.make('WallFollowingFurnished-v0')\n"
+        "env = gym.make('WallFollowingFurnished-v1')\n"
         "obs, info = env.reset(seed=123)\n"
         "h = hashlib.sha256(obs.tobytes())\n"
         "for _ in range(300):\n"
@@ -288,7 +288,7 @@ def test_same_seed_same_rollout_in_another_process():
         "    if tr: obs, info = env.reset()\n"
         "print(h.hexdigest())\n"
     )
-    env = gym.make("WallFollowingFurnished-v0")
+    env = gym.make("WallFollowingFurnished-v1")
     obs, info = env.reset(seed=123)
     h = hashlib.sha256(obs.tobytes())
     for _ in range(300):

@@ -18,7 +18,7 @@ def run(*args: str, cwd: Path) -> str:
 
 
 def test_reflex_demo_prints_metrics_and_writes_a_picture(tmp_path):
-    out = run("-m", "wallfollow.demo", "--episodes", "2", "--env", "WallFollowingFurnished-v0", cwd=tmp_path)
+    out = run("-m", "wallfollow.demo", "--episodes", "2", "--env", "WallFollowingFurnished-v1", cwd=tmp_path)
     lines = out.splitlines()
     assert "reflex-only" in lines[0]
     rows = [line.split() for line in lines[2:4]]
@@ -49,4 +49,4 @@ def test_reflex_baseline_benchmark_runs(tmp_path):
         str(ROOT / "benchmarks" / "reflex_baseline.py"), "--episodes", "2", "--out", str(target), cwd=tmp_path
     )
     assert target.read_text() == out.rstrip("\n") + "\n"
-    assert out.count("| WallFollowing") == 4
+    assert out.count("| WallFollowing") == 8  # 2 reflexes x 2 rooms x 2 sensing modes

@@ -1,4 +1,4 @@
-"""The built-in reflexes: action types, the two behaviours, and reflex-only episodes in both rooms."""
+"""The built-in reflexes ("safe", "paper"): action types, behaviours, reflex-only episodes in both rooms."""
 
 from __future__ import annotations
 
@@ -7,7 +7,8 @@ import pickle
 import gymnasium as gym
 import numpy as np
 import pytest
-from wallfollow import WallFollowingReflex
+from wallfollow import PaperReflex, WallFollowingReflex
+from wallfollow.reflex import PAPER_DISTANCES
 
 
 def observation(default: float = 2.4, **sectors: float) -> np.ndarray:
@@ -104,16 +105,71 @@ def test_bad_observation_shapes(shape):
         LEFT(np.zeros(shape))
 
 
+PAPER = PaperReflex(continuous=False)
+
+
+@pytest.mark.parametrize(
+    "sectors,index,why",
+    [
+        ({"s4": 0.8}, 2, "in the lane: straight"),
+        ({"s4": 0.8, "s0": 0.8}, 4, "avoid-obstacle: a wall ahead, turn hard right"),
+        ({"s4": 0.8, "s15": 0.8}, 4, "avoid-obstacle: ahead on the right counts as ahead"),
+        ({"s4": 0.55}, 3, "too close to the left wall: 15° right"),
+        ({"s12": 0.55}, 1, "too close on the right: 15° left"),
+        ({"s8": 0.55}, 3, "too close behind: 15° away from the followed side"),
+        ({"s4": 1.05}, 1, "too far (r > far): 15° towards the followed side"),
+        ({"s4": 1.05, "s6": 1.02}, 1, "far whatever the heading"),
+    ],
+)
+def test_paper_reflex_rules(sectors, index, why):
+    assert PAPER(observation(**sectors)) == index, why
+
+
+@pytest.mark.parametrize("sectors", [{"s4": 0.8, "s0": 0.8}, {"s4": 0.55}, {"s12": 0.55}, {"s4": 1.05}])
+def test_paper_reflex_right_wall_is_the_mirror_image(sectors):
+    right = PaperReflex(continuous=False, follow_side="right")
+    mirrored = {f"s{(16 - int(k[1:])) % 16}": v for k, v in sectors.items()}
+    assert right(observation(**mirrored)) == 4 - PAPER(observation(**sectors))
+
+
+def test_paper_reflex_rebuilds_pickles_and_batches():
+    reflex = PaperReflex(continuous=True, near_distance=0.6)
+    assert PaperReflex(**reflex.get_params()) == reflex
+    assert pickle.loads(pickle.dumps(reflex)) == reflex
+    assert reflex != PaperReflex(continuous=True) and reflex != WallFollowingReflex(continuous=True)
+    obs = np.stack([observation(s4=0.8), observation(s4=0.55), observation(s12=0.55)])
+    assert reflex(obs)[:, 0].tolist() == [0.0, 0.5, -0.5]
+    with pytest.raises(ValueError, match="near_distance < far_distance"):
+        PaperReflex(near_distance=1.0, far_distance=0.9)
+    with pytest.raises(ValueError, match="avoid_distance"):
+        PaperReflex(avoid_distance=float("nan"))
+
+
+def test_paper_reflex_defaults_are_the_recorded_calibration():
+    # benchmarks/reflex_calibration.py chose them; its results file names the same choice
+    from pathlib import Path
+
+    assert (PAPER.avoid_distance, PAPER.near_distance, PAPER.far_distance) == PAPER_DISTANCES
+    text = (Path(__file__).parent.parent / "benchmarks" / "results" / "reflex_calibration.md").read_text()
+    avoid, near, far = PAPER_DISTANCES
+    assert f"avoid / near / far = {avoid} / {near} / {far} m** (matches the shipped default)" in text
+
+
 # Reflex-only episodes (seeds 0..29, 250 steps): no collision ever; failures within a range that the
-# 100-episode benchmark (benchmarks/reflex_baseline.py) brackets with room to spare.
+# 100-episode benchmark (benchmarks/reflex_baseline.py) brackets with room to spare. The v1 ids run the
+# "paper" reflex (7.6 ± 2.8 failures in the room, heavy-tailed 26.6 ± 37 in the furnished room), the
+# v0 ids the "safe" one.
 EPISODE_RANGES = {
+    "WallFollowing-v1": (4.0, 10.0),
+    "WallFollowingDiscrete-v1": (4.0, 10.0),
+    "WallFollowingFurnished-v1": (5.0, 60.0),
+    "WallFollowingFurnishedDiscrete-v1": (5.0, 60.0),
     "WallFollowing-v0": (0.05, 3.0),
-    "WallFollowingDiscrete-v0": (0.05, 3.0),
-    "WallFollowingFurnished-v0": (1.0, 25.0),
     "WallFollowingFurnishedDiscrete-v0": (1.0, 25.0),
 }
 
 
+@pytest.mark.filterwarnings("ignore:.*is out of date")
 @pytest.mark.parametrize("env_id", list(EPISODE_RANGES))
 def test_reflex_only_episodes_follow_the_walls_safely(env_id):
     env = gym.make(env_id)
@@ -133,8 +189,12 @@ def test_the_envs_reflex_sits_in_its_lane():
     from wallfollow import WallFollowingEnv
 
     # the paper's lane: exactly the defaults
-    assert WallFollowingEnv(sensing="ideal").reflex == WallFollowingReflex(continuous=True)
-    wide = WallFollowingEnv(sensing="ideal", r_minus=0.4, r_plus=1.6, continuous=False).reflex
+    assert WallFollowingEnv(sensing="ideal").reflex == PaperReflex(continuous=True)
+    assert WallFollowingEnv(sensing="ideal", reflex="safe").reflex == WallFollowingReflex(continuous=True)
+    paper = WallFollowingEnv(sensing="ideal", r_minus=0.4, r_plus=1.6).reflex.get_params()
+    assert paper["near_distance"] == pytest.approx(0.4 + 1.2 * (0.58 - 0.5) / 0.6)
+    assert paper["far_distance"] == pytest.approx(0.4 + 1.2 * (1.0 - 0.5) / 0.6)
+    wide = WallFollowingEnv(sensing="ideal", r_minus=0.4, r_plus=1.6, continuous=False, reflex="safe").reflex
     p = wide.get_params()
     assert (
         0.4 < p["hard_near_distance"] < p["near_distance"] < p["far_distance"] < p["hard_far_distance"] < 1.6
@@ -146,7 +206,7 @@ def test_the_envs_reflex_sits_in_its_lane():
 @pytest.mark.parametrize("follow_side,sign", [("left", -1.0), ("right", 1.0)])
 def test_the_reflex_robot_runs_clockwise_with_the_wall_on_its_left(follow_side, sign):
     # the paper's robot runs clockwise around the room (its figure 6): the wall on its left
-    env = gym.make("WallFollowing-v0", follow_side=follow_side)
+    env = gym.make("WallFollowing-v1", follow_side=follow_side)
     _, info = env.reset(seed=0)
     centre = np.array([4.0, 3.0])  # [m] inside the room's free middle
     angles = [np.arctan2(*(np.array(info["pose"][:2]) - centre)[::-1])]

@@ -18,10 +18,10 @@ from sb3_cq import ContinuousActionQ
 TOTAL = 400  # [steps]
 FAULT_AT = 260  # [steps] just after the first episode ended (250), so an episode is in progress
 VARIANTS = [
-    ("continuous", "discounted", "WallFollowing-v0"),
-    ("continuous", "average", "WallFollowing-v0"),
-    ("discrete", "discounted", "WallFollowingDiscrete-v0"),
-    ("discrete", "average", "WallFollowingDiscrete-v0"),
+    ("continuous", "discounted", "WallFollowing-v1"),
+    ("continuous", "average", "WallFollowing-v1"),
+    ("discrete", "discounted", "WallFollowingDiscrete-v1"),
+    ("discrete", "average", "WallFollowingDiscrete-v1"),
 ]
 IDS = [f"{a}-{r}" for a, r, _ in VARIANTS]
 
@@ -157,7 +157,7 @@ class NaNAt(gym.Wrapper):
 
 
 def test_bad_observation_from_env_is_refused_and_the_map_stays_clean(tmp_path):
-    env = NaNAt(gym.make("WallFollowing-v0"), at_step=100)
+    env = NaNAt(gym.make("WallFollowing-v1"), at_step=100)
     model = ContinuousActionQ("ITPMPolicy", env, seed=3)
     with pytest.raises(ValueError, match=r"NaN|finite"):
         model.learn(TOTAL)

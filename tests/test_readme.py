@@ -150,7 +150,7 @@ def _model_for_watch(tmp_path: Path, args: list[str]) -> None:
     model_path = tmp_path / args[0]
     if not model_path.exists():
         model_path.parent.mkdir(parents=True, exist_ok=True)
-        model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v0", seed=0)
+        model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", seed=0)
         model.learn(300)
         model.save(model_path)
 

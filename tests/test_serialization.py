@@ -560,7 +560,7 @@ def model_file(tmp_path_factory):
 
     from sb3_cq import ContinuousActionQ
 
-    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v0", seed=0).learn(300)
+    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", seed=0).learn(300)
     path = tmp_path_factory.mktemp("model") / "caq.zip"
     model.save(path)
     return model, path
@@ -572,7 +572,7 @@ def _global_rng_states():
     return random.getstate(), np.random.get_state()[1].tolist(), th.get_rng_state().tolist()
 
 
-def _fresh_env(env_id="WallFollowing-v0"):
+def _fresh_env(env_id="WallFollowing-v1"):
     env = gym.make(env_id)
     env.reset(seed=11)
     return env, json.dumps(env.unwrapped.np_random.bit_generator.state)
@@ -595,7 +595,7 @@ def test_model_file_is_plain_data_and_round_trips(model_file, tmp_path):
     assert loaded.lr_schedule(0.3) == model.lr_schedule(0.3)
     assert "Stable-Baselines3" in read_model_file(path).system_info
     # SB3's own generic tools read it without unpickling anything
-    fresh = ContinuousActionQ("ITPMPolicy", "WallFollowing-v0", seed=1)
+    fresh = ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", seed=1)
     fresh.set_parameters(str(path))
     np.testing.assert_array_equal(fresh.predict(obs)[0], model.predict(obs)[0])
 
@@ -652,7 +652,7 @@ def test_bad_model_file_raises_and_changes_nothing(model_file, tmp_path, case):
     _, path = model_file
     cases, marker = _damaged_copies(path, tmp_path)
     bad, error, message = cases[case]
-    env, env_rng = _fresh_env("WallFollowingDiscrete-v0" if case == "wrong env" else "WallFollowing-v0")
+    env, env_rng = _fresh_env("WallFollowingDiscrete-v1" if case == "wrong env" else "WallFollowing-v1")
     before = (bad.read_bytes(), _global_rng_states())
     with pytest.raises(error, match=message):
         ContinuousActionQ.load(bad, env=env)
@@ -682,7 +682,7 @@ def test_model_with_a_lambda_schedule_needs_the_opt_in_or_custom_objects(tmp_pat
 
     from sb3_cq import ContinuousActionQ
 
-    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v0", learning_rate=lambda p: 0.1 * p, seed=0)
+    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", learning_rate=lambda p: 0.1 * p, seed=0)
     model.learn(50)
     with pytest.warns(UserWarning, match="pickled entry"):
         model.save(tmp_path / "lambda")
@@ -717,7 +717,7 @@ def test_checkpoint_callback_writes_safe_files(tmp_path):
 
     from sb3_cq import ContinuousActionQ
 
-    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v0", seed=0)
+    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", seed=0)
     model.learn(200, callback=CheckpointCallback(100, str(tmp_path), name_prefix="caq"))
     files = sorted(tmp_path.glob("caq_*_steps.zip"))
     assert [f.name for f in files] == ["caq_100_steps.zip", "caq_200_steps.zip"]
@@ -753,7 +753,7 @@ def test_load_with_several_envs_is_refused(model_file):
 
     _, path = model_file
     with pytest.raises(ValueError, match="n_envs=2"):
-        ContinuousActionQ.load(path, env=make_vec_env("WallFollowing-v0", n_envs=2))
+        ContinuousActionQ.load(path, env=make_vec_env("WallFollowing-v1", n_envs=2))
 
 
 def test_object_whose_class_changed_its_parameters_is_refused_with_advice():

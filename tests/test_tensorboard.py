@@ -53,10 +53,10 @@ def _run_dirs(root: Path) -> dict[str, Path]:
 
 @pytest.fixture(scope="module")
 def zoo_runs(tmp_path_factory) -> tuple[Path, dict[str, Path]]:
-    """CAQ on WallFollowing-v0 and DQN on WallFollowingDiscrete-v0 by the zoo, both with ``-tb root``."""
+    """CAQ on WallFollowing-v1 and DQN on WallFollowingDiscrete-v1 by the zoo, both with ``-tb root``."""
     tmp = tmp_path_factory.mktemp("zoo_tb")
     root = tmp / "runs"
-    for algo, env_id in (("caq", "WallFollowing-v0"), ("dqn", "WallFollowingDiscrete-v0")):
+    for algo, env_id in (("caq", "WallFollowing-v1"), ("dqn", "WallFollowingDiscrete-v1")):
         main(
             [
                 *("train", "--algo", algo, "--env", env_id, "-n", "600", "--seed", "1", "--eval-freq", "-1"),
@@ -70,15 +70,15 @@ def test_caq_and_baseline_land_under_one_log_dir(zoo_runs):
     _root, runs = zoo_runs
     assert len(runs) == 2, runs
     envs = sorted(name.split("/")[0] for name in runs)
-    assert envs == ["WallFollowing-v0", "WallFollowingDiscrete-v0"]
-    assert any(name.startswith("WallFollowingDiscrete-v0/DQN") for name in runs)
+    assert envs == ["WallFollowing-v1", "WallFollowingDiscrete-v1"]
+    assert any(name.startswith("WallFollowingDiscrete-v1/DQN") for name in runs)
 
 
 @pytest.mark.parametrize("algo", ["caq", "dqn"])
 def test_scalars_text_and_images_exist(zoo_runs, algo):
     _, runs = zoo_runs
     run = next(
-        path for name, path in runs.items() if (name.split("/")[0] == "WallFollowing-v0") == (algo == "caq")
+        path for name, path in runs.items() if (name.split("/")[0] == "WallFollowing-v1") == (algo == "caq")
     )
     events = _events(run)
     tags = events.Tags()
@@ -110,7 +110,7 @@ def test_scalars_text_and_images_exist(zoo_runs, algo):
 
 @pytest.mark.parametrize("algo", ["caq", "dqn"])
 def test_callbacks_from_python(tmp_path, algo):
-    env_id = "WallFollowing-v0" if algo == "caq" else "WallFollowingDiscrete-v0"
+    env_id = "WallFollowing-v1" if algo == "caq" else "WallFollowingDiscrete-v1"
     import wallfollow  # noqa: F401
 
     env = Monitor(gym.make(env_id), info_keywords=("failures", "collisions", "steer_total_deg"))
@@ -186,7 +186,7 @@ def test_picture_freq_must_be_a_positive_int(bad):
 def test_env_index_beyond_the_vecenv_is_named(tmp_path):
     import wallfollow  # noqa: F401
 
-    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v0", seed=0)
+    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", seed=0)
     with pytest.raises(ValueError, match="env_index=3 but the training VecEnv has 1 env"):
         model.learn(10, callback=TrajectoryImageCallback(env_index=3))
 
@@ -194,7 +194,7 @@ def test_env_index_beyond_the_vecenv_is_named(tmp_path):
 def test_without_tensorboard_the_callbacks_warn_and_keep_records():
     import wallfollow  # noqa: F401
 
-    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v0", seed=0)
+    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", seed=0)
     metrics, pictures = EpisodeMetricsCallback(), TrajectoryImageCallback(picture_freq=1)
     with pytest.warns(UserWarning, match="no TensorBoard output"):
         model.learn(250, callback=[metrics, pictures])
@@ -207,7 +207,7 @@ def test_hyperparameters_are_plain_values():
 
     from sb3_cq.callbacks import hyperparameters
 
-    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v0", learning_rate=lambda p: 0.05 * p)
+    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", learning_rate=lambda p: 0.05 * p)
     params = hyperparameters(model)
     assert params["algo"] == "ContinuousActionQ"
     assert params["learning_rate"] == pytest.approx(0.05)  # a schedule: its value at the start

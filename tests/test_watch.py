@@ -16,10 +16,10 @@ def models(tmp_path_factory):
     import wallfollow  # noqa: F401
 
     folder = tmp_path_factory.mktemp("models")
-    caq = ContinuousActionQ("ITPMPolicy", "WallFollowing-v0", seed=0)
+    caq = ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", seed=0)
     caq.learn(300)
     caq.save(folder / "caq.zip")
-    dqn = DQN("MlpPolicy", "WallFollowingDiscrete-v0", seed=0, learning_starts=1000)
+    dqn = DQN("MlpPolicy", "WallFollowingDiscrete-v1", seed=0, learning_starts=1000)
     dqn.save(folder / "dqn.zip")
     return folder
 
@@ -37,7 +37,7 @@ def test_writes_one_episode(models, tmp_path, capsys, suffix, units):
     args = [str(models / "caq.zip"), "--output", str(output), "--steps", "12", "--seed", "2"]
     assert main([*args, "--units"] if units else args) == output
     out = capsys.readouterr().out
-    assert "caq on WallFollowing-v0, seed 2: 12 steps" in out and f"wrote {output}" in out
+    assert "caq on WallFollowing-v1, seed 2: 12 steps" in out and f"wrote {output}" in out
     if suffix == ".png":  # a strip of 8 frames in two rows
         strip = iio.imread(output)
         assert strip.ndim == 3 and strip.shape[1] > 2 * strip.shape[0]
@@ -58,10 +58,10 @@ def test_headless_default_is_a_gif_named_after_the_model(models, tmp_path, monke
 
 def test_the_env_follows_the_action_space(models, tmp_path, capsys):
     main([str(models / "dqn.zip"), "--output", str(tmp_path / "d.png"), "--steps", "3"])
-    assert "dqn on WallFollowingDiscrete-v0" in capsys.readouterr().out
-    furnished = ["--env", "WallFollowingFurnishedDiscrete-v0"]
+    assert "dqn on WallFollowingDiscrete-v1" in capsys.readouterr().out
+    furnished = ["--env", "WallFollowingFurnishedDiscrete-v1"]
     main([str(models / "dqn.zip"), "--output", str(tmp_path / "f.png"), "--steps", "3", *furnished])
-    assert "dqn on WallFollowingFurnishedDiscrete-v0" in capsys.readouterr().out
+    assert "dqn on WallFollowingFurnishedDiscrete-v1" in capsys.readouterr().out
 
 
 def test_units_need_a_map(models, tmp_path):

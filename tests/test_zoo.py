@@ -33,16 +33,16 @@ ZOO_KEYS = {
     "policy",
 }
 OUR_IDS = (
-    "WallFollowing-v0",
-    "WallFollowingDiscrete-v0",
-    "WallFollowingFurnished-v0",
-    "WallFollowingFurnishedDiscrete-v0",
+    "WallFollowing-v1",
+    "WallFollowingDiscrete-v1",
+    "WallFollowingFurnished-v1",
+    "WallFollowingFurnishedDiscrete-v1",
 )
 SHIPPED = {
     "caq": OUR_IDS,
-    "dqn": ("WallFollowingDiscrete-v0", "WallFollowingFurnishedDiscrete-v0"),
-    "ppo": ("WallFollowing-v0", "WallFollowingFurnished-v0"),
-    "sac": ("WallFollowing-v0", "WallFollowingFurnished-v0"),
+    "dqn": ("WallFollowingDiscrete-v1", "WallFollowingFurnishedDiscrete-v1"),
+    "ppo": ("WallFollowing-v1", "WallFollowingFurnished-v1"),
+    "sac": ("WallFollowing-v1", "WallFollowingFurnished-v1"),
 }
 
 
@@ -113,7 +113,7 @@ def test_caq_yaml_is_table_1():
         for name, value in table_1.items():
             assert hyperparams[name] == value, (env_id, name)
             assert defaults[name].default == value, name
-    assert _load_yaml("caq")["WallFollowing-v0"]["n_timesteps"] == 10_000
+    assert _load_yaml("caq")["WallFollowing-v1"]["n_timesteps"] == 10_000
 
 
 # ---------------------------------------------------------------------------------------------------------
@@ -138,15 +138,15 @@ def test_register_is_idempotent_and_complete():
 @pytest.mark.parametrize(
     ("args", "expected"),
     [
-        (["--algo", "caq", "--env", "WallFollowing-v0"], HYPERPARAMS_DIR / "caq.yml"),
-        (["--algo=dqn", "--env=WallFollowingDiscrete-v0"], HYPERPARAMS_DIR / "dqn.yml"),
-        (["--env", "WallFollowingFurnished-v0", "--algo", "sac", "-n", "5"], HYPERPARAMS_DIR / "sac.yml"),
-        (["--env", "WallFollowing-v0"], HYPERPARAMS_DIR / "ppo.yml"),  # the zoo's default algo is ppo
+        (["--algo", "caq", "--env", "WallFollowing-v1"], HYPERPARAMS_DIR / "caq.yml"),
+        (["--algo=dqn", "--env=WallFollowingDiscrete-v1"], HYPERPARAMS_DIR / "dqn.yml"),
+        (["--env", "WallFollowingFurnished-v1", "--algo", "sac", "-n", "5"], HYPERPARAMS_DIR / "sac.yml"),
+        (["--env", "WallFollowing-v1"], HYPERPARAMS_DIR / "ppo.yml"),  # the zoo's default algo is ppo
         (["--algo", "ppo", "--env", "CartPole-v1"], None),  # not ours: the zoo's own file
-        (["--algo", "td3", "--env", "WallFollowing-v0"], None),  # no td3.yml shipped
-        (["--algo", "dqn", "--env", "WallFollowing-v0"], None),  # dqn.yml has no Box-action entry
-        (["--algo", "caq", "--env", "WallFollowing-v0", "-conf", "mine.yml"], "mine.yml"),
-        (["--algo", "caq", "--env", "WallFollowing-v0", "--conf-file", "mine.yml"], "mine.yml"),
+        (["--algo", "td3", "--env", "WallFollowing-v1"], None),  # no td3.yml shipped
+        (["--algo", "dqn", "--env", "WallFollowing-v1"], None),  # dqn.yml has no Box-action entry
+        (["--algo", "caq", "--env", "WallFollowing-v1", "-conf", "mine.yml"], "mine.yml"),
+        (["--algo", "caq", "--env", "WallFollowing-v1", "--conf-file", "mine.yml"], "mine.yml"),
     ],
 )
 def test_default_config(args, expected):
@@ -160,9 +160,9 @@ def test_default_config(args, expected):
 
 
 def test_config_for():
-    assert config_for("caq", "WallFollowing-v0") == HYPERPARAMS_DIR / "caq.yml"
+    assert config_for("caq", "WallFollowing-v1") == HYPERPARAMS_DIR / "caq.yml"
     assert config_for("caq", "CartPole-v1") is None
-    assert config_for("nope", "WallFollowing-v0") is None
+    assert config_for("nope", "WallFollowing-v1") is None
 
 
 @pytest.mark.parametrize(
@@ -260,7 +260,7 @@ def _monitor_rows(run: Path) -> list[dict[str, str]]:
 
 
 @pytest.mark.parametrize(
-    ("algo", "env_id"), [("caq", "WallFollowing-v0"), ("dqn", "WallFollowingDiscrete-v0")]
+    ("algo", "env_id"), [("caq", "WallFollowing-v1"), ("dqn", "WallFollowingDiscrete-v1")]
 )
 def test_train_writes_the_zoo_logs_folder_and_enjoy_loads_it(tmp_path, monkeypatch, capsys, algo, env_id):
     monkeypatch.chdir(tmp_path)
@@ -326,26 +326,26 @@ def test_the_four_variants_are_selected_by_params(tmp_path, monkeypatch, action_
     run = _train(
         tmp_path,
         "caq",
-        "WallFollowing-v0",
+        "WallFollowing-v1",
         "-params",
         f"action_mode:'{action_mode}'",
         f"reward_mode:'{reward_mode}'",
         "trace_decay:0.5",
     )
-    config = yaml.load((run / "WallFollowing-v0" / "config.yml").read_text(), Loader=yaml.UnsafeLoader)
+    config = yaml.load((run / "WallFollowing-v1" / "config.yml").read_text(), Loader=yaml.UnsafeLoader)
     assert (config["action_mode"], config["reward_mode"], config["trace_decay"]) == (
         action_mode,
         reward_mode,
         0.5,
     )
-    model = _algo_class("caq").load(run / "WallFollowing-v0.zip")
+    model = _algo_class("caq").load(run / "WallFollowing-v1.zip")
     assert (model.action_mode, model.reward_mode, model.trace_decay) == (action_mode, reward_mode, 0.5)
 
 
 def test_gym_packages_flag_still_works(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    run = _train(tmp_path, "caq", "WallFollowing-v0", "--gym-packages", "wallfollow", "-P")
-    assert (run / "WallFollowing-v0.zip").is_file()
+    run = _train(tmp_path, "caq", "WallFollowing-v1", "--gym-packages", "wallfollow", "-P")
+    assert (run / "WallFollowing-v1.zip").is_file()
 
 
 def test_optimize_runs_two_trials(tmp_path, monkeypatch):
@@ -356,7 +356,7 @@ def test_optimize_runs_two_trials(tmp_path, monkeypatch):
             "--algo",
             "caq",
             "--env",
-            "WallFollowing-v0",
+            "WallFollowing-v1",
             "-optimize",
             "--n-trials",
             "2",
@@ -377,7 +377,7 @@ def test_optimize_runs_two_trials(tmp_path, monkeypatch):
             str(tmp_path / "logs"),
         ]
     )
-    reports = list((tmp_path / "logs" / "caq").glob("report_WallFollowing-v0_2-trials-300-random-none_*.csv"))
+    reports = list((tmp_path / "logs" / "caq").glob("report_WallFollowing-v1_2-trials-300-random-none_*.csv"))
     assert len(reports) == 1
     with open(reports[0]) as file:
         trials = list(csv.DictReader(file))
@@ -398,10 +398,10 @@ def test_the_glue_imports_wallfollow_only_when_it_runs():
 
 def test_an_explicit_conf_file_replaces_ours(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    mine = _load_yaml("caq")["WallFollowing-v0"]
+    mine = _load_yaml("caq")["WallFollowing-v1"]
     mine.update(receptive_field=0.3, callback=None)
-    (tmp_path / "mine.yml").write_text(yaml.safe_dump({"WallFollowing-v0": mine}))
-    run = _train(tmp_path, "caq", "WallFollowing-v0", "-conf", "mine.yml")
-    config = yaml.load((run / "WallFollowing-v0" / "config.yml").read_text(), Loader=yaml.UnsafeLoader)
+    (tmp_path / "mine.yml").write_text(yaml.safe_dump({"WallFollowing-v1": mine}))
+    run = _train(tmp_path, "caq", "WallFollowing-v1", "-conf", "mine.yml")
+    config = yaml.load((run / "WallFollowing-v1" / "config.yml").read_text(), Loader=yaml.UnsafeLoader)
     assert config["receptive_field"] == 0.3
-    assert _algo_class("caq").load(run / "WallFollowing-v0.zip").receptive_field == 0.3
+    assert _algo_class("caq").load(run / "WallFollowing-v1.zip").receptive_field == 0.3

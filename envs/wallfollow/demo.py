@@ -50,7 +50,7 @@ def run_episode(env: gym.Env, seed: int) -> tuple[dict, np.ndarray, np.ndarray]:
 
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description="Run the reflex-only wall-following robot, draw its paths.")
-    parser.add_argument("--env", default="WallFollowing-v0", choices=sorted(wallfollow.ENV_IDS))
+    parser.add_argument("--env", default="WallFollowing-v1", choices=sorted(wallfollow.ENV_IDS))
     parser.add_argument("--episodes", type=int, default=3)
     parser.add_argument("--seed", type=int, default=0, help="seed of the first episode (then +1, +2, ...)")
     parser.add_argument("--out", type=Path, default=DEFAULT_OUT, help="PNG file to write")

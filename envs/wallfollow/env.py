@@ -11,7 +11,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from wallfollow.reflex import ACTIONS_DEG, WallFollowingReflex, reflex_index
+from wallfollow.reflex import ACTIONS_DEG, REFLEXES
 from wallfollow.task import (
     LANE_REWARD,
     OUT_OF_LANE_REWARD,
@@ -89,8 +89,21 @@ class WallFollowingEnv(gym.Env):
     the same observation again, and the same failing action). Backing up returns the robot inside only
     if it was inside before the move; from a situation already out of the lane (which the grid can
     show after a back-off, as it integrates new readings) the robot moves on and each such step is a
-    failure, so that the reflexes bring it back instead of failing at one spot for ever. A move that
-    would make the body overlap
+    failure, so that the reflexes bring it back instead of failing at one spot for ever.
+
+    **Recovery** (``reflex_recovery=True``, the default): the paper's robot, after a failure, "invokes
+    the reflexes", so the step after a failure executes the reflex's action for the observation the
+    failure returned (``info["reflex_action"]``), whatever the agent sent (the agent's action is still
+    checked; ``info["recovery"]`` is True on that step and ``steer_deg`` is what was executed). The
+    recovery is the robot's, not the learner's, for two reasons: every algorithm (CAQ, DQN, SAC, a
+    scripted controller) then meets the same robot; and a stock deployment loop
+    (``action, _ = model.predict(obs); env.step(action)``, or SB3's ``evaluate_policy``) gets exactly
+    what ``ContinuousActionQ.learn()`` does at a failure (section 2.3, step 4: the reflexes compute the
+    next action) with no failure flag passed by hand, which an observation alone cannot carry (after
+    the back-off the robot is inside the lane again). ``reflex_recovery=False`` (the ``-v0`` ids) lets
+    the agent act after a failure too.
+
+    A move that would make the body overlap
     an obstacle stops at contact, fires the tactile sensor facing it (``env.tactile``, 20 switches of
     18°), marks the contact in the grid, and counts as a collision.
 
@@ -120,7 +133,8 @@ class WallFollowingEnv(gym.Env):
 
     ## Info
 
-    At every step: ``failure`` (bool), ``collision`` (bool), ``steer_deg`` (float, the commanded steering
+    At every step: ``failure`` (bool), ``collision`` (bool), ``recovery`` (bool: the reflex acted
+    instead of the agent, see above), ``steer_deg`` (float, the commanded steering
     [deg]), ``distance`` (perceived r [m]) and ``true_distance`` (the geometric distance from the centre to
     the nearest obstacle [m]) of the situation the action led to, ``reflex_action`` (the reflex's action
     for the returned observation), the episode totals ``failures`` (int), ``collisions`` (int),
@@ -158,12 +172,23 @@ class WallFollowingEnv(gym.Env):
     :param grid_cell: grid cell side [m] (paper: 0.15)
     :param warmup_scans: scans integrated standing still at reset, so the first grid is not empty
     :param start_margin: start at least this far inside the lane's edges [m]
+    :param reflex: the built-in reflex (``env.reflex``, which learners start from and recovery uses):
+        ``"paper"`` (:class:`wallfollow.reflex.PaperReflex`, four rules calibrated to the paper's
+        starting statistics: 7.6 failures and 1,572° per episode in the room over 100 episodes) or ``"safe"``
+        (:class:`wallfollow.reflex.WallFollowingReflex`, about 0.1 failures and 2,900° per episode)
+    :param reflex_recovery: after a failure, execute the reflex's action instead of the agent's (see
+        Failures); the paper's robot does
     :param render_mode: None, ``"rgb_array"`` (top view, H × W × 3 uint8) or ``"human"`` (a window);
         both need the ``render`` extra (pygame)
 
     ## Version History
 
-    * v0: initial version.
+    * v1: the paper's regime: ``reflex="paper"`` (a reflex calibrated to the paper's starting failures
+      and steering) and ``reflex_recovery=True`` (the reflexes act after a failure, as in section 4).
+      Results on v1 are not comparable with v0's.
+    * v0: initial version (``reflex="safe"``, ``reflex_recovery=False``). Still registered, unchanged,
+      so that the first round's committed results can be reproduced; Gymnasium warns that it is out of
+      date when it is made.
     """
 
     metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 8}
@@ -195,8 +220,14 @@ class WallFollowingEnv(gym.Env):
         grid_cell: float = 0.15,
         warmup_scans: int = 3,
         start_margin: float = 0.15,
+        reflex: str = "paper",
+        reflex_recovery: bool = True,
         render_mode: str | None = None,
     ) -> None:
+        if reflex not in REFLEXES:
+            raise ValueError(f"reflex must be one of {sorted(REFLEXES)}, got {reflex!r}")
+        if not isinstance(reflex_recovery, bool | np.bool_):
+            raise ValueError(f"reflex_recovery must be True or False, got {reflex_recovery!r}")
         if sensing not in SENSING_MODES:
             raise ValueError(f"sensing must be one of {SENSING_MODES}, got {sensing!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -234,9 +265,12 @@ class WallFollowingEnv(gym.Env):
             ir_noise=ir_noise,
         )
         self.grid_spec = GridSpec(size=grid_size, cell=grid_cell)
-        self.reflex = WallFollowingReflex.for_lane(
+        self.reflex_name = reflex
+        self.reflex = REFLEXES[reflex].for_lane(
             r_minus, r_plus, continuous=continuous, follow_side=follow_side, max_steer_deg=max_steer_deg
         )
+        self.reflex_recovery = bool(reflex_recovery)
+        self._reflex_kernel = self.reflex._index_kernel
         self._reflex_args = self.reflex.kernel_args()
         self._reflex_box = self.reflex.box_actions()
         self.arena: Arena = load_arena(arena, robot_radius=robot_radius, clearance=r_minus + start_margin)
@@ -288,6 +322,8 @@ class WallFollowingEnv(gym.Env):
         self.failures = 0
         self.collisions = 0
         self.steer_total_deg = 0.0
+        self._failed = False  # the last step was a failure: the next one is the reflex's (recovery)
+        self._recovery_action: np.ndarray | int = 0  # the reflex's action for the last observation
         self._obs = np.zeros(N_SECTORS, dtype=np.float32)
         self._renderer = None
         self._window = None
@@ -401,21 +437,30 @@ class WallFollowingEnv(gym.Env):
 
     def _reflex_action(self, obs: np.ndarray) -> np.ndarray | int:
         """``self.reflex(obs)`` for one observation, without the batch handling."""
-        idx = reflex_index(obs, *self._reflex_args)
+        idx = self._reflex_kernel(obs, *self._reflex_args)
         if self.continuous:
             return self._reflex_box[idx : idx + 1].copy()
         return int(idx)
 
     def _info(
-        self, failure: bool, collision: bool, steer: float, r: float, true_d: float, obs: np.ndarray
+        self,
+        failure: bool,
+        collision: bool,
+        steer: float,
+        r: float,
+        true_d: float,
+        obs: np.ndarray,
+        recovery: bool = False,
     ) -> dict:
+        self._recovery_action = self._reflex_action(obs)
         return {
             "failure": failure,
             "collision": collision,
+            "recovery": recovery,
             "steer_deg": steer,
             "distance": r,
             "true_distance": true_d,
-            "reflex_action": self._reflex_action(obs),
+            "reflex_action": self._recovery_action.copy() if self.continuous else self._recovery_action,
             "failures": self.failures,
             "collisions": self.collisions,
             "steer_total_deg": self.steer_total_deg,
@@ -443,6 +488,7 @@ class WallFollowingEnv(gym.Env):
         self.failures = 0
         self.collisions = 0
         self.steer_total_deg = 0.0
+        self._failed = False
         obs = self._observation()
         r = float(self.sector_distances.min())
         true_d = float(nearest_distance(self.pose[0], self.pose[1], self._segs))
@@ -451,7 +497,10 @@ class WallFollowingEnv(gym.Env):
         return obs, self._info(False, False, 0.0, r, true_d, obs)
 
     def step(self, action: Any):
-        steer = self._steer_deg(action)
+        steer = self._steer_deg(action)  # the agent's action is checked even when recovery overrides it
+        recovery = self.reflex_recovery and self._failed
+        if recovery:  # the robot's recovery (section 4): after a failure the reflexes act
+            steer = self._steer_deg(self._recovery_action)
         if self._use_grid:
             normal, uniform = self._draw_noise()
         else:
@@ -464,11 +513,12 @@ class WallFollowingEnv(gym.Env):
         )  # fmt: skip
         failure = bool(failure)
         collided = bool(collided)
+        self._failed = failure
         self.failures += failure
         self.collisions += collided
         self.steer_total_deg += abs(steer)
         obs = self._observation()
-        info = self._info(failure, collided, float(steer), float(r), float(true_d), obs)
+        info = self._info(failure, collided, float(steer), float(r), float(true_d), obs, recovery)
         if self.render_mode == "human":
             self.render()
         return obs, float(z), False, False, info

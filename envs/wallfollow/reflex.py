@@ -1,6 +1,17 @@
 """The built-in reflexes of the wall-following robot (paper, section 4, after Matarić 1992).
 
-Two reactive behaviours, as a pure function of the 16 inputs d_i = 1 / (1 + dist_i):
+Two reflexes ship, both avoid-obstacle + track-boundary as a pure function of the 16 inputs
+d_i = 1 / (1 + dist_i), both returning one of the paper's 5 actions:
+
+- :class:`PaperReflex` (``reflex="paper"``, the default of the ``-v1`` ids): four rules, calibrated once
+  to the paper's *starting* statistics (its reflex-only robot: 7 failures and 1,220° of steering per
+  250-step episode) before any learner was measured on it; see ``benchmarks/reflex_calibration.py`` and
+  ``benchmarks/results/reflex_calibration.md``. Safe (no collision) but inefficient: it leaves the lane
+  several times an episode and zig-zags, which leaves the learner room to improve, as in the paper.
+- :class:`WallFollowingReflex` (``reflex="safe"``, the ``-v0`` ids), described below: many more rules,
+  tuned to almost never fail (about 0.1 failures per episode) at the cost of steering.
+
+The safe reflex's rules:
 
 - **avoid-obstacle**: something close ahead (sector 0, or sector 1 ahead on the followed side, nearer
   than ``avoid_distance``) → turn hard away from the followed side (+30° when following the left
@@ -24,6 +35,7 @@ Discrete env the action index 0..4 (an int, or an int64 array (n,) for a batch).
 from __future__ import annotations
 
 import math
+from typing import Any, ClassVar
 
 import numpy as np
 from numba import njit
@@ -31,6 +43,10 @@ from numba import njit
 N_SECTORS = 16
 ACTIONS_DEG = (-30.0, -15.0, 0.0, 15.0, 30.0)  # the paper's M = 5 actions, left to right
 FOLLOW_SIDES = {"left": 1, "right": -1}
+R_MINUS_PAPER, R_PLUS_PAPER = 0.5, 1.1  # [m] the paper's lane (Table 1), where the defaults sit
+#: PaperReflex's (avoid, near, far) distances [m] in the paper's lane, from benchmarks/reflex_calibration.py
+#: (benchmarks/results/reflex_calibration.md); fixed before any learner was measured on this reflex.
+PAPER_DISTANCES = (0.85, 0.58, 1.0)
 
 
 @njit(cache=True)
@@ -112,8 +128,145 @@ def reflex_indices(
     return out
 
 
-class WallFollowingReflex:
-    """The paper's built-in reflexes (section 4): avoid-obstacle and track-boundary, after Matarić (1992).
+@njit(cache=True)
+def paper_reflex_index(
+    d: np.ndarray, side: int, avoid_distance: float, near_distance: float, far_distance: float
+) -> int:
+    """:class:`PaperReflex`'s discrete action index (0 = −30° … 4 = +30°) for one observation d (16,).
+
+    ``side`` is +1 when following the left wall, −1 for the right wall (sectors mirrored).
+    """
+    dist = np.empty(N_SECTORS)
+    for s in range(N_SECTORS):
+        ds = d[s if side > 0 else (N_SECTORS - s) % N_SECTORS]
+        dist[s] = 1.0 / max(ds, 1e-6) - 1.0  # [m] d = 1 / (1 + dist)
+    k = 0
+    for s in range(1, N_SECTORS):
+        if dist[s] < dist[k]:
+            k = s
+    r = dist[k]
+    front = min(dist[15], min(dist[0], dist[1]))  # the three sectors ahead
+    if front < avoid_distance:  # avoid-obstacle: turn hard away from the followed side
+        idx = 4
+    elif r < near_distance:  # track-boundary, too close: turn 15° away from the nearest obstacle
+        idx = 1 if 9 <= k <= 15 else 3
+    elif r > far_distance:  # track-boundary, too far: turn 15° towards the followed side
+        idx = 1
+    else:
+        idx = 2
+    if side < 0:
+        idx = 4 - idx  # mirror left and right turns
+    return idx
+
+
+@njit(cache=True)
+def paper_reflex_indices(
+    d: np.ndarray, side: int, avoid_distance: float, near_distance: float, far_distance: float
+) -> np.ndarray:
+    """``paper_reflex_index`` for every row of a batch (n, 16)."""
+    out = np.empty(d.shape[0], dtype=np.int64)
+    for i in range(d.shape[0]):
+        out[i] = paper_reflex_index(d[i], side, avoid_distance, near_distance, far_distance)
+    return out
+
+
+def _check_distances(values: dict[str, Any]) -> None:
+    for name, value in values.items():
+        number = isinstance(value, int | float) and not isinstance(value, bool)
+        if not number or not math.isfinite(value) or value <= 0:
+            raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+
+
+class _Reflex:
+    """What both reflexes share: a picklable callable from an observation (16,) or a batch (n, 16) to an
+    action of the env's own action space; ``type(reflex)(**reflex.get_params())`` rebuilds an equal one.
+
+    A subclass names its distances (``_DISTANCES``, in its kernel's argument order) and its compiled
+    kernels for one observation and for a batch.
+    """
+
+    _DISTANCES: ClassVar[tuple[str, ...]] = ()
+
+    def __init__(self, continuous: bool, follow_side: str, max_steer_deg: float, **distances: float) -> None:
+        if follow_side not in FOLLOW_SIDES:
+            raise ValueError(f"follow_side must be one of {sorted(FOLLOW_SIDES)}, got {follow_side!r}")
+        _check_distances({"max_steer_deg": max_steer_deg, **distances})
+        self.continuous = bool(continuous)
+        self.follow_side = follow_side
+        self.max_steer_deg = float(max_steer_deg)
+        for name in self._DISTANCES:
+            setattr(self, name, float(distances[name]))
+        self._box_actions = (np.asarray(ACTIONS_DEG, dtype=np.float64) / self.max_steer_deg).astype(
+            np.float32
+        )
+
+    @staticmethod
+    def _index_kernel(d: np.ndarray, side: int, *distances: float) -> int:
+        raise NotImplementedError
+
+    @staticmethod
+    def _batch_kernel(d: np.ndarray, side: int, *distances: float) -> np.ndarray:
+        raise NotImplementedError
+
+    def get_params(self) -> dict:
+        """The constructor arguments as plain JSON values."""
+        return {
+            "continuous": self.continuous,
+            "follow_side": self.follow_side,
+            "max_steer_deg": self.max_steer_deg,
+            **{name: getattr(self, name) for name in self._DISTANCES},
+        }
+
+    def kernel_args(self) -> tuple:
+        """The arguments of the index kernel after the observation."""
+        return (FOLLOW_SIDES[self.follow_side], *(getattr(self, name) for name in self._DISTANCES))
+
+    def box_actions(self) -> np.ndarray:
+        """The Box action (float32) of each of the 5 discrete actions."""
+        return self._box_actions.copy()
+
+    def index(self, observation: np.ndarray) -> int:
+        """The discrete action index (0..4) for one observation (16,)."""
+        obs = np.ascontiguousarray(observation, dtype=np.float32)
+        return int(self._index_kernel(obs, *self.kernel_args()))
+
+    def __call__(self, observation: np.ndarray) -> np.ndarray | int:
+        # float32, the observation space's dtype (one compiled specialisation for the env and for users)
+        obs = np.ascontiguousarray(observation, dtype=np.float32)
+        if obs.ndim == 1 and obs.shape[0] == N_SECTORS:
+            idx = self._index_kernel(obs, *self.kernel_args())
+            if self.continuous:
+                return self._box_actions[idx : idx + 1].copy()
+            return int(idx)
+        if obs.ndim == 2 and obs.shape[1] == N_SECTORS:
+            idxs = self._batch_kernel(obs, *self.kernel_args())
+            if self.continuous:
+                return self._box_actions[idxs].reshape(-1, 1)
+            return idxs
+        raise ValueError(
+            f"the reflex expects an observation of shape (16,) or a batch (n, 16), got {obs.shape}"
+        )
+
+    def __eq__(self, other: object) -> bool:
+        return type(other) is type(self) and other.get_params() == self.get_params()  # type: ignore[attr-defined]
+
+    def __hash__(self) -> int:
+        return hash((type(self).__name__, *sorted(self.get_params().items())))
+
+    def __repr__(self) -> str:
+        args = ", ".join(f"{k}={v!r}" for k, v in self.get_params().items())
+        return f"{type(self).__name__}({args})"
+
+    def __getstate__(self) -> dict:
+        return self.get_params()
+
+    def __setstate__(self, state: dict) -> None:
+        self.__init__(**state)  # type: ignore[misc]
+
+
+class WallFollowingReflex(_Reflex):
+    """The "safe" built-in reflexes (section 4): avoid-obstacle and track-boundary, after Matarić (1992),
+    tuned to almost never leave the lane (the ``-v0`` ids' reflex; ``reflex="safe"``).
 
     A picklable callable from an observation (16,) or a batch (n, 16) to an action of the env's own
     action space; ``type(reflex)(**reflex.get_params())`` rebuilds an equal reflex.
@@ -128,6 +281,12 @@ class WallFollowingReflex:
     :param hard_far_distance: r above this turns towards the wall by 30° [m]
     """
 
+    _DISTANCES = (
+        "avoid_distance", "hard_near_distance", "near_distance", "far_distance", "hard_far_distance",
+    )  # fmt: skip
+    _index_kernel = staticmethod(reflex_index)
+    _batch_kernel = staticmethod(reflex_indices)
+
     def __init__(
         self,
         continuous: bool = True,
@@ -139,49 +298,28 @@ class WallFollowingReflex:
         far_distance: float = 0.92,
         hard_far_distance: float = 1.02,
     ) -> None:
-        if follow_side not in FOLLOW_SIDES:
-            raise ValueError(f"follow_side must be one of {sorted(FOLLOW_SIDES)}, got {follow_side!r}")
-        values = {
-            "max_steer_deg": max_steer_deg,
-            "avoid_distance": avoid_distance,
-            "hard_near_distance": hard_near_distance,
-            "near_distance": near_distance,
-            "far_distance": far_distance,
-            "hard_far_distance": hard_far_distance,
-        }
-        for name, value in values.items():
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, int | float)
-                or not math.isfinite(value)
-                or value <= 0
-            ):
-                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
+        super().__init__(
+            continuous,
+            follow_side,
+            max_steer_deg,
+            avoid_distance=avoid_distance,
+            hard_near_distance=hard_near_distance,
+            near_distance=near_distance,
+            far_distance=far_distance,
+            hard_far_distance=hard_far_distance,
+        )
         if not hard_near_distance <= near_distance < far_distance <= hard_far_distance:
             raise ValueError(
                 "need hard_near_distance <= near_distance < far_distance <= hard_far_distance, got "
                 f"{hard_near_distance}, {near_distance}, {far_distance}, {hard_far_distance}"
             )
-        self.continuous = bool(continuous)
-        self.follow_side = follow_side
-        self.max_steer_deg = float(max_steer_deg)
-        self.avoid_distance = float(avoid_distance)
-        self.hard_near_distance = float(hard_near_distance)
-        self.near_distance = float(near_distance)
-        self.far_distance = float(far_distance)
-        self.hard_far_distance = float(hard_far_distance)
-        self._box_actions = (np.asarray(ACTIONS_DEG, dtype=np.float64) / self.max_steer_deg).astype(
-            np.float32
-        )
 
     @classmethod
     def for_lane(cls, r_minus: float, r_plus: float, **kwargs) -> WallFollowingReflex:
         """The reflex with its distances placed in the lane (r−, r+) [m] as the defaults sit in the paper's
         (0.5, 1.1): hard/near at 13 % / 30 % of the lane's width inside r−, far/hard at 30 % / 13 % inside
         r+, avoid-obstacle at 17 % inside r+."""
-        w = r_plus - r_minus  # [m] lane width
-        if not w > 0:
-            raise ValueError(f"the lane needs r_minus < r_plus, got {r_minus} and {r_plus}")
+        w = _lane_width(r_minus, r_plus)
         return cls(
             avoid_distance=round(r_plus - w / 6.0, 9),
             hard_near_distance=round(r_minus + w * 0.08 / 0.6, 9),
@@ -191,67 +329,77 @@ class WallFollowingReflex:
             **kwargs,
         )
 
-    def get_params(self) -> dict:
-        """The constructor arguments as plain JSON values."""
-        return {
-            "continuous": self.continuous,
-            "follow_side": self.follow_side,
-            "max_steer_deg": self.max_steer_deg,
-            "avoid_distance": self.avoid_distance,
-            "hard_near_distance": self.hard_near_distance,
-            "near_distance": self.near_distance,
-            "far_distance": self.far_distance,
-            "hard_far_distance": self.hard_far_distance,
-        }
 
-    def kernel_args(self) -> tuple:
-        """The arguments of ``reflex_index`` after the observation."""
-        return (
-            FOLLOW_SIDES[self.follow_side],
-            self.avoid_distance,
-            self.hard_near_distance,
-            self.near_distance,
-            self.far_distance,
-            self.hard_far_distance,
+class PaperReflex(_Reflex):
+    """The reflex calibrated to the paper's starting point (section 4; ``reflex="paper"``, the ``-v1``
+    ids' default): four rules, easy to program, safe but inefficient.
+
+    - avoid-obstacle: something nearer than ``avoid_distance`` in the three sectors ahead → +30°, hard
+      away from the followed side;
+    - track-boundary, too close: r < ``near_distance`` → 15° away from the nearest obstacle's side;
+    - track-boundary, too far: r > ``far_distance`` → 15° towards the followed side;
+    - otherwise straight on.
+
+    Its three distances were chosen once, by ``benchmarks/reflex_calibration.py`` (every candidate tried,
+    in order, with its score: ``benchmarks/results/reflex_calibration.md``), as the candidate closest to
+    the paper's reflex-only robot (7 failures, 1,220° of steering per 250-step episode) among those with
+    no collision, 4-10 failures and 800-1,700° in the room over 100 episodes. That was decided before any
+    learner was measured on it, and is never revisited after (environment.md, note 13): the reward
+    (about −5 per episode here; the paper's −11.5 cannot hold with 7 failures and 1,220° and 5 actions)
+    follows from the world.
+
+    :param continuous: return Box actions (float32 ``steer / max_steer_deg``) instead of Discrete indices
+    :param follow_side: ``"left"`` (the paper's clockwise run around the room) or ``"right"``
+    :param max_steer_deg: the steering [deg] of the Box action 1.0 (the env's ``max_steer_deg``)
+    :param avoid_distance: avoid-obstacle fires when an obstacle ahead is nearer than this [m]
+    :param near_distance: r below this turns away by 15° [m] (r− = 0.5 m)
+    :param far_distance: r above this turns towards the followed wall by 15° [m] (r+ = 1.1 m)
+    """
+
+    _DISTANCES = ("avoid_distance", "near_distance", "far_distance")
+    _index_kernel = staticmethod(paper_reflex_index)
+    _batch_kernel = staticmethod(paper_reflex_indices)
+
+    def __init__(
+        self,
+        continuous: bool = True,
+        follow_side: str = "left",
+        max_steer_deg: float = 30.0,
+        avoid_distance: float = PAPER_DISTANCES[0],
+        near_distance: float = PAPER_DISTANCES[1],
+        far_distance: float = PAPER_DISTANCES[2],
+    ) -> None:
+        super().__init__(
+            continuous,
+            follow_side,
+            max_steer_deg,
+            avoid_distance=avoid_distance,
+            near_distance=near_distance,
+            far_distance=far_distance,
+        )
+        if not near_distance < far_distance:
+            raise ValueError(f"need near_distance < far_distance, got {near_distance} and {far_distance}")
+
+    @classmethod
+    def for_lane(cls, r_minus: float, r_plus: float, **kwargs) -> PaperReflex:
+        """The reflex with its distances placed in the lane (r−, r+) [m] as the defaults sit in the paper's
+        (0.5, 1.1): each at the same fraction of the lane's width from r−."""
+        w = _lane_width(r_minus, r_plus)
+        a, n, f = ((value - R_MINUS_PAPER) / (R_PLUS_PAPER - R_MINUS_PAPER) for value in PAPER_DISTANCES)
+        return cls(
+            avoid_distance=round(r_minus + w * a, 9),
+            near_distance=round(r_minus + w * n, 9),
+            far_distance=round(r_minus + w * f, 9),
+            **kwargs,
         )
 
-    def box_actions(self) -> np.ndarray:
-        """The Box action (float32) of each of the 5 discrete actions."""
-        return self._box_actions.copy()
 
-    def index(self, observation: np.ndarray) -> int:
-        """The discrete action index (0..4) for one observation (16,)."""
-        return int(reflex_index(np.ascontiguousarray(observation, dtype=np.float32), *self.kernel_args()))
+def _lane_width(r_minus: float, r_plus: float) -> float:
+    w = r_plus - r_minus  # [m] lane width
+    if not w > 0:
+        raise ValueError(f"the lane needs r_minus < r_plus, got {r_minus} and {r_plus}")
+    return w
 
-    def __call__(self, observation: np.ndarray) -> np.ndarray | int:
-        # float32, the observation space's dtype (one compiled specialisation for the env and for users)
-        obs = np.ascontiguousarray(observation, dtype=np.float32)
-        if obs.ndim == 1 and obs.shape[0] == N_SECTORS:
-            idx = reflex_index(obs, *self.kernel_args())
-            if self.continuous:
-                return self._box_actions[idx : idx + 1].copy()
-            return int(idx)
-        if obs.ndim == 2 and obs.shape[1] == N_SECTORS:
-            idxs = reflex_indices(obs, *self.kernel_args())
-            if self.continuous:
-                return self._box_actions[idxs].reshape(-1, 1)
-            return idxs
-        raise ValueError(
-            f"the reflex expects an observation of shape (16,) or a batch (n, 16), got {obs.shape}"
-        )
 
-    def __eq__(self, other: object) -> bool:
-        return type(other) is type(self) and other.get_params() == self.get_params()  # type: ignore[attr-defined]
-
-    def __hash__(self) -> int:
-        return hash(tuple(sorted(self.get_params().items())))
-
-    def __repr__(self) -> str:
-        args = ", ".join(f"{k}={v!r}" for k, v in self.get_params().items())
-        return f"{type(self).__name__}({args})"
-
-    def __getstate__(self) -> dict:
-        return self.get_params()
-
-    def __setstate__(self, state: dict) -> None:
-        self.__init__(**state)  # type: ignore[misc]
+#: The env's ``reflex`` argument: name -> class (each with ``for_lane``).
+REFLEXES: dict[str, type[_Reflex]] = {"paper": PaperReflex, "safe": WallFollowingReflex}

@@ -120,7 +120,7 @@ def register() -> None:
         return
     import rl_zoo3
     import rl_zoo3.hyperparams_opt as zoo_opt
-    import wallfollow  # noqa: F401  (registers WallFollowing-v0 and friends in gymnasium's registry)
+    import wallfollow  # noqa: F401  (registers WallFollowing-v1 and friends in gymnasium's registry)
 
     from sb3_cq import ContinuousActionQ
 
@@ -227,8 +227,8 @@ Without -conf, `train` reads sb3_cq/zoo/hyperparams/<algo>.yml for our env ids.
 Without -f, `enjoy` loads from ./logs (where train writes).
 
 example:
-  python -m sb3_cq.zoo train --algo caq --env WallFollowing-v0 --seed 0 -tb runs/
-  python -m sb3_cq.zoo enjoy --algo caq --env WallFollowing-v0 --no-render -n 250
+  python -m sb3_cq.zoo train --algo caq --env WallFollowing-v1 --seed 0 -tb runs/
+  python -m sb3_cq.zoo enjoy --algo caq --env WallFollowing-v1 --no-render -n 250
 """
 
 

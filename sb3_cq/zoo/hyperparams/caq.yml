@@ -1,5 +1,5 @@
 # ContinuousActionQ (sb3_cq), rl-zoo format: top-level keys are env ids, read by rl_zoo3 itself.
-#   python -m sb3_cq.zoo train --algo caq --env WallFollowing-v0 [--seed 0] [-tb runs/]
+#   python -m sb3_cq.zoo train --algo caq --env WallFollowing-v1 [--seed 0] [-tb runs/]
 #
 # Values: Table 1 of Millán, Posenato & Dedieu (2002), "Parameter values used in the experiments",
 # section 4; they are also ContinuousActionQ's constructor defaults and are repeated here so that the
@@ -9,10 +9,10 @@
 #   action_mode: continuous | discrete     (section 3.2 vs 3.1)
 #   reward_mode: discounted | average      (Sarsa(λ) vs R-learning, section 3.3)
 # e.g. discrete-action average-reward Q-learning:
-#   python -m sb3_cq.zoo train --algo caq --env WallFollowing-v0 -params "action_mode:'discrete'" "reward_mode:'average'"
+#   python -m sb3_cq.zoo train --algo caq --env WallFollowing-v1 -params "action_mode:'discrete'" "reward_mode:'average'"
 # (-params values are evaluated as Python by the zoo, hence the inner quotes).
 
-WallFollowing-v0: &caq-room
+WallFollowing-v1: &caq-room
   # Section 4: the learning curves (figures 3-7) and the trajectories of figure 6 span 10,000 steps.
   n_timesteps: 10000
   policy: ITPMPolicy          # the map of section 2 (sb3_cq.ITPMPolicy), the only CAQ policy
@@ -42,16 +42,16 @@ WallFollowing-v0: &caq-room
         verbose: 0
 
 # The paper's discrete-action methods on the env with the 5 discrete actions themselves (section 3.1).
-WallFollowingDiscrete-v0:
+WallFollowingDiscrete-v1:
   <<: *caq-room
   action_mode: discrete       # a Discrete(5) action space has no continuum to blend over
 
 # Figure 8 room with shelves and tables: section 4 reports about 25,000 learning steps from scratch.
-WallFollowingFurnished-v0:
+WallFollowingFurnished-v1:
   <<: *caq-room
   n_timesteps: 25000         # section 4: ~25,000 steps to learn this room from scratch
 
-WallFollowingFurnishedDiscrete-v0:
+WallFollowingFurnishedDiscrete-v1:
   <<: *caq-room
   n_timesteps: 25000         # section 4: ~25,000 steps to learn this room from scratch
   action_mode: discrete       # section 3.1: the Discrete(5) actions themselves

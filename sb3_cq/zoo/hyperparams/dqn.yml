@@ -1,12 +1,12 @@
 # DQN baseline (stable_baselines3.DQN), rl-zoo format, keyed by env id:
-#   python -m sb3_cq.zoo train --algo dqn --env WallFollowingDiscrete-v0 [--seed 0] [-tb runs/]
+#   python -m sb3_cq.zoo train --algo dqn --env WallFollowingDiscrete-v1 [--seed 0] [-tb runs/]
 #
 # Starting point: rl_zoo3's tuned DQN for LunarLander-v3 (rl_zoo3/hyperparams/dqn.yml), the zoo's
 # closest task (a low-dimensional vector observation, a handful of discrete actions), with the budget and
 # discount of the paper's experiments so that the comparison with CAQ is at equal settings. Not tuned on
 # WallFollowing: the benchmark reports what these settings give.
 
-WallFollowingDiscrete-v0: &dqn-room
+WallFollowingDiscrete-v1: &dqn-room
   n_timesteps: 10000             # the paper's learning budget (section 4), as for caq.yml
   policy: MlpPolicy              # SB3: a 16-dim vector observation
   learning_rate: !!float 6.3e-4  # rl_zoo3 dqn.yml LunarLander-v3
@@ -33,6 +33,6 @@ WallFollowingDiscrete-v0: &dqn-room
         verbose: 0
 
 # Figure 8 furnished room: the paper's from-scratch budget there (section 4: about 25,000 steps).
-WallFollowingFurnishedDiscrete-v0:
+WallFollowingFurnishedDiscrete-v1:
   <<: *dqn-room
   n_timesteps: 25000         # section 4: ~25,000 steps to learn this room from scratch

@@ -1,11 +1,11 @@
 # PPO baseline (stable_baselines3.PPO), rl-zoo format, keyed by env id:
-#   python -m sb3_cq.zoo train --algo ppo --env WallFollowing-v0 [--seed 0] [-tb runs/]
+#   python -m sb3_cq.zoo train --algo ppo --env WallFollowing-v1 [--seed 0] [-tb runs/]
 #
 # Starting point: rl_zoo3's tuned PPO for Pendulum-v1 (rl_zoo3/hyperparams/ppo.yml), the zoo's closest
 # task (a low-dimensional vector observation, one continuous action in [-1, 1]), with the budget and
 # discount of the paper's experiments. Not tuned on WallFollowing: the benchmark reports what it gives.
 
-WallFollowing-v0: &ppo-room
+WallFollowing-v1: &ppo-room
   n_timesteps: 10000         # the paper's learning budget (section 4), as for caq.yml
   policy: MlpPolicy          # SB3: a 16-dim vector observation
   n_envs: 4                  # rl_zoo3 ppo.yml Pendulum-v1
@@ -31,6 +31,6 @@ WallFollowing-v0: &ppo-room
         verbose: 0
 
 # Figure 8 furnished room: the paper's from-scratch budget there (section 4: about 25,000 steps).
-WallFollowingFurnished-v0:
+WallFollowingFurnished-v1:
   <<: *ppo-room
   n_timesteps: 25000         # section 4: ~25,000 steps to learn this room from scratch

@@ -1,5 +1,5 @@
 # SAC baseline (stable_baselines3.SAC), rl-zoo format, keyed by env id:
-#   python -m sb3_cq.zoo train --algo sac --env WallFollowing-v0 [--seed 0] [-tb runs/]
+#   python -m sb3_cq.zoo train --algo sac --env WallFollowing-v1 [--seed 0] [-tb runs/]
 #
 # Starting point: rl_zoo3's tuned SAC for Pendulum-v1 (rl_zoo3/hyperparams/sac.yml: SB3 defaults with
 # learning_rate 1e-3), the zoo's closest task (a low-dimensional vector observation, one action in
@@ -9,7 +9,7 @@
 # SB3's default 256x256 networks and 256-sample batches cost about 10x more per step than 64x64 with
 # batches of 128, and a 16-dimensional input with a 1-dimensional action does not need them.
 
-WallFollowing-v0: &sac-room
+WallFollowing-v1: &sac-room
   n_timesteps: 10000            # the paper's learning budget (section 4), as for caq.yml
   policy: MlpPolicy          # SB3: a 16-dim vector observation
   learning_rate: !!float 1e-3   # rl_zoo3 sac.yml Pendulum-v1
@@ -33,6 +33,6 @@ WallFollowing-v0: &sac-room
         verbose: 0
 
 # Figure 8 furnished room: the paper's from-scratch budget there (section 4: about 25,000 steps).
-WallFollowingFurnished-v0:
+WallFollowingFurnished-v1:
   <<: *sac-room
   n_timesteps: 25000         # section 4: ~25,000 steps to learn this room from scratch
