@@ -342,6 +342,10 @@ class TDLearner:
     :param max_units: Cap on the number of units (None: unbounded).
     :param seed: Seed of the learner's single RNG (Q initialisation of new units, ε-exploration).
     :param trace_cutoff: Traces below this are set to 0 and no longer updated (0 keeps every trace).
+    :param other_q_fraction: f: a new unit's other Q-values are drawn from [0, f k_q] (section 2.1: f = 1/2).
+    :param observation_scale: Per-dimension scale s (D,): the map works on x / s, so that k_r and the unit
+        positions are in units of s (None: raw observation units, as in the paper). The reflex always
+        sees the raw observation.
     """
 
     def __init__(
@@ -362,6 +366,8 @@ class TDLearner:
         max_units: int | None = None,
         seed: int | None = None,
         trace_cutoff: float = TRACE_CUTOFF,
+        observation_scale: Sequence[float] | None = None,
+        other_q_fraction: float = 0.5,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -374,12 +380,23 @@ class TDLearner:
         self.average = reward_mode == "average"
         self.action_mode, self.reward_mode = action_mode, reward_mode
         self.initial_q = float(initial_q)  # k_q
+        self.other_q_fraction = float(other_q_fraction)  # the others' Q in [0, f k_q]; paper: f = 1/2
         self.exploration_rate = float(exploration_rate)  # ε
         self.trace_decay = float(trace_decay)  # λ
         self.gamma = float(gamma)  # γ
         self.average_reward_lr = float(average_reward_lr)  # β0
         self.trace_cutoff = float(trace_cutoff)
         self.reflex_index = reflex_index
+        self.observation_scale = None if observation_scale is None else [float(v) for v in observation_scale]
+        self._inv_scale = None
+        if self.observation_scale is not None:
+            scale = np.asarray(self.observation_scale, dtype=np.float64)
+            if scale.shape != (obs_dim,) or not np.all(np.isfinite(scale)) or not np.all(scale > 0):
+                raise ValueError(
+                    f"observation_scale must be {obs_dim} finite numbers > 0 (one per observation "
+                    f"dimension), got {self.observation_scale}"
+                )
+            self._inv_scale = 1.0 / scale
         self.itpm = ITPM(
             obs_dim, self.n_actions, receptive_field, nearest_lr, neighbor_lr, max_units=max_units
         )
@@ -401,6 +418,12 @@ class TDLearner:
         self._since_prune = 0
 
     # ------------------------------------------------------------ primitives
+    def _map_input(self, x: np.ndarray) -> np.ndarray:
+        # the situation in the map's space: float64, divided by observation_scale when one is set (the
+        # reflex always sees the observation as the env returned it)
+        x64 = np.asarray(x, dtype=np.float64)
+        return x64 if self._inv_scale is None else x64 * self._inv_scale
+
     def _q_of(self, unit: int, best: int, right: float, left: float) -> float:
         # Q(i, a): the discrete value, or the section-3.2 blend for a continuous action
         row = self.itpm._q[unit]
@@ -442,7 +465,8 @@ class TDLearner:
             if self.reflex_index is None
             else int(self.reflex_index(x_env))
         )
-        q_row = self.rng.uniform(0.0, k_q / 2.0, size=self.n_actions)  # others uniform in [0, k_q/2]
+        # the others uniform in [0, k_q/2] (section 2.1), or [0, f k_q] with other_q_fraction f
+        q_row = self.rng.uniform(0.0, k_q * self.other_q_fraction, size=self.n_actions)
         q_row[favoured] = k_q  # Q(u, a') = k_q
         trace_row = np.zeros(self.n_actions)
         trace_row[favoured] = 1.0  # e(u, a') = 1, the others 0 (3.1)
@@ -485,7 +509,7 @@ class TDLearner:
     # -------------------------------------------------------------- episodes
     def start(self, x: np.ndarray) -> None:
         """Step 1 (initialisation): classify the first situation of an episode and select its action."""
-        x64 = np.asarray(x, dtype=np.float64)  # one conversion: every map operation is then float64
+        x64 = self._map_input(x)  # one conversion: every map operation is then float64
         unit, best, right, left, greedy, b1, b2, new, _ = self._perceive(x64, False, x)
         self.itpm.self_organize(x64, b1, b2, new)
         self._commit(unit, best, right, left, greedy)
@@ -517,7 +541,7 @@ class TDLearner:
             self._activate(b)
         n_decay = len(self._active)  # the units whose traces decay: all but a unit inserted at x'
         if not terminated and not failure and (self.continuous or self.exploration_rate == 0.0):
-            xk = np.asarray(x_next, dtype=np.float64)  # one conversion (faster in the kernel than float32)
+            xk = self._map_input(x_next)  # one conversion (float64 is faster in the kernel than float32)
             # the common case: x' inside b1's field, no failure, greedy selection. The same operations as
             # the general path below (bit-identical results) in one compiled call: the nearest two units,
             # rule 1D, selection at b1, δ, traces, ΔQ, rule 2 (section 2.2) and the action a'
@@ -582,7 +606,7 @@ class TDLearner:
             nxt = None
             q_next = 0.0
         else:
-            x64 = np.asarray(x_next, dtype=np.float64)
+            x64 = self._map_input(x_next)
             nxt = self._perceive(x64, failure, x_next)  # steps 3-5 (may insert u with e(u, a') = 1)
             q_next = nxt[8]
         # TD target: discounted z + γ Q(i', a') (3.1, 3.2); average reward z − ρ + Q(i', a') (3.3)
@@ -638,7 +662,7 @@ class TDLearner:
         :return: (action values (n,), action indices (n,), inside (n,) bool: a unit acted; where none did
             (outside every receptive field), the caller must use the reflex, as the paper does).
         """
-        idx, dist = self.itpm.nearest_batch(obs)
+        idx, dist = self.itpm.nearest_batch(self._map_input(obs))
         inside = (idx >= 0) & (dist <= self.itpm.receptive_field) if require_inside else idx >= 0
         values = np.zeros(len(obs))
         best = np.zeros(len(obs), dtype=np.int64)

@@ -92,8 +92,8 @@ def check_hyperparameters(
             f"initial_q (k_q) must be > 0 so that a new unit's greedy action is the reflex's (the others are "
             f"drawn from [0, k_q/2]), got {initial_q}"
         )
-    _rate("nearest_lr", nearest_lr, "δ")
-    _rate("neighbor_lr", neighbor_lr, "δ_r")
+    _unit_interval("nearest_lr", nearest_lr, "δ")  # 0: units stay where they were created
+    _unit_interval("neighbor_lr", neighbor_lr, "δ_r")
     _rate("average_reward_lr", average_reward_lr, "β0")
     _unit_interval("exploration_rate", exploration_rate, "ε")
     _unit_interval("trace_decay", trace_decay, "λ")
@@ -267,3 +267,61 @@ def check_reflex(
             f"the reflex {reflex!r} raised on the observation {probe.tolist()}: {error!r}"
         ) from error
     reflex_to_index(output, action_space, actions)
+
+
+OBSERVATION_SCALES = ("bounds",)  # the named observation_scale settings (besides None and numbers)
+
+
+def check_observation_scale(observation_scale: Any) -> None:
+    """``observation_scale`` is None, "bounds", a number > 0 or a sequence of numbers > 0."""
+    if observation_scale is None or observation_scale in OBSERVATION_SCALES:
+        return
+    if isinstance(observation_scale, str):
+        raise ValueError(
+            f"observation_scale must be None, 'bounds', a number or a sequence of numbers, "
+            f"got {observation_scale!r}"
+        )
+    values = [observation_scale] if isinstance(observation_scale, Real) else observation_scale
+    try:
+        numbers = [_number("observation_scale", v) for v in values]
+    except TypeError as error:
+        raise ValueError(f"observation_scale must hold real numbers: {error}") from None
+    if not numbers or min(numbers) <= 0.0:
+        raise ValueError(f"observation_scale must be > 0 in every dimension, got {observation_scale!r}")
+
+
+def resolve_observation_scale(
+    observation_scale: Any, observation_space: gym.Space | None
+) -> list[float] | None:
+    """The per-dimension divisor the map applies to observations (None: raw units)."""
+    if observation_scale is None or observation_space is None:
+        return None
+    dim = int(np.prod(observation_space.shape))  # type: ignore[arg-type]
+    if observation_scale == "bounds":
+        low = np.asarray(observation_space.low, dtype=np.float64).reshape(-1)  # type: ignore[attr-defined]
+        high = np.asarray(observation_space.high, dtype=np.float64).reshape(-1)  # type: ignore[attr-defined]
+        span = high - low
+        if not np.all(np.isfinite(span)) or not np.all(span > 0):
+            raise ValueError(
+                "observation_scale='bounds' needs finite bounds low < high in every dimension of the "
+                f"observation space, got low={low.tolist()}, high={high.tolist()}: pass a scale per "
+                "dimension instead"
+            )
+        return span.tolist()
+    scalar = isinstance(observation_scale, Real)
+    values = [float(observation_scale)] * dim if scalar else list(observation_scale)
+    if len(values) != dim:
+        raise ValueError(
+            f"observation_scale has {len(values)} values but the observation space has {dim} dimensions"
+        )
+    return [float(v) for v in values]
+
+
+def check_other_q_fraction(other_q_fraction: Any) -> None:
+    """f in [0, 1): a new unit's other Q-values lie in [0, f k_q], below the reflex action's k_q."""
+    f = _number("other_q_fraction", other_q_fraction)
+    if not 0.0 <= f < 1.0:
+        raise ValueError(
+            f"other_q_fraction (f) must be in [0, 1) so that a new unit's greedy action is the reflex's "
+            f"(its other Q-values are drawn from [0, f k_q]), got {f}"
+        )

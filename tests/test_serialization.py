@@ -585,7 +585,7 @@ def test_model_file_is_plain_data_and_round_trips(model_file, tmp_path):
     with zipfile.ZipFile(path) as archive:
         raw = archive.read("data").decode()
     assert ":serialized:" not in raw
-    assert '"cls": "wallfollow.reflex:WallFollowingReflex"' in raw
+    assert '"cls": "wallfollow.reflex:PaperReflex"' in raw
     loaded = ContinuousActionQ.load(path)
     obs = np.random.default_rng(2).random((16, 16)).astype(np.float32)
     np.testing.assert_array_equal(loaded.predict(obs)[0], model.predict(obs)[0])

@@ -31,7 +31,7 @@ gym.register("SB3CQValidationMarker-v0", entry_point=_marker_env, max_episode_st
         ({"learning_rate": 0.0}, ValueError, r"learning_rate \(α\) must be in \(0, 1\]"),
         ({"learning_rate": 1.5}, ValueError, "learning_rate"),
         ({"learning_rate": lambda p: 2.0}, ValueError, "schedule's value"),
-        ({"nearest_lr": 0.0}, ValueError, r"nearest_lr \(δ\)"),
+        ({"nearest_lr": -0.01}, ValueError, r"nearest_lr \(δ\) must be in \[0, 1\]"),
         ({"neighbor_lr": 1.01}, ValueError, r"neighbor_lr \(δ_r\)"),
         ({"average_reward_lr": -0.1}, ValueError, r"average_reward_lr \(β0\)"),
         ({"gamma": 1.0}, ValueError, r"gamma \(γ\) must be in \[0, 1\)"),
@@ -46,6 +46,11 @@ gym.register("SB3CQValidationMarker-v0", entry_point=_marker_env, max_episode_st
         ({"max_units": 0}, ValueError, "max_units must be None or a positive integer"),
         ({"reflex": 3}, TypeError, "reflex must be None"),
         ({"gamma": "0.9"}, TypeError, "gamma must be a real number"),
+        ({"other_q_fraction": 1.0}, ValueError, r"other_q_fraction \(f\) must be in \[0, 1\)"),
+        ({"other_q_fraction": -0.1}, ValueError, "other_q_fraction"),
+        ({"observation_scale": "range"}, ValueError, "observation_scale must be None, 'bounds'"),
+        ({"observation_scale": [1.0, 0.0]}, ValueError, "observation_scale must be > 0"),
+        ({"observation_scale": ["a"]}, ValueError, "observation_scale must hold real numbers"),
     ],
 )
 def test_bad_hyperparameters_are_refused_before_any_work(kwargs, error, match):

@@ -37,12 +37,17 @@ from sb3_cq.validation import (
     action_values,
     check_hyperparameters,
     check_learn_observation,
+    check_observation_scale,
+    check_other_q_fraction,
     check_reflex,
     check_spaces,
+    resolve_observation_scale,
 )
 
 __all__ = ["ContinuousActionQ"]
 
+TINY_MAP_STEPS = 1_000  # [steps] a map still under TINY_MAP_UNITS units after this many warns
+TINY_MAP_UNITS = 10
 SelfContinuousActionQ = TypeVar("SelfContinuousActionQ", bound="ContinuousActionQ")
 
 # episode metrics read from the last info of an episode (Monitor's info keywords or the env's running
@@ -88,6 +93,21 @@ class ContinuousActionQ(BaseAlgorithm):
     :param reflex: The built-in reflex, a callable observation -> env action; None takes the env's
         ``reflex`` attribute; "none" asks for unbiased initialisation (no reflex: a new unit's favoured
         action is drawn uniformly at random).
+    :param observation_scale: The units in which ``receptive_field`` (and the map) measures observations.
+        None (the paper): raw observation units. ``"bounds"``: each dimension divided by its range
+        ``high - low`` in the observation space (all bounds must be finite), so that k_r means the same
+        share of every dimension on any Box observation (e.g. on MountainCarContinuous-v0, whose velocity
+        spans 0.14 and position 1.8, a raw k_r = 0.2 covers all velocities). A number or a sequence (one
+        per dimension): divide by it. On WallFollowing (every bound [0, 1]) "bounds" changes nothing.
+        A map that stays tiny (under 10 units after 1,000 steps) warns at the end of ``learn()``.
+    :param other_q_fraction: f, where a new unit's other Q-values are drawn from: uniform in [0, f k_q]
+        (section 2.1: [0, k_q/2], f = 1/2, the default). With the paper's k_q = 3 above what the task can
+        pay (V ≤ 0.1 / (1 − γ) = 2 on WallFollowing), the reflex's action decays below the best of four
+        draws from [0, 1.5] (expected 1.2) after a few visits even where it never fails, and the unit
+        switches to a random action: most of the map's extra steering in the v1 world comes from there
+        (``benchmarks/regime.py``). A small f keeps the reflex's action until TD errors (failures) push
+        it below f k_q: TD then overturns only the reflex actions that do badly (f < 1 keeps the reflex's
+        action greedy in a new unit).
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once.
     :param policy_kwargs: Additional arguments for the policy.
@@ -119,6 +139,8 @@ class ContinuousActionQ(BaseAlgorithm):
         action_mode: str = "continuous",
         reward_mode: str = "discounted",
         reflex: Any = None,
+        observation_scale: str | float | list[float] | None = None,
+        other_q_fraction: float = 0.5,
         max_units: int | None = None,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -144,6 +166,8 @@ class ContinuousActionQ(BaseAlgorithm):
             reflex=reflex,
             max_units=max_units,
         )
+        check_observation_scale(observation_scale)
+        check_other_q_fraction(other_q_fraction)
         super().__init__(
             policy,
             env,
@@ -168,11 +192,14 @@ class ContinuousActionQ(BaseAlgorithm):
         self.action_mode = action_mode
         self.reward_mode = reward_mode
         self.max_units = max_units
+        self.observation_scale = observation_scale
+        self.other_q_fraction = float(other_q_fraction)
         self.reflex = reflex
         self._n_units_at_dump = 0
         self._td_abs_sum = 0.0
         self._td_count = 0
         self._ep_metric_buffers: dict[str, deque] = {}
+        self._tiny_map_warned = False
         # load() builds the model with default arguments and _init_setup_model=False, then restores the
         # saved attributes (SB3 checks the spaces itself): the env-fit checks are for a new model only
         if self.env is not None and _init_setup_model:
@@ -234,6 +261,8 @@ class ContinuousActionQ(BaseAlgorithm):
             "average_reward_lr": self.average_reward_lr,  # β0
             "max_units": self.max_units,
             "seed": self.seed,
+            "other_q_fraction": self.other_q_fraction,  # f (section 2.1: 1/2)
+            "observation_scale": resolve_observation_scale(self.observation_scale, self.observation_space),
         }
         self.policy = self.policy_class(  # type: ignore[assignment]
             self.observation_space,
@@ -403,7 +432,21 @@ class ContinuousActionQ(BaseAlgorithm):
         if steps_since_dump and log_interval is not None and log_interval > 0:
             self.dump_logs()
         callback.on_training_end()
+        self._warn_if_tiny_map()
         return self
+
+    def _warn_if_tiny_map(self) -> None:
+        n_units = self.policy.itpm.n_units
+        if self.num_timesteps >= TINY_MAP_STEPS and n_units < TINY_MAP_UNITS and not self._tiny_map_warned:
+            self._tiny_map_warned = True
+            warnings.warn(
+                f"the map has only {n_units} units after {self.num_timesteps} steps: with receptive_field="
+                f"{self.receptive_field} nearly every situation falls into the same few receptive fields, so "
+                "the map cannot tell situations apart. Measure it in comparable units "
+                "(observation_scale='bounds') or use a smaller receptive_field",
+                UserWarning,
+                stacklevel=3,
+            )
 
     def dump_logs(self) -> None:
         """Write the logs: episode statistics, the map's size, the TD error, ρ, α and the speed."""
@@ -449,6 +492,8 @@ class ContinuousActionQ(BaseAlgorithm):
         ("reward_mode", "reward_mode"),
         ("reflex", "reflex"),
         ("max_units", "max_units"),
+        ("observation_scale", "observation_scale"),
+        ("other_q_fraction", "other_q_fraction"),
     )
 
     def save(

@@ -80,9 +80,13 @@ def sample_caq_params(
     The ranges bracket the paper's Table 1 values (Millán, Posenato & Dedieu 2002, section 4), which the
     authors found "in an initial exploratory phase" without searching exhaustively. The observation is
     d_i = 1/(1 + dist_i) in about [0.29, 1] over 16 dimensions, so receptive fields from 0.05 (very many
-    units) to 0.5 (a handful) cover the useful range. Not sampled: ``n_actions`` (M = 5 is the task's
-    action set), ``exploration_rate`` (Table 1: ε = 0 was best, and the continuous method does not use
-    it), ``action_mode`` and ``reward_mode`` (the variant is chosen in the YAML or with ``-params``).
+    units) to 0.5 (a handful) cover the useful range. δ goes down to 1e-4 (units that hardly move
+    once created: freezing them helped in the v1 world, ``benchmarks/regime.py``), λ up to 0.98, and
+    ``other_q_fraction`` (f, where a new unit's other Q-values are drawn: [0, f k_q]) from 0 to the
+    paper's 1/2.
+    Not sampled: ``n_actions`` (M = 5 is the task's action set), ``exploration_rate`` (Table 1: ε = 0 was
+    best, and the continuous method does not use it), ``action_mode`` and ``reward_mode`` (the variant
+    is chosen in the YAML or with ``-params``).
     ``average_reward_lr`` is sampled but only used by ``reward_mode="average"``.
 
     :param trial: the Optuna trial
@@ -95,12 +99,13 @@ def sample_caq_params(
     sampled = {
         "receptive_field": trial.suggest_float("receptive_field", 0.05, 0.5, log=True),  # k_r, Table 1: 0.2
         "initial_q": trial.suggest_float("initial_q", 0.5, 6.0),  # k_q, Table 1: 3.0
-        "nearest_lr": trial.suggest_float("nearest_lr", 0.005, 0.2, log=True),  # δ, Table 1: 0.05
+        "nearest_lr": trial.suggest_float("nearest_lr", 1e-4, 0.2, log=True),  # δ, Table 1: 0.05
         "neighbor_ratio": trial.suggest_float("neighbor_ratio", 0.01, 0.5, log=True),  # δ_r/δ, Table 1: 0.1
-        "trace_decay": trial.suggest_float("trace_decay", 0.0, 0.95),  # λ, Table 1: 0.7
+        "trace_decay": trial.suggest_float("trace_decay", 0.0, 0.98),  # λ, Table 1: 0.7
         "one_minus_gamma": trial.suggest_float("one_minus_gamma", 0.005, 0.2, log=True),  # 1-γ, T. 1: 0.05
         "learning_rate": trial.suggest_float("learning_rate", 0.01, 0.5, log=True),  # α, Table 1: 0.1
         "average_reward_lr": trial.suggest_float("average_reward_lr", 0.01, 0.5, log=True),  # β0, T. 1: 0.1
+        "other_q_fraction": trial.suggest_float("other_q_fraction", 0.0, 0.5),  # f, section 2.1: 1/2
     }
     return convert_caq_params(sampled)
 

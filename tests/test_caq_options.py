@@ -1,0 +1,122 @@
+"""The opt-in options of ContinuousActionQ beyond the paper (defaults = the paper): hand-computed checks.
+
+``observation_scale`` (the map measures x / s), ``other_q_fraction`` (a new unit's other Q-values in
+[0, f k_q]; the paper's f = 1/2), and the warning when a map stays tiny.
+"""
+
+from __future__ import annotations
+
+import warnings
+
+import gymnasium as gym
+import numpy as np
+import pytest
+from gymnasium import spaces
+
+from sb3_cq import ContinuousActionQ
+from sb3_cq.learners import TDLearner
+from sb3_cq.reflexes import MountainCarReflex
+from sb3_cq.validation import resolve_observation_scale
+
+STEER = [-30.0, -15.0, 0.0, 15.0, 30.0]
+
+
+def _learner(**kwargs) -> TDLearner:
+    return TDLearner(2, STEER, reflex_index=lambda x: 2, seed=0, **kwargs)
+
+
+def test_observation_scale_places_units_at_x_over_s_and_measures_k_r_there():
+    learner = _learner(receptive_field=0.2, observation_scale=[10.0, 0.1])
+    learner.start(np.array([5.0, 0.05]))
+    assert learner.itpm.positions[0].tolist() == pytest.approx([0.5, 0.5])
+    # raw distance 1.5 along dimension 0 is 0.15 in scaled units: inside k_r = 0.2, no new unit
+    learner.step(0.0, np.array([6.5, 0.05]))
+    assert learner.itpm.n_units == 1
+    # raw 0.025 along dimension 1 is 0.25 in scaled units: outside k_r, a new unit at x / s
+    learner.step(0.0, np.array([6.5, 0.075]))
+    assert learner.itpm.n_units == 2
+    assert learner.itpm.positions[1].tolist() == pytest.approx([0.65, 0.75])
+
+
+def test_the_reflex_sees_the_raw_observation():
+    seen = []
+    learner = TDLearner(
+        2, STEER, reflex_index=lambda x: seen.append(np.array(x)) or 2, observation_scale=[4.0, 4.0]
+    )
+    learner.start(np.array([2.0, 1.0]))
+    assert seen[0].tolist() == [2.0, 1.0]
+
+
+def test_no_scale_is_bit_identical_to_a_scale_of_one():
+    rng = np.random.default_rng(1)
+    xs = rng.uniform(0, 1, size=(300, 2))
+    out = []
+    for scale in (None, [1.0, 1.0]):
+        learner = _learner(receptive_field=0.1, observation_scale=scale)
+        learner.start(xs[0])
+        deltas = [learner.step(float(k % 3) - 1.0, x) for k, x in enumerate(xs[1:])]
+        out.append((deltas, learner.itpm.q_values.copy(), learner.itpm.positions.copy()))
+    assert out[0][0] == out[1][0]
+    assert np.array_equal(out[0][1], out[1][1]) and np.array_equal(out[0][2], out[1][2])
+
+
+def test_resolve_observation_scale():
+    box = spaces.Box(np.array([-1.2, -0.07]), np.array([0.6, 0.07]))
+    assert resolve_observation_scale("bounds", box) == pytest.approx([1.8, 0.14])
+    assert resolve_observation_scale(2.0, box) == [2.0, 2.0]
+    assert resolve_observation_scale(None, box) is None
+    with pytest.raises(ValueError, match="finite bounds"):
+        resolve_observation_scale("bounds", spaces.Box(-np.inf, np.inf, (2,)))
+    with pytest.raises(ValueError, match="has 3 values but the observation space has 2"):
+        resolve_observation_scale([1, 2, 3], box)
+
+
+@pytest.mark.parametrize("fraction", [0.0, 0.1, 0.3])
+def test_other_q_fraction_bounds_the_other_q_values(fraction):
+    learner = _learner(receptive_field=0.01, initial_q=3.0, other_q_fraction=fraction)
+    learner.start(np.zeros(2))
+    for k in range(1, 60):
+        learner.step(0.0, np.array([0.1 * k, 0.0]), failure=True)
+    q = learner.itpm.q_values
+    created = q[:, 2] == 3.0  # units untouched by TD keep k_q at the reflex's action
+    others = np.delete(q[created], 2, axis=1)
+    assert created.sum() >= 1
+    assert others.min() >= 0.0 and others.max() <= 3.0 * fraction + 1e-12
+
+
+def test_other_q_fraction_one_half_is_the_paper_bit_for_bit():
+    rng = np.random.default_rng(2)
+    xs = rng.uniform(0, 1, size=(200, 2))
+    qs = []
+    for kwargs in ({}, {"other_q_fraction": 0.5}):
+        learner = _learner(receptive_field=0.05, **kwargs)
+        learner.start(xs[0])
+        for x in xs[1:]:
+            learner.step(0.1, x)
+        qs.append(learner.itpm.q_values.copy())
+    assert np.array_equal(qs[0], qs[1])
+
+
+def test_options_round_trip_through_a_model_file(tmp_path):
+    env = gym.make("MountainCarContinuous-v0")
+    model = ContinuousActionQ(
+        "ITPMPolicy", env, reflex=MountainCarReflex(), observation_scale="bounds", other_q_fraction=0.2,
+        receptive_field=0.1, seed=0,
+    )  # fmt: skip
+    model.learn(300)
+    model.save(tmp_path / "m.zip")
+    loaded = ContinuousActionQ.load(tmp_path / "m.zip", env=env)
+    assert loaded.observation_scale == "bounds" and loaded.other_q_fraction == 0.2
+    assert loaded.policy.learner.observation_scale == pytest.approx([1.8, 0.14])
+    obs = np.array([[-0.5, 0.01], [0.3, -0.02]], dtype=np.float32)
+    assert np.array_equal(model.predict(obs)[0], loaded.predict(obs)[0])
+
+
+def test_a_map_that_stays_tiny_warns_once():
+    env = gym.make("MountainCarContinuous-v0")
+    model = ContinuousActionQ("ITPMPolicy", env, reflex=MountainCarReflex(), receptive_field=0.5, seed=0)
+    with pytest.warns(UserWarning, match=r"only \d units after 1000 steps.*observation_scale='bounds'"):
+        model.learn(1000)
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        model.learn(100, reset_num_timesteps=False)  # once only
