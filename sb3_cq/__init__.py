@@ -1,7 +1,25 @@
 """sb3-cq: continuous-action Q-learning (Millán, Posenato & Dedieu, 2002) for Stable-Baselines3."""
 
 from sb3_cq.caq import ContinuousActionQ, ITPMPolicy
+from sb3_cq.reflexes import (
+    REFLEXES,
+    CartPoleReflex,
+    LunarLanderReflex,
+    MountainCarReflex,
+    PendulumReflex,
+    reflex_for,
+)
 
 __version__ = "0.1.0"
 
-__all__ = ["ContinuousActionQ", "ITPMPolicy", "__version__"]
+__all__ = [
+    "REFLEXES",
+    "CartPoleReflex",
+    "ContinuousActionQ",
+    "ITPMPolicy",
+    "LunarLanderReflex",
+    "MountainCarReflex",
+    "PendulumReflex",
+    "__version__",
+    "reflex_for",
+]
