@@ -35,6 +35,9 @@ COVERED = {
     "python -m benchmarks.frozen": "tests/test_results.py::test_frozen_runs_the_suite_from_an_export",
     "python -m benchmarks.report": "tests/test_results.py::test_paper_report_rebuilds_from_its_csvs",
     "python -m benchmarks.readme": "tests/test_results.py::test_readme_results_section_is_the_generated_one",
+    "python benchmarks/gym_reflexes.py": (
+        "tests/test_gym_reflexes.py::test_benchmark_script_runs_and_the_readme_table_is_its_output"
+    ),
 }
 #: Budget flags appended to our own commands so that they run in seconds (argparse: the last one wins).
 SMALL_BUDGET = {
