@@ -208,15 +208,3 @@ def test_benchmark_script_runs_and_the_readme_table_is_its_output(tmp_path):
     committed = (ROOT / "benchmarks" / "results" / "gym_reflexes.md").read_text()
     table = committed[committed.index("| env |") :].split("\n\n")[0].strip()
     assert table.count("\n") >= 8 and table in (ROOT / "README.md").read_text()
-
-
-def test_reflexes_import_only_numpy():
-    """sb3_cq never imports an environment: the reflexes module needs numpy and the standard library."""
-    import ast
-
-    import sb3_cq.reflexes
-
-    tree = ast.parse(Path(sb3_cq.reflexes.__file__).read_text())
-    imported = {alias.name for node in ast.walk(tree) if isinstance(node, ast.Import) for alias in node.names}
-    imported |= {node.module for node in ast.walk(tree) if isinstance(node, ast.ImportFrom)}
-    assert imported == {"__future__", "math", "typing", "numpy"}

@@ -7,7 +7,14 @@ import sys
 
 import pytest
 
-CORE_MODULES = ["sb3_cq", "sb3_cq.itpm", "sb3_cq.learners", "sb3_cq.validation", "sb3_cq.caq"]
+CORE_MODULES = [
+    "sb3_cq",
+    "sb3_cq.itpm",
+    "sb3_cq.learners",
+    "sb3_cq.validation",
+    "sb3_cq.caq",
+    "sb3_cq.reflexes",
+]
 
 
 @pytest.mark.parametrize("module", CORE_MODULES)
@@ -23,7 +30,11 @@ def test_core_does_not_import_wallfollow(module):
 
 @pytest.mark.parametrize(
     ("path", "allowed"),
-    [("sb3_cq/itpm.py", {"numpy", "numba"}), ("sb3_cq/learners.py", {"numpy", "numba", "sb3_cq"})],
+    [
+        ("sb3_cq/itpm.py", {"numpy", "numba"}),
+        ("sb3_cq/learners.py", {"numpy", "numba", "sb3_cq"}),
+        ("sb3_cq/reflexes.py", {"numpy"}),  # never an environment package (gymnasium envs, Box2D)
+    ],
 )
 def test_map_and_learners_use_only_numpy_and_numba(path, allowed):
     root = pathlib.Path(__file__).resolve().parents[1]
