@@ -2,11 +2,12 @@
 
     python benchmarks/gym_reflexes.py            # 100 episodes per policy, seeds 1000..1099
 
-For each task: the reflex, a uniformly random policy (a lower reference) and, for LunarLander,
-Gymnasium's own ``heuristic`` (an upper reference, close to solving the task), each over the same seeded
-episodes (episode i: ``env.reset(seed=first_seed + i)``, the random policy's action space seeded alike).
-It prints a Markdown table and writes it, with the command and the versions, to
-``benchmarks/results/gym_reflexes.md`` (``--out``).
+For each task: the reflex (and the other settings of it that its docstring discusses, marked "variant"),
+a uniformly random policy (a lower reference) and, for LunarLander, Gymnasium's own ``heuristic`` (an
+upper reference, close to solving the task), each over the same seeded episodes (episode i:
+``env.reset(seed=first_seed + i)``, the random policy's action space seeded alike). It prints a Markdown
+table and writes it, with the command and the versions, to ``benchmarks/results/gym_reflexes.md``
+(``--out``).
 
 The safety count of each task, fixed before measuring:
 
@@ -32,7 +33,7 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from sb3_cq.reflexes import REFLEXES, GymReflex
+from sb3_cq.reflexes import REFLEXES, CartPoleReflex, GymReflex, PendulumReflex
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "benchmarks" / "results" / "gym_reflexes.md"
@@ -41,6 +42,12 @@ SAFETY = {
     "MountainCarContinuous-v0": "steps at the left wall",
     "LunarLanderContinuous-v3": "crashes (landed / time-outs)",
     "CartPole-v1": "terminations (pole / track)",
+}
+
+#: Other settings of a default reflex, measured for the "why this setting" of its docstring.
+VARIANTS: dict[str, list[GymReflex]] = {
+    "Pendulum-v1": [PendulumReflex(pump_torque=2.0)],  # a full-torque swing-up
+    "CartPole-v1": [CartPoleReflex(lead=1.0), CartPoleReflex(lead=0.0)],  # lead=0: the lean alone
 }
 
 Policy = Callable[[gym.Env, np.ndarray], object]
@@ -132,7 +139,9 @@ def measure(env_ids: list[str], seeds: list[int]) -> tuple[list[Row], list[str]]
             skipped.append(f"{env_id}: not run, Box2D is not installed (`pip install sb3-cq[box2d]`)")
             continue
         reflex = REFLEXES[env_id]()
-        rows.append(run(env_id, repr(reflex), reflex_policy(reflex), seeds))
+        rows.append(run(env_id, f"`{reflex!r}`", reflex_policy(reflex), seeds))
+        for variant in VARIANTS.get(env_id, []):
+            rows.append(run(env_id, f"`{variant!r}` (variant)", reflex_policy(variant), seeds))
         if env_id == "LunarLanderContinuous-v3":
             rows.append(run(env_id, "Gymnasium's heuristic (reference)", heuristic_policy, seeds))
         rows.append(run(env_id, "random (lower reference)", random_policy, seeds))
@@ -154,7 +163,7 @@ def table(rows: list[Row]) -> str:
     for r in rows:
         ret, length = np.asarray(r.returns), np.asarray(r.lengths)
         lines.append(
-            f"| {r.env_id} | `{r.policy}` | {ret.mean():.1f} ± {ret.std():.1f} | "
+            f"| {r.env_id} | {r.policy} | {ret.mean():.1f} ± {ret.std():.1f} | "
             f"{length.mean():.0f} ± {length.std():.0f} | {SAFETY[r.env_id]} | {r.safety} |"
         )
     return "\n".join(lines)

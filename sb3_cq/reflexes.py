@@ -132,9 +132,11 @@ class PendulumReflex(GymReflex):
 
     Safe but inefficient: once caught it stays up (0 steps past 90° after being within 30° of upright
     over the 100 benchmark episodes), but pumping with half the available torque swings up slowly, and the
-    bang-bang hold chatters. Measured (100 episodes, seeds 1000..1099): return -262.6 ± 188.3 (the same
-    switch pumping with the full torque 2 scores about -156, near the best Pendulum agents' -140..-150; a
-    random policy -1268.5 ± 308.1). ``SCORE_RANGE``: the mean over 10 episodes lies in [-450, -100].
+    bang-bang hold chatters. Measured (100 episodes, seeds 1000..1099): return -262.6 ± 188.3; a random
+    policy scores -1268.5 ± 308.1. Why ``pump_torque=1``: pumping with the full torque 2 scores
+    -161.9 ± 100.6, not far from good Pendulum agents (about -150), and is less safe: its faster swings
+    overshoot the catch (18 steps past 90° after one). ``SCORE_RANGE``: the mean over 10 episodes lies in
+    [-450, -100].
 
     :param pump_torque: the swing-up torque, in (0, 2]
     :param hold_torque: the balancing torque near upright, in (0, 2]
@@ -258,10 +260,10 @@ class CartPoleReflex(GymReflex):
     Safe but inefficient: the pole never falls (0 of the 100 benchmark episodes), but nothing keeps the cart
     in the middle, so it drifts and runs off the track (|x| > 2.4), in 45 of the 100 episodes.
     Measured (100 episodes, seeds 1000..1099): return 412.5 ± 121.8 (500 is the maximum and CartPole-v1
-    counts as solved at 475; a random policy scores 21.9 ± 9.6). Why ``lead=2``: ``lead=1`` scores about
-    485, i.e. solves the task, which leaves CAQ nothing to show; pushing on the lean alone (``lead=0``)
-    drops the pole within about 45 steps, which is not safe. ``SCORE_RANGE``: the mean over 10 episodes
-    lies in [290, 500].
+    counts as solved at 475; a random policy scores 21.9 ± 9.6). Why ``lead=2``: ``lead=1`` scores
+    484.7 ± 47.4, i.e. it solves the task, which leaves CAQ nothing to show; pushing on the lean alone
+    (``lead=0``) drops the pole in every episode, after 42 ± 10 steps: not safe. ``SCORE_RANGE``: the mean
+    over 10 episodes lies in [290, 500].
 
     :param lead: the weight of θ̇ in the switch [s], >= 0
     """
