@@ -179,10 +179,10 @@ class MountainCarReflex(GymReflex):
     the car moves (forward when at rest), which pumps the car up the hill in one back swing.
 
     Safe but inefficient: it always reaches the goal, but at full force on every step, while the reward
-    charges 0.1 a² per step; its back swing ends against the left wall (where the car just stops), one
-    step per episode. Measured (100 episodes, seeds 1000..1099): return 89.3 ± 0.2 in 107 ± 2 steps (good
-    agents score about 93-95, a random policy -33.3 ± 0.9). ``SCORE_RANGE``: the mean over 10 episodes
-    lies in [88, 91].
+    charges 0.1 a² per step; its back swing ends against the left wall, where the car just stops (100
+    steps at the wall over the 100 benchmark episodes). Measured (100 episodes, seeds 1000..1099): return
+    89.3 ± 0.2 in 107 ± 2 steps (good agents score about 93-95, a random policy -33.3 ± 0.9).
+    ``SCORE_RANGE``: the mean over 10 episodes lies in [88, 91].
 
     :param push: the force, in (0, 1] (1 and 0.5 lie on CAQ's 5-point grid of [-1, 1])
     """
