@@ -6,8 +6,8 @@ For each room (``WallFollowing-v1``, ``WallFollowingFurnished-v1``), each reflex
 v1 default, and ``reflex="safe"``, the v0 one) and each sensing mode (the default occupancy grid; exact
 "ideal" sector distances for reference), runs 250-step episodes with seeds 0..N-1 driven only by
 ``env.unwrapped.reflex`` (``wallfollow.run_reflex_episode``) and reports per-episode failures, reward
-and steering (the paper's three criteria), collisions, and, from the true geometry, the closest approach to any wall
-and the share of steps whose true distance lies inside the lane. Writes
+and steering (the paper's three criteria), collisions, and, from the true geometry, the closest approach
+to any wall and the share of steps whose true distance lies inside the lane. Writes
 ``benchmarks/results/reflex_baseline.md`` and prints it.
 
 The paper's reflex robot, in its own simulator, scored on average 7 failures, -11.5 reward and 1220°

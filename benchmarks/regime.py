@@ -1,4 +1,4 @@
-"""CAQ against its reflex in the paper's regime (the v1 world): settings side by side, learning and evaluation.
+"""CAQ against its reflex in the paper's regime (the v1 world): settings side by side, learned and deployed.
 
     python -m benchmarks.regime [--seeds 10] [--first-seed 1000] [--steps 10000] [--env WallFollowing-v1]
                                 [--settings paper,...] [--out FILE]
@@ -44,6 +44,7 @@ SETTINGS: dict[str, dict[str, Any]] = {
     "f=0.1+lambda=0.9": {"other_q_fraction": 0.1, "trace_decay": 0.9},
     "f=0.1+frozen": {"other_q_fraction": 0.1, "nearest_lr": 0.0, "neighbor_lr": 0.0},
 }
+CRITERIA = ("failures", "reward", "steer", "collisions")
 EVAL_SEEDS = 10
 EVAL_SEED_OFFSET = 500_000  # evaluation seeds: seed * 100 + offset + k, never a training seed
 
@@ -115,8 +116,8 @@ def run_one(job: tuple[str, dict[str, Any], str, int, int]) -> dict[str, Any]:
         "seed": seed,
         "learn": {k: float(np.mean([e[k] for e in tail])) for k in ("failures", "reward", "steer")},
         "learn_collisions": float(sum(e["collisions"] for e in episodes)),
-        "eval": {k: float(np.mean([e[k] for e in caq_eval])) for k in ("failures", "reward", "steer", "collisions")},
-        "reflex": {k: float(np.mean([e[k] for e in reflex_eval])) for k in ("failures", "reward", "steer", "collisions")},
+        "eval": {k: float(np.mean([e[k] for e in caq_eval])) for k in CRITERIA},
+        "reflex": {k: float(np.mean([e[k] for e in reflex_eval])) for k in CRITERIA},
         "units": int(model.policy.itpm.n_units),
         "learn_seconds": learn_s,
     }
@@ -124,8 +125,8 @@ def run_one(job: tuple[str, dict[str, Any], str, int, int]) -> dict[str, Any]:
 
 def summarize(results: list[dict[str, Any]], names: list[str]) -> str:
     lines = [
-        "| setting | learn failures | learn reward | learn steer | learn collisions | eval failures | eval reward "
-        "| eval steer | eval collisions | units | p fail (eval vs reflex) | p reward |",
+        "| setting | learn failures | learn reward | learn steer | learn collisions | eval failures "
+        "| eval reward | eval steer | eval collisions | units | p fail (eval vs reflex) | p reward |",
         "|---|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     reflex = [r["reflex"] for r in results if r["setting"] == names[0]]
@@ -152,8 +153,9 @@ def summarize(results: list[dict[str, Any]], names: list[str]) -> str:
         p_r = stats.ttest_ind(ev["reward"], rr, equal_var=False).pvalue
         units = np.mean([r["units"] for r in learn])
         lines.append(
-            f"| {name} | {lf.mean():.2f} | {lr.mean():.2f} | {ls.mean():.0f} | {lc:.0f} | {ev['failures'].mean():.2f} "
-            f"| {ev['reward'].mean():.2f} | {ev['steer'].mean():.0f} | {ev['collisions'].sum():.0f} | {units:.0f} "
+            f"| {name} | {lf.mean():.2f} | {lr.mean():.2f} | {ls.mean():.0f} | {lc:.0f} "
+            f"| {ev['failures'].mean():.2f} | {ev['reward'].mean():.2f} | {ev['steer'].mean():.0f} "
+            f"| {ev['collisions'].sum():.0f} | {units:.0f} "
             f"| {p_f:.2g} | {p_r:.2g} |"
         )
     return "\n".join(lines)

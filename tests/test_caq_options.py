@@ -73,15 +73,17 @@ def test_resolve_observation_scale():
 
 @pytest.mark.parametrize("fraction", [0.0, 0.1, 0.3])
 def test_other_q_fraction_bounds_the_other_q_values(fraction):
-    learner = _learner(receptive_field=0.01, initial_q=3.0, other_q_fraction=fraction)
-    learner.start(np.zeros(2))
-    for k in range(1, 60):
-        learner.step(0.0, np.array([0.1 * k, 0.0]), failure=True)
+    learner = _learner(initial_q=3.0, other_q_fraction=fraction)
+    for k in range(50):  # section 2.1: units created from the reflex (its action: index 2)
+        learner._new_unit(np.array([float(k), 0.0]), np.array([float(k), 0.0]))
     q = learner.itpm.q_values
-    created = q[:, 2] == 3.0  # units untouched by TD keep k_q at the reflex's action
-    others = np.delete(q[created], 2, axis=1)
-    assert created.sum() >= 1
-    assert others.min() >= 0.0 and others.max() <= 3.0 * fraction + 1e-12
+    others = np.delete(q, 2, axis=1)
+    assert np.all(q[:, 2] == 3.0)  # Q(u, a') = k_q
+    assert others.min() >= 0.0 and others.max() <= 3.0 * fraction
+    if fraction:
+        assert others.max() > 0.8 * 3.0 * fraction  # uniform over the whole [0, f k_q]
+    else:
+        assert not others.any()
 
 
 def test_other_q_fraction_one_half_is_the_paper_bit_for_bit():
