@@ -38,22 +38,6 @@ LEARNED_MAX_FAILURES = 1
 #: ... over this many consecutive episodes.
 LEARNED_WINDOW = 5
 
-#: Keys of an RL-Zoo hyperparameter entry that are not constructor arguments (rl_zoo3/exp_manager.py).
-ZOO_ONLY_KEYS = frozenset(
-    {
-        "n_timesteps",
-        "n_envs",
-        "normalize",
-        "monitor_kwargs",
-        "callback",
-        "env_wrapper",
-        "vec_env_wrapper",
-        "frame_stack",
-        "env_kwargs",
-        "eval_env_wrapper",
-    }
-)
-
 HYPERPARAMS_DIR = Path(__file__).resolve().parent.parent / "sb3_cq" / "zoo" / "hyperparams"
 
 
@@ -238,7 +222,7 @@ def _make_callback_class():  # SB3 imported lazily so that this module imports f
 # --------------------------------------------------------------------------------------------------
 
 
-def zoo_hyperparams(algo: str, env_id: str) -> tuple[dict[str, Any], int, str]:
+def zoo_hyperparams(algo: str, env_id: str, conf: str | None = None) -> tuple[dict[str, Any], int, str]:
     """Read a baseline's settings for ``env_id`` from the shipped RL-Zoo YAML file
     ``sb3_cq/zoo/hyperparams/<algo>.yml`` and preprocess them as rl_zoo3 2.9 does
     (``ExperimentManager._preprocess_hyperparams``: ``lin_<x>`` schedules, ``policy_kwargs`` strings,
@@ -249,7 +233,9 @@ def zoo_hyperparams(algo: str, env_id: str) -> tuple[dict[str, Any], int, str]:
     """
     import yaml
 
-    path = HYPERPARAMS_DIR / f"{algo}.yml"
+    from sb3_cq.zoo import ZOO_ONLY_KEYS, config_file
+
+    path = config_file(algo, conf)
     if not path.exists():
         raise FileNotFoundError(f"no RL-Zoo hyperparameter file for {algo!r}: {path} does not exist")
     with path.open() as fh:

@@ -185,6 +185,7 @@ def test_sampler_brackets_table_1_and_converts():
                 "one_minus_gamma": 0.05,
                 "learning_rate": 0.1,
                 "average_reward_lr": 0.1,
+                "other_q_fraction": 0.5,
             }
         ),
         1,
@@ -201,6 +202,7 @@ def test_sampler_brackets_table_1_and_converts():
             "gamma": 0.95,
             "learning_rate": 0.1,
             "average_reward_lr": 0.1,
+            "other_q_fraction": 0.5,
         }
     )
     accepted = set(inspect.signature(_algo_class("caq").__init__).parameters)

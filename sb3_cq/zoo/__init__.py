@@ -36,8 +36,10 @@ import yaml
 __all__ = [
     "HYPERPARAMS_DIR",
     "SCRIPTS",
+    "config_file",
     "config_for",
     "convert_caq_params",
+    "hyperparameters",
     "main",
     "register",
     "sample_caq_params",
@@ -141,17 +143,64 @@ def _env_ids_in(path: Path) -> frozenset[str]:
         return frozenset(yaml.safe_load(file) or {})
 
 
-def config_for(algo: str, env_id: str) -> Path | None:
+def config_file(algo: str, conf: str | None = None) -> Path:
+    """The shipped file of a named configuration: ``<algo>.yml`` (None: the paper's / the defaults) or
+    ``<algo>_<conf>.yml`` (e.g. ``conf="tuned"``); it may not exist."""
+    if conf is not None and (not isinstance(conf, str) or not conf.isidentifier()):
+        raise ValueError(f"conf must be None or a configuration name like 'tuned', got {conf!r}")
+    return HYPERPARAMS_DIR / (f"{algo}.yml" if conf is None else f"{algo}_{conf}.yml")
+
+
+def config_for(algo: str, env_id: str, conf: str | None = None) -> Path | None:
     """The shipped hyperparameter file for ``algo`` if it has an entry for ``env_id``, else None.
 
     :param algo: the zoo's algorithm name (``caq``, ``dqn``, ``ppo``, ``sac``, ...)
     :param env_id: a Gymnasium env id
-    :return: the path to ``sb3_cq/zoo/hyperparams/<algo>.yml``, or None (the zoo's own files apply)
+    :param conf: None (``<algo>.yml``: Table 1 for CAQ) or a named configuration (``"tuned"``:
+        ``<algo>_tuned.yml``)
+    :return: the path to ``sb3_cq/zoo/hyperparams/<algo>[_<conf>].yml``, or None (the zoo's own files apply)
     """
-    path = HYPERPARAMS_DIR / f"{algo}.yml"
+    path = config_file(algo, conf)
     if path.is_file() and env_id in _env_ids_in(path):
         return path
     return None
+
+
+#: Keys of a zoo entry that the zoo consumes itself; everything else goes to the algorithm's constructor
+#: (rl_zoo3/exp_manager.py, ``_preprocess_hyperparams`` and ``create_envs``).
+ZOO_ONLY_KEYS = frozenset(
+    {
+        "n_timesteps", "n_envs", "normalize", "monitor_kwargs", "callback", "env_wrapper",
+        "vec_env_wrapper", "frame_stack", "env_kwargs", "eval_env_wrapper",
+    }
+)  # fmt: skip
+
+
+def hyperparameters(algo: str, env_id: str, conf: str | None = None) -> dict[str, Any]:
+    """The constructor keyword arguments RL Zoo would pass for ``algo`` on ``env_id``, for scripts.
+
+    ``ContinuousActionQ(env=env, **hyperparameters("caq", "WallFollowing-v1", conf="tuned"))`` builds
+    the model that ``python -m sb3_cq.zoo train --algo caq --env WallFollowing-v1 -conf tuned`` trains
+    (the zoo's schedule strings such as ``lin_0.1`` become schedules, as the zoo does; the zoo-only keys
+    ``n_timesteps``, ``n_envs``, ``monitor_kwargs``, ``callback``... are left out).
+
+    :param algo: ``caq``, ``dqn``, ``ppo``, ``sac``
+    :param env_id: an env id with an entry in the file
+    :param conf: None (the shipped defaults: Table 1 for CAQ) or ``"tuned"``
+    :return: keyword arguments (``policy`` included)
+    """
+    path = config_file(algo, conf)
+    if not path.is_file():
+        known = sorted(p.stem for p in HYPERPARAMS_DIR.glob(f"{algo}*.yml"))
+        raise ValueError(f"no shipped configuration {conf!r} for {algo!r} ({path.name}); shipped: {known}")
+    with open(path) as file:
+        table = yaml.safe_load(file) or {}
+    if env_id not in table:
+        raise ValueError(f"{path.name} has no entry for {env_id!r}; entries: {sorted(table)}")
+    kwargs = {k: v for k, v in dict(table[env_id]).items() if k not in ZOO_ONLY_KEYS}
+    from rl_zoo3 import exp_manager
+
+    return exp_manager.ExperimentManager._preprocess_schedules(kwargs)
 
 
 def _with_default_config(args: list[str]) -> list[str]:
@@ -162,10 +211,33 @@ def _with_default_config(args: list[str]) -> list[str]:
     parser.add_argument("--env", default="CartPole-v1")
     parser.add_argument("-conf", "--conf-file", default=None)
     known, _ = parser.parse_known_args(args)
-    if known.conf_file is not None:
-        return args
-    path = config_for(known.algo, known.env)
+    conf = known.conf_file
+    if conf is not None and not (isinstance(conf, str) and conf.isidentifier() and "." not in conf):
+        return args  # a path or a python module: the zoo's own -conf
+    path = config_for(known.algo, known.env, conf)
+    if conf is not None:  # a named configuration of ours (e.g. -conf tuned): replace it by its file
+        if path is None:
+            raise SystemExit(
+                f"no shipped configuration {conf!r} for --algo {known.algo} --env {known.env} "
+                f"({config_file(known.algo, conf).name})"
+            )
+        args = _without_conf(args)
     return args if path is None else [*args, "--conf-file", str(path)]
+
+
+def _without_conf(args: list[str]) -> list[str]:
+    out, skip = [], False
+    for arg in args:
+        if skip:
+            skip = False
+            continue
+        if arg in ("-conf", "--conf-file"):
+            skip = True
+            continue
+        if arg.startswith("--conf-file=") or arg.startswith("-conf="):
+            continue
+        out.append(arg)
+    return out
 
 
 def _with_default_folder(args: list[str]) -> list[str]:
@@ -228,7 +300,8 @@ _USAGE = f"""usage: python -m sb3_cq.zoo {{{",".join(SCRIPTS)}}} [zoo arguments 
 
 Runs RL Zoo's own script with ContinuousActionQ registered as --algo caq and the wallfollow ids known.
 Every rl_zoo3 argument works; see `python -m sb3_cq.zoo train --help`.
-Without -conf, `train` reads sb3_cq/zoo/hyperparams/<algo>.yml for our env ids.
+Without -conf, `train` reads sb3_cq/zoo/hyperparams/<algo>.yml for our env ids (CAQ: Table 1);
+`-conf tuned` reads <algo>_tuned.yml (CAQ's settings tuned with the zoo's optimizer).
 Without -f, `enjoy` loads from ./logs (where train writes).
 
 example:
