@@ -1,9 +1,11 @@
-"""The learning check of issue 3: continuous discounted CAQ against the reflex-only robot on WallFollowing-v1.
+"""The learning check on WallFollowing-v1: CAQ (Table 1 and tuned) against the reflex-only robot it starts from.
 
-For each seed, CAQ (the paper's Table 1 defaults) learns for ``--steps`` steps (40 episodes of 250 steps
-for the default 10,000) and the failures of each episode are recorded; the reflex-only robot runs the same
-number of episodes from the same seed. It prints, per seed, the reflex-only robot's mean failures per
-episode, CAQ's mean over its first and over its last 5 episodes, and whether CAQ's last 5 beat the reflex.
+For each seed, ContinuousActionQ (continuous, discounted) learns for ``--steps`` steps (40 episodes of
+250 steps for the default 10,000) with Table 1's settings and with the ``tuned`` ones
+(``sb3_cq/zoo/hyperparams/caq_tuned.yml``), through :func:`benchmarks.regime.run_one`; it prints, per
+seed, the failures and reward per episode over the last 5 training episodes ("learning") and over 10
+episodes of the stock deployment loop ``model.predict`` → ``env.step`` on seeds never used in training
+("deployed"), beside the reflex-only robot on the same deployment seeds.
 
     .venv/bin/python benchmarks/learning_check.py                 # seeds 0 1 2, 10,000 steps
     .venv/bin/python benchmarks/learning_check.py --seeds 0 1 2 3 4 --steps 50000
@@ -12,52 +14,24 @@ episode, CAQ's mean over its first and over its last 5 episodes, and whether CAQ
 from __future__ import annotations
 
 import argparse
+from typing import Any
 
-import gymnasium as gym
-import numpy as np
-import wallfollow  # noqa: F401  (registers the env ids)
-from stable_baselines3.common.monitor import Monitor
-
-from sb3_cq import ContinuousActionQ
+from benchmarks.regime import run_one
 
 ENV_ID = "WallFollowing-v1"
-WINDOW = 5  # [episodes] compared at the start and at the end of learning
 
 
-def caq_failures(seed: int, steps: int, **kwargs) -> np.ndarray:
-    """Failures of each episode while CAQ (continuous, discounted unless overridden) learns."""
-    env = Monitor(gym.make(ENV_ID), info_keywords=("failures",))
-    model = ContinuousActionQ("ITPMPolicy", env, seed=seed, stats_window_size=10**6, **kwargs)
-    model.learn(steps)
-    return np.array([ep["failures"] for ep in model.ep_info_buffer], dtype=float)
+def settings() -> dict[str, dict[str, Any]]:
+    from sb3_cq.zoo import hyperparameters
+
+    tuned = hyperparameters("caq", ENV_ID, conf="tuned")
+    tuned.pop("policy", None)
+    return {"table1": {}, "tuned": tuned}
 
 
-def reflex_failures(seed: int, episodes: int) -> np.ndarray:
-    """Failures of each episode of the reflex-only robot (the env's own reflex steers every step)."""
-    env = gym.make(ENV_ID)
-    reflex = env.unwrapped.reflex
-    obs, _ = env.reset(seed=seed)
-    out = []
-    for _ in range(episodes):
-        done = False
-        while not done:
-            obs, _, terminated, truncated, info = env.step(reflex(obs))
-            done = terminated or truncated
-        out.append(info["failures"])
-        obs, _ = env.reset()
-    return np.array(out, dtype=float)
-
-
-def check(seed: int, steps: int) -> dict[str, float]:
-    caq = caq_failures(seed, steps)
-    reflex = reflex_failures(seed, len(caq))
-    return {
-        "seed": seed,
-        "episodes": len(caq),
-        "reflex_mean": float(reflex.mean()),
-        "caq_first": float(caq[:WINDOW].mean()),
-        "caq_last": float(caq[-WINDOW:].mean()),
-    }
+def check(seed: int, steps: int, env_id: str = ENV_ID) -> dict[str, dict[str, Any]]:
+    """Per setting: ``learn`` and ``eval`` (failures, reward, steer [deg] per episode) and ``reflex``."""
+    return {name: run_one((name, kw, env_id, seed, steps)) for name, kw in settings().items()}
 
 
 def main() -> None:
@@ -65,14 +39,15 @@ def main() -> None:
     parser.add_argument("--seeds", type=int, nargs="+", default=[0, 1, 2])
     parser.add_argument("--steps", type=int, default=10_000)
     args = parser.parse_args()
-    print(f"failures per episode on {ENV_ID}, CAQ continuous discounted, {args.steps} steps")
-    print("seed  episodes  reflex-only  CAQ first 5  CAQ last 5  CAQ last 5 < reflex")
+    print(f"failures / reward per episode on {ENV_ID}, CAQ continuous discounted, {args.steps} steps")
+    print("seed  setting  learning (last 5)  deployed (10 new)  reflex only (same 10)")
     for seed in args.seeds:
-        r = check(seed, args.steps)
-        print(
-            f"{r['seed']:>4}  {r['episodes']:>8}  {r['reflex_mean']:>11.2f}  {r['caq_first']:>11.2f}  "
-            f"{r['caq_last']:>10.2f}  {'yes' if r['caq_last'] < r['reflex_mean'] else 'no'}"
-        )
+        for name, r in check(seed, args.steps).items():
+            print(
+                f"{seed:>4}  {name:<7}  {r['learn']['failures']:>6.2f} / {r['learn']['reward']:>6.1f}  "
+                f"   {r['eval']['failures']:>6.2f} / {r['eval']['reward']:>6.1f}  "
+                f"   {r['reflex']['failures']:>6.2f} / {r['reflex']['reward']:>6.1f}"
+            )
 
 
 if __name__ == "__main__":

@@ -1,15 +1,21 @@
 """The main job (``make demo``): continuous-action discounted Q-learning learns to follow walls.
 
-``python -m sb3_cq.demo [--steps 10000] [--seed 0] [--output demo_output] [--tensorboard-log runs]``
+``python -m sb3_cq.demo [--steps 10000] [--seed 0] [--conf tuned|paper] [--output demo_output]
+[--tensorboard-log runs]``
 
 Trains :class:`sb3_cq.ContinuousActionQ` (continuous actions, discounted reward: section 3.2 of
-Millán, Posenato & Dedieu 2002, with Table 1's parameters) on ``WallFollowing-v1`` with a progress bar.
+Millán, Posenato & Dedieu 2002) on ``WallFollowing-v1`` (the paper's regime: the calibrated "paper"
+reflex, the reflexes acting after a failure) with a progress bar, with the ``tuned`` settings
+(``sb3_cq/zoo/hyperparams/caq_tuned.yml``) or, with ``--conf paper``, Table 1's.
 Every 5 episodes (of 250 steps) it prints the means of the paper's per-episode measures (section 4:
 failures, reward, steering, units created, plus collisions) beside those of the reflex-only robot on
 the same episode seeds: episode k of both starts from the same seed, so both robots start from the same
 pose with the same sensor-noise stream. Then it saves the model, the TensorBoard logs (per-episode
 scalars, hyperparameters, pictures: :mod:`sb3_cq.callbacks`) and PNGs of the last drawn trajectory and
 of the map's units along it, and prints where each one is and the command to open TensorBoard.
+Last, it deploys the learned policy through the stock loop (``model.predict`` then ``env.step``) for a
+few episodes on fresh seeds beside the reflex-only robot on the same seeds, and says which is better on
+each of the paper's criteria.
 """
 
 from __future__ import annotations
@@ -30,6 +36,9 @@ from sb3_cq.callbacks import EpisodeMetricsCallback, TrajectoryImageCallback
 __all__ = ["EpisodeSeeds", "main", "run_reflex"]
 
 ENV_ID = "WallFollowing-v1"
+EVAL_EPISODES = 5  # deployed episodes after learning, on seeds never used in training
+EVAL_SEED_OFFSET = 100_000
+CONFS = ("tuned", "paper")
 INFO_KEYWORDS = ("failures", "collisions", "steer_total_deg")
 TABLE_EVERY = 5  # [episodes] between two table rows
 
@@ -116,7 +125,8 @@ class _TableCallback(BaseCallback):
         learner = " ".join(f"{title:>{len(fmt.format(0))}}" for title, _, fmt in _COLUMNS)
         reflex = " ".join(f"{title:>{len(fmt.format(0))}}" for title, _, fmt in _COLUMNS)
         width = len(learner)
-        print(f"\nmeans per episode over blocks of {TABLE_EVERY} episodes ({ENV_ID}, same seeds for both)")
+        print(f"\nmeans per episode over blocks of {TABLE_EVERY} episodes ({ENV_ID}, same seeds for both;")
+        print("fewer failures, more reward and less steering are better; steer is degrees per episode)")
         print(f"{'':>9} {'':>6} | {'CAQ (learning)':^{width + 12}} | {'reflex only':^{width}}")
         print(f"{'episodes':>9} {'steps':>6} | {learner} {'units new':>6} {'map':>4} | {reflex}")
 
@@ -145,6 +155,10 @@ def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
     )
     parser.add_argument("--steps", type=int, default=10_000, help="training steps (default: 10000)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the model and of the first episode")
+    parser.add_argument(
+        "--conf", choices=CONFS, default="tuned",
+        help="CAQ's settings: 'tuned' (the zoo's optimizer, default) or 'paper' (Table 1)",
+    )  # fmt: skip
     parser.add_argument("--output", type=Path, default=Path("demo_output"), help="model and PNG folder")
     parser.add_argument("--tensorboard-log", type=Path, default=Path("runs"), help="TensorBoard log folder")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
@@ -171,14 +185,19 @@ def main(argv: Sequence[str] | None = None) -> dict[str, Path]:
     episode_steps = env.spec.max_episode_steps if env.spec and env.spec.max_episode_steps else 250
     reflex_rows = run_reflex(args.steps // episode_steps, seed=args.seed)
 
+    from sb3_cq.zoo import hyperparameters
+
+    settings = hyperparameters("caq", ENV_ID, conf="tuned") if args.conf == "tuned" else {}
+    settings.update(action_mode="continuous", reward_mode="discounted")
+    settings.pop("policy", None)
+    print(f"CAQ settings: {args.conf} ({settings if args.conf == 'tuned' else 'Table 1'})")
     model = ContinuousActionQ(
         "ITPMPolicy",
         env,
-        action_mode="continuous",
-        reward_mode="discounted",
         seed=args.seed,
         tensorboard_log=str(args.tensorboard_log),
         verbose=0,
+        **settings,
     )
     metrics = EpisodeMetricsCallback()
     pictures = TrajectoryImageCallback(picture_freq=TABLE_EVERY)
@@ -197,9 +216,54 @@ def main(argv: Sequence[str] | None = None) -> dict[str, Path]:
         iio.imwrite(files[name], image)
     files["tensorboard"] = Path(model.logger.get_dir() or args.tensorboard_log)
     env.close()
+    seconds = time.perf_counter() - started
 
-    _summary(metrics.episodes, reflex_rows, pictures, files, time.perf_counter() - started, args)
+    eval_seeds = [args.seed + EVAL_SEED_OFFSET + k for k in range(EVAL_EPISODES)]
+    deployed = deploy(lambda obs: model.predict(obs, deterministic=True)[0], eval_seeds)
+    reflex_deployed = deploy(None, eval_seeds)
+    _summary(metrics.episodes, reflex_rows, pictures, files, seconds, args)
+    print(verdict(deployed, reflex_deployed, f"deployed, {EVAL_EPISODES} new episodes"))
     return files
+
+
+def deploy(predict: Any, seeds: Sequence[int], env_id: str = ENV_ID) -> list[dict[str, float]]:
+    """The stock deployment loop (``action = predict(obs)``; ``env.step(action)``), one episode per seed;
+    ``predict=None`` drives the env's reflex alone. The env's recovery gives the reflexes the step after
+    a failure, as in learning."""
+    import wallfollow  # noqa: F401  (registers the env ids)
+
+    env = gym.make(env_id)
+    controller = predict if predict is not None else env.unwrapped.reflex  # type: ignore[attr-defined]
+    rows = []
+    for seed in seeds:
+        obs, info = env.reset(seed=seed)
+        total, done = 0.0, False
+        while not done:
+            obs, reward, terminated, truncated, info = env.step(controller(obs))
+            total += float(reward)
+            done = terminated or truncated
+        rows.append({"failures": info["failures"], "reward": total, "steer_deg": info["steer_total_deg"],
+                     "collisions": info["collisions"]})  # fmt: skip
+    env.close()
+    return rows
+
+
+def verdict(caq: Sequence[dict[str, Any]], reflex: Sequence[dict[str, Any]], what: str) -> str:
+    """One plain line per criterion: which of CAQ and the reflex-only robot did better, with the means."""
+    lines = [f"which is better ({what}; means per episode, CAQ vs reflex only):"]
+    for key, name, higher_is_better in (
+        ("failures", "failures", False),
+        ("reward", "reward", True),
+        ("steer_deg", "steering [deg]", False),
+        ("collisions", "collisions", False),
+    ):
+        a, b = _mean(caq, key), _mean(reflex, key)
+        if a == b:
+            winner = "a tie"
+        else:
+            winner = "CAQ" if (a > b) == higher_is_better else "the reflex"
+        lines.append(f"  {name:<15} {winner:<10} ({a:.1f} vs {b:.1f})")
+    return "\n".join(lines)
 
 
 def _summary(
@@ -219,6 +283,7 @@ def _summary(
             f"reflex only {_mean(reflex, 'failures'):.1f}, {_mean(reflex, 'reward'):.1f}, "
             f"{_mean(reflex, 'steer_deg'):.0f} (paper's reflex robot: 7, -11.5, 1220)"
         )
+        print(verdict(last, reflex, f"learning, last {TABLE_EVERY} episodes"))
     print(f"{args.steps} steps, {len(episodes)} episodes in {seconds:.1f} s")
     print(f"model:       {files['model']}")
     if "trajectory" in files:
@@ -226,7 +291,7 @@ def _summary(
     if "map_units" in files:
         print(f"map units:   {files['map_units']}  (the path coloured by the unit active there, fig. 1)")
     print(f"TensorBoard: {files['tensorboard']}")
-    print(f"open it with: tensorboard --logdir {args.tensorboard_log}")
+    print(f"open it with: .venv/bin/tensorboard --logdir {args.tensorboard_log}")
 
 
 if __name__ == "__main__":

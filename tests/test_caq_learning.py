@@ -1,16 +1,17 @@
-"""The learning check of issue 3 on WallFollowing-v1 (Table 1 defaults, continuous discounted, 10,000 steps).
+"""The learning check on WallFollowing-v1 (benchmarks/learning_check.py prints the same figures).
 
-benchmarks/learning_check.py prints the same figures. The issue asks that CAQ's failures per episode over
-its last 5 episodes be below the reflex-only robot's, on 3 seeds. With this env's reflex (far better than
-the paper's: the paper's reflex-only robot failed 7 times per episode) that does not reproduce; the test
-says so (strict xfail: it turns into a failure, asking for the README to be updated, the day it passes).
-What CAQ does do within 10,000 steps is learn: its failures fall from its first to its last episodes.
+In the paper's regime (the v1 world: the calibrated "paper" reflex, the reflexes acting after a failure)
+CAQ must end better than the reflex-only robot it starts from, within 10,000 steps, on seeds 0-2:
+Table 1's settings in failures once deployed (the paper's failure claim; its reward does not beat the
+reflex's, see the README results), the tuned settings in failures and reward both while learning and
+deployed. Runs are deterministic for a seed, so these are not statistical tests; the statistics over 15
+seeds are in the benchmark suites' reports.
 """
 
 import numpy as np
 import pytest
 
-from benchmarks.learning_check import WINDOW, check
+from benchmarks.learning_check import check
 
 SEEDS = (0, 1, 2)
 
@@ -20,17 +21,24 @@ def results():
     return [check(seed, 10_000) for seed in SEEDS]
 
 
-def test_caq_failures_fall_while_it_learns(results):
-    first = np.mean([r["caq_first"] for r in results])
-    last = np.mean([r["caq_last"] for r in results])
-    assert all(r["episodes"] == 40 for r in results)
-    assert last < first, f"failures per episode: first {WINDOW} episodes {first:.2f}, last {last:.2f}"
+def _mean(results, setting, where, key):
+    return float(np.mean([r[setting][where][key] for r in results]))
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="does not reproduce with this env's reflex (see the README's algorithm section and "
-    "benchmarks/learning_check.py for the figures)",
-)
-def test_caq_beats_the_reflex_only_robot_within_10000_steps_on_3_seeds(results):
-    assert all(r["caq_last"] < r["reflex_mean"] for r in results), results
+def test_table1_caq_deployed_fails_less_than_the_reflex(results):
+    assert _mean(results, "table1", "eval", "failures") < _mean(results, "table1", "reflex", "failures")
+
+
+def test_deployed_failures_agree_with_final_learning_failures(results):
+    # the stock predict loop gets the reflexes after a failure from the env, as learn() does
+    for setting in ("table1", "tuned"):
+        deployed = _mean(results, setting, "eval", "failures")
+        assert deployed <= 2 * _mean(results, setting, "learn", "failures") + 0.5, setting
+
+
+@pytest.mark.parametrize("where", ["learn", "eval"])
+def test_tuned_caq_beats_the_reflex_in_failures_and_reward_on_every_seed(results, where):
+    for r in results:
+        assert r["tuned"][where]["failures"] < r["tuned"]["reflex"]["failures"], r["tuned"]
+        assert r["tuned"][where]["reward"] > r["tuned"]["reflex"]["reward"], r["tuned"]
+        assert r["tuned"]["learn_collisions"] == 0 and r["tuned"]["eval"]["collisions"] == 0

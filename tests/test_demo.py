@@ -50,6 +50,31 @@ def test_demo_reports_its_budget_and_time(demo_run):
     assert re.search(r"10000 steps, 40 episodes in [\d.]+ s", out)
 
 
+def test_demo_says_plainly_which_is_better(demo_run):
+    _, out = demo_run
+    for what in ("learning, last 5 episodes", "deployed, 5 new episodes"):
+        block = out.split(f"which is better ({what}")[1].splitlines()[1:5]
+        names = [line.split()[0] for line in block]
+        assert names == ["failures", "reward", "steering", "collisions"], block
+        for line in block:
+            caq, reflex = (float(v) for v in line.rsplit("(", 1)[1].rstrip(")").split(" vs "))
+            winner = line.split("]")[-1].split()[0] if "steering" in line else line.split()[1]
+            lower_better = not line.startswith("  reward")
+            expected = "a" if caq == reflex else ("CAQ" if (caq < reflex) == lower_better else "the")
+            assert winner == expected, line
+
+
+def test_deploy_is_the_stock_loop_and_the_reflex_reference():
+    from sb3_cq.demo import deploy
+
+    rows = deploy(None, [7])
+    env = gym.make("WallFollowing-v1")
+    from wallfollow import run_reflex_episode
+
+    ref = run_reflex_episode(env, seed=7)
+    assert rows[0]["failures"] == ref["failures"] and rows[0]["reward"] == pytest.approx(ref["reward"])
+
+
 def test_demo_prints_a_table_beside_the_reflex_robot(demo_run):
     _, out = demo_run
     assert "same seeds for both" in out
@@ -76,7 +101,7 @@ def test_demo_writes_model_png_and_tensorboard_and_says_where(demo_run):
     tmp, out = demo_run
     model_file = tmp / "demo_output" / "caq_wallfollowing.zip"
     assert f"model:       {Path('demo_output') / 'caq_wallfollowing.zip'}" in out
-    assert "open it with: tensorboard --logdir runs" in out
+    assert "open it with: .venv/bin/tensorboard --logdir runs" in out
     from sb3_cq import ContinuousActionQ
 
     model = ContinuousActionQ.load(model_file)

@@ -198,6 +198,8 @@ def hyperparameters(algo: str, env_id: str, conf: str | None = None) -> dict[str
     if env_id not in table:
         raise ValueError(f"{path.name} has no entry for {env_id!r}; entries: {sorted(table)}")
     kwargs = {k: v for k, v in dict(table[env_id]).items() if k not in ZOO_ONLY_KEYS}
+    if not any(isinstance(v, str) and v.startswith("lin_") for v in kwargs.values()):
+        return kwargs  # nothing for the zoo to preprocess (rl_zoo3 not needed)
     from rl_zoo3 import exp_manager
 
     return exp_manager.ExperimentManager._preprocess_schedules(kwargs)
