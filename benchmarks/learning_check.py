@@ -1,4 +1,4 @@
-"""The learning check on WallFollowing-v1: CAQ (Table 1 and tuned) against the reflex-only robot it starts from.
+"""The learning check on WallFollowing-v1: CAQ (Table 1 and tuned) against the reflex-only robot.
 
 For each seed, ContinuousActionQ (continuous, discounted) learns for ``--steps`` steps (40 episodes of
 250 steps for the default 10,000) with Table 1's settings and with the ``tuned`` ones
