@@ -9,13 +9,21 @@ zoo does), stored in ``benchmarks/results/tuning/caq_room_v1.db``:
         --sampler tpe --pruner none --n-evaluations 1 --eval-episodes 10 --seed 1000 --no-optim-plots \\
         --storage sqlite:///benchmarks/results/tuning/caq_room_v1.db --study-name caq-room-v1[-f]
 
-(``caq-room-v1`` ran the sampler without ``other_q_fraction``, ``caq-room-v1-f`` with it.) One seed per
-trial over-fits that seed, so the ``--top`` best trials of each study are re-measured here, with the
+(``caq-room-v1`` ran the sampler without ``other_q_fraction``, ``caq-room-v1-f`` with it;
+``caq-furnished-v1-f`` is the same with ``--env WallFollowingFurnished-v1``.) One seed per trial
+over-fits that seed, so the ``--top`` best trials of each study are re-measured here, with the
 paper's Table 1 beside them, on held-out seeds (2000.., never used by the optimizer nor by the suites'
 0..14) in **both** rooms, through ``benchmarks.regime`` (10,000 steps, then 10 evaluation episodes per
-seed through the stock predict loop). The rule, fixed before this ran: among the candidates whose mean
-evaluation failures are below the reflex's in both rooms, the one with the largest smaller-of-the-two
-reward gain over the reflex (so a setting must work in the room it was not tuned in). The choice is
+seed through the stock predict loop). The rule: among the candidates whose mean evaluation failures
+are below the reflex's in both rooms **and that collided nowhere** (learning and evaluation, both rooms),
+the one with the largest smaller-of-the-two reward gain over the reflex (so a setting must work in the
+room it was not tuned in); if no candidate is collision-free, the same rule without that condition,
+and the report says so.
+
+History: the first selection (``benchmarks/results/tuning/report-selection1.md``) used the two room
+studies only and had no collision condition; its choice collided 3 times while learning the furnished
+room. Collisions are the paper's safety requirement, so the second selection adds the furnished-room
+study and the collision condition. The choice is
 written to ``sb3_cq/zoo/hyperparams/caq_tuned.yml`` (the zoo's format, for ``-conf``) and the
 measurements to ``benchmarks/results/tuning/report.md``.
 """
@@ -30,11 +38,12 @@ from typing import Any
 
 import numpy as np
 
+from benchmarks.regime import EVAL_SEEDS as EVAL_EPISODES
 from benchmarks.regime import run_one, summarize
 
 ROOT = Path(__file__).resolve().parent.parent
 DB = ROOT / "benchmarks" / "results" / "tuning" / "caq_room_v1.db"
-STUDIES = ("caq-room-v1", "caq-room-v1-f")
+STUDIES = ("caq-room-v1", "caq-room-v1-f", "caq-furnished-v1-f")
 ROOMS = ("WallFollowing-v1", "WallFollowingFurnished-v1")
 TUNED_YAML = ROOT / "sb3_cq" / "zoo" / "hyperparams" / "caq_tuned.yml"
 REPORT = ROOT / "benchmarks" / "results" / "tuning" / "report.md"
@@ -65,6 +74,10 @@ def gains(results: list[dict[str, Any]], name: str) -> dict[str, dict[str, float
             "failures": float(np.mean([r["eval"]["failures"] for r in sel])),
             "reflex_failures": float(np.mean([r["reflex"]["failures"] for r in sel])),
             "reward_gain": float(np.mean([r["eval"]["reward"] - r["reflex"]["reward"] for r in sel])),
+            # [total] while learning and in evaluation (per-seed evaluation means x episodes)
+            "collisions": float(
+                sum(r["learn_collisions"] + r["eval"]["collisions"] * EVAL_EPISODES for r in sel)
+            ),
         }
     return out
 
@@ -122,10 +135,12 @@ def main(argv: list[str] | None = None) -> int:
     for job, result in zip(jobs, results, strict=True):
         result["env"] = job[2]
     table = {name: gains(results, name) for name in settings}
-    ok = [
+    fewer = [
         n for n in settings
         if n != "paper" and all(g["failures"] < g["reflex_failures"] for g in table[n].values())
     ]  # fmt: skip
+    safe = [n for n in fewer if all(g["collisions"] == 0 for g in table[n].values())]
+    ok = safe or fewer
     chosen = max(ok, key=lambda n: min(g["reward_gain"] for g in table[n].values())) if ok else None
     lines = [
         "# CAQ tuned settings: held-out choice",
@@ -136,9 +151,9 @@ def main(argv: list[str] | None = None) -> int:
         f"{seeds.start}..{seeds.stop - 1} in both rooms. Rule (the script's docstring): failures below the "
         "reflex's in both rooms, then the largest smaller-of-the-two reward gain.",
         "",
-        "| candidate | settings | room: failures (reflex) | room: reward gain | furnished: failures (reflex) "
-        "| furnished: reward gain |",
-        "|---|---|---|---|---|---|",
+        "| candidate | settings | room: failures (reflex) | room: reward gain | room: collisions "
+        "| furnished: failures (reflex) | furnished: reward gain | furnished: collisions |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for name, kw in settings.items():
         g_room, g_furn = (table[name][room] for room in ROOMS)
@@ -146,12 +161,16 @@ def main(argv: list[str] | None = None) -> int:
         lines.append(
             f"| {name}{mark} | {kw or 'Table 1'} "
             f"| {g_room['failures']:.2f} ({g_room['reflex_failures']:.2f}) "
-            f"| {g_room['reward_gain']:+.2f} | {g_furn['failures']:.2f} ({g_furn['reflex_failures']:.2f}) "
-            f"| {g_furn['reward_gain']:+.2f} |"
+            f"| {g_room['reward_gain']:+.2f} | {g_room['collisions']:.0f} "
+            f"| {g_furn['failures']:.2f} ({g_furn['reflex_failures']:.2f}) "
+            f"| {g_furn['reward_gain']:+.2f} | {g_furn['collisions']:.0f} |"
         )
     for room in ROOMS:
         sel = [r for r in results if r["env"] == room]
         lines += ["", f"## {room}", "", summarize(sel, list(settings))]
+    if ok and not safe:
+        lines += ["", "No candidate with fewer failures than the reflex was collision-free in both rooms: "
+                  "the choice below ignores collisions (see the collision columns)."]  # fmt: skip
     if chosen is None:
         lines += ["", "No candidate had fewer failures than the reflex in both rooms: nothing was written."]
     else:

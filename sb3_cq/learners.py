@@ -75,6 +75,12 @@ class NonFiniteObservationError(ValueError):
 ACTION_MODES = ("continuous", "discrete")
 REWARD_MODES = ("discounted", "average")
 _PRUNE_EVERY = 16  # [steps] how often traces under the cutoff are dropped from the active set
+#: The per-robot attributes of a TDLearner (with the traces ``itpm._e``) when several robots share a map.
+MAX_ROBOTS = 1024  # envs that may share one map (a bound on what a model file may ask for)
+_SLOT_FIELDS = (
+    "unit", "action_index", "right", "left", "greedy", "action_value",
+    "_active", "_active_set", "_active_buf", "_since_prune",
+)  # fmt: skip
 
 
 @njit(cache=True)
@@ -416,6 +422,60 @@ class TDLearner:
         self._active_set: set[int] = set()
         self._active_buf = np.zeros(64, dtype=np.int64)  # the same units, first in an index array
         self._since_prune = 0
+        # several robots on one map (n_envs > 1): the per-robot state of the robots not being stepped
+        self._slot = 0
+        self._slots: list[dict[str, Any] | None] = [None]
+
+    # ------------------------------------------------------------ several robots, one map
+    @property
+    def n_slots(self) -> int:
+        """The number of robots (envs) sharing this map, each with its own current pair and traces."""
+        return len(self._slots)
+
+    def set_n_slots(self, n: int) -> None:
+        """Share the map between ``n`` robots. Each robot (slot) has its own current pair (unit, action,
+        blend weights) and its own eligibility traces; the map (positions, Q-values, edges), ρ, β and the
+        RNG are shared. New slots start with no current situation (call ``start`` for each)."""
+        if not isinstance(n, int) or n < 1:
+            raise ValueError(f"the number of robots sharing the map must be an int >= 1, got {n!r}")
+        self.use_slot(0)
+        self._slots = self._slots[:n] + [None] * (n - len(self._slots))
+
+    def use_slot(self, k: int) -> None:
+        """Make robot ``k`` the current one: ``start``, ``step``, ``end_episode`` and ``action_value`` then
+        concern it. Switching keeps every robot's state exactly (one robot: nothing ever switches)."""
+        if k == self._slot:
+            return
+        if not 0 <= k < len(self._slots):
+            raise IndexError(f"robot {k} does not exist: the map is shared by {len(self._slots)} robots")
+        self._slots[self._slot] = self._slot_state()
+        saved = self._slots[k]
+        if saved is None:  # a robot that has not started yet: no pair, no traces
+            saved = self._empty_slot_state()
+        traces = saved["traces"]
+        capacity = self.itpm._q.shape[0]
+        if traces.shape[0] < capacity:  # the map grew while another robot was stepped
+            grown = np.zeros((capacity, self.n_actions))
+            grown[: traces.shape[0]] = traces
+            traces = grown
+        self.itpm._e = traces
+        for name in _SLOT_FIELDS:
+            setattr(self, name, saved[name])
+        self._slots[k] = None
+        self._slot = k
+
+    def _slot_state(self) -> dict[str, Any]:
+        state = {name: getattr(self, name) for name in _SLOT_FIELDS}
+        state["traces"] = self.itpm._e
+        return state
+
+    def _empty_slot_state(self) -> dict[str, Any]:
+        return {
+            "unit": -1, "action_index": 0, "right": 0.0, "left": 0.0, "greedy": True,
+            "action_value": self.actions[0], "_active": [], "_active_set": set(),
+            "_active_buf": np.zeros(64, dtype=np.int64), "_since_prune": 0,
+            "traces": np.zeros_like(self.itpm._q),
+        }  # fmt: skip
 
     # ------------------------------------------------------------ primitives
     def _map_input(self, x: np.ndarray) -> np.ndarray:
@@ -679,7 +739,9 @@ class TDLearner:
 
     # ----------------------------------------------------------------- state
     def get_state(self) -> dict[str, Any]:
-        """All learning state: the map, ρ, β, the current pair, the active traces and the RNG."""
+        """All learning state: the map, ρ, β, the current pair, the active traces and the RNG (and, when
+        several robots share the map, each other robot's pair and traces as ``robot<k>_*`` entries)."""
+        self.use_slot(0)
         state = self.itpm.get_state()
         state.update(
             rho=float(self.rho),
@@ -694,11 +756,59 @@ class TDLearner:
             active=np.array(self._active, dtype=np.int64),
             rng_state=json.dumps(self.rng.bit_generator.state),
         )
+        if self.n_slots > 1:
+            state["n_robots"] = self.n_slots
+            n = self.itpm.n_units
+            for k in range(1, self.n_slots):
+                saved = self._slots[k] or self._empty_slot_state()
+                state[f"robot{k}_traces"] = np.array(saved["traces"][:n], dtype=np.float64)
+                state[f"robot{k}_active"] = np.array(saved["_active"], dtype=np.int64)
+                state[f"robot{k}_pair"] = np.array(
+                    [saved["unit"], saved["action_index"], saved["_since_prune"], int(saved["greedy"])],
+                    dtype=np.int64,
+                )
+                state[f"robot{k}_weights"] = np.array([saved["right"], saved["left"]], dtype=np.float64)
         return state
+
+    def _restore_robots(self, state: dict[str, Any]) -> None:
+        # the robots 1..n-1 of get_state (robot 0 is the learner's own attributes)
+        n_robots = int(state.get("n_robots", 1))
+        if not 1 <= n_robots <= MAX_ROBOTS:
+            raise ValueError(f"learner state names {n_robots} robots; expected 1..{MAX_ROBOTS}")
+        self._slot, self._slots = 0, [None] * n_robots
+        n, m = self.itpm.n_units, self.n_actions
+        for k in range(1, n_robots):
+            traces = np.asarray(state[f"robot{k}_traces"], dtype=np.float64)
+            active = np.asarray(state[f"robot{k}_active"], dtype=np.int64).reshape(-1)
+            pair = np.asarray(state[f"robot{k}_pair"]).reshape(4)
+            unit, best, since_prune, greedy = (int(v) for v in pair)
+            weights = np.asarray(state[f"robot{k}_weights"], dtype=np.float64).reshape(2)
+            right, left = (float(v) for v in weights)
+            if traces.shape != (n, m) or not np.all(np.isfinite(traces)):
+                raise ValueError(f"robot {k}'s traces must be finite, of shape ({n}, {m}): {traces.shape}")
+            distinct = len(set(active.tolist())) == len(active)
+            if len(active) and (active.min() < 0 or active.max() >= n or not distinct):
+                raise ValueError(f"robot {k}'s active units must be distinct units of the map (0..{n - 1})")
+            if not (-1 <= unit < n and 0 <= best < m and 0 <= since_prune <= _PRUNE_EVERY):
+                raise ValueError(f"robot {k}'s current pair ({unit}, {best}) is outside the map")
+            if not (0.0 <= right <= 0.5 and 0.0 <= left <= 0.5):
+                raise ValueError(f"robot {k}'s blend weights must lie in [0, 1/2], got {right}, {left}")
+            capacity = self.itpm._q.shape[0]
+            grown = np.zeros((capacity, m))
+            grown[:n] = traces
+            buf = np.zeros(max(64, 2 * len(active)), dtype=np.int64)
+            buf[: len(active)] = active
+            value = blended_action(self.actions, best, right, left) if self.continuous else self.actions[best]
+            self._slots[k] = {
+                "unit": unit, "action_index": best, "right": right, "left": left, "greedy": bool(greedy),
+                "action_value": value, "_active": active.tolist(), "_active_set": set(active.tolist()),
+                "_active_buf": buf, "_since_prune": since_prune, "traces": grown,
+            }  # fmt: skip
 
     def set_state(self, state: dict[str, Any]) -> None:
         """Restore a state saved by ``get_state``."""
         self.itpm.set_state(state)
+        self._restore_robots(state)
         self.rho, self.beta = float(state["rho"]), float(state["beta"])
         self.max_units_warned = bool(state["max_units_warned"])
         self._since_prune = int(state["since_prune"])

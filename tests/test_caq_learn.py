@@ -16,7 +16,6 @@ from stable_baselines3.common.callbacks import (
     StopTrainingOnMaxEpisodes,
     StopTrainingOnRewardThreshold,
 )
-from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.logger import configure
 from stable_baselines3.common.monitor import Monitor
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnvWrapper
@@ -178,12 +177,6 @@ def test_learning_rate_schedule_reaches_the_learner():
     model = make_model(seed=0, learning_rate=lambda progress: 0.1 * progress)
     model.learn(100)
     assert model.policy.learner.learning_rate == pytest.approx(0.1 * (1 - 99 / 100))
-
-
-def test_n_envs_above_one_is_refused():
-    venv = make_vec_env(lambda: make_corridor(), n_envs=2)
-    with pytest.raises(ValueError, match="n_envs=2"):
-        ContinuousActionQ("ITPMPolicy", venv)
 
 
 @pytest.mark.parametrize(("action_mode", "reward_mode", "discrete_env"), VARIANTS, ids=IDS)

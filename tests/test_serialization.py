@@ -745,15 +745,17 @@ def test_loaded_model_saves_again_identically(model_file, tmp_path):
         assert th.equal(value, extra_b[key]) if isinstance(value, th.Tensor) else value == extra_b[key], key
 
 
-def test_load_with_several_envs_is_refused(model_file):
+def test_resuming_exactly_with_another_number_of_envs_is_refused(model_file):
     import wallfollow  # noqa: F401
     from stable_baselines3.common.env_util import make_vec_env
 
     from sb3_cq import ContinuousActionQ
 
     _, path = model_file
-    with pytest.raises(ValueError, match="n_envs=2"):
-        ContinuousActionQ.load(path, env=make_vec_env("WallFollowing-v1", n_envs=2))
+    with pytest.raises(ValueError, match="saved with n_envs=1 and the env has n_envs=2"):
+        ContinuousActionQ.load(path, env=make_vec_env("WallFollowing-v1", n_envs=2), force_reset=False)
+    model = ContinuousActionQ.load(path, env=make_vec_env("WallFollowing-v1", n_envs=2))  # fresh episodes
+    assert model.n_envs == 2 and model.policy.learner.n_slots == 2
 
 
 def test_object_whose_class_changed_its_parameters_is_refused_with_advice():

@@ -208,11 +208,6 @@ class ContinuousActionQ(BaseAlgorithm):
             self._setup_model()
 
     def _check_env_fits(self, reflex: Any) -> None:
-        if self.n_envs != 1:
-            raise ValueError(
-                f"ContinuousActionQ learns from one env (the paper's single robot), got a VecEnv with "
-                f"n_envs={self.n_envs}: use n_envs=1"
-            )
         check_spaces(self.observation_space, self.action_space, self.action_mode, self.n_actions)
         if self.action_mode == "continuous" and self.exploration_rate > 0.0:
             warnings.warn(
@@ -274,6 +269,8 @@ class ContinuousActionQ(BaseAlgorithm):
         )
         self.policy = self.policy.to(self.device)
         self.policy.set_reflex(self.reflex)
+        if self.env is not None:
+            self.policy.learner.set_n_slots(self.n_envs)  # one current pair and trace set per robot
 
     # ------------------------------------------------------------------ learn
     def _record_episode(self, info: dict[str, Any]) -> None:
@@ -333,10 +330,8 @@ class ContinuousActionQ(BaseAlgorithm):
         if self.env is None:
             raise ValueError("this model has no env: pass one with model.set_env(env) before learn()")
         if self.env.num_envs != 1:
-            raise ValueError(
-                f"ContinuousActionQ learns from one env (the paper's single robot), got a VecEnv with "
-                f"n_envs={self.env.num_envs}: use n_envs=1"
-            )
+            return self._learn_many(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps,
+                                    progress_bar)  # fmt: skip
         obs_before = self._last_obs
         total_timesteps, callback = self._setup_learn(
             total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar
@@ -376,6 +371,7 @@ class ContinuousActionQ(BaseAlgorithm):
                 actions = np.array([[learner.action_value]], dtype=action_dtype)
             if env0 is None:
                 new_obs, rewards, dones, infos = env.step(actions)
+                rewards = np.asarray(rewards, dtype=np.float32)  # as DummyVecEnv stores them (_learn_many)
             else:  # DummyVecEnv.step_wait's semantics on its single env, without the deepcopy
                 obs, reward, terminated, truncated, info = env0.step(actions[0])
                 done = terminated or truncated
@@ -432,6 +428,91 @@ class ContinuousActionQ(BaseAlgorithm):
         if steps_since_dump and log_interval is not None and log_interval > 0:
             self.dump_logs()
         callback.on_training_end()
+        self._warn_if_tiny_map()
+        return self
+
+    def _learn_many(
+        self: SelfContinuousActionQ,
+        total_timesteps: int,
+        callback: MaybeCallback,
+        log_interval: int,
+        tb_log_name: str,
+        reset_num_timesteps: bool,
+        progress_bar: bool,
+    ) -> SelfContinuousActionQ:
+        """``learn`` with several robots (a VecEnv of n_envs > 1) learning into one map.
+
+        One map (positions, Q-values, edges), one ρ and β, one RNG; each env k has its own current pair
+        (unit, action, blend weights) and its own eligibility traces, and inserts units where it needs
+        them. Order: at each vector step the actions of envs 0..n-1 are read from the map, the VecEnv
+        steps them all, then the transitions are applied **in env order 0, 1, ..., n-1**: env k's TD
+        update, unit insertion and self-organisation see the map as envs 0..k-1 left it in this step.
+        So a run is deterministic for a given seed and n_envs (the paper's single robot is n_envs=1,
+        the loop of :meth:`learn`). ``num_timesteps`` counts env steps (n per vector step).
+        """
+        assert self.env is not None
+        env, n = self.env, self.env.num_envs
+        learner = self.policy.learner
+        if learner.n_slots != n:
+            learner.set_n_slots(n)
+        obs_before = self._last_obs
+        total_timesteps, callback = self._setup_learn(
+            total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar
+        )
+        obs_space = self.observation_space
+        assert self._last_obs is not None and isinstance(self._last_obs, np.ndarray)
+        fresh = self._last_obs is not obs_before
+        for k in range(n):
+            learner.use_slot(k)
+            if fresh or learner.unit < 0:  # step 1 of section 2.3 for robot k
+                check_learn_observation(self._last_obs[k], obs_space, "reset")  # type: ignore[arg-type]
+                learner.end_episode()
+                learner.start(self._last_obs[k])
+        callback.on_training_start(locals(), globals())
+        callback.on_rollout_start()
+        discrete_actions = isinstance(self.action_space, spaces.Discrete)
+        action_start = int(self.action_space.start) if discrete_actions else 0  # type: ignore[attr-defined]
+        episodes_since_dump = 0
+        while self.num_timesteps < total_timesteps:
+            learner.learning_rate = self.lr_schedule(self._current_progress_remaining)  # α
+            chosen = []
+            for k in range(n):
+                learner.use_slot(k)
+                index, value = learner.action_index, learner.action_value
+                chosen.append(index + action_start if discrete_actions else value)
+            if discrete_actions:
+                actions = np.array(chosen)
+            else:
+                actions = np.array(chosen, dtype=self.action_space.dtype).reshape(n, 1)
+            new_obs, rewards, dones, infos = env.step(actions)
+            # float32, as DummyVecEnv stores rewards (SubprocVecEnv stacks them as float64): the same run
+            # whichever VecEnv steps the envs
+            rewards = np.asarray(rewards, dtype=np.float32)
+            self.num_timesteps += n
+            for k in range(n):
+                learner.use_slot(k)
+                delta = self._learn_step(learner, float(rewards[k]), new_obs[k], bool(dones[k]), infos[k])
+                self._td_abs_sum += abs(delta)
+                self._td_count += 1
+            self._last_obs = new_obs
+            self._last_episode_starts = dones
+            callback.update_locals(locals())
+            if not callback.on_step():
+                break
+            self._update_info_buffer(infos, dones)
+            self._update_current_progress_remaining(self.num_timesteps, self._total_timesteps)
+            for k in np.flatnonzero(dones).tolist():
+                self._episode_num += 1
+                episodes_since_dump += 1
+                self._record_episode(infos[k])
+                if log_interval is not None and log_interval > 0 and self._episode_num % log_interval == 0:
+                    self.dump_logs()
+                    episodes_since_dump = 0
+        callback.on_rollout_end()
+        if log_interval is not None and log_interval > 0 and episodes_since_dump:
+            self.dump_logs()
+        callback.on_training_end()
+        learner.use_slot(0)
         self._warn_if_tiny_map()
         return self
 
@@ -589,9 +670,12 @@ class ContinuousActionQ(BaseAlgorithm):
                 vec_env.observation_space,
                 vec_env.action_space,
             )
-            if vec_env.num_envs != 1:
+            saved_envs = data.get("n_envs", 1)
+            if vec_env.num_envs != saved_envs and not force_reset:
                 raise ValueError(
-                    f"ContinuousActionQ learns from one env, got a VecEnv with n_envs={vec_env.num_envs}"
+                    f"force_reset=False resumes the saved robots exactly, but the file was saved with "
+                    f"n_envs={saved_envs} and the env has n_envs={vec_env.num_envs}: pass an env with "
+                    f"{saved_envs} envs, or force_reset=True to start fresh episodes"
                 )
         arguments = {arg: data[attr] for arg, attr in cls._SAVED_ARGUMENTS if attr in data}
         rng_states = (random.getstate(), np.random.get_state(), th.get_rng_state())
@@ -622,6 +706,8 @@ class ContinuousActionQ(BaseAlgorithm):
             th.set_rng_state(rng_states[2])
             raise
         if vec_env is not None:
+            model.n_envs = vec_env.num_envs  # SB3's load does the same before set_env
+            model.policy.learner.set_n_slots(vec_env.num_envs)
             model.set_env(vec_env, force_reset=force_reset)
             if force_reset and model.seed is not None:
                 vec_env.seed(model.seed)  # as SB3's load: the env's next reset uses the model's seed

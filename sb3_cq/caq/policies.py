@@ -132,7 +132,10 @@ class ITPMPolicy(BasePolicy):
     def get_extra_state(self) -> dict[str, Any]:
         """The whole map and learner state as tensors and Python scalars (any map size loads strictly)."""
         state = self.learner.get_state()
-        return {key: th.as_tensor(value) if key in _ARRAY_KEYS else value for key, value in state.items()}
+        return {
+            key: th.as_tensor(value) if key in _ARRAY_KEYS or isinstance(value, np.ndarray) else value
+            for key, value in state.items()
+        }
 
     def set_extra_state(self, state: dict[str, Any]) -> None:
         """Restore the state written by ``get_extra_state``."""
