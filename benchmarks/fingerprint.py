@@ -17,8 +17,11 @@ from stable_baselines3.common.callbacks import BaseCallback
 from sb3_cq import ContinuousActionQ
 
 VARIANTS = (
-    ("continuous", "discounted"), ("continuous", "average"), ("discrete", "discounted"), ("discrete", "average"),
-)  # fmt: skip
+    ("continuous", "discounted"),
+    ("continuous", "average"),
+    ("discrete", "discounted"),
+    ("discrete", "average"),
+)
 
 
 class Rewards(BaseCallback):
