@@ -30,8 +30,10 @@ import numpy as np
 
 from benchmarks.stats import steps_to_learned
 
-#: Algorithms a run may use. "reflex" is the reflex-only robot (no learning), the paper's reference.
-ALGORITHMS = ("caq", "dqn", "ppo", "sac", "reflex")
+#: Algorithms a run may use. "reflex" is the reflex-only robot (no learning), the paper's reference;
+#: "residual_sac" is SAC learning a correction of the env's reflex (:class:`sb3_cq.ResidualReflexWrapper`:
+#: residual policy learning), the wrapper being part of the agent (in learning and in evaluation).
+ALGORITHMS = ("caq", "dqn", "ppo", "sac", "reflex", "residual_sac")
 
 #: Learned criterion (all suites): at most this many failures per episode ...
 LEARNED_MAX_FAILURES = 1
@@ -50,6 +52,8 @@ class Phase:
     :param until_learned: stop as soon as the learned criterion holds and ``min_steps`` are done
     :param min_steps: with ``until_learned``, never stop before this many steps of the phase
     :param name: the phase's label in the results ("room", "furnished", ...)
+    :param env_kwargs: keyword arguments of ``gymnasium.make(env_id, ...)`` (training and evaluation
+        envs), e.g. ``(("reflex", "safe"),)``; sorted (name, value) pairs, so that the phase stays hashable
     """
 
     env_id: str
@@ -57,6 +61,7 @@ class Phase:
     until_learned: bool = False
     min_steps: int = 0
     name: str = "train"
+    env_kwargs: tuple[tuple[str, Any], ...] = ()
 
 
 @dataclass(frozen=True)
@@ -270,11 +275,31 @@ def _import_envs() -> None:
     import wallfollow  # noqa: F401  (registers the env ids)
 
 
-def _make_vec_env(env_id: str, n_envs: int, seed: int):
+def _residual_scale(spec: RunSpec) -> float:
+    from sb3_cq.residual import DEFAULT_SCALE
+
+    return float(dict(spec.extra).get("residual_scale", DEFAULT_SCALE))
+
+
+def _wrap_residual(env, scale: float):
+    """Residual SAC's env: SAC's action is a correction of the env's own reflex (residual learning)."""
+    from sb3_cq.residual import ResidualReflexWrapper
+
+    return ResidualReflexWrapper(env, env.unwrapped.reflex, scale=scale)
+
+
+def _wrapper_of(spec: RunSpec):
+    """The gymnasium wrapper that is part of the agent (training and evaluation envs), or None."""
+    if spec.algo != "residual_sac":
+        return None
+    return functools.partial(_wrap_residual, scale=_residual_scale(spec))
+
+
+def _make_vec_env(env_id: str, n_envs: int, seed: int, env_kwargs=(), wrapper=None):
     from stable_baselines3.common.env_util import make_vec_env
 
     _import_envs()
-    return make_vec_env(env_id, n_envs=n_envs, seed=seed)
+    return make_vec_env(env_id, n_envs=n_envs, seed=seed, env_kwargs=dict(env_kwargs), wrapper_class=wrapper)
 
 
 def _build_model(spec: RunSpec, env):
@@ -282,10 +307,11 @@ def _build_model(spec: RunSpec, env):
     if spec.algo == "caq":
         from sb3_cq import ContinuousActionQ
 
-        return ContinuousActionQ("ITPMPolicy", env, seed=spec.seed, verbose=0, **kwargs)
+        policy = kwargs.pop("policy", "ITPMPolicy")  # the zoo's tuned settings name it
+        return ContinuousActionQ(policy, env, seed=spec.seed, verbose=0, **kwargs)
     from stable_baselines3 import DQN, PPO, SAC
 
-    cls = {"dqn": DQN, "ppo": PPO, "sac": SAC}[spec.algo]
+    cls = {"dqn": DQN, "ppo": PPO, "sac": SAC, "residual_sac": SAC}[spec.algo]
     policy = kwargs.pop("policy", "MlpPolicy")
     return cls(policy, env, seed=spec.seed, verbose=0, device="cpu", **_preprocess_like_zoo(kwargs))
 
@@ -345,14 +371,18 @@ def _mean_degree(itpm) -> float:
     return 2.0 * len(itpm.edges) / itpm.n_units
 
 
-def evaluate(model, env_id: str, seeds: list[int]) -> list[dict[str, Any]]:
-    """Deterministic evaluation: one episode per seed, actions from ``model.predict(deterministic=True)``.
-    Never changes the model (the algorithm contract: predict() learns nothing)."""
+def evaluate(model, env_id: str, seeds: list[int], env_kwargs=(), wrapper=None) -> list[dict[str, Any]]:
+    """Deterministic evaluation: one episode per seed, actions from ``model.predict(deterministic=True)``
+    on ``gymnasium.make(env_id, **env_kwargs)`` (wrapped by ``wrapper`` when the agent includes one, as
+    residual SAC's correction of the reflex does). Never changes the model (the algorithm contract:
+    predict() learns nothing)."""
     import gymnasium as gym
 
     _import_envs()
     out = []
-    env = gym.make(env_id)
+    env = gym.make(env_id, **dict(env_kwargs))
+    if wrapper is not None:
+        env = wrapper(env)
     for k, seed in enumerate(seeds):
         obs, _ = env.reset(seed=seed)
         reward, done, info = 0.0, False, {}
@@ -415,7 +445,8 @@ def execute_run(spec: RunSpec) -> dict[str, Any]:
     version = code_version()  # of the code this process imported (hashed once, at its first run)
     callback_cls = _make_callback_class()
     first = spec.phases[0]
-    env = _make_vec_env(first.env_id, spec.n_envs, spec.seed)
+    wrapper = _wrapper_of(spec)
+    env = _make_vec_env(first.env_id, spec.n_envs, spec.seed, first.env_kwargs, wrapper)
     model = _ReflexModel(env) if spec.algo == "reflex" else _build_model(spec, env)
     episodes: list[dict[str, Any]] = []
     phase_rows: dict[str, Any] = {}
@@ -424,7 +455,7 @@ def execute_run(spec: RunSpec) -> dict[str, Any]:
     learn_seconds_total = 0.0
     for index, phase in enumerate(spec.phases):
         if index > 0:
-            env = _make_vec_env(phase.env_id, spec.n_envs, spec.seed + 100 * index)
+            env = _make_vec_env(phase.env_id, spec.n_envs, spec.seed + 100 * index, phase.env_kwargs, wrapper)
             model.set_env(env)
         recorder = EpisodeRecorder(spec.n_envs, phase.name, keep_trajectory=spec.record_trajectory)
         itpm_ref = model
@@ -455,7 +486,10 @@ def execute_run(spec: RunSpec) -> dict[str, Any]:
         if spec.record_trajectory:
             trajectory = recorder.last_trajectory
         env.close()
-    evaluation = evaluate(model, spec.phases[-1].env_id, eval_seeds(spec)) if spec.eval_episodes else []
+    last = spec.phases[-1]
+    evaluation = (
+        evaluate(model, last.env_id, eval_seeds(spec), last.env_kwargs, wrapper) if spec.eval_episodes else []
+    )
     itpm = _itpm_of(model)
     summary: dict[str, Any] = {
         "run_id": spec.run_id,

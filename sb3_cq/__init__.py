@@ -9,6 +9,7 @@ from sb3_cq.reflexes import (
     PendulumReflex,
     reflex_for,
 )
+from sb3_cq.residual import ResidualReflexWrapper
 
 __version__ = "0.1.0"
 
@@ -20,6 +21,7 @@ __all__ = [
     "LunarLanderReflex",
     "MountainCarReflex",
     "PendulumReflex",
+    "ResidualReflexWrapper",
     "__version__",
     "reflex_for",
 ]
