@@ -6,8 +6,12 @@
   the reflex-only robot (both rooms), the four learners (figures 3, 4, 5, 7, trajectories of figure 6),
   re-training in the furnished room after the room (figures 8 and 9) and learning the furnished room
   from scratch (the shaping effect).
+  Every experiment runs twice: with the v1 envs' "paper" reflex (groups ``reflex-room``, ...) and with
+  ``reflex="safe"`` (the same groups with a ``-safe`` suffix).
 - ``baselines``: SB3's DQN (WallFollowingDiscrete-v1), PPO and SAC (WallFollowing-v1) with the shipped
-  RL-Zoo settings against continuous discounted CAQ with Table 1, at 10,000 and 100,000 steps.
+  RL-Zoo settings, and residual SAC (SAC learning a correction of the reflex, ``residual-sac``), against
+  continuous discounted CAQ with Table 1 (``caq``) and with its tuned settings (``caq-tuned``,
+  ``caq_tuned.yml``), at 10,000 and 100,000 steps.
 - ``quick``: both of the above in miniature (fewer seeds and steps), through the same code.
 
 Runs go to a local process pool (``--workers``, default: the number of cores) or, with
@@ -56,7 +60,15 @@ BASELINE_ENVS = {"dqn": ROOM_DISCRETE, "ppo": ROOM, "sac": ROOM}
 
 #: Relative cost of one learning step, for the progress display's time-left estimate and for
 #: scheduling the longest runs first (measured roughly on this machine; only the ETA depends on them).
-STEP_COST = {"reflex": 0.5, "caq": 1.0, "dqn": 12.0, "ppo": 6.0, "sac": 80.0}
+STEP_COST = {"reflex": 0.5, "caq": 1.0, "dqn": 12.0, "ppo": 6.0, "sac": 80.0, "residual_sac": 85.0}
+
+#: The paper suite's second column: every experiment again with the env's "safe" reflex (the ``-v0``
+#: ids' reflex, ~0.1 failures per episode in the room), groups named with this suffix.
+SAFE = (("reflex", "safe"),)
+SAFE_SUFFIX = "-safe"
+
+#: Residual SAC's correction range (a fraction of the action range: sb3_cq.residual's default).
+RESIDUAL_SCALE = 0.5
 
 
 @dataclass(frozen=True)
@@ -95,16 +107,25 @@ def variant_group(action_mode: str, reward_mode: str) -> str:
 
 
 def paper_specs(sizes: PaperSizes) -> list[RunSpec]:
-    """Every experiment of the paper's section 4 (seeds 0 .. seeds-1 for each)."""
+    """Every experiment of the paper's section 4 (seeds 0 .. seeds-1 for each), with the v1 envs' paper
+    reflex, then all of them again with the safe reflex (groups suffixed ``-safe``)."""
+    return _paper_specs(sizes) + _paper_specs(sizes, SAFE, SAFE_SUFFIX)
+
+
+def _paper_specs(sizes: PaperSizes, env_kwargs: tuple = (), suffix: str = "") -> list[RunSpec]:
     specs: list[RunSpec] = []
     seeds = range(sizes.seeds)
+
+    def phase(env_id: str, steps: int, **kw: Any) -> Phase:
+        return Phase(env_id, steps, env_kwargs=env_kwargs, **kw)
+
     for env_id, group in ((ROOM, "reflex-room"), (FURNISHED, "reflex-furnished")):
         specs += [
             RunSpec(
                 "reflex",
-                group,
+                group + suffix,
                 s,
-                (Phase(env_id, sizes.steps, name="room" if env_id == ROOM else "furnished"),),
+                (phase(env_id, sizes.steps, name="room" if env_id == ROOM else "furnished"),),
                 eval_episodes=0,
                 record_trajectory=True,
                 hyperparams_source="the env's reflex",
@@ -116,9 +137,9 @@ def paper_specs(sizes: PaperSizes) -> list[RunSpec]:
         specs += [
             RunSpec(
                 "caq",
-                variant_group(action_mode, reward_mode),
+                variant_group(action_mode, reward_mode) + suffix,
                 s,
-                (Phase(ROOM, sizes.steps, name="room"),),
+                (phase(ROOM, sizes.steps, name="room"),),
                 hyperparams=hp,
                 eval_episodes=sizes.eval_episodes,
                 record_trajectory=True,
@@ -130,15 +151,15 @@ def paper_specs(sizes: PaperSizes) -> list[RunSpec]:
     # Figures 8-9: learn in the room, then re-train in the furnished room with the same map. The
     # furnished phase runs at least the paper's 10,000 steps, and on until "learned" (capped), which
     # also measures the shaping effect's "after the room" arm.
-    furnished_after = Phase(
+    furnished_after = phase(
         FURNISHED, sizes.shaping_cap, until_learned=True, min_steps=sizes.steps, name="furnished"
     )
     specs += [
         RunSpec(
             "caq",
-            "retrain-furnished",
+            "retrain-furnished" + suffix,
             s,
-            (Phase(ROOM, sizes.steps, name="room"), furnished_after),
+            (phase(ROOM, sizes.steps, name="room"), furnished_after),
             hyperparams=best,
             eval_episodes=sizes.eval_episodes,
             record_trajectory=True,
@@ -150,7 +171,7 @@ def paper_specs(sizes: PaperSizes) -> list[RunSpec]:
     specs += [
         RunSpec(
             "caq",
-            "scratch-furnished",
+            "scratch-furnished" + suffix,
             s,
             (furnished_after,),
             hyperparams=best,
@@ -164,9 +185,12 @@ def paper_specs(sizes: PaperSizes) -> list[RunSpec]:
 
 
 def baseline_specs(sizes: BaselineSizes) -> list[RunSpec]:
-    """CAQ (continuous, discounted, Table 1) against DQN, PPO and SAC with the shipped zoo settings."""
+    """CAQ (continuous, discounted; Table 1 and tuned) against DQN, PPO, SAC and residual SAC with the
+    shipped zoo settings."""
     specs: list[RunSpec] = []
     caq_hp = (("action_mode", "continuous"), ("reward_mode", "discounted"))
+    tuned, _, tuned_source = zoo_hyperparams("caq", ROOM, conf="tuned")
+    sac, sac_envs, sac_source = zoo_hyperparams("sac", ROOM)
     for budget, steps in sizes.budgets:
         specs += [
             RunSpec(
@@ -210,6 +234,36 @@ def baseline_specs(sizes: BaselineSizes) -> list[RunSpec]:
                 )
                 for s in range(sizes.baseline_seeds)
             ]
+        # Added after the first baselines runs: new groups only, so that the groups above keep their
+        # run ids and a `--resume` adds these without touching them.
+        specs += [
+            RunSpec(
+                "caq",
+                "caq-tuned",
+                s,
+                (Phase(ROOM, steps, name="room"),),
+                hyperparams=tuple(sorted(tuned.items())),
+                eval_episodes=sizes.eval_episodes,
+                budget=budget,
+                hyperparams_source=tuned_source,
+            )
+            for s in range(sizes.caq_seeds)
+        ]
+        specs += [
+            RunSpec(
+                "residual_sac",
+                "residual-sac",
+                s,
+                (Phase(ROOM, steps, name="room"),),
+                hyperparams=tuple(sorted(sac.items())),
+                n_envs=sac_envs,
+                eval_episodes=sizes.eval_episodes,
+                budget=budget,
+                hyperparams_source=f"{sac_source} (SAC's), on ResidualReflexWrapper(scale={RESIDUAL_SCALE})",
+                extra=(("residual_scale", RESIDUAL_SCALE),),
+            )
+            for s in range(sizes.baseline_seeds)
+        ]
     return specs
 
 

@@ -383,3 +383,158 @@ def test_readme_rewrites_only_the_results_section(tmp_path):
     path.write_text("no marker")
     with pytest.raises(ValueError, match="section: results"):
         readme.rewrite(path)
+
+
+# ------------------------------------------------------------------------------------------------
+# residual SAC's wrapper: a correction added to the reflex's action
+# ------------------------------------------------------------------------------------------------
+
+
+def _room(**kwargs):
+    import gymnasium as gym
+    import wallfollow  # noqa: F401
+
+    return gym.make("WallFollowing-v1", **kwargs)
+
+
+@pytest.mark.parametrize("reflex", ["paper", "safe"])
+def test_residual_wrapper_zero_correction_is_the_reflex(reflex):
+    """A zero correction drives the robot exactly as the reflex alone does: same observations, rewards,
+    terminations and infos, step for step, over two episodes (failures and recoveries included)."""
+    from sb3_cq import ResidualReflexWrapper
+
+    plain = _room(reflex=reflex)
+    wrapped = ResidualReflexWrapper(_room(reflex=reflex), plain.unwrapped.reflex)
+    failures = 0
+    for seed in (3, 4):
+        o1, _ = plain.reset(seed=seed)
+        o2, _ = wrapped.reset(seed=seed)
+        done = False
+        while not done:
+            np.testing.assert_array_equal(wrapped.action(np.zeros(1)), plain.unwrapped.reflex(o1))
+            o1, r1, te1, tr1, i1 = plain.step(plain.unwrapped.reflex(o1))
+            o2, r2, te2, tr2, i2 = wrapped.step(np.zeros(1, np.float32))
+            np.testing.assert_array_equal(o1, o2)
+            assert (r1, te1, tr1) == (r2, te2, tr2)
+            assert {k: i1[k] for k in ("failures", "collisions", "steer_total_deg")} == {
+                k: i2[k] for k in ("failures", "collisions", "steer_total_deg")
+            }
+            np.testing.assert_array_equal(i1["pose"], i2["pose"])
+            done = te1 or tr1
+        failures += i1["failures"]
+    if reflex == "paper":
+        assert failures > 0  # the recovery after a failure was exercised too
+
+
+def test_residual_wrapper_action_formula_and_bounds():
+    import gymnasium as gym
+
+    from sb3_cq import ResidualReflexWrapper
+    from sb3_cq.residual import DEFAULT_SCALE
+
+    class Inner(gym.Env):
+        observation_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+        action_space = gym.spaces.Box(np.array([-2.0, 0.0], np.float32), np.array([2.0, 1.0], np.float32))
+
+        def reset(self, seed=None, options=None):
+            return np.zeros(1, np.float32), {}
+
+        def step(self, action):
+            self.executed = action
+            return np.zeros(1, np.float32), 0.0, False, False, {}
+
+    env = ResidualReflexWrapper(Inner(), lambda obs: [1.5, 0.5])
+    assert DEFAULT_SCALE == 0.5 and env.scale == 0.5
+    assert env.action_space == gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
+    env.reset()
+    # half ranges 2 and 0.5: a correction of (0.5, -1) moves the action by (0.5 * 2 * 0.5, -0.5 * 0.5)
+    env.step(np.array([0.5, -1.0]))
+    np.testing.assert_allclose(env.unwrapped.executed, [2.0, 0.25])
+    env.step(np.array([1.0, 1.0]))  # 1.5 + 1 and 0.5 + 0.25, clipped to the bounds
+    np.testing.assert_allclose(env.unwrapped.executed, [2.0, 0.75])
+    assert env.unwrapped.executed.dtype == np.float32
+    wide = ResidualReflexWrapper(Inner(), lambda obs: [-2.0, 0.0], scale=1.0)
+    wide.reset()
+    wide.step(np.array([1.0, 1.0]))
+    np.testing.assert_allclose(wide.unwrapped.executed, [0.0, 0.5])
+    with pytest.raises(ValueError, match="scale"):
+        ResidualReflexWrapper(Inner(), lambda obs: [0.0, 0.0], scale=0)
+    with pytest.raises(TypeError, match="Box"):
+        ResidualReflexWrapper(_room(continuous=False), lambda obs: 0)
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.array([np.nan, 0.0]))
+
+
+# ------------------------------------------------------------------------------------------------
+# the suites' spec lists
+# ------------------------------------------------------------------------------------------------
+
+
+def test_baselines_old_groups_keep_their_run_ids_and_new_groups_exist():
+    from benchmarks.runs import zoo_hyperparams
+    from benchmarks.suite import ROOM, SUITES, baseline_specs
+
+    specs = baseline_specs(SUITES["baselines"][1])
+    ids = {s.run_id for s in specs}
+    old = {
+        f"{g}-{b}-s{s}"
+        for b in ("10k", "100k")
+        for g, n in (("caq", 15), ("reflex", 5), ("dqn", 5), ("ppo", 5), ("sac", 5))
+        for s in range(n)
+    }
+    assert old <= ids
+    by_group = {}
+    for s in specs:
+        by_group.setdefault((s.group, s.budget), []).append(s)
+    assert set(by_group) == {
+        (g, b)
+        for g in ("caq", "reflex", "dqn", "ppo", "sac", "caq-tuned", "residual-sac")
+        for b in ("10k", "100k")
+    }
+    tuned, _, tuned_source = zoo_hyperparams("caq", ROOM, conf="tuned")
+    sac, sac_envs, _ = zoo_hyperparams("sac", ROOM)
+    for budget, steps in (("10k", 10_000), ("100k", 100_000)):
+        t, r = by_group[("caq-tuned", budget)], by_group[("residual-sac", budget)]
+        assert [s.seed for s in t] == list(range(15)) and [s.seed for s in r] == list(range(5))
+        for s in t:
+            assert s.algo == "caq" and dict(s.hyperparams) == tuned and s.total_steps == steps
+            assert s.hyperparams_source == tuned_source == "sb3_cq/zoo/hyperparams/caq_tuned.yml"
+            assert s.phases[0].env_id == ROOM and s.eval_episodes == 10
+        for s in r:
+            assert s.algo == "residual_sac" and dict(s.hyperparams) == sac and s.n_envs == sac_envs
+            assert s.total_steps == steps and s.phases[0].env_id == ROOM and s.eval_episodes == 10
+        # the Table-1 CAQ group is unchanged
+        caq = by_group[("caq", budget)]
+        assert all(
+            dict(s.hyperparams) == {"action_mode": "continuous", "reward_mode": "discounted"} for s in caq
+        )
+
+
+def test_paper_suite_has_a_safe_reflex_column():
+    from benchmarks.suite import SUITES, paper_specs
+
+    specs = paper_specs(SUITES["paper"][0])
+    groups = {}
+    for s in specs:
+        groups.setdefault(s.group, []).append(s)
+    paper_groups = [
+        "reflex-room",
+        "reflex-furnished",
+        "caq-discrete-discounted",
+        "caq-continuous-discounted",
+        "caq-discrete-average",
+        "caq-continuous-average",
+        "retrain-furnished",
+        "scratch-furnished",
+    ]
+    assert set(groups) == {*paper_groups, *(g + "-safe" for g in paper_groups)}
+    for g in paper_groups:
+        paper, safe = groups[g], groups[g + "-safe"]
+        assert [s.run_id for s in paper] == [f"{g}-s{k}" for k in range(15)]
+        assert [s.seed for s in safe] == list(range(15))
+        for a, b in zip(paper, safe, strict=True):
+            assert all(p.env_kwargs == () for p in a.phases)
+            assert all(p.env_kwargs == (("reflex", "safe"),) for p in b.phases)
+            # the same experiment otherwise
+            assert [p.env_id for p in a.phases] == [p.env_id for p in b.phases]
+            assert (a.algo, a.hyperparams, a.total_steps) == (b.algo, b.hyperparams, b.total_steps)
