@@ -26,7 +26,10 @@ PANELS = (
     ("units_created", "units created per episode"),
 )
 
-COLORS = ("tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown")
+COLORS = (
+    "tab:blue", "tab:red", "tab:green", "tab:orange", "tab:purple", "tab:brown", "tab:pink", "tab:gray",
+    "tab:olive", "tab:cyan",
+)  # fmt: skip
 
 
 def _band(ax, x: np.ndarray, curves: np.ndarray, label: str, color: str, floor: float | None = None) -> None:

@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import re
 import shlex
 from collections.abc import Callable
 from dataclasses import dataclass
@@ -43,7 +44,12 @@ LOWER_IS_BETTER = {
 }
 #: The paper's reflex-only robot (section 4), per 250-step episode.
 PAPER_REFLEX = {"failures": 7.0, "reward": -11.5, "steer": 1220.0}
-ALGO_ORDER = ("caq", "dqn", "ppo", "sac", "reflex")
+#: The baselines suite's groups, in the report's order (a group is one algorithm with one setting).
+BASELINE_GROUPS = ("caq", "caq-tuned", "dqn", "ppo", "sac", "residual-sac", "reflex")
+#: CAQ's groups there, each compared with every other group.
+CAQ_GROUPS = {"caq": "CAQ", "caq-tuned": "CAQ tuned"}
+#: The learners CAQ is measured against (the moonshot's "best baseline" is one of them).
+PEER_GROUPS = ("dqn", "ppo", "sac", "residual-sac")
 
 
 # --------------------------------------------------------------------------------------------------
@@ -203,37 +209,48 @@ def verdict(ok: bool) -> str:
 class PaperReport:
     """Figures 3-9, Table-1 reflex baseline, collisions, neighbours, units, and the claims table."""
 
-    def __init__(self, data: Data) -> None:
+    def __init__(self, data: Data, suffix: str = "", label: str = "") -> None:
+        """``suffix``: the groups' suffix (``"-safe"``: the same experiments with the safe reflex), also
+        appended to the figures' file names; ``label``: appended to the section headings."""
         self.d = data
+        self.suffix = suffix
+        self.label = label
         self.n_ep = self._n_episodes()
         self.window = max(1, min(WINDOW, self.n_ep // 4 or 1))
         self.claims: list[Claim] = []
         self.sections: list[str] = []
 
+    def g(self, group: str) -> str:
+        """The name of one of the paper's groups in this report's column (paper or safe reflex)."""
+        return group + self.suffix
+
+    def vg(self, action_mode: str, reward_mode: str) -> str:
+        return self.g(variant_group(action_mode, reward_mode))
+
     def _n_episodes(self) -> int:
-        c = self.d.curves(variant_group("continuous", "discounted"), "failures", phase="room")
+        c = self.d.curves(self.vg("continuous", "discounted"), "failures", phase="room")
         return int(c.shape[1]) if c.size else 0
 
     def paper_groups(self) -> list[str]:
         return [
-            *(variant_group(*v) for v in VARIANTS),
-            "retrain-furnished",
-            "scratch-furnished",
-            "reflex-room",
-            "reflex-furnished",
+            *(self.vg(*v) for v in VARIANTS),
+            self.g("retrain-furnished"),
+            self.g("scratch-furnished"),
+            self.g("reflex-room"),
+            self.g("reflex-furnished"),
         ]
 
     def curves(self, group: str, metric: str, phase: str = "room") -> np.ndarray:
         return self.d.curves(group, metric, phase=phase, n=self.n_ep)
 
     def reflex_reference(self, phase: str = "room") -> dict[str, float]:
-        group = "reflex-room" if phase == "room" else "reflex-furnished"
+        group = self.g("reflex-room") if phase == "room" else self.g("reflex-furnished")
         return {m: float(np.nanmean(self.d.curves(group, m, phase=phase))) for m in METRICS}
 
     # ---- Table 1 reflex-only robot ----
     def reflex(self) -> None:
         rows = []
-        for group in ("reflex-room", "reflex-furnished"):
+        for group in (self.g("reflex-room"), self.g("reflex-furnished")):
             if group not in self.d.groups():
                 continue
             ep = self.d.episodes[self.d.episodes["group"] == group]
@@ -245,7 +262,7 @@ class PaperReport:
             "all runs (the reflexes do not learn; each run is a different start).\n\n"
             + table(["", "failures", "reward", "steer [deg]", "collisions"], rows)
         )
-        if "reflex-room" in self.d.groups():
+        if self.g("reflex-room") in self.d.groups():
             ref = self.reflex_reference()
             self.claims.append(
                 Claim(
@@ -261,7 +278,7 @@ class PaperReport:
 
     # ---- figures 3, 4, 5, 7 ----
     def figure(self, number: int, title: str, a: tuple[str, str], b: tuple[str, str]) -> dict[str, Any]:
-        ga, gb = variant_group(*a), variant_group(*b)
+        ga, gb = self.vg(*a), self.vg(*b)
         if not {ga, gb} <= self.d.groups():
             return {}
         name_a, name_b = f"(1) {a[0]}, {a[1]}", f"(2) {b[0]}, {b[1]}"
@@ -269,7 +286,7 @@ class PaperReport:
         for metric, _ in plots.PANELS:
             curves[name_a][metric] = self.curves(ga, metric)
             curves[name_b][metric] = self.curves(gb, metric)
-        png = self.d.out / f"figure{number}.png"
+        png = self.d.out / f"figure{number}{self.suffix}.png"
         plots.four_panel(curves, png, f"Figure {number}: {title}", reference=self.reflex_reference())
         results: dict[str, Any] = {}
         rows = []
@@ -372,8 +389,8 @@ class PaperReport:
                 "final steer difference per step in [1, 2]°, Welch p < 0.05",
             )
         )
-        ua = self.d.summary(variant_group("discrete", "discounted"))["n_units"].to_numpy(float)
-        ub = self.d.summary(variant_group("continuous", "discounted"))["n_units"].to_numpy(float)
+        ua = self.d.summary(self.vg("discrete", "discounted"))["n_units"].to_numpy(float)
+        ub = self.d.summary(self.vg("continuous", "discounted"))["n_units"].to_numpy(float)
         cu = compare(ua, ub)
         ratio = float(np.mean(ua) / np.mean(ub)) if np.mean(ub) > 0 else float("nan")
         self.claims.append(
@@ -399,7 +416,7 @@ class PaperReport:
         )
         fracs = []
         for am, rm in VARIANTS:
-            u = self.curves(variant_group(am, rm), "units_created")
+            u = self.curves(self.vg(am, rm), "units_created")
             if u.size:
                 quarter = max(1, u.shape[1] // 4)
                 fracs.append(float(np.nansum(u[:, :quarter]) / max(np.nansum(u), 1e-12)))
@@ -460,12 +477,12 @@ class PaperReport:
         )
         for group, text, want_flat in (
             (
-                variant_group("discrete", "average"),
+                self.vg("discrete", "average"),
                 "discrete average-reward steer stays at a constant level",
                 True,
             ),
             (
-                variant_group("discrete", "discounted"),
+                self.vg("discrete", "discounted"),
                 "discrete discounted steer improves linearly over time",
                 False,
             ),
@@ -484,7 +501,7 @@ class PaperReport:
             self.claims.append(
                 Claim("§4 fig. 5", text, f"slope {fmt(slope)}° per episode", fmt_p(p), verdict(ok), crit)
             )
-        dd, da = variant_group("discrete", "discounted"), variant_group("discrete", "average")
+        dd, da = self.vg("discrete", "discounted"), self.vg("discrete", "average")
         fa = np.nanmean(self.curves(da, "failures"), axis=1)
         fd = np.nanmean(self.curves(dd, "failures"), axis=1)
         c = compare(fa, fd)
@@ -531,7 +548,7 @@ class PaperReport:
             0.05,
             "b",
         )
-        cd, ca = variant_group("continuous", "discounted"), variant_group("continuous", "average")
+        cd, ca = self.vg("continuous", "discounted"), self.vg("continuous", "average")
         md = np.nanmean(self.curves(cd, "reward"), axis=0)
         ma = np.nanmean(self.curves(ca, "reward"), axis=0)
         k = 3
@@ -562,7 +579,7 @@ class PaperReport:
             (
                 6,
                 "a",
-                variant_group("discrete", "average"),
+                self.vg("discrete", "average"),
                 "room",
                 "WallFollowing-v1",
                 "discrete average-reward, last training episode",
@@ -570,7 +587,7 @@ class PaperReport:
             (
                 6,
                 "b",
-                variant_group("discrete", "discounted"),
+                self.vg("discrete", "discounted"),
                 "room",
                 "WallFollowing-v1",
                 "discrete discounted, last training episode",
@@ -578,7 +595,7 @@ class PaperReport:
             (
                 8,
                 "",
-                "retrain-furnished",
+                self.g("retrain-furnished"),
                 "furnished",
                 "WallFollowingFurnished-v1",
                 "continuous discounted in the furnished room, last episode of re-training",
@@ -593,7 +610,7 @@ class PaperReport:
             xy = tr[tr["run_id"] == run_id][["x", "y"]].to_numpy(float)
             if xy.size == 0:
                 continue
-            png = self.d.out / f"figure{number}{panel}.png"
+            png = self.d.out / f"figure{number}{panel}{self.suffix}.png"
             ep = self.d.episodes[self.d.episodes["run_id"] == run_id]
             last = ep.iloc[-1]
             title = (
@@ -616,18 +633,18 @@ class PaperReport:
 
     # ---- figure 9, shaping ----
     def retraining(self) -> None:
-        if "retrain-furnished" not in self.d.groups():
+        if self.g("retrain-furnished") not in self.d.groups():
             return
-        g = "retrain-furnished"
+        g = self.g("retrain-furnished")
         curves = {"(1) re-training after the room": {}, "(2) from scratch": {}}
         for metric, _ in plots.PANELS:
             curves["(1) re-training after the room"][metric] = self.d.curves(
                 g, metric, "furnished", n=self.n_ep
             )
             curves["(2) from scratch"][metric] = self.d.curves(
-                "scratch-furnished", metric, "furnished", n=self.n_ep
+                self.g("scratch-furnished"), metric, "furnished", n=self.n_ep
             )
-        png = self.d.out / "figure9.png"
+        png = self.d.out / f"figure9{self.suffix}.png"
         plots.four_panel(
             curves,
             png,
@@ -641,7 +658,7 @@ class PaperReport:
         units_room = np.nansum(room_units, axis=1)
         units_furn = np.nansum(re["units_created"], axis=1)
         s = self.d.summary(g)
-        s0 = self.d.summary("scratch-furnished")
+        s0 = self.d.summary(self.g("scratch-furnished"))
         after = s["furnished/steps_to_learned"].to_numpy(float)
         scratch = s0["furnished/steps_to_learned"].to_numpy(float) if not s0.empty else np.array([])
         room_steps = float(s["room/steps"].iloc[0]) if "room/steps" in s else float("nan")
@@ -666,19 +683,6 @@ class PaperReport:
             f"consecutive episodes), capped at {fmt(cap)} steps.\n\n![figure 9]({png.name})\n\n"
             + table(["quantity", "value"], rows)
         )
-        ratio = float(np.mean(units_furn) / np.mean(units_room)) if np.mean(units_room) > 0 else float("nan")
-        self.claims.append(
-            Claim(
-                "§4 fig. 8-9",
-                "during re-training the robot adds only a few more units",
-                f"{fmt(np.mean(units_furn), 1)} new units in the furnished room vs "
-                f"{fmt(np.mean(units_room), 1)} "
-                f"in the room (ratio {fmt(ratio)})",
-                "",
-                verdict(ratio < 0.25),
-                "units created in the furnished phase (same number of episodes) under 25% of the room's",
-            )
-        )
         fi = per_run(re["failures"], "initial", self.window)
         ff = per_run(re["failures"], "final", self.window)
         c = compare(ff, fi)
@@ -695,6 +699,19 @@ class PaperReport:
                     "final failures below initial failures, Welch p < 0.05",
                 )
             )
+        ratio = float(np.mean(units_furn) / np.mean(units_room)) if np.mean(units_room) > 0 else float("nan")
+        self.claims.append(
+            Claim(
+                "§4 fig. 8-9",
+                "during re-training the robot adds only a few more units",
+                f"{fmt(np.mean(units_furn), 1)} new units in the furnished room vs "
+                f"{fmt(np.mean(units_room), 1)} "
+                f"in the room (ratio {fmt(ratio)})",
+                "",
+                verdict(ratio < 0.25),
+                "units created in the furnished phase (same number of episodes) under 25% of the room's",
+            )
+        )
         med_after = float(np.nanmedian(np.where(np.isfinite(after), after, np.inf))) if after.size else np.nan
         self.claims.append(
             Claim(
@@ -753,7 +770,7 @@ class PaperReport:
 
     def _cap(self) -> float:
         for spec in self.d.specs:
-            if spec["group"] == "scratch-furnished":
+            if spec["group"] == self.g("scratch-furnished"):
                 return float(spec["phases"][0]["steps"])
         return float("nan")
 
@@ -801,13 +818,13 @@ class PaperReport:
         )
         rows, degs = [], []
         for am, rm in VARIANTS:
-            s = self.d.summary(variant_group(am, rm))
+            s = self.d.summary(self.vg(am, rm))
             if s.empty:
                 continue
             degs.append(s["mean_degree"].to_numpy(float))
             rows.append(
                 [
-                    variant_group(am, rm),
+                    self.vg(am, rm),
                     mean_sd(s["n_units"].to_numpy(float)),
                     mean_sd(s["mean_degree"].to_numpy(float)),
                 ]
@@ -846,13 +863,13 @@ class PaperReport:
             return
         rows = []
         for am, rm in VARIANTS:
-            g = variant_group(am, rm)
+            g = self.vg(am, rm)
             e = ev[ev["group"] == g]
             if e.empty:
                 continue
             per = e.groupby("run_id")[list(METRICS)].mean()
             rows.append([g, *[mean_sd(per[m].to_numpy()) for m in METRICS]])
-        for g in ("retrain-furnished", "scratch-furnished"):
+        for g in (self.g("retrain-furnished"), self.g("scratch-furnished")):
             e = ev[ev["group"] == g]
             if not e.empty:
                 per = e.groupby("run_id")[list(METRICS)].mean()
@@ -864,7 +881,7 @@ class PaperReport:
             "`model.predict(obs, deterministic=True)`; per-run means, then mean ± sd over runs.\n\n"
             + table(["method", "failures", "reward", "steer [deg]"], rows)
         )
-        s = self.d.runs[self.d.runs["algo"] == "caq"]
+        s = self.d.runs[(self.d.runs["algo"] == "caq") & self.d.runs["group"].isin(self.paper_groups())]
         if "room/steps_per_second" in s:
             sps_ = s["room/steps_per_second"].to_numpy(float)
             self.claims.append(
@@ -886,7 +903,7 @@ class PaperReport:
         ref = self.reflex_reference()
         finals = {}
         for am, rm in VARIANTS:
-            g = variant_group(am, rm)
+            g = self.vg(am, rm)
             if g in self.d.groups():
                 finals[g] = {
                     m: float(np.nanmean(per_run(self.curves(g, m), "final", self.window))) for m in METRICS
@@ -914,14 +931,14 @@ class PaperReport:
                 "|steer| ≤ 5° inside the lane against −3 for a failure, so straight driving is a weak signal "
                 "next to the failures the learners add while they explore."
             )
-        furn = self.d.summary("retrain-furnished")
+        furn = self.d.summary(self.g("retrain-furnished"))
         if not furn.empty and "furnished/steps_to_learned" in furn:
             learned = int(np.isfinite(furn["furnished/steps_to_learned"].to_numpy(float)).sum())
             ref_f = self.reflex_reference("furnished")
             late = float(
                 np.nanmean(
                     per_run(
-                        self.d.curves("retrain-furnished", "units_created", "furnished", n=self.n_ep),
+                        self.d.curves(self.g("retrain-furnished"), "units_created", "furnished", n=self.n_ep),
                         "final",
                         self.window,
                     )
@@ -939,8 +956,8 @@ class PaperReport:
                 "does not happen here."
             )
         degs = self.d.runs.groupby("group")[["n_units", "mean_degree"]].median()
-        if {"retrain-furnished", variant_group("continuous", "discounted")} <= set(degs.index):
-            big, small = degs.loc["retrain-furnished"], degs.loc[variant_group("continuous", "discounted")]
+        if {self.g("retrain-furnished"), self.vg("continuous", "discounted")} <= set(degs.index):
+            big, small = degs.loc[self.g("retrain-furnished")], degs.loc[self.vg("continuous", "discounted")]
             lines.append(
                 f"- Neighbours per unit depend on the map's size more than on the method: "
                 f"{fmt(small['mean_degree'])} with {fmt(small['n_units'], 0)} units after the room's 10,000 "
@@ -964,22 +981,21 @@ class PaperReport:
         self.evaluation()
         held = sum(c.holds == "holds" for c in self.claims)
         tested = sum(c.holds in ("holds", "does not hold") for c in self.claims)
+        tag = f", {self.label}" if self.label else ""
         claims = (
-            f"## Claims of section 4 and the conclusions\n\n{held} of {tested} tested claims hold. "
+            f"## Claims of section 4 and the conclusions{tag}\n\n{held} of {tested} tested claims hold. "
             "p: two-sided Welch t-test unless the criterion names another test; each criterion was written "
             "from the wording of the claim before any full-size result existed, and not changed after.\n\n"
             + self.claims_table()
         )
         discussion = self.discussion()
-        body = (
-            "# Reproduction of the paper (section 4)\n\n"
-            + claims
-            + "\n\n"
-            + discussion
-            + "\n\n"
-            + "\n\n".join(self.sections)
-        )
-        short = f"{held} of {tested} tested claims of the paper hold.\n\n" + table(
+        sections = self.sections
+        if self.label:  # the same headings as the paper reflex's, told apart
+            discussion = discussion.replace("\n", f" ({self.label})\n", 1)
+            sections = [sec.replace("\n", f" ({self.label})\n", 1) for sec in sections]
+        title = f"# The same experiments{tag}" if self.label else "# Reproduction of the paper (section 4)"
+        body = title + "\n\n" + claims + "\n\n" + discussion + "\n\n" + "\n\n".join(sections)
+        short = f"{held} of {tested} tested claims of the paper hold{tag}.\n\n" + table(
             ["where", "claim", "measured", "verdict"],
             [[c.source, c.claim, c.measured, c.holds] for c in self.claims],
         )
@@ -993,11 +1009,11 @@ class PaperReport:
 
 def _baseline_metrics(d: Data, budget: str) -> dict[str, dict[str, np.ndarray]]:
     out: dict[str, dict[str, np.ndarray]] = {}
-    for algo in ALGO_ORDER:
-        s = d.summary(algo, budget)
+    for group in BASELINE_GROUPS:
+        s = d.summary(group, budget)
         if s.empty:
             continue
-        out[algo] = {
+        out[group] = {
             "eval_failures": s["eval/failures"].to_numpy(float),
             "eval_reward": s["eval/reward"].to_numpy(float),
             "cum_failures": s["room/cum_failures"].to_numpy(float),
@@ -1019,27 +1035,42 @@ BASELINE_TESTED = (
 
 
 def baselines_section(d: Data) -> tuple[str, str]:
-    budgets = [b for b in dict.fromkeys(d.runs[d.runs["algo"].isin(["dqn", "ppo", "sac"])]["budget"]) if b]
+    budgets = [b for b in dict.fromkeys(d.runs[d.runs["group"].isin(PEER_GROUPS)]["budget"]) if b]
     budget_steps = {sp["budget"]: sp["phases"][0]["steps"] for sp in d.specs if sp.get("budget")}
     budgets.sort(key=lambda b: budget_steps.get(b, 0))
     if not budgets:
         return "", ""
-    parts = ["# CAQ against SB3's DQN, PPO and SAC"]
+    peers = {"dqn": "DQN", "ppo": "PPO", "sac": "SAC", "residual-sac": "residual SAC"}
+    present = [name for g, name in peers.items() if g in set(d.runs["group"])]
+    names = ", ".join(present[:-1]) + (" and " if len(present) > 1 else "") + present[-1] if present else ""
+    parts = [f"# CAQ against SB3's {names}"]
     summary_parts = []
     settings = {}
     for spec in d.specs:
-        if spec["algo"] in ("dqn", "ppo", "sac", "caq"):
-            settings[spec["algo"]] = (
+        if spec.get("budget") and spec["group"] in BASELINE_GROUPS and spec["algo"] != "reflex":
+            settings[spec["group"]] = (
+                spec["algo"],
                 spec["phases"][0]["env_id"],
                 spec["hyperparams_source"],
                 spec["hyperparams"],
                 spec["n_envs"],
             )
     rows = [
-        [a, env, src, str(n), ", ".join(f"{k}={v}" for k, v in hp.items())]
-        for a, (env, src, hp, n) in sorted(settings.items(), key=lambda kv: ALGO_ORDER.index(kv[0]))
+        [g, a, env, src, str(n), ", ".join(f"{k}={v}" for k, v in hp.items())]
+        for g, (a, env, src, hp, n) in sorted(settings.items(), key=lambda kv: BASELINE_GROUPS.index(kv[0]))
     ]
-    parts.append("## Settings\n\n" + table(["algorithm", "env", "settings from", "n_envs", "values"], rows))
+    parts.append(
+        "## Settings\n\n"
+        + table(["group", "algorithm", "env", "settings from", "n_envs", "values"], rows)
+        + (
+            "\n\nresidual-sac is SAC learning a correction added to the env's reflex (residual policy "
+            "learning, Silver et al. 2018, Johannink et al. 2019: `sb3_cq.ResidualReflexWrapper`; "
+            "executed action clip(reflex(obs) + scale · a, −1, 1)); the wrapper is part of the agent, "
+            "in learning and in the evaluation through `model.predict`."
+            if "residual-sac" in settings
+            else ""
+        )
+    )
     for budget in budgets:
         m = _baseline_metrics(d, budget)
         steps = max(sp["phases"][0]["steps"] for sp in d.specs if sp.get("budget") == budget)
@@ -1066,19 +1097,26 @@ def baselines_section(d: Data) -> tuple[str, str]:
             "learn() steps/s, median",
         ]
         main = table(header, rows)
-        # probability of improvement and Welch + Holm, CAQ vs each baseline
+        # probability of improvement and Welch + Holm, each CAQ group vs each other group
         tests, poi_rows = [], []
-        for algo in ("dqn", "ppo", "sac", "reflex"):
-            if algo not in m or "caq" not in m:
-                continue
+        pairs = [
+            (mine, other)
+            for mine in CAQ_GROUPS
+            for other in (*PEER_GROUPS, "reflex", *(["caq"] if mine == "caq-tuned" else []))
+            if mine in m and other in m
+        ]
+        for mine, other in pairs:
             for key, label, higher in BASELINE_TESTED:
-                a, b = m["caq"][key], m[algo][key]
+                a, b = m[mine][key], m[other][key]
+                a, b = a[np.isfinite(a)], b[np.isfinite(b)]
+                if a.size == 0 or b.size == 0:
+                    continue
                 p, lo, hi = st.poi_ci(a, b, higher_is_better=higher)
                 t = st.welch_t(a, b) if a.size > 1 and b.size > 1 else None
-                tests.append((algo, label, t))
+                tests.append((other, label, t))
                 poi_rows.append(
                     [
-                        f"CAQ vs {algo}",
+                        f"{CAQ_GROUPS[mine]} vs {other}",
                         label,
                         f"{fmt(p)} [{fmt(lo)}, {fmt(hi)}]",
                         fmt(float(np.mean(a) - np.mean(b))),
@@ -1093,8 +1131,8 @@ def baselines_section(d: Data) -> tuple[str, str]:
             [
                 "comparison",
                 "metric",
-                "P(CAQ better) [95% CI]",
-                "mean difference (CAQ − other)",
+                "P(CAQ group better) [95% CI]",
+                "mean difference (CAQ group − other)",
                 "p (Welch)",
                 "p (Holm)",
             ],
@@ -1176,7 +1214,9 @@ def baselines_findings(d: Data, budgets: list[str]) -> str:
         safest = min(cum, key=cum.get)
         text = (
             f"- {budget} steps: the best final policy (IQM evaluation reward) is {best}'s "
-            f"({fmt(reward[best])}; CAQ {fmt(reward['caq'])})"
+            f"({fmt(reward[best])}; CAQ {fmt(reward['caq'])}"
+            + (f", CAQ tuned {fmt(reward['caq-tuned'])}" if "caq-tuned" in reward else "")
+            + ")"
         )
         if "reflex" in m:
             text += f"; the reflex-only robot scores {fmt(st.iqm(m['reflex']['eval_reward']))}"
@@ -1188,7 +1228,80 @@ def baselines_findings(d: Data, budgets: list[str]) -> str:
             + "."
         )
         lines.append(text)
+    shot = moonshot(d)
+    if shot and lines:
+        lines.append(shot)
     return "## What the measurements suggest\n\n" + "\n".join(lines) if lines else ""
+
+
+def _budget_steps(d: Data, budget: str) -> float:
+    """A budget's steps, from the specs of its runs, else from its name ("10k" = 10,000)."""
+    steps = [sp["phases"][0]["steps"] for sp in d.specs if sp.get("budget") == budget]
+    if steps:
+        return float(max(steps))
+    match = re.fullmatch(r"(\d+)(k?)", budget)
+    return float(int(match[1]) * (1000 if match[2] else 1)) if match else float("nan")
+
+
+def _planned_budgets(d: Data) -> list[str]:
+    """Every budget of the suite's plan, the runs present and the missing ones (a partial suite)."""
+    names = {str(b) for b in d.runs["budget"] if b}
+    for run_id in d.meta.get("missing_runs") or []:
+        for group in BASELINE_GROUPS:
+            match = re.fullmatch(rf"{re.escape(group)}-(.+)-s\d+", run_id)
+            if match:
+                names.add(match[1])
+    return sorted(names, key=lambda b: _budget_steps(d, b))
+
+
+def _missing(d: Data, group: str, budget: str) -> list[str]:
+    prefix = f"{group}-{budget}-s"
+    return [
+        r for r in d.meta.get("missing_runs") or [] if r.startswith(prefix) and r[len(prefix) :].isdigit()
+    ]
+
+
+def moonshot(d: Data) -> str:
+    """The moonshot, computed: tuned CAQ at the suite's shortest budget (10,000 steps) reaches the
+    evaluation reward of the best peer (DQN, PPO, SAC, residual SAC; by IQM evaluation reward) at the
+    longest budget (100,000 steps), with at most a tenth of that peer's failures while learning.
+    "not measurable" while a run it needs is missing."""
+    budgets = _planned_budgets(d)
+    if "caq-tuned" not in set(d.runs["group"]) and not any(_missing(d, "caq-tuned", b) for b in budgets):
+        return ""
+    if len(budgets) < 2:
+        return (
+            "- Moonshot (tuned CAQ at the short budget reaches the best baseline's evaluation reward at the "
+            "long one, with at most a tenth of its failures while learning): **not measurable**, the suite "
+            f"has a single budget ({', '.join(budgets) or 'none'})."
+        )
+    short, long = budgets[0], budgets[-1]
+    head = (
+        f"- Moonshot: tuned CAQ at {fmt(_budget_steps(d, short))} steps reaches the evaluation reward of the "
+        f"best baseline (DQN/PPO/SAC/residual SAC) at {fmt(_budget_steps(d, long))} steps, with at most a "
+        "tenth of its failures while learning"
+    )
+    needed = [("caq-tuned", short), *((g, long) for g in PEER_GROUPS)]
+    absent = [f"{g} ({b})" for g, b in needed if _missing(d, g, b) or d.summary(g, b).empty]
+    if absent:
+        return f"{head}: **not measurable** (runs missing: {', '.join(absent)})."
+    mine = _baseline_metrics(d, short)["caq-tuned"]
+    peers = {g: v for g, v in _baseline_metrics(d, long).items() if g in PEER_GROUPS}
+    reward = {g: st.iqm(v["eval_reward"]) for g, v in peers.items()}
+    best = max(reward, key=reward.get)
+    r_mine, f_mine = st.iqm(mine["eval_reward"]), st.iqm(mine["cum_failures"])
+    f_best = st.iqm(peers[best]["cum_failures"])
+    reward_ok, failures_ok = r_mine >= reward[best], f_mine <= 0.1 * f_best
+    ratio = f_mine / f_best if f_best > 0 else np.inf
+    return (
+        f"{head}: **{verdict(reward_ok and failures_ok)}**. Evaluation reward (IQM [95% CI]): tuned CAQ "
+        f"{_iqm_cell(mine['eval_reward'])} at {short} vs {best} {_iqm_cell(peers[best]['eval_reward'])} "
+        f"at {long} (the best of " + ", ".join(f"{g} {fmt(v)}" for g, v in reward.items()) + f"): "
+        f"{'reached' if reward_ok else 'not reached'}. Failures while learning (IQM per run): "
+        f"{fmt(f_mine)} vs {best}'s {fmt(f_best)} (ratio {fmt(ratio, 3)}, "
+        f"needed ≤ 0.10): {'within' if failures_ok else 'over'} a tenth. Point estimates decide; the "
+        "intervals say how firmly."
+    )
 
 
 def _iqm_cell(x: np.ndarray) -> str:
@@ -1271,8 +1384,9 @@ def command_text(meta: dict[str, Any]) -> str:
     args = shlex.split(command.split("benchmarks.suite", 1)[1])
     if "--out" in args:
         i = args.index("--out")
-        default = str(Path(__file__).resolve().parent / "results" / args[0]) if args else ""
-        if i + 1 < len(args) and args[i + 1] == default:
+        # frozen's default --out: <its tree>/benchmarks/results/<suite> (whichever checkout rebuilds this)
+        default = f"benchmarks/results/{args[0]}" if args else ""
+        if i + 1 < len(args) and default and Path(args[i + 1]).as_posix().endswith("/" + default):
             del args[i : i + 2]
     suite, rest = args[0], args[1:]
     return " ".join(["python -m benchmarks.frozen", suite, "--commit", sha[:12], *map(shlex.quote, rest)])
@@ -1349,8 +1463,10 @@ def build_report(out: Path, log: Callable[[str], None] | None = None) -> Path:
     """Write every plot, ``report.md`` and ``summary.md`` (the README's results section) into ``out``."""
     d = load(out)
     paper_body, paper_claims = PaperReport(d).build()
+    # the paper suite's second column: the same experiments with the safe reflex (groups "-safe")
+    safe_body, safe_claims = PaperReport(d, suffix="-safe", label="with the safe reflex").build()
     base_body, base_summary = baselines_section(d)
-    report = "\n\n".join(x for x in (header(d), paper_body, base_body) if x) + "\n"
+    report = "\n\n".join(x for x in (header(d), paper_body, safe_body, base_body) if x) + "\n"
     (d.out / "report.md").write_text(report)
     rel = _rel(d.out)
     summary = [
@@ -1360,6 +1476,8 @@ def build_report(out: Path, log: Callable[[str], None] | None = None) -> Path:
     summary.append(partial_line(d)[2:] + ".")
     if paper_claims:
         summary.append(paper_claims)
+    if safe_claims:
+        summary.append(safe_claims)
     if base_summary:
         summary.append(base_summary)
     (d.out / "summary.md").write_text("\n\n".join(summary) + "\n")

@@ -90,7 +90,7 @@ class BaselineSizes:
 SUITES: dict[str, tuple[PaperSizes | None, BaselineSizes | None]] = {
     "quick": (
         PaperSizes(seeds=2, steps=2_500, shaping_cap=5_000, eval_episodes=2),
-        BaselineSizes(caq_seeds=2, baseline_seeds=2, budgets=(("2k", 2_000),), eval_episodes=2),
+        BaselineSizes(caq_seeds=2, baseline_seeds=2, budgets=(("1k", 1_000), ("2k", 2_000)), eval_episodes=2),
     ),
     "paper": (PaperSizes(seeds=15, steps=10_000, shaping_cap=50_000, eval_episodes=10), None),
     "baselines": (

@@ -277,6 +277,22 @@ def _tiny_specs():
             eval_episodes=1,
             budget="tiny",
         ),
+        RunSpec(
+            "residual_sac",
+            "residual-sac",
+            0,
+            (Phase("WallFollowing-v1", 300, name="room"),),
+            hyperparams=(("learning_starts", 100), ("policy_kwargs", "dict(net_arch=[16])")),
+            eval_episodes=1,
+            budget="tiny",
+        ),
+        RunSpec(
+            "reflex",
+            "reflex-room-safe",
+            0,
+            (Phase("WallFollowing-v1", 250, name="room", env_kwargs=(("reflex", "safe"),)),),
+            eval_episodes=1,
+        ),
     ]
 
 
@@ -322,6 +338,13 @@ def _check_records(pool_results):
     assert sum(e["units_created"] for e in two_phase["episodes"]) == two_phase["summary"]["n_units"]
     assert len(by_id["dqn-tiny-s0"]["evaluation"]) == 1
     assert np.isnan(by_id["reflex-furnished-s0"]["episodes"][0]["units_created"])
+    residual = by_id["residual-sac-tiny-s0"]
+    assert residual["summary"]["algo"] == "residual_sac" and residual["summary"]["room/steps"] == 300
+    assert len(residual["evaluation"]) == 1 and residual["spec"]["extra"] == {}
+    # the safe reflex reached the training and the evaluation envs
+    safe = by_id["reflex-room-safe-s0"]
+    assert safe["spec"]["phases"][0]["env_kwargs"] == (("reflex", "safe"),)
+    assert safe["evaluation"][0]["failures"] <= 2  # the paper reflex fails ~7.6 times per episode
 
 
 def _check_same_as_ray(pool_results):
@@ -345,8 +368,8 @@ def _check_report(pool_results, tmp_path):
         "suite": "tiny",
         "command": "pytest",
         "backend": "pool",
-        "n_runs": 4,
-        "n_planned": 5,
+        "n_runs": 6,
+        "n_planned": 7,
         "missing_runs": ["sac-tiny-s0"],
         "started_utc": "t0",
         "finished_utc": "t1",
@@ -359,8 +382,9 @@ def _check_report(pool_results, tmp_path):
     data = load(tmp_path)
     assert data.curves("caq", "failures", phase="room", budget="tiny").shape == (2, 2)
     report = build_report(tmp_path).read_text()
-    assert "PARTIAL: 4 of 5 planned runs" in report and "sac-tiny-s0" in report
-    assert "## Budget tiny" in report and "CAQ vs dqn" in report
+    assert "PARTIAL: 6 of 7 planned runs" in report and "sac-tiny-s0" in report
+    assert "## Budget tiny" in report and "CAQ vs dqn" in report and "CAQ vs residual-sac" in report
+    assert "| residual-sac | residual_sac | WallFollowing-v1 |" in report  # its settings row
     for metric in ("failures", "reward", "steer", "collisions"):
         assert (tmp_path / f"baselines-tiny-{metric}.png").stat().st_size > 1000
     assert (tmp_path / "summary.md").read_text().startswith("From [")
@@ -538,3 +562,61 @@ def test_paper_suite_has_a_safe_reflex_column():
             # the same experiment otherwise
             assert [p.env_id for p in a.phases] == [p.env_id for p in b.phases]
             assert (a.algo, a.hyperparams, a.total_steps) == (b.algo, b.hyperparams, b.total_steps)
+
+
+# ------------------------------------------------------------------------------------------------
+# the moonshot line, on made-up summaries
+# ------------------------------------------------------------------------------------------------
+
+
+def _moonshot_data(tuned_reward=20.0, tuned_failures=10.0, missing=(), budgets=("10k", "100k")):
+    import pandas as pd
+
+    from benchmarks.report import Data
+
+    rows, specs = [], []
+    values = {  # group -> (evaluation reward, failures while learning) at the long budget
+        "dqn": (2.0, 17_000.0),
+        "ppo": (-10.0, 5_000.0),
+        "sac": (18.0, 3_000.0),
+        "residual-sac": (12.0, 400.0),
+    }
+    for budget in budgets:
+        steps = int(budget[:-1]) * 1000
+        for group, algo, n in (("caq-tuned", "caq", 3), *((g, g.replace("-", "_"), 2) for g in values)):
+            reward, failures = (tuned_reward, tuned_failures) if group == "caq-tuned" else values[group]
+            for seed in range(n):
+                run_id = f"{group}-{budget}-s{seed}"
+                if run_id in missing:
+                    continue
+                rows.append(
+                    {
+                        "run_id": run_id, "group": group, "algo": algo, "budget": budget, "seed": seed,
+                        "eval/failures": 0.0, "eval/reward": reward + 0.1 * seed,
+                        "room/cum_failures": failures + seed, "room/cum_collisions": 0.0,
+                        "room/steps_to_learned": np.nan, "room/wall_to_learned": np.nan,
+                        "room/steps_per_second": 100.0, "room/steps": float(steps),
+                    }
+                )  # fmt: skip
+                specs.append({"group": group, "budget": budget, "phases": [{"steps": steps}]})
+    empty = pd.DataFrame()
+    return Data(None, pd.DataFrame(rows), empty, empty, empty, {"missing_runs": list(missing)}, specs)
+
+
+def test_moonshot_holds_does_not_hold_and_not_measurable():
+    from benchmarks.report import moonshot
+
+    line = moonshot(_moonshot_data())
+    assert "tuned CAQ at 10,000 steps reaches the evaluation reward of the best baseline" in line
+    assert "100,000 steps" in line and "**holds**" in line
+    # IQMs of the made-up runs: tuned CAQ 20.1 and 11 (3 runs), SAC 18.05 and 3,000.5 (2 runs)
+    assert "tuned CAQ 20.10 [" in line and "vs sac 18.05 [" in line and "11.00 vs sac's 3,000" in line
+    # the reward is not reached
+    assert "**does not hold**" in moonshot(_moonshot_data(tuned_reward=17.0))
+    # more than a tenth of the best baseline's failures (IQM 300.2 against sac's 3,000.5 is just over)
+    assert "**does not hold**" in moonshot(_moonshot_data(tuned_failures=299.2))
+    assert "**holds**" in moonshot(_moonshot_data(tuned_failures=299.0))
+    # a partial suite: the long budget's SAC runs are not there yet
+    partial = moonshot(_moonshot_data(missing=("sac-100k-s0", "sac-100k-s1")))
+    assert "**not measurable**" in partial and "sac (100k)" in partial
+    assert "**not measurable**" in moonshot(_moonshot_data(budgets=("10k",)))
