@@ -14,6 +14,7 @@ CORE_MODULES = [
     "sb3_cq.validation",
     "sb3_cq.caq",
     "sb3_cq.reflexes",
+    "sb3_cq.residual",
 ]
 
 
@@ -34,6 +35,7 @@ def test_core_does_not_import_wallfollow(module):
         ("sb3_cq/itpm.py", {"numpy", "numba"}),
         ("sb3_cq/learners.py", {"numpy", "numba", "sb3_cq"}),
         ("sb3_cq/reflexes.py", {"numpy"}),  # never an environment package (gymnasium envs, Box2D)
+        ("sb3_cq/residual.py", {"numpy", "gymnasium"}),  # the reflex is passed in: no wallfollow
     ],
 )
 def test_map_and_learners_use_only_numpy_and_numba(path, allowed):
