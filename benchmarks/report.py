@@ -966,11 +966,35 @@ class PaperReport:
             )
         return "\n".join(lines)
 
-    def claims_table(self) -> str:
-        rows = [[c.source, c.claim, c.measured, c.p, f"**{c.holds}**", c.criterion] for c in self.claims]
-        return table(["where", "claim", "measured", "p", "verdict", "criterion"], rows)
+    def claims_table(self, other: dict[tuple[str, str], str] | None = None, other_name: str = "") -> str:
+        """The claims table; with ``other`` (claim -> verdict of another column), that verdict beside."""
+        if other is None:
+            rows = [[c.source, c.claim, c.measured, c.p, f"**{c.holds}**", c.criterion] for c in self.claims]
+            return table(["where", "claim", "measured", "p", "verdict", "criterion"], rows)
+        rows = [
+            [
+                c.source,
+                c.claim,
+                c.measured,
+                c.p,
+                f"**{c.holds}**",
+                other.get((c.source, c.claim), "n/a"),
+                c.criterion,
+            ]
+            for c in self.claims
+        ]
+        return table(
+            ["where", "claim", "measured", "p", "verdict", f"verdict, {other_name}", "criterion"], rows
+        )
 
-    def build(self) -> tuple[str, str]:
+    def build(self, other: PaperReport | None = None, other_name: str = "") -> tuple[str, str]:
+        """(report body, README summary). ``other``: a report built before whose verdicts are shown
+        beside this one's (the safe reflex's table shows the paper reflex's verdicts)."""
+        beside = (
+            {(c.source, c.claim): c.holds for c in other.claims}
+            if other is not None and other.claims
+            else None
+        )
         if self.n_ep == 0:
             return "", ""
         self.reflex()
@@ -986,7 +1010,7 @@ class PaperReport:
             f"## Claims of section 4 and the conclusions{tag}\n\n{held} of {tested} tested claims hold. "
             "p: two-sided Welch t-test unless the criterion names another test; each criterion was written "
             "from the wording of the claim before any full-size result existed, and not changed after.\n\n"
-            + self.claims_table()
+            + self.claims_table(beside, other_name)
         )
         discussion = self.discussion()
         sections = self.sections
@@ -995,10 +1019,19 @@ class PaperReport:
             sections = [sec.replace("\n", f" ({self.label})\n", 1) for sec in sections]
         title = f"# The same experiments{tag}" if self.label else "# Reproduction of the paper (section 4)"
         body = title + "\n\n" + claims + "\n\n" + discussion + "\n\n" + "\n\n".join(sections)
-        short = f"{held} of {tested} tested claims of the paper hold{tag}.\n\n" + table(
-            ["where", "claim", "measured", "verdict"],
-            [[c.source, c.claim, c.measured, c.holds] for c in self.claims],
-        )
+        if beside is None:
+            short = f"{held} of {tested} tested claims of the paper hold{tag}.\n\n" + table(
+                ["where", "claim", "measured", "verdict"],
+                [[c.source, c.claim, c.measured, c.holds] for c in self.claims],
+            )
+        else:
+            short = f"{held} of {tested} tested claims of the paper hold{tag}.\n\n" + table(
+                ["where", "claim", "measured", "verdict", f"verdict, {other_name}"],
+                [
+                    [c.source, c.claim, c.measured, c.holds, beside.get((c.source, c.claim), "n/a")]
+                    for c in self.claims
+                ],
+            )
         return body, short
 
 
@@ -1462,9 +1495,12 @@ def _rel(p: Path) -> str:
 def build_report(out: Path, log: Callable[[str], None] | None = None) -> Path:
     """Write every plot, ``report.md`` and ``summary.md`` (the README's results section) into ``out``."""
     d = load(out)
-    paper_body, paper_claims = PaperReport(d).build()
-    # the paper suite's second column: the same experiments with the safe reflex (groups "-safe")
-    safe_body, safe_claims = PaperReport(d, suffix="-safe", label="with the safe reflex").build()
+    paper = PaperReport(d)
+    paper_body, paper_claims = paper.build()
+    # the paper suite's second column: the same experiments with the safe reflex (groups "-safe"),
+    # its claims table showing the paper reflex's verdicts beside its own
+    safe = PaperReport(d, suffix="-safe", label="with the safe reflex")
+    safe_body, safe_claims = safe.build(other=paper, other_name="paper reflex")
     base_body, base_summary = baselines_section(d)
     report = "\n\n".join(x for x in (header(d), paper_body, safe_body, base_body) if x) + "\n"
     (d.out / "report.md").write_text(report)

@@ -620,3 +620,57 @@ def test_moonshot_holds_does_not_hold_and_not_measurable():
     partial = moonshot(_moonshot_data(missing=("sac-100k-s0", "sac-100k-s1")))
     assert "**not measurable**" in partial and "sac (100k)" in partial
     assert "**not measurable**" in moonshot(_moonshot_data(budgets=("10k",)))
+
+
+@pytest.mark.slow
+def test_report_safe_reflex_column(tmp_path):
+    """The committed paper results copied as a made-up safe-reflex column (each group again with the
+    "-safe" suffix): the paper reflex's claims table comes first and is unchanged, the safe reflex's
+    follows with the paper reflex's verdicts beside its own, and its figures have their own files."""
+    import json
+    import shutil
+    from pathlib import Path
+
+    import pandas as pd
+
+    from benchmarks.report import build_report
+
+    committed = Path(__file__).resolve().parents[1] / "benchmarks" / "results" / "paper"
+    out = tmp_path / "paper"
+    shutil.copytree(committed, out, ignore=shutil.ignore_patterns("*.png"))
+    runs = pd.read_csv(out / "runs.csv")
+    safe_id = {
+        r: f"{g}-safe-s{s}" for r, g, s in zip(runs["run_id"], runs["group"], runs["seed"], strict=True)
+    }
+    assert all(r == f"{g}-s{s}" for r, g, s in zip(runs["run_id"], runs["group"], runs["seed"], strict=True))
+    safe = runs.assign(run_id=runs["run_id"].map(safe_id), group=runs["group"] + "-safe")
+    pd.concat([runs, safe]).to_csv(out / "runs.csv", index=False)
+    for name in ("evaluation.csv", "trajectories.csv"):
+        t = pd.read_csv(out / name)
+        pd.concat([t, t.assign(run_id=t["run_id"].map(safe_id))]).to_csv(out / name, index=False)
+    for path in list((out / "episodes").glob("*.csv")):
+        t = pd.read_csv(path)
+        t.assign(run_id=t["run_id"].map(safe_id)).to_csv(
+            out / "episodes" / f"{safe_id[path.stem]}.csv", index=False
+        )
+    specs = json.loads((out / "specs.json").read_text())
+    specs += [{**sp, "group": sp["group"] + "-safe", "run_id": safe_id[sp["run_id"]]} for sp in specs]
+    (out / "specs.json").write_text(json.dumps(specs))
+    text = build_report(out).read_text()
+    first = text.index("## Claims of section 4 and the conclusions\n")
+    second = text.index("## Claims of section 4 and the conclusions, with the safe reflex")
+    assert first < second
+    old = (committed / "report.md").read_text()
+    table = old[old.index("## Claims") : old.index("\n## ", old.index("## Claims") + 1)]
+    assert text[first : first + len(table)] == table
+    safe_table = text[second : text.index("\n## ", second + 1)]
+    assert "| verdict | verdict, paper reflex |" in safe_table
+    # the same data in both columns: every row's two verdicts agree
+    rows = [r.split(" | ") for r in safe_table.splitlines() if r.startswith("| §")]
+    assert rows and all(r[4].strip("*") == r[5] for r in rows)
+    for name in ("figure3", "figure9", "figure6a"):
+        assert (out / f"{name}-safe.png").stat().st_size > 10_000 and (out / f"{name}.png").exists()
+    summary = (out / "summary.md").read_text()
+    assert summary.index("claims of the paper hold.") < summary.index(
+        "claims of the paper hold, with the safe"
+    )
