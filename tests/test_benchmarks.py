@@ -277,6 +277,22 @@ def _tiny_specs():
             eval_episodes=1,
             budget="tiny",
         ),
+        RunSpec(
+            "residual_sac",
+            "residual-sac",
+            0,
+            (Phase("WallFollowing-v1", 300, name="room"),),
+            hyperparams=(("learning_starts", 100), ("policy_kwargs", "dict(net_arch=[16])")),
+            eval_episodes=1,
+            budget="tiny",
+        ),
+        RunSpec(
+            "reflex",
+            "reflex-room-safe",
+            0,
+            (Phase("WallFollowing-v1", 250, name="room", env_kwargs=(("reflex", "safe"),)),),
+            eval_episodes=1,
+        ),
     ]
 
 
@@ -322,6 +338,13 @@ def _check_records(pool_results):
     assert sum(e["units_created"] for e in two_phase["episodes"]) == two_phase["summary"]["n_units"]
     assert len(by_id["dqn-tiny-s0"]["evaluation"]) == 1
     assert np.isnan(by_id["reflex-furnished-s0"]["episodes"][0]["units_created"])
+    residual = by_id["residual-sac-tiny-s0"]
+    assert residual["summary"]["algo"] == "residual_sac" and residual["summary"]["room/steps"] == 300
+    assert len(residual["evaluation"]) == 1 and residual["spec"]["extra"] == {}
+    # the safe reflex reached the training and the evaluation envs
+    safe = by_id["reflex-room-safe-s0"]
+    assert safe["spec"]["phases"][0]["env_kwargs"] == (("reflex", "safe"),)
+    assert safe["evaluation"][0]["failures"] <= 2  # the paper reflex fails ~7.6 times per episode
 
 
 def _check_same_as_ray(pool_results):
@@ -345,8 +368,8 @@ def _check_report(pool_results, tmp_path):
         "suite": "tiny",
         "command": "pytest",
         "backend": "pool",
-        "n_runs": 4,
-        "n_planned": 5,
+        "n_runs": 6,
+        "n_planned": 7,
         "missing_runs": ["sac-tiny-s0"],
         "started_utc": "t0",
         "finished_utc": "t1",
@@ -359,8 +382,9 @@ def _check_report(pool_results, tmp_path):
     data = load(tmp_path)
     assert data.curves("caq", "failures", phase="room", budget="tiny").shape == (2, 2)
     report = build_report(tmp_path).read_text()
-    assert "PARTIAL: 4 of 5 planned runs" in report and "sac-tiny-s0" in report
-    assert "## Budget tiny" in report and "CAQ vs dqn" in report
+    assert "PARTIAL: 6 of 7 planned runs" in report and "sac-tiny-s0" in report
+    assert "## Budget tiny" in report and "CAQ vs dqn" in report and "CAQ vs residual-sac" in report
+    assert "| residual-sac | residual_sac | WallFollowing-v1 |" in report  # its settings row
     for metric in ("failures", "reward", "steer", "collisions"):
         assert (tmp_path / f"baselines-tiny-{metric}.png").stat().st_size > 1000
     assert (tmp_path / "summary.md").read_text().startswith("From [")
@@ -383,3 +407,270 @@ def test_readme_rewrites_only_the_results_section(tmp_path):
     path.write_text("no marker")
     with pytest.raises(ValueError, match="section: results"):
         readme.rewrite(path)
+
+
+# ------------------------------------------------------------------------------------------------
+# residual SAC's wrapper: a correction added to the reflex's action
+# ------------------------------------------------------------------------------------------------
+
+
+def _room(**kwargs):
+    import gymnasium as gym
+    import wallfollow  # noqa: F401
+
+    return gym.make("WallFollowing-v1", **kwargs)
+
+
+@pytest.mark.parametrize("reflex", ["paper", "safe"])
+def test_residual_wrapper_zero_correction_is_the_reflex(reflex):
+    """A zero correction drives the robot exactly as the reflex alone does: same observations, rewards,
+    terminations and infos, step for step, over two episodes (failures and recoveries included)."""
+    from sb3_cq import ResidualReflexWrapper
+
+    plain = _room(reflex=reflex)
+    wrapped = ResidualReflexWrapper(_room(reflex=reflex), plain.unwrapped.reflex)
+    failures = 0
+    for seed in (3, 4):
+        o1, _ = plain.reset(seed=seed)
+        o2, _ = wrapped.reset(seed=seed)
+        done = False
+        while not done:
+            np.testing.assert_array_equal(wrapped.action(np.zeros(1)), plain.unwrapped.reflex(o1))
+            o1, r1, te1, tr1, i1 = plain.step(plain.unwrapped.reflex(o1))
+            o2, r2, te2, tr2, i2 = wrapped.step(np.zeros(1, np.float32))
+            np.testing.assert_array_equal(o1, o2)
+            assert (r1, te1, tr1) == (r2, te2, tr2)
+            assert {k: i1[k] for k in ("failures", "collisions", "steer_total_deg")} == {
+                k: i2[k] for k in ("failures", "collisions", "steer_total_deg")
+            }
+            np.testing.assert_array_equal(i1["pose"], i2["pose"])
+            done = te1 or tr1
+        failures += i1["failures"]
+    if reflex == "paper":
+        assert failures > 0  # the recovery after a failure was exercised too
+
+
+def test_residual_wrapper_action_formula_and_bounds():
+    import gymnasium as gym
+
+    from sb3_cq import ResidualReflexWrapper
+    from sb3_cq.residual import DEFAULT_SCALE
+
+    class Inner(gym.Env):
+        observation_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)
+        action_space = gym.spaces.Box(np.array([-2.0, 0.0], np.float32), np.array([2.0, 1.0], np.float32))
+
+        def reset(self, seed=None, options=None):
+            return np.zeros(1, np.float32), {}
+
+        def step(self, action):
+            self.executed = action
+            return np.zeros(1, np.float32), 0.0, False, False, {}
+
+    env = ResidualReflexWrapper(Inner(), lambda obs: [1.5, 0.5])
+    assert DEFAULT_SCALE == 0.5 and env.scale == 0.5
+    assert env.action_space == gym.spaces.Box(-1.0, 1.0, (2,), np.float32)
+    env.reset()
+    # half ranges 2 and 0.5: a correction of (0.5, -1) moves the action by (0.5 * 2 * 0.5, -0.5 * 0.5)
+    env.step(np.array([0.5, -1.0]))
+    np.testing.assert_allclose(env.unwrapped.executed, [2.0, 0.25])
+    env.step(np.array([1.0, 1.0]))  # 1.5 + 1 and 0.5 + 0.25, clipped to the bounds
+    np.testing.assert_allclose(env.unwrapped.executed, [2.0, 0.75])
+    assert env.unwrapped.executed.dtype == np.float32
+    wide = ResidualReflexWrapper(Inner(), lambda obs: [-2.0, 0.0], scale=1.0)
+    wide.reset()
+    wide.step(np.array([1.0, 1.0]))
+    np.testing.assert_allclose(wide.unwrapped.executed, [0.0, 0.5])
+    with pytest.raises(ValueError, match="scale"):
+        ResidualReflexWrapper(Inner(), lambda obs: [0.0, 0.0], scale=0)
+    with pytest.raises(TypeError, match="Box"):
+        ResidualReflexWrapper(_room(continuous=False), lambda obs: 0)
+    with pytest.raises(ValueError, match="finite"):
+        env.step(np.array([np.nan, 0.0]))
+
+
+# ------------------------------------------------------------------------------------------------
+# the suites' spec lists
+# ------------------------------------------------------------------------------------------------
+
+
+def test_baselines_old_groups_keep_their_run_ids_and_new_groups_exist():
+    from benchmarks.runs import zoo_hyperparams
+    from benchmarks.suite import ROOM, SUITES, baseline_specs
+
+    specs = baseline_specs(SUITES["baselines"][1])
+    ids = {s.run_id for s in specs}
+    old = {
+        f"{g}-{b}-s{s}"
+        for b in ("10k", "100k")
+        for g, n in (("caq", 15), ("reflex", 5), ("dqn", 5), ("ppo", 5), ("sac", 5))
+        for s in range(n)
+    }
+    assert old <= ids
+    by_group = {}
+    for s in specs:
+        by_group.setdefault((s.group, s.budget), []).append(s)
+    assert set(by_group) == {
+        (g, b)
+        for g in ("caq", "reflex", "dqn", "ppo", "sac", "caq-tuned", "residual-sac")
+        for b in ("10k", "100k")
+    }
+    tuned, _, tuned_source = zoo_hyperparams("caq", ROOM, conf="tuned")
+    sac, sac_envs, _ = zoo_hyperparams("sac", ROOM)
+    for budget, steps in (("10k", 10_000), ("100k", 100_000)):
+        t, r = by_group[("caq-tuned", budget)], by_group[("residual-sac", budget)]
+        assert [s.seed for s in t] == list(range(15)) and [s.seed for s in r] == list(range(5))
+        for s in t:
+            assert s.algo == "caq" and dict(s.hyperparams) == tuned and s.total_steps == steps
+            assert s.hyperparams_source == tuned_source == "sb3_cq/zoo/hyperparams/caq_tuned.yml"
+            assert s.phases[0].env_id == ROOM and s.eval_episodes == 10
+        for s in r:
+            assert s.algo == "residual_sac" and dict(s.hyperparams) == sac and s.n_envs == sac_envs
+            assert s.total_steps == steps and s.phases[0].env_id == ROOM and s.eval_episodes == 10
+        # the Table-1 CAQ group is unchanged
+        caq = by_group[("caq", budget)]
+        assert all(
+            dict(s.hyperparams) == {"action_mode": "continuous", "reward_mode": "discounted"} for s in caq
+        )
+
+
+def test_paper_suite_has_a_safe_reflex_column():
+    from benchmarks.suite import SUITES, paper_specs
+
+    specs = paper_specs(SUITES["paper"][0])
+    groups = {}
+    for s in specs:
+        groups.setdefault(s.group, []).append(s)
+    paper_groups = [
+        "reflex-room",
+        "reflex-furnished",
+        "caq-discrete-discounted",
+        "caq-continuous-discounted",
+        "caq-discrete-average",
+        "caq-continuous-average",
+        "retrain-furnished",
+        "scratch-furnished",
+    ]
+    assert set(groups) == {*paper_groups, *(g + "-safe" for g in paper_groups)}
+    for g in paper_groups:
+        paper, safe = groups[g], groups[g + "-safe"]
+        assert [s.run_id for s in paper] == [f"{g}-s{k}" for k in range(15)]
+        assert [s.seed for s in safe] == list(range(15))
+        for a, b in zip(paper, safe, strict=True):
+            assert all(p.env_kwargs == () for p in a.phases)
+            assert all(p.env_kwargs == (("reflex", "safe"),) for p in b.phases)
+            # the same experiment otherwise
+            assert [p.env_id for p in a.phases] == [p.env_id for p in b.phases]
+            assert (a.algo, a.hyperparams, a.total_steps) == (b.algo, b.hyperparams, b.total_steps)
+
+
+# ------------------------------------------------------------------------------------------------
+# the moonshot line, on made-up summaries
+# ------------------------------------------------------------------------------------------------
+
+
+def _moonshot_data(tuned_reward=20.0, tuned_failures=10.0, missing=(), budgets=("10k", "100k")):
+    import pandas as pd
+
+    from benchmarks.report import Data
+
+    rows, specs = [], []
+    values = {  # group -> (evaluation reward, failures while learning) at the long budget
+        "dqn": (2.0, 17_000.0),
+        "ppo": (-10.0, 5_000.0),
+        "sac": (18.0, 3_000.0),
+        "residual-sac": (12.0, 400.0),
+    }
+    for budget in budgets:
+        steps = int(budget[:-1]) * 1000
+        for group, algo, n in (("caq-tuned", "caq", 3), *((g, g.replace("-", "_"), 2) for g in values)):
+            reward, failures = (tuned_reward, tuned_failures) if group == "caq-tuned" else values[group]
+            for seed in range(n):
+                run_id = f"{group}-{budget}-s{seed}"
+                if run_id in missing:
+                    continue
+                rows.append(
+                    {
+                        "run_id": run_id, "group": group, "algo": algo, "budget": budget, "seed": seed,
+                        "eval/failures": 0.0, "eval/reward": reward + 0.1 * seed,
+                        "room/cum_failures": failures + seed, "room/cum_collisions": 0.0,
+                        "room/steps_to_learned": np.nan, "room/wall_to_learned": np.nan,
+                        "room/steps_per_second": 100.0, "room/steps": float(steps),
+                    }
+                )  # fmt: skip
+                specs.append({"group": group, "budget": budget, "phases": [{"steps": steps}]})
+    empty = pd.DataFrame()
+    return Data(None, pd.DataFrame(rows), empty, empty, empty, {"missing_runs": list(missing)}, specs)
+
+
+def test_moonshot_holds_does_not_hold_and_not_measurable():
+    from benchmarks.report import moonshot
+
+    line = moonshot(_moonshot_data())
+    assert "tuned CAQ at 10,000 steps reaches the evaluation reward of the best baseline" in line
+    assert "100,000 steps" in line and "**holds**" in line
+    # IQMs of the made-up runs: tuned CAQ 20.1 and 11 (3 runs), SAC 18.05 and 3,000.5 (2 runs)
+    assert "tuned CAQ 20.10 [" in line and "vs sac 18.05 [" in line and "11.00 vs sac's 3,000" in line
+    # the reward is not reached
+    assert "**does not hold**" in moonshot(_moonshot_data(tuned_reward=17.0))
+    # more than a tenth of the best baseline's failures (IQM 300.2 against sac's 3,000.5 is just over)
+    assert "**does not hold**" in moonshot(_moonshot_data(tuned_failures=299.2))
+    assert "**holds**" in moonshot(_moonshot_data(tuned_failures=299.0))
+    # a partial suite: the long budget's SAC runs are not there yet
+    partial = moonshot(_moonshot_data(missing=("sac-100k-s0", "sac-100k-s1")))
+    assert "**not measurable**" in partial and "sac (100k)" in partial
+    assert "**not measurable**" in moonshot(_moonshot_data(budgets=("10k",)))
+
+
+@pytest.mark.slow
+def test_report_safe_reflex_column(tmp_path):
+    """The committed paper results copied as a made-up safe-reflex column (each group again with the
+    "-safe" suffix): the paper reflex's claims table comes first and is unchanged, the safe reflex's
+    follows with the paper reflex's verdicts beside its own, and its figures have their own files."""
+    import json
+    import shutil
+    from pathlib import Path
+
+    import pandas as pd
+
+    from benchmarks.report import build_report
+
+    committed = Path(__file__).resolve().parents[1] / "benchmarks" / "results" / "paper"
+    out = tmp_path / "paper"
+    shutil.copytree(committed, out, ignore=shutil.ignore_patterns("*.png"))
+    runs = pd.read_csv(out / "runs.csv")
+    safe_id = {
+        r: f"{g}-safe-s{s}" for r, g, s in zip(runs["run_id"], runs["group"], runs["seed"], strict=True)
+    }
+    assert all(r == f"{g}-s{s}" for r, g, s in zip(runs["run_id"], runs["group"], runs["seed"], strict=True))
+    safe = runs.assign(run_id=runs["run_id"].map(safe_id), group=runs["group"] + "-safe")
+    pd.concat([runs, safe]).to_csv(out / "runs.csv", index=False)
+    for name in ("evaluation.csv", "trajectories.csv"):
+        t = pd.read_csv(out / name)
+        pd.concat([t, t.assign(run_id=t["run_id"].map(safe_id))]).to_csv(out / name, index=False)
+    for path in list((out / "episodes").glob("*.csv")):
+        t = pd.read_csv(path)
+        t.assign(run_id=t["run_id"].map(safe_id)).to_csv(
+            out / "episodes" / f"{safe_id[path.stem]}.csv", index=False
+        )
+    specs = json.loads((out / "specs.json").read_text())
+    specs += [{**sp, "group": sp["group"] + "-safe", "run_id": safe_id[sp["run_id"]]} for sp in specs]
+    (out / "specs.json").write_text(json.dumps(specs))
+    text = build_report(out).read_text()
+    first = text.index("## Claims of section 4 and the conclusions\n")
+    second = text.index("## Claims of section 4 and the conclusions, with the safe reflex")
+    assert first < second
+    old = (committed / "report.md").read_text()
+    table = old[old.index("## Claims") : old.index("\n## ", old.index("## Claims") + 1)]
+    assert text[first : first + len(table)] == table
+    safe_table = text[second : text.index("\n## ", second + 1)]
+    assert "| verdict | verdict, paper reflex |" in safe_table
+    # the same data in both columns: every row's two verdicts agree
+    rows = [r.split(" | ") for r in safe_table.splitlines() if r.startswith("| §")]
+    assert rows and all(r[4].strip("*") == r[5] for r in rows)
+    for name in ("figure3", "figure9", "figure6a"):
+        assert (out / f"{name}-safe.png").stat().st_size > 10_000 and (out / f"{name}.png").exists()
+    summary = (out / "summary.md").read_text()
+    assert summary.index("claims of the paper hold.") < summary.index(
+        "claims of the paper hold, with the safe"
+    )
