@@ -149,7 +149,9 @@ def main(argv: list[str] | None = None) -> int:
         f"{args.first_seed} --steps {args.steps}` ({time.perf_counter() - t0:.0f} s). Candidates: Table 1 "
         f"and the {args.top} best trials of each zoo study ({', '.join(STUDIES)}); seeds "
         f"{seeds.start}..{seeds.stop - 1} in both rooms. Rule (the script's docstring): failures below the "
-        "reflex's in both rooms, then the largest smaller-of-the-two reward gain.",
+        "reflex's in both rooms and no collision anywhere, then the largest smaller-of-the-two reward gain. "
+        "The first selection, without the furnished-room study and the collision condition, is in "
+        "report-selection1.md.",
         "",
         "| candidate | settings | room: failures (reflex) | room: reward gain | room: collisions "
         "| furnished: failures (reflex) | furnished: reward gain | furnished: collisions |",

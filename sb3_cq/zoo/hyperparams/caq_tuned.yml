@@ -1,5 +1,5 @@
 # ContinuousActionQ's `tuned` settings (rl-zoo format), written by `python -m benchmarks.tune_caq`:
-# trial caq-room-v1-f#45 of RL Zoo's optimizer, chosen on held-out seeds in both rooms
+# trial caq-furnished-v1-f#57 of RL Zoo's optimizer, chosen on held-out seeds in both rooms
 # (benchmarks/results/tuning/report.md). Everything not named here is Table 1's.
 #   python -m sb3_cq.zoo train --algo caq --env WallFollowing-v1 -conf tuned
 
@@ -8,14 +8,14 @@ WallFollowing-v1: &caq-tuned
   policy: ITPMPolicy
   action_mode: continuous
   reward_mode: discounted
-  gamma: 0.978792
-  initial_q: 3.065693
-  learning_rate: 0.341446
-  nearest_lr: 0.007812
-  neighbor_lr: 0.000308
-  other_q_fraction: 0.192452
-  receptive_field: 0.248197
-  trace_decay: 0.798033
+  gamma: 0.98235
+  initial_q: 4.333092
+  learning_rate: 0.102754
+  nearest_lr: 0.000284
+  neighbor_lr: 1.6e-05
+  other_q_fraction: 0.150991
+  receptive_field: 0.306704
+  trace_decay: 0.939531
   monitor_kwargs: "dict(info_keywords=('failures', 'collisions', 'steer_total_deg'))"
   callback:
     - sb3_cq.callbacks.EpisodeMetricsCallback:
