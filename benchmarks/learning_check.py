@@ -7,8 +7,8 @@ seed, the failures and reward per episode over the last 5 training episodes ("le
 episodes of the stock deployment loop ``model.predict`` → ``env.step`` on seeds never used in training
 ("deployed"), beside the reflex-only robot on the same deployment seeds.
 
-    .venv/bin/python benchmarks/learning_check.py                 # seeds 0 1 2, 10,000 steps
-    .venv/bin/python benchmarks/learning_check.py --seeds 0 1 2 3 4 --steps 50000
+    .venv/bin/python -m benchmarks.learning_check                 # seeds 0 1 2, 10,000 steps
+    .venv/bin/python -m benchmarks.learning_check --seeds 0 1 2 3 4 --steps 50000
 """
 
 from __future__ import annotations

@@ -1,11 +1,14 @@
-"""Write the README's results section from the committed benchmark summaries.
+"""Write the results page (docs/results.md) and the README's short summary from the committed summaries.
 
     python -m benchmarks.readme
 
-Replaces only what lies between the ``<!-- section: results -->`` marker and the next section marker
-of README.md with a fixed introduction followed by ``benchmarks/results/paper/summary.md`` and
-``benchmarks/results/baselines/summary.md`` as :mod:`benchmarks.report` wrote them: no number in that
-section is typed by hand.
+In ``docs/results.md`` it replaces what lies between the ``<!-- section: results -->`` marker and the
+next section marker with a fixed introduction followed by ``benchmarks/results/paper/summary.md`` and
+``benchmarks/results/baselines/summary.md`` as :mod:`benchmarks.report` wrote them (links re-rooted for
+the docs/ folder). In ``README.md`` it replaces the ``<!-- section: summary -->`` section with the
+headline lines of those summaries, the tuned settings' held-out choice
+(``benchmarks/results/tuning/report.md``) and the learning-curve pictures. No number in either is
+typed by hand.
 """
 
 from __future__ import annotations
@@ -15,6 +18,13 @@ from pathlib import Path
 
 ROOT = Path(__file__).resolve().parent.parent
 MARKER = "<!-- section: results -->"
+SUMMARY_MARKER = "<!-- section: summary -->"
+HEADLINE = re.compile(r"^(\d+ of \d+ tested claims|complete|partial)")  # a paper summary's headline lines
+PICTURES = (
+    ("benchmarks/results/paper/figure3.png", "the paper's figure 3, discounted: discrete vs continuous"),
+    ("benchmarks/results/baselines/baselines-10k-reward.png", "reward per episode while learning, 10k"),
+    ("benchmarks/results/baselines/baselines-10k-failures.png", "failures per episode while learning, 10k"),
+)
 
 INTRO = """## Results: the paper's experiments and SB3 baselines
 
@@ -25,12 +35,12 @@ report with the machine, the package versions, the seeds and the exact command l
 `benchmarks/results/<suite>/`:
 
 ```bash
-python -m benchmarks.suite quick       # a few minutes: every experiment in miniature, same code
-python -m benchmarks.suite paper       # section 4, 15 runs each, Table 1; paper and safe reflex
-python -m benchmarks.suite baselines   # CAQ (Table 1, tuned) vs DQN, PPO, SAC, residual SAC, 10k and 100k
-python -m benchmarks.frozen paper      # the same, run from a `git archive` copy of HEAD
-python -m benchmarks.report benchmarks/results/paper   # rebuild plots and report from the CSVs
-python -m benchmarks.readme            # rewrite this section from the reports' summaries
+.venv/bin/python -m benchmarks.suite quick       # a few minutes: every experiment in miniature, same code
+.venv/bin/python -m benchmarks.suite paper       # section 4, 15 runs each, Table 1; paper and safe reflex
+.venv/bin/python -m benchmarks.suite baselines   # CAQ (Table 1, tuned) vs DQN, PPO, SAC, residual SAC
+.venv/bin/python -m benchmarks.frozen paper      # the same, run from a `git archive` copy of HEAD
+.venv/bin/python -m benchmarks.report benchmarks/results/paper   # rebuild plots and report from the CSVs
+.venv/bin/python -m benchmarks.readme            # rewrite this page's section and the README summary
 ```
 
 Runs go over a local process pool (`--workers N`, default: the number of cores) or a Ray cluster
@@ -42,7 +52,7 @@ episode over 5 consecutive episodes; p-values are two-sided Welch t-tests (Stude
 is in the reports beside them); IQM and probability of improvement follow rliable (Agarwal et al., 2021).
 
 The tables below are copied verbatim from `benchmarks/results/paper/summary.md` and
-`benchmarks/results/baselines/summary.md` by `python -m benchmarks.readme`.
+`benchmarks/results/baselines/summary.md` by `.venv/bin/python -m benchmarks.readme`.
 """
 
 
@@ -60,16 +70,62 @@ def section_text() -> str:
     return "\n".join(parts)
 
 
-def rewrite(readme: Path = ROOT / "README.md") -> None:
-    text = readme.read_text()
-    if MARKER not in text:
-        raise ValueError(f"{readme} has no {MARKER!r} line to write under")
-    start = text.index(MARKER) + len(MARKER)
+def docs_section_text() -> str:
+    """The results section of docs/results.md: the summaries' repository-root links re-rooted there."""
+    return re.sub(r"\]\((benchmarks/[^)]+)\)", r"](../\1)", section_text())
+
+
+def summary_text() -> str:
+    """The README's short summary: headline lines of each suite, the tuned choice, the pictures."""
+    lines = ["## Results in short", ""]
+    paper = ROOT / "benchmarks" / "results" / "paper" / "summary.md"
+    baselines = ROOT / "benchmarks" / "results" / "baselines" / "summary.md"
+    tuning = ROOT / "benchmarks" / "results" / "tuning" / "report.md"
+    if paper.exists():
+        text = paper.read_text()
+        lines += [
+            "**The paper's experiments** (`benchmarks/results/paper/`, Table 1's settings): "
+            + " ".join(line.strip() for line in text.splitlines() if HEADLINE.match(line)),
+            "",
+        ]
+    if tuning.exists():
+        chosen = [line for line in tuning.read_text().splitlines() if "**(chosen)**" in line]
+        if chosen:
+            cells = [c.strip() for c in chosen[0].strip("|").split("|")]
+            lines += [
+                "**Tuned settings** (RL Zoo's optimizer, chosen on held-out seeds in both rooms, "
+                "[benchmarks/results/tuning/report.md](benchmarks/results/tuning/report.md)), deployed "
+                f"through the stock `predict` loop after 10,000 steps: in the room {cells[2]} failures per "
+                f"episode (reflex in brackets), reward {cells[3]} over the reflex's; in the furnished room "
+                f"{cells[5]} failures, reward {cells[6]}; collisions {cells[4]} and {cells[7]}.",
+                "",
+            ]
+    if baselines.exists():
+        bullets = [line for line in baselines.read_text().splitlines() if line.startswith("- ")]
+        lines += ["**Against DQN, PPO, SAC and residual SAC** (`benchmarks/results/baselines/`):", ""]
+        lines += [*bullets, ""]
+    for path, alt in PICTURES:
+        if (ROOT / path).exists():
+            lines += [f"![{alt}]({path})", ""]
+    lines += ["Everything else, with the commands that produced it: [docs/results.md](docs/results.md).", ""]
+    return "\n".join(lines)
+
+
+def replace_section(path: Path, marker: str, body: str) -> None:
+    text = path.read_text()
+    if marker not in text:
+        raise ValueError(f"{path} has no {marker!r} line to write under")
+    start = text.index(marker) + len(marker)
     nxt = re.search(r"^<!-- section: ", text[start:], flags=re.MULTILINE)
     end = start + nxt.start() if nxt else len(text)
-    readme.write_text(text[:start] + "\n\n" + section_text() + "\n" + text[end:])
+    path.write_text(text[:start] + "\n" + body.rstrip("\n") + "\n\n" + text[end:].lstrip("\n"))
+
+
+def rewrite(readme: Path = ROOT / "README.md", results: Path = ROOT / "docs" / "results.md") -> None:
+    replace_section(results, MARKER, "\n" + docs_section_text())
+    replace_section(readme, SUMMARY_MARKER, summary_text())
 
 
 if __name__ == "__main__":
     rewrite()
-    print("rewrote the results section of README.md")
+    print("rewrote docs/results.md's results section and README.md's summary")

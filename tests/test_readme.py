@@ -1,4 +1,5 @@
-"""Every command and every Python block of README.md is run, here or by the test named for it.
+"""Every command and every Python block of README.md and of the docs/ pages is run, here or by the test
+named for it (commands may be written ``.venv/bin/python ...``, as the pages tell a newcomer to).
 
 Fenced ``bash`` blocks: each line is a command. ``python -m sb3_cq.zoo|watch|demo`` commands are run
 here as written, in a fresh folder, with a smaller budget appended (later flags win in argparse:
@@ -22,6 +23,9 @@ import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
 README = ROOT / "README.md"
+#: The pages whose commands and code blocks must run: the README, then every page of docs/.
+PAGES = (README, *sorted((ROOT / "docs").glob("*.md")))
+VENV_BIN = ".venv/bin/"
 
 #: Commands run elsewhere (prefix -> who runs it, checked by test_covered_commands_are_real).
 COVERED = {
@@ -34,7 +38,18 @@ COVERED = {
     "python -m benchmarks.suite": "tests/test_benchmarks.py::test_tiny_suite_pool_ray_and_report",
     "python -m benchmarks.frozen": "tests/test_results.py::test_frozen_runs_the_suite_from_an_export",
     "python -m benchmarks.report": "tests/test_results.py::test_paper_report_rebuilds_from_its_csvs",
-    "python -m benchmarks.readme": "tests/test_results.py::test_readme_results_section_is_the_generated_one",
+    "python -m benchmarks.readme": (
+        "tests/test_results.py::test_results_page_and_readme_summary_are_the_generated_ones"
+    ),
+    # benchmark scripts (minutes): their figures are in benchmarks/results/, their code is tested here
+    "python benchmarks/reflex_calibration.py": "tests/test_env_reflex.py (the calibration's recorded choice)",
+    "python benchmarks/reflex_baseline.py": "tests/test_env_commands.py::test_reflex_baseline_benchmark_runs",
+    "python benchmarks/env_speed.py": "tests/test_env_commands.py::test_env_speed_benchmark_runs",
+    "python -m benchmarks.regime": "tests/test_caq_learning.py (learning_check runs regime.run_one)",
+    "python -m benchmarks.learning_check": "tests/test_caq_learning.py (the same check)",
+    "python -m benchmarks.tune_caq": "tests/test_zoo.py (the sampler); output: benchmarks/results/tuning/",
+    "python -m benchmarks.fingerprint": "tests/test_determinism.py (the same seeds give the same run)",
+    "python -m benchmarks.multi_env": "tests/test_multi_env.py (the same learner with n_envs > 1)",
     "python benchmarks/gym_reflexes.py": (
         "tests/test_gym_reflexes.py::test_benchmark_script_runs_and_the_readme_table_is_its_output"
     ),
@@ -73,16 +88,24 @@ def code_blocks(text: str) -> list[tuple[str, str, int]]:
     return blocks
 
 
-def commands() -> list[tuple[str, int]]:
-    """Every command line of the README's bash blocks (comments stripped), with its block's line."""
+def _page(path: Path) -> str:
+    return str(path.relative_to(ROOT))
+
+
+def commands() -> list[tuple[str, str]]:
+    """Every command line of the pages' bash blocks (comments stripped, a leading ``.venv/bin/`` dropped),
+    with ``page:line`` of its block."""
     found = []
-    for language, code, line in code_blocks(README.read_text()):
-        if language not in ("bash", "sh", "shell", "console"):
-            continue
-        for command in code.splitlines():
-            command = command.split("  #")[0].strip()
-            if command and not command.startswith("#"):
-                found.append((command, line))
+    for page in PAGES:
+        for language, code, line in code_blocks(page.read_text()):
+            if language not in ("bash", "sh", "shell", "console"):
+                continue
+            for command in code.replace("\\\n", " ").splitlines():
+                command = command.split("  #")[0].strip()
+                if command.startswith(VENV_BIN):
+                    command = command[len(VENV_BIN) :]
+                if command and not command.startswith("#"):
+                    found.append((command, f"{_page(page)}:{line}"))
     return found
 
 
@@ -106,13 +129,19 @@ def _covered(command: str) -> str | None:
 def test_readme_has_commands_and_python():
     assert len(commands()) >= 5
     assert any(language == "python" for language, _, _ in code_blocks(README.read_text()))
+    readme_commands = [command for command, where in commands() if where.startswith("README.md")]
+    assert readme_commands[:2] == ["make demo", "make test"]  # the two commands come first
+
+
+def test_readme_is_a_front_page():
+    assert len(README.read_text().splitlines()) <= 250
+    for page in PAGES[1:]:
+        assert f"](docs/{page.name})" in README.read_text(), f"the README does not link {page.name}"
 
 
 def test_every_command_is_run_somewhere():
     orphans = [
-        f"README.md:{line}: {command}"
-        for command, line in commands()
-        if not (_ours(command) or _covered(command))
+        f"{where}: {command}" for command, where in commands() if not (_ours(command) or _covered(command))
     ]
     assert not orphans, "commands no test runs (add them to tests/test_readme.py):\n" + "\n".join(orphans)
 
@@ -178,15 +207,18 @@ def test_our_commands_run_as_written(tmp_path, monkeypatch):
     plt.close("all")
 
 
-def python_blocks() -> list[tuple[str, int]]:
-    return [(code, line) for language, code, line in code_blocks(README.read_text()) if language == "python"]
+def python_blocks() -> list[tuple[str, str]]:
+    return [
+        (code, f"{_page(page)}:{line}")
+        for page in PAGES
+        for language, code, line in code_blocks(page.read_text())
+        if language == "python"
+    ]
 
 
-@pytest.mark.parametrize(
-    ("code", "line"), python_blocks(), ids=[f"README.md:{line}" for _, line in python_blocks()]
-)
-def test_python_blocks_run(tmp_path, code, line):
+@pytest.mark.parametrize(("code", "where"), python_blocks(), ids=[where for _, where in python_blocks()])
+def test_python_blocks_run(tmp_path, code, where):
     result = subprocess.run(
         [sys.executable, "-c", code], cwd=tmp_path, capture_output=True, text=True, check=False, timeout=1800
     )
-    assert result.returncode == 0, f"README.md:{line} failed:\n{result.stderr[-3000:]}"
+    assert result.returncode == 0, f"{where} failed:\n{result.stderr[-3000:]}"

@@ -1,5 +1,6 @@
-"""The committed benchmark results: the README's results section is what the scripts wrote, and the
-committed reports rebuild from their own CSVs (so no figure in them was typed by hand)."""
+"""The committed benchmark results: docs/results.md's results section and the README's summary are what
+the scripts wrote, and the committed reports rebuild from their own CSVs (so no figure in them was typed
+by hand)."""
 
 import shutil
 from pathlib import Path
@@ -12,13 +13,25 @@ ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
 
 
-def test_readme_results_section_is_the_generated_one():
-    text = (ROOT / "README.md").read_text()
-    start = text.index(readme.MARKER) + len(readme.MARKER)
-    end = text.index("<!-- section: ", start)
-    assert text[start:end] == "\n\n" + readme.section_text() + "\n", (
-        "README's results section differs from the committed summaries: run `python -m benchmarks.readme`"
-    )
+def _section(path: Path, marker: str) -> str:
+    text = path.read_text()
+    start = text.index(marker) + len(marker)
+    nxt = text.find("<!-- section: ", start)
+    return text[start : nxt if nxt >= 0 else len(text)]
+
+
+def test_results_page_and_readme_summary_are_the_generated_ones(tmp_path):
+    for name in ("README.md", "docs/results.md"):
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy(ROOT / name, tmp_path / name)
+    readme.rewrite(tmp_path / "README.md", tmp_path / "docs" / "results.md")
+    for name, marker in (("docs/results.md", readme.MARKER), ("README.md", readme.SUMMARY_MARKER)):
+        assert _section(ROOT / name, marker) == _section(tmp_path / name, marker), (
+            f"{name} differs from what the committed summaries give: run `python -m benchmarks.readme`"
+        )
+    summary = _section(ROOT / "README.md", readme.SUMMARY_MARKER)
+    for path, _ in readme.PICTURES:
+        assert f"]({path})" in summary and (ROOT / path).exists()
 
 
 def _claims_table(text: str) -> str:

@@ -207,6 +207,16 @@ class ContinuousActionQ(BaseAlgorithm):
         if _init_setup_model:
             self._setup_model()
 
+    def _get_policy_from_name(self, policy_name: str) -> type[BasePolicy]:
+        # SB3's message ("Policy MlpPolicy unknown") does not say which names exist
+        if policy_name not in self.policy_aliases:
+            raise ValueError(
+                f"Policy {policy_name} unknown: ContinuousActionQ's policy is the paper's map, "
+                f"{' or '.join(repr(name) for name in self.policy_aliases)} (MlpPolicy and the other "
+                "neural-network policies belong to SB3's gradient algorithms)"
+            )
+        return super()._get_policy_from_name(policy_name)
+
     def _check_env_fits(self, reflex: Any) -> None:
         check_spaces(self.observation_space, self.action_space, self.action_mode, self.n_actions)
         if self.action_mode == "continuous" and self.exploration_rate > 0.0:

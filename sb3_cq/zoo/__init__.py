@@ -305,6 +305,7 @@ Every rl_zoo3 argument works; see `python -m sb3_cq.zoo train --help`.
 Without -conf, `train` reads sb3_cq/zoo/hyperparams/<algo>.yml for our env ids (CAQ: Table 1);
 `-conf tuned` reads <algo>_tuned.yml (CAQ's settings tuned with the zoo's optimizer).
 Without -f, `enjoy` loads from ./logs (where train writes).
+The plot scripts take `--output FILE` to write the figure instead of showing it (headless machines).
 
 example:
   python -m sb3_cq.zoo train --algo caq --env WallFollowing-v1 --seed 0 -tb runs/
@@ -329,6 +330,9 @@ def main(argv: Sequence[str] | None = None) -> None:
         rest = _with_default_config(rest)
     elif name == "enjoy":
         rest = _with_default_folder(rest)
+    output = None
+    if name in ("plot_train", "plot_from_file", "all_plots"):
+        rest, output = _without_output(rest)
     script = _script(name)
     import rl_zoo3
 
@@ -339,9 +343,49 @@ def main(argv: Sequence[str] | None = None) -> None:
     if name == "enjoy":
         rl_zoo3.ALGOS["caq"] = _EnjoyLoader(algorithm)  # type: ignore[assignment]
     try:
-        script()
+        if output is None:
+            script()
+        else:
+            _plot_to_file(script, output)
     finally:
         sys.argv = saved_argv
         rl_zoo3.ALGOS["caq"] = algorithm
+
+
+def _without_output(args: list[str]) -> tuple[list[str], Path | None]:
+    """Take our ``--output FILE`` (a plot script's figure, written instead of shown) out of the zoo args."""
+    if "--output" not in args:
+        return args, None
+    i = args.index("--output")
+    if i + 1 >= len(args):
+        raise SystemExit("--output needs a file name, e.g. --output plot.png")
+    return args[:i] + args[i + 2 :], Path(args[i + 1])
+
+
+def _plot_to_file(script: Callable[[], None], output: Path) -> None:
+    """Run a zoo plot script headless, saving its figure(s) to ``output`` instead of ``plt.show()``
+    (which draws nothing without a display): ``plot.png``, then ``plot-2.png``... for more figures."""
+    import matplotlib
+
+    matplotlib.use("Agg", force=True)
+    import matplotlib.pyplot as plt
+
+    saved = []
+
+    def show(*_args: Any, **_kwargs: Any) -> None:
+        for number in plt.get_fignums():
+            later = output.with_name(f"{output.stem}-{len(saved) + 1}{output.suffix}")
+            target = output if not saved else later
+            plt.figure(number).savefig(target, bbox_inches="tight")
+            saved.append(target)
+        plt.close("all")
+
+    original, plt.show = plt.show, show  # type: ignore[assignment]
+    try:
+        script()
+    finally:
+        plt.show = original  # type: ignore[assignment]
+    for path in saved:
+        print(f"wrote {path}")
         if "rliable" in sys.modules and sys.modules["rliable"] is None:
             del sys.modules["rliable"]  # undo _guard_rliable for whatever else runs in this process
