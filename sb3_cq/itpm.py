@@ -22,9 +22,26 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-__all__ = ["ITPM"]
+__all__ = ["ITPM", "MAX_DEGREE", "MAX_UNITS", "InvalidMapStateError"]
 
 _INITIAL_DEGREE_CAPACITY = 16  # columns of the adjacency array (doubled when a unit's degree reaches it)
+# Limits on a restored map (``set_state``: a model file), so that a file cannot make loading allocate far
+# more than it holds: the adjacency array is (units x largest degree). Learning itself is not limited.
+MAX_UNITS = 2**22  # units in a restored map (the paper's maps hold hundreds)
+MAX_DEGREE = 1024  # neighbours of one unit in a restored map (the paper reports about 5 on average)
+# [bytes] a restored map's adjacency array (capacity x widest row, int64) may take at most the larger of
+# this and MAX_ADJACENCY_FACTOR times the bytes of the map's own arrays (positions, Q-values, traces, edges)
+MAX_ADJACENCY_BYTES = 64 * 2**20
+MAX_ADJACENCY_FACTOR = 8
+
+
+def _capacity(n: int) -> int:
+    # the arrays' capacity for a restored map of n units (a power of two, at least 64)
+    return max(64, 1 << max(0, (n - 1).bit_length()))
+
+
+class InvalidMapStateError(ValueError):
+    """A map or learner state given to ``set_state`` is inconsistent; the message names the entry."""
 
 
 @njit(cache=True)
@@ -345,21 +362,88 @@ class ITPM:
             "edges": edges,
         }
 
-    def set_state(self, state: dict[str, Any]) -> None:
-        """Restore a map saved by ``get_state`` (same D and M)."""
-        pos = np.asarray(state["positions"], dtype=np.float64)
-        q = np.asarray(state["q_values"], dtype=np.float64)
-        e = np.asarray(state["traces"], dtype=np.float64)
-        edges = np.asarray(state["edges"], dtype=np.int64).reshape(-1, 2)
+    def check_state(self, state: dict[str, Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """Check a map state (see ``set_state``) without changing anything.
+
+        Checks the dtypes (float64 positions, Q-values and traces; int64 edges), the shapes ((n, D), (n, M),
+        (n, M), (E, 2)), n <= MAX_UNITS, that every value is finite, and that the edges are as
+        ``get_state`` writes them: i < j < n, each once, in increasing order, no unit with more than
+        MAX_DEGREE neighbours.
+
+        :return: (positions, q_values, traces, edges) as arrays (no copies)
+        :raises InvalidMapStateError: naming the entry and what was expected
+        """
+        arrays = []
+        for key, dtype, width in (
+            ("positions", np.float64, self.obs_dim),
+            ("q_values", np.float64, self.n_actions),
+            ("traces", np.float64, self.n_actions),
+            ("edges", np.int64, 2),
+        ):
+            value = state.get(key)
+            if not isinstance(value, np.ndarray) or value.dtype != dtype or value.ndim != 2:
+                got = (
+                    f"{value.dtype} array of shape {value.shape}"
+                    if isinstance(value, np.ndarray)
+                    else (type(value).__name__)
+                )
+                raise InvalidMapStateError(
+                    f"entry {key!r}: expected a 2-D {np.dtype(dtype)} array, got {got}"
+                )
+            if value.shape[1] != width:
+                raise InvalidMapStateError(
+                    f"entry {key!r}: expected shape (n, {width}), got {value.shape}: the state does not fit"
+                    f" this map (D = {self.obs_dim}, M = {self.n_actions})"
+                )
+            arrays.append(value)
+        pos, q, e, edges = arrays
         n = len(pos)
-        if pos.shape != (n, self.obs_dim) or q.shape != (n, self.n_actions) or e.shape != q.shape:
-            raise ValueError(
-                f"map state does not fit this map: positions {pos.shape}, q_values {q.shape}, traces "
-                f"{e.shape}; expected (n, {self.obs_dim}) and (n, {self.n_actions})"
+        if n > MAX_UNITS:
+            raise InvalidMapStateError(
+                f"entry 'positions': {n:,} units, more than sb3_cq.itpm.MAX_UNITS = {MAX_UNITS:,}"
             )
-        if len(edges) and (edges.min() < 0 or edges.max() >= n or np.any(edges[:, 0] == edges[:, 1])):
-            raise ValueError("map state has an edge to a missing unit or a self-loop")
-        cap = max(64, 1 << max(0, (n - 1).bit_length()))
+        for key, value in (("q_values", q), ("traces", e)):
+            if len(value) != n:
+                raise InvalidMapStateError(f"entry {key!r}: {len(value)} rows, expected one per unit ({n})")
+        for key, value in (("positions", pos), ("q_values", q), ("traces", e)):
+            if not np.isfinite(value).all():
+                raise InvalidMapStateError(f"entry {key!r} holds NaN or inf: expected finite values")
+        if len(edges):
+            if edges.min() < 0 or edges.max() >= n or not (edges[:, 0] < edges[:, 1]).all():
+                raise InvalidMapStateError(
+                    f"entry 'edges': expected pairs (i, j) with 0 <= i < j < {n} (the number of units):"
+                    " an edge names a missing unit, is a self-loop or is reversed"
+                )
+            key = edges[:, 0] * n + edges[:, 1]
+            if len(edges) > 1 and not (key[1:] > key[:-1]).all():
+                raise InvalidMapStateError(
+                    "entry 'edges': expected each edge once, in increasing order (as get_state writes them)"
+                )
+            degree = int(np.bincount(edges.ravel(), minlength=n).max())
+            if degree > MAX_DEGREE:
+                raise InvalidMapStateError(
+                    f"entry 'edges': a unit has {degree} neighbours, more than"
+                    f" sb3_cq.itpm.MAX_DEGREE = {MAX_DEGREE}"
+                )
+            width = _INITIAL_DEGREE_CAPACITY
+            while width < degree:
+                width *= 2
+            adjacency = _capacity(n) * width * 8
+            own = pos.nbytes + q.nbytes + e.nbytes + edges.nbytes
+            if adjacency > max(MAX_ADJACENCY_BYTES, MAX_ADJACENCY_FACTOR * own):
+                raise InvalidMapStateError(
+                    f"entry 'edges': a unit with {degree} neighbours among {n:,} units needs a"
+                    f" {adjacency:,}-byte adjacency array, more than sb3_cq.itpm.MAX_ADJACENCY_FACTOR ="
+                    f" {MAX_ADJACENCY_FACTOR} times the map's own {own:,} bytes (or MAX_ADJACENCY_BYTES ="
+                    f" {MAX_ADJACENCY_BYTES:,})"
+                )
+        return pos, q, e, edges
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore a map saved by ``get_state`` (same D and M), after ``check_state``."""
+        pos, q, e, edges = self.check_state(state)
+        n = len(pos)
+        cap = _capacity(n)
         self._pos_t = np.zeros((self.obs_dim, cap))
         self._scratch = np.zeros(cap)
         self._q = np.zeros((cap, self.n_actions))
@@ -368,8 +452,21 @@ class ITPM:
         self._pos[:n], self._q[:n], self._e[:n] = pos, q, e
         self._sqnorm[:n] = np.einsum("ij,ij->i", pos, pos)
         self._n = n
-        self._nbr = np.zeros((cap, _INITIAL_DEGREE_CAPACITY), dtype=np.int64)
-        self._deg = np.zeros(cap, dtype=np.int64)
-        self._n_edges = 0
-        for i, j in edges.tolist():
-            self.add_edge(i, j)
+        # the adjacency rows exactly as add_edge() would build them edge after edge (each edge is new, as
+        # check_state verified): row i lists i's neighbours in the order of the edges, the width is the
+        # smallest power-of-two multiple of the initial one that holds the largest degree
+        owners = edges.ravel()  # edge k's ends, in order: (i_k, j_k)
+        others = edges[:, ::-1].ravel()
+        deg = np.bincount(owners, minlength=cap).astype(np.int64)
+        width = _INITIAL_DEGREE_CAPACITY
+        while width < (int(deg.max()) if len(deg) else 0):
+            width *= 2
+        self._nbr = np.zeros((cap, width), dtype=np.int64)
+        if len(owners):
+            order = np.argsort(owners, kind="stable")
+            sorted_owners = owners[order]
+            starts = np.concatenate(([0], np.cumsum(deg)[:-1]))
+            rank = np.arange(len(owners)) - starts[sorted_owners]
+            self._nbr[sorted_owners, rank] = others[order]
+        self._deg = deg
+        self._n_edges = len(edges)

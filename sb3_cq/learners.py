@@ -46,6 +46,7 @@ set to exactly 0. The change this makes to any Q-value is below α·|δ|·1e-10 
 from __future__ import annotations
 
 import json
+import math
 import warnings
 from collections.abc import Callable, Sequence
 from typing import Any
@@ -53,10 +54,12 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from sb3_cq.itpm import ITPM, _move_kernel, _nearest_two_kernel
+from sb3_cq.itpm import ITPM, InvalidMapStateError, _move_kernel, _nearest_two_kernel
 
 __all__ = [
+    "STATE_KEYS",
     "TRACE_CUTOFF",
+    "InvalidMapStateError",
     "NonFiniteObservationError",
     "TDLearner",
     "blended_action",
@@ -66,6 +69,27 @@ __all__ = [
 ]
 
 TRACE_CUTOFF = 1e-10
+# the entries of a learner state (get_state / set_state)
+STATE_KEYS = frozenset(
+    (
+        "positions",
+        "q_values",
+        "traces",
+        "edges",
+        "rho",
+        "beta",
+        "unit",
+        "action_index",
+        "right",
+        "left",
+        "greedy",
+        "max_units_warned",
+        "since_prune",
+        "active",
+        "rng_state",
+    )
+)
+_MAX_RNG_STATE_CHARS = 2**16  # a bit generator's JSON state is under 100 characters (MT19937: ~7 KB)
 
 
 class NonFiniteObservationError(ValueError):
@@ -672,27 +696,99 @@ class TDLearner:
         )
         return state
 
+    def _check_state(self, state: dict[str, Any]) -> tuple[Any, list[int], dict[str, Any]]:  # noqa: C901
+        # every entry of a state, before anything is changed (see set_state)
+        if not isinstance(state, dict):
+            raise InvalidMapStateError(f"expected a dict of state entries, got {type(state).__name__}")
+        missing, unknown = sorted(STATE_KEYS - set(state)), sorted(set(state) - STATE_KEYS, key=str)
+        if missing or unknown:
+            raise InvalidMapStateError(
+                f"expected the entries {sorted(STATE_KEYS)}: missing {missing}, unknown {unknown}"
+            )
+        arrays = self.itpm.check_state(state)
+        n, m = len(arrays[0]), self.n_actions
+
+        def integer(key: str, low: int, high: int) -> int:
+            value = state[key]
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not low <= value < high:
+                raise InvalidMapStateError(
+                    f"entry {key!r}: expected an integer in [{low}, {high}), got {value!r}"
+                )
+            return int(value)
+
+        def real(key: str, low: float, high: float) -> float:
+            value = state[key]
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+                raise InvalidMapStateError(f"entry {key!r}: expected a real number, got {value!r}")
+            try:
+                number = float(value)
+            except OverflowError:
+                number = math.inf
+            if not low <= number <= high:  # NaN fails too
+                raise InvalidMapStateError(
+                    f"entry {key!r}: expected a finite number in [{low}, {high}], got {value!r}"
+                )
+            return number
+
+        for key in ("greedy", "max_units_warned"):
+            if not isinstance(state[key], (bool, np.bool_)):
+                raise InvalidMapStateError(f"entry {key!r}: expected a bool, got {state[key]!r}")
+        checked = {
+            "rho": real("rho", -np.finfo(float).max, np.finfo(float).max),
+            "beta": real("beta", np.finfo(float).tiny, 1.0),  # β0 in (0, 1], then β / (1 + β)
+            "unit": integer("unit", -1, n),
+            "action_index": integer("action_index", 0, m),
+            "right": real("right", 0.0, 0.5),  # 1 / (2 + d²)
+            "left": real("left", 0.0, 0.5),
+            "since_prune": integer("since_prune", 0, 2**62),
+        }
+        if (checked["right"] and checked["action_index"] >= m - 1) or (
+            checked["left"] and checked["action_index"] < 1
+        ):
+            raise InvalidMapStateError(
+                f"entries 'right'/'left': a blend weight toward a missing neighbour of action"
+                f" {checked['action_index']} (M = {m}): expected 0 at the ends of the action range"
+            )
+        active = state["active"]
+        if not isinstance(active, np.ndarray) or active.dtype != np.int64 or active.ndim != 1:
+            raise InvalidMapStateError(f"entry 'active': expected a 1-D int64 array, got {active!r:.100}")
+        if len(active) and (active.min() < 0 or active.max() >= n or len(np.unique(active)) != len(active)):
+            raise InvalidMapStateError(
+                f"entry 'active': expected distinct unit indices in [0, {n}) (the number of units)"
+            )
+        raw_rng = state["rng_state"]
+        try:
+            if not isinstance(raw_rng, str) or len(raw_rng) > _MAX_RNG_STATE_CHARS:
+                raise TypeError("not a JSON string of bounded length")
+            rng_state = json.loads(raw_rng)
+            name = rng_state["bit_generator"]
+            if name not in ("PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64"):
+                raise ValueError(f"unknown bit generator {name!r}")
+            rng = np.random.Generator(getattr(np.random, name)())
+            rng.bit_generator.state = rng_state
+        except Exception as error:  # a hostile state can raise anything numpy's setter raises
+            raise InvalidMapStateError(
+                f"entry 'rng_state': expected a numpy bit generator's state ({error!r:.200})"
+            ) from error
+        return rng, active.tolist(), checked
+
     def set_state(self, state: dict[str, Any]) -> None:
-        """Restore a state saved by ``get_state``."""
+        """Restore a state saved by ``get_state``, after checking every entry (nothing changes on an error).
+
+        :raises InvalidMapStateError: naming the entry and what was expected (types, shapes, finite values,
+            indices in range: the units of ``active``, ``unit``, the edges, ``action_index`` in [0, M))
+        """
+        rng, active, checked = self._check_state(state)
         self.itpm.set_state(state)
-        self.rho, self.beta = float(state["rho"]), float(state["beta"])
+        self.rho, self.beta = checked["rho"], checked["beta"]
         self.max_units_warned = bool(state["max_units_warned"])
-        self._since_prune = int(state["since_prune"])
-        self._set_active([int(i) for i in np.asarray(state["active"]).tolist()])
-        rng_state = json.loads(state["rng_state"])
-        if rng_state.get("bit_generator") != type(self.rng.bit_generator).__name__:
-            self.rng = np.random.Generator(getattr(np.random, rng_state["bit_generator"])())
-        self.rng.bit_generator.state = rng_state
-        unit = int(state["unit"])
-        if unit >= self.itpm.n_units:
-            raise ValueError(f"learner state names unit {unit} but the map has {self.itpm.n_units} units")
+        self._since_prune = checked["since_prune"]
+        self._set_active(active)
+        self.rng = rng
+        unit = checked["unit"]
         if unit >= 0:
             self._commit(
-                unit,
-                int(state["action_index"]),
-                float(state["right"]),
-                float(state["left"]),
-                bool(state["greedy"]),
+                unit, checked["action_index"], checked["right"], checked["left"], bool(state["greedy"])
             )
         else:
             self.unit = -1

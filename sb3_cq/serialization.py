@@ -75,6 +75,7 @@ __all__ = [
     "UnsupportedFormatVersionError",
     "WrongFormatError",
     "check_spaces_match",
+    "check_tensor_storage",
     "decode_value",
     "describe_import_policy",
     "encode_value",
@@ -96,6 +97,18 @@ PICKLE_TAG = ":serialized:"  # SB3's key for a cloudpickled, base64-encoded entr
 
 TRUSTED_PACKAGES: tuple[str, ...] = ("sb3_cq", "wallfollow")
 MAX_UNCOMPRESSED_BYTES = 8 * 2**30  # [bytes] refuse files that would inflate to more (raise it for huge maps)
+# [bytes] the most each small entry may inflate to (the map's tensors, in policy.pth, have only the total
+# limit above): the JSON ``data`` of a model is a few KB, its parsed form a few times more
+MAX_ENTRY_BYTES: dict[str, int] = {
+    "data": 4 * 2**20,
+    "sb3_cq_format.json": 2**20,
+    "_stable_baselines3_version": 2**10,
+    "system_info.txt": 2**20,
+    "pytorch_variables.pth": 2**20,
+}
+MAX_OTHER_ENTRY_BYTES = 2**20  # [bytes] any other entry that is not a .pth tensor entry
+MAX_NESTING = 32  # levels of JSON arrays/objects in ``data`` (a model's own are at most 6 deep)
+MAX_DATA_VALUES = 2**19  # JSON values in ``data`` (a model's own: ~10 per episode of the stats window)
 
 # name -> attribute names (equal to the constructor's keyword arguments)
 SCHEDULE_CLASSES: dict[str, tuple[str, ...]] = {
@@ -620,20 +633,48 @@ def _read_bytes(path: str | os.PathLike[str] | io.BufferedIOBase) -> tuple[bytes
     return target.read_bytes(), str(target)
 
 
+def _entry_limit(name: str) -> int:
+    if name in MAX_ENTRY_BYTES:
+        return MAX_ENTRY_BYTES[name]
+    return MAX_UNCOMPRESSED_BYTES if name.endswith(".pth") else MAX_OTHER_ENTRY_BYTES
+
+
 def _read_entries(blob: bytes, label: str) -> dict[str, bytes]:
+    """Every entry, inflated, after checking each entry's declared size against its limit.
+
+    zipfile never inflates an entry past its declared size (``ZipInfo.file_size``), and each entry is read
+    with a bounded read on top: the memory used is bounded by the declared sizes, which are checked first.
+    """
     try:
         with zipfile.ZipFile(io.BytesIO(blob)) as archive:
-            # zipfile never inflates an entry past its declared size, so this bounds the memory used
-            declared = sum(info.file_size for info in archive.infolist())
+            infos = archive.infolist()
+            declared = sum(info.file_size for info in infos)
             if declared > MAX_UNCOMPRESSED_BYTES:
                 raise CorruptModelFileError(
                     f"{label} declares {declared:,} bytes of content, more than the limit"
                     f" sb3_cq.serialization.MAX_UNCOMPRESSED_BYTES = {MAX_UNCOMPRESSED_BYTES:,} (a zip bomb?)"
                 )
-            return {name: archive.read(name) for name in archive.namelist()}
+            for info in infos:
+                limit = _entry_limit(info.filename)
+                if info.file_size > limit:
+                    raise CorruptModelFileError(
+                        f"{label}: entry {info.filename!r} declares {info.file_size:,} bytes, more than the"
+                        f" {limit:,} bytes allowed for it (sb3_cq.serialization.MAX_ENTRY_BYTES; a zip bomb?)"
+                    )
+            entries = {}
+            for info in infos:
+                with archive.open(info) as member:
+                    content = member.read(info.file_size + 1)
+                if len(content) != info.file_size:
+                    raise CorruptModelFileError(
+                        f"{label}: entry {info.filename!r} inflates to {len(content):,} bytes, not the"
+                        f" {info.file_size:,} it declares"
+                    )
+                entries[info.filename] = content
+            return entries
     except ModelFileError:
         raise
-    except (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError) as error:
+    except (zipfile.BadZipFile, zlib.error, EOFError, OSError, ValueError, NotImplementedError) as error:
         if blob[:2] != b"PK":
             raise WrongFormatError(f"{label} is not a model file (not a zip archive)") from error
         raise CorruptModelFileError(f"{label} is truncated or corrupted: {error}") from error
@@ -650,8 +691,8 @@ def _check_manifest(entries: dict[str, bytes], label: str) -> int:
     try:
         manifest = json.loads(entries[FORMAT_ENTRY])
         name, version, checksums = manifest["format"], manifest["version"], manifest["sha256"]
-    except (ValueError, KeyError, TypeError) as error:
-        raise CorruptModelFileError(f"{label}: {FORMAT_ENTRY} is unreadable ({error})") from error
+    except (ValueError, KeyError, TypeError, RecursionError) as error:
+        raise CorruptModelFileError(f"{label}: {FORMAT_ENTRY} is unreadable ({error!r})") from error
     if name != FORMAT_NAME:
         raise WrongFormatError(f"{label} is a {name!r} file, not an {FORMAT_NAME!r} model file")
     if not isinstance(version, int) or version > FORMAT_VERSION:
@@ -659,18 +700,88 @@ def _check_manifest(entries: dict[str, bytes], label: str) -> int:
             f"{label} has format version {version!r}; this sb3-cq reads versions 0 to {FORMAT_VERSION}:"
             " upgrade sb3-cq to load it"
         )
+    if not (
+        isinstance(checksums, dict)
+        and all(isinstance(d, str) and re.fullmatch(r"[0-9a-f]{64}", d) for d in checksums.values())
+    ):
+        raise CorruptModelFileError(
+            f"{label}: {FORMAT_ENTRY}'s 'sha256' must map every entry's name to its SHA-256 as 64 hex"
+            f" digits, got {str(checksums)[:100]}"
+        )
     missing = sorted(set(checksums) - set(entries))
     if missing:
         raise CorruptModelFileError(f"{label} is truncated: entries {missing} are missing")
+    unlisted = sorted(set(entries) - set(checksums) - {FORMAT_ENTRY})
+    if unlisted:
+        raise CorruptModelFileError(f"{label}: entries {unlisted} are not listed in {FORMAT_ENTRY}")
     for entry, digest in checksums.items():
         if hashlib.sha256(entries[entry]).hexdigest() != digest:
             raise CorruptModelFileError(f"{label} is corrupted: entry {entry!r} fails its SHA-256 check")
     return version
 
 
-def _load_tensors(blob: bytes, entry: str, label: str, device: th.device | str) -> Any:
+def check_tensor_storage(tensor: Any, where: str) -> None:
+    """Refuse a tensor that is not a plain strided CPU tensor holding its own data.
+
+    A tensor whose storage is smaller than its logical size (stride 0, as from ``expand``, or overlapping
+    strides) costs nothing in a file but its full logical size once copied: a 4 KB file could ask for
+    gigabytes. Checked before anything copies or converts the tensor.
+
+    :raises CorruptModelFileError: naming ``where``
+    """
+    if not isinstance(tensor, th.Tensor):
+        raise CorruptModelFileError(f"{where}: expected a tensor, got {type(tensor).__name__}")
+    if tensor.layout != th.strided or tensor.is_quantized or tensor.device.type != "cpu":
+        raise CorruptModelFileError(
+            f"{where}: expected a plain (strided, CPU) tensor, got layout {tensor.layout} on {tensor.device}"
+        )
+    logical = tensor.numel() * tensor.element_size()
+    stored = tensor.untyped_storage().nbytes()
+    if logical > stored:
+        raise CorruptModelFileError(
+            f"{where}: a tensor of shape {tuple(tensor.shape)} ({logical:,} bytes) over a storage of"
+            f" {stored:,} bytes (stride 0 or overlapping strides): expected a tensor holding its own data"
+        )
+
+
+def _check_tensors(obj: Any, where: str, depth: int = 0) -> None:
+    if depth > MAX_NESTING:
+        raise CorruptModelFileError(f"{where} is nested more than {MAX_NESTING} levels deep")
+    if isinstance(obj, th.Tensor):
+        check_tensor_storage(obj, where)
+    elif isinstance(obj, dict):
+        for key, value in obj.items():
+            _check_tensors(value, f"{where}[{key!r}]", depth + 1)
+    elif isinstance(obj, (list, tuple)):
+        for i, value in enumerate(obj):
+            _check_tensors(value, f"{where}[{i}]", depth + 1)
+
+
+def _check_torch_archive(blob: bytes, entry: str, label: str) -> None:
+    """A ``.pth`` entry must be torch's zip format with uncompressed records, as ``torch.save`` writes it.
+
+    torch's reader would inflate compressed records (a zip bomb inside the entry) and its legacy format
+    allocates the storage sizes its pickle claims; uncompressed records are at most the entry's own size.
+    """
     try:
-        return th.load(io.BytesIO(blob), map_location=device, weights_only=True)
+        with zipfile.ZipFile(io.BytesIO(blob)) as inner:
+            infos = inner.infolist()
+    except (zipfile.BadZipFile, ValueError, OSError, EOFError) as error:
+        raise CorruptModelFileError(
+            f"{label}: entry {entry!r} is not in torch's zip format (what torch.save writes): {error}"
+        ) from error
+    for info in infos:
+        if info.compress_type != zipfile.ZIP_STORED or info.file_size > len(blob):
+            raise CorruptModelFileError(
+                f"{label}: entry {entry!r}: record {info.filename!r} is compressed or larger than the entry;"
+                " expected torch's uncompressed records"
+            )
+
+
+def _load_tensors(blob: bytes, entry: str, label: str, device: th.device | str) -> Any:
+    _check_torch_archive(blob, entry, label)
+    try:
+        tensors = th.load(io.BytesIO(blob), map_location=device, weights_only=True)
     except pickle.UnpicklingError as error:
         if "weights_only" in str(error) or "Weights only" in str(error):
             raise UnsafeEntryError(
@@ -678,8 +789,33 @@ def _load_tensors(blob: bytes, entry: str, label: str, device: th.device | str) 
                 f" would run code from the file. Refused. ({str(error).splitlines()[0]})"
             ) from error
         raise CorruptModelFileError(f"{label}: entry {entry!r} is corrupted ({error})") from error
-    except (RuntimeError, EOFError, ValueError, OSError, zipfile.BadZipFile) as error:
-        raise CorruptModelFileError(f"{label}: entry {entry!r} is corrupted ({error})") from error
+    except Exception as error:  # torch's reader raises many kinds on a damaged entry
+        raise CorruptModelFileError(f"{label}: entry {entry!r} is corrupted ({error!r})") from error
+    _check_tensors(tensors, f"{label}: entry {entry!r}")
+    return tensors
+
+
+def _check_nesting(raw: Any, label: str) -> None:
+    """Refuse JSON nested deeper than MAX_NESTING or holding more than MAX_DATA_VALUES values (iteratively:
+    no recursion on hostile input)."""
+    stack = [(raw, 0)]
+    count = 0
+    while stack:
+        value, depth = stack.pop()
+        if depth > MAX_NESTING:
+            raise CorruptModelFileError(
+                f"{label}: entry 'data' is nested more than {MAX_NESTING} levels deep"
+                " (sb3_cq.serialization.MAX_NESTING)"
+            )
+        items = value.values() if isinstance(value, dict) else value
+        count += len(items)
+        if count > MAX_DATA_VALUES:
+            raise CorruptModelFileError(
+                f"{label}: entry 'data' holds more than {MAX_DATA_VALUES:,} JSON values"
+                " (sb3_cq.serialization.MAX_DATA_VALUES)"
+            )
+        # an empty container needs no visit: it holds nothing and its parent was already checked
+        stack.extend((item, depth + 1) for item in items if item and isinstance(item, (dict, list)))
 
 
 def read_model_file(
@@ -707,10 +843,11 @@ def read_model_file(
         raise WrongFormatError(f"{label} has no {DATA_ENTRY!r} entry")
     try:
         raw = json.loads(entries[DATA_ENTRY].decode())
-    except (UnicodeDecodeError, ValueError) as error:
-        raise CorruptModelFileError(f"{label}: entry 'data' is not valid JSON ({error})") from error
+    except (UnicodeDecodeError, ValueError, RecursionError) as error:
+        raise CorruptModelFileError(f"{label}: entry 'data' is not valid JSON ({error!r})") from error
     if not isinstance(raw, dict):
         raise CorruptModelFileError(f"{label}: entry 'data' is not a JSON object")
+    _check_nesting(raw, label)
     ctx = _DecodeContext(allow_pickle=allow_pickle)
     custom_objects = custom_objects or {}
     try:

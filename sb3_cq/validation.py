@@ -18,6 +18,8 @@ from gymnasium import spaces
 
 __all__ = [
     "ACTION_MODES",
+    "MAX_ACTIONS",
+    "MAX_OBS_DIM",
     "NO_REFLEX",
     "REWARD_MODES",
     "action_values",
@@ -32,6 +34,8 @@ __all__ = [
 ACTION_MODES = ("continuous", "discrete")
 REWARD_MODES = ("discounted", "average")
 NO_REFLEX = "none"  # reflex="none": unbiased initialisation, asked for explicitly
+MAX_ACTIONS = 1024  # n_actions (M): the paper uses 5; every unit holds 2 M floats
+MAX_OBS_DIM = 4096  # observation dimension D: every unit's position is D floats
 
 
 def _number(name: str, value: Any) -> float:
@@ -102,8 +106,11 @@ def check_hyperparameters(
         raise ValueError(f"gamma (γ) must be in [0, 1), got {g}")
     if isinstance(n_actions, bool) or not isinstance(n_actions, Integral):
         raise TypeError(f"n_actions (M) must be an integer, got {n_actions!r}")
-    if n_actions < 2:
-        raise ValueError(f"n_actions (M) must be at least 2, got {n_actions}")
+    if not 2 <= n_actions <= MAX_ACTIONS:
+        raise ValueError(
+            f"n_actions (M) must be at least 2 and at most {MAX_ACTIONS} (sb3_cq.validation.MAX_ACTIONS),"
+            f" got {n_actions}"
+        )
     if action_mode == "continuous" and n_actions < 3:
         raise ValueError(
             f"action_mode='continuous' needs n_actions >= 3 (the blend of section 3.2 uses the best action's "
@@ -139,6 +146,11 @@ def check_spaces(
         raise ValueError(
             f"ContinuousActionQ needs a 1-D Box observation space, got shape {observation_space.shape}: "
             "flatten it (gymnasium.wrappers.FlattenObservation)"
+        )
+    if not 1 <= observation_space.shape[0] <= MAX_OBS_DIM:
+        raise ValueError(
+            f"ContinuousActionQ needs 1 to {MAX_OBS_DIM} observation dimensions"
+            f" (sb3_cq.validation.MAX_OBS_DIM), got {observation_space.shape[0]}"
         )
     if isinstance(action_space, spaces.Discrete):
         if action_mode == "continuous":

@@ -122,3 +122,33 @@ def test_set_state_rejects_wrong_dimensions():
     state = make_map([[0.0, 0.0]]).get_state()
     with pytest.raises(ValueError, match="does not fit"):
         ITPM(3, 3).set_state(state)
+
+
+def test_restored_adjacency_is_the_one_add_edge_builds():
+    """set_state builds the adjacency rows at once, exactly as add_edge() edge after edge would."""
+    rng = np.random.default_rng(5)
+    source = ITPM(3, 2)
+    for _ in range(300):
+        source.add_unit(rng.random(3), np.zeros(2), np.zeros(2))
+    for _ in range(3000):  # hubs wider than the initial 16 columns, and removals (rows out of order)
+        i, j = (
+            (int(v) for v in rng.integers(0, 300, 2) ** 2 // 300)
+            if rng.random() < 0.5
+            else rng.integers(0, 300, 2)
+        )
+        source.add_edge(int(i), int(j))
+        if rng.random() < 0.2:
+            source.remove_edge(int(j), int(i))
+    state = source.get_state()
+    restored = ITPM(3, 2)
+    restored.set_state(state)
+    reference = ITPM(3, 2)
+    for _ in range(300):
+        reference.add_unit(np.zeros(3), np.zeros(2), np.zeros(2))
+    for i, j in state["edges"].tolist():
+        reference.add_edge(i, j)
+    n = reference.n_units
+    assert restored._nbr.shape[1] == reference._nbr.shape[1] > 16
+    np.testing.assert_array_equal(restored._deg[:n], reference._deg[:n])
+    np.testing.assert_array_equal(restored._nbr[:n], reference._nbr[:n])
+    assert restored.n_edges == reference.n_edges == len(state["edges"])

@@ -27,6 +27,7 @@ from sb3_cq.caq.policies import ITPMPolicy
 from sb3_cq.learners import NonFiniteObservationError
 from sb3_cq.serialization import (
     CorruptModelFileError,
+    ModelFileError,
     WrongFormatError,
     check_spaces_match,
     read_model_file,
@@ -44,6 +45,29 @@ from sb3_cq.validation import (
 __all__ = ["ContinuousActionQ"]
 
 SelfContinuousActionQ = TypeVar("SelfContinuousActionQ", bound="ContinuousActionQ")
+
+
+def _is_int(value: Any) -> bool:
+    return isinstance(value, (int, np.integer)) and not isinstance(value, (bool, np.bool_))
+
+
+def _describe(value: Any) -> str:
+    """A short, one-line description of a value from a file, for error messages."""
+    if isinstance(value, np.ndarray):
+        finite = bool(np.isfinite(value).all()) if value.dtype.kind in "fc" else True
+        return f"a {value.dtype} array of shape {value.shape}{'' if finite else ' holding NaN or inf'}"
+    text = repr(value).replace("\n", " ")
+    return text if len(text) <= 100 else text[:97] + "..."
+
+
+def _is_finite(value: Any) -> bool:
+    if isinstance(value, (bool, np.bool_)) or not isinstance(value, (int, float, np.integer, np.floating)):
+        return False
+    try:
+        return bool(np.isfinite(float(value)))
+    except OverflowError:
+        return False
+
 
 # episode metrics read from the last info of an episode (Monitor's info keywords or the env's running
 # totals, docs/architecture.md) -> logger key
@@ -551,20 +575,35 @@ class ContinuousActionQ(BaseAlgorithm):
         arguments = {arg: data[attr] for arg, attr in cls._SAVED_ARGUMENTS if attr in data}
         rng_states = (random.getstate(), np.random.get_state(), th.get_rng_state())
         try:
-            # built without the env: the env is only attached once everything has loaded
-            model = cls(policy=policy_class, env=None, device=device, _init_setup_model=False, **arguments)
+            # built without the env: the env is only attached once everything has loaded; the constructor
+            # checks the saved hyperparameters as it checks any (check_hyperparameters)
+            try:
+                model = cls(
+                    policy=policy_class, env=None, device=device, _init_setup_model=False, **arguments
+                )
+            except (ValueError, TypeError) as error:
+                raise CorruptModelFileError(f"{label}: a saved hyperparameter is invalid: {error}") from error
             excluded = set(model._excluded_save_params())
             model.__dict__.update({key: value for key, value in data.items() if key not in excluded})
             model.__dict__.update(kwargs)
+            model.policy_class = policy_class  # the class itself, not a saved alias
             model.env = None
             try:
                 check_spaces(model.observation_space, model.action_space, model.action_mode, model.n_actions)
                 if model.reflex is not None and model.reflex != NO_REFLEX:
                     actions = action_values(model.action_space, model.n_actions)
                     check_reflex(model.reflex, model.observation_space, model.action_space, actions)
+                model._check_loaded_attributes()
             except ValueError as error:
+                if isinstance(error, ModelFileError):
+                    raise
                 raise WrongFormatError(f"{label}: the saved model is inconsistent: {error}") from error
-            model._setup_model()
+            try:
+                model._setup_model()
+            except (ValueError, TypeError, OverflowError) as error:
+                raise CorruptModelFileError(
+                    f"{label}: the saved model cannot be rebuilt: {error!r}"
+                ) from error
             try:
                 model.set_parameters(params, exact_match=True, device=device)
             except (RuntimeError, ValueError, KeyError, TypeError, IndexError) as error:
@@ -581,6 +620,120 @@ class ContinuousActionQ(BaseAlgorithm):
             if force_reset and model.seed is not None:
                 vec_env.seed(model.seed)  # as SB3's load: the env's next reset uses the model's seed
         return model
+
+    def set_parameters(
+        self,
+        load_path_or_dict: str | pathlib.Path | io.BufferedIOBase | dict[str, Any],
+        exact_match: bool = True,
+        device: th.device | str = "auto",
+    ) -> None:
+        """
+        Load the map and learner state from a model file or from ``get_parameters()``'s dictionary.
+
+        A file is read as :meth:`load` reads it (``sb3_cq.serialization.read_model_file``: checksums, size
+        limits, tensors only) and every entry of the state is checked before anything changes: a damaged
+        or hostile file raises a ``sb3_cq.serialization.ModelFileError`` and leaves the model as it was.
+
+        :param load_path_or_dict: A model file (path or binary file object) or a dict of state dicts.
+        :param exact_match: Every module's state must be given, with exactly its entries.
+        :param device: Kept for SB3's signature.
+        """
+        if isinstance(load_path_or_dict, dict):
+            super().set_parameters(load_path_or_dict, exact_match=exact_match, device=device)
+            return
+        label = (
+            str(load_path_or_dict)
+            if isinstance(load_path_or_dict, (str, pathlib.Path))
+            else repr(load_path_or_dict)
+        )
+        params = read_model_file(load_path_or_dict).params
+        try:
+            super().set_parameters(params, exact_match=exact_match, device=device)
+        except ModelFileError as error:
+            raise type(error)(f"{label}: {error}") from error
+        except (RuntimeError, ValueError, KeyError, TypeError, IndexError) as error:
+            raise CorruptModelFileError(
+                f"{label}: the saved map state does not fit the model: {error}"
+            ) from error
+
+    # attribute -> (check, what is expected): the scalars and buffers SB3's code and ours read later
+    _ATTRIBUTE_CHECKS: ClassVar[dict[str, tuple[Any, str]]] = {
+        "num_timesteps": (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
+        "_total_timesteps": (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
+        "_num_timesteps_at_start": (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
+        "_episode_num": (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
+        "_n_updates": (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
+        "_n_units_at_dump": (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
+        "_td_count": (lambda v: _is_int(v) and v >= 0, "an integer >= 0"),
+        "_td_abs_sum": (lambda v: _is_finite(v) and v >= 0, "a finite number >= 0"),
+        "_current_progress_remaining": (lambda v: _is_finite(v) and -1.0 <= v <= 1.0, "a number in [-1, 1]"),
+        "_stats_window_size": (lambda v: _is_int(v) and 1 <= v <= 10**7, "an integer in [1, 10**7]"),
+        "verbose": (lambda v: _is_int(v) and 0 <= v <= 2, "0, 1 or 2"),
+        "seed": (lambda v: v is None or (_is_int(v) and 0 <= v < 2**32), "None or an integer in [0, 2**32)"),
+        "start_time": (_is_finite, "a finite number (nanoseconds)"),
+        "n_envs": (lambda v: _is_int(v) and v == 1, "1"),
+        "use_sde": (lambda v: v is False, "False"),
+        "sde_sample_freq": (_is_int, "an integer"),
+        "action_noise": (lambda v: v is None, "None"),
+        "tensorboard_log": (lambda v: v is None or isinstance(v, str), "None or a path"),
+        "policy_kwargs": (lambda v: isinstance(v, dict) and all(isinstance(k, str) for k in v), "a dict"),
+        "_last_original_obs": (lambda v: v is None, "None"),
+        "ep_info_buffer": (
+            lambda v: (
+                v is None
+                or (
+                    isinstance(v, deque)
+                    and all(
+                        isinstance(ep, dict) and _is_finite(ep.get("r")) and _is_finite(ep.get("l"))
+                        for ep in v
+                    )
+                )
+            ),
+            "None or a deque of episode dicts with finite 'r' and 'l'",
+        ),
+        "ep_success_buffer": (
+            lambda v: (
+                v is None
+                or (isinstance(v, deque) and all(isinstance(x, (bool, np.bool_)) or _is_finite(x) for x in v))
+            ),
+            "None or a deque of bools or numbers",
+        ),
+        "_ep_metric_buffers": (
+            lambda v: (
+                isinstance(v, dict)
+                and all(isinstance(b, deque) and all(_is_finite(x) for x in b) for b in v.values())
+            ),
+            "a dict of deques of finite numbers",
+        ),
+    }
+
+    def _check_loaded_attributes(self) -> None:
+        """The attributes restored from a file that no constructor checks: types and ranges (ValueError)."""
+        for name, (check, expected) in self._ATTRIBUTE_CHECKS.items():
+            if name in self.__dict__ and not check(self.__dict__[name]):
+                raise CorruptModelFileError(
+                    f"the saved attribute {name!r} is {_describe(self.__dict__[name])}: expected {expected}"
+                )
+        shape = (1, *self.observation_space.shape)  # type: ignore[misc]
+        last_obs = self.__dict__.get("_last_obs")
+        if last_obs is not None and not (
+            isinstance(last_obs, np.ndarray)
+            and last_obs.shape == shape
+            and last_obs.dtype.kind in "fiu"
+            and np.isfinite(last_obs).all()
+        ):
+            raise CorruptModelFileError(
+                f"the saved attribute '_last_obs' is {_describe(last_obs)}: expected None or a finite numeric"
+                f" array of shape {shape}"
+            )
+        starts = self.__dict__.get("_last_episode_starts")
+        if starts is not None and not (
+            isinstance(starts, np.ndarray) and starts.shape == (1,) and starts.dtype == np.bool_
+        ):
+            raise CorruptModelFileError(
+                f"the saved attribute '_last_episode_starts' is {_describe(starts)}: expected None or a bool"
+                " array of shape (1,)"
+            )
 
     @classmethod
     def _check_loaded(cls, data: dict[str, Any], params: dict[str, Any], label: str) -> type[ITPMPolicy]:
@@ -611,5 +764,8 @@ class ContinuousActionQ(BaseAlgorithm):
         except (ValueError, KeyError, TypeError):
             bit_generator = None
         if bit_generator not in ("PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64"):
-            raise CorruptModelFileError(f"{label}: the learner's random state in policy.pth is malformed")
+            raise CorruptModelFileError(
+                f"{label}: policy.pth: _extra_state: entry 'rng_state': expected a numpy bit generator's"
+                f" state (the learner's random state), got {_describe(rng)}"
+            )
         return policy_class

@@ -11,7 +11,8 @@ from gymnasium import spaces
 from stable_baselines3.common.policies import BasePolicy
 
 from sb3_cq.itpm import ITPM
-from sb3_cq.learners import TDLearner
+from sb3_cq.learners import InvalidMapStateError, TDLearner
+from sb3_cq.serialization import CorruptModelFileError, check_tensor_storage
 from sb3_cq.validation import NO_REFLEX, check_observation, reflex_to_index
 
 __all__ = ["ITPMPolicy"]
@@ -135,10 +136,25 @@ class ITPMPolicy(BasePolicy):
         return {key: th.as_tensor(value) if key in _ARRAY_KEYS else value for key, value in state.items()}
 
     def set_extra_state(self, state: dict[str, Any]) -> None:
-        """Restore the state written by ``get_extra_state``."""
-        self.learner.set_state(
-            {
-                key: value.cpu().numpy() if isinstance(value, th.Tensor) else value
-                for key, value in state.items()
-            }
-        )
+        """Restore the state written by ``get_extra_state``, after checking all of it.
+
+        Every tensor must hold its own data (no stride-0 or overlapping views, checked before any copy) and
+        every entry is checked by ``TDLearner.set_state`` (dtypes, shapes, finite values, every index in
+        range) before anything changes, so a damaged or hostile state never reaches a compiled kernel.
+
+        :raises CorruptModelFileError: naming the ``_extra_state`` entry and what was expected
+        """
+        if not isinstance(state, dict):
+            raise CorruptModelFileError(
+                f"policy.pth: _extra_state must be a dict of the map's entries, got {type(state).__name__}"
+            )
+        arrays: dict[str, Any] = {}
+        for key, value in state.items():
+            if isinstance(value, th.Tensor):
+                check_tensor_storage(value, f"policy.pth: _extra_state[{key!r}]")
+                value = value.detach().cpu().numpy()  # a view: no copy
+            arrays[key] = value
+        try:
+            self.learner.set_state(arrays)
+        except InvalidMapStateError as error:
+            raise CorruptModelFileError(f"policy.pth: _extra_state: {error}") from error
