@@ -19,12 +19,14 @@ from gymnasium import spaces
 __all__ = [
     "ACTION_MODES",
     "MAX_ACTIONS",
+    "MAX_INITIAL_Q",
     "MAX_OBS_DIM",
     "NO_REFLEX",
     "REWARD_MODES",
     "action_values",
     "check_hyperparameters",
     "check_learn_observation",
+    "check_learning_rate",
     "check_observation",
     "check_reflex",
     "check_spaces",
@@ -35,6 +37,7 @@ ACTION_MODES = ("continuous", "discrete")
 REWARD_MODES = ("discounted", "average")
 NO_REFLEX = "none"  # reflex="none": unbiased initialisation, asked for explicitly
 MAX_ACTIONS = 1024  # n_actions (M): the paper uses 5; every unit holds 2 M floats
+MAX_INITIAL_Q = 1e6  # |k_q|: the blend squares differences of Q-values, which must stay far from overflow
 MAX_OBS_DIM = 4096  # observation dimension D: every unit's position is D floats
 
 
@@ -82,11 +85,7 @@ def check_hyperparameters(
     if reward_mode not in REWARD_MODES:
         raise ValueError(f"unknown reward_mode {reward_mode!r}: expected one of {REWARD_MODES}")
     if callable(learning_rate):
-        try:
-            start = learning_rate(1.0)
-        except Exception as error:
-            raise ValueError(f"the learning_rate schedule raised when called with 1.0: {error!r}") from error
-        _rate("learning_rate (the schedule's value at progress 1.0)", start, "α")
+        check_learning_rate(learning_rate, 1.0)
     else:
         _rate("learning_rate", learning_rate, "α")
     if _number("receptive_field", receptive_field) <= 0.0:
@@ -95,6 +94,11 @@ def check_hyperparameters(
         raise ValueError(
             f"initial_q (k_q) must be > 0 so that a new unit's greedy action is the reflex's (the others are "
             f"drawn from [0, k_q/2]), got {initial_q}"
+        )
+    if float(initial_q) > MAX_INITIAL_Q:
+        raise ValueError(
+            f"initial_q (k_q) must be at most {MAX_INITIAL_Q:g} (sb3_cq.validation.MAX_INITIAL_Q: the"
+            f" continuous blend squares differences of Q-values, which would overflow), got {initial_q}"
         )
     _rate("nearest_lr", nearest_lr, "δ")
     _rate("neighbor_lr", neighbor_lr, "δ_r")
@@ -125,6 +129,29 @@ def check_hyperparameters(
             f"reflex must be None (take the env's `reflex`), {NO_REFLEX!r} (unbiased initialisation) or a "
             f"callable observation -> action, got {reflex!r}"
         )
+
+
+def check_learning_rate(schedule: Callable[[float], Any], progress_remaining: float) -> float:
+    """The value of a learning-rate schedule at ``progress_remaining``, checked: a finite α in (0, 1].
+
+    Called by the constructor (at progress 1.0) and by ``learn()`` every time it evaluates a schedule, so
+    a schedule that is valid at the start and later returns 50, a negative value or NaN stops learning
+    with this error instead of driving the Q-values to inf.
+
+    :raises ValueError: naming the progress and the value
+    """
+    try:
+        value = schedule(progress_remaining)
+    except Exception as error:
+        raise ValueError(
+            f"the learning_rate schedule raised when called with {progress_remaining}: {error!r}"
+        ) from error
+    if isinstance(value, bool) or not isinstance(value, Real) or not 0.0 < value <= 1.0:
+        raise ValueError(
+            f"the learning_rate schedule's value at progress_remaining {progress_remaining} is {value!r}:"
+            " expected a finite number in (0, 1] (α)"
+        )
+    return float(value)
 
 
 def check_spaces(

@@ -356,6 +356,11 @@ DATA_ATTACKS = {
         CorruptModelFileError,
         "hyperparameter is invalid: initial_q must be a real number",
     ),
+    "initial_q overflowing": (
+        lambda d: d.update(initial_q=1e200),
+        CorruptModelFileError,
+        "initial_q .k_q. must be at most",
+    ),
     "learning rate 50": (lambda d: d.update(learning_rate=50), CorruptModelFileError, r"learning_rate \(α\)"),
     "episode buffer of strings": (
         lambda d: d["ep_info_buffer"].update(items=["x"]),

@@ -194,3 +194,58 @@ def test_exploration_rate_in_continuous_mode_warns_that_it_is_ignored():
     with pytest.warns(UserWarning, match=r"exploration_rate=0.3 is ignored in action_mode='continuous'"):
         model = ContinuousActionQ("ITPMPolicy", make_corridor(), exploration_rate=0.3)
     assert model.exploration_rate == 0.3
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "match"),
+    [
+        ({"initial_q": 1e200}, r"initial_q \(k_q\) must be at most 1e\+06"),
+        ({"initial_q": 1e6 + 1}, r"initial_q \(k_q\) must be at most 1e\+06"),
+        ({"n_actions": 10**7}, r"n_actions \(M\) must be at least 2 and at most 1024"),
+        ({"n_actions": 1025}, r"n_actions \(M\) must be at least 2 and at most 1024"),
+    ],
+)
+def test_values_whose_arithmetic_or_memory_would_blow_up_are_refused(kwargs, match):
+    with pytest.raises(ValueError, match=match):
+        ContinuousActionQ("ITPMPolicy", CorridorEnv(), **kwargs)
+
+
+def test_the_largest_allowed_initial_q_learns_without_overflow():
+    model = ContinuousActionQ("ITPMPolicy", CorridorEnv(), initial_q=1e6, seed=0).learn(200)
+    assert np.isfinite(model.policy.itpm.q_values).all()
+
+
+def test_observation_dimension_past_the_limit_is_refused():
+    env = SpaceEnv(gym.spaces.Box(0.0, 1.0, (5000,)), gym.spaces.Box(-1.0, 1.0, (1,)), reflex=lambda o: [0.0])
+    with pytest.raises(ValueError, match=r"1 to 4096 observation dimensions"):
+        ContinuousActionQ("ITPMPolicy", env)
+
+
+@pytest.mark.parametrize("late", [50.0, -0.1, 0.0, float("nan"), float("inf")])
+def test_a_schedule_that_goes_out_of_range_during_learn_is_refused_naming_the_progress(late):
+    def schedule(progress_remaining):  # valid at the start, out of range in the second half
+        return 0.1 if progress_remaining > 0.5 else late
+
+    model = ContinuousActionQ("ITPMPolicy", CorridorEnv(), learning_rate=schedule, seed=0)
+    with pytest.raises(
+        ValueError, match=r"schedule's value at progress_remaining 0\.[0-9]+ is .*: expected a finite"
+    ):
+        model.learn(100)
+    assert 40 <= model.num_timesteps <= 60
+    assert np.isfinite(model.policy.itpm.q_values).all()  # the bad α never reached the map
+
+
+def test_a_schedule_that_raises_during_learn_is_refused():
+    def schedule(progress_remaining):
+        if progress_remaining < 0.5:
+            raise ZeroDivisionError("boom")
+        return 0.1
+
+    with pytest.raises(ValueError, match=r"schedule raised when called with 0\.[0-9]+: ZeroDivisionError"):
+        ContinuousActionQ("ITPMPolicy", CorridorEnv(), learning_rate=schedule).learn(100)
+
+
+def test_a_valid_schedule_learns_as_before():
+    model = ContinuousActionQ("ITPMPolicy", CorridorEnv(), learning_rate=lambda p: 0.05 + 0.05 * p, seed=0)
+    model.learn(100)
+    assert model.policy.learner.learning_rate == pytest.approx(0.05 + 0.05 * 0.01)  # at the last step

@@ -38,6 +38,7 @@ from sb3_cq.validation import (
     action_values,
     check_hyperparameters,
     check_learn_observation,
+    check_learning_rate,
     check_reflex,
     check_spaces,
 )
@@ -355,7 +356,9 @@ class ContinuousActionQ(BaseAlgorithm):
         in_rollout = True
         steps_since_dump = 0
         constant_lr = not callable(self.learning_rate)
-        learner.learning_rate = self.lr_schedule(self._current_progress_remaining)  # α
+        lr_schedule = self.lr_schedule
+        # α; a schedule is checked every time it is evaluated (a finite value in (0, 1])
+        learner.learning_rate = check_learning_rate(lr_schedule, self._current_progress_remaining)
         ep_info_buffer, ep_success_buffer = self.ep_info_buffer, self.ep_success_buffer
         assert ep_info_buffer is not None and ep_success_buffer is not None
         discrete_actions = isinstance(self.action_space, spaces.Discrete)
@@ -386,7 +389,9 @@ class ContinuousActionQ(BaseAlgorithm):
             steps_since_dump += 1
             info = infos[0]
             if not constant_lr:
-                learner.learning_rate = self.lr_schedule(self._current_progress_remaining)  # α
+                learner.learning_rate = check_learning_rate(
+                    lr_schedule, self._current_progress_remaining
+                )  # α
             done = bool(dones[0])
             x = new_obs[0]
             if not done and x.shape == obs_shape:  # the common case of _learn_step
