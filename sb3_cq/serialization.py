@@ -31,6 +31,8 @@ unpickling runs code) or replaces the entry with ``custom_objects={name: value}`
 
 Saving is atomic: the archive is written to a temporary file in the destination folder, flushed, fsynced
 and renamed over the destination, so a crash or a full disk mid-save leaves the previous file intact.
+A save killed with SIGKILL cannot remove its temporary file (``.<name>.<12 hex digits>.tmp``): the next save
+of the same target removes those older than :data:`STALE_TEMPORARY_SECONDS` (60 s).
 
 Format versions: 1 is the current one. A file without ``sb3_cq_format.json`` but with SB3's layout is read
 as version 0 (SB3's generic pickled format): it is refused with the command that converts it, or loaded
@@ -51,6 +53,7 @@ import pathlib
 import pickle
 import re
 import secrets
+import time
 import warnings
 import zipfile
 import zlib
@@ -96,6 +99,8 @@ TAG = ":sb3_cq:"
 PICKLE_TAG = ":serialized:"  # SB3's key for a cloudpickled, base64-encoded entry
 
 TRUSTED_PACKAGES: tuple[str, ...] = ("sb3_cq", "wallfollow")
+# [s] a save removes the temporary files of the same target older than this (left by a killed save)
+STALE_TEMPORARY_SECONDS = 60.0
 MAX_UNCOMPRESSED_BYTES = 8 * 2**30  # [bytes] refuse files that would inflate to more (raise it for huge maps)
 # [bytes] the most each small entry may inflate to (the map's tensors, in policy.pth, have only the total
 # limit above): the JSON ``data`` of a model is a few KB, its parsed form a few times more
@@ -548,6 +553,38 @@ def _write_archive(file: Any, entries: dict[str, bytes]) -> None:
         archive.writestr(FORMAT_ENTRY, json.dumps(manifest, indent=2))
 
 
+def _temporary_pattern(target: pathlib.Path) -> re.Pattern[str]:
+    # the exact names _create_temporary gives: ".<name>.<12 hex digits>.tmp"
+    return re.compile(rf"\.{re.escape(target.name)}\.[0-9a-f]{{12}}\.tmp")
+
+
+def _remove_stale_temporaries(target: pathlib.Path) -> list[str]:
+    """Remove the temporary files an interrupted save of ``target`` left (a kill -9 mid-save).
+
+    Only regular files (not links) next to ``target`` whose name matches the exact temporary pattern for
+    ``target`` and that were last modified more than STALE_TEMPORARY_SECONDS ago: a save still in progress
+    in another process writes its temporary within seconds. Failures to remove are ignored.
+
+    :return: the names removed
+    """
+    pattern = _temporary_pattern(target)
+    now = time.time()
+    removed = []
+    try:
+        with os.scandir(target.parent) as scan:
+            candidates = [entry for entry in scan if pattern.fullmatch(entry.name)]
+    except OSError:
+        return removed
+    for entry in candidates:
+        with contextlib.suppress(OSError):
+            if entry.is_file(follow_symlinks=False) and now - entry.stat(follow_symlinks=False).st_mtime > (
+                STALE_TEMPORARY_SECONDS
+            ):
+                os.unlink(entry.path)
+                removed.append(entry.name)
+    return removed
+
+
 def _create_temporary(target: pathlib.Path) -> tuple[int, str]:
     """A new file next to ``target``, with the permissions an ordinary ``open()`` would give (umask)."""
     for _ in range(100):
@@ -567,6 +604,10 @@ def write_model_file(
     pytorch_variables: dict[str, Any] | None = None,
 ) -> None:
     """Write a model file atomically.
+
+    The temporary files of earlier saves of the same destination that were killed (``kill -9``) are
+    removed first: only names of the exact form ``.<name>.<12 hex digits>.tmp``, regular files last
+    modified more than STALE_TEMPORARY_SECONDS (60 s) ago.
 
     :param path: destination (``.zip`` is appended when it has no suffix, as in SB3), or a writable binary
         file object (written directly: atomicity is then the caller's business)
@@ -589,6 +630,7 @@ def write_model_file(
     target = _resolve_path(path)
     target.parent.mkdir(parents=True, exist_ok=True)
     mode = target.stat().st_mode & 0o777 if target.exists() else None  # keep an existing file's mode
+    _remove_stale_temporaries(target)
     fd, tmp_name = _create_temporary(target)
     try:
         with os.fdopen(fd, "wb") as file:

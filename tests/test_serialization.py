@@ -12,6 +12,7 @@ import os
 import pickle
 import subprocess
 import sys
+import time
 import zipfile
 
 import cloudpickle
@@ -350,6 +351,59 @@ def test_save_keeps_the_file_mode_and_leaves_no_temporary(tmp_path):
     write_model_file(path, {"a": 1}, {})
     assert (path.stat().st_mode & 0o777) == 0o640
     assert [p.name for p in tmp_path.iterdir()] == ["model.zip"]
+
+
+def test_a_save_removes_the_stale_temporaries_of_killed_saves_of_the_same_file_only(tmp_path):
+    path, _, _ = _example(tmp_path)
+    old = time.time() - 3600
+    stale = [tmp_path / ".model.zip.0123456789ab.tmp", tmp_path / ".model.zip.ffffffffffff.tmp"]
+    fresh = tmp_path / ".model.zip.aaaaaaaaaaaa.tmp"  # a save in progress elsewhere: too young to touch
+    other = [
+        tmp_path / ".other.zip.0123456789ab.tmp",  # another target's
+        tmp_path / ".model.zip.0123456789AB.tmp",  # not our pattern (upper-case hex)
+        tmp_path / ".model.zip.0123456789a.tmp",  # 11 digits
+        tmp_path / "model.zip.0123456789ab.tmp",  # not hidden
+        tmp_path / ".model.zip.0123456789ab.tmp.keep",
+    ]
+    for file in [*stale, fresh, *other]:
+        file.write_bytes(b"partial")
+        if file is not fresh:
+            os.utime(file, (old, old))
+    folder = tmp_path / ".model.zip.bbbbbbbbbbbb.tmp"  # a folder of that name is not ours
+    folder.mkdir()
+    os.utime(folder, (old, old))
+    write_model_file(path, {"num_timesteps": 7}, {})
+    assert read_model_file(path).data["num_timesteps"] == 7
+    assert not any(file.exists() for file in stale)
+    assert fresh.exists() and folder.is_dir() and all(file.exists() for file in other)
+
+
+def test_killed_saves_do_not_pile_up_temporaries(tmp_path):
+    """kill -9 during save() leaves a temporary; the next save removes it once it is stale."""
+    path = tmp_path / "big.zip"
+    code = f"""
+import os, signal, zipfile
+import torch as th
+from sb3_cq.serialization import write_model_file
+original = zipfile.ZipFile.writestr
+def writestr(self, name, blob, *args, **kwargs):
+    original(self, name, blob, *args, **kwargs)
+    if name == "policy.pth":
+        os.kill(os.getpid(), signal.SIGKILL)  # mid-save, after the temporary file was created
+zipfile.ZipFile.writestr = writestr
+write_model_file({str(path)!r}, {{"a": 1}}, {{"policy": {{"x": th.zeros(1000)}}}})
+"""
+    for _ in range(3):
+        result = subprocess.run([sys.executable, "-c", code], capture_output=True, timeout=1800)
+        assert result.returncode == -9
+    left = sorted(tmp_path.glob(".big.zip.*.tmp"))
+    assert len(left) == 3 and not path.exists()
+    old = time.time() - 120
+    for file in left:
+        os.utime(file, (old, old))
+    write_model_file(path, {"a": 2}, {})
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["big.zip"]
+    assert read_model_file(path).data["a"] == 2
 
 
 # -------------------------------------------------------------------------------- bad files refused

@@ -494,7 +494,10 @@ class ContinuousActionQ(BaseAlgorithm):
         SHA-256 of every entry). The map and the learner's state (units, edges, Q-values, traces, ρ, β, the
         current pair and the learner's RNG) are plain tensors in ``policy.pth``; every other attribute is
         plain JSON (spaces, schedules and the reflex as data). It is written to a temporary file in the same
-        folder, fsynced and renamed over ``path``, so a failing save never damages the previous file.
+        folder, fsynced and renamed over ``path``, so a failing save never damages the previous file. A save
+        killed with SIGKILL leaves its temporary file (``.<name>.<12 hex digits>.tmp``) behind: the next save
+        to the same path removes such files when they are older than 60 s
+        (``sb3_cq.serialization.STALE_TEMPORARY_SECONDS``; a save in progress elsewhere is younger).
 
         :param path: Where to save (``.zip`` is added when there is no suffix), or a binary file object.
         :param exclude: Names of attributes not to save, in addition to the default ones.
