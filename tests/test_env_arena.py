@@ -112,3 +112,92 @@ def test_no_room_to_start_inside_the_lane(tmp_path):
     with pytest.raises(ArenaError, match="no room for the robot"):
         WallFollowingEnv(arena=path)
     assert max_clearance(load_arena(path, clearance=0.3)) == pytest.approx(0.55, abs=0.03)
+
+
+# ---------------------------------------------------------------------------------- hostile files (issue 9)
+def _circle(n: int, radius: float, centre: float = 0.0) -> list[list[float]]:
+    angles = np.linspace(0.0, 2 * np.pi, n, endpoint=False)
+    points = (np.c_[np.cos(angles), np.sin(angles)] * radius + centre).tolist()
+    return points + points[:1]
+
+
+def _refused(path, message):
+    with pytest.raises(ArenaError, match=message) as err:
+        load_arena(path)
+    assert str(path) in str(err.value)
+
+
+def test_too_many_vertices_are_refused_by_the_stated_limit(tmp_path):
+    path = write_arena(tmp_path, _circle(20_000, 10.0), name="many")
+    _refused(path, r"20001 points over all polygons, more than wallfollow.world.arena.MAX_VERTICES = 2000")
+    obstacles = [box(x, 1, x + 0.03, 1.03) for x in 0.5 + 0.038 * np.arange(500)]  # 500 obstacles x 5 points
+    path = write_arena(tmp_path, box(0, 0, 20, 20), obstacles=obstacles, name="crowded")
+    _refused(path, r"2505 points over all polygons, more than wallfollow.world.arena.MAX_VERTICES = 2000")
+
+
+def test_the_most_vertices_allowed_load(tmp_path):
+    walls = _circle(1_999, 5.0)
+    arena = load_arena(write_arena(tmp_path, walls, name="round"))
+    assert len(arena.segments) == 1_999
+    assert max_clearance(arena) == pytest.approx(5.0, abs=0.05)
+
+
+@pytest.mark.parametrize(
+    ("side", "message"),
+    [
+        (1_000.0, r"walls span 1000 x 1000 m, more than wallfollow.world.arena.MAX_EXTENT = 100 m"),
+        (1e6, r"more than wallfollow.world.arena.MAX_COORDINATE = 1000 m from the origin"),
+        (1e300, r"MAX_COORDINATE"),
+    ],
+)
+def test_huge_arenas_are_refused_by_the_stated_limits(tmp_path, side, message):
+    _refused(write_arena(tmp_path, box(0, 0, side, side), name="huge"), message)
+
+
+def test_the_largest_extent_allowed_loads(tmp_path):
+    arena = load_arena(write_arena(tmp_path, box(0, 0, 100, 100), name="hall"))
+    assert arena.bounds == (0.0, 0.0, 100.0, 100.0)
+
+
+def test_a_clearance_search_past_its_work_limit_is_refused(tmp_path, monkeypatch):
+    from wallfollow.world import arena as arena_module
+
+    monkeypatch.setattr(arena_module, "MAX_CLEARANCE_WORK", 1_000)
+    _refused(
+        write_arena(tmp_path, box(0, 0, 6, 5), name="room"),
+        "within wallfollow.world.arena.MAX_CLEARANCE_WORK",
+    )
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ('{"walls": ' + "[" * 100_000 + "]" * 100_000 + "}", "nested too deeply"),
+        ('{"walls": [[0, 0], [' + "9" * 4000 + ", 0], [6, 5], [0, 5], [0, 0]]}", "point 1 is not finite"),
+        ('{"walls": [[0, 0], [' + "9" * 40 + ", 0], [6, 5], [0, 5], [0, 0]]}", "MAX_COORDINATE"),
+        ('{"walls": [[0, 0], [1e300, 0], [6, 5], [0, 5], [0, 0]]}', "MAX_COORDINATE"),
+        ('{"walls": [[0, 0], [Infinity, 0], [6, 5], [0, 5], [0, 0]]}', "not finite"),
+    ],
+)
+def test_hostile_json_gets_an_arena_error(tmp_path, text, message):
+    path = tmp_path / "hostile.json"
+    path.write_text(text)
+    _refused(path, message)
+
+
+def test_a_file_past_the_size_limit_is_refused_after_a_bounded_read(tmp_path):
+    path = tmp_path / "big.json"
+    path.write_text('{"walls": ' + json.dumps(ROOM) + ', "description": "' + "x" * 2**20 + '"}')
+    _refused(path, r"larger than wallfollow.world.arena.MAX_FILE_BYTES = 1,048,576 bytes")
+
+
+def test_directories_fifos_and_devices_are_not_regular_files(tmp_path):
+    import os
+
+    folder = tmp_path / "folder.json"
+    folder.mkdir()
+    fifo = tmp_path / "fifo.json"
+    os.mkfifo(fifo)  # opening it would block until a writer came: it must never be opened
+    for path in (folder, fifo, "/dev/zero"):
+        with pytest.raises(ArenaError, match="is not a regular file"):
+            load_arena(path)

@@ -12,13 +12,20 @@ File format (one JSON object; every key but ``walls`` optional)::
       ]
     }
 
-Anything else is refused, with an error naming the problem and the file.
+Anything else is refused, with an error naming the problem and the file. Loading is bounded in time and
+memory by stated limits: a regular file of at most ``MAX_FILE_BYTES`` (1 MiB), at most ``MAX_VERTICES``
+(2,000) points over all polygons, coordinates within ``MAX_COORDINATE`` (1,000 m) of the origin, walls
+whose bounding box is at most ``MAX_EXTENT`` (100 m) on each side, and a clearance check (a 5 cm lattice
+over the walls' bounding box, against every edge, stopping at the first point with room) of at most
+``MAX_CLEARANCE_WORK`` point-edge checks.
 """
 
 from __future__ import annotations
 
 import json
 import math
+import os
+import stat
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
@@ -27,6 +34,7 @@ import numpy as np
 
 from wallfollow.world.geometry import (
     first_self_intersection,
+    max_free_clearance,
     nearest_distance,
     points_in_polygon,
     polygon_area,
@@ -37,6 +45,12 @@ UNIT_SCALE = {"m": 1.0, "cm": 0.01, "mm": 0.001}  # [m per unit]
 TOP_KEYS = frozenset({"name", "description", "units", "walls", "obstacles"})
 OBSTACLE_KEYS = frozenset({"name", "kind", "polygon"})
 CLOSE_TOL = 1e-9  # [m] first and last point of a polygon must coincide within this
+MAX_FILE_BYTES = 2**20  # an arena file is read with a bounded read of at most this many bytes
+MAX_VERTICES = 2000  # points over all polygons (the shipped arenas have 11 and 36)
+MAX_COORDINATE = 1000.0  # [m] |x| and |y| of every point
+MAX_EXTENT = 100.0  # [m] the walls' bounding box, each side
+MAX_CLEARANCE_WORK = 2 * 10**8  # point-edge checks of the clearance search (max_clearance): ~1 s
+CLEARANCE_STEP = 0.05  # [m] the clearance check's lattice
 
 
 class ArenaError(ValueError):
@@ -130,9 +144,23 @@ def resolve_arena_path(arena: str | Path) -> Path:
             )
         return path
     path = Path(arena)
-    if not path.is_file():
-        raise ArenaError(f"arena file {str(path)!r} does not exist")
+    try:
+        info = os.stat(path)  # no open: a FIFO would block
+    except FileNotFoundError:
+        raise ArenaError(f"arena file {str(path)!r} does not exist") from None
+    except OSError as exc:
+        raise ArenaError(f"arena file {str(path)!r} cannot be read: {exc}") from exc
+    if not stat.S_ISREG(info.st_mode):
+        raise ArenaError(
+            f"arena file {str(path)!r} is not a regular file (a directory, a FIFO or a device):"
+            " expected a JSON file"
+        )
     return path
+
+
+def _short(value: object) -> str:
+    text = repr(value)
+    return text if len(text) <= 80 else text[:77] + "..."
 
 
 def _polygon(raw, scale: float, what: str, where: str) -> np.ndarray:
@@ -142,6 +170,11 @@ def _polygon(raw, scale: float, what: str, where: str) -> np.ndarray:
             f"point at the end), got {type(raw).__name__} "
             f"of length {len(raw) if isinstance(raw, list) else '-'}"
         )
+    if len(raw) > MAX_VERTICES:
+        raise ArenaError(
+            f"{where}: {what} has {len(raw)} points, more than wallfollow.world.arena.MAX_VERTICES ="
+            f" {MAX_VERTICES}"
+        )
     pts = []
     for i, p in enumerate(raw):
         if (
@@ -149,10 +182,18 @@ def _polygon(raw, scale: float, what: str, where: str) -> np.ndarray:
             or len(p) != 2
             or not all(isinstance(c, int | float) and not isinstance(c, bool) for c in p)
         ):
-            raise ArenaError(f"{where}: {what} point {i} must be [x, y] with two numbers, got {p!r}")
-        if not all(math.isfinite(c) for c in p):
-            raise ArenaError(f"{where}: {what} point {i} is not finite: {p!r}")
-        pts.append((float(p[0]) * scale, float(p[1]) * scale))
+            raise ArenaError(f"{where}: {what} point {i} must be [x, y] with two numbers, got {_short(p)}")
+        if not all(isinstance(c, float) or abs(c) <= 10**30 for c in p) or not all(
+            math.isfinite(c) for c in p
+        ):
+            raise ArenaError(f"{where}: {what} point {i} is not finite: {_short(p)}")
+        x, y = float(p[0]) * scale, float(p[1]) * scale
+        if not (abs(x) <= MAX_COORDINATE and abs(y) <= MAX_COORDINATE):
+            raise ArenaError(
+                f"{where}: {what} point {i} ({x:g}, {y:g}) [m] is more than"
+                f" wallfollow.world.arena.MAX_COORDINATE = {MAX_COORDINATE:g} m from the origin"
+            )
+        pts.append((x, y))
     points = np.asarray(pts, dtype=np.float64)
     if np.linalg.norm(points[0] - points[-1]) > CLOSE_TOL:
         raise ArenaError(
@@ -223,10 +264,26 @@ def parse_arena(data: object, where: str, robot_radius: float = 0.25, clearance:
         if key in data and not isinstance(data[key], str):
             raise ArenaError(f"{where}: {key!r} must be a string, got {type(data[key]).__name__}")
     scale = UNIT_SCALE[units]
-    walls = _polygon(data["walls"], scale, "'walls'", where)
     raw_obstacles = data.get("obstacles", [])
     if not isinstance(raw_obstacles, list):
         raise ArenaError(f"{where}: 'obstacles' must be a list, got {type(raw_obstacles).__name__}")
+    total = sum(
+        len(p)
+        for p in [data["walls"], *(o.get("polygon") for o in raw_obstacles if isinstance(o, dict))]
+        if isinstance(p, list)
+    )
+    if total > MAX_VERTICES:
+        raise ArenaError(
+            f"{where}: the arena has {total} points over all polygons, more than"
+            f" wallfollow.world.arena.MAX_VERTICES = {MAX_VERTICES}"
+        )
+    walls = _polygon(data["walls"], scale, "'walls'", where)
+    width, height = np.ptp(walls[:, 0]), np.ptp(walls[:, 1])
+    if max(width, height) > MAX_EXTENT:
+        raise ArenaError(
+            f"{where}: the walls span {width:g} x {height:g} m, more than wallfollow.world.arena.MAX_EXTENT ="
+            f" {MAX_EXTENT:g} m on a side"
+        )
     obstacles = [_obstacle(k, ob, walls, scale, where) for k, ob in enumerate(raw_obstacles)]
     arena = Arena(
         name=str(data.get("name", Path(where).stem)),
@@ -235,8 +292,8 @@ def parse_arena(data: object, where: str, robot_radius: float = 0.25, clearance:
         source=where,
         description=str(data.get("description", "")),
     )
-    best = max_clearance(arena)
     need = max(robot_radius, clearance)
+    best = max_clearance(arena, cap=need, where=where)
     if best < need:
         raise ArenaError(
             f"{where}: no room for the robot: the freest point is {best:.3f} m "
@@ -246,18 +303,60 @@ def parse_arena(data: object, where: str, robot_radius: float = 0.25, clearance:
     return arena
 
 
-def max_clearance(arena: Arena, step: float = 0.05) -> float:
-    """The largest distance from any free point (on a ``step`` lattice [m]) to the nearest edge [m]."""
+def max_clearance(
+    arena: Arena, step: float = CLEARANCE_STEP, cap: float = math.inf, where: str | None = None
+) -> float:
+    """The largest distance from any free point (on a ``step`` lattice [m]) to the nearest edge [m].
+
+    :param cap: stop as soon as a free point this far from every edge is found (the result is then at
+        least ``cap``; below it, the exact maximum)
+    :param where: the file, for the error message
+    :raises ArenaError: when the search needs more than ``MAX_CLEARANCE_WORK`` point-edge checks
+    """
     x0, y0, x1, y1 = arena.bounds
-    xs, ys = np.meshgrid(np.arange(x0 + step / 2, x1, step), np.arange(y0 + step / 2, y1, step))
-    xs = xs.ravel()
-    ys = ys.ravel()
-    free = arena.is_free(xs, ys)
-    best = 0.0
-    for x, y in zip(xs[free], ys[free], strict=True):
-        d = nearest_distance(float(x), float(y), arena.segments)
-        best = max(best, d)
-    return best
+    xs = np.arange(x0 + step / 2, x1, step)
+    ys = np.arange(y0 + step / 2, y1, step)
+    starts = np.cumsum([0] + [len(p) - 1 for p in arena.polygons]).astype(np.int64)
+    best, complete = max_free_clearance(xs, ys, arena.segments, starts, float(cap), float(MAX_CLEARANCE_WORK))
+    if not complete:
+        raise ArenaError(
+            f"{where or arena.source}: checking the room for the robot ({len(xs) * len(ys):,} lattice"
+            f" points of {step} m against {len(arena.segments)} edges) found no point far enough from the"
+            f" walls within wallfollow.world.arena.MAX_CLEARANCE_WORK = {MAX_CLEARANCE_WORK:,} point-edge"
+            " checks: use fewer vertices or a smaller arena"
+        )
+    return float(best)
+
+
+def _parse_int(text: str) -> int | float:
+    # JSON integers: a huge one (thousands of digits) becomes a float (inf past 1e308) instead of costing
+    # a quadratic conversion or raising Python's int-digits limit; any sane coordinate stays exact
+    return int(text) if len(text) <= 30 else float(text)
+
+
+def _read_bounded(path: Path, where: str) -> bytes:
+    """The file's bytes, at most MAX_FILE_BYTES, opened without blocking and checked to be a regular file."""
+    try:
+        fd = os.open(path, os.O_RDONLY | getattr(os, "O_NONBLOCK", 0))
+    except OSError as exc:
+        raise ArenaError(f"{where}: cannot be read: {exc}") from exc
+    try:
+        if not stat.S_ISREG(os.fstat(fd).st_mode):
+            raise ArenaError(
+                f"{where}: not a regular file (a directory, a FIFO or a device): expected a JSON file"
+            )
+        with os.fdopen(fd, "rb", closefd=False) as file:
+            blob = file.read(MAX_FILE_BYTES + 1)
+    except OSError as exc:
+        raise ArenaError(f"{where}: cannot be read: {exc}") from exc
+    finally:
+        os.close(fd)
+    if len(blob) > MAX_FILE_BYTES:
+        raise ArenaError(
+            f"{where}: larger than wallfollow.world.arena.MAX_FILE_BYTES = {MAX_FILE_BYTES:,} bytes"
+            " (an arena file is a few KB)"
+        )
+    return blob
 
 
 def load_arena(arena: str | Path, robot_radius: float = 0.25, clearance: float = 0.6) -> Arena:
@@ -270,10 +369,13 @@ def load_arena(arena: str | Path, robot_radius: float = 0.25, clearance: float =
     """
     path = resolve_arena_path(arena)
     where = str(path)
+    blob = _read_bounded(path, where)
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
+        data = json.loads(blob.decode("utf-8"), parse_int=_parse_int, parse_constant=float)
     except json.JSONDecodeError as exc:
         raise ArenaError(f"{where}: not valid JSON: {exc}") from exc
     except UnicodeDecodeError as exc:
         raise ArenaError(f"{where}: not a UTF-8 text file: {exc}") from exc
+    except RecursionError as exc:
+        raise ArenaError(f"{where}: not valid JSON: nested too deeply ({exc})") from exc
     return parse_arena(data, where, robot_radius=robot_radius, clearance=clearance)

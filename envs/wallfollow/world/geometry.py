@@ -230,14 +230,25 @@ def polygon_segments(points: np.ndarray) -> np.ndarray:
     return np.concatenate([points[:-1], points[1:]], axis=1).astype(np.float64)
 
 
+@njit(cache=True)
 def _orient(ax, ay, bx, by, cx, cy) -> float:
     return (bx - ax) * (cy - ay) - (by - ay) * (cx - ax)
 
 
-def _segments_cross(s: np.ndarray, t: np.ndarray, tol: float = 1e-9) -> bool:
-    """Whether two segments intersect (touching included)."""
-    ax, ay, bx, by = s
-    cx, cy, dx, dy = t
+@njit(cache=True)
+def _on_segment(px, py, qx, qy, rx, ry, o, tol) -> bool:
+    # r lies on segment pq (collinear within tol and inside its bounding box)
+    return (
+        abs(o) <= tol
+        and min(px, qx) - tol <= rx <= max(px, qx) + tol
+        and (min(py, qy) - tol <= ry <= max(py, qy) + tol)
+    )
+
+
+@njit(cache=True)
+def _segments_cross_kernel(s: np.ndarray, t: np.ndarray, tol: float) -> bool:
+    ax, ay, bx, by = s[0], s[1], s[2], s[3]
+    cx, cy, dx, dy = t[0], t[1], t[2], t[3]
     o1 = _orient(ax, ay, bx, by, cx, cy)
     o2 = _orient(ax, ay, bx, by, dx, dy)
     o3 = _orient(cx, cy, dx, dy, ax, ay)
@@ -246,39 +257,99 @@ def _segments_cross(s: np.ndarray, t: np.ndarray, tol: float = 1e-9) -> bool:
         (o3 > tol and o4 < -tol) or (o3 < -tol and o4 > tol)
     ):
         return True
-
-    def on_seg(px, py, qx, qy, rx, ry, o):
-        return (
-            abs(o) <= tol
-            and min(px, qx) - tol <= rx <= max(px, qx) + tol
-            and (min(py, qy) - tol <= ry <= max(py, qy) + tol)
-        )
-
     return (
-        on_seg(ax, ay, bx, by, cx, cy, o1)
-        or on_seg(ax, ay, bx, by, dx, dy, o2)
-        or on_seg(cx, cy, dx, dy, ax, ay, o3)
-        or on_seg(cx, cy, dx, dy, bx, by, o4)
+        _on_segment(ax, ay, bx, by, cx, cy, o1, tol)
+        or _on_segment(ax, ay, bx, by, dx, dy, o2, tol)
+        or _on_segment(cx, cy, dx, dy, ax, ay, o3, tol)
+        or _on_segment(cx, cy, dx, dy, bx, by, o4, tol)
     )
 
 
-def first_self_intersection(points: np.ndarray) -> tuple[int, int] | None:
-    """Indices (i, j) of two non-adjacent edges of a closed polygon that intersect, or None if simple."""
-    segs = polygon_segments(points)
-    n = len(segs)
+def _segments_cross(s: np.ndarray, t: np.ndarray, tol: float = 1e-9) -> bool:
+    """Whether two segments intersect (touching included)."""
+    return bool(_segments_cross_kernel(np.asarray(s, np.float64), np.asarray(t, np.float64), tol))
+
+
+@njit(cache=True)
+def _first_self_intersection_kernel(segs: np.ndarray) -> tuple[int, int]:
+    # every pair of edges, in order (i, then j > i), compiled: O(n²) but ~10 ns a pair
+    n = segs.shape[0]
     for i in range(n):
         for j in range(i + 1, n):
             if j == i + 1 or (i == 0 and j == n - 1):
                 # adjacent edges share a vertex; they intersect elsewhere only if they fold back
-                ei = segs[i, 2:] - segs[i, :2]
-                ej = segs[j, 2:] - segs[j, :2]
-                cross = ei[0] * ej[1] - ei[1] * ej[0]
-                if abs(cross) < 1e-12 and float(np.dot(ei, ej)) < 0.0:
-                    return (i, j)
+                eix = segs[i, 2] - segs[i, 0]
+                eiy = segs[i, 3] - segs[i, 1]
+                ejx = segs[j, 2] - segs[j, 0]
+                ejy = segs[j, 3] - segs[j, 1]
+                cross = eix * ejy - eiy * ejx
+                if abs(cross) < 1e-12 and eix * ejx + eiy * ejy < 0.0:
+                    return i, j
                 continue
-            if _segments_cross(segs[i], segs[j]):
-                return (i, j)
-    return None
+            if _segments_cross_kernel(segs[i], segs[j], 1e-9):
+                return i, j
+    return -1, -1
+
+
+def first_self_intersection(points: np.ndarray) -> tuple[int, int] | None:
+    """Indices (i, j) of two non-adjacent edges of a closed polygon that intersect, or None if simple.
+
+    Every pair of edges is checked (compiled): callers bound the number of vertices
+    (``wallfollow.world.arena.MAX_VERTICES``).
+    """
+    i, j = _first_self_intersection_kernel(np.ascontiguousarray(polygon_segments(points)))
+    return None if i < 0 else (int(i), int(j))
+
+
+@njit(cache=True)
+def max_free_clearance(
+    xs: np.ndarray, ys: np.ndarray, segs: np.ndarray, starts: np.ndarray, cap: float, budget: float
+) -> tuple[float, bool]:
+    """The largest distance to the nearest segment over the free points of the lattice xs × ys [m].
+
+    A point is free when it lies inside polygon 0 (the walls) and outside every other polygon, by the
+    even-odd rule exactly as ``points_in_polygon`` computes it; polygon k is
+    ``segs[starts[k]:starts[k + 1]]``. The search stops as soon as the largest distance reaches ``cap`` (and
+    returns it); otherwise the value is exactly the maximum of ``nearest_distance`` over the free points.
+    Each point costs one visit of every segment (two when it is free): past ``budget`` visits the search
+    gives up.
+
+    :return: (the distance, whether the search completed within the budget)
+    """
+    best = 0.0
+    n_polygons = starts.shape[0] - 1
+    n_segs = segs.shape[0]
+    work = 0.0
+    for iy in range(ys.shape[0]):
+        py = ys[iy]
+        for ix in range(xs.shape[0]):
+            work += n_segs
+            if work > budget:
+                return best, False
+            px = xs[ix]
+            free = True
+            for k in range(n_polygons):
+                inside = False
+                for m in range(starts[k], starts[k + 1]):
+                    ay = segs[m, 1]
+                    by = segs[m, 3]
+                    if (ay > py) != (by > py):
+                        ax = segs[m, 0]
+                        xcross = ax + (py - ay) * (segs[m, 2] - ax) / (by - ay)
+                        if px < xcross:
+                            inside = not inside
+                if inside != (k == 0):
+                    free = False
+                    break
+            if not free:
+                continue
+            work += n_segs
+            d = nearest_distance(px, py, segs)
+            if d > best:
+                best = d
+                if best >= cap:
+                    return best, True
+    return best, True
 
 
 def polygon_area(points: np.ndarray) -> float:
