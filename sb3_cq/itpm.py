@@ -22,7 +22,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-__all__ = ["ITPM", "MAX_DEGREE", "MAX_UNITS", "InvalidMapStateError"]
+__all__ = ["ITPM", "MAX_ABS_VALUE", "MAX_DEGREE", "MAX_UNITS", "InvalidMapStateError"]
 
 _INITIAL_DEGREE_CAPACITY = 16  # columns of the adjacency array (doubled when a unit's degree reaches it)
 # Limits on a restored map (``set_state``: a model file), so that a file cannot make loading allocate far
@@ -33,6 +33,9 @@ MAX_DEGREE = 1024  # neighbours of one unit in a restored map (the paper reports
 # this and MAX_ADJACENCY_FACTOR times the bytes of the map's own arrays (positions, Q-values, traces, edges)
 MAX_ADJACENCY_BYTES = 64 * 2**20
 MAX_ADJACENCY_FACTOR = 8
+# the largest |value| of a restored position or Q-value (and ρ): far beyond any learnt value, and far enough
+# from overflow that squares of differences (distances, the continuous blend) stay finite
+MAX_ABS_VALUE = 1e100
 
 
 def _capacity(n: int) -> int:
@@ -362,11 +365,14 @@ class ITPM:
             "edges": edges,
         }
 
-    def check_state(self, state: dict[str, Any]) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    def check_state(  # noqa: C901  (one check after the other, each with its message)
+        self, state: dict[str, Any]
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """Check a map state (see ``set_state``) without changing anything.
 
         Checks the dtypes (float64 positions, Q-values and traces; int64 edges), the shapes ((n, D), (n, M),
-        (n, M), (E, 2)), n <= MAX_UNITS, that every value is finite, and that the edges are as
+        (n, M), (E, 2)), n <= MAX_UNITS, that every value is finite (|positions|, |Q-values| <= MAX_ABS_VALUE,
+        traces in [0, 1]), and that the edges are as
         ``get_state`` writes them: i < j < n, each once, in increasing order, no unit with more than
         MAX_DEGREE neighbours.
 
@@ -408,6 +414,14 @@ class ITPM:
         for key, value in (("positions", pos), ("q_values", q), ("traces", e)):
             if not np.isfinite(value).all():
                 raise InvalidMapStateError(f"entry {key!r} holds NaN or inf: expected finite values")
+        for key, value in (("positions", pos), ("q_values", q)):
+            if len(value) and np.abs(value).max() > MAX_ABS_VALUE:
+                raise InvalidMapStateError(
+                    f"entry {key!r} holds values beyond ±{MAX_ABS_VALUE:g} (sb3_cq.itpm.MAX_ABS_VALUE):"
+                    " expected values whose squares stay finite"
+                )
+        if len(e) and not ((e >= 0.0) & (e <= 1.0)).all():
+            raise InvalidMapStateError("entry 'traces': expected replacing traces in [0, 1]")
         if len(edges):
             if edges.min() < 0 or edges.max() >= n or not (edges[:, 0] < edges[:, 1]).all():
                 raise InvalidMapStateError(

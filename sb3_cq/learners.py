@@ -54,7 +54,7 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from sb3_cq.itpm import ITPM, InvalidMapStateError, _move_kernel, _nearest_two_kernel
+from sb3_cq.itpm import ITPM, MAX_ABS_VALUE, InvalidMapStateError, _move_kernel, _nearest_two_kernel
 
 __all__ = [
     "STATE_KEYS",
@@ -734,7 +734,7 @@ class TDLearner:
             if not isinstance(state[key], (bool, np.bool_)):
                 raise InvalidMapStateError(f"entry {key!r}: expected a bool, got {state[key]!r}")
         checked = {
-            "rho": real("rho", -np.finfo(float).max, np.finfo(float).max),
+            "rho": real("rho", -MAX_ABS_VALUE, MAX_ABS_VALUE),
             "beta": real("beta", np.finfo(float).tiny, 1.0),  # β0 in (0, 1], then β / (1 + β)
             "unit": integer("unit", -1, n),
             "action_index": integer("action_index", 0, m),

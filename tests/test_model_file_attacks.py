@@ -293,6 +293,24 @@ def test_non_finite_arrays_are_refused(valid_file, key, bad_value):
     )
 
 
+@pytest.mark.parametrize(
+    ("key", "value", "match"),
+    [
+        ("q_values", 1e200, r"entry 'q_values' holds values beyond ±1e\+100"),
+        ("positions", -1e101, r"entry 'positions' holds values beyond ±1e\+100"),
+        ("traces", 1.5, r"entry 'traces': expected replacing traces in \[0, 1\]"),
+        ("traces", -0.1, r"entry 'traces': expected replacing traces in \[0, 1\]"),
+    ],
+)
+def test_values_whose_arithmetic_would_overflow_are_refused(valid_file, key, value, match):
+    def change(state):
+        array = state[key].clone()
+        array[0, 0] = value
+        state[key] = array
+
+    assert_refused(with_extra_state(valid_file, change), CorruptModelFileError, match)
+
+
 @pytest.mark.parametrize("key", ["rho", "beta", "right", "left"])
 @pytest.mark.parametrize("bad_value", [float("nan"), float("inf")])
 def test_non_finite_scalars_are_refused(valid_file, key, bad_value):
@@ -371,6 +389,16 @@ DATA_ATTACKS = {
         lambda d: d.update(_stats_window_size=0),
         CorruptModelFileError,
         "_stats_window_size",
+    ),
+    "one episode buffer missing": (
+        lambda d: d.update(ep_success_buffer=None),
+        CorruptModelFileError,
+        "must be both None",
+    ),
+    "verbose None": (
+        lambda d: d.update(verbose=None),
+        CorruptModelFileError,
+        "'verbose' is None: expected 0, 1 or 2",
     ),
     "several envs": (lambda d: d.update(n_envs=4), CorruptModelFileError, "'n_envs' is 4: expected 1"),
     "episode starts a string": (

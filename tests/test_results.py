@@ -48,13 +48,21 @@ def test_frozen_runs_the_suite_from_an_export():
 
     result = subprocess.run(
         [sys.executable, "-m", "benchmarks.frozen", "no-such-suite"],
-        cwd=ROOT, capture_output=True, text=True, check=False, timeout=1800,
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=1800,
     )
     # the exported copy's benchmarks.suite parsed the arguments (and refused the suite's name)
     assert "from an export of" in result.stdout, result.stdout + result.stderr
     assert result.returncode == 2 and "invalid choice: 'no-such-suite'" in result.stderr
     bad = subprocess.run(
         [sys.executable, "-m", "benchmarks.frozen", "quick", "--commit", "no-such-commit"],
-        cwd=ROOT, capture_output=True, text=True, check=False, timeout=1800,
+        cwd=ROOT,
+        capture_output=True,
+        text=True,
+        check=False,
+        timeout=1800,
     )
     assert bad.returncode == 2 and "is not a commit" in bad.stderr

@@ -601,10 +601,7 @@ class ContinuousActionQ(BaseAlgorithm):
                 if model.reflex is not None and model.reflex != NO_REFLEX:
                     actions = action_values(model.action_space, model.n_actions)
                     check_reflex(model.reflex, model.observation_space, model.action_space, actions)
-                model._check_loaded_attributes()
             except ValueError as error:
-                if isinstance(error, ModelFileError):
-                    raise
                 raise WrongFormatError(f"{label}: the saved model is inconsistent: {error}") from error
             try:
                 model._setup_model()
@@ -715,15 +712,21 @@ class ContinuousActionQ(BaseAlgorithm):
         ),
     }
 
-    def _check_loaded_attributes(self) -> None:
-        """The attributes restored from a file that no constructor checks: types and ranges (ValueError)."""
-        for name, (check, expected) in self._ATTRIBUTE_CHECKS.items():
-            if name in self.__dict__ and not check(self.__dict__[name]):
+    @classmethod
+    def _check_loaded_attributes(cls, data: dict[str, Any], label: str) -> None:
+        """The attributes restored from a file that no constructor checks: types and ranges."""
+        for name, (check, expected) in cls._ATTRIBUTE_CHECKS.items():
+            if name in data and not check(data[name]):
                 raise CorruptModelFileError(
-                    f"the saved attribute {name!r} is {_describe(self.__dict__[name])}: expected {expected}"
+                    f"{label}: the saved attribute {name!r} is {_describe(data[name])}: expected {expected}"
                 )
-        shape = (1, *self.observation_space.shape)  # type: ignore[misc]
-        last_obs = self.__dict__.get("_last_obs")
+        if (data.get("ep_info_buffer") is None) != (data.get("ep_success_buffer") is None):
+            raise CorruptModelFileError(
+                f"{label}: the saved attributes 'ep_info_buffer' and 'ep_success_buffer' must be both None"
+                " (never learnt) or both deques"
+            )
+        shape = (1, *data["observation_space"].shape)
+        last_obs = data.get("_last_obs")
         if last_obs is not None and not (
             isinstance(last_obs, np.ndarray)
             and last_obs.shape == shape
@@ -731,16 +734,16 @@ class ContinuousActionQ(BaseAlgorithm):
             and np.isfinite(last_obs).all()
         ):
             raise CorruptModelFileError(
-                f"the saved attribute '_last_obs' is {_describe(last_obs)}: expected None or a finite numeric"
-                f" array of shape {shape}"
+                f"{label}: the saved attribute '_last_obs' is {_describe(last_obs)}: expected None or a"
+                f" finite numeric array of shape {shape}"
             )
-        starts = self.__dict__.get("_last_episode_starts")
+        starts = data.get("_last_episode_starts")
         if starts is not None and not (
             isinstance(starts, np.ndarray) and starts.shape == (1,) and starts.dtype == np.bool_
         ):
             raise CorruptModelFileError(
-                f"the saved attribute '_last_episode_starts' is {_describe(starts)}: expected None or a bool"
-                " array of shape (1,)"
+                f"{label}: the saved attribute '_last_episode_starts' is {_describe(starts)}: expected"
+                " None or a bool array of shape (1,)"
             )
 
     @classmethod
@@ -776,4 +779,5 @@ class ContinuousActionQ(BaseAlgorithm):
                 f"{label}: policy.pth: _extra_state: entry 'rng_state': expected a numpy bit generator's"
                 f" state (the learner's random state), got {_describe(rng)}"
             )
+        cls._check_loaded_attributes(data, label)
         return policy_class
