@@ -400,6 +400,16 @@ DATA_ATTACKS = {
         CorruptModelFileError,
         "'verbose' is None: expected 0, 1 or 2",
     ),
+    "observation scale overflowing": (
+        lambda d: d.update(observation_scale=1e-300),
+        CorruptModelFileError,
+        "cannot be rebuilt.*observation_scale must lie in",
+    ),
+    "tiny-map flag not a bool": (
+        lambda d: d.update(_tiny_map_warned=[]),
+        CorruptModelFileError,
+        "_tiny_map_warned",
+    ),
     "several envs": (lambda d: d.update(n_envs=4), CorruptModelFileError, "'n_envs' is 4: expected 1"),
     "episode starts a string": (
         lambda d: d.update(_last_episode_starts="x"),
