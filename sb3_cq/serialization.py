@@ -113,7 +113,7 @@ MAX_ENTRY_BYTES: dict[str, int] = {
 }
 MAX_OTHER_ENTRY_BYTES = 2**20  # [bytes] any other entry that is not a .pth tensor entry
 MAX_NESTING = 32  # levels of JSON arrays/objects in ``data`` (a model's own are at most 6 deep)
-MAX_DATA_VALUES = 2**19  # JSON values in ``data`` (a model's own: ~10 per episode of the stats window)
+MAX_DATA_VALUES = 2**17  # JSON values in ``data`` (a model's own: ~10 per episode of the stats window)
 
 # name -> attribute names (equal to the constructor's keyword arguments)
 SCHEDULE_CLASSES: dict[str, tuple[str, ...]] = {

@@ -500,3 +500,8 @@ def test_a_pth_entry_in_torch_s_legacy_format_is_refused(valid_file):
         entries["policy.pth"] = buffer.getvalue()
 
     assert_refused(rewrite(valid_file, mutate), CorruptModelFileError, "not in torch's zip format")
+
+
+def test_data_with_more_values_than_the_stated_limit_is_refused(valid_file):
+    bad = with_data(valid_file, lambda d: d.update(junk=[0] * ser.MAX_DATA_VALUES))
+    assert_refused_load(bad, CorruptModelFileError, r"entry 'data' holds more than 131,072 JSON values")
