@@ -410,7 +410,11 @@ DATA_ATTACKS = {
         CorruptModelFileError,
         "_tiny_map_warned",
     ),
-    "several envs": (lambda d: d.update(n_envs=4), CorruptModelFileError, "'n_envs' is 4: expected 1"),
+    "too many envs": (
+        lambda d: d.update(n_envs=5000),
+        CorruptModelFileError,
+        r"'n_envs' is 5000: expected an integer in \[1, 1024\]",
+    ),
     "episode starts a string": (
         lambda d: d.update(_last_episode_starts="x"),
         CorruptModelFileError,
@@ -505,3 +509,58 @@ def test_a_pth_entry_in_torch_s_legacy_format_is_refused(valid_file):
 def test_data_with_more_values_than_the_stated_limit_is_refused(valid_file):
     bad = with_data(valid_file, lambda d: d.update(junk=[0] * ser.MAX_DATA_VALUES))
     assert_refused_load(bad, CorruptModelFileError, r"entry 'data' holds more than 131,072 JSON values")
+
+
+@pytest.fixture(scope="module")
+def two_robot_file(tmp_path_factory):
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    model = ContinuousActionQ("ITPMPolicy", DummyVecEnv([make_corridor, make_corridor]), seed=0).learn(300)
+    path = tmp_path_factory.mktemp("robots") / "two.zip"
+    model.save(path)
+    return path
+
+
+ROBOT_ATTACKS = {
+    "too many robots": ("n_robots", 10**6, r"entry 'n_robots': expected an integer in \[1, 1024\]"),
+    "robot's active out of range": ("robot1_active", th.tensor([10**9]), "entry 'robot1_active'"),
+    "robot's unit out of range": ("robot1_pair", th.tensor([10**9, 0, 0, 1]), "entry 'robot1_pair'"),
+    "robot's weight past the last action": ("robot1_pair", None, "entry 'robot1_weights'"),
+    "robot's traces NaN": (
+        "robot1_traces",
+        "nan",
+        r"entry 'robot1_traces': expected replacing traces in \[0, 1\]",
+    ),
+    "robot's traces stride 0": ("robot1_traces", "expand", r"stride 0 or overlapping"),
+    "robot entry missing": ("robot1_weights", "drop", r"missing \['robot1_weights'\]"),
+}
+
+
+@pytest.mark.parametrize("case", sorted(ROBOT_ATTACKS))
+def test_the_other_robots_entries_are_checked_like_the_first_s(two_robot_file, case):
+    from stable_baselines3.common.vec_env import DummyVecEnv
+
+    key, value, match = ROBOT_ATTACKS[case]
+
+    def change(state):
+        if value is None:
+            m = state["q_values"].shape[1]
+            state["robot1_pair"] = th.tensor([0, m - 1, 0, 1])
+            state["robot1_weights"] = th.tensor([0.4, 0.0], dtype=th.float64)
+        elif value == "nan":
+            traces = state[key].clone()
+            traces[0, 0] = float("nan")
+            state[key] = traces
+        elif value == "expand":
+            state[key] = th.zeros(1, 1, dtype=th.float64).expand(*state[key].shape)
+        elif value == "drop":
+            state.pop(key)
+        else:
+            state[key] = value
+
+    bad = with_extra_state(two_robot_file, change)
+    with pytest.raises(CorruptModelFileError, match=match):
+        ContinuousActionQ.load(bad, env=DummyVecEnv([make_corridor, make_corridor]))
+    ContinuousActionQ.load(two_robot_file, env=DummyVecEnv([make_corridor, make_corridor])).learn(
+        50, reset_num_timesteps=False
+    )
