@@ -18,11 +18,17 @@ from gymnasium import spaces
 
 __all__ = [
     "ACTION_MODES",
+    "MAX_ACTIONS",
+    "MAX_INITIAL_Q",
+    "MAX_OBSERVATION_SCALE",
+    "MAX_OBS_DIM",
+    "MIN_OBSERVATION_SCALE",
     "NO_REFLEX",
     "REWARD_MODES",
     "action_values",
     "check_hyperparameters",
     "check_learn_observation",
+    "check_learning_rate",
     "check_observation",
     "check_reflex",
     "check_spaces",
@@ -32,6 +38,12 @@ __all__ = [
 ACTION_MODES = ("continuous", "discrete")
 REWARD_MODES = ("discounted", "average")
 NO_REFLEX = "none"  # reflex="none": unbiased initialisation, asked for explicitly
+MAX_ACTIONS = 1024  # n_actions (M): the paper uses 5; every unit holds 2 M floats
+MAX_INITIAL_Q = 1e6  # |k_q|: the blend squares differences of Q-values, which must stay far from overflow
+MAX_OBS_DIM = 4096  # observation dimension D: every unit's position is D floats
+# observation_scale's per-dimension divisors: the map squares scaled observations, which must stay finite
+MIN_OBSERVATION_SCALE = 1e-12
+MAX_OBSERVATION_SCALE = 1e12
 
 
 def _number(name: str, value: Any) -> float:
@@ -78,11 +90,7 @@ def check_hyperparameters(
     if reward_mode not in REWARD_MODES:
         raise ValueError(f"unknown reward_mode {reward_mode!r}: expected one of {REWARD_MODES}")
     if callable(learning_rate):
-        try:
-            start = learning_rate(1.0)
-        except Exception as error:
-            raise ValueError(f"the learning_rate schedule raised when called with 1.0: {error!r}") from error
-        _rate("learning_rate (the schedule's value at progress 1.0)", start, "α")
+        check_learning_rate(learning_rate, 1.0)
     else:
         _rate("learning_rate", learning_rate, "α")
     if _number("receptive_field", receptive_field) <= 0.0:
@@ -91,6 +99,11 @@ def check_hyperparameters(
         raise ValueError(
             f"initial_q (k_q) must be > 0 so that a new unit's greedy action is the reflex's (the others are "
             f"drawn from [0, k_q/2]), got {initial_q}"
+        )
+    if float(initial_q) > MAX_INITIAL_Q:
+        raise ValueError(
+            f"initial_q (k_q) must be at most {MAX_INITIAL_Q:g} (sb3_cq.validation.MAX_INITIAL_Q: the"
+            f" continuous blend squares differences of Q-values, which would overflow), got {initial_q}"
         )
     _unit_interval("nearest_lr", nearest_lr, "δ")  # 0: units stay where they were created
     _unit_interval("neighbor_lr", neighbor_lr, "δ_r")
@@ -102,8 +115,11 @@ def check_hyperparameters(
         raise ValueError(f"gamma (γ) must be in [0, 1), got {g}")
     if isinstance(n_actions, bool) or not isinstance(n_actions, Integral):
         raise TypeError(f"n_actions (M) must be an integer, got {n_actions!r}")
-    if n_actions < 2:
-        raise ValueError(f"n_actions (M) must be at least 2, got {n_actions}")
+    if not 2 <= n_actions <= MAX_ACTIONS:
+        raise ValueError(
+            f"n_actions (M) must be at least 2 and at most {MAX_ACTIONS} (sb3_cq.validation.MAX_ACTIONS),"
+            f" got {n_actions}"
+        )
     if action_mode == "continuous" and n_actions < 3:
         raise ValueError(
             f"action_mode='continuous' needs n_actions >= 3 (the blend of section 3.2 uses the best action's "
@@ -118,6 +134,29 @@ def check_hyperparameters(
             f"reflex must be None (take the env's `reflex`), {NO_REFLEX!r} (unbiased initialisation) or a "
             f"callable observation -> action, got {reflex!r}"
         )
+
+
+def check_learning_rate(schedule: Callable[[float], Any], progress_remaining: float) -> float:
+    """The value of a learning-rate schedule at ``progress_remaining``, checked: a finite α in (0, 1].
+
+    Called by the constructor (at progress 1.0) and by ``learn()`` every time it evaluates a schedule, so
+    a schedule that is valid at the start and later returns 50, a negative value or NaN stops learning
+    with this error instead of driving the Q-values to inf.
+
+    :raises ValueError: naming the progress and the value
+    """
+    try:
+        value = schedule(progress_remaining)
+    except Exception as error:
+        raise ValueError(
+            f"the learning_rate schedule raised when called with {progress_remaining}: {error!r}"
+        ) from error
+    if isinstance(value, bool) or not isinstance(value, Real) or not 0.0 < value <= 1.0:
+        raise ValueError(
+            f"the learning_rate schedule's value at progress_remaining {progress_remaining} is {value!r}:"
+            " expected a finite number in (0, 1] (α)"
+        )
+    return float(value)
 
 
 def check_spaces(
@@ -139,6 +178,11 @@ def check_spaces(
         raise ValueError(
             f"ContinuousActionQ needs a 1-D Box observation space, got shape {observation_space.shape}: "
             "flatten it (gymnasium.wrappers.FlattenObservation)"
+        )
+    if not 1 <= observation_space.shape[0] <= MAX_OBS_DIM:
+        raise ValueError(
+            f"ContinuousActionQ needs 1 to {MAX_OBS_DIM} observation dimensions"
+            f" (sb3_cq.validation.MAX_OBS_DIM), got {observation_space.shape[0]}"
         )
     if isinstance(action_space, spaces.Discrete):
         if action_mode == "continuous":
@@ -297,7 +341,7 @@ def resolve_observation_scale(
     if observation_scale is None or observation_space is None:
         return None
     dim = int(np.prod(observation_space.shape))  # type: ignore[arg-type]
-    if observation_scale == "bounds":
+    if isinstance(observation_scale, str) and observation_scale == "bounds":
         low = np.asarray(observation_space.low, dtype=np.float64).reshape(-1)  # type: ignore[attr-defined]
         high = np.asarray(observation_space.high, dtype=np.float64).reshape(-1)  # type: ignore[attr-defined]
         span = high - low
@@ -307,14 +351,23 @@ def resolve_observation_scale(
                 f"observation space, got low={low.tolist()}, high={high.tolist()}: pass a scale per "
                 "dimension instead"
             )
-        return span.tolist()
-    scalar = isinstance(observation_scale, Real)
-    values = [float(observation_scale)] * dim if scalar else list(observation_scale)
+        values: list[Any] = span.tolist()
+    elif isinstance(observation_scale, Real):
+        values = [float(observation_scale)] * dim
+    else:
+        values = list(observation_scale)
     if len(values) != dim:
         raise ValueError(
             f"observation_scale has {len(values)} values but the observation space has {dim} dimensions"
         )
-    return [float(v) for v in values]
+    scale = [float(v) for v in values]
+    if not all(MIN_OBSERVATION_SCALE <= v <= MAX_OBSERVATION_SCALE for v in scale):
+        raise ValueError(
+            f"observation_scale must lie in [{MIN_OBSERVATION_SCALE:g}, {MAX_OBSERVATION_SCALE:g}] in every"
+            " dimension (sb3_cq.validation.MIN_/MAX_OBSERVATION_SCALE: the map squares scaled observations),"
+            f" got {scale if len(scale) <= 8 else [*scale[:8], '...']}"
+        )
+    return scale
 
 
 def check_other_q_fraction(other_q_fraction: Any) -> None:
