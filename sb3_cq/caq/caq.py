@@ -116,7 +116,9 @@ class ContinuousActionQ(BaseAlgorithm):
     :param action_mode: "continuous" (section 3.2) or "discrete" (section 3.1).
     :param reward_mode: "discounted" (Sarsa(λ)) or "average" (R-learning, section 3.3).
     :param reflex: The built-in reflex, a callable observation -> env action; None takes the env's
-        ``reflex`` attribute; "none" asks for unbiased initialisation (no reflex: a new unit's favoured
+        ``reflex`` attribute, or for an env without one the reflex ``sb3_cq.reflexes`` ships for its
+        Gymnasium id (Pendulum-v1, MountainCarContinuous-v0, LunarLanderContinuous-v3, CartPole-v1);
+        "none" asks for unbiased initialisation (no reflex: a new unit's favoured
         action is drawn uniformly at random).
     :param observation_scale: The units in which ``receptive_field`` (and the map) measures observations.
         None (the paper): raw observation units. ``"bounds"``: each dimension divided by its range
@@ -259,10 +261,7 @@ class ContinuousActionQ(BaseAlgorithm):
             try:
                 reflex = self.env.get_attr("reflex")[0]
             except AttributeError:
-                raise ValueError(
-                    "the env has no `reflex` attribute: pass reflex=<callable observation -> action>, or "
-                    "reflex='none' to ask for unbiased initialisation (no built-in reflex)"
-                ) from None
+                reflex = self._shipped_reflex()
             if not callable(reflex):
                 raise ValueError(f"the env's `reflex` attribute is not callable: {reflex!r}")
         if reflex != NO_REFLEX:
@@ -273,6 +272,24 @@ class ContinuousActionQ(BaseAlgorithm):
                 action_values(self.action_space, self.n_actions),
             )
         return reflex
+
+    def _shipped_reflex(self) -> Any:
+        # an env without a `reflex` attribute: the crude reflex sb3_cq ships for its Gymnasium id, if any
+        from sb3_cq.reflexes import REFLEXES
+
+        assert self.env is not None
+        try:
+            spec = self.env.get_attr("spec")[0]
+        except AttributeError:
+            spec = None
+        env_id = getattr(spec, "id", None)
+        if env_id in REFLEXES:
+            return REFLEXES[env_id]()
+        raise ValueError(
+            f"the env ({env_id or 'no registered id'}) has no `reflex` attribute and sb3_cq ships no reflex "
+            f"for it (it has reflexes for {sorted(REFLEXES)}): pass reflex=<callable observation -> "
+            "action>, or reflex='none' to ask for unbiased initialisation (no built-in reflex)"
+        )
 
     def _setup_model(self) -> None:
         self._setup_lr_schedule()
