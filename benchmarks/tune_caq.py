@@ -115,7 +115,31 @@ def write_yaml(name: str, params: dict[str, Any]) -> None:
         "  action_mode: discrete",
         "",
     ]
-    TUNED_YAML.write_text("\n".join(lines), encoding="utf-8")
+    write_part(TUNED_YAML, WALLFOLLOW_PART, "\n".join(lines))
+
+
+WALLFOLLOW_PART = "# --- wallfollow (benchmarks.tune_caq) ---"
+GYM_PART = "# --- Gymnasium tasks (benchmarks.tune_gym) ---"
+
+
+def write_part(path: Path, marker: str, text: str) -> None:
+    """Write ``text`` as the part of ``path`` that starts at ``marker`` (up to the next part's marker), so
+    that benchmarks.tune_caq and benchmarks.tune_gym each rewrite only their own entries of one file."""
+    parts = {WALLFOLLOW_PART: "", GYM_PART: ""}
+    if path.exists():
+        current = None
+        for line in path.read_text().splitlines(keepends=True):
+            if line.rstrip("\n") in parts:
+                current = line.rstrip("\n")
+                continue
+            if current is not None:
+                parts[current] += line
+            elif WALLFOLLOW_PART in parts:  # a file from before the parts existed: all of it is wallfollow's
+                parts[WALLFOLLOW_PART] += line
+    parts[marker] = text.rstrip("\n") + "\n"
+    path.write_text(
+        "".join(f"{m}\n{body}\n" for m, body in parts.items() if body.strip()), encoding="utf-8"
+    )
 
 
 def main(argv: list[str] | None = None) -> int:

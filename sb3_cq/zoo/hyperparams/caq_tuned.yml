@@ -1,3 +1,4 @@
+# --- wallfollow (benchmarks.tune_caq) ---
 # ContinuousActionQ's `tuned` settings (rl-zoo format), written by `python -m benchmarks.tune_caq`:
 # trial caq-furnished-v1-f#57 of RL Zoo's optimizer, chosen on held-out seeds in both rooms
 # (benchmarks/results/tuning/report.md). Everything not named here is Table 1's.
@@ -34,3 +35,8 @@ WallFollowingFurnished-v1:
 WallFollowingFurnishedDiscrete-v1:
   <<: *caq-tuned
   action_mode: discrete
+
+# --- Gymnasium tasks (benchmarks.tune_gym) ---
+# CAQ's tuned settings on Gymnasium tasks, written by `python -m benchmarks.tune_gym`
+# (benchmarks/results/tuning/gym_tasks.md); the rest of each entry is caq.yml's.
+
