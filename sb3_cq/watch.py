@@ -80,17 +80,26 @@ def _default_env_id(model: Any) -> str:
 
 
 def record_episode(
-    model: Any, env: Any, seed: int, steps: int | None, units: bool, collect_frames: bool
+    model: Any,
+    env: Any,
+    seed: int,
+    steps: int | None,
+    units: bool,
+    collect_frames: bool,
+    on_frame: Any = None,
 ) -> tuple[list[np.ndarray], dict[str, Any]]:
-    """Run one episode with ``model.predict(deterministic=True)`` and collect its frames.
+    """Run one episode with ``model.predict(deterministic=True)`` and collect its frames (or hand each to
+    ``on_frame`` as it is drawn, keeping none: a 250-frame GIF then streams instead of holding every
+    frame in memory).
 
     :param model: an SB3 model
     :param env: a wallfollow env made with ``render_mode="rgb_array"`` or ``"human"``
     :param seed: the episode's seed
     :param steps: stop after this many steps (default: the end of the episode)
     :param units: draw the frames with the map's units along the path (needs ``model.policy.itpm``)
-    :param collect_frames: collect (H, W, 3) frames (False with a window)
-    :return: the frames and the episode's last info (with its totals)
+    :param collect_frames: draw (H, W, 3) frames (False with a window)
+    :param on_frame: called with each frame instead of collecting it
+    :return: the collected frames (none with ``on_frame``) and the episode's last info (with its totals)
     """
     itpm = getattr(getattr(model, "policy", None), "itpm", None)
     if units and itpm is None:
@@ -117,7 +126,11 @@ def record_episode(
         # The top view with the path so far (the env's draw: what render() shows, plus the trail).
         xy = np.asarray(path)
         points = units_points(xy, np.stack(observations), np.asarray(itpm.positions)) if units else None
-        frames.append(np.asarray(env.unwrapped.draw(paths=[xy], points=points), dtype=np.uint8))
+        frame = np.asarray(env.unwrapped.draw(paths=[xy], points=points), dtype=np.uint8)
+        if on_frame is not None:
+            on_frame(frame)
+        else:
+            frames.append(frame)
     info = dict(info, reward=total, steps=step)
     return frames, info
 
@@ -157,6 +170,49 @@ def write_frames(frames: list[np.ndarray], output: Path, fps: int) -> None:
     else:
         expected = ", ".join(VIDEO_SUFFIXES)
         raise ValueError(f"unknown output type {output.suffix!r}: expected one of {expected}")
+
+
+class FrameStream:
+    """Frames written as they come: an animated GIF or an MP4 through imageio's streaming writers (one
+    frame in memory at a time); a PNG strip keeps the frames it needs at the end (all of one episode).
+
+    :param output: ``.gif``, ``.mp4`` or ``.png`` file
+    :param fps: frames per second of the animation [1/s]
+    """
+
+    def __init__(self, output: Path, fps: int) -> None:
+        import imageio.v2 as imageio
+
+        self.output, self.fps = output, fps
+        self.frames: list[np.ndarray] = []
+        suffix = output.suffix.lower()
+        if suffix not in VIDEO_SUFFIXES:
+            expected = ", ".join(VIDEO_SUFFIXES)
+            raise ValueError(f"unknown output type {output.suffix!r}: expected one of {expected}")
+        output.parent.mkdir(parents=True, exist_ok=True)
+        self._writer = None
+        if suffix == ".gif":
+            self._writer = imageio.get_writer(output, mode="I", duration=1000.0 / fps, loop=0)
+        elif suffix == ".mp4":
+            try:
+                import imageio_ffmpeg  # noqa: F401
+            except ImportError as error:
+                raise ImportError(
+                    "writing .mp4 needs imageio-ffmpeg: pip install imageio-ffmpeg (or write a .gif)"
+                ) from error
+            self._writer = imageio.get_writer(output, fps=fps, macro_block_size=1)
+
+    def __call__(self, frame: np.ndarray) -> None:
+        if self._writer is None:
+            self.frames.append(frame)
+        else:
+            self._writer.append_data(frame)
+
+    def close(self) -> None:
+        if self._writer is not None:
+            self._writer.close()
+        elif self.frames:
+            write_frames(self.frames, self.output, self.fps)
 
 
 def _has_display() -> bool:
@@ -219,9 +275,15 @@ def main(argv: Sequence[str] | None = None) -> Path | None:
     model = _load(args.model, algo)
     env_id = args.env or _default_env_id(model)
     env = gym.make(env_id, render_mode=args.render)
-    frames, info = record_episode(
-        model, env, args.seed, args.steps, units=args.units, collect_frames=args.render == "rgb_array"
-    )
+    to_file = args.render == "rgb_array"
+    stream = FrameStream(args.output, args.fps) if to_file else None
+    try:
+        _, info = record_episode(
+            model, env, args.seed, args.steps, units=args.units, collect_frames=to_file, on_frame=stream
+        )
+    finally:
+        if stream is not None:
+            stream.close()
     env.close()
     print(
         f"{algo} on {env_id}, seed {args.seed}: {info['steps']} steps, {info['failures']} failures, "
@@ -230,7 +292,6 @@ def main(argv: Sequence[str] | None = None) -> Path | None:
     )
     if args.render == "human":
         return None
-    write_frames(frames, args.output, args.fps)
     print(f"wrote {args.output}")
     return args.output
 
