@@ -203,7 +203,7 @@ def test_unregistered_class_outside_trusted_packages_is_refused():
         ("subprocess:Popen", "outside what load may import"),
         ("os:system", "outside what load may import"),
         ("builtins:eval", "outside what load may import"),
-        ("sb3_cq.serialization:ModelFile", "no get_params"),
+        ("sb3_cq.serialization.archive:ModelFile", "no get_params"),
         ("sb3_cq.serialization:Popen", "not a class defined in module"),
         ("sb3_cq.serialization:os.system", "not a plain module-level class name"),
         ("sb3_cq.serialization", "not of the form"),
