@@ -39,6 +39,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from benchmarks.groups import SAFE_SUFFIX, VARIANTS, variant_group
 from benchmarks.runs import ALGORITHMS, Phase, RunSpec, execute_run, zoo_hyperparams
 
 RESULTS_DIR = Path(__file__).resolve().parent / "results"
@@ -46,14 +47,6 @@ RESULTS_DIR = Path(__file__).resolve().parent / "results"
 ROOM = "WallFollowing-v1"
 ROOM_DISCRETE = "WallFollowingDiscrete-v1"
 FURNISHED = "WallFollowingFurnished-v1"
-
-#: The four learners of the paper (sections 3.1-3.3): (action_mode, reward_mode).
-VARIANTS = (
-    ("discrete", "discounted"),
-    ("continuous", "discounted"),
-    ("discrete", "average"),
-    ("continuous", "average"),
-)
 
 #: Baselines: algorithm -> env id (the issue: DQN on the discrete-action room, PPO and SAC on the Box one).
 BASELINE_ENVS = {"dqn": ROOM_DISCRETE, "ppo": ROOM, "sac": ROOM}
@@ -63,9 +56,8 @@ BASELINE_ENVS = {"dqn": ROOM_DISCRETE, "ppo": ROOM, "sac": ROOM}
 STEP_COST = {"reflex": 0.5, "caq": 1.0, "dqn": 12.0, "ppo": 6.0, "sac": 80.0, "residual_sac": 85.0}
 
 #: The paper suite's second column: every experiment again with the env's "safe" reflex (the ``-v0``
-#: ids' reflex, ~0.1 failures per episode in the room), groups named with this suffix.
+#: ids' reflex, ~0.1 failures per episode in the room), groups named with SAFE_SUFFIX.
 SAFE = (("reflex", "safe"),)
-SAFE_SUFFIX = "-safe"
 
 #: Residual SAC's correction range (a fraction of the action range: sb3_cq.residual's default).
 RESIDUAL_SCALE = 0.5
@@ -100,10 +92,6 @@ SUITES: dict[str, tuple[PaperSizes | None, BaselineSizes | None]] = {
         ),
     ),
 }
-
-
-def variant_group(action_mode: str, reward_mode: str) -> str:
-    return f"caq-{action_mode}-{reward_mode}"
 
 
 def paper_specs(sizes: PaperSizes) -> list[RunSpec]:
