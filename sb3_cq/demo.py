@@ -49,6 +49,9 @@ _COLUMNS = (
     ("steer[deg]", "steer_deg", "{:10.0f}"),
     ("collisions", "collisions", "{:10.1f}"),
 )
+# the keys of run_reflex's and deploy's rows, from wallfollow.run_reflex_episode's
+_REFLEX_KEYS = ("reward", "length", "failures", "collisions", "steer_deg")
+_DEPLOY_KEYS = ("failures", "reward", "steer_deg", "collisions")
 
 
 class EpisodeSeeds(gym.Wrapper):
@@ -82,30 +85,16 @@ def run_reflex(n_episodes: int, seed: int, env_id: str = ENV_ID) -> list[dict[st
     :param env_id: a wallfollow env id
     :return: one dict per episode: reward, length, failures, collisions, steer_deg
     """
-    import wallfollow  # noqa: F401  (registers the env ids)
+    from wallfollow import run_reflex_episode  # also registers the env ids
 
     env = gym.make(env_id)
-    reflex = env.unwrapped.reflex  # type: ignore[attr-defined]
-    rows = []
-    for episode in range(n_episodes):
-        obs, info = env.reset(seed=seed + episode)
-        total, length, done = 0.0, 0, False
-        while not done:
-            obs, reward, terminated, truncated, info = env.step(reflex(obs))
-            total += float(reward)
-            length += 1
-            done = terminated or truncated
-        rows.append(
-            {
-                "reward": total,
-                "length": length,
-                "failures": info["failures"],
-                "collisions": info["collisions"],
-                "steer_deg": info["steer_total_deg"],
-            }
-        )
+    rows = [_row(run_reflex_episode(env, seed + episode), _REFLEX_KEYS) for episode in range(n_episodes)]
     env.close()
     return rows
+
+
+def _row(episode: dict[str, Any], keys: Sequence[str]) -> dict[str, Any]:
+    return {key: episode[key] for key in keys}
 
 
 def _mean(rows: Sequence[dict[str, Any]], key: str) -> float:
@@ -227,23 +216,14 @@ def main(argv: Sequence[str] | None = None) -> dict[str, Path]:
 
 
 def deploy(predict: Any, seeds: Sequence[int], env_id: str = ENV_ID) -> list[dict[str, float]]:
-    """The stock deployment loop (``action = predict(obs)``; ``env.step(action)``), one episode per seed;
-    ``predict=None`` drives the env's reflex alone. The env's recovery gives the reflexes the step after
+    """The stock deployment loop (``action = predict(obs)``; ``env.step(action)``), one episode per seed
+    (``wallfollow.run_reflex_episode`` with ``predict`` as the controller); ``predict=None`` drives the
+    env's reflex alone. The env's recovery gives the reflexes the step after
     a failure, as in learning."""
-    import wallfollow  # noqa: F401  (registers the env ids)
+    from wallfollow import run_reflex_episode  # also registers the env ids
 
     env = gym.make(env_id)
-    controller = predict if predict is not None else env.unwrapped.reflex  # type: ignore[attr-defined]
-    rows = []
-    for seed in seeds:
-        obs, info = env.reset(seed=seed)
-        total, done = 0.0, False
-        while not done:
-            obs, reward, terminated, truncated, info = env.step(controller(obs))
-            total += float(reward)
-            done = terminated or truncated
-        rows.append({"failures": info["failures"], "reward": total, "steer_deg": info["steer_total_deg"],
-                     "collisions": info["collisions"]})  # fmt: skip
+    rows = [_row(run_reflex_episode(env, seed, reflex=predict), _DEPLOY_KEYS) for seed in seeds]
     env.close()
     return rows
 

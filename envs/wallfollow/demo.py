@@ -22,30 +22,18 @@ PATH_COLOURS = [(60, 60, 200), (200, 60, 160), (0, 140, 140), (200, 120, 0), (10
 
 def run_episode(env: gym.Env, seed: int) -> tuple[dict, np.ndarray, np.ndarray]:
     """One reflex-only episode: (metrics, trajectory (N, 2) [m], failure points (K, 2) [m])."""
-    _, info = env.reset(seed=seed)
-    poses = [info["pose"][:2]]
-    failures_at = []
-    reward = 0.0
-    true_d = []
-    truncated = False
-    while not truncated:
-        _, z, _, truncated, info = env.step(info["reflex_action"])
-        reward += z
-        poses.append(info["pose"][:2])
-        true_d.append(info["true_distance"])
-        if info["failure"]:
-            failures_at.append(info["pose"][:2])
+    row = wallfollow.run_reflex_episode(env, seed, keep_trajectory=True)
     metrics = {
         "seed": seed,
-        "steps": len(true_d),
-        "failures": info["failures"],
-        "reward": reward,
-        "steer_total_deg": info["steer_total_deg"],
-        "collisions": info["collisions"],
-        "min_true_distance": min(true_d),
-        "mean_true_distance": float(np.mean(true_d)),
+        "steps": row["length"],
+        "failures": row["failures"],
+        "reward": row["reward"],
+        "steer_total_deg": row["steer_deg"],
+        "collisions": row["collisions"],
+        "min_true_distance": row["min_true_distance"],
+        "in_lane": row["in_lane"],
     }
-    return metrics, np.asarray(poses), np.asarray(failures_at).reshape(-1, 2)
+    return metrics, row["trajectory"], row["failure_points"]
 
 
 def main(argv: list[str] | None = None) -> None:
