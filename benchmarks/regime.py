@@ -59,21 +59,22 @@ def episode_row(info: dict[str, Any], reward: float) -> dict[str, float]:
 
 
 def evaluate(predict, env_id: str, seeds: list[int]) -> list[dict[str, float]]:
-    """The stock deployment loop, one episode per seed."""
+    """The stock deployment loop, one episode per seed (``predict=None``: the env's reflex alone)."""
     import gymnasium as gym
-    import wallfollow  # noqa: F401
+    from wallfollow import run_reflex_episode  # also registers the env ids
 
     env = gym.make(env_id)
     rows = []
     for seed in seeds:
-        obs, info = env.reset(seed=seed)
-        total, done = 0.0, False
-        while not done:
-            action = predict(obs)
-            obs, reward, terminated, truncated, info = env.step(action)
-            total += float(reward)
-            done = terminated or truncated
-        rows.append(episode_row(info, total))
+        row = run_reflex_episode(env, seed, reflex=predict)
+        rows.append(
+            {
+                "failures": float(row["failures"]),
+                "reward": float(row["reward"]),
+                "steer": float(row["steer_deg"]),
+                "collisions": float(row["collisions"]),
+            }
+        )
     env.close()
     return rows
 
@@ -108,8 +109,7 @@ def run_one(job: tuple[str, dict[str, Any], str, int, int]) -> dict[str, Any]:
     learn_s = time.perf_counter() - t0
     eval_seeds = [seed * 100 + EVAL_SEED_OFFSET + k for k in range(EVAL_SEEDS)]
     caq_eval = evaluate(lambda o: model.predict(o, deterministic=True)[0], env_id, eval_seeds)
-    reflex = gym.make(env_id).unwrapped.reflex
-    reflex_eval = evaluate(reflex, env_id, eval_seeds)
+    reflex_eval = evaluate(None, env_id, eval_seeds)
     tail = episodes[-5:]
     return {
         "setting": name,
