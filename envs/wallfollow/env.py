@@ -20,6 +20,7 @@ from wallfollow.task import (
     STRAIGHT_DEG,
     control_step,
     perceive,
+    task_params,
 )
 from wallfollow.world.arena import Arena, load_arena
 from wallfollow.world.geometry import nearest_distance
@@ -299,9 +300,8 @@ class WallFollowingEnv(gym.Env):
         self._sense_params = self.sensors.kernel_params(self.robot.radius)
         self._grid_params = self.grid_spec.kernel_params()
         self._off = self.grid_spec.offsets()
-        self._task = np.array(
-            [self.r_minus, self.r_plus, self.lane_reward, self.out_of_lane_reward, self.straight_deg],
-            dtype=np.float64,
+        self._task = task_params(
+            self.r_minus, self.r_plus, self.lane_reward, self.out_of_lane_reward, self.straight_deg
         )
         self._ideal_range = self.grid_spec.half_extent
         self._use_grid = sensing == "grid"

@@ -40,7 +40,8 @@ from typing import Any, ClassVar
 import numpy as np
 from numba import njit
 
-N_SECTORS = 16
+from wallfollow.world.grid import N_SECTORS
+
 ACTIONS_DEG = (-30.0, -15.0, 0.0, 15.0, 30.0)  # the paper's M = 5 actions, left to right
 FOLLOW_SIDES = {"left": 1, "right": -1}
 R_MINUS_PAPER, R_PLUS_PAPER = 0.5, 1.1  # [m] the paper's lane (Table 1), where the defaults sit

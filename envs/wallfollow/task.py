@@ -13,9 +13,9 @@ import numpy as np
 from numba import njit
 
 from wallfollow.world.geometry import nearest_distance
-from wallfollow.world.grid import N_SECTORS, grid_mark, grid_shift, grid_update, ideal_sectors
+from wallfollow.world.grid import GRID_CELL, N_SECTORS, grid_mark, grid_shift, grid_update, ideal_sectors
 from wallfollow.world.robot import move, tactile
-from wallfollow.world.sensors import sense
+from wallfollow.world.sensors import IR_MAX, SONAR_HALF_CONE, SONAR_MAX, sense
 
 # Paper, section 4: the lane and the reward z
 R_MINUS = 0.5  # r− [m]
@@ -23,6 +23,16 @@ R_PLUS = 1.1  # r+ [m]
 LANE_REWARD = 0.1  # z inside the lane with a straight action
 OUT_OF_LANE_REWARD = -3.0  # z out of the lane
 STRAIGHT_DEG = 5.0  # [deg] a in [−5°, +5°] counts as straight
+#: The slots of the packed ``task`` vector (:func:`task_params`) that ``control_step`` reads.
+TASK_R_MINUS, TASK_R_PLUS, TASK_Z_LANE, TASK_Z_OUT, TASK_STRAIGHT = range(5)
+
+
+def task_params(
+    r_minus: float, r_plus: float, z_lane: float, z_out: float, straight_deg: float
+) -> np.ndarray:
+    """The lane [m] and the reward (z inside the lane, z out of it, the straight band [deg]) packed for
+    ``control_step``, in the order of the ``TASK_*`` slots."""
+    return np.array([r_minus, r_plus, z_lane, z_out, straight_deg], dtype=np.float64)
 
 
 @njit(cache=True)
@@ -66,7 +76,7 @@ def perceive(
     if not use_grid:
         ideal_sectors(x, y, heading, segs, ideal_range, sectors)
         return
-    h = grid_params[0]
+    h = grid_params[GRID_CELL]
     ix = math.floor(x / h)
     iy = math.floor(y / h)
     grid_shift(grid, ix - origin[0], iy - origin[1], scratch)
@@ -76,8 +86,8 @@ def perceive(
     cy = (iy + 0.5) * h
     sense(x, y, heading, segs, sense_params, normal_noise, uniform_noise, sonar, infrared)
     grid_update(
-        grid, x, y, heading, cx, cy, radius, sonar, infrared, sense_params[1], sense_params[6],
-        sense_params[2], grid_params,
+        grid, x, y, heading, cx, cy, radius, sonar, infrared, sense_params[SONAR_MAX], sense_params[IR_MAX],
+        sense_params[SONAR_HALF_CONE], grid_params,
         off, sectors,
     )  # fmt: skip
 
@@ -107,10 +117,11 @@ def control_step(
 ):
     """One control step. ``pose`` (x, y, heading) is updated in place; ``sectors`` holds the new dist_i.
 
-    ``task`` = (r−, r+, z_lane, z_out, straight_deg). Returns (z, failure, collided, r, true_distance)
-    where r and true_distance [m] describe the situation the action led to (the one z judges). On a
-    failure (paper, section 4: the robot "stops, moves back to return inside") the robot backs up to
-    its position before the move, keeping the heading it turned to, and senses again there. Backing up
+    ``task`` = (r−, r+, z_lane, z_out, straight_deg) (:func:`task_params`, slots ``TASK_*``). Returns
+    (z, failure, collided, r, true_distance) where r and true_distance [m] describe the situation the
+    action led to (the one z judges). On a failure (paper, section 4: the robot "stops, moves back to
+    return inside") the robot backs up to its position before the move, keeping the heading it turned
+    to, and senses again there. Backing up
     returns inside only if the robot was inside before the move: from a situation already out of the
     lane (seen so after a back-off, as the grid integrates new readings) it moves on, so that the
     reflexes can bring it back instead of failing at the same spot for ever.
@@ -120,7 +131,7 @@ def control_step(
     r0 = sectors[0]  # the perceived r of the situation the action was chosen in
     for s in range(1, N_SECTORS):
         r0 = min(r0, sectors[s])
-    was_inside = task[0] < r0 < task[1]
+    was_inside = task[TASK_R_MINUS] < r0 < task[TASK_R_PLUS]
     x, y, h, collided, contact = move(x0, y0, pose[2], math.radians(steer_deg), step_length, radius, segs)
     tactile(contact, h, touch)
     perceive(
@@ -128,7 +139,7 @@ def control_step(
         off, normal_noise[0], uniform_noise[0], sonar, infrared, sectors, ideal_range,
     )  # fmt: skip
     if collided and use_grid:
-        hh = grid_params[0]
+        hh = grid_params[GRID_CELL]
         grid_mark(
             grid, (origin[0] + 0.5) * hh, (origin[1] + 0.5) * hh,
             x + radius * math.cos(contact), y + radius * math.sin(contact), grid_params,
@@ -137,7 +148,15 @@ def control_step(
     for s in range(1, N_SECTORS):
         r = min(r, sectors[s])
     true_distance = nearest_distance(x, y, segs)
-    z, failure = reward(r, steer_deg, task[0], task[1], task[2], task[3], task[4])
+    z, failure = reward(
+        r,
+        steer_deg,
+        task[TASK_R_MINUS],
+        task[TASK_R_PLUS],
+        task[TASK_Z_LANE],
+        task[TASK_Z_OUT],
+        task[TASK_STRAIGHT],
+    )
     if failure and was_inside:
         x = x0
         y = y0

@@ -31,6 +31,9 @@ from wallfollow.world.sensors import N_RING, RING_STEP
 
 N_SECTORS = 16
 SECTOR_WIDTH = 2.0 * math.pi / N_SECTORS  # [rad] 22.5°
+#: The slots of ``GridSpec.kernel_params``: cell size [m], log-odds of a free and an occupied reading,
+#: the log-odds clamp, half the grid's extent [m].
+GRID_CELL, GRID_L_FREE, GRID_L_OCCUPIED, GRID_CLAMP, GRID_HALF_EXTENT = range(5)
 NEAR_EXACT = 0.5  # [m] cells closer than this get their bearing from the robot by atan2 (error < 2° beyond)
 
 
@@ -119,13 +122,13 @@ def grid_shift(grid: np.ndarray, di: int, dj: int, scratch: np.ndarray) -> None:
 @njit(cache=True)
 def grid_mark(grid: np.ndarray, cx: float, cy: float, px: float, py: float, params: np.ndarray) -> None:
     """Mark the cell containing the world point (px, py) as occupied for sure (a bumper contact)."""
-    h = params[0]
+    h = params[GRID_CELL]
     n = grid.shape[0]
     c = n // 2
     i = math.floor((px - cx) / h + 0.5) + c
     j = math.floor((py - cy) / h + 0.5) + c
     if 0 <= i < n and 0 <= j < n:
-        grid[i, j] = params[3]
+        grid[i, j] = params[GRID_CLAMP]
 
 
 @njit(cache=True)
@@ -179,11 +182,11 @@ def grid_update(
 
     (x, y, heading) is the robot's pose, (cx, cy) the world position of the grid centre cell's centre.
     """
-    h = params[0]
-    l_free = params[1]
-    l_occ = params[2]
-    l_max = params[3]
-    half = params[4]
+    h = params[GRID_CELL]
+    l_free = params[GRID_L_FREE]
+    l_occ = params[GRID_L_OCCUPIED]
+    l_max = params[GRID_CLAMP]
+    half = params[GRID_HALF_EXTENT]
     band = 0.5 * h  # [m] half-width of the occupied band at a return
     ir_lateral = 0.5 * h  # [m] an infrared ray updates cells whose centre is this close to it
     ox = x - cx

@@ -25,6 +25,18 @@ from wallfollow.world.geometry import ray_cast
 N_RING = 16  # sensors per ring (Nomad 200)
 RING_STEP = 2.0 * math.pi / N_RING  # [rad] 22.5° between sensors
 SONAR_CONE_RAYS = 5  # rays cast across one sonar cone
+#: The slots of ``SensorSpec.kernel_params`` (what ``sense`` reads): ranges from the robot's centre [m],
+#: the sonar's half cone [rad], noise levels, cos of the specular angle, specular probability.
+(
+    SONAR_MIN,
+    SONAR_MAX,
+    SONAR_HALF_CONE,
+    SONAR_SIGMA,
+    SONAR_COS_SPECULAR,
+    SONAR_P_SPECULAR,
+    IR_MAX,
+    IR_SIGMA,
+) = range(8)
 
 
 @dataclass(frozen=True)
@@ -116,14 +128,14 @@ def sense(
     ``params`` is ``SensorSpec.kernel_params``; ``normal_noise`` (32,) and ``uniform_noise`` (16,) are
     drawn by the caller from the environment's own generator, so rollouts are reproducible.
     """
-    s_min = params[0]
-    s_max = params[1]
-    half_cone = params[2]
-    s_sigma = params[3]
-    cos_spec = params[4]
-    p_spec = params[5]
-    ir_max = params[6]
-    ir_sigma = params[7]
+    s_min = params[SONAR_MIN]
+    s_max = params[SONAR_MAX]
+    half_cone = params[SONAR_HALF_CONE]
+    s_sigma = params[SONAR_SIGMA]
+    cos_spec = params[SONAR_COS_SPECULAR]
+    p_spec = params[SONAR_P_SPECULAR]
+    ir_max = params[IR_MAX]
+    ir_sigma = params[IR_SIGMA]
     for k in range(N_RING):
         a = heading + k * RING_STEP
         best = s_max
