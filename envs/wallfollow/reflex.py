@@ -51,6 +51,24 @@ PAPER_DISTANCES = (0.85, 0.58, 1.0)
 
 
 @njit(cache=True)
+def followed_side_distances(d: np.ndarray, side: int) -> tuple[np.ndarray, int]:
+    """The 16 distances [m] of an observation d (16,) (d = 1 / (1 + dist)), and the nearest one's sector.
+
+    The sectors are mirrored for right-wall following (``side`` = −1), so that in both reflexes "left"
+    always means the followed side.
+    """
+    dist = np.empty(N_SECTORS)
+    for s in range(N_SECTORS):
+        ds = d[s if side > 0 else (N_SECTORS - s) % N_SECTORS]
+        dist[s] = 1.0 / max(ds, 1e-6) - 1.0
+    k = 0
+    for s in range(1, N_SECTORS):
+        if dist[s] < dist[k]:
+            k = s
+    return dist, k
+
+
+@njit(cache=True)
 def reflex_index(
     d: np.ndarray,
     side: int,
@@ -64,15 +82,7 @@ def reflex_index(
 
     ``side`` is +1 when following the left wall, −1 for the right wall (sectors mirrored).
     """
-    dist = np.empty(N_SECTORS)
-    for s in range(N_SECTORS):
-        # mirror the sectors for right-wall following: then "left" below always means the followed side
-        ds = d[s if side > 0 else (N_SECTORS - s) % N_SECTORS]
-        dist[s] = 1.0 / max(ds, 1e-6) - 1.0  # [m] d = 1 / (1 + dist)
-    k = 0
-    for s in range(1, N_SECTORS):
-        if dist[s] < dist[k]:
-            k = s
+    dist, k = followed_side_distances(d, side)
     r = dist[k]
     front = min(dist[0], dist[1])  # ahead, and ahead on the followed side
     away = 4  # +30°: away from the followed side
@@ -137,14 +147,7 @@ def paper_reflex_index(
 
     ``side`` is +1 when following the left wall, −1 for the right wall (sectors mirrored).
     """
-    dist = np.empty(N_SECTORS)
-    for s in range(N_SECTORS):
-        ds = d[s if side > 0 else (N_SECTORS - s) % N_SECTORS]
-        dist[s] = 1.0 / max(ds, 1e-6) - 1.0  # [m] d = 1 / (1 + dist)
-    k = 0
-    for s in range(1, N_SECTORS):
-        if dist[s] < dist[k]:
-            k = s
+    dist, k = followed_side_distances(d, side)
     r = dist[k]
     front = min(dist[15], min(dist[0], dist[1]))  # the three sectors ahead
     if front < avoid_distance:  # avoid-obstacle: turn hard away from the followed side

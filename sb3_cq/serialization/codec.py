@@ -59,23 +59,20 @@ def _encode_rng(rng: np.random.Generator | np.random.RandomState) -> dict[str, A
     return _tagged(kind, rng, state=encode_value(bit_generator.state))
 
 
+def _array_fields(space: gym.spaces.Space, *names: str) -> dict[str, Any]:
+    """A Box's or MultiDiscrete's arrays (in this order, then its dtype), as the file stores them."""
+    return {**{name: _encode_array(getattr(space, name)) for name in names}, "dtype": space.dtype.name}
+
+
 def _encode_space(space: gym.spaces.Space) -> dict[str, Any]:
     spaces = gym.spaces
     rng = None if space._np_random is None else _encode_rng(space._np_random)
     if type(space) is spaces.Box:
-        fields = {
-            "low": _encode_array(space.low),
-            "high": _encode_array(space.high),
-            "dtype": space.dtype.name,
-        }
+        fields = _array_fields(space, "low", "high")
     elif type(space) is spaces.Discrete:
         fields = {"n": int(space.n), "start": int(space.start)}
     elif type(space) is spaces.MultiDiscrete:
-        fields = {
-            "nvec": _encode_array(space.nvec),
-            "start": _encode_array(space.start),
-            "dtype": space.dtype.name,
-        }
+        fields = _array_fields(space, "nvec", "start")
     elif type(space) is spaces.MultiBinary:
         fields = {"n": encode_value(space.n)}
     elif type(space) is spaces.Tuple:

@@ -214,15 +214,29 @@ def _polygon(raw, scale: float, what: str, where: str) -> np.ndarray:
     return points
 
 
+def _check_keys(
+    data: object, allowed: frozenset[str] | set[str], required: str, head: str, not_object: str, missing: str
+) -> None:
+    """Refuse what is not a JSON object, holds keys outside ``allowed`` or lacks ``required``."""
+    if not isinstance(data, dict):
+        raise ArenaError(f"{not_object}, got {type(data).__name__}")
+    unknown = sorted(set(data) - set(allowed))
+    if unknown:
+        raise ArenaError(f"{head}: unknown keys {unknown}; allowed keys are {sorted(allowed)}")
+    if required not in data:
+        raise ArenaError(f"{head}: {missing}")
+
+
 def _obstacle(k: int, ob: object, walls: np.ndarray, scale: float, where: str) -> Obstacle:
     label = f"obstacle {k}"
-    if not isinstance(ob, dict):
-        raise ArenaError(f"{where}: {label} must be an object with a 'polygon', got {type(ob).__name__}")
-    bad = sorted(set(ob) - OBSTACLE_KEYS)
-    if bad:
-        raise ArenaError(f"{where}: {label}: unknown keys {bad}; allowed keys are {sorted(OBSTACLE_KEYS)}")
-    if "polygon" not in ob:
-        raise ArenaError(f"{where}: {label}: missing key 'polygon'")
+    _check_keys(
+        ob,
+        OBSTACLE_KEYS,
+        "polygon",
+        f"{where}: {label}",
+        not_object=f"{where}: {label} must be an object with a 'polygon'",
+        missing="missing key 'polygon'",
+    )
     name = ob.get("name", label)
     kind = ob.get("kind", "obstacle")
     if not isinstance(name, str) or not isinstance(kind, str):
@@ -245,13 +259,14 @@ def parse_arena(data: object, where: str, robot_radius: float = 0.25, clearance:
     :param clearance: some free point must be at least this far from every wall and obstacle [m]
         (the environment asks for room to start inside its lane)
     """
-    if not isinstance(data, dict):
-        raise ArenaError(f"{where}: an arena file must hold one JSON object, got {type(data).__name__}")
-    unknown = sorted(set(data) - TOP_KEYS)
-    if unknown:
-        raise ArenaError(f"{where}: unknown keys {unknown}; allowed keys are {sorted(TOP_KEYS)}")
-    if "walls" not in data:
-        raise ArenaError(f"{where}: missing key 'walls' (the outer wall polygon)")
+    _check_keys(
+        data,
+        TOP_KEYS,
+        "walls",
+        where,
+        not_object=f"{where}: an arena file must hold one JSON object",
+        missing="missing key 'walls' (the outer wall polygon)",
+    )
     units = data.get("units", "m")
     if not isinstance(units, str):
         raise ArenaError(
