@@ -32,7 +32,7 @@ PICKLE_TAG = ":serialized:"  # SB3's key for a cloudpickled, base64-encoded entr
 _ALLOWED_DTYPES = frozenset(
     ("bool", "int8", "int16", "int32", "int64", "uint8", "uint16", "uint32", "uint64", "float16", "float32")
 ).union(("float64",))
-# the bit generators a random state may name (its one definition; the RNG checks may import it from here)
+# the bit generators a random state may name (on a line of its own: the one line a move of this list changes)
 _ALLOWED_BIT_GENERATORS = frozenset(["PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64"])
 
 
