@@ -390,23 +390,27 @@ def _check_report(pool_results, tmp_path):
     assert (tmp_path / "summary.md").read_text().startswith("From [")
 
 
-def test_readme_rewrites_only_the_results_section(tmp_path):
+def test_readme_rewrites_only_the_results_section_and_the_summary(tmp_path):
     from benchmarks import readme
 
-    path = tmp_path / "README.md"
-    path.write_text(
+    page, front = tmp_path / "results.md", tmp_path / "README.md"
+    page.write_text(
         "# x\n\n<!-- section: zoo -->\nzoo text\n\n<!-- section: results -->\nOLD-CONTENT-42\n\n"
         "<!-- section: reliability -->\nkept\n"
     )
-    readme.rewrite(path)
-    text = path.read_text()
+    front.write_text("# y\n\n<!-- section: summary -->\nOLD-SUMMARY-7\n\n<!-- section: docs -->\nlinks\n")
+    readme.rewrite(front, page)
+    text, head = page.read_text(), front.read_text()
     assert "zoo text" in text and text.endswith("<!-- section: reliability -->\nkept\n")
     assert "OLD-CONTENT-42" not in text and "python -m benchmarks.suite paper" in text
-    readme.rewrite(path)  # idempotent
-    assert path.read_text() == text
-    path.write_text("no marker")
+    assert "](../benchmarks/results/" in text  # links re-rooted for docs/
+    assert "OLD-SUMMARY-7" not in head and head.endswith("<!-- section: docs -->\nlinks\n")
+    assert "## Results in short" in head and "docs/results.md" in head
+    readme.rewrite(front, page)  # idempotent
+    assert page.read_text() == text and front.read_text() == head
+    page.write_text("no marker")
     with pytest.raises(ValueError, match="section: results"):
-        readme.rewrite(path)
+        readme.rewrite(front, page)
 
 
 # ------------------------------------------------------------------------------------------------

@@ -207,4 +207,4 @@ def test_benchmark_script_runs_and_the_readme_table_is_its_output(tmp_path):
     assert "random (lower reference)" in text and "--episodes 2" in text
     committed = (ROOT / "benchmarks" / "results" / "gym_reflexes.md").read_text()
     table = committed[committed.index("| env |") :].split("\n\n")[0].strip()
-    assert table.count("\n") >= 8 and table in (ROOT / "README.md").read_text()
+    assert table.count("\n") >= 8 and table in (ROOT / "docs" / "gym-tasks.md").read_text()

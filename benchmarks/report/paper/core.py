@@ -10,6 +10,7 @@ from benchmarks.report.comparison import Claim
 from benchmarks.report.data import METRICS, WINDOW, Data
 from benchmarks.report.paper.discussion import discussion_section
 from benchmarks.report.paper.figures import figures, reflex_table, trajectories
+from benchmarks.report.paper.reflex_claims import claims_vs_reflex
 from benchmarks.report.paper.retraining import retraining
 from benchmarks.report.paper.safety import evaluation, safety_and_map
 from benchmarks.report.text import table
@@ -93,6 +94,8 @@ class PaperReport:
         retraining(self)
         safety_and_map(self)
         evaluation(self)
+        # the paper's central claim first, after the reflex-only reference row: the learner beats its reflex
+        self.claims[1:1] = claims_vs_reflex(self)
         held = sum(c.holds == "holds" for c in self.claims)
         tested = sum(c.holds in ("holds", "does not hold") for c in self.claims)
         tag = f", {self.label}" if self.label else ""
