@@ -15,14 +15,35 @@ numpy and Python.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Iterator
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
-from numba import njit
 
-__all__ = ["ITPM", "MAX_ABS_VALUE", "MAX_DEGREE", "MAX_UNITS", "InvalidMapStateError"]
+from sb3_cq.kernels import (
+    EDGE_ADDED,
+    EDGE_ROW_FULL,
+    STEP_DONE,
+    STEP_GROW_DEGREE,
+    STEP_NEEDS_GENERAL_PATH,
+    add_edge_kernel,
+    inside_step_kernel,
+    move_kernel,
+    nearest_two_kernel,
+    prune_kernel,
+    trace_td_kernel,
+)
+
+__all__ = [
+    "ITPM",
+    "MAX_ABS_VALUE",
+    "MAX_DEGREE",
+    "MAX_UNITS",
+    "STEP_DONE",
+    "STEP_NEEDS_GENERAL_PATH",
+    "InsideStep",
+    "InvalidMapStateError",
+]
 
 _INITIAL_DEGREE_CAPACITY = 16  # columns of the adjacency array (doubled when a unit's degree reaches it)
 # Limits on a restored map (``set_state``: a model file), so that a file cannot make loading allocate far
@@ -47,49 +68,18 @@ class InvalidMapStateError(ValueError):
     """A map or learner state given to ``set_state`` is inconsistent; the message names the entry."""
 
 
-@njit(cache=True)
-def _nearest_two_kernel(pos_t: np.ndarray, n: int, x: np.ndarray, s: np.ndarray) -> tuple[int, float, int]:
-    # b', ‖x − w_b'‖ and b'' by exact Euclidean distance (note 1); ties go to the lower index.
-    # pos_t is the transposed position array (D, capacity) and s a scratch row (capacity): the squared
-    # distances ‖x − w_i‖² = Σ_j (w_ij − x_j)² are summed over j in order for all units at once (the
-    # same operations, in the same order, per unit as a unit-by-unit loop, but vectorisable)
-    for i in range(n):
-        s[i] = 0.0
-    for j in range(x.shape[0]):
-        xj = x[j]
-        row = pos_t[j]
-        for i in range(n):
-            t = row[i] - xj
-            s[i] += t * t
-    b1, b2 = -1, -1
-    d1, d2 = np.inf, np.inf
-    for i in range(n):
-        v = s[i]
-        if v < d1:
-            b2, d2 = b1, d1
-            b1, d1 = i, v
-        elif v < d2:
-            b2, d2 = i, v
-    return b1, math.sqrt(d1), b2
+class InsideStep(NamedTuple):
+    """What ``ITPM.step_inside`` did: with status STEP_DONE, the whole learning step; with
+    STEP_NEEDS_GENERAL_PATH nothing (x' is outside every receptive field; ``unit`` is b', -1 when no
+    distance was finite) and the learner takes its general path."""
 
-
-@njit(cache=True)
-def _move_kernel(
-    pos: np.ndarray, sqnorm: np.ndarray, b: int, nbrs: np.ndarray, x: np.ndarray, lr: float, lr_r: float
-) -> None:
-    # rule 2 (section 2.2): Δw_b' = δ (x' − w_b'), Δw_r = δ_r (x' − w_r) for each neighbour r of b'
-    s = 0.0
-    for j in range(x.shape[0]):
-        pos[b, j] += lr * (x[j] - pos[b, j])
-        s += pos[b, j] * pos[b, j]
-    sqnorm[b] = s
-    for k in range(nbrs.shape[0]):
-        r = nbrs[k]
-        s = 0.0
-        for j in range(x.shape[0]):
-            pos[r, j] += lr_r * (x[j] - pos[r, j])
-            s += pos[r, j] * pos[r, j]
-        sqnorm[r] = s
+    status: int  # STEP_DONE or STEP_NEEDS_GENERAL_PATH
+    delta: float  # the TD error δ
+    unit: int  # b' = i', the unit that classifies x'
+    best: int  # l', the best discrete action at i'
+    right: float  # the blend weights of a' (0 in discrete mode)
+    left: float
+    action: float  # a', in the units of the actions
 
 
 class ITPM:
@@ -232,7 +222,7 @@ class ITPM:
         """
         if self._n == 0:
             return -1, float("inf"), -1
-        b1, dist, b2 = _nearest_two_kernel(
+        b1, dist, b2 = nearest_two_kernel(
             self._pos_t, self._n, np.asarray(x, dtype=np.float64), self._scratch
         )
         return b1, dist, (b1 if b2 < 0 else b2)
@@ -303,14 +293,11 @@ class ITPM:
 
     def add_edge(self, i: int, j: int) -> None:
         """Join units i and j (nothing happens for i == j or an existing edge)."""
-        if i != j and not self.has_edge(i, j):
-            deg = self._deg
-            if max(deg[i], deg[j]) >= self._nbr.shape[1]:
-                self._grow_degree()
-            self._nbr[i, deg[i]] = j
-            self._nbr[j, deg[j]] = i
-            deg[i] += 1
-            deg[j] += 1
+        added = add_edge_kernel(self._nbr, self._deg, i, j)
+        if added == EDGE_ROW_FULL:
+            self._grow_degree()
+            added = add_edge_kernel(self._nbr, self._deg, i, j)
+        if added == EDGE_ADDED:
             self._n_edges += 1
 
     def remove_edge(self, i: int, j: int) -> None:
@@ -349,10 +336,123 @@ class ITPM:
             return -1
         r = self._nbr[b1, : self._deg[b1]]  # any order: each unit's move depends on x' and itself only
         # rule 2: Δw_b' = δ (x' − w_b'), Δw_r = δ_r (x' − w_r)
-        _move_kernel(
+        move_kernel(
             self._pos, self._sqnorm, b1, r, np.asarray(x, dtype=np.float64), self.nearest_lr, self.neighbor_lr
         )
         return b1
+
+    # ------------------------------------------------- the learner's compiled step
+    @property
+    def capacity(self) -> int:
+        """Number of units the arrays hold before they grow (the length of a trace array)."""
+        return self._q.shape[0]
+
+    def new_traces(self) -> np.ndarray:
+        """An all-zero trace array of the map's capacity (for ``use_traces``)."""
+        return np.zeros_like(self._q)
+
+    def use_traces(self, traces: np.ndarray) -> np.ndarray:
+        """Make ``traces`` (capacity rows or fewer, M columns) the map's eligibility traces and return the
+        previous ones: several robots sharing one map each keep their own traces. A shorter array (the map
+        grew meanwhile) is padded with zeros."""
+        if traces.shape[0] < self.capacity:
+            grown = self.new_traces()
+            grown[: traces.shape[0]] = traces
+            traces = grown
+        previous, self._e = self._e, traces
+        return previous
+
+    def clear_traces(self, units: np.ndarray) -> None:
+        """Set every trace of the given units to 0."""
+        self._e[units] = 0.0
+
+    def td_update(
+        self,
+        active: np.ndarray,
+        n_decay: int,
+        n_update: int,
+        unit: int,
+        best: int,
+        right: float,
+        left: float,
+        decay: float,
+        alpha: float,
+        target: float,
+    ) -> float:
+        """Step 6 of section 2.3 on the map's Q-values and traces (``sb3_cq.kernels.trace_td_kernel``): δ =
+        target − Q(i, a); the traces of ``active[:n_decay]`` × λγ (``decay``), the pair's replacing traces;
+        ΔQ = α δ e on ``active[:n_update]``. Returns δ."""
+        return trace_td_kernel(
+            self._q, self._e, active, n_decay, n_update, unit, best, right, left, decay, alpha, target
+        )
+
+    def prune_traces(self, active: np.ndarray, n: int, cutoff: float) -> int:
+        """Set to 0 the traces of the units of ``active[:n]`` whose largest trace is at most ``cutoff`` and
+        keep the others, in order, first in ``active``; returns how many are kept."""
+        return prune_kernel(self._e, active, n, cutoff)
+
+    def step_inside(
+        self,
+        x: np.ndarray,
+        active: np.ndarray,
+        n_active: int,
+        unit: int,
+        best: int,
+        right: float,
+        left: float,
+        decay: float,
+        alpha: float,
+        reward: float,
+        gamma: float,
+        rho: float,
+        average: bool,
+        continuous: bool,
+        actions: np.ndarray,
+    ) -> InsideStep:
+        """
+        One whole learning step when x' (float64, shape (D,)) falls inside the nearest unit's receptive
+        field and the next action is greedy, in one compiled call (``sb3_cq.kernels.inside_step_kernel``):
+        b', b'' (steps 3-4), rule 1D, the selection at b' (step 5), the TD update of the pair (i, a) =
+        (``unit``, ``best``, ``right``, ``left``) with target z + γ Q(i', a') or, when ``average``,
+        z − ρ + Q(i', a') (step 6, traces of ``active[:n_active]``) and rule 2's moves.
+
+        :return: an ``InsideStep``; with status STEP_NEEDS_GENERAL_PATH nothing was changed.
+        """
+        while True:
+            status, delta, b1, best1, right1, left1, added, action = inside_step_kernel(
+                self._pos_t,
+                self._scratch,
+                self._sqnorm,
+                self._n,
+                self._nbr,
+                self._deg,
+                self.receptive_field,
+                self.nearest_lr,
+                self.neighbor_lr,
+                self._q,
+                self._e,
+                x,
+                active,
+                n_active,
+                unit,
+                best,
+                right,
+                left,
+                decay,
+                alpha,
+                reward,
+                gamma,
+                rho,
+                average,
+                continuous,
+                actions,
+            )
+            if status != STEP_GROW_DEGREE:
+                break
+            self._grow_degree()  # a unit's adjacency row is full (rare): widen it and redo the step
+        if added:
+            self._n_edges += 1  # rule 1D added the edge b'–b''
+        return InsideStep(status, delta, b1, best1, right1, left1, action)
 
     # -------------------------------------------------------------- state I/O
     def get_state(self) -> dict[str, Any]:

@@ -52,9 +52,8 @@ from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
-from numba import njit
 
-from sb3_cq.itpm import ITPM, MAX_ABS_VALUE, InvalidMapStateError, _move_kernel, _nearest_two_kernel
+from sb3_cq.itpm import ITPM, MAX_ABS_VALUE, STEP_NEEDS_GENERAL_PATH, InvalidMapStateError
 
 __all__ = [
     "STATE_KEYS",
@@ -99,195 +98,13 @@ class NonFiniteObservationError(ValueError):
 ACTION_MODES = ("continuous", "discrete")
 REWARD_MODES = ("discounted", "average")
 _PRUNE_EVERY = 16  # [steps] how often traces under the cutoff are dropped from the active set
-#: The per-robot attributes of a TDLearner (with the traces ``itpm._e``) when several robots share a map.
 MAX_ROBOTS = 1024  # envs that may share one map (a bound on what a model file may ask for)
+#: The per-robot attributes of a TDLearner (with the map's traces, ``ITPM.use_traces``) when several robots
+#: share a map.
 _SLOT_FIELDS = (
     "unit", "action_index", "right", "left", "greedy", "action_value",
     "_active", "_active_set", "_active_buf", "_since_prune",
 )  # fmt: skip
-
-
-@njit(cache=True)
-def _trace_td_kernel(
-    q: np.ndarray,
-    e: np.ndarray,
-    active: np.ndarray,
-    n_decay: int,
-    n_update: int,
-    unit: int,
-    best: int,
-    right: float,
-    left: float,
-    decay: float,
-    alpha: float,
-    target: float,
-) -> float:
-    # δ = target − Q(i, a), target = z + γ Q(i', a') (3.1, 3.2) or z − ρ + Q(i', a') (3.3), with Q(i, a)
-    # the section-3.2 blend for a continuous action (the same operations as blended_q);
-    # 6.1: e × λγ on the units active before this step, then the current pair's replacing trace(s);
-    # 6.2: ΔQ(j, ϱ) = α δ e(j, ϱ) on every active unit. Returns δ.
-    q_sa = q[unit, best]
-    if right != 0.0:
-        q_sa += right * q[unit, best + 1]
-    if left != 0.0:
-        q_sa += left * q[unit, best - 1]
-    norm = 1.0 + right + left
-    q_sa = q_sa / norm
-    delta = target - q_sa
-    for a in range(n_decay):
-        i = active[a]
-        for m in range(e.shape[1]):
-            e[i, m] *= decay
-    if right != 0.0 or left != 0.0:
-        e[unit, best] = 1.0 / norm
-        if right != 0.0:
-            e[unit, best + 1] = right / norm
-        if left != 0.0:
-            e[unit, best - 1] = left / norm
-    else:
-        e[unit, best] = 1.0
-    step = alpha * delta
-    for a in range(n_update):
-        i = active[a]
-        for m in range(q.shape[1]):
-            q[i, m] += step * e[i, m]
-    return delta
-
-
-@njit(cache=True)
-def _add_edge_kernel(nbr: np.ndarray, deg: np.ndarray, i: int, j: int) -> int:
-    # The edge i–j in the adjacency array (ITPM.add_edge): 0 nothing to do (i = j, no self-loops, or
-    # the edge exists), 1 added, 2 a row is full (nothing changed: the caller widens the array)
-    if i == j:
-        return 0
-    for k in range(deg[i]):
-        if nbr[i, k] == j:
-            return 0
-    if deg[i] >= nbr.shape[1] or deg[j] >= nbr.shape[1]:
-        return 2
-    nbr[i, deg[i]] = j
-    nbr[j, deg[j]] = i
-    deg[i] += 1
-    deg[j] += 1
-    return 1
-
-
-@njit(cache=True)
-def _select_kernel(q: np.ndarray, unit: int, continuous: bool) -> tuple[int, float, float, float]:
-    # Step 5 at a unit, with the same operations as continuous_selection/blended_q (or the greedy
-    # discrete action): (l, right, left, Q(i', a'))
-    n_actions = q.shape[1]
-    nb = 0
-    qb = q[unit, 0]
-    for m in range(1, n_actions):
-        if q[unit, m] > qb:  # the first maximum: the lowest index on ties
-            nb = m
-            qb = q[unit, m]
-    nr = 0.0
-    nl = 0.0
-    if continuous:
-        if nb > 0:
-            d = qb - q[unit, nb - 1]
-            nl = 1.0 / (2.0 + d * d)  # left = 1 / (2 + (Q(i,l) − Q(i,l−1))²)
-        if nb < n_actions - 1:
-            d = qb - q[unit, nb + 1]
-            nr = 1.0 / (2.0 + d * d)  # right = 1 / (2 + (Q(i,l) − Q(i,l+1))²)
-    # Q(i', a'): the discrete value, or the section-3.2 blend (Q(i,l) + right Q(i,l+1) + left Q(i,l−1)) /
-    # (1 + right + left)
-    q_next = q[unit, nb]
-    if nr != 0.0 or nl != 0.0:
-        if nr != 0.0:
-            q_next += nr * q[unit, nb + 1]
-        if nl != 0.0:
-            q_next += nl * q[unit, nb - 1]
-        q_next = q_next / (1.0 + nr + nl)
-    return nb, nr, nl, q_next
-
-
-@njit(cache=True)
-def _inside_step_kernel(
-    pos_t: np.ndarray,
-    scratch: np.ndarray,
-    sqnorm: np.ndarray,
-    n_units: int,
-    nbr: np.ndarray,
-    deg: np.ndarray,
-    receptive_field: float,
-    x: np.ndarray,
-    q: np.ndarray,
-    e: np.ndarray,
-    active: np.ndarray,
-    n_active: int,
-    unit: int,
-    best: int,
-    right: float,
-    left: float,
-    decay: float,
-    alpha: float,
-    reward: float,
-    gamma: float,
-    rho: float,
-    average: bool,
-    continuous: bool,
-    lr: float,
-    lr_r: float,
-    actions: np.ndarray,
-) -> tuple[int, float, int, int, float, float, bool, float]:
-    # One step when x' falls inside b1's receptive field (no insertion) and the selection is greedy, in
-    # the general path's order: steps 3-4 (b', ‖x' − w_b'‖ and b'', _nearest_two_kernel), rule 1D (edges
-    # do not touch Q), step 5 (the greedy or continuous selection at b1, with the same operations as
-    # continuous_selection/blended_q), step 6 (_trace_td_kernel) and rule 2's moves (_move_kernel).
-    # Returns (status, δ, b', l', right', left', edge added, a'); status 0: x' is outside every receptive
-    # field or the map is empty (b' = -1: no finite distance), 2: a unit's adjacency row is full (the
-    # caller widens it and calls again); nothing is changed unless status is 1.
-    if n_units == 0:
-        return 0, 0.0, -1, 0, 0.0, 0.0, False, 0.0
-    b1, dist, b2 = _nearest_two_kernel(pos_t, n_units, x, scratch)
-    if b1 < 0 or not dist <= receptive_field:
-        return 0, 0.0, b1, 0, 0.0, 0.0, False, 0.0
-    if b2 < 0:
-        b2 = b1  # a one-unit map: b' = b'' (section 2.2)
-    added = _add_edge_kernel(nbr, deg, b1, b2)  # rule 1D: create the edge b'–b'' if absent
-    if added == 2:
-        return 2, 0.0, b1, 0, 0.0, 0.0, False, 0.0
-    nb, nr, nl, q_next = _select_kernel(q, b1, continuous)
-    # TD target: discounted z + γ Q(i', a') (3.1, 3.2); average reward z − ρ + Q(i', a') (3.3)
-    target = reward - rho + q_next if average else reward + gamma * q_next
-    delta = _trace_td_kernel(q, e, active, n_active, n_active, unit, best, right, left, decay, alpha, target)
-    # rule 2 (section 2.2): Δw_b' = δ (x' − w_b'), Δw_r = δ_r (x' − w_r), the neighbours in any order
-    _move_kernel(pos_t.T, sqnorm, b1, nbr[b1, : deg[b1]], x, lr, lr_r)
-    # step 8's action a' (blended_action): a_l + right (a_{l+1} − a_l) + left (a_{l−1} − a_l)
-    a = actions[nb]
-    if nr != 0.0:
-        a += nr * (actions[nb + 1] - actions[nb])
-    if nl != 0.0:
-        a += nl * (actions[nb - 1] - actions[nb])
-    return 1, delta, b1, nb, nr, nl, added == 1, a
-
-
-@njit(cache=True)
-def _prune_kernel(e: np.ndarray, active: np.ndarray, n: int, cutoff: float) -> int:
-    # Drop the active units whose largest trace is at most the cutoff (their traces set to exactly 0),
-    # keeping the others' order at the front of ``active``; returns how many are kept. A NaN trace keeps
-    # its unit (as numpy's max, which propagates NaN).
-    k = 0
-    for a in range(n):
-        i = active[a]
-        mx = e[i, 0]
-        for m in range(1, e.shape[1]):
-            v = e[i, m]
-            if v != v or mx != mx:
-                mx = np.nan
-                break
-            if v > mx:
-                mx = v
-        if mx <= cutoff:
-            for m in range(e.shape[1]):
-                e[i, m] = 0.0
-        else:
-            active[k] = i
-            k += 1
-    return k
 
 
 _ROBOT_PARTS = ("traces", "active", "pair", "weights")  # the entries of robot k >= 1 in a state
@@ -518,33 +335,23 @@ class TDLearner:
             return
         if not 0 <= k < len(self._slots):
             raise IndexError(f"robot {k} does not exist: the map is shared by {len(self._slots)} robots")
-        self._slots[self._slot] = self._slot_state()
+        self._slots[self._slot] = {name: getattr(self, name) for name in _SLOT_FIELDS}
         saved = self._slots[k]
         if saved is None:  # a robot that has not started yet: no pair, no traces
             saved = self._empty_slot_state()
-        traces = saved["traces"]
-        capacity = self.itpm._q.shape[0]
-        if traces.shape[0] < capacity:  # the map grew while another robot was stepped
-            grown = np.zeros((capacity, self.n_actions))
-            grown[: traces.shape[0]] = traces
-            traces = grown
-        self.itpm._e = traces
+        # the map pads the traces with zeros when it grew while another robot was stepped
+        self._slots[self._slot]["traces"] = self.itpm.use_traces(saved["traces"])
         for name in _SLOT_FIELDS:
             setattr(self, name, saved[name])
         self._slots[k] = None
         self._slot = k
-
-    def _slot_state(self) -> dict[str, Any]:
-        state = {name: getattr(self, name) for name in _SLOT_FIELDS}
-        state["traces"] = self.itpm._e
-        return state
 
     def _empty_slot_state(self) -> dict[str, Any]:
         return {
             "unit": -1, "action_index": 0, "right": 0.0, "left": 0.0, "greedy": True,
             "action_value": self.actions[0], "_active": [], "_active_set": set(),
             "_active_buf": np.zeros(64, dtype=np.int64), "_since_prune": 0,
-            "traces": np.zeros_like(self.itpm._q),
+            "traces": self.itpm.new_traces(),
         }  # fmt: skip
 
     # ------------------------------------------------------------ primitives
@@ -556,7 +363,7 @@ class TDLearner:
 
     def _q_of(self, unit: int, best: int, right: float, left: float) -> float:
         # Q(i, a): the discrete value, or the section-3.2 blend for a continuous action
-        row = self.itpm._q[unit]
+        row = self.itpm.q_values[unit]
         if not right and not left:
             return float(row[best])
         return blended_q(row.tolist(), best, right, left)
@@ -579,7 +386,7 @@ class TDLearner:
 
     def _select(self, unit: int) -> tuple[int, float, float, bool, float]:
         # step 5: the next action from the Q-values of the unit that classifies x', and its Q(i', a')
-        q = self.itpm._q[unit].tolist()
+        q = self.itpm.q_values[unit].tolist()
         if self.continuous:
             best, right, left = continuous_selection(q)
             return best, right, left, True, (blended_q(q, best, right, left) if right or left else q[best])
@@ -647,7 +454,7 @@ class TDLearner:
     def end_episode(self) -> None:
         """Clear every trace (the robot is placed anew, section 4); the next call must be ``start``."""
         if self._active:
-            self.itpm._e[self._active_buf[: len(self._active)]] = 0.0
+            self.itpm.clear_traces(self._active_buf[: len(self._active)])
         self._set_active([])
         self.unit = -1
 
@@ -666,7 +473,7 @@ class TDLearner:
         if self.unit < 0:
             raise RuntimeError("TDLearner.step() called before start(): no current situation")
         itpm = self.itpm
-        b, best, right, left = self.unit, self.action_index, self.right, self.left
+        b, best, right, left, greedy = self.unit, self.action_index, self.right, self.left, self.greedy
         if b not in self._active_set:
             self._activate(b)
         n_decay = len(self._active)  # the units whose traces decay: all but a unit inserted at x'
@@ -675,61 +482,47 @@ class TDLearner:
             # the common case: x' inside b1's field, no failure, greedy selection. The same operations as
             # the general path below (bit-identical results) in one compiled call: the nearest two units,
             # rule 1D, selection at b1, δ, traces, ΔQ, rule 2 (section 2.2) and the action a'
-            while True:
-                status, delta, b1, l1, right1, left1, added, value = _inside_step_kernel(
-                    itpm._pos_t,
-                    itpm._scratch,
-                    itpm._sqnorm,
-                    itpm._n,
-                    itpm._nbr,
-                    itpm._deg,
-                    itpm.receptive_field,
-                    xk,
-                    itpm._q,
-                    itpm._e,
-                    self._active_buf,
-                    n_decay,
-                    b,
-                    best,
-                    right,
-                    left,
-                    self.trace_decay * self.gamma,
-                    self.learning_rate,
-                    reward,
-                    self.gamma,
-                    self.rho,
-                    self.average,
-                    self.continuous,
-                    itpm.nearest_lr,
-                    itpm.neighbor_lr,
-                    self._actions_arr,
-                )
-                if status != 2:
-                    break
-                itpm._grow_degree()  # a unit's adjacency row is full (rare): widen it and redo the step
-            if status:
-                if added:
-                    itpm._n_edges += 1  # rule 1D added the edge b'–b''
-                if self.average and self.greedy:
-                    # 6.3: Δρ = β (z − ρ + Q(i', a') − Q(i, a)) on greedy steps, then β ← β / (1 + β)
-                    self.rho += self.beta * delta
-                    self.beta = self.beta / (1.0 + self.beta)
-                self._since_prune += 1
-                if self._since_prune >= _PRUNE_EVERY:
-                    self._prune()
+            status, delta, b1, l1, right1, left1, value = itpm.step_inside(
+                xk,
+                self._active_buf,
+                n_decay,
+                b,
+                best,
+                right,
+                left,
+                self.trace_decay * self.gamma,
+                self.learning_rate,
+                reward,
+                self.gamma,
+                self.rho,
+                self.average,
+                self.continuous,
+                self._actions_arr,
+            )
+            if status != STEP_NEEDS_GENERAL_PATH:  # an InsideStep, unpacked (its fields in order)
                 # step 8: b ← i', a ← a' (as _commit)
                 self.unit, self.action_index, self.right, self.left, self.greedy = b1, l1, right1, left1, True
                 self.action_value = value if self.continuous else self.actions[l1]
-                return delta
-            if b1 < 0 and itpm.n_units:  # every distance is NaN/inf: so is the observation
+            elif b1 < 0 and itpm.n_units:  # every distance is NaN/inf: so is the observation
                 raise NonFiniteObservationError(f"the observation contains NaN or inf: {x_next!r}")
-        return self._general_step(reward, x_next, failure, terminated, n_decay)
+            else:
+                delta = self._general_step(reward, x_next, failure, terminated, n_decay)
+        else:
+            delta = self._general_step(reward, x_next, failure, terminated, n_decay)
+        if self.average and greedy:
+            # 6.3: Δρ = β (z − ρ + Q(i', a') − Q(i, a)) on greedy steps (a greedy), then β ← β / (1 + β)
+            self.rho += self.beta * delta
+            self.beta = self.beta / (1.0 + self.beta)
+        self._since_prune += 1
+        if self._since_prune >= _PRUNE_EVERY:
+            self._prune()  # traces and the active set only: the order among steps 7-8 does not matter
+        return delta
 
     def _general_step(
         self, reward: float, x_next: np.ndarray, failure: bool, terminated: bool, n_decay: int
     ) -> float:
         # step() when x' is outside every receptive field, a failure or terminal state, or the selection
-        # may explore: steps 3-8 of section 2.3 one by one
+        # may explore: steps 3-8 of section 2.3 one by one (step() then updates ρ and prunes the traces)
         itpm = self.itpm
         b, best, right, left = self.unit, self.action_index, self.right, self.left
         if terminated:
@@ -743,9 +536,7 @@ class TDLearner:
         target = reward - self.rho + q_next if self.average else reward + self.gamma * q_next
         # δ = target − Q(i, a); 6.1 replacing traces (every trace × λγ, then the current pair's set);
         # 6.2 ΔQ = α δ e
-        delta = _trace_td_kernel(
-            itpm._q,
-            itpm._e,
+        delta = itpm.td_update(
             self._active_buf,
             n_decay,
             len(self._active),
@@ -757,13 +548,6 @@ class TDLearner:
             self.learning_rate,
             target,
         )
-        if self.average and self.greedy:
-            # 6.3: Δρ = β (z − ρ + Q(i', a') − Q(i, a)) on greedy steps, then β ← β / (1 + β)
-            self.rho += self.beta * delta
-            self.beta = self.beta / (1.0 + self.beta)
-        self._since_prune += 1
-        if self._since_prune >= _PRUNE_EVERY:
-            self._prune()
         if nxt is not None:
             unit, best, right, left, greedy, b1, b2, new, _ = nxt
             itpm.self_organize(x64, b1, b2, new)  # step 7 (section 2.2)
@@ -775,7 +559,7 @@ class TDLearner:
         n = len(self._active)
         if not n:
             return
-        k = _prune_kernel(self.itpm._e, self._active_buf, n, self.trace_cutoff)
+        k = self.itpm.prune_traces(self._active_buf, n, self.trace_cutoff)
         if k < n:  # the kept units are now the first k of the buffer, in their order
             self._active = self._active_buf[:k].tolist()
             self._active_set = set(self._active)
@@ -797,7 +581,7 @@ class TDLearner:
         values = np.zeros(len(obs))
         best = np.zeros(len(obs), dtype=np.int64)
         for k in np.flatnonzero(inside).tolist():
-            q = self.itpm._q[idx[k]].tolist()
+            q = self.itpm.q_values[idx[k]].tolist()
             if self.continuous:
                 bk, right, left = continuous_selection(q)
                 values[k] = blended_action(self.actions, bk, right, left)
@@ -954,8 +738,7 @@ class TDLearner:
                 raise ValueError(f"robot {k}'s current pair ({unit}, {best}) is outside the map")
             if not (0.0 <= right <= 0.5 and 0.0 <= left <= 0.5):
                 raise ValueError(f"robot {k}'s blend weights must lie in [0, 1/2], got {right}, {left}")
-            capacity = self.itpm._q.shape[0]
-            grown = np.zeros((capacity, m))
+            grown = self.itpm.new_traces()
             grown[:n] = traces
             buf = np.zeros(max(64, 2 * len(active)), dtype=np.int64)
             buf[: len(active)] = active

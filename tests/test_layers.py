@@ -9,6 +9,7 @@ import pytest
 
 CORE_MODULES = [
     "sb3_cq",
+    "sb3_cq.kernels",
     "sb3_cq.itpm",
     "sb3_cq.learners",
     "sb3_cq.validation",
@@ -30,15 +31,16 @@ def test_core_does_not_import_wallfollow(module):
 
 
 @pytest.mark.parametrize(
-    ("path", "allowed"),
+    ("path", "allowed", "own"),
     [
-        ("sb3_cq/itpm.py", {"numpy", "numba"}),
-        ("sb3_cq/learners.py", {"numpy", "numba", "sb3_cq"}),
-        ("sb3_cq/reflexes.py", {"numpy"}),  # never an environment package (gymnasium envs, Box2D)
-        ("sb3_cq/residual.py", {"numpy", "gymnasium"}),  # the reflex is passed in: no wallfollow
+        ("sb3_cq/kernels.py", {"numpy", "numba"}, set()),  # the compiled kernels: arrays in, numbers out
+        ("sb3_cq/itpm.py", {"numpy", "sb3_cq"}, {"sb3_cq.kernels"}),  # the map runs its kernels
+        ("sb3_cq/learners.py", {"numpy", "sb3_cq"}, {"sb3_cq.itpm"}),
+        ("sb3_cq/reflexes.py", {"numpy"}, set()),  # never an environment package (gymnasium envs, Box2D)
+        ("sb3_cq/residual.py", {"numpy", "gymnasium"}, set()),  # the reflex is passed in: no wallfollow
     ],
 )
-def test_map_and_learners_use_only_numpy_and_numba(path, allowed):
+def test_map_and_learners_use_only_numpy_and_numba(path, allowed, own):
     root = pathlib.Path(__file__).resolve().parents[1]
     tree = ast.parse((root / path).read_text())
     imported = set()
@@ -49,9 +51,19 @@ def test_map_and_learners_use_only_numpy_and_numba(path, allowed):
             imported.add(node.module.split(".")[0])
     third_party = imported - set(sys.stdlib_module_names) - {"__future__"}
     assert third_party <= allowed, f"{path} imports {sorted(third_party - allowed)}"
-    if "sb3_cq" in third_party:
-        assert all(
-            node.module == "sb3_cq.itpm"
-            for node in ast.walk(tree)
-            if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("sb3_cq")
-        )
+    ours = {
+        node.module
+        for node in ast.walk(tree)
+        if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("sb3_cq")
+    }
+    assert ours <= own, f"{path} imports {sorted(ours - own)} (only {sorted(own)} lie below it)"
+
+
+def test_only_the_map_touches_its_private_state():
+    # the map owns its arrays: no other module reads or writes ``itpm._<anything>``
+    root = pathlib.Path(__file__).resolve().parents[1]
+    for path in sorted((root / "sb3_cq").rglob("*.py")):
+        if path.name in ("itpm.py", "kernels.py"):
+            continue
+        text = path.read_text()
+        assert "itpm._" not in text, f"{path.relative_to(root)} reaches into the map's private state"
