@@ -93,9 +93,10 @@ class ITPM:
 
     :param obs_dim: Dimension D of the observation space (the paper: 16 sensor values).
     :param n_actions: Number M of discrete actions (the paper: 5).
-    :param receptive_field: Radius k_r of every unit's receptive field (Table 1: 0.2).
-    :param nearest_lr: δ, the rate at which the nearest unit moves toward x' (Table 1: 0.05).
-    :param neighbor_lr: δ_r, the rate at which its neighbours move toward x' (Table 1: 0.005).
+    :param receptive_field: Radius k_r of every unit's receptive field.
+    :param nearest_lr: δ, the rate at which the nearest unit moves toward x'.
+    :param neighbor_lr: δ_r, the rate at which its neighbours move toward x'.
+        (No defaults: the paper's Table 1 is written once, as the defaults of ``sb3_cq.ContinuousActionQ``.)
     :param initial_capacity: Number of units preallocated; the arrays double when full.
     :param max_units: Upper bound on the number of units (None: unbounded). The map itself only
         refuses to grow past it (``is_full``); the learner decides what to do instead.
@@ -105,9 +106,10 @@ class ITPM:
         self,
         obs_dim: int,
         n_actions: int,
-        receptive_field: float = 0.2,
-        nearest_lr: float = 0.05,
-        neighbor_lr: float = 0.005,
+        *,
+        receptive_field: float,
+        nearest_lr: float,
+        neighbor_lr: float,
         initial_capacity: int = 64,
         max_units: int | None = None,
     ) -> None:

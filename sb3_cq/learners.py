@@ -56,6 +56,9 @@ import numpy as np
 from sb3_cq.itpm import ITPM, MAX_ABS_VALUE, STEP_NEEDS_GENERAL_PATH, InvalidMapStateError
 
 __all__ = [
+    "ACTION_MODES",
+    "BIT_GENERATORS",
+    "REWARD_MODES",
     "STATE_KEYS",
     "TRACE_CUTOFF",
     "InvalidMapStateError",
@@ -88,6 +91,9 @@ STATE_KEYS = frozenset(
         "rng_state",
     )
 )
+#: The numpy bit generators a saved learner state may name (its ``rng_state``; model files are checked
+#: against the same list).
+BIT_GENERATORS = frozenset(("PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64"))
 _MAX_RNG_STATE_CHARS = 2**16  # a bit generator's JSON state is under 100 characters (MT19937: ~7 KB)
 
 
@@ -222,14 +228,18 @@ class TDLearner:
     :param actions: The values a_0 < ... < a_{M−1} of the M discrete actions (ordered).
     :param action_mode: "continuous" (section 3.2) or "discrete" (section 3.1).
     :param reward_mode: "discounted" (Sarsa(λ), 3.1-3.2) or "average" (R-learning, 3.3).
-    :param receptive_field: k_r (Table 1: 0.2).
-    :param initial_q: k_q, the Q-value of the reflex action in a new unit (Table 1: 3.0).
-    :param nearest_lr: δ (Table 1: 0.05).
-    :param neighbor_lr: δ_r (Table 1: 0.005).
-    :param exploration_rate: ε of the discrete methods (Table 1: 0.0); unused in continuous mode.
-    :param trace_decay: λ (Table 1: 0.7).
-    :param gamma: γ (Table 1: 0.95); traces decay by λγ in every variant.
-    :param average_reward_lr: β0, the initial R-learning rate (Table 1: 0.1).
+    The hyperparameters have no defaults here: the paper's Table 1 is written once, as the defaults of
+    ``sb3_cq.ContinuousActionQ``.
+
+    :param learning_rate: α, the TD learning rate (the caller may change ``learning_rate`` before each step).
+    :param receptive_field: k_r, the radius of every unit's receptive field.
+    :param initial_q: k_q, the Q-value of the reflex action in a new unit.
+    :param nearest_lr: δ, the rate at which the nearest unit moves toward x'.
+    :param neighbor_lr: δ_r, the rate at which its neighbours move.
+    :param exploration_rate: ε of the discrete methods; unused in continuous mode.
+    :param trace_decay: λ.
+    :param gamma: γ; traces decay by λγ in every variant.
+    :param average_reward_lr: β0, the initial R-learning rate.
     :param reflex_index: Maps an observation (D,) to the index of the reflex's discrete action; None for
         unbiased initialisation (see the module docstring).
     :param max_units: Cap on the number of units (None: unbounded).
@@ -247,14 +257,16 @@ class TDLearner:
         actions: Sequence[float],
         action_mode: str = "continuous",
         reward_mode: str = "discounted",
-        receptive_field: float = 0.2,
-        initial_q: float = 3.0,
-        nearest_lr: float = 0.05,
-        neighbor_lr: float = 0.005,
-        exploration_rate: float = 0.0,
-        trace_decay: float = 0.7,
-        gamma: float = 0.95,
-        average_reward_lr: float = 0.1,
+        *,
+        learning_rate: float,
+        receptive_field: float,
+        initial_q: float,
+        nearest_lr: float,
+        neighbor_lr: float,
+        exploration_rate: float,
+        trace_decay: float,
+        gamma: float,
+        average_reward_lr: float,
         reflex_index: Callable[[np.ndarray], int] | None = None,
         max_units: int | None = None,
         seed: int | None = None,
@@ -291,10 +303,15 @@ class TDLearner:
                 )
             self._inv_scale = 1.0 / scale
         self.itpm = ITPM(
-            obs_dim, self.n_actions, receptive_field, nearest_lr, neighbor_lr, max_units=max_units
+            obs_dim,
+            self.n_actions,
+            receptive_field=receptive_field,
+            nearest_lr=nearest_lr,
+            neighbor_lr=neighbor_lr,
+            max_units=max_units,
         )
         self.rng = np.random.default_rng(seed)
-        self.learning_rate = 0.1  # α, set by the caller before each step (it may follow a schedule)
+        self.learning_rate = float(learning_rate)  # α; the caller may change it before each step (a schedule)
         self.rho = 0.0  # ρ, the average reward estimate (3.3), starts at 0
         self.beta = self.average_reward_lr  # β, starts at β0
         # the current pair (i, a): unit, best discrete action l and the blend weights right/left
@@ -705,7 +722,7 @@ class TDLearner:
                 raise TypeError("not a JSON string of bounded length")
             rng_state = json.loads(raw_rng)
             name = rng_state["bit_generator"]
-            if name not in ("PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64"):
+            if name not in BIT_GENERATORS:
                 raise ValueError(f"unknown bit generator {name!r}")
             rng = np.random.Generator(getattr(np.random, name)())
             rng.bit_generator.state = rng_state

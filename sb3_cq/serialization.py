@@ -64,6 +64,8 @@ import gymnasium as gym
 import numpy as np
 import torch as th
 
+from sb3_cq.learners import BIT_GENERATORS as _ALLOWED_BIT_GENERATORS
+
 __all__ = [
     "FORMAT_ENTRY",
     "FORMAT_NAME",
@@ -126,7 +128,6 @@ SCHEDULE_CLASSES: dict[str, tuple[str, ...]] = {
 _ALLOWED_DTYPES = frozenset(
     ("bool", "int8", "int16", "int32", "int64", "uint8", "uint16", "uint32", "uint64", "float16", "float32")
 ).union(("float64",))
-_ALLOWED_BIT_GENERATORS = frozenset(["PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64"])
 _MODULE_NAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*(\.[A-Za-z_][A-Za-z0-9_]*)*$")
 _QUALNAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 

@@ -16,6 +16,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from sb3_cq.learners import ACTION_MODES, REWARD_MODES
+
 __all__ = [
     "ACTION_MODES",
     "MAX_ACTIONS",
@@ -35,8 +37,6 @@ __all__ = [
     "reflex_to_index",
 ]
 
-ACTION_MODES = ("continuous", "discrete")
-REWARD_MODES = ("discounted", "average")
 NO_REFLEX = "none"  # reflex="none": unbiased initialisation, asked for explicitly
 MAX_ACTIONS = 1024  # n_actions (M): the paper uses 5; every unit holds 2 M floats
 MAX_INITIAL_Q = 1e6  # |k_q|: the blend squares differences of Q-values, which must stay far from overflow

@@ -12,6 +12,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from gymnasium import spaces
+from table1 import learner_kwargs
 
 from sb3_cq import ContinuousActionQ
 from sb3_cq.learners import TDLearner
@@ -22,7 +23,7 @@ STEER = [-30.0, -15.0, 0.0, 15.0, 30.0]
 
 
 def _learner(**kwargs) -> TDLearner:
-    return TDLearner(2, STEER, reflex_index=lambda x: 2, seed=0, **kwargs)
+    return TDLearner(2, STEER, reflex_index=lambda x: 2, seed=0, **learner_kwargs(**kwargs))
 
 
 def test_observation_scale_places_units_at_x_over_s_and_measures_k_r_there():
@@ -41,7 +42,11 @@ def test_observation_scale_places_units_at_x_over_s_and_measures_k_r_there():
 def test_the_reflex_sees_the_raw_observation():
     seen = []
     learner = TDLearner(
-        2, STEER, reflex_index=lambda x: seen.append(np.array(x)) or 2, observation_scale=[4.0, 4.0]
+        2,
+        STEER,
+        reflex_index=lambda x: seen.append(np.array(x)) or 2,
+        observation_scale=[4.0, 4.0],
+        **learner_kwargs(),
     )
     learner.start(np.array([2.0, 1.0]))
     assert seen[0].tolist() == [2.0, 1.0]

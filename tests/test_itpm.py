@@ -2,12 +2,13 @@
 
 import numpy as np
 import pytest
+from table1 import map_kwargs
 
 from sb3_cq.itpm import ITPM
 
 
 def make_map(points, **kwargs):
-    itpm = ITPM(obs_dim=2, n_actions=3, initial_capacity=2, **kwargs)
+    itpm = ITPM(obs_dim=2, n_actions=3, initial_capacity=2, **map_kwargs(**kwargs))
     for p in points:
         itpm.add_unit(np.asarray(p, dtype=float), np.zeros(3), np.zeros(3))
     return itpm
@@ -98,7 +99,7 @@ def test_state_round_trip_is_exact():
     itpm._e[:9] = rng.random((9, 3))
     for i, j in [(0, 1), (1, 2), (3, 8), (4, 8)]:
         itpm.add_edge(i, j)
-    other = ITPM(obs_dim=2, n_actions=3)
+    other = ITPM(obs_dim=2, n_actions=3, **map_kwargs())
     other.set_state(itpm.get_state())
     assert other.edges == itpm.edges
     for name in ("positions", "q_values", "traces"):
@@ -115,19 +116,19 @@ def test_set_state_rejects_bad_edges(edges, match):
     state = itpm.get_state()
     state["edges"] = np.array(edges)
     with pytest.raises(ValueError, match=match):
-        ITPM(2, 3).set_state(state)
+        ITPM(2, 3, **map_kwargs()).set_state(state)
 
 
 def test_set_state_rejects_wrong_dimensions():
     state = make_map([[0.0, 0.0]]).get_state()
     with pytest.raises(ValueError, match="does not fit"):
-        ITPM(3, 3).set_state(state)
+        ITPM(3, 3, **map_kwargs()).set_state(state)
 
 
 def test_restored_adjacency_is_the_one_add_edge_builds():
     """set_state builds the adjacency rows at once, exactly as add_edge() edge after edge would."""
     rng = np.random.default_rng(5)
-    source = ITPM(3, 2)
+    source = ITPM(3, 2, **map_kwargs())
     for _ in range(300):
         source.add_unit(rng.random(3), np.zeros(2), np.zeros(2))
     for _ in range(3000):  # hubs wider than the initial 16 columns, and removals (rows out of order)
@@ -140,9 +141,9 @@ def test_restored_adjacency_is_the_one_add_edge_builds():
         if rng.random() < 0.2:
             source.remove_edge(int(j), int(i))
     state = source.get_state()
-    restored = ITPM(3, 2)
+    restored = ITPM(3, 2, **map_kwargs())
     restored.set_state(state)
-    reference = ITPM(3, 2)
+    reference = ITPM(3, 2, **map_kwargs())
     for _ in range(300):
         reference.add_unit(np.zeros(3), np.zeros(2), np.zeros(2))
     for i, j in state["edges"].tolist():

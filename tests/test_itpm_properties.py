@@ -15,6 +15,7 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
+from table1 import learner_kwargs
 
 from sb3_cq.itpm import ITPM
 from sb3_cq.learners import TDLearner
@@ -119,11 +120,10 @@ def test_map_invariants_hold_after_any_sequence(
         ACTIONS,
         action_mode=action_mode,
         reward_mode=reward_mode,
-        receptive_field=receptive_field,
-        exploration_rate=exploration_rate,
         reflex_index=None if unbiased else reflex_index,
         max_units=max_units,
         seed=seed,
+        **learner_kwargs(receptive_field=receptive_field, exploration_rate=exploration_rate),
     )
     learner.learning_rate = learning_rate
     with warnings.catch_warnings():
@@ -136,7 +136,13 @@ def test_map_invariants_hold_after_any_sequence(
 @given(steps=sequence, seed=st.integers(0, 2**16))
 def test_state_round_trip_continues_identically(action_mode, reward_mode, steps, seed):
     """get_state/set_state mid-sequence, then the same steps: the same map, bit for bit."""
-    kwargs = dict(action_mode=action_mode, reward_mode=reward_mode, reflex_index=reflex_index, seed=seed)
+    kwargs = dict(
+        action_mode=action_mode,
+        reward_mode=reward_mode,
+        reflex_index=reflex_index,
+        seed=seed,
+        **learner_kwargs(),
+    )
     straight = TDLearner(OBS_DIM, ACTIONS, **kwargs)
     half = len(steps) // 2
     run(straight, steps[:half], None)

@@ -4,6 +4,7 @@ import warnings
 
 import numpy as np
 import pytest
+from table1 import learner_kwargs
 
 from sb3_cq.learners import (
     NonFiniteObservationError,
@@ -66,7 +67,13 @@ def reflex(x):
 
 def make(action_mode="discrete", reward_mode="discounted", **kwargs):
     return TDLearner(
-        2, [-1.0, -0.5, 0.0, 0.5, 1.0], action_mode, reward_mode, reflex_index=reflex, seed=0, **kwargs
+        2,
+        [-1.0, -0.5, 0.0, 0.5, 1.0],
+        action_mode,
+        reward_mode,
+        reflex_index=reflex,
+        seed=0,
+        **learner_kwargs(**kwargs),
     )
 
 
@@ -211,7 +218,9 @@ def test_max_units_stops_insertion_and_warns_once():
 
 
 def test_unbiased_initialisation_draws_the_favoured_action():
-    lrn = TDLearner(2, [-1.0, 0.0, 1.0], "discrete", reflex_index=None, seed=0, receptive_field=0.01)
+    lrn = TDLearner(
+        2, [-1.0, 0.0, 1.0], "discrete", reflex_index=None, seed=0, **learner_kwargs(receptive_field=0.01)
+    )
     lrn.start(np.zeros(2))
     for k in range(1, 60):
         lrn.step(0.0, np.array([k, 0.0]))

@@ -10,6 +10,7 @@ import pytest
 import wallfollow  # noqa: F401
 from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import SubprocVecEnv
+from table1 import learner_kwargs
 
 from sb3_cq import ContinuousActionQ
 from sb3_cq.learners import TDLearner
@@ -62,7 +63,7 @@ def test_save_load_resume_exactly_with_four_envs(tmp_path):
 
 
 def test_each_robot_has_its_own_traces_and_pair_on_a_shared_map():
-    learner = TDLearner(2, STEER, receptive_field=0.1, reflex_index=lambda x: 2, seed=0)
+    learner = TDLearner(2, STEER, reflex_index=lambda x: 2, seed=0, **learner_kwargs(receptive_field=0.1))
     learner.set_n_slots(2)
     learner.start(np.array([0.0, 0.0]))  # robot 0: unit 0
     learner.use_slot(1)
@@ -80,14 +81,14 @@ def test_each_robot_has_its_own_traces_and_pair_on_a_shared_map():
 
 
 def test_bad_robot_state_in_a_file_is_refused():
-    learner = TDLearner(2, STEER, reflex_index=lambda x: 2, seed=0)
+    learner = TDLearner(2, STEER, reflex_index=lambda x: 2, seed=0, **learner_kwargs())
     learner.set_n_slots(2)
     learner.start(np.zeros(2))
     state = learner.get_state()
     state["robot1_pair"] = np.array([5, 0, 0, 1])
     with pytest.raises(ValueError, match="robot 1's current pair"):
-        TDLearner(2, STEER, reflex_index=lambda x: 2).set_state(state)
+        TDLearner(2, STEER, reflex_index=lambda x: 2, **learner_kwargs()).set_state(state)
     state = learner.get_state()
     state["n_robots"] = 10**6
     with pytest.raises(ValueError, match="robots"):
-        TDLearner(2, STEER, reflex_index=lambda x: 2).set_state(state)
+        TDLearner(2, STEER, reflex_index=lambda x: 2, **learner_kwargs()).set_state(state)

@@ -245,6 +245,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         learner_kwargs = {
             "action_mode": self.action_mode,
             "reward_mode": self.reward_mode,
+            "learning_rate": check_learning_rate(self.lr_schedule, 1.0),  # α (learn() sets it every step)
             "receptive_field": self.receptive_field,  # k_r
             "initial_q": self.initial_q,  # k_q
             "nearest_lr": self.nearest_lr,  # δ

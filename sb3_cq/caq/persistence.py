@@ -24,7 +24,7 @@ from stable_baselines3.common.type_aliases import GymEnv
 from stable_baselines3.common.utils import get_system_info
 
 from sb3_cq.caq.policies import ITPMPolicy
-from sb3_cq.learners import MAX_ROBOTS
+from sb3_cq.learners import BIT_GENERATORS, MAX_ROBOTS
 from sb3_cq.serialization import (
     CorruptModelFileError,
     ModelFileError,
@@ -389,7 +389,7 @@ class ModelFileMixin:
             bit_generator = json.loads(rng)["bit_generator"] if isinstance(rng, str) else None
         except (ValueError, KeyError, TypeError):
             bit_generator = None
-        if bit_generator not in ("PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64"):
+        if bit_generator not in BIT_GENERATORS:
             raise CorruptModelFileError(
                 f"{label}: policy.pth: _extra_state: entry 'rng_state': expected a numpy bit generator's"
                 f" state (the learner's random state), got {_describe(rng)}"
