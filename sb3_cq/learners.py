@@ -1,63 +1,42 @@
 """Action selection and the four TD rules of Millán, Posenato & Dedieu (2002), section 3, on an ITPM.
 
-numpy and one numba kernel (no SB3, no torch). `TDLearner` runs the paper's general learning algorithm
-(section 2.3) one transition at a time: it classifies each new situation x' with the map (inserting a
-unit from the reflex when x' is outside the nearest receptive field or is a failure state), selects the
-next action a' (discrete ε-greedy, section 3.1, or the continuous blend, section 3.2), applies the TD update
-(discounted Sarsa(λ), sections 3.1-3.2, or R-learning, section 3.3) with replacing eligibility traces,
-and applies the self-organising rules (section 2.2).
+numpy only (no SB3, no torch; the compiled kernels are run by the map). `TDLearner` runs the paper's
+general learning algorithm (section 2.3) one transition at a time: it classifies each new situation x'
+with the map (inserting a unit from the reflex when x' is outside the nearest receptive field or is a
+failure state), selects the next action a' (discrete ε-greedy, section 3.1, or the continuous blend,
+section 3.2), applies the TD update (discounted Sarsa(λ), sections 3.1-3.2, or R-learning, section 3.3)
+with replacing eligibility traces, and applies the self-organising rules (section 2.2).
 
-Readings of passages the paper leaves open (see ``/work/shared/design/algorithm.md``; each is tested in
-``tests/test_learners.py``):
+The readings of the passages the paper leaves open (trace replacement, when ρ is updated, the first
+step of an episode, truncation, ``max_units``, unbiased initialisation, the trace cutoff) are listed in
+docs/algorithm.md, "Readings of the paper's ambiguous passages"; each is tested in ``tests/test_learners.py``.
 
-* Traces (3.1 writes the replacing condition with the next pair (i', a'); 3.2 and 3.3 with the current
-  pair): standard replacing-trace Sarsa(λ). Every trace is first multiplied by λγ, then the trace(s) of
-  the current pair (i, a) are *set* (discrete: e(i, a) = 1; continuous: 1/(1+right+left) on l,
-  right/(1+right+left) on l+1, left/(1+right+left) on l-1), so the TD error of a transition reaches the
-  pair that caused it in full. A unit u inserted at x' gets e(u, a') = 1 (3.1) after the decay, so it
-  shares this step's TD error as the paper's 3.1 rule implies. The decay factor is λγ in all four
-  variants, average reward included, as the paper writes it.
-* Q(i, a) and Q(i', a') are read at update time (after the previous step's update), with the blend
-  weights recorded when a was selected.
-* Continuous selection: l = argmax Q(i, ·) with ties to the lowest index; at the ends of the action range
-  the missing neighbour's weight is 0.
-* R-learning's "if Q(i, a) = max Q(i, ϱ)" (3.3) is read as "the step was greedy": every step in
-  continuous mode (no ε there), and in discrete mode the steps whose action had the maximal Q-value when it
-  was selected. ρ is updated with the same TD error as the Q-values, i.e. with the Q-values and the ρ
-  *before* this step's update: ρ ← ρ + β (z − ρ + Q(i', a') − Q(i, a)); then β ← β / (1 + β) (once per
-  ρ update, so ρ is a running average over greedy steps).
-* The reflex's action is mapped to the nearest of the M discrete actions (by the caller); on a reflex
-  step that discrete action itself is taken (blend weights 0), so Q(u, a') = k_q exactly.
-* The first situation of an episode is classified like any x' (inserting a unit when needed) but no TD
-  update happens for it. A truncation (time limit) bootstraps from the true last observation; a true
-  termination uses the target z (discounted) or z − ρ (average). Traces are cleared when an episode ends.
-* ``max_units``: when the map holds that many units, no unit is inserted any more; the nearest unit b'
-  classifies x' as if it were inside its receptive field (a warning is issued once).
-* Unbiased initialisation (``reflex_index=None``, asked for explicitly by the caller): an inserted unit's
-  favoured action ϱ* is drawn uniformly at random instead of coming from a reflex; Q(u, ϱ*) = k_q and the
-  others are uniform in [0, k_q/2] as usual.
-
-Traces are kept sparse: only units with a trace above ``trace_cutoff`` (default 1e-10; with λγ = 0.665
-a trace falls below it about 56 steps after it was last set) are decayed and updated; smaller traces are
-set to exactly 0. The change this makes to any Q-value is below α·|δ|·1e-10 per step: float noise
-(``tests/test_learners.py`` compares it with ``trace_cutoff=0``, which keeps every trace).
+The compiled kernels live in ``sb3_cq.kernels`` and are run by the map (``ITPM.step_inside`` for the common
+step); selection in ``sb3_cq.selection``; saving and restoring a learner in ``sb3_cq.learner_state``.
 """
 
 from __future__ import annotations
 
-import json
-import math
 import warnings
 from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
 
-from sb3_cq.itpm import ITPM, MAX_ABS_VALUE, STEP_NEEDS_GENERAL_PATH, InvalidMapStateError
+from sb3_cq.itpm import ITPM, STEP_NEEDS_GENERAL_PATH, InvalidMapStateError
+from sb3_cq.learner_state import (
+    BIT_GENERATORS,
+    MAX_ROBOTS,
+    PRUNE_EVERY,
+    STATE_KEYS,
+    LearnerStateMixin,
+)
+from sb3_cq.selection import blended_action, blended_q, continuous_selection, discrete_selection, greedy_index
 
 __all__ = [
     "ACTION_MODES",
     "BIT_GENERATORS",
+    "MAX_ROBOTS",
     "REWARD_MODES",
     "STATE_KEYS",
     "TRACE_CUTOFF",
@@ -71,30 +50,6 @@ __all__ = [
 ]
 
 TRACE_CUTOFF = 1e-10
-# the entries of a learner state (get_state / set_state)
-STATE_KEYS = frozenset(
-    (
-        "positions",
-        "q_values",
-        "traces",
-        "edges",
-        "rho",
-        "beta",
-        "unit",
-        "action_index",
-        "right",
-        "left",
-        "greedy",
-        "max_units_warned",
-        "since_prune",
-        "active",
-        "rng_state",
-    )
-)
-#: The numpy bit generators a saved learner state may name (its ``rng_state``; model files are checked
-#: against the same list).
-BIT_GENERATORS = frozenset(("PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64"))
-_MAX_RNG_STATE_CHARS = 2**16  # a bit generator's JSON state is under 100 characters (MT19937: ~7 KB)
 
 
 class NonFiniteObservationError(ValueError):
@@ -103,8 +58,6 @@ class NonFiniteObservationError(ValueError):
 
 ACTION_MODES = ("continuous", "discrete")
 REWARD_MODES = ("discounted", "average")
-_PRUNE_EVERY = 16  # [steps] how often traces under the cutoff are dropped from the active set
-MAX_ROBOTS = 1024  # envs that may share one map (a bound on what a model file may ask for)
 #: The per-robot attributes of a TDLearner (with the map's traces, ``ITPM.use_traces``) when several robots
 #: share a map.
 _SLOT_FIELDS = (
@@ -113,109 +66,7 @@ _SLOT_FIELDS = (
 )  # fmt: skip
 
 
-_ROBOT_PARTS = ("traces", "active", "pair", "weights")  # the entries of robot k >= 1 in a state
-
-
-def _check_robot(state: dict[str, Any], k: int, n: int, m: int) -> None:
-    # robot k's entries of a state (several robots sharing the map), as strictly as robot 0's
-    def array(part: str, dtype: type, shape: tuple[int, ...] | None, ndim: int) -> np.ndarray:
-        key = f"robot{k}_{part}"
-        value = state[key]
-        if (
-            not isinstance(value, np.ndarray)
-            or value.dtype != dtype
-            or value.ndim != ndim
-            or (shape is not None and value.shape != shape)
-        ):
-            got = (
-                f"{value.dtype} array of shape {value.shape}"
-                if isinstance(value, np.ndarray)
-                else (type(value).__name__)
-            )
-            want = f"shape {shape}" if shape is not None else f"{ndim} dimension"
-            raise InvalidMapStateError(
-                f"entry {key!r}: expected a {np.dtype(dtype)} array of {want}, got {got}"
-            )
-        return value
-
-    traces = array("traces", np.float64, (n, m), 2)
-    if not ((traces >= 0.0) & (traces <= 1.0)).all():  # NaN fails too
-        raise InvalidMapStateError(f"entry 'robot{k}_traces': expected replacing traces in [0, 1]")
-    active = array("active", np.int64, None, 1)
-    if len(active) and (active.min() < 0 or active.max() >= n or len(np.unique(active)) != len(active)):
-        raise InvalidMapStateError(f"entry 'robot{k}_active': expected distinct unit indices in [0, {n})")
-    unit, best, since_prune, greedy = array("pair", np.int64, (4,), 1).tolist()
-    if not (-1 <= unit < n and 0 <= best < m and 0 <= since_prune <= _PRUNE_EVERY and greedy in (0, 1)):
-        raise InvalidMapStateError(
-            f"entry 'robot{k}_pair' (robot {k}'s current pair): expected (unit in [-1, {n}), action in"
-            f" [0, {m}), since_prune in [0, {_PRUNE_EVERY}], greedy 0 or 1),"
-            f" got {(unit, best, since_prune, greedy)}"
-        )
-    right, left = array("weights", np.float64, (2,), 1).tolist()
-    if not (0.0 <= right <= 0.5 and 0.0 <= left <= 0.5) or (right and best >= m - 1) or (left and best < 1):
-        raise InvalidMapStateError(
-            f"entry 'robot{k}_weights': expected blend weights in [0, 1/2], 0 toward a missing neighbour of"
-            f" action {best} (M = {m}), got {(right, left)}"
-        )
-
-
-def continuous_selection(q: Sequence[float]) -> tuple[int, float, float]:
-    """
-    Section 3.2: the best discrete action l and the weights of its two neighbours.
-
-    left = 1 / (2 + (Q(i,l) − Q(i,l−1))²) (0 when l = 0), right = 1 / (2 + (Q(i,l) − Q(i,l+1))²)
-    (0 when l = M−1). Ties in argmax go to the lowest index.
-
-    :param q: Q(i, ·) of the nearest unit, length M.
-    :return: (l, right, left).
-    """
-    m = len(q)
-    best = max(range(m), key=q.__getitem__)  # max() returns the first maximum: lowest index on ties
-    qb = q[best]
-    left = 1.0 / (2.0 + (qb - q[best - 1]) ** 2) if best > 0 else 0.0
-    right = 1.0 / (2.0 + (qb - q[best + 1]) ** 2) if best < m - 1 else 0.0
-    return best, right, left
-
-
-def blended_action(actions: Sequence[float], best: int, right: float, left: float) -> float:
-    """Section 3.2: a = a_l + right (a_{l+1} − a_l) + left (a_{l−1} − a_l)."""
-    a = actions[best]
-    if right:
-        a += right * (actions[best + 1] - actions[best])
-    if left:
-        a += left * (actions[best - 1] - actions[best])
-    return a
-
-
-def blended_q(q: Sequence[float], best: int, right: float, left: float) -> float:
-    """Section 3.2: Q(i, a) = (Q(i,l) + right Q(i,l+1) + left Q(i,l−1)) / (1 + right + left)."""
-    total = q[best]
-    if right:
-        total += right * q[best + 1]
-    if left:
-        total += left * q[best - 1]
-    return total / (1.0 + right + left)
-
-
-def discrete_selection(
-    q: Sequence[float], exploration_rate: float, rng: np.random.Generator
-) -> tuple[int, bool]:
-    """
-    Section 3.1: ε-greedy over Q(i, ·); ties in argmax go to the lowest index.
-
-    The RNG is only drawn from when ε > 0, so ε = 0 is deterministic and uses no randomness.
-
-    :return: (action index, greedy), greedy meaning Q(i, a) = max_ϱ Q(i, ϱ) (used by R-learning, 3.3).
-    """
-    m = len(q)
-    best = max(range(m), key=q.__getitem__)
-    if exploration_rate > 0.0 and rng.random() < exploration_rate:
-        a = int(rng.integers(m))
-        return a, q[a] == q[best]
-    return best, True
-
-
-class TDLearner:
+class TDLearner(LearnerStateMixin):
     """
     The general learning algorithm of section 2.3 with the RL methods of section 3, on an ITPM.
 
@@ -241,7 +92,7 @@ class TDLearner:
     :param gamma: γ; traces decay by λγ in every variant.
     :param average_reward_lr: β0, the initial R-learning rate.
     :param reflex_index: Maps an observation (D,) to the index of the reflex's discrete action; None for
-        unbiased initialisation (see the module docstring).
+        unbiased initialisation (docs/algorithm.md).
     :param max_units: Cap on the number of units (None: unbounded).
     :param seed: Seed of the learner's single RNG (Q initialisation of new units, ε-exploration).
     :param trace_cutoff: Traces below this are set to 0 and no longer updated (0 keeps every trace).
@@ -456,7 +307,7 @@ class TDLearner:
         # step 8: b ← i', a ← a'
         self.unit, self.action_index, self.right, self.left, self.greedy = unit, best, right, left, greedy
         if self.continuous:
-            self.action_value = blended_action(self.actions, best, right, left)
+            self.action_value = blended_action(self._actions_arr, best, right, left)
         else:
             self.action_value = self.actions[best]
 
@@ -531,7 +382,7 @@ class TDLearner:
             self.rho += self.beta * delta
             self.beta = self.beta / (1.0 + self.beta)
         self._since_prune += 1
-        if self._since_prune >= _PRUNE_EVERY:
+        if self._since_prune >= PRUNE_EVERY:
             self._prune()  # traces and the active set only: the order among steps 7-8 does not matter
         return delta
 
@@ -601,189 +452,9 @@ class TDLearner:
             q = self.itpm.q_values[idx[k]].tolist()
             if self.continuous:
                 bk, right, left = continuous_selection(q)
-                values[k] = blended_action(self.actions, bk, right, left)
+                values[k] = blended_action(self._actions_arr, bk, right, left)
             else:
-                bk = max(range(self.n_actions), key=q.__getitem__)
+                bk = greedy_index(q)
                 values[k] = self.actions[bk]
             best[k] = bk
         return values, best, inside
-
-    # ----------------------------------------------------------------- state
-    def get_state(self) -> dict[str, Any]:
-        """All learning state: the map, ρ, β, the current pair, the active traces and the RNG (and, when
-        several robots share the map, each other robot's pair and traces as ``robot<k>_*`` entries)."""
-        self.use_slot(0)
-        state = self.itpm.get_state()
-        state.update(
-            rho=float(self.rho),
-            beta=float(self.beta),
-            unit=int(self.unit),
-            action_index=int(self.action_index),
-            right=float(self.right),
-            left=float(self.left),
-            greedy=bool(self.greedy),
-            max_units_warned=bool(self.max_units_warned),
-            since_prune=int(self._since_prune),
-            active=np.array(self._active, dtype=np.int64),
-            rng_state=json.dumps(self.rng.bit_generator.state),
-        )
-        if self.n_slots > 1:
-            state["n_robots"] = self.n_slots
-            n = self.itpm.n_units
-            for k in range(1, self.n_slots):
-                saved = self._slots[k] or self._empty_slot_state()
-                state[f"robot{k}_traces"] = np.array(saved["traces"][:n], dtype=np.float64)
-                state[f"robot{k}_active"] = np.array(saved["_active"], dtype=np.int64)
-                state[f"robot{k}_pair"] = np.array(
-                    [saved["unit"], saved["action_index"], saved["_since_prune"], int(saved["greedy"])],
-                    dtype=np.int64,
-                )
-                state[f"robot{k}_weights"] = np.array([saved["right"], saved["left"]], dtype=np.float64)
-        return state
-
-    def _check_state(self, state: dict[str, Any]) -> tuple[Any, list[int], dict[str, Any]]:  # noqa: C901
-        # every entry of a state, before anything is changed (see set_state)
-        if not isinstance(state, dict):
-            raise InvalidMapStateError(f"expected a dict of state entries, got {type(state).__name__}")
-        n_robots = state.get("n_robots", 1)
-        if (
-            isinstance(n_robots, bool)
-            or not isinstance(n_robots, (int, np.integer))
-            or not 1 <= n_robots <= MAX_ROBOTS
-        ):
-            raise InvalidMapStateError(
-                f"entry 'n_robots': expected an integer in [1, {MAX_ROBOTS}] (sb3_cq.learners.MAX_ROBOTS),"
-                f" got {n_robots!r:.50}"
-            )
-        robot_keys = {f"robot{k}_{part}" for k in range(1, int(n_robots)) for part in _ROBOT_PARTS}
-        required = STATE_KEYS | robot_keys
-        missing = sorted(required - set(state))
-        unknown = sorted(set(state) - required - {"n_robots"}, key=str)
-        if missing or unknown:
-            raise InvalidMapStateError(
-                f"expected the entries {sorted(STATE_KEYS)}: missing {missing}, unknown {unknown}"
-            )
-        arrays = self.itpm.check_state(state)
-        n, m = len(arrays[0]), self.n_actions
-
-        def integer(key: str, low: int, high: int) -> int:
-            value = state[key]
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not low <= value < high:
-                raise InvalidMapStateError(
-                    f"entry {key!r}: expected an integer in [{low}, {high}), got {value!r}"
-                )
-            return int(value)
-
-        def real(key: str, low: float, high: float) -> float:
-            value = state[key]
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-                raise InvalidMapStateError(f"entry {key!r}: expected a real number, got {value!r}")
-            try:
-                number = float(value)
-            except OverflowError:
-                number = math.inf
-            if not low <= number <= high:  # NaN fails too
-                raise InvalidMapStateError(
-                    f"entry {key!r}: expected a finite number in [{low}, {high}], got {value!r}"
-                )
-            return number
-
-        for key in ("greedy", "max_units_warned"):
-            if not isinstance(state[key], (bool, np.bool_)):
-                raise InvalidMapStateError(f"entry {key!r}: expected a bool, got {state[key]!r}")
-        checked = {
-            "rho": real("rho", -MAX_ABS_VALUE, MAX_ABS_VALUE),
-            "beta": real("beta", np.finfo(float).tiny, 1.0),  # β0 in (0, 1], then β / (1 + β)
-            "unit": integer("unit", -1, n),
-            "action_index": integer("action_index", 0, m),
-            "right": real("right", 0.0, 0.5),  # 1 / (2 + d²)
-            "left": real("left", 0.0, 0.5),
-            "since_prune": integer("since_prune", 0, 2**62),
-        }
-        if (checked["right"] and checked["action_index"] >= m - 1) or (
-            checked["left"] and checked["action_index"] < 1
-        ):
-            raise InvalidMapStateError(
-                f"entries 'right'/'left': a blend weight toward a missing neighbour of action"
-                f" {checked['action_index']} (M = {m}): expected 0 at the ends of the action range"
-            )
-        active = state["active"]
-        if not isinstance(active, np.ndarray) or active.dtype != np.int64 or active.ndim != 1:
-            raise InvalidMapStateError(f"entry 'active': expected a 1-D int64 array, got {active!r:.100}")
-        if len(active) and (active.min() < 0 or active.max() >= n or len(np.unique(active)) != len(active)):
-            raise InvalidMapStateError(
-                f"entry 'active': expected distinct unit indices in [0, {n}) (the number of units)"
-            )
-        for k in range(1, int(n_robots)):
-            _check_robot(state, k, n, m)
-        raw_rng = state["rng_state"]
-        try:
-            if not isinstance(raw_rng, str) or len(raw_rng) > _MAX_RNG_STATE_CHARS:
-                raise TypeError("not a JSON string of bounded length")
-            rng_state = json.loads(raw_rng)
-            name = rng_state["bit_generator"]
-            if name not in BIT_GENERATORS:
-                raise ValueError(f"unknown bit generator {name!r}")
-            rng = np.random.Generator(getattr(np.random, name)())
-            rng.bit_generator.state = rng_state
-        except Exception as error:  # a hostile state can raise anything numpy's setter raises
-            raise InvalidMapStateError(
-                f"entry 'rng_state': expected a numpy bit generator's state ({error!r:.200})"
-            ) from error
-        return rng, active.tolist(), checked
-
-    def _restore_robots(self, state: dict[str, Any]) -> None:
-        # the robots 1..n-1 of get_state (robot 0 is the learner's own attributes)
-        n_robots = int(state.get("n_robots", 1))
-        if not 1 <= n_robots <= MAX_ROBOTS:
-            raise ValueError(f"learner state names {n_robots} robots; expected 1..{MAX_ROBOTS}")
-        self._slot, self._slots = 0, [None] * n_robots
-        n, m = self.itpm.n_units, self.n_actions
-        for k in range(1, n_robots):
-            traces = np.asarray(state[f"robot{k}_traces"], dtype=np.float64)
-            active = np.asarray(state[f"robot{k}_active"], dtype=np.int64).reshape(-1)
-            pair = np.asarray(state[f"robot{k}_pair"]).reshape(4)
-            unit, best, since_prune, greedy = (int(v) for v in pair)
-            weights = np.asarray(state[f"robot{k}_weights"], dtype=np.float64).reshape(2)
-            right, left = (float(v) for v in weights)
-            if traces.shape != (n, m) or not np.all(np.isfinite(traces)):
-                raise ValueError(f"robot {k}'s traces must be finite, of shape ({n}, {m}): {traces.shape}")
-            distinct = len(set(active.tolist())) == len(active)
-            if len(active) and (active.min() < 0 or active.max() >= n or not distinct):
-                raise ValueError(f"robot {k}'s active units must be distinct units of the map (0..{n - 1})")
-            if not (-1 <= unit < n and 0 <= best < m and 0 <= since_prune <= _PRUNE_EVERY):
-                raise ValueError(f"robot {k}'s current pair ({unit}, {best}) is outside the map")
-            if not (0.0 <= right <= 0.5 and 0.0 <= left <= 0.5):
-                raise ValueError(f"robot {k}'s blend weights must lie in [0, 1/2], got {right}, {left}")
-            grown = self.itpm.new_traces()
-            grown[:n] = traces
-            buf = np.zeros(max(64, 2 * len(active)), dtype=np.int64)
-            buf[: len(active)] = active
-            value = blended_action(self.actions, best, right, left) if self.continuous else self.actions[best]
-            self._slots[k] = {
-                "unit": unit, "action_index": best, "right": right, "left": left, "greedy": bool(greedy),
-                "action_value": value, "_active": active.tolist(), "_active_set": set(active.tolist()),
-                "_active_buf": buf, "_since_prune": since_prune, "traces": grown,
-            }  # fmt: skip
-
-    def set_state(self, state: dict[str, Any]) -> None:
-        """Restore a state saved by ``get_state``, after checking every entry (nothing changes on an error).
-
-        :raises InvalidMapStateError: naming the entry and what was expected (types, shapes, finite values,
-            indices in range: the units of ``active``, ``unit``, the edges, ``action_index`` in [0, M))
-        """
-        rng, active, checked = self._check_state(state)
-        self.itpm.set_state(state)
-        self._restore_robots(state)  # the robots' entries were checked with the rest
-        self.rho, self.beta = checked["rho"], checked["beta"]
-        self.max_units_warned = bool(state["max_units_warned"])
-        self._since_prune = checked["since_prune"]
-        self._set_active(active)
-        self.rng = rng
-        unit = checked["unit"]
-        if unit >= 0:
-            self._commit(
-                unit, checked["action_index"], checked["right"], checked["left"], bool(state["greedy"])
-            )
-        else:
-            self.unit = -1

@@ -59,7 +59,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
     takes the reflex's action. Only the nearest unit acts: in continuous mode the action is the blend of
     the best discrete action with its two neighbours (section 3.2); in discrete mode ε-greedy (3.1). The
     Q-values learn by Sarsa(λ) (discounted reward, 3.1-3.2) or R-learning (average reward, 3.3) with
-    replacing traces. The readings of the paper's ambiguous passages are in ``sb3_cq.learners``.
+    replacing traces. The readings of the paper's ambiguous passages are in docs/algorithm.md.
     Defaults are the paper's Table 1.
 
     :param policy: The policy ("ITPMPolicy" or the class).

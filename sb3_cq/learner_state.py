@@ -1,0 +1,286 @@
+"""Saving, checking and restoring a TDLearner's whole state (``get_state`` / ``set_state``).
+
+A state is a dict of numpy arrays and Python scalars: the map's (``sb3_cq.itpm.ITPM.get_state``), ρ, β,
+the current pair, the active traces and the learner's RNG, and, when several robots share the map, each
+other robot's pair and traces (``robot<k>_*``). ``set_state`` checks every entry (types, shapes, finite
+values, indices in range) before anything changes, so a damaged or hostile state (a model file) never
+reaches a compiled kernel.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from sb3_cq.itpm import MAX_ABS_VALUE, InvalidMapStateError
+from sb3_cq.selection import blended_action
+
+if TYPE_CHECKING:
+    from sb3_cq.itpm import ITPM
+
+__all__ = ["BIT_GENERATORS", "MAX_ROBOTS", "PRUNE_EVERY", "STATE_KEYS", "LearnerStateMixin"]
+
+PRUNE_EVERY = 16  # [steps] how often the learner drops traces under the cutoff from the active set
+MAX_ROBOTS = 1024  # envs that may share one map (a bound on what a model file may ask for)
+# the entries of a learner state (get_state / set_state)
+STATE_KEYS = frozenset(
+    (
+        "positions",
+        "q_values",
+        "traces",
+        "edges",
+        "rho",
+        "beta",
+        "unit",
+        "action_index",
+        "right",
+        "left",
+        "greedy",
+        "max_units_warned",
+        "since_prune",
+        "active",
+        "rng_state",
+    )
+)
+#: The numpy bit generators a saved learner state may name (its ``rng_state``; model files are checked
+#: against the same list).
+BIT_GENERATORS = frozenset(("PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64"))
+_MAX_RNG_STATE_CHARS = 2**16  # a bit generator's JSON state is under 100 characters (MT19937: ~7 KB)
+
+
+_ROBOT_PARTS = ("traces", "active", "pair", "weights")  # the entries of robot k >= 1 in a state
+
+
+def _check_robot(state: dict[str, Any], k: int, n: int, m: int) -> None:
+    # robot k's entries of a state (several robots sharing the map), as strictly as robot 0's
+    def array(part: str, dtype: type, shape: tuple[int, ...] | None, ndim: int) -> np.ndarray:
+        key = f"robot{k}_{part}"
+        value = state[key]
+        if (
+            not isinstance(value, np.ndarray)
+            or value.dtype != dtype
+            or value.ndim != ndim
+            or (shape is not None and value.shape != shape)
+        ):
+            got = (
+                f"{value.dtype} array of shape {value.shape}"
+                if isinstance(value, np.ndarray)
+                else (type(value).__name__)
+            )
+            want = f"shape {shape}" if shape is not None else f"{ndim} dimension"
+            raise InvalidMapStateError(
+                f"entry {key!r}: expected a {np.dtype(dtype)} array of {want}, got {got}"
+            )
+        return value
+
+    traces = array("traces", np.float64, (n, m), 2)
+    if not ((traces >= 0.0) & (traces <= 1.0)).all():  # NaN fails too
+        raise InvalidMapStateError(f"entry 'robot{k}_traces': expected replacing traces in [0, 1]")
+    active = array("active", np.int64, None, 1)
+    if len(active) and (active.min() < 0 or active.max() >= n or len(np.unique(active)) != len(active)):
+        raise InvalidMapStateError(f"entry 'robot{k}_active': expected distinct unit indices in [0, {n})")
+    unit, best, since_prune, greedy = array("pair", np.int64, (4,), 1).tolist()
+    if not (-1 <= unit < n and 0 <= best < m and 0 <= since_prune <= PRUNE_EVERY and greedy in (0, 1)):
+        raise InvalidMapStateError(
+            f"entry 'robot{k}_pair' (robot {k}'s current pair): expected (unit in [-1, {n}), action in"
+            f" [0, {m}), since_prune in [0, {PRUNE_EVERY}], greedy 0 or 1),"
+            f" got {(unit, best, since_prune, greedy)}"
+        )
+    right, left = array("weights", np.float64, (2,), 1).tolist()
+    if not (0.0 <= right <= 0.5 and 0.0 <= left <= 0.5) or (right and best >= m - 1) or (left and best < 1):
+        raise InvalidMapStateError(
+            f"entry 'robot{k}_weights': expected blend weights in [0, 1/2], 0 toward a missing neighbour of"
+            f" action {best} (M = {m}), got {(right, left)}"
+        )
+
+
+class LearnerStateMixin:
+    """``get_state`` / ``set_state`` of ``sb3_cq.learners.TDLearner``."""
+
+    itpm: ITPM
+
+    def get_state(self) -> dict[str, Any]:
+        """All learning state: the map, ρ, β, the current pair, the active traces and the RNG (and, when
+        several robots share the map, each other robot's pair and traces as ``robot<k>_*`` entries)."""
+        self.use_slot(0)
+        state = self.itpm.get_state()
+        state.update(
+            rho=float(self.rho),
+            beta=float(self.beta),
+            unit=int(self.unit),
+            action_index=int(self.action_index),
+            right=float(self.right),
+            left=float(self.left),
+            greedy=bool(self.greedy),
+            max_units_warned=bool(self.max_units_warned),
+            since_prune=int(self._since_prune),
+            active=np.array(self._active, dtype=np.int64),
+            rng_state=json.dumps(self.rng.bit_generator.state),
+        )
+        if self.n_slots > 1:
+            state["n_robots"] = self.n_slots
+            n = self.itpm.n_units
+            for k in range(1, self.n_slots):
+                saved = self._slots[k] or self._empty_slot_state()
+                state[f"robot{k}_traces"] = np.array(saved["traces"][:n], dtype=np.float64)
+                state[f"robot{k}_active"] = np.array(saved["_active"], dtype=np.int64)
+                state[f"robot{k}_pair"] = np.array(
+                    [saved["unit"], saved["action_index"], saved["_since_prune"], int(saved["greedy"])],
+                    dtype=np.int64,
+                )
+                state[f"robot{k}_weights"] = np.array([saved["right"], saved["left"]], dtype=np.float64)
+        return state
+
+    def _check_state(self, state: dict[str, Any]) -> tuple[Any, list[int], dict[str, Any]]:  # noqa: C901
+        # every entry of a state, before anything is changed (see set_state)
+        if not isinstance(state, dict):
+            raise InvalidMapStateError(f"expected a dict of state entries, got {type(state).__name__}")
+        n_robots = state.get("n_robots", 1)
+        if (
+            isinstance(n_robots, bool)
+            or not isinstance(n_robots, (int, np.integer))
+            or not 1 <= n_robots <= MAX_ROBOTS
+        ):
+            raise InvalidMapStateError(
+                f"entry 'n_robots': expected an integer in [1, {MAX_ROBOTS}] (sb3_cq.learners.MAX_ROBOTS),"
+                f" got {n_robots!r:.50}"
+            )
+        robot_keys = {f"robot{k}_{part}" for k in range(1, int(n_robots)) for part in _ROBOT_PARTS}
+        required = STATE_KEYS | robot_keys
+        missing = sorted(required - set(state))
+        unknown = sorted(set(state) - required - {"n_robots"}, key=str)
+        if missing or unknown:
+            raise InvalidMapStateError(
+                f"expected the entries {sorted(STATE_KEYS)}: missing {missing}, unknown {unknown}"
+            )
+        arrays = self.itpm.check_state(state)
+        n, m = len(arrays[0]), self.n_actions
+
+        def integer(key: str, low: int, high: int) -> int:
+            value = state[key]
+            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not low <= value < high:
+                raise InvalidMapStateError(
+                    f"entry {key!r}: expected an integer in [{low}, {high}), got {value!r}"
+                )
+            return int(value)
+
+        def real(key: str, low: float, high: float) -> float:
+            value = state[key]
+            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
+                raise InvalidMapStateError(f"entry {key!r}: expected a real number, got {value!r}")
+            try:
+                number = float(value)
+            except OverflowError:
+                number = math.inf
+            if not low <= number <= high:  # NaN fails too
+                raise InvalidMapStateError(
+                    f"entry {key!r}: expected a finite number in [{low}, {high}], got {value!r}"
+                )
+            return number
+
+        for key in ("greedy", "max_units_warned"):
+            if not isinstance(state[key], (bool, np.bool_)):
+                raise InvalidMapStateError(f"entry {key!r}: expected a bool, got {state[key]!r}")
+        checked = {
+            "rho": real("rho", -MAX_ABS_VALUE, MAX_ABS_VALUE),
+            "beta": real("beta", np.finfo(float).tiny, 1.0),  # β0 in (0, 1], then β / (1 + β)
+            "unit": integer("unit", -1, n),
+            "action_index": integer("action_index", 0, m),
+            "right": real("right", 0.0, 0.5),  # 1 / (2 + d²)
+            "left": real("left", 0.0, 0.5),
+            "since_prune": integer("since_prune", 0, 2**62),
+        }
+        if (checked["right"] and checked["action_index"] >= m - 1) or (
+            checked["left"] and checked["action_index"] < 1
+        ):
+            raise InvalidMapStateError(
+                f"entries 'right'/'left': a blend weight toward a missing neighbour of action"
+                f" {checked['action_index']} (M = {m}): expected 0 at the ends of the action range"
+            )
+        active = state["active"]
+        if not isinstance(active, np.ndarray) or active.dtype != np.int64 or active.ndim != 1:
+            raise InvalidMapStateError(f"entry 'active': expected a 1-D int64 array, got {active!r:.100}")
+        if len(active) and (active.min() < 0 or active.max() >= n or len(np.unique(active)) != len(active)):
+            raise InvalidMapStateError(
+                f"entry 'active': expected distinct unit indices in [0, {n}) (the number of units)"
+            )
+        for k in range(1, int(n_robots)):
+            _check_robot(state, k, n, m)
+        raw_rng = state["rng_state"]
+        try:
+            if not isinstance(raw_rng, str) or len(raw_rng) > _MAX_RNG_STATE_CHARS:
+                raise TypeError("not a JSON string of bounded length")
+            rng_state = json.loads(raw_rng)
+            name = rng_state["bit_generator"]
+            if name not in BIT_GENERATORS:
+                raise ValueError(f"unknown bit generator {name!r}")
+            rng = np.random.Generator(getattr(np.random, name)())
+            rng.bit_generator.state = rng_state
+        except Exception as error:  # a hostile state can raise anything numpy's setter raises
+            raise InvalidMapStateError(
+                f"entry 'rng_state': expected a numpy bit generator's state ({error!r:.200})"
+            ) from error
+        return rng, active.tolist(), checked
+
+    def _restore_robots(self, state: dict[str, Any]) -> None:
+        # the robots 1..n-1 of get_state (robot 0 is the learner's own attributes)
+        n_robots = int(state.get("n_robots", 1))
+        if not 1 <= n_robots <= MAX_ROBOTS:
+            raise ValueError(f"learner state names {n_robots} robots; expected 1..{MAX_ROBOTS}")
+        self._slot, self._slots = 0, [None] * n_robots
+        n, m = self.itpm.n_units, self.n_actions
+        for k in range(1, n_robots):
+            traces = np.asarray(state[f"robot{k}_traces"], dtype=np.float64)
+            active = np.asarray(state[f"robot{k}_active"], dtype=np.int64).reshape(-1)
+            pair = np.asarray(state[f"robot{k}_pair"]).reshape(4)
+            unit, best, since_prune, greedy = (int(v) for v in pair)
+            weights = np.asarray(state[f"robot{k}_weights"], dtype=np.float64).reshape(2)
+            right, left = (float(v) for v in weights)
+            if traces.shape != (n, m) or not np.all(np.isfinite(traces)):
+                raise ValueError(f"robot {k}'s traces must be finite, of shape ({n}, {m}): {traces.shape}")
+            distinct = len(set(active.tolist())) == len(active)
+            if len(active) and (active.min() < 0 or active.max() >= n or not distinct):
+                raise ValueError(f"robot {k}'s active units must be distinct units of the map (0..{n - 1})")
+            if not (-1 <= unit < n and 0 <= best < m and 0 <= since_prune <= PRUNE_EVERY):
+                raise ValueError(f"robot {k}'s current pair ({unit}, {best}) is outside the map")
+            if not (0.0 <= right <= 0.5 and 0.0 <= left <= 0.5):
+                raise ValueError(f"robot {k}'s blend weights must lie in [0, 1/2], got {right}, {left}")
+            grown = self.itpm.new_traces()
+            grown[:n] = traces
+            buf = np.zeros(max(64, 2 * len(active)), dtype=np.int64)
+            buf[: len(active)] = active
+            value = (
+                blended_action(self._actions_arr, best, right, left)
+                if self.continuous
+                else self.actions[best]
+            )
+            self._slots[k] = {
+                "unit": unit, "action_index": best, "right": right, "left": left, "greedy": bool(greedy),
+                "action_value": value, "_active": active.tolist(), "_active_set": set(active.tolist()),
+                "_active_buf": buf, "_since_prune": since_prune, "traces": grown,
+            }  # fmt: skip
+
+    def set_state(self, state: dict[str, Any]) -> None:
+        """Restore a state saved by ``get_state``, after checking every entry (nothing changes on an error).
+
+        :raises InvalidMapStateError: naming the entry and what was expected (types, shapes, finite values,
+            indices in range: the units of ``active``, ``unit``, the edges, ``action_index`` in [0, M))
+        """
+        rng, active, checked = self._check_state(state)
+        self.itpm.set_state(state)
+        self._restore_robots(state)  # the robots' entries were checked with the rest
+        self.rho, self.beta = checked["rho"], checked["beta"]
+        self.max_units_warned = bool(state["max_units_warned"])
+        self._since_prune = checked["since_prune"]
+        self._set_active(active)
+        self.rng = rng
+        unit = checked["unit"]
+        if unit >= 0:
+            self._commit(
+                unit, checked["action_index"], checked["right"], checked["left"], bool(state["greedy"])
+            )
+        else:
+            self.unit = -1

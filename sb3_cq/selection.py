@@ -1,0 +1,68 @@
+"""Action selection of Millán, Posenato & Dedieu (2002): ε-greedy (section 3.1), the continuous blend (3.2).
+
+Thin Python entry points to the compiled formulas of ``sb3_cq.kernels`` (``select_kernel``,
+``blend_q_kernel``, ``blend_action_kernel``), so that each formula is written once and the learner's Python
+path computes exactly what its compiled step computes. They accept any sequence of floats (a list, a numpy
+row) and return Python numbers.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from sb3_cq.kernels import blend_action_kernel, blend_q_kernel, select_kernel
+
+__all__ = ["blended_action", "blended_q", "continuous_selection", "discrete_selection", "greedy_index"]
+
+
+def _row(q: Sequence[float]) -> np.ndarray:
+    # Q(i, ·) as the (1, M) float64 array the kernels read (no copy for a float64 row)
+    return np.asarray(q, dtype=np.float64).reshape(1, -1)
+
+
+def greedy_index(q: Sequence[float]) -> int:
+    """argmax_ϱ Q(i, ϱ), ties to the lowest index (the greedy discrete action)."""
+    return select_kernel(_row(q), 0, False)[0]
+
+
+def continuous_selection(q: Sequence[float]) -> tuple[int, float, float]:
+    """
+    Section 3.2: the best discrete action l and the weights of its two neighbours.
+
+    left = 1 / (2 + (Q(i,l) − Q(i,l−1))²) (0 when l = 0), right = 1 / (2 + (Q(i,l) − Q(i,l+1))²)
+    (0 when l = M−1). Ties in argmax go to the lowest index.
+
+    :param q: Q(i, ·) of the nearest unit, length M.
+    :return: (l, right, left).
+    """
+    best, right, left, _ = select_kernel(_row(q), 0, True)
+    return best, right, left
+
+
+def blended_action(actions: Sequence[float], best: int, right: float, left: float) -> float:
+    """Section 3.2: a = a_l + right (a_{l+1} − a_l) + left (a_{l−1} − a_l)."""
+    return blend_action_kernel(np.asarray(actions, dtype=np.float64), best, right, left)
+
+
+def blended_q(q: Sequence[float], best: int, right: float, left: float) -> float:
+    """Section 3.2: Q(i, a) = (Q(i,l) + right Q(i,l+1) + left Q(i,l−1)) / (1 + right + left)."""
+    return blend_q_kernel(_row(q), 0, best, right, left)
+
+
+def discrete_selection(
+    q: Sequence[float], exploration_rate: float, rng: np.random.Generator
+) -> tuple[int, bool]:
+    """
+    Section 3.1: ε-greedy over Q(i, ·); ties in argmax go to the lowest index.
+
+    The RNG is only drawn from when ε > 0, so ε = 0 is deterministic and uses no randomness.
+
+    :return: (action index, greedy), greedy meaning Q(i, a) = max_ϱ Q(i, ϱ) (used by R-learning, 3.3).
+    """
+    best = greedy_index(q)
+    if exploration_rate > 0.0 and rng.random() < exploration_rate:
+        a = int(rng.integers(len(q)))
+        return a, q[a] == q[best]
+    return best, True
