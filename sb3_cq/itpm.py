@@ -7,10 +7,10 @@ and what their Q-values are is decided by the learner (`sb3_cq.learners`), which
 
 Units are never removed (section 2.2). Arrays grow by doubling, so inserting is amortised O(1). The edges
 are held as a padded adjacency array (row i: the neighbours of unit i, in no particular order, then
-padding; ``_deg[i]`` of them), whose width doubles when a unit's degree reaches it, so that the learner's
-compiled step can read and extend them. The per-step loops (the nearest-unit search and rule 2's moves)
-are small numba kernels (``cache=True``): exact Euclidean distances, no allocation; everything else is
-numpy and Python.
+padding; ``_deg[i]`` of them), whose width doubles when a unit's degree reaches it. The map owns its arrays:
+it runs the compiled kernels of ``sb3_cq.kernels`` on them (the nearest-unit search, rule 2's moves, and
+for the learner the TD update, the trace pruning and ``step_inside``, one whole common learning step in
+one compiled call), and no other module touches them. Everything else is numpy and Python.
 """
 
 from __future__ import annotations
