@@ -118,12 +118,12 @@ class TDLearner(LearnerStateMixin):
         trace_decay: float,
         gamma: float,
         average_reward_lr: float,
+        other_q_fraction: float,
         reflex_index: Callable[[np.ndarray], int] | None = None,
         max_units: int | None = None,
         seed: int | None = None,
         trace_cutoff: float = TRACE_CUTOFF,
         observation_scale: Sequence[float] | None = None,
-        other_q_fraction: float = 0.5,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")

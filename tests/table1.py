@@ -1,4 +1,4 @@
-"""The paper's Table 1, read from ContinuousActionQ's signature: the one place its values are written.
+"""The paper's Table 1 and section 2.1's f = 1/2, read from ContinuousActionQ's signature: written once there.
 
 ``TDLearner`` and ``ITPM`` take the hyperparameters as required keyword arguments; the tests build them with
 ``learner_kwargs(...)`` / ``map_kwargs(...)`` (Table 1, with the given overrides).
@@ -26,6 +26,7 @@ LEARNER_NAMES = (
     "trace_decay",  # λ
     "gamma",  # γ
     "average_reward_lr",  # β0
+    "other_q_fraction",  # f (section 2.1: 1/2)
 )
 MAP_NAMES = ("receptive_field", "nearest_lr", "neighbor_lr")
 
