@@ -1,62 +1,43 @@
 """Action selection and the four TD rules of Millán, Posenato & Dedieu (2002), section 3, on an ITPM.
 
-numpy and one numba kernel (no SB3, no torch). `TDLearner` runs the paper's general learning algorithm
-(section 2.3) one transition at a time: it classifies each new situation x' with the map (inserting a
-unit from the reflex when x' is outside the nearest receptive field or is a failure state), selects the
-next action a' (discrete ε-greedy, section 3.1, or the continuous blend, section 3.2), applies the TD update
-(discounted Sarsa(λ), sections 3.1-3.2, or R-learning, section 3.3) with replacing eligibility traces,
-and applies the self-organising rules (section 2.2).
+numpy only (no SB3, no torch; the compiled kernels are run by the map). `TDLearner` runs the paper's
+general learning algorithm (section 2.3) one transition at a time: it classifies each new situation x'
+with the map (inserting a unit from the reflex when x' is outside the nearest receptive field or is a
+failure state), selects the next action a' (discrete ε-greedy, section 3.1, or the continuous blend,
+section 3.2), applies the TD update (discounted Sarsa(λ), sections 3.1-3.2, or R-learning, section 3.3)
+with replacing eligibility traces, and applies the self-organising rules (section 2.2).
 
-Readings of passages the paper leaves open (see ``/work/shared/design/algorithm.md``; each is tested in
-``tests/test_learners.py``):
+The readings of the passages the paper leaves open (trace replacement, when ρ is updated, the first
+step of an episode, truncation, ``max_units``, unbiased initialisation, the trace cutoff) are listed in
+docs/algorithm.md, "Readings of the paper's ambiguous passages"; each is tested in ``tests/test_learners.py``.
 
-* Traces (3.1 writes the replacing condition with the next pair (i', a'); 3.2 and 3.3 with the current
-  pair): standard replacing-trace Sarsa(λ). Every trace is first multiplied by λγ, then the trace(s) of
-  the current pair (i, a) are *set* (discrete: e(i, a) = 1; continuous: 1/(1+right+left) on l,
-  right/(1+right+left) on l+1, left/(1+right+left) on l-1), so the TD error of a transition reaches the
-  pair that caused it in full. A unit u inserted at x' gets e(u, a') = 1 (3.1) after the decay, so it
-  shares this step's TD error as the paper's 3.1 rule implies. The decay factor is λγ in all four
-  variants, average reward included, as the paper writes it.
-* Q(i, a) and Q(i', a') are read at update time (after the previous step's update), with the blend
-  weights recorded when a was selected.
-* Continuous selection: l = argmax Q(i, ·) with ties to the lowest index; at the ends of the action range
-  the missing neighbour's weight is 0.
-* R-learning's "if Q(i, a) = max Q(i, ϱ)" (3.3) is read as "the step was greedy": every step in
-  continuous mode (no ε there), and in discrete mode the steps whose action had the maximal Q-value when it
-  was selected. ρ is updated with the same TD error as the Q-values, i.e. with the Q-values and the ρ
-  *before* this step's update: ρ ← ρ + β (z − ρ + Q(i', a') − Q(i, a)); then β ← β / (1 + β) (once per
-  ρ update, so ρ is a running average over greedy steps).
-* The reflex's action is mapped to the nearest of the M discrete actions (by the caller); on a reflex
-  step that discrete action itself is taken (blend weights 0), so Q(u, a') = k_q exactly.
-* The first situation of an episode is classified like any x' (inserting a unit when needed) but no TD
-  update happens for it. A truncation (time limit) bootstraps from the true last observation; a true
-  termination uses the target z (discounted) or z − ρ (average). Traces are cleared when an episode ends.
-* ``max_units``: when the map holds that many units, no unit is inserted any more; the nearest unit b'
-  classifies x' as if it were inside its receptive field (a warning is issued once).
-* Unbiased initialisation (``reflex_index=None``, asked for explicitly by the caller): an inserted unit's
-  favoured action ϱ* is drawn uniformly at random instead of coming from a reflex; Q(u, ϱ*) = k_q and the
-  others are uniform in [0, k_q/2] as usual.
-
-Traces are kept sparse: only units with a trace above ``trace_cutoff`` (default 1e-10; with λγ = 0.665
-a trace falls below it about 56 steps after it was last set) are decayed and updated; smaller traces are
-set to exactly 0. The change this makes to any Q-value is below α·|δ|·1e-10 per step: float noise
-(``tests/test_learners.py`` compares it with ``trace_cutoff=0``, which keeps every trace).
+The compiled kernels live in ``sb3_cq.kernels`` and are run by the map (``ITPM.step_inside`` for the common
+step); selection in ``sb3_cq.selection``; saving and restoring a learner in ``sb3_cq.learner_state``.
 """
 
 from __future__ import annotations
 
-import json
-import math
 import warnings
 from collections.abc import Callable, Sequence
 from typing import Any
 
 import numpy as np
-from numba import njit
 
-from sb3_cq.itpm import ITPM, MAX_ABS_VALUE, InvalidMapStateError, _move_kernel, _nearest_two_kernel
+from sb3_cq.itpm import ITPM, STEP_NEEDS_GENERAL_PATH, InvalidMapStateError
+from sb3_cq.learner_state import (
+    BIT_GENERATORS,
+    MAX_ROBOTS,
+    PRUNE_EVERY,
+    STATE_KEYS,
+    LearnerStateMixin,
+)
+from sb3_cq.selection import blended_action, blended_q, continuous_selection, discrete_selection, greedy_index
 
 __all__ = [
+    "ACTION_MODES",
+    "BIT_GENERATORS",
+    "MAX_ROBOTS",
+    "REWARD_MODES",
     "STATE_KEYS",
     "TRACE_CUTOFF",
     "InvalidMapStateError",
@@ -69,27 +50,6 @@ __all__ = [
 ]
 
 TRACE_CUTOFF = 1e-10
-# the entries of a learner state (get_state / set_state)
-STATE_KEYS = frozenset(
-    (
-        "positions",
-        "q_values",
-        "traces",
-        "edges",
-        "rho",
-        "beta",
-        "unit",
-        "action_index",
-        "right",
-        "left",
-        "greedy",
-        "max_units_warned",
-        "since_prune",
-        "active",
-        "rng_state",
-    )
-)
-_MAX_RNG_STATE_CHARS = 2**16  # a bit generator's JSON state is under 100 characters (MT19937: ~7 KB)
 
 
 class NonFiniteObservationError(ValueError):
@@ -98,301 +58,15 @@ class NonFiniteObservationError(ValueError):
 
 ACTION_MODES = ("continuous", "discrete")
 REWARD_MODES = ("discounted", "average")
-_PRUNE_EVERY = 16  # [steps] how often traces under the cutoff are dropped from the active set
-#: The per-robot attributes of a TDLearner (with the traces ``itpm._e``) when several robots share a map.
-MAX_ROBOTS = 1024  # envs that may share one map (a bound on what a model file may ask for)
+#: The per-robot attributes of a TDLearner (with the map's traces, ``ITPM.use_traces``) when several robots
+#: share a map.
 _SLOT_FIELDS = (
     "unit", "action_index", "right", "left", "greedy", "action_value",
     "_active", "_active_set", "_active_buf", "_since_prune",
 )  # fmt: skip
 
 
-@njit(cache=True)
-def _trace_td_kernel(
-    q: np.ndarray,
-    e: np.ndarray,
-    active: np.ndarray,
-    n_decay: int,
-    n_update: int,
-    unit: int,
-    best: int,
-    right: float,
-    left: float,
-    decay: float,
-    alpha: float,
-    target: float,
-) -> float:
-    # δ = target − Q(i, a), target = z + γ Q(i', a') (3.1, 3.2) or z − ρ + Q(i', a') (3.3), with Q(i, a)
-    # the section-3.2 blend for a continuous action (the same operations as blended_q);
-    # 6.1: e × λγ on the units active before this step, then the current pair's replacing trace(s);
-    # 6.2: ΔQ(j, ϱ) = α δ e(j, ϱ) on every active unit. Returns δ.
-    q_sa = q[unit, best]
-    if right != 0.0:
-        q_sa += right * q[unit, best + 1]
-    if left != 0.0:
-        q_sa += left * q[unit, best - 1]
-    norm = 1.0 + right + left
-    q_sa = q_sa / norm
-    delta = target - q_sa
-    for a in range(n_decay):
-        i = active[a]
-        for m in range(e.shape[1]):
-            e[i, m] *= decay
-    if right != 0.0 or left != 0.0:
-        e[unit, best] = 1.0 / norm
-        if right != 0.0:
-            e[unit, best + 1] = right / norm
-        if left != 0.0:
-            e[unit, best - 1] = left / norm
-    else:
-        e[unit, best] = 1.0
-    step = alpha * delta
-    for a in range(n_update):
-        i = active[a]
-        for m in range(q.shape[1]):
-            q[i, m] += step * e[i, m]
-    return delta
-
-
-@njit(cache=True)
-def _add_edge_kernel(nbr: np.ndarray, deg: np.ndarray, i: int, j: int) -> int:
-    # The edge i–j in the adjacency array (ITPM.add_edge): 0 nothing to do (i = j, no self-loops, or
-    # the edge exists), 1 added, 2 a row is full (nothing changed: the caller widens the array)
-    if i == j:
-        return 0
-    for k in range(deg[i]):
-        if nbr[i, k] == j:
-            return 0
-    if deg[i] >= nbr.shape[1] or deg[j] >= nbr.shape[1]:
-        return 2
-    nbr[i, deg[i]] = j
-    nbr[j, deg[j]] = i
-    deg[i] += 1
-    deg[j] += 1
-    return 1
-
-
-@njit(cache=True)
-def _select_kernel(q: np.ndarray, unit: int, continuous: bool) -> tuple[int, float, float, float]:
-    # Step 5 at a unit, with the same operations as continuous_selection/blended_q (or the greedy
-    # discrete action): (l, right, left, Q(i', a'))
-    n_actions = q.shape[1]
-    nb = 0
-    qb = q[unit, 0]
-    for m in range(1, n_actions):
-        if q[unit, m] > qb:  # the first maximum: the lowest index on ties
-            nb = m
-            qb = q[unit, m]
-    nr = 0.0
-    nl = 0.0
-    if continuous:
-        if nb > 0:
-            d = qb - q[unit, nb - 1]
-            nl = 1.0 / (2.0 + d * d)  # left = 1 / (2 + (Q(i,l) − Q(i,l−1))²)
-        if nb < n_actions - 1:
-            d = qb - q[unit, nb + 1]
-            nr = 1.0 / (2.0 + d * d)  # right = 1 / (2 + (Q(i,l) − Q(i,l+1))²)
-    # Q(i', a'): the discrete value, or the section-3.2 blend (Q(i,l) + right Q(i,l+1) + left Q(i,l−1)) /
-    # (1 + right + left)
-    q_next = q[unit, nb]
-    if nr != 0.0 or nl != 0.0:
-        if nr != 0.0:
-            q_next += nr * q[unit, nb + 1]
-        if nl != 0.0:
-            q_next += nl * q[unit, nb - 1]
-        q_next = q_next / (1.0 + nr + nl)
-    return nb, nr, nl, q_next
-
-
-@njit(cache=True)
-def _inside_step_kernel(
-    pos_t: np.ndarray,
-    scratch: np.ndarray,
-    sqnorm: np.ndarray,
-    n_units: int,
-    nbr: np.ndarray,
-    deg: np.ndarray,
-    receptive_field: float,
-    x: np.ndarray,
-    q: np.ndarray,
-    e: np.ndarray,
-    active: np.ndarray,
-    n_active: int,
-    unit: int,
-    best: int,
-    right: float,
-    left: float,
-    decay: float,
-    alpha: float,
-    reward: float,
-    gamma: float,
-    rho: float,
-    average: bool,
-    continuous: bool,
-    lr: float,
-    lr_r: float,
-    actions: np.ndarray,
-) -> tuple[int, float, int, int, float, float, bool, float]:
-    # One step when x' falls inside b1's receptive field (no insertion) and the selection is greedy, in
-    # the general path's order: steps 3-4 (b', ‖x' − w_b'‖ and b'', _nearest_two_kernel), rule 1D (edges
-    # do not touch Q), step 5 (the greedy or continuous selection at b1, with the same operations as
-    # continuous_selection/blended_q), step 6 (_trace_td_kernel) and rule 2's moves (_move_kernel).
-    # Returns (status, δ, b', l', right', left', edge added, a'); status 0: x' is outside every receptive
-    # field or the map is empty (b' = -1: no finite distance), 2: a unit's adjacency row is full (the
-    # caller widens it and calls again); nothing is changed unless status is 1.
-    if n_units == 0:
-        return 0, 0.0, -1, 0, 0.0, 0.0, False, 0.0
-    b1, dist, b2 = _nearest_two_kernel(pos_t, n_units, x, scratch)
-    if b1 < 0 or not dist <= receptive_field:
-        return 0, 0.0, b1, 0, 0.0, 0.0, False, 0.0
-    if b2 < 0:
-        b2 = b1  # a one-unit map: b' = b'' (section 2.2)
-    added = _add_edge_kernel(nbr, deg, b1, b2)  # rule 1D: create the edge b'–b'' if absent
-    if added == 2:
-        return 2, 0.0, b1, 0, 0.0, 0.0, False, 0.0
-    nb, nr, nl, q_next = _select_kernel(q, b1, continuous)
-    # TD target: discounted z + γ Q(i', a') (3.1, 3.2); average reward z − ρ + Q(i', a') (3.3)
-    target = reward - rho + q_next if average else reward + gamma * q_next
-    delta = _trace_td_kernel(q, e, active, n_active, n_active, unit, best, right, left, decay, alpha, target)
-    # rule 2 (section 2.2): Δw_b' = δ (x' − w_b'), Δw_r = δ_r (x' − w_r), the neighbours in any order
-    _move_kernel(pos_t.T, sqnorm, b1, nbr[b1, : deg[b1]], x, lr, lr_r)
-    # step 8's action a' (blended_action): a_l + right (a_{l+1} − a_l) + left (a_{l−1} − a_l)
-    a = actions[nb]
-    if nr != 0.0:
-        a += nr * (actions[nb + 1] - actions[nb])
-    if nl != 0.0:
-        a += nl * (actions[nb - 1] - actions[nb])
-    return 1, delta, b1, nb, nr, nl, added == 1, a
-
-
-@njit(cache=True)
-def _prune_kernel(e: np.ndarray, active: np.ndarray, n: int, cutoff: float) -> int:
-    # Drop the active units whose largest trace is at most the cutoff (their traces set to exactly 0),
-    # keeping the others' order at the front of ``active``; returns how many are kept. A NaN trace keeps
-    # its unit (as numpy's max, which propagates NaN).
-    k = 0
-    for a in range(n):
-        i = active[a]
-        mx = e[i, 0]
-        for m in range(1, e.shape[1]):
-            v = e[i, m]
-            if v != v or mx != mx:
-                mx = np.nan
-                break
-            if v > mx:
-                mx = v
-        if mx <= cutoff:
-            for m in range(e.shape[1]):
-                e[i, m] = 0.0
-        else:
-            active[k] = i
-            k += 1
-    return k
-
-
-_ROBOT_PARTS = ("traces", "active", "pair", "weights")  # the entries of robot k >= 1 in a state
-
-
-def _check_robot(state: dict[str, Any], k: int, n: int, m: int) -> None:
-    # robot k's entries of a state (several robots sharing the map), as strictly as robot 0's
-    def array(part: str, dtype: type, shape: tuple[int, ...] | None, ndim: int) -> np.ndarray:
-        key = f"robot{k}_{part}"
-        value = state[key]
-        if (
-            not isinstance(value, np.ndarray)
-            or value.dtype != dtype
-            or value.ndim != ndim
-            or (shape is not None and value.shape != shape)
-        ):
-            got = (
-                f"{value.dtype} array of shape {value.shape}"
-                if isinstance(value, np.ndarray)
-                else (type(value).__name__)
-            )
-            want = f"shape {shape}" if shape is not None else f"{ndim} dimension"
-            raise InvalidMapStateError(
-                f"entry {key!r}: expected a {np.dtype(dtype)} array of {want}, got {got}"
-            )
-        return value
-
-    traces = array("traces", np.float64, (n, m), 2)
-    if not ((traces >= 0.0) & (traces <= 1.0)).all():  # NaN fails too
-        raise InvalidMapStateError(f"entry 'robot{k}_traces': expected replacing traces in [0, 1]")
-    active = array("active", np.int64, None, 1)
-    if len(active) and (active.min() < 0 or active.max() >= n or len(np.unique(active)) != len(active)):
-        raise InvalidMapStateError(f"entry 'robot{k}_active': expected distinct unit indices in [0, {n})")
-    unit, best, since_prune, greedy = array("pair", np.int64, (4,), 1).tolist()
-    if not (-1 <= unit < n and 0 <= best < m and 0 <= since_prune <= _PRUNE_EVERY and greedy in (0, 1)):
-        raise InvalidMapStateError(
-            f"entry 'robot{k}_pair' (robot {k}'s current pair): expected (unit in [-1, {n}), action in"
-            f" [0, {m}), since_prune in [0, {_PRUNE_EVERY}], greedy 0 or 1),"
-            f" got {(unit, best, since_prune, greedy)}"
-        )
-    right, left = array("weights", np.float64, (2,), 1).tolist()
-    if not (0.0 <= right <= 0.5 and 0.0 <= left <= 0.5) or (right and best >= m - 1) or (left and best < 1):
-        raise InvalidMapStateError(
-            f"entry 'robot{k}_weights': expected blend weights in [0, 1/2], 0 toward a missing neighbour of"
-            f" action {best} (M = {m}), got {(right, left)}"
-        )
-
-
-def continuous_selection(q: Sequence[float]) -> tuple[int, float, float]:
-    """
-    Section 3.2: the best discrete action l and the weights of its two neighbours.
-
-    left = 1 / (2 + (Q(i,l) − Q(i,l−1))²) (0 when l = 0), right = 1 / (2 + (Q(i,l) − Q(i,l+1))²)
-    (0 when l = M−1). Ties in argmax go to the lowest index.
-
-    :param q: Q(i, ·) of the nearest unit, length M.
-    :return: (l, right, left).
-    """
-    m = len(q)
-    best = max(range(m), key=q.__getitem__)  # max() returns the first maximum: lowest index on ties
-    qb = q[best]
-    left = 1.0 / (2.0 + (qb - q[best - 1]) ** 2) if best > 0 else 0.0
-    right = 1.0 / (2.0 + (qb - q[best + 1]) ** 2) if best < m - 1 else 0.0
-    return best, right, left
-
-
-def blended_action(actions: Sequence[float], best: int, right: float, left: float) -> float:
-    """Section 3.2: a = a_l + right (a_{l+1} − a_l) + left (a_{l−1} − a_l)."""
-    a = actions[best]
-    if right:
-        a += right * (actions[best + 1] - actions[best])
-    if left:
-        a += left * (actions[best - 1] - actions[best])
-    return a
-
-
-def blended_q(q: Sequence[float], best: int, right: float, left: float) -> float:
-    """Section 3.2: Q(i, a) = (Q(i,l) + right Q(i,l+1) + left Q(i,l−1)) / (1 + right + left)."""
-    total = q[best]
-    if right:
-        total += right * q[best + 1]
-    if left:
-        total += left * q[best - 1]
-    return total / (1.0 + right + left)
-
-
-def discrete_selection(
-    q: Sequence[float], exploration_rate: float, rng: np.random.Generator
-) -> tuple[int, bool]:
-    """
-    Section 3.1: ε-greedy over Q(i, ·); ties in argmax go to the lowest index.
-
-    The RNG is only drawn from when ε > 0, so ε = 0 is deterministic and uses no randomness.
-
-    :return: (action index, greedy), greedy meaning Q(i, a) = max_ϱ Q(i, ϱ) (used by R-learning, 3.3).
-    """
-    m = len(q)
-    best = max(range(m), key=q.__getitem__)
-    if exploration_rate > 0.0 and rng.random() < exploration_rate:
-        a = int(rng.integers(m))
-        return a, q[a] == q[best]
-    return best, True
-
-
-class TDLearner:
+class TDLearner(LearnerStateMixin):
     """
     The general learning algorithm of section 2.3 with the RL methods of section 3, on an ITPM.
 
@@ -405,16 +79,20 @@ class TDLearner:
     :param actions: The values a_0 < ... < a_{M−1} of the M discrete actions (ordered).
     :param action_mode: "continuous" (section 3.2) or "discrete" (section 3.1).
     :param reward_mode: "discounted" (Sarsa(λ), 3.1-3.2) or "average" (R-learning, 3.3).
-    :param receptive_field: k_r (Table 1: 0.2).
-    :param initial_q: k_q, the Q-value of the reflex action in a new unit (Table 1: 3.0).
-    :param nearest_lr: δ (Table 1: 0.05).
-    :param neighbor_lr: δ_r (Table 1: 0.005).
-    :param exploration_rate: ε of the discrete methods (Table 1: 0.0); unused in continuous mode.
-    :param trace_decay: λ (Table 1: 0.7).
-    :param gamma: γ (Table 1: 0.95); traces decay by λγ in every variant.
-    :param average_reward_lr: β0, the initial R-learning rate (Table 1: 0.1).
+    The hyperparameters have no defaults here: the paper's Table 1 is written once, as the defaults of
+    ``sb3_cq.ContinuousActionQ``.
+
+    :param learning_rate: α, the TD learning rate (the caller may change ``learning_rate`` before each step).
+    :param receptive_field: k_r, the radius of every unit's receptive field.
+    :param initial_q: k_q, the Q-value of the reflex action in a new unit.
+    :param nearest_lr: δ, the rate at which the nearest unit moves toward x'.
+    :param neighbor_lr: δ_r, the rate at which its neighbours move.
+    :param exploration_rate: ε of the discrete methods; unused in continuous mode.
+    :param trace_decay: λ.
+    :param gamma: γ; traces decay by λγ in every variant.
+    :param average_reward_lr: β0, the initial R-learning rate.
     :param reflex_index: Maps an observation (D,) to the index of the reflex's discrete action; None for
-        unbiased initialisation (see the module docstring).
+        unbiased initialisation (docs/algorithm.md).
     :param max_units: Cap on the number of units (None: unbounded).
     :param seed: Seed of the learner's single RNG (Q initialisation of new units, ε-exploration).
     :param trace_cutoff: Traces below this are set to 0 and no longer updated (0 keeps every trace).
@@ -430,20 +108,22 @@ class TDLearner:
         actions: Sequence[float],
         action_mode: str = "continuous",
         reward_mode: str = "discounted",
-        receptive_field: float = 0.2,
-        initial_q: float = 3.0,
-        nearest_lr: float = 0.05,
-        neighbor_lr: float = 0.005,
-        exploration_rate: float = 0.0,
-        trace_decay: float = 0.7,
-        gamma: float = 0.95,
-        average_reward_lr: float = 0.1,
+        *,
+        learning_rate: float,
+        receptive_field: float,
+        initial_q: float,
+        nearest_lr: float,
+        neighbor_lr: float,
+        exploration_rate: float,
+        trace_decay: float,
+        gamma: float,
+        average_reward_lr: float,
+        other_q_fraction: float,
         reflex_index: Callable[[np.ndarray], int] | None = None,
         max_units: int | None = None,
         seed: int | None = None,
         trace_cutoff: float = TRACE_CUTOFF,
         observation_scale: Sequence[float] | None = None,
-        other_q_fraction: float = 0.5,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -474,10 +154,15 @@ class TDLearner:
                 )
             self._inv_scale = 1.0 / scale
         self.itpm = ITPM(
-            obs_dim, self.n_actions, receptive_field, nearest_lr, neighbor_lr, max_units=max_units
+            obs_dim,
+            self.n_actions,
+            receptive_field=receptive_field,
+            nearest_lr=nearest_lr,
+            neighbor_lr=neighbor_lr,
+            max_units=max_units,
         )
         self.rng = np.random.default_rng(seed)
-        self.learning_rate = 0.1  # α, set by the caller before each step (it may follow a schedule)
+        self.learning_rate = float(learning_rate)  # α; the caller may change it before each step (a schedule)
         self.rho = 0.0  # ρ, the average reward estimate (3.3), starts at 0
         self.beta = self.average_reward_lr  # β, starts at β0
         # the current pair (i, a): unit, best discrete action l and the blend weights right/left
@@ -518,33 +203,23 @@ class TDLearner:
             return
         if not 0 <= k < len(self._slots):
             raise IndexError(f"robot {k} does not exist: the map is shared by {len(self._slots)} robots")
-        self._slots[self._slot] = self._slot_state()
+        self._slots[self._slot] = {name: getattr(self, name) for name in _SLOT_FIELDS}
         saved = self._slots[k]
         if saved is None:  # a robot that has not started yet: no pair, no traces
             saved = self._empty_slot_state()
-        traces = saved["traces"]
-        capacity = self.itpm._q.shape[0]
-        if traces.shape[0] < capacity:  # the map grew while another robot was stepped
-            grown = np.zeros((capacity, self.n_actions))
-            grown[: traces.shape[0]] = traces
-            traces = grown
-        self.itpm._e = traces
+        # the map pads the traces with zeros when it grew while another robot was stepped
+        self._slots[self._slot]["traces"] = self.itpm.use_traces(saved["traces"])
         for name in _SLOT_FIELDS:
             setattr(self, name, saved[name])
         self._slots[k] = None
         self._slot = k
-
-    def _slot_state(self) -> dict[str, Any]:
-        state = {name: getattr(self, name) for name in _SLOT_FIELDS}
-        state["traces"] = self.itpm._e
-        return state
 
     def _empty_slot_state(self) -> dict[str, Any]:
         return {
             "unit": -1, "action_index": 0, "right": 0.0, "left": 0.0, "greedy": True,
             "action_value": self.actions[0], "_active": [], "_active_set": set(),
             "_active_buf": np.zeros(64, dtype=np.int64), "_since_prune": 0,
-            "traces": np.zeros_like(self.itpm._q),
+            "traces": self.itpm.new_traces(),
         }  # fmt: skip
 
     # ------------------------------------------------------------ primitives
@@ -556,7 +231,7 @@ class TDLearner:
 
     def _q_of(self, unit: int, best: int, right: float, left: float) -> float:
         # Q(i, a): the discrete value, or the section-3.2 blend for a continuous action
-        row = self.itpm._q[unit]
+        row = self.itpm.q_values[unit]
         if not right and not left:
             return float(row[best])
         return blended_q(row.tolist(), best, right, left)
@@ -579,7 +254,7 @@ class TDLearner:
 
     def _select(self, unit: int) -> tuple[int, float, float, bool, float]:
         # step 5: the next action from the Q-values of the unit that classifies x', and its Q(i', a')
-        q = self.itpm._q[unit].tolist()
+        q = self.itpm.q_values[unit].tolist()
         if self.continuous:
             best, right, left = continuous_selection(q)
             return best, right, left, True, (blended_q(q, best, right, left) if right or left else q[best])
@@ -632,7 +307,7 @@ class TDLearner:
         # step 8: b ← i', a ← a'
         self.unit, self.action_index, self.right, self.left, self.greedy = unit, best, right, left, greedy
         if self.continuous:
-            self.action_value = blended_action(self.actions, best, right, left)
+            self.action_value = blended_action(self._actions_arr, best, right, left)
         else:
             self.action_value = self.actions[best]
 
@@ -647,7 +322,7 @@ class TDLearner:
     def end_episode(self) -> None:
         """Clear every trace (the robot is placed anew, section 4); the next call must be ``start``."""
         if self._active:
-            self.itpm._e[self._active_buf[: len(self._active)]] = 0.0
+            self.itpm.clear_traces(self._active_buf[: len(self._active)])
         self._set_active([])
         self.unit = -1
 
@@ -666,7 +341,7 @@ class TDLearner:
         if self.unit < 0:
             raise RuntimeError("TDLearner.step() called before start(): no current situation")
         itpm = self.itpm
-        b, best, right, left = self.unit, self.action_index, self.right, self.left
+        b, best, right, left, greedy = self.unit, self.action_index, self.right, self.left, self.greedy
         if b not in self._active_set:
             self._activate(b)
         n_decay = len(self._active)  # the units whose traces decay: all but a unit inserted at x'
@@ -675,61 +350,47 @@ class TDLearner:
             # the common case: x' inside b1's field, no failure, greedy selection. The same operations as
             # the general path below (bit-identical results) in one compiled call: the nearest two units,
             # rule 1D, selection at b1, δ, traces, ΔQ, rule 2 (section 2.2) and the action a'
-            while True:
-                status, delta, b1, l1, right1, left1, added, value = _inside_step_kernel(
-                    itpm._pos_t,
-                    itpm._scratch,
-                    itpm._sqnorm,
-                    itpm._n,
-                    itpm._nbr,
-                    itpm._deg,
-                    itpm.receptive_field,
-                    xk,
-                    itpm._q,
-                    itpm._e,
-                    self._active_buf,
-                    n_decay,
-                    b,
-                    best,
-                    right,
-                    left,
-                    self.trace_decay * self.gamma,
-                    self.learning_rate,
-                    reward,
-                    self.gamma,
-                    self.rho,
-                    self.average,
-                    self.continuous,
-                    itpm.nearest_lr,
-                    itpm.neighbor_lr,
-                    self._actions_arr,
-                )
-                if status != 2:
-                    break
-                itpm._grow_degree()  # a unit's adjacency row is full (rare): widen it and redo the step
-            if status:
-                if added:
-                    itpm._n_edges += 1  # rule 1D added the edge b'–b''
-                if self.average and self.greedy:
-                    # 6.3: Δρ = β (z − ρ + Q(i', a') − Q(i, a)) on greedy steps, then β ← β / (1 + β)
-                    self.rho += self.beta * delta
-                    self.beta = self.beta / (1.0 + self.beta)
-                self._since_prune += 1
-                if self._since_prune >= _PRUNE_EVERY:
-                    self._prune()
+            status, delta, b1, l1, right1, left1, value = itpm.step_inside(
+                xk,
+                self._active_buf,
+                n_decay,
+                b,
+                best,
+                right,
+                left,
+                self.trace_decay * self.gamma,
+                self.learning_rate,
+                reward,
+                self.gamma,
+                self.rho,
+                self.average,
+                self.continuous,
+                self._actions_arr,
+            )
+            if status != STEP_NEEDS_GENERAL_PATH:  # an InsideStep, unpacked (its fields in order)
                 # step 8: b ← i', a ← a' (as _commit)
                 self.unit, self.action_index, self.right, self.left, self.greedy = b1, l1, right1, left1, True
                 self.action_value = value if self.continuous else self.actions[l1]
-                return delta
-            if b1 < 0 and itpm.n_units:  # every distance is NaN/inf: so is the observation
+            elif b1 < 0 and itpm.n_units:  # every distance is NaN/inf: so is the observation
                 raise NonFiniteObservationError(f"the observation contains NaN or inf: {x_next!r}")
-        return self._general_step(reward, x_next, failure, terminated, n_decay)
+            else:
+                delta = self._general_step(reward, x_next, failure, terminated, n_decay)
+        else:
+            delta = self._general_step(reward, x_next, failure, terminated, n_decay)
+        if self.average and greedy:
+            # 6.3: Δρ = β (z − ρ + Q(i', a') − Q(i, a)) on greedy steps (a greedy), then β ← β / (1 + β)
+            self.rho += self.beta * delta
+            self.beta = self.beta / (1.0 + self.beta)
+        self._since_prune += 1
+        if self._since_prune >= PRUNE_EVERY:
+            self._prune()  # traces and the active set only: the order among steps 7-8 does not matter
+        return delta
 
     def _general_step(
         self, reward: float, x_next: np.ndarray, failure: bool, terminated: bool, n_decay: int
     ) -> float:
         # step() when x' is outside every receptive field, a failure or terminal state, or the selection
-        # may explore: steps 3-8 of section 2.3 one by one
+        # may explore: steps 3-8 of section 2.3 one by one (step() then updates ρ and prunes the traces)
         itpm = self.itpm
         b, best, right, left = self.unit, self.action_index, self.right, self.left
         if terminated:
@@ -743,9 +404,7 @@ class TDLearner:
         target = reward - self.rho + q_next if self.average else reward + self.gamma * q_next
         # δ = target − Q(i, a); 6.1 replacing traces (every trace × λγ, then the current pair's set);
         # 6.2 ΔQ = α δ e
-        delta = _trace_td_kernel(
-            itpm._q,
-            itpm._e,
+        delta = itpm.td_update(
             self._active_buf,
             n_decay,
             len(self._active),
@@ -757,13 +416,6 @@ class TDLearner:
             self.learning_rate,
             target,
         )
-        if self.average and self.greedy:
-            # 6.3: Δρ = β (z − ρ + Q(i', a') − Q(i, a)) on greedy steps, then β ← β / (1 + β)
-            self.rho += self.beta * delta
-            self.beta = self.beta / (1.0 + self.beta)
-        self._since_prune += 1
-        if self._since_prune >= _PRUNE_EVERY:
-            self._prune()
         if nxt is not None:
             unit, best, right, left, greedy, b1, b2, new, _ = nxt
             itpm.self_organize(x64, b1, b2, new)  # step 7 (section 2.2)
@@ -775,7 +427,7 @@ class TDLearner:
         n = len(self._active)
         if not n:
             return
-        k = _prune_kernel(self.itpm._e, self._active_buf, n, self.trace_cutoff)
+        k = self.itpm.prune_traces(self._active_buf, n, self.trace_cutoff)
         if k < n:  # the kept units are now the first k of the buffer, in their order
             self._active = self._active_buf[:k].tolist()
             self._active_set = set(self._active)
@@ -797,193 +449,12 @@ class TDLearner:
         values = np.zeros(len(obs))
         best = np.zeros(len(obs), dtype=np.int64)
         for k in np.flatnonzero(inside).tolist():
-            q = self.itpm._q[idx[k]].tolist()
+            q = self.itpm.q_values[idx[k]].tolist()
             if self.continuous:
                 bk, right, left = continuous_selection(q)
-                values[k] = blended_action(self.actions, bk, right, left)
+                values[k] = blended_action(self._actions_arr, bk, right, left)
             else:
-                bk = max(range(self.n_actions), key=q.__getitem__)
+                bk = greedy_index(q)
                 values[k] = self.actions[bk]
             best[k] = bk
         return values, best, inside
-
-    # ----------------------------------------------------------------- state
-    def get_state(self) -> dict[str, Any]:
-        """All learning state: the map, ρ, β, the current pair, the active traces and the RNG (and, when
-        several robots share the map, each other robot's pair and traces as ``robot<k>_*`` entries)."""
-        self.use_slot(0)
-        state = self.itpm.get_state()
-        state.update(
-            rho=float(self.rho),
-            beta=float(self.beta),
-            unit=int(self.unit),
-            action_index=int(self.action_index),
-            right=float(self.right),
-            left=float(self.left),
-            greedy=bool(self.greedy),
-            max_units_warned=bool(self.max_units_warned),
-            since_prune=int(self._since_prune),
-            active=np.array(self._active, dtype=np.int64),
-            rng_state=json.dumps(self.rng.bit_generator.state),
-        )
-        if self.n_slots > 1:
-            state["n_robots"] = self.n_slots
-            n = self.itpm.n_units
-            for k in range(1, self.n_slots):
-                saved = self._slots[k] or self._empty_slot_state()
-                state[f"robot{k}_traces"] = np.array(saved["traces"][:n], dtype=np.float64)
-                state[f"robot{k}_active"] = np.array(saved["_active"], dtype=np.int64)
-                state[f"robot{k}_pair"] = np.array(
-                    [saved["unit"], saved["action_index"], saved["_since_prune"], int(saved["greedy"])],
-                    dtype=np.int64,
-                )
-                state[f"robot{k}_weights"] = np.array([saved["right"], saved["left"]], dtype=np.float64)
-        return state
-
-    def _check_state(self, state: dict[str, Any]) -> tuple[Any, list[int], dict[str, Any]]:  # noqa: C901
-        # every entry of a state, before anything is changed (see set_state)
-        if not isinstance(state, dict):
-            raise InvalidMapStateError(f"expected a dict of state entries, got {type(state).__name__}")
-        n_robots = state.get("n_robots", 1)
-        if (
-            isinstance(n_robots, bool)
-            or not isinstance(n_robots, (int, np.integer))
-            or not 1 <= n_robots <= MAX_ROBOTS
-        ):
-            raise InvalidMapStateError(
-                f"entry 'n_robots': expected an integer in [1, {MAX_ROBOTS}] (sb3_cq.learners.MAX_ROBOTS),"
-                f" got {n_robots!r:.50}"
-            )
-        robot_keys = {f"robot{k}_{part}" for k in range(1, int(n_robots)) for part in _ROBOT_PARTS}
-        required = STATE_KEYS | robot_keys
-        missing = sorted(required - set(state))
-        unknown = sorted(set(state) - required - {"n_robots"}, key=str)
-        if missing or unknown:
-            raise InvalidMapStateError(
-                f"expected the entries {sorted(STATE_KEYS)}: missing {missing}, unknown {unknown}"
-            )
-        arrays = self.itpm.check_state(state)
-        n, m = len(arrays[0]), self.n_actions
-
-        def integer(key: str, low: int, high: int) -> int:
-            value = state[key]
-            if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or not low <= value < high:
-                raise InvalidMapStateError(
-                    f"entry {key!r}: expected an integer in [{low}, {high}), got {value!r}"
-                )
-            return int(value)
-
-        def real(key: str, low: float, high: float) -> float:
-            value = state[key]
-            if isinstance(value, bool) or not isinstance(value, (int, float, np.integer, np.floating)):
-                raise InvalidMapStateError(f"entry {key!r}: expected a real number, got {value!r}")
-            try:
-                number = float(value)
-            except OverflowError:
-                number = math.inf
-            if not low <= number <= high:  # NaN fails too
-                raise InvalidMapStateError(
-                    f"entry {key!r}: expected a finite number in [{low}, {high}], got {value!r}"
-                )
-            return number
-
-        for key in ("greedy", "max_units_warned"):
-            if not isinstance(state[key], (bool, np.bool_)):
-                raise InvalidMapStateError(f"entry {key!r}: expected a bool, got {state[key]!r}")
-        checked = {
-            "rho": real("rho", -MAX_ABS_VALUE, MAX_ABS_VALUE),
-            "beta": real("beta", np.finfo(float).tiny, 1.0),  # β0 in (0, 1], then β / (1 + β)
-            "unit": integer("unit", -1, n),
-            "action_index": integer("action_index", 0, m),
-            "right": real("right", 0.0, 0.5),  # 1 / (2 + d²)
-            "left": real("left", 0.0, 0.5),
-            "since_prune": integer("since_prune", 0, 2**62),
-        }
-        if (checked["right"] and checked["action_index"] >= m - 1) or (
-            checked["left"] and checked["action_index"] < 1
-        ):
-            raise InvalidMapStateError(
-                f"entries 'right'/'left': a blend weight toward a missing neighbour of action"
-                f" {checked['action_index']} (M = {m}): expected 0 at the ends of the action range"
-            )
-        active = state["active"]
-        if not isinstance(active, np.ndarray) or active.dtype != np.int64 or active.ndim != 1:
-            raise InvalidMapStateError(f"entry 'active': expected a 1-D int64 array, got {active!r:.100}")
-        if len(active) and (active.min() < 0 or active.max() >= n or len(np.unique(active)) != len(active)):
-            raise InvalidMapStateError(
-                f"entry 'active': expected distinct unit indices in [0, {n}) (the number of units)"
-            )
-        for k in range(1, int(n_robots)):
-            _check_robot(state, k, n, m)
-        raw_rng = state["rng_state"]
-        try:
-            if not isinstance(raw_rng, str) or len(raw_rng) > _MAX_RNG_STATE_CHARS:
-                raise TypeError("not a JSON string of bounded length")
-            rng_state = json.loads(raw_rng)
-            name = rng_state["bit_generator"]
-            if name not in ("PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64"):
-                raise ValueError(f"unknown bit generator {name!r}")
-            rng = np.random.Generator(getattr(np.random, name)())
-            rng.bit_generator.state = rng_state
-        except Exception as error:  # a hostile state can raise anything numpy's setter raises
-            raise InvalidMapStateError(
-                f"entry 'rng_state': expected a numpy bit generator's state ({error!r:.200})"
-            ) from error
-        return rng, active.tolist(), checked
-
-    def _restore_robots(self, state: dict[str, Any]) -> None:
-        # the robots 1..n-1 of get_state (robot 0 is the learner's own attributes)
-        n_robots = int(state.get("n_robots", 1))
-        if not 1 <= n_robots <= MAX_ROBOTS:
-            raise ValueError(f"learner state names {n_robots} robots; expected 1..{MAX_ROBOTS}")
-        self._slot, self._slots = 0, [None] * n_robots
-        n, m = self.itpm.n_units, self.n_actions
-        for k in range(1, n_robots):
-            traces = np.asarray(state[f"robot{k}_traces"], dtype=np.float64)
-            active = np.asarray(state[f"robot{k}_active"], dtype=np.int64).reshape(-1)
-            pair = np.asarray(state[f"robot{k}_pair"]).reshape(4)
-            unit, best, since_prune, greedy = (int(v) for v in pair)
-            weights = np.asarray(state[f"robot{k}_weights"], dtype=np.float64).reshape(2)
-            right, left = (float(v) for v in weights)
-            if traces.shape != (n, m) or not np.all(np.isfinite(traces)):
-                raise ValueError(f"robot {k}'s traces must be finite, of shape ({n}, {m}): {traces.shape}")
-            distinct = len(set(active.tolist())) == len(active)
-            if len(active) and (active.min() < 0 or active.max() >= n or not distinct):
-                raise ValueError(f"robot {k}'s active units must be distinct units of the map (0..{n - 1})")
-            if not (-1 <= unit < n and 0 <= best < m and 0 <= since_prune <= _PRUNE_EVERY):
-                raise ValueError(f"robot {k}'s current pair ({unit}, {best}) is outside the map")
-            if not (0.0 <= right <= 0.5 and 0.0 <= left <= 0.5):
-                raise ValueError(f"robot {k}'s blend weights must lie in [0, 1/2], got {right}, {left}")
-            capacity = self.itpm._q.shape[0]
-            grown = np.zeros((capacity, m))
-            grown[:n] = traces
-            buf = np.zeros(max(64, 2 * len(active)), dtype=np.int64)
-            buf[: len(active)] = active
-            value = blended_action(self.actions, best, right, left) if self.continuous else self.actions[best]
-            self._slots[k] = {
-                "unit": unit, "action_index": best, "right": right, "left": left, "greedy": bool(greedy),
-                "action_value": value, "_active": active.tolist(), "_active_set": set(active.tolist()),
-                "_active_buf": buf, "_since_prune": since_prune, "traces": grown,
-            }  # fmt: skip
-
-    def set_state(self, state: dict[str, Any]) -> None:
-        """Restore a state saved by ``get_state``, after checking every entry (nothing changes on an error).
-
-        :raises InvalidMapStateError: naming the entry and what was expected (types, shapes, finite values,
-            indices in range: the units of ``active``, ``unit``, the edges, ``action_index`` in [0, M))
-        """
-        rng, active, checked = self._check_state(state)
-        self.itpm.set_state(state)
-        self._restore_robots(state)  # the robots' entries were checked with the rest
-        self.rho, self.beta = checked["rho"], checked["beta"]
-        self.max_units_warned = bool(state["max_units_warned"])
-        self._since_prune = checked["since_prune"]
-        self._set_active(active)
-        self.rng = rng
-        unit = checked["unit"]
-        if unit >= 0:
-            self._commit(
-                unit, checked["action_index"], checked["right"], checked["left"], bool(state["greedy"])
-            )
-        else:
-            self.unit = -1

@@ -15,6 +15,8 @@ import gymnasium as gym
 import numpy as np
 import torch as th
 
+# the bit generators a random state may name: written once, with the learner's state checks
+from sb3_cq.learners import BIT_GENERATORS as _ALLOWED_BIT_GENERATORS
 from sb3_cq.serialization.errors import (
     CorruptModelFileError,
     ModelFileError,
@@ -32,8 +34,6 @@ PICKLE_TAG = ":serialized:"  # SB3's key for a cloudpickled, base64-encoded entr
 _ALLOWED_DTYPES = frozenset(
     ("bool", "int8", "int16", "int32", "int64", "uint8", "uint16", "uint32", "uint64", "float16", "float32")
 ).union(("float64",))
-# the bit generators a random state may name (on a line of its own: the one line a move of this list changes)
-_ALLOWED_BIT_GENERATORS = frozenset(["PCG64", "PCG64DXSM", "MT19937", "Philox", "SFC64"])
 
 
 class _NotPlainData(TypeError):
