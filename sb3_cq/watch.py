@@ -151,25 +151,10 @@ def write_frames(frames: list[np.ndarray], output: Path, fps: int) -> None:
     :param output: ``.gif``, ``.mp4`` or ``.png`` file
     :param fps: frames per second of the animation [1/s]
     """
-    import imageio.v3 as iio
-
-    output.parent.mkdir(parents=True, exist_ok=True)
-    suffix = output.suffix.lower()
-    if suffix == ".png":
-        iio.imwrite(output, _strip(frames))
-    elif suffix == ".gif":
-        iio.imwrite(output, np.stack(frames), duration=1000.0 / fps, loop=0)
-    elif suffix == ".mp4":
-        try:
-            import imageio_ffmpeg  # noqa: F401
-        except ImportError as error:
-            raise ImportError(
-                "writing .mp4 needs imageio-ffmpeg: pip install imageio-ffmpeg (or write a .gif)"
-            ) from error
-        iio.imwrite(output, np.stack(frames), fps=fps)
-    else:
-        expected = ", ".join(VIDEO_SUFFIXES)
-        raise ValueError(f"unknown output type {output.suffix!r}: expected one of {expected}")
+    stream = FrameStream(output, fps)
+    for frame in frames:
+        stream(frame)
+    stream.close()
 
 
 class FrameStream:
@@ -212,7 +197,9 @@ class FrameStream:
         if self._writer is not None:
             self._writer.close()
         elif self.frames:
-            write_frames(self.frames, self.output, self.fps)
+            import imageio.v3 as iio
+
+            iio.imwrite(self.output, _strip(self.frames))
 
 
 def _has_display() -> bool:

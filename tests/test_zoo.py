@@ -38,8 +38,9 @@ OUR_IDS = (
     "WallFollowingFurnished-v1",
     "WallFollowingFurnishedDiscrete-v1",
 )
+GYM_IDS = ("Pendulum-v1", "MountainCarContinuous-v0", "CartPole-v1")  # started from sb3_cq.reflexes
 SHIPPED = {
-    "caq": OUR_IDS,
+    "caq": (*OUR_IDS, *GYM_IDS),
     "dqn": ("WallFollowingDiscrete-v1", "WallFollowingFurnishedDiscrete-v1"),
     "ppo": ("WallFollowing-v1", "WallFollowingFurnished-v1"),
     "sac": ("WallFollowing-v1", "WallFollowingFurnished-v1"),
@@ -73,6 +74,8 @@ def test_yaml_keys_are_zoo_keys_or_constructor_arguments(algo):
     for env_id, hyperparams in _load_yaml(algo).items():
         unknown = set(hyperparams) - ZOO_KEYS - accepted
         assert not unknown, f"{algo}.yml {env_id}: not a zoo key nor a {algo} argument: {unknown}"
+        if env_id in GYM_IDS:
+            continue  # no wallfollow info keys nor pictures on these tasks
         # The zoo evaluates a string monitor_kwargs (exp_manager._preprocess_hyperparams): a tuple.
         monitor_kwargs = eval(hyperparams["monitor_kwargs"], {})
         assert monitor_kwargs == {"info_keywords": ("failures", "collisions", "steer_total_deg")}
@@ -111,8 +114,13 @@ def test_caq_yaml_is_table_1():
     defaults = inspect.signature(_algo_class("caq").__init__).parameters
     for env_id, hyperparams in _load_yaml("caq").items():
         for name, value in table_1.items():
-            assert hyperparams[name] == value, (env_id, name)
             assert defaults[name].default == value, name
+            if env_id in GYM_IDS:  # the entry sets what the task needs; whatever it leaves out is Table 1's
+                assert set(hyperparams) - ZOO_KEYS <= {
+                    "action_mode", "reward_mode", "receptive_field", "observation_scale", "n_actions",
+                }, env_id  # fmt: skip
+                continue
+            assert hyperparams[name] == value, (env_id, name)
     assert _load_yaml("caq")["WallFollowing-v1"]["n_timesteps"] == 10_000
 
 
@@ -161,7 +169,8 @@ def test_default_config(args, expected):
 
 def test_config_for():
     assert config_for("caq", "WallFollowing-v1") == HYPERPARAMS_DIR / "caq.yml"
-    assert config_for("caq", "CartPole-v1") is None
+    assert config_for("caq", "CartPole-v1") == HYPERPARAMS_DIR / "caq.yml"
+    assert config_for("caq", "Acrobot-v1") is None
     assert config_for("nope", "WallFollowing-v1") is None
 
 

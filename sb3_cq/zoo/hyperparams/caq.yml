@@ -60,28 +60,28 @@ WallFollowingFurnishedDiscrete-v1:
 # ContinuousActionQ takes it by itself for these ids). Table 1 for everything the paper fixes; the
 # receptive field is measured in shares of each observation dimension's range (observation_scale),
 # because Table 1's raw k_r = 0.2 means nothing on these spaces (on MountainCar it spans every velocity).
-# Budgets: a tenth of RL Zoo's own for SAC/DQN on these ids (rl_zoo3/hyperparams).
+# Budgets: each line names RL Zoo's own for SAC or DQN on the id (rl_zoo3/hyperparams).
 Pendulum-v1:
   n_timesteps: 20000          # RL Zoo's SAC: 20,000
-  policy: ITPMPolicy
-  action_mode: continuous
-  reward_mode: discounted
+  policy: ITPMPolicy          # the map of section 2
+  action_mode: continuous     # section 3.2
+  reward_mode: discounted     # section 3.2
   observation_scale: bounds   # cos θ, sin θ in [-1, 1], θ̇ in [-8, 8]
   receptive_field: 0.1        # k_r in shares of each dimension's range
 
 MountainCarContinuous-v0:
   n_timesteps: 20000          # RL Zoo's SAC: 50,000
-  policy: ITPMPolicy
-  action_mode: continuous
-  reward_mode: discounted
+  policy: ITPMPolicy          # the map of section 2
+  action_mode: continuous     # section 3.2
+  reward_mode: discounted     # section 3.2
   observation_scale: bounds   # position in [-1.2, 0.6], velocity in [-0.07, 0.07]
-  receptive_field: 0.05
+  receptive_field: 0.05       # k_r: the velocity range is narrow, so finer
 
 CartPole-v1:
   n_timesteps: 50000          # RL Zoo's DQN: 50,000
-  policy: ITPMPolicy
+  policy: ITPMPolicy          # the map of section 2
   action_mode: discrete       # Discrete(2): no continuum to blend over
-  reward_mode: discounted
-  n_actions: 2
+  reward_mode: discounted     # section 3.1
+  n_actions: 2                # M: the env's two actions
   observation_scale: [4.8, 3.0, 0.42, 3.0]   # x [m], ẋ, θ [rad], θ̇: the velocities are unbounded
-  receptive_field: 0.1
+  receptive_field: 0.1        # k_r in shares of each scale
