@@ -288,8 +288,18 @@ def moonshot(d: Data) -> str:
     )
     needed = [("caq-tuned", short), *((g, long) for g in PEER_GROUPS)]
     absent = [f"{g} ({b})" for g, b in needed if _missing(d, g, b) or d.summary(g, b).empty]
-    if absent:
+    empty = [f"{g} ({b})" for g, b in needed if d.summary(g, b).empty]
+    if empty:
         return f"{head}: **not measurable** (runs missing: {', '.join(absent)})."
+    if absent:  # some seeds missing: the verdict on the runs present, said to be provisional
+        return (
+            f"{head}: **not measurable** on the full plan (runs missing: {', '.join(absent)}); on the runs "
+            "present, provisionally: " + _moonshot_verdict(d, short, long)
+        )
+    return f"{head}: " + _moonshot_verdict(d, short, long)
+
+
+def _moonshot_verdict(d: Data, short: str, long: str) -> str:
     mine = _baseline_metrics(d, short)["caq-tuned"]
     peers = {g: v for g, v in _baseline_metrics(d, long).items() if g in PEER_GROUPS}
     reward = {g: st.iqm(v["eval_reward"]) for g, v in peers.items()}
@@ -299,7 +309,7 @@ def moonshot(d: Data) -> str:
     reward_ok, failures_ok = r_mine >= reward[best], f_mine <= 0.1 * f_best
     ratio = f_mine / f_best if f_best > 0 else np.inf
     return (
-        f"{head}: **{verdict(reward_ok and failures_ok)}**. Evaluation reward (IQM [95% CI]): tuned CAQ "
+        f"**{verdict(reward_ok and failures_ok)}**. Evaluation reward (IQM [95% CI]): tuned CAQ "
         f"{_iqm_cell(mine['eval_reward'])} at {short} vs {best} {_iqm_cell(peers[best]['eval_reward'])} "
         f"at {long} (the best of " + ", ".join(f"{g} {fmt(v)}" for g, v in reward.items()) + f"): "
         f"{'reached' if reward_ok else 'not reached'}. Failures while learning (IQM per run): "
