@@ -39,3 +39,100 @@ def test_the_zoo_trains_caq_on_pendulum(tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     main(["train", "--algo", "caq", "--env", "Pendulum-v1", "-n", "400", "--eval-freq", "-1", "--seed", "0"])
     assert list(tmp_path.glob("logs/caq/Pendulum-v1_*/Pendulum-v1.zip"))
+
+
+# ---------------------------------------------------------------------------------------------------------
+# The residual form: CAQ learns corrections of the reflex (sb3_cq.residual, -conf residual)
+
+RESIDUAL_IDS = ("Pendulum-v1", "MountainCarContinuous-v0")
+
+
+def test_zero_correction_is_a_value_object():
+    import pickle
+
+    import numpy as np
+
+    from sb3_cq.residual import ZeroCorrection
+
+    z = ZeroCorrection(2)
+    np.testing.assert_array_equal(z(np.ones(3)), np.zeros(2, np.float32))
+    assert z(np.ones((4, 3))).shape == (4, 2)
+    assert type(z)(**z.get_params()) == z != ZeroCorrection(1)
+    assert pickle.loads(pickle.dumps(z)) == z and hash(z) == hash(ZeroCorrection(2))
+    for bad in (0, 1.5, True):
+        with pytest.raises(ValueError, match="size"):
+            ZeroCorrection(bad)
+
+
+@pytest.mark.parametrize("env_id", RESIDUAL_IDS)
+def test_the_residual_wrapper_takes_the_shipped_reflex_and_offers_the_zero_correction(env_id):
+    import numpy as np
+
+    from sb3_cq import ResidualReflexWrapper, reflex_for
+    from sb3_cq.residual import ZeroCorrection
+
+    env = ResidualReflexWrapper(gym.make(env_id))
+    assert env.base_reflex == reflex_for(env_id)
+    assert env.reflex == ZeroCorrection(1)
+    obs, _ = env.reset(seed=3)
+    np.testing.assert_array_equal(env.action(env.reflex(obs)), reflex_for(env_id)(obs))
+
+
+def test_the_residual_wrapper_names_the_known_ids_for_an_env_without_a_reflex():
+    from gymnasium.envs.classic_control.pendulum import PendulumEnv
+
+    from sb3_cq import ResidualReflexWrapper
+
+    with pytest.raises(ValueError, match=r"no registered id\) has no `reflex` attribute.*Pendulum-v1"):
+        ResidualReflexWrapper(PendulumEnv())  # an env made without its id: nothing to look up
+
+
+@pytest.mark.parametrize("env_id", RESIDUAL_IDS)
+def test_caq_on_the_residual_form_starts_exactly_from_the_reflex(env_id, tmp_path):
+    """Every unit is inserted favouring the zero correction: before any TD update changes a Q-value,
+    the executed action is the reflex's own, however coarse the map; a model file keeps the reflex."""
+    import numpy as np
+
+    from sb3_cq import ResidualReflexWrapper, reflex_for
+    from sb3_cq.residual import ZeroCorrection
+    from sb3_cq.zoo import wrap_env
+
+    env = wrap_env(gym.make(env_id), "caq", env_id, conf="residual")
+    assert isinstance(env, ResidualReflexWrapper) and env.scale == 0.5
+    kwargs = hyperparameters("caq", env_id, conf="residual")
+    model = ContinuousActionQ(env=env, seed=0, **{**kwargs, "other_q_fraction": 0.0})
+    assert model.reflex == ZeroCorrection(1)
+    base = reflex_for(env_id)
+    obs, _ = env.reset(seed=5)
+    for _ in range(50):  # an empty map, then the units the learner inserts: all favour no correction
+        correction, _ = model.predict(obs, deterministic=True)
+        assert correction[0] == 0.0
+        np.testing.assert_array_equal(env.action(correction), base(obs))
+        obs, *_ = env.step(correction)
+    model.learn(300)
+    q = model.policy.itpm.q_values[: model.policy.itpm.n_units]
+    assert q.shape[1] == 5 and (q.argmax(axis=1) == 2).mean() > 0.5  # index 2: the zero correction
+    model.save(tmp_path / "m.zip")
+    loaded = ContinuousActionQ.load(tmp_path / "m.zip")
+    assert loaded.reflex == ZeroCorrection(1)
+
+
+def test_wrap_env_applies_only_the_entrys_env_wrapper():
+    from sb3_cq import ResidualReflexWrapper
+    from sb3_cq.zoo import wrap_env
+
+    plain = gym.make("Pendulum-v1")
+    assert wrap_env(plain, "caq", "Pendulum-v1") is plain  # caq.yml: no env_wrapper
+    wrapped = wrap_env(gym.make("Pendulum-v1"), "caq", "Pendulum-v1", "residual")
+    assert isinstance(wrapped, ResidualReflexWrapper)
+    with pytest.raises(ValueError, match="no entry for 'CartPole-v1'"):
+        wrap_env(gym.make("CartPole-v1"), "caq", "CartPole-v1", "residual")
+    with pytest.raises(ValueError, match="no shipped configuration 'nope'"):
+        wrap_env(plain, "caq", "Pendulum-v1", "nope")
+
+
+def test_the_zoo_trains_caq_on_the_residual_form(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    args = ["train", "--algo", "caq", "--env", "MountainCarContinuous-v0", "-conf", "residual", "-n", "400"]
+    main([*args, "--eval-freq", "-1", "--seed", "0"])
+    assert list(tmp_path.glob("logs/caq/MountainCarContinuous-v0_*/MountainCarContinuous-v0.zip"))

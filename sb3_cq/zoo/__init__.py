@@ -43,6 +43,7 @@ __all__ = [
     "main",
     "register",
     "sample_caq_params",
+    "wrap_env",
 ]
 
 #: The rl-zoo-format hyperparameter files shipped with the package (one per algorithm, keyed by env id).
@@ -189,6 +190,16 @@ def hyperparameters(algo: str, env_id: str, conf: str | None = None) -> dict[str
     :param conf: None (the shipped defaults: Table 1 for CAQ) or ``"tuned"``
     :return: keyword arguments (``policy`` included)
     """
+    kwargs = {k: v for k, v in _entry(algo, env_id, conf).items() if k not in ZOO_ONLY_KEYS}
+    if not any(isinstance(v, str) and v.startswith("lin_") for v in kwargs.values()):
+        return kwargs  # nothing for the zoo to preprocess (rl_zoo3 not needed)
+    from rl_zoo3 import exp_manager
+
+    return exp_manager.ExperimentManager._preprocess_schedules(kwargs)
+
+
+def _entry(algo: str, env_id: str, conf: str | None) -> dict[str, Any]:
+    # the YAML entry of env_id in the shipped file of (algo, conf), with a clear error when there is none
     path = config_file(algo, conf)
     if not path.is_file():
         known = sorted(p.stem for p in HYPERPARAMS_DIR.glob(f"{algo}*.yml"))
@@ -197,12 +208,29 @@ def hyperparameters(algo: str, env_id: str, conf: str | None = None) -> dict[str
         table = yaml.safe_load(file) or {}
     if env_id not in table:
         raise ValueError(f"{path.name} has no entry for {env_id!r}; entries: {sorted(table)}")
-    kwargs = {k: v for k, v in dict(table[env_id]).items() if k not in ZOO_ONLY_KEYS}
-    if not any(isinstance(v, str) and v.startswith("lin_") for v in kwargs.values()):
-        return kwargs  # nothing for the zoo to preprocess (rl_zoo3 not needed)
-    from rl_zoo3 import exp_manager
+    return dict(table[env_id])
 
-    return exp_manager.ExperimentManager._preprocess_schedules(kwargs)
+
+def wrap_env(env: Any, algo: str, env_id: str, conf: str | None = None) -> Any:
+    """``env`` wrapped as RL Zoo wraps it for ``algo`` on ``env_id``: the entry's ``env_wrapper`` applied.
+
+    The companion of :func:`hyperparameters` for scripts: ``ContinuousActionQ(env=wrap_env(gym.make(id),
+    "caq", id, conf="tuned"), **hyperparameters("caq", id, conf="tuned"))`` is the model the zoo's
+    ``train --algo caq --env id -conf tuned`` builds (on Pendulum-v1 and MountainCarContinuous-v0 the
+    tuned settings learn on ``sb3_cq.ResidualReflexWrapper``). The wrappers are built by the zoo's own
+    ``rl_zoo3.utils.get_wrapper_class`` (same format: a class path, or a list of ``{path: kwargs}``).
+
+    :param env: a Gymnasium env
+    :return: the wrapped env, or ``env`` itself when the entry has no ``env_wrapper``
+    """
+    entry = _entry(algo, env_id, conf)
+    if entry.get("env_wrapper") is None:
+        return env
+    from rl_zoo3.utils import get_wrapper_class
+
+    wrapper = get_wrapper_class(entry)
+    assert wrapper is not None
+    return wrapper(env)
 
 
 def _with_default_config(args: list[str]) -> list[str]:
