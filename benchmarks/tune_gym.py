@@ -1,19 +1,31 @@
 """Choose CAQ's ``tuned`` settings for standard Gymnasium tasks on held-out seeds, from RL Zoo's studies.
 
     python -m benchmarks.tune_gym [--top 3] [--seeds 10] [--first-seed 2000] [--workers 2]
+                                  [--forms paper,residual]
 
-The studies come from the zoo's optimizer (training seed 1000, one seed per trial, the YAML's budget):
+The studies come from the zoo's optimizer (training seed 1000, one seed per trial, the YAML's budget),
+one study per task and form of the learner:
 
-    python -m sb3_cq.zoo train --algo caq --env ENV_ID -optimize --n-trials 30 --n-jobs 1 --sampler tpe \\
-        --pruner none --n-evaluations 1 --eval-episodes 5 --seed 1000 --no-optim-plots \\
-        --storage sqlite:///benchmarks/results/tuning/caq_gym_tasks.db --study-name caq-ENV_ID
+- the paper's form (``caq.yml``: units inserted from the reflex, whose action each unit copies), study
+  ``caq-ENV_ID``;
+- the residual form (``caq_residual.yml``: CAQ on ``sb3_cq.ResidualReflexWrapper``, every unit favouring
+  the zero correction, so the map learns what to add to the reflex), study ``caq-residual-ENV_ID``:
 
-For each task with a study, the shipped defaults (``caq.yml``) and the ``--top`` best trials are
-re-measured on held-out seeds (2000..): learn the YAML's ``n_timesteps``, then 10 evaluation episodes
-through the stock predict loop, beside the shipped reflex alone on the same evaluation seeds. Rule,
-fixed before this ran: the candidate with the highest mean evaluation return; it is written to
-``sb3_cq/zoo/hyperparams/caq_tuned.yml`` (its Gymnasium part) only if that return is above the reflex's,
-and every figure goes to ``benchmarks/results/tuning/gym_tasks.md`` with Welch's p against the reflex.
+    python -m sb3_cq.zoo train --algo caq --env ENV_ID [-conf residual] -optimize --n-trials 100 \\
+        --n-jobs 1 --sampler tpe --pruner none --n-evaluations 1 --eval-episodes 5 --seed 1000 \\
+        --no-optim-plots --storage sqlite:///benchmarks/results/tuning/caq_gym_tasks.db \\
+        --study-name caq-[residual-]ENV_ID
+
+The residual form was added after the paper's form, every candidate of which ended below the reflex on
+held-out seeds (the measured reason, in ``sb3_cq.residual``'s docstring: a map copies a continuous
+reflex only piecewise-constantly). For each task and form with a study, the shipped entry and the
+``--top`` best trials are re-measured on held-out seeds (2000..): learn the YAML's ``n_timesteps``,
+then 10 evaluation episodes through the stock predict loop, beside the shipped reflex alone on the same
+evaluation seeds. Rule, fixed before this ran: the candidate with the highest mean evaluation return
+(over both forms); it is written to ``sb3_cq/zoo/hyperparams/caq_tuned.yml`` (its Gymnasium part,
+with its form's whole entry: the residual form keeps its ``env_wrapper``) only if that return is above
+the reflex's, and every figure goes to ``benchmarks/results/tuning/gym_tasks.md`` with Welch's p against
+the reflex. Whether the choice beats the reflex on yet other seeds is the ``gym-tasks`` suite's question.
 """
 
 from __future__ import annotations
@@ -34,9 +46,15 @@ DB = ROOT / "benchmarks" / "results" / "tuning" / "caq_gym_tasks.db"
 REPORT = ROOT / "benchmarks" / "results" / "tuning" / "gym_tasks.md"
 TASKS = ("MountainCarContinuous-v0", "Pendulum-v1")
 EVAL_EPISODES = 10
+#: form -> (the zoo configuration it starts from, the study name's prefix)
+FORMS: dict[str, tuple[str | None, str]] = {
+    "paper": (None, "caq-"),
+    "residual": ("residual", "caq-residual-"),
+}
 
 
-def candidates(env_id: str, top: int) -> dict[str, dict[str, Any]]:
+def candidates(env_id: str, form: str, top: int) -> dict[str, dict[str, Any]]:
+    """The form's shipped entry ("defaults") and its study's ``top`` best trials (constructor kwargs)."""
     import optuna
 
     from sb3_cq.zoo import convert_caq_params
@@ -44,7 +62,7 @@ def candidates(env_id: str, top: int) -> dict[str, dict[str, Any]]:
     optuna.logging.set_verbosity(optuna.logging.WARNING)
     out: dict[str, dict[str, Any]] = {"defaults": {}}
     try:
-        study = optuna.load_study(study_name=f"caq-{env_id}", storage=f"sqlite:///{DB}")
+        study = optuna.load_study(study_name=f"{FORMS[form][1]}{env_id}", storage=f"sqlite:///{DB}")
     except KeyError:
         return out
     done = [t for t in study.trials if t.value is not None]
@@ -65,34 +83,42 @@ def episode_return(env: Any, act: Any, seed: int) -> float:
     return total
 
 
-def run_one(job: tuple[str, str, dict[str, Any], int]) -> dict[str, Any]:
-    env_id, name, params, seed = job
+def run_one(job: tuple[str, str, str, dict[str, Any], int]) -> dict[str, Any]:
+    env_id, form, name, params, seed = job
     import warnings
 
     import gymnasium as gym
 
-    from sb3_cq import ContinuousActionQ
-    from sb3_cq.zoo import hyperparameters
+    from sb3_cq import ContinuousActionQ, reflex_for
+    from sb3_cq.zoo import hyperparameters, wrap_env
 
-    kwargs = {**hyperparameters("caq", env_id), **params}
-    steps = _budget(env_id)
-    model = ContinuousActionQ(env=gym.make(env_id), seed=seed, **kwargs)
+    conf = FORMS[form][0]
+    kwargs = {**hyperparameters("caq", env_id, conf), **params}
+    model = ContinuousActionQ(env=wrap_env(gym.make(env_id), "caq", env_id, conf), seed=seed, **kwargs)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        model.learn(steps)
-    env = gym.make(env_id)
+        model.learn(int(_entry(env_id, conf)["n_timesteps"]))
+    env = wrap_env(gym.make(env_id), "caq", env_id, conf)  # the agent's env: the wrapper is part of it
     seeds = [seed * 100 + 500_000 + k for k in range(EVAL_EPISODES)]
     caq = [episode_return(env, lambda o: model.predict(o, deterministic=True)[0], s) for s in seeds]
-    reflex = [episode_return(env, model.reflex, s) for s in seeds]
-    return {"env": env_id, "name": name, "seed": seed, "caq": float(np.mean(caq)), "reflex": float(np.mean(reflex))}  # noqa: E501
+    plain = gym.make(env_id)
+    reflex = [episode_return(plain, reflex_for(env_id), s) for s in seeds]
+    return {
+        "env": env_id,
+        "form": form,
+        "name": name,
+        "seed": seed,
+        "caq": float(np.mean(caq)),
+        "reflex": float(np.mean(reflex)),
+    }
 
 
-def _budget(env_id: str) -> int:
+def _entry(env_id: str, conf: str | None) -> dict[str, Any]:
     import yaml
 
     from sb3_cq.zoo import config_file
 
-    return int(yaml.safe_load(config_file("caq").read_text())[env_id]["n_timesteps"])
+    return dict(yaml.safe_load(config_file("caq", conf).read_text())[env_id])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -101,10 +127,14 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--seeds", type=int, default=10)
     parser.add_argument("--first-seed", type=int, default=2000)
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--forms", default=",".join(FORMS), help="the forms to measure (comma-separated)")
     args = parser.parse_args(argv)
-    settings = {env_id: candidates(env_id, args.top) for env_id in TASKS}
+    forms = args.forms.split(",")
+    if unknown := set(forms) - set(FORMS):
+        parser.error(f"unknown forms {sorted(unknown)}: expected some of {sorted(FORMS)}")
+    settings = {(e, form): candidates(e, form, args.top) for e in TASKS for form in forms}
     seeds = range(args.first_seed, args.first_seed + args.seeds)
-    jobs = [(e, n, kw, s) for e, cands in settings.items() for n, kw in cands.items() for s in seeds]
+    jobs = [(e, f, n, kw, s) for (e, f), cands in settings.items() for n, kw in cands.items() for s in seeds]
     t0 = time.perf_counter()
     with mp.get_context("spawn").Pool(args.workers) as pool:
         results = pool.map(run_one, jobs, chunksize=1)
@@ -112,50 +142,62 @@ def main(argv: list[str] | None = None) -> int:
         "# CAQ on Gymnasium tasks: tuned settings chosen on held-out seeds",
         "",
         f"Written by `python -m benchmarks.tune_gym --top {args.top} --seeds {args.seeds} --first-seed "
-        f"{args.first_seed}` ({time.perf_counter() - t0:.0f} s). Seeds {seeds.start}..{seeds.stop - 1}; per "
+        f"{args.first_seed} --forms {args.forms}` ({time.perf_counter() - t0:.0f} s). "
+        f"Seeds {seeds.start}..{seeds.stop - 1}; per "
         f"seed the YAML's budget of learning, then {EVAL_EPISODES} evaluation episodes (stock predict "
         "loop) beside the reflex alone on the same seeds; mean over seeds; p: Welch's t-test of the per-seed "
-        "means against the reflex's.",
+        "means against the reflex's. Form: `paper` (caq.yml, units copy the reflex's action) or `residual` "
+        "(caq_residual.yml, CAQ learns corrections of the reflex on `ResidualReflexWrapper`).",
         "",
-        "| task | candidate | settings | CAQ return | reflex return | p |",
-        "|---|---|---|---|---|---|",
+        *(
+            []
+            if "paper" in forms
+            else [
+                "The paper form was measured on the same seeds by an earlier run, "
+                "[gym_tasks-paper.md](gym_tasks-paper.md); none of its candidates beat the reflex.",
+                "",
+            ]
+        ),
+        "| task | form | candidate | settings | CAQ return | reflex return | p |",
+        "|---|---|---|---|---|---|---|",
     ]
     yaml_lines = [
         "# CAQ's tuned settings on Gymnasium tasks, written by `python -m benchmarks.tune_gym`",
-        "# (benchmarks/results/tuning/gym_tasks.md); the rest of each entry is caq.yml's.",
+        "# (benchmarks/results/tuning/gym_tasks.md); the rest of each entry is its form's shipped entry",
+        "# (caq.yml, or caq_residual.yml for the residual form).",
     ]
-    for env_id, cands in settings.items():
+    for env_id in TASKS:
         means = {}
-        for name, kw in cands.items():
-            sel = [r for r in results if r["env"] == env_id and r["name"] == name]
-            caq, reflex = np.array([r["caq"] for r in sel]), np.array([r["reflex"] for r in sel])
-            p = stats.ttest_ind(caq, reflex, equal_var=False).pvalue
-            means[name] = (caq.mean(), reflex.mean())
-            lines.append(
-                f"| {env_id} | {name} | {kw or 'caq.yml'} | {caq.mean():.1f} ± {caq.std(ddof=1):.1f} "
-                f"| {reflex.mean():.1f} ± {reflex.std(ddof=1):.1f} | {p:.2g} |"
-            )
-        best = max(means, key=lambda n: means[n][0])
-        if means[best][0] > means[best][1]:
-            lines += [f"| {env_id} | **chosen: {best}** | | | | |"]
-            import yaml
-
-            entry = {**yaml.safe_load(_entry_text(env_id)), **cands[best]}
-            yaml_lines += ["", f"{env_id}:", *(f"  {k}: {v}" for k, v in entry.items())]
+        for form in forms:
+            for name, kw in settings[(env_id, form)].items():
+                sel = [r for r in results if (r["env"], r["form"], r["name"]) == (env_id, form, name)]
+                caq, reflex = np.array([r["caq"] for r in sel]), np.array([r["reflex"] for r in sel])
+                p = stats.ttest_ind(caq, reflex, equal_var=False).pvalue
+                means[(form, name)] = (caq.mean(), reflex.mean())
+                source = "caq.yml" if form == "paper" else "caq_residual.yml"
+                lines.append(
+                    f"| {env_id} | {form} | {name} | {kw or source} "
+                    f"| {caq.mean():.2f} ± {caq.std(ddof=1):.2f} "
+                    f"| {reflex.mean():.2f} ± {reflex.std(ddof=1):.2f} | {p:.2g} |"
+                )
+        form, best = max(means, key=lambda key: means[key][0])
+        if means[(form, best)][0] > means[(form, best)][1]:
+            lines += [f"| {env_id} | **chosen: {form} {best}** | | | | | |"]
+            entry = {**_entry(env_id, FORMS[form][0]), **settings[(env_id, form)][best]}
+            yaml_lines += ["", f"# {form} form, candidate {best}", *_yaml_entry(env_id, entry)]
         else:
-            lines += [f"| {env_id} | no candidate beat the reflex: nothing written | | | | |"]
+            lines += [f"| {env_id} | no candidate beat the reflex: nothing written | | | | | |"]
     write_part(TUNED_YAML, GYM_PART, "\n".join(yaml_lines))
     REPORT.write_text("\n".join(lines) + "\n", encoding="utf-8")
     print("\n".join(lines))
     return 0
 
 
-def _entry_text(env_id: str) -> str:
+def _yaml_entry(env_id: str, entry: dict[str, Any]) -> list[str]:
     import yaml
 
-    from sb3_cq.zoo import config_file
-
-    return yaml.safe_dump(yaml.safe_load(config_file("caq").read_text())[env_id], sort_keys=False)
+    text = yaml.safe_dump({env_id: entry}, sort_keys=False, default_flow_style=False)
+    return text.rstrip("\n").splitlines()
 
 
 if __name__ == "__main__":

@@ -16,7 +16,7 @@ settings for Pendulum-v1 and MountainCarContinuous-v0 use CAQ (``sb3_cq/zoo/hype
 ``env_wrapper``; docs/gym-tasks.md): a crude reflex that is a continuous function of the observation
 (a PD rule, a bang-bang switch on a sign) is copied unit by unit into a map of receptive field k_r only
 as well as a piecewise-constant function can copy it, which on these tasks costs more than learning
-gains (measured in ``benchmarks/results/tuning/gym_tasks.md``); the residual form keeps the reflex
+gains (measured in ``benchmarks/results/tuning/gym_tasks-paper.md``); the residual form keeps the reflex
 exact and learns only what to add to it.
 """
 

@@ -136,3 +136,32 @@ def test_the_zoo_trains_caq_on_the_residual_form(tmp_path, monkeypatch):
     args = ["train", "--algo", "caq", "--env", "MountainCarContinuous-v0", "-conf", "residual", "-n", "400"]
     main([*args, "--eval-freq", "-1", "--seed", "0"])
     assert list(tmp_path.glob("logs/caq/MountainCarContinuous-v0_*/MountainCarContinuous-v0.zip"))
+
+
+@pytest.mark.parametrize("conf", ["residual", "tuned"])
+def test_every_gymnasium_entry_of_a_named_configuration_builds_its_model(conf):
+    """Each Gymnasium entry of caq_<conf>.yml holds only zoo keys and CAQ arguments, and
+    ``wrap_env`` + ``hyperparameters`` build the model the zoo would train (with the reflex it starts
+    from)."""
+    import inspect
+
+    import yaml
+
+    from sb3_cq.zoo import config_file, wrap_env
+
+    table = yaml.safe_load(config_file("caq", conf).read_text()) or {}
+    gym_ids = [env_id for env_id in table if not env_id.startswith("WallFollowing")]
+    if conf == "residual":
+        assert gym_ids == ["Pendulum-v1", "MountainCarContinuous-v0"]
+    accepted = set(inspect.signature(ContinuousActionQ.__init__).parameters)
+    zoo_keys = {"n_timesteps", "n_envs", "env_wrapper", "policy", "monitor_kwargs", "callback"}
+    for env_id in gym_ids:
+        assert set(table[env_id]) <= accepted | zoo_keys, env_id
+        env = wrap_env(gym.make(env_id), "caq", env_id, conf)
+        model = ContinuousActionQ(env=env, seed=0, **hyperparameters("caq", env_id, conf))
+        if "env_wrapper" in table[env_id]:
+            from sb3_cq.residual import ZeroCorrection
+
+            assert model.reflex == ZeroCorrection(1)
+        model.learn(100)
+        assert model.policy.itpm.n_units >= 1

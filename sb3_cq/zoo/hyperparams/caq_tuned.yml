@@ -36,7 +36,47 @@ WallFollowingFurnishedDiscrete-v1:
   <<: *caq-tuned
   action_mode: discrete
 
+
 # --- Gymnasium tasks (benchmarks.tune_gym) ---
 # CAQ's tuned settings on Gymnasium tasks, written by `python -m benchmarks.tune_gym`
-# (benchmarks/results/tuning/gym_tasks.md); the rest of each entry is caq.yml's.
+# (benchmarks/results/tuning/gym_tasks.md); the rest of each entry is its form's shipped entry
+# (caq.yml, or caq_residual.yml for the residual form).
+
+# residual form, candidate #28
+MountainCarContinuous-v0:
+  n_timesteps: 50000
+  policy: ITPMPolicy
+  action_mode: continuous
+  reward_mode: discounted
+  observation_scale: bounds
+  receptive_field: 0.158388
+  env_wrapper:
+  - sb3_cq.residual.ResidualReflexWrapper:
+      scale: 0.5
+  initial_q: 4.999954
+  nearest_lr: 0.000349
+  trace_decay: 0.81503
+  learning_rate: 0.03663
+  other_q_fraction: 0.20416
+  gamma: 0.807152
+  neighbor_lr: 3.3e-05
+
+# residual form, candidate #75
+Pendulum-v1:
+  n_timesteps: 20000
+  policy: ITPMPolicy
+  action_mode: continuous
+  reward_mode: discounted
+  observation_scale: bounds
+  receptive_field: 0.15726
+  env_wrapper:
+  - sb3_cq.residual.ResidualReflexWrapper:
+      scale: 0.5
+  initial_q: 2.066274
+  nearest_lr: 0.001372
+  trace_decay: 0.90904
+  learning_rate: 0.022208
+  other_q_fraction: 0.204662
+  gamma: 0.919046
+  neighbor_lr: 0.000155
 
