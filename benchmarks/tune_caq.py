@@ -122,6 +122,20 @@ WALLFOLLOW_PART = "# --- wallfollow (benchmarks.tune_caq) ---"
 GYM_PART = "# --- Gymnasium tasks (benchmarks.tune_gym) ---"
 
 
+def read_part(path: Path, marker: str) -> str:
+    """The part of ``path`` that ``write_part(path, marker, ...)`` wrote ("" when there is none)."""
+    if not path.exists():
+        return ""
+    lines, inside = [], False
+    for line in path.read_text().splitlines(keepends=True):
+        if line.rstrip("\n") in (WALLFOLLOW_PART, GYM_PART):
+            inside = line.rstrip("\n") == marker
+            continue
+        if inside:
+            lines.append(line)
+    return "".join(lines)
+
+
 def write_part(path: Path, marker: str, text: str) -> None:
     """Write ``text`` as the part of ``path`` that starts at ``marker`` (up to the next part's marker), so
     that benchmarks.tune_caq and benchmarks.tune_gym each rewrite only their own entries of one file."""

@@ -1,7 +1,7 @@
 """Choose CAQ's ``tuned`` settings for standard Gymnasium tasks on held-out seeds, from RL Zoo's studies.
 
     python -m benchmarks.tune_gym [--top 3] [--seeds 10] [--first-seed 2000] [--workers 2]
-                                  [--forms paper,residual]
+                                  [--forms paper,residual] [--tasks ID,...] [--report FILE]
 
 The studies come from the zoo's optimizer (training seed 1000, one seed per trial, the YAML's budget),
 one study per task and form of the learner:
@@ -26,6 +26,9 @@ evaluation seeds. Rule, fixed before this ran: the candidate with the highest me
 with its form's whole entry: the residual form keeps its ``env_wrapper``) only if that return is above
 the reflex's, and every figure goes to ``benchmarks/results/tuning/gym_tasks.md`` with Welch's p against
 the reflex. Whether the choice beats the reflex on yet other seeds is the ``gym-tasks`` suite's question.
+A form is measured on a task only where its file has an entry (the residual form needs a Box action:
+not CartPole-v1). A run limited with ``--tasks`` rewrites only those tasks' entries of the YAML (the
+others are kept as they are) and writes its own report (``--report``).
 """
 
 from __future__ import annotations
@@ -39,12 +42,12 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
-from benchmarks.tune_caq import GYM_PART, TUNED_YAML, write_part
+from benchmarks.tune_caq import GYM_PART, TUNED_YAML, read_part, write_part
 
 ROOT = Path(__file__).resolve().parent.parent
 DB = ROOT / "benchmarks" / "results" / "tuning" / "caq_gym_tasks.db"
 REPORT = ROOT / "benchmarks" / "results" / "tuning" / "gym_tasks.md"
-TASKS = ("MountainCarContinuous-v0", "Pendulum-v1")
+TASKS = ("MountainCarContinuous-v0", "Pendulum-v1", "CartPole-v1")
 EVAL_EPISODES = 10
 #: form -> (the zoo configuration it starts from, the study name's prefix)
 FORMS: dict[str, tuple[str | None, str]] = {
@@ -128,11 +131,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--first-seed", type=int, default=2000)
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--forms", default=",".join(FORMS), help="the forms to measure (comma-separated)")
+    parser.add_argument("--tasks", default=",".join(TASKS), help="the env ids to measure (comma-separated)")
+    parser.add_argument("--report", type=Path, default=REPORT, help=f"the report to write (default {REPORT})")
     args = parser.parse_args(argv)
-    forms = args.forms.split(",")
+    forms, tasks = args.forms.split(","), args.tasks.split(",")
     if unknown := set(forms) - set(FORMS):
         parser.error(f"unknown forms {sorted(unknown)}: expected some of {sorted(FORMS)}")
-    settings = {(e, form): candidates(e, form, args.top) for e in TASKS for form in forms}
+    if unknown := set(tasks) - set(TASKS):
+        parser.error(f"unknown tasks {sorted(unknown)}: expected some of {list(TASKS)}")
+    settings = {
+        (e, form): candidates(e, form, args.top)
+        for e in tasks
+        for form in forms
+        if _has_entry(e, FORMS[form][0])
+    }
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     jobs = [(e, f, n, kw, s) for (e, f), cands in settings.items() for n, kw in cands.items() for s in seeds]
     t0 = time.perf_counter()
@@ -142,7 +154,7 @@ def main(argv: list[str] | None = None) -> int:
         "# CAQ on Gymnasium tasks: tuned settings chosen on held-out seeds",
         "",
         f"Written by `python -m benchmarks.tune_gym --top {args.top} --seeds {args.seeds} --first-seed "
-        f"{args.first_seed} --forms {args.forms}` ({time.perf_counter() - t0:.0f} s). "
+        f"{args.first_seed} --forms {args.forms} --tasks {args.tasks}` ({time.perf_counter() - t0:.0f} s). "
         f"Seeds {seeds.start}..{seeds.stop - 1}; per "
         f"seed the YAML's budget of learning, then {EVAL_EPISODES} evaluation episodes (stock predict "
         "loop) beside the reflex alone on the same seeds; mean over seeds; p: Welch's t-test of the per-seed "
@@ -166,10 +178,12 @@ def main(argv: list[str] | None = None) -> int:
         "# (benchmarks/results/tuning/gym_tasks.md); the rest of each entry is its form's shipped entry",
         "# (caq.yml, or caq_residual.yml for the residual form).",
     ]
-    for env_id in TASKS:
+    kept = [b for b in _entry_blocks(read_part(TUNED_YAML, GYM_PART)) if b[0] not in tasks]
+    yaml_lines += [line for _, block in kept for line in ["", *block]]
+    for env_id in tasks:
         means = {}
         for form in forms:
-            for name, kw in settings[(env_id, form)].items():
+            for name, kw in settings.get((env_id, form), {}).items():
                 sel = [r for r in results if (r["env"], r["form"], r["name"]) == (env_id, form, name)]
                 caq, reflex = np.array([r["caq"] for r in sel]), np.array([r["reflex"] for r in sel])
                 p = stats.ttest_ind(caq, reflex, equal_var=False).pvalue
@@ -188,9 +202,28 @@ def main(argv: list[str] | None = None) -> int:
         else:
             lines += [f"| {env_id} | no candidate beat the reflex: nothing written | | | | | |"]
     write_part(TUNED_YAML, GYM_PART, "\n".join(yaml_lines))
-    REPORT.write_text("\n".join(lines) + "\n", encoding="utf-8")
+    args.report.write_text("\n".join(lines) + "\n", encoding="utf-8")
     print("\n".join(lines))
     return 0
+
+
+def _has_entry(env_id: str, conf: str | None) -> bool:
+    import yaml
+
+    from sb3_cq.zoo import config_file
+
+    return env_id in (yaml.safe_load(config_file("caq", conf).read_text()) or {})
+
+
+def _entry_blocks(part: str) -> list[tuple[str, list[str]]]:
+    """The entries of a Gymnasium part written by this script, as (env id, lines with their comment)."""
+    blocks = []
+    for chunk in part.strip("\n").split("\n\n"):
+        lines = chunk.splitlines()
+        ids = [line[:-1] for line in lines if line.endswith(":") and not line.startswith((" ", "#", "-"))]
+        if ids:
+            blocks.append((ids[0], lines))
+    return blocks
 
 
 def _yaml_entry(env_id: str, entry: dict[str, Any]) -> list[str]:

@@ -165,3 +165,22 @@ def test_every_gymnasium_entry_of_a_named_configuration_builds_its_model(conf):
             assert model.reflex == ZeroCorrection(1)
         model.learn(100)
         assert model.policy.itpm.n_units >= 1
+
+
+def test_tune_gym_keeps_the_entries_of_tasks_it_did_not_measure(tmp_path):
+    from benchmarks.tune_caq import GYM_PART, WALLFOLLOW_PART, read_part, write_part
+    from benchmarks.tune_gym import _entry_blocks, _yaml_entry
+
+    path = tmp_path / "caq_tuned.yml"
+    entry = {"n_timesteps": 10, "env_wrapper": [{"sb3_cq.residual.ResidualReflexWrapper": {"scale": 0.5}}]}
+    part = "\n".join(["# header", "", "# residual form, candidate #1", *_yaml_entry("Pendulum-v1", entry)])
+    part += "\n\n" + "\n".join(["# paper form, candidate #2", *_yaml_entry("CartPole-v1", {"gamma": 0.9})])
+    write_part(path, WALLFOLLOW_PART, "WallFollowing-v1:\n  gamma: 0.5")
+    write_part(path, GYM_PART, part)
+    assert read_part(path, WALLFOLLOW_PART).strip() == "WallFollowing-v1:\n  gamma: 0.5"
+    blocks = _entry_blocks(read_part(path, GYM_PART))
+    assert [env_id for env_id, _ in blocks] == ["Pendulum-v1", "CartPole-v1"]
+    assert blocks[0][1][0] == "# residual form, candidate #1"
+    import yaml
+
+    assert yaml.safe_load("\n".join(blocks[0][1]))["Pendulum-v1"] == entry
