@@ -2,8 +2,11 @@
 
     python -m benchmarks.multi_env [--steps 20000] [--seed 0] [--out benchmarks/results/multi_env.md]
 
-For WallFollowing-v1 (CAQ tuned) and MountainCarContinuous-v0 (``sb3_cq.reflexes.MountainCarReflex``,
-``observation_scale="bounds"``), learns ``--steps`` env steps in all with each n_envs and VecEnv class,
+For WallFollowing-v1 and MountainCarContinuous-v0, each with CAQ's shipped tuned settings (``-conf tuned``:
+on MountainCar the residual form, CAQ on ``sb3_cq.ResidualReflexWrapper``, through ``sb3_cq.zoo.wrap_env``;
+a first run of this benchmark used the paper form there, k_r = 0.1 of the bounds, and met a map that
+stayed at one unit with n_envs = 2: the car came to rest inside one receptive field), learns
+``--steps`` env steps in all with each n_envs and VecEnv class,
 and reports: throughput (env steps per wall-clock second), the final performance (mean return of the
 last 5 finished episodes per env, i.e. 5·n episodes), sample efficiency (env steps until the running
 mean of the last 5·n episodes first reaches the 1-env run's final performance) and the wall-clock time
@@ -25,14 +28,11 @@ N_ENVS = (1, 2, 4, 8)
 
 
 def settings(env_id: str) -> dict[str, Any]:
-    from sb3_cq.reflexes import MountainCarReflex
     from sb3_cq.zoo import hyperparameters
 
-    if env_id.endswith("WallFollowing-v1"):
-        kw = hyperparameters("caq", "WallFollowing-v1", conf="tuned")
-        kw.pop("policy", None)
-        return kw
-    return {"reflex": MountainCarReflex(), "observation_scale": "bounds", "receptive_field": 0.1}
+    kw = hyperparameters("caq", env_id.split(":")[-1], conf="tuned")
+    kw.pop("policy", None)
+    return kw
 
 
 def run(env_id: str, n_envs: int, subproc: bool, steps: int, seed: int) -> dict[str, Any]:
@@ -56,7 +56,12 @@ def run(env_id: str, n_envs: int, subproc: bool, steps: int, seed: int) -> dict[
             return True
 
     vec_cls = SubprocVecEnv if subproc else DummyVecEnv
-    env = make_vec_env(env_id, n_envs=n_envs, seed=seed, vec_env_cls=vec_cls)
+    from sb3_cq.zoo import wrap_env
+
+    # the tuned entry's env_wrapper (the residual form on MountainCar), as the zoo applies it
+    wrap = {"algo": "caq", "env_id": env_id.split(":")[-1], "conf": "tuned"}
+    env = make_vec_env(env_id, n_envs=n_envs, seed=seed, vec_env_cls=vec_cls, wrapper_class=wrap_env,
+                       wrapper_kwargs=wrap)  # fmt: skip
     model = ContinuousActionQ("ITPMPolicy", env, seed=seed, **settings(env_id))
     t0 = time.perf_counter()
     model.learn(steps, callback=Record())

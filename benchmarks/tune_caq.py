@@ -150,9 +150,12 @@ def write_part(path: Path, marker: str, text: str) -> None:
                 parts[current] += line
             elif WALLFOLLOW_PART in parts:  # a file from before the parts existed: all of it is wallfollow's
                 parts[WALLFOLLOW_PART] += line
-    parts[marker] = text.rstrip("\n") + "\n"
+    parts[marker] = text
+    # each part ends with one blank line, however often the file is rewritten
     path.write_text(
-        "".join(f"{m}\n{body}\n" for m, body in parts.items() if body.strip()), encoding="utf-8"
+        "".join(f"{m}\n{body.strip(chr(10))}\n\n" for m, body in parts.items() if body.strip()).rstrip("\n")
+        + "\n",
+        encoding="utf-8",
     )
 
 

@@ -184,3 +184,6 @@ def test_tune_gym_keeps_the_entries_of_tasks_it_did_not_measure(tmp_path):
     import yaml
 
     assert yaml.safe_load("\n".join(blocks[0][1]))["Pendulum-v1"] == entry
+    before = path.read_text()
+    write_part(path, GYM_PART, read_part(path, GYM_PART))  # rewriting a part changes nothing
+    assert path.read_text() == before

@@ -36,7 +36,6 @@ WallFollowingFurnishedDiscrete-v1:
   <<: *caq-tuned
   action_mode: discrete
 
-
 # --- Gymnasium tasks (benchmarks.tune_gym) ---
 # CAQ's tuned settings on Gymnasium tasks, written by `python -m benchmarks.tune_gym`
 # (benchmarks/results/tuning/gym_tasks.md); the rest of each entry is its form's shipped entry
@@ -79,4 +78,3 @@ Pendulum-v1:
   other_q_fraction: 0.204662
   gamma: 0.919046
   neighbor_lr: 0.000155
-
