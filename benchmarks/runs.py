@@ -33,7 +33,12 @@ from benchmarks.stats import steps_to_learned
 #: Algorithms a run may use. "reflex" is the reflex-only robot (no learning), the paper's reference;
 #: "residual_sac" is SAC learning a correction of the env's reflex (:class:`sb3_cq.ResidualReflexWrapper`:
 #: residual policy learning), the wrapper being part of the agent (in learning and in evaluation).
-ALGORITHMS = ("caq", "dqn", "ppo", "sac", "reflex", "residual_sac")
+ALGORITHMS = ("caq", "dqn", "ppo", "sac", "td3", "reflex", "residual_sac")
+
+#: What a wallfollow episode records from the env's info contract (docs/architecture.md): (column,
+#: info key at the episode's last step, whether it is a count summed over the run as ``cum_<column>``).
+WALLFOLLOW_COLUMNS = (("failures", "failures", True), ("steer", "steer_total_deg", False),
+                      ("collisions", "collisions", True))
 
 #: Learned criterion (all suites): at most this many failures per episode ...
 LEARNED_MAX_FAILURES = 1
@@ -121,14 +126,26 @@ class RunSpec:
 class EpisodeRecorder:
     """Turns the (rewards, dones, infos) of vectorised steps into one record per finished episode.
 
-    Reads the env's info contract (docs/architecture.md): the running totals ``failures``,
-    ``collisions``, ``steer_total_deg`` at the last step of an episode, and ``pose`` at every step.
-    The reward is summed here from the step rewards (the paper's per-episode reward).
+    Reads the running totals named by ``columns`` at the last step of an episode (the wallfollow env's
+    info contract, docs/architecture.md: ``failures``, ``collisions``, ``steer_total_deg``; on a
+    Gymnasium task the :class:`benchmarks.safety.SafetyCounter`'s counts), and ``pose`` at every step.
+    The reward is summed here from the step rewards (the paper's per-episode reward), or with
+    ``monitor_reward`` taken from the ``Monitor``'s ``info["episode"]["r"]``: the env's own reward when
+    the learner sees a normalised one (``VecNormalize``).
     """
 
-    def __init__(self, n_envs: int, phase: str, keep_trajectory: bool = False) -> None:
+    def __init__(
+        self,
+        n_envs: int,
+        phase: str,
+        keep_trajectory: bool = False,
+        columns: tuple[tuple[str, str, bool], ...] = WALLFOLLOW_COLUMNS,
+        monitor_reward: bool = False,
+    ) -> None:
         self.phase = phase
         self.keep_trajectory = keep_trajectory
+        self.columns = columns
+        self.monitor_reward = monitor_reward
         self.episodes: list[dict[str, Any]] = []
         self.last_trajectory: list[tuple[float, float, float]] = []
         self._reward = np.zeros(n_envs)
@@ -159,16 +176,15 @@ class EpisodeRecorder:
                 continue
             units = self.n_units()
             start_units = self._units_at_start[i]
+            reward = float(info["episode"]["r"]) if self.monitor_reward else float(self._reward[i])
             self.episodes.append(
                 {
                     "phase": self.phase,
                     "episode": len(self.episodes),
                     "env_index": i,
                     "steps": int(phase_steps),
-                    "failures": int(info["failures"]),
-                    "reward": float(self._reward[i]),
-                    "steer": float(info["steer_total_deg"]),
-                    "collisions": int(info["collisions"]),
+                    "reward": reward,
+                    **read_columns(info, self.columns),
                     "units_created": (
                         float(units - start_units)
                         if units is not None and start_units is not None
@@ -185,10 +201,17 @@ class EpisodeRecorder:
                 self._traj[i] = []
 
     def learned(self, min_steps: int, phase_steps: int) -> bool:
+        if not any(c == "failures" for c, _, _ in self.columns):
+            return False
         if phase_steps < min_steps or len(self.episodes) < LEARNED_WINDOW:
             return False
         tail = self.episodes[-LEARNED_WINDOW:]
         return all(e["failures"] <= LEARNED_MAX_FAILURES for e in tail)
+
+
+def read_columns(info: dict[str, Any], columns: tuple[tuple[str, str, bool], ...]) -> dict[str, Any]:
+    """The episode totals named by ``columns`` from the info of an episode's last step."""
+    return {col: int(info[key]) if count else float(info[key]) for col, key, count in columns}
 
 
 def _make_callback_class():  # SB3 imported lazily so that this module imports fast in the pool parent
@@ -275,6 +298,24 @@ def _import_envs() -> None:
     import wallfollow  # noqa: F401  (registers the env ids)
 
 
+def is_gym_task(env_id: str) -> bool:
+    """A standard Gymnasium task (one with a safety count), not one of the wallfollow envs."""
+    from benchmarks.safety import SAFETY
+
+    return env_id in SAFETY
+
+
+def reflex_of(env):
+    """The reflex an agent starts from: the wallfollow env's own ``reflex``, or the one sb3_cq ships
+    for a Gymnasium task (``sb3_cq.reflex_for``)."""
+    own = getattr(env.unwrapped, "reflex", None)
+    if own is not None:
+        return own
+    from sb3_cq import reflex_for
+
+    return reflex_for(env.unwrapped.spec.id)
+
+
 def _residual_scale(spec: RunSpec) -> float:
     from sb3_cq.residual import DEFAULT_SCALE
 
@@ -282,10 +323,10 @@ def _residual_scale(spec: RunSpec) -> float:
 
 
 def _wrap_residual(env, scale: float):
-    """Residual SAC's env: SAC's action is a correction of the env's own reflex (residual learning)."""
+    """Residual SAC's env: SAC's action is a correction of the reflex (residual learning)."""
     from sb3_cq.residual import ResidualReflexWrapper
 
-    return ResidualReflexWrapper(env, env.unwrapped.reflex, scale=scale)
+    return ResidualReflexWrapper(env, reflex_of(env), scale=scale)
 
 
 def _wrapper_of(spec: RunSpec):
@@ -317,11 +358,11 @@ def _build_model(spec: RunSpec, env):
 
 
 class _ReflexModel:
-    """The reflex-only robot behind the ``predict`` interface: the env's own ``reflex``."""
+    """The reflex-only agent behind the ``predict`` interface (:func:`reflex_of` its env)."""
 
     def __init__(self, env) -> None:
-        self.reflex = env.envs[0].unwrapped.reflex
         self.env = env
+        self.reflex = reflex_of(env.envs[0])
         self.num_timesteps = 0
 
     def predict(self, obs, deterministic: bool = True):
@@ -330,7 +371,7 @@ class _ReflexModel:
 
     def set_env(self, env) -> None:
         self.env = env
-        self.reflex = env.envs[0].unwrapped.reflex
+        self.reflex = reflex_of(env.envs[0])
 
     def learn(self, total_timesteps: int, callback, reset_num_timesteps: bool = True):
         """No learning: drive the env with the reflex and feed the same callback."""
@@ -360,6 +401,46 @@ class _ReflexModel:
     logger = None
 
 
+@dataclass
+class Agent:
+    """What :func:`execute_run` learns and evaluates: the model, its training env, and how to read it.
+
+    :param model: an SB3-style model (``learn``, ``predict``, ``set_env``, ``num_timesteps``)
+    :param env: the training VecEnv of the first phase
+    :param make_env: the training VecEnv of a later phase (phase, its index)
+    :param wrapper: the gymnasium wrapper of every env of the run, the evaluation env's included (the
+        agent's own part, e.g. a residual correction, and a task's safety counter), or None
+    :param columns: what each episode records (:data:`WALLFOLLOW_COLUMNS`, or a task's safety counts)
+    :param monitor_reward: episode returns from the ``Monitor`` (the env's reward, not a normalised one)
+    """
+
+    model: Any
+    env: Any
+    make_env: Callable[[Phase, int], Any]
+    wrapper: Callable | None = None
+    columns: tuple[tuple[str, str, bool], ...] = WALLFOLLOW_COLUMNS
+    monitor_reward: bool = False
+
+
+def _wallfollow_agent(spec: RunSpec) -> Agent:
+    wrapper = _wrapper_of(spec)
+
+    def make_env(phase: Phase, index: int):
+        return _make_vec_env(phase.env_id, spec.n_envs, spec.seed + 100 * index, phase.env_kwargs, wrapper)
+
+    env = make_env(spec.phases[0], 0)
+    model = _ReflexModel(env) if spec.algo == "reflex" else _build_model(spec, env)
+    return Agent(model, env, make_env, wrapper)
+
+
+def build_agent(spec: RunSpec) -> Agent:
+    if is_gym_task(spec.phases[0].env_id):
+        from benchmarks.gym_agents import gym_agent
+
+        return gym_agent(spec)
+    return _wallfollow_agent(spec)
+
+
 def _itpm_of(model):
     policy = getattr(model, "policy", None)
     return getattr(policy, "itpm", None)
@@ -371,11 +452,32 @@ def _mean_degree(itpm) -> float:
     return 2.0 * len(itpm.edges) / itpm.n_units
 
 
-def evaluate(model, env_id: str, seeds: list[int], env_kwargs=(), wrapper=None) -> list[dict[str, Any]]:
+def observation_filter(model) -> Callable[[np.ndarray], np.ndarray] | None:
+    """The training env's ``VecNormalize`` observation normalisation, frozen (its statistics no longer
+    updated), for evaluating a model that learned on normalised observations; None without one."""
+    from stable_baselines3.common.vec_env import VecNormalize, unwrap_vec_normalize
+
+    env = model.get_env()
+    norm = unwrap_vec_normalize(env) if env is not None else None
+    if not isinstance(norm, VecNormalize):
+        return None
+    norm.training = False
+    return norm.normalize_obs
+
+
+def evaluate(
+    model,
+    env_id: str,
+    seeds: list[int],
+    env_kwargs=(),
+    wrapper=None,
+    columns: tuple[tuple[str, str, bool], ...] = WALLFOLLOW_COLUMNS,
+) -> list[dict[str, Any]]:
     """Deterministic evaluation: one episode per seed, actions from ``model.predict(deterministic=True)``
     on ``gymnasium.make(env_id, **env_kwargs)`` (wrapped by ``wrapper`` when the agent includes one, as
-    residual SAC's correction of the reflex does). Never changes the model (the algorithm contract:
-    predict() learns nothing)."""
+    residual SAC's correction of the reflex does; the observations normalised with the training env's
+    frozen ``VecNormalize`` statistics when it had one). Never changes the model (the algorithm
+    contract: predict() learns nothing)."""
     import gymnasium as gym
 
     _import_envs()
@@ -383,26 +485,19 @@ def evaluate(model, env_id: str, seeds: list[int], env_kwargs=(), wrapper=None) 
     env = gym.make(env_id, **dict(env_kwargs))
     if wrapper is not None:
         env = wrapper(env)
+    normalize = observation_filter(model)
     for k, seed in enumerate(seeds):
         obs, _ = env.reset(seed=seed)
         reward, done, info = 0.0, False, {}
         while not done:
-            action, _ = model.predict(obs, deterministic=True)
+            action, _ = model.predict(normalize(obs) if normalize else obs, deterministic=True)
             if isinstance(env.action_space, gym.spaces.Discrete):
                 action = int(np.asarray(action).reshape(()))
             obs, z, terminated, truncated, info = env.step(action)
             reward += float(z)
             done = terminated or truncated
-        out.append(
-            {
-                "eval_episode": k,
-                "eval_seed": int(seed),
-                "failures": int(info["failures"]),
-                "reward": reward,
-                "steer": float(info["steer_total_deg"]),
-                "collisions": int(info["collisions"]),
-            }
-        )
+        row = {"eval_episode": k, "eval_seed": int(seed), "reward": reward, **read_columns(info, columns)}
+        out.append(row)
     env.close()
     return out
 
@@ -432,6 +527,32 @@ def code_version() -> str:
     return h.hexdigest()[:12]
 
 
+def _phase_row(recorder: EpisodeRecorder, steps_done: int, seconds: float) -> dict[str, Any]:
+    """A phase's summary: its steps and time, steps to "learned" (wallfollow), and each count's total."""
+    learned_at, learned_wall = float("nan"), float("nan")
+    if any(c == "failures" for c, _, _ in recorder.columns):
+        failures = [e["failures"] for e in recorder.episodes]
+        ends = [e["steps"] for e in recorder.episodes]
+        learned_at = steps_to_learned(failures, ends, LEARNED_MAX_FAILURES, LEARNED_WINDOW)
+        if np.isfinite(learned_at):
+            learned_wall = next(e["wall_time"] for e in recorder.episodes if e["steps"] == learned_at)
+    row = {
+        "steps": steps_done,
+        "learn_seconds": seconds,
+        "steps_per_second": steps_done / seconds if seconds > 0 else float("nan"),
+        "steps_to_learned": learned_at,
+        "wall_to_learned": learned_wall,
+    }
+    for col, _, count in recorder.columns:
+        if count:
+            row[f"cum_{col}"] = int(sum(e[col] for e in recorder.episodes))
+    if recorder.monitor_reward:  # a Gymnasium task: its return while learning, over its episodes
+        rewards = [e["reward"] for e in recorder.episodes]
+        row["mean_return"] = float(np.mean(rewards)) if rewards else float("nan")
+        row["episodes"] = len(rewards)
+    return row
+
+
 def execute_run(spec: RunSpec) -> dict[str, Any]:
     """Run one spec end to end and return plain data:
 
@@ -444,10 +565,9 @@ def execute_run(spec: RunSpec) -> dict[str, Any]:
     torch.set_num_threads(1)
     version = code_version()  # of the code this process imported (hashed once, at its first run)
     callback_cls = _make_callback_class()
-    first = spec.phases[0]
-    wrapper = _wrapper_of(spec)
-    env = _make_vec_env(first.env_id, spec.n_envs, spec.seed, first.env_kwargs, wrapper)
-    model = _ReflexModel(env) if spec.algo == "reflex" else _build_model(spec, env)
+    run_t0 = time.perf_counter()
+    agent = build_agent(spec)
+    model, env = agent.model, agent.env
     episodes: list[dict[str, Any]] = []
     phase_rows: dict[str, Any] = {}
     trajectory: list[tuple[float, float, float]] = []
@@ -455,9 +575,12 @@ def execute_run(spec: RunSpec) -> dict[str, Any]:
     learn_seconds_total = 0.0
     for index, phase in enumerate(spec.phases):
         if index > 0:
-            env = _make_vec_env(phase.env_id, spec.n_envs, spec.seed + 100 * index, phase.env_kwargs, wrapper)
+            previous, env = env, agent.make_env(phase, index)
             model.set_env(env)
-        recorder = EpisodeRecorder(spec.n_envs, phase.name, keep_trajectory=spec.record_trajectory)
+            previous.close()
+        recorder = EpisodeRecorder(
+            spec.n_envs, phase.name, spec.record_trajectory, agent.columns, agent.monitor_reward
+        )
         itpm_ref = model
         recorder.n_units = lambda m=itpm_ref: _itpm_of(m).n_units if _itpm_of(m) is not None else None
         steps_before = int(model.num_timesteps)
@@ -466,30 +589,17 @@ def execute_run(spec: RunSpec) -> dict[str, Any]:
         model.learn(phase.steps, callback=callback, reset_num_timesteps=False)
         seconds = time.perf_counter() - t0
         learn_seconds_total += seconds
-        steps_done = int(model.num_timesteps) - steps_before
-        failures = [e["failures"] for e in recorder.episodes]
-        ends = [e["steps"] for e in recorder.episodes]
-        learned_at = steps_to_learned(failures, ends, LEARNED_MAX_FAILURES, LEARNED_WINDOW)
-        learned_wall = float("nan")
-        if np.isfinite(learned_at):
-            learned_wall = next(e["wall_time"] for e in recorder.episodes if e["steps"] == learned_at)
-        phase_rows[phase.name] = {
-            "steps": steps_done,
-            "learn_seconds": seconds,
-            "steps_per_second": steps_done / seconds if seconds > 0 else float("nan"),
-            "steps_to_learned": learned_at,
-            "wall_to_learned": learned_wall,
-            "cum_failures": int(sum(failures)),
-            "cum_collisions": int(sum(e["collisions"] for e in recorder.episodes)),
-        }
+        phase_rows[phase.name] = _phase_row(recorder, int(model.num_timesteps) - steps_before, seconds)
         episodes.extend(recorder.episodes)
         if spec.record_trajectory:
             trajectory = recorder.last_trajectory
-        env.close()
     last = spec.phases[-1]
     evaluation = (
-        evaluate(model, last.env_id, eval_seeds(spec), last.env_kwargs, wrapper) if spec.eval_episodes else []
+        evaluate(model, last.env_id, eval_seeds(spec), last.env_kwargs, agent.wrapper, agent.columns)
+        if spec.eval_episodes
+        else []
     )
+    env.close()
     itpm = _itpm_of(model)
     summary: dict[str, Any] = {
         "run_id": spec.run_id,
@@ -500,6 +610,7 @@ def execute_run(spec: RunSpec) -> dict[str, Any]:
         "env_id": spec.phases[-1].env_id,
         "n_envs": spec.n_envs,
         "learn_seconds": learn_seconds_total,
+        "run_seconds": time.perf_counter() - run_t0,
         "n_units": float(itpm.n_units) if itpm is not None else float("nan"),
         "mean_degree": _mean_degree(itpm),
         "pid": os.getpid(),
@@ -509,7 +620,7 @@ def execute_run(spec: RunSpec) -> dict[str, Any]:
         for key, value in row.items():
             summary[f"{name}/{key}"] = value
     if evaluation:
-        for key in ("failures", "reward", "steer", "collisions"):
+        for key in ("reward", *(c for c, _, _ in agent.columns)):
             summary[f"eval/{key}"] = float(np.mean([e[key] for e in evaluation]))
     return {
         "summary": summary,

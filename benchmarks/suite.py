@@ -1,6 +1,6 @@
 """Run a named benchmark suite and write its results, plots and report.
 
-    python -m benchmarks.suite quick|paper|baselines [--workers N] [--ray-address ADDR] [--out DIR]
+    python -m benchmarks.suite quick|paper|baselines|gym-tasks [--workers N] [--ray-address ADDR] [--out DIR]
 
 - ``paper``: the paper's section 4, 15 runs each, 40 episodes of 250 steps (10,000 steps), Table 1:
   the reflex-only robot (both rooms), the four learners (figures 3, 4, 5, 7, trajectories of figure 6),
@@ -12,7 +12,11 @@
   RL-Zoo settings, and residual SAC (SAC learning a correction of the reflex, ``residual-sac``), against
   continuous discounted CAQ with Table 1 (``caq``) and with its tuned settings (``caq-tuned``,
   ``caq_tuned.yml``), at 10,000 and 100,000 steps.
-- ``quick``: both of the above in miniature (fewer seeds and steps), through the same code.
+- ``gym-tasks``: CAQ (tuned), its reflex alone, RL Zoo's tuned SAC/TD3/PPO/DQN and residual SAC on
+  Pendulum-v1, MountainCarContinuous-v0, LunarLanderContinuous-v3 and CartPole-v1, at RL Zoo's budgets
+  and a tenth of them, each task with its safety count (:mod:`benchmarks.gym_tasks`).
+- ``quick``: the paper and baselines suites in miniature (fewer seeds and steps), through the same code;
+  ``gym-quick``: the gym-tasks suite in miniature (Pendulum and CartPole, a few hundred steps).
 
 Runs go to a local process pool (``--workers``, default: the number of cores) or, with
 ``--ray-address`` (``auto``, ``ray://host:port``, or ``local`` to start a local instance), to a Ray
@@ -40,6 +44,7 @@ from pathlib import Path
 from typing import Any
 
 from benchmarks.groups import SAFE_SUFFIX, VARIANTS, variant_group
+from benchmarks.gym_tasks import CART_POLE, PENDULUM, GymSizes, gym_specs, priority
 from benchmarks.runs import ALGORITHMS, Phase, RunSpec, execute_run, zoo_hyperparams
 
 RESULTS_DIR = Path(__file__).resolve().parent / "results"
@@ -53,7 +58,9 @@ BASELINE_ENVS = {"dqn": ROOM_DISCRETE, "ppo": ROOM, "sac": ROOM}
 
 #: Relative cost of one learning step, for the progress display's time-left estimate and for
 #: scheduling the longest runs first (measured roughly on this machine; only the ETA depends on them).
-STEP_COST = {"reflex": 0.5, "caq": 1.0, "dqn": 12.0, "ppo": 6.0, "sac": 80.0, "residual_sac": 85.0}
+STEP_COST = {
+    "reflex": 0.5, "caq": 1.0, "dqn": 12.0, "ppo": 6.0, "sac": 80.0, "td3": 70.0, "residual_sac": 85.0,
+}  # fmt: skip
 
 #: The paper suite's second column: every experiment again with the env's "safe" reflex (the ``-v0``
 #: ids' reflex, ~0.1 failures per episode in the room), groups named with SAFE_SUFFIX.
@@ -79,16 +86,39 @@ class BaselineSizes:
     eval_episodes: int
 
 
-SUITES: dict[str, tuple[PaperSizes | None, BaselineSizes | None]] = {
+#: The miniature gym-tasks suite's settings over the zoo's, so that a few hundred steps learn something
+#: (a PPO rollout shorter than the budget, off-policy learning starting within it).
+GYM_QUICK_OVERRIDES = (
+    ("ppo", (("n_steps", 64), ("batch_size", 64))),
+    ("td3", (("learning_starts", 100),)),
+    ("dqn", (("learning_starts", 100), ("train_freq", 64), ("gradient_steps", 8))),
+)
+
+SUITES: dict[str, tuple[PaperSizes | None, BaselineSizes | None, GymSizes | None]] = {
     "quick": (
         PaperSizes(seeds=2, steps=2_500, shaping_cap=5_000, eval_episodes=2),
         BaselineSizes(caq_seeds=2, baseline_seeds=2, budgets=(("1k", 1_000), ("2k", 2_000)), eval_episodes=2),
+        None,
     ),
-    "paper": (PaperSizes(seeds=15, steps=10_000, shaping_cap=50_000, eval_episodes=10), None),
+    "paper": (PaperSizes(seeds=15, steps=10_000, shaping_cap=50_000, eval_episodes=10), None, None),
     "baselines": (
         None,
         BaselineSizes(
             caq_seeds=15, baseline_seeds=5, budgets=(("10k", 10_000), ("100k", 100_000)), eval_episodes=10
+        ),
+        None,
+    ),
+    "gym-tasks": (None, None, GymSizes(caq_seeds=10, baseline_seeds=5, eval_episodes=10)),
+    "gym-quick": (
+        None,
+        None,
+        GymSizes(
+            caq_seeds=2,
+            baseline_seeds=1,
+            eval_episodes=1,
+            tasks=(PENDULUM, CART_POLE),
+            full_steps=400,
+            overrides=GYM_QUICK_OVERRIDES,
         ),
     ),
 }
@@ -266,8 +296,12 @@ def baseline_settings(algo: str, env_id: str) -> tuple[dict[str, Any], int, str]
 def suite_specs(name: str) -> list[RunSpec]:
     if name not in SUITES:
         raise ValueError(f"unknown suite {name!r}: expected one of {sorted(SUITES)}")
-    paper, baselines = SUITES[name]
-    return (paper_specs(paper) if paper else []) + (baseline_specs(baselines) if baselines else [])
+    paper, baselines, gym = SUITES[name]
+    return (
+        (paper_specs(paper) if paper else [])
+        + (baseline_specs(baselines) if baselines else [])
+        + (gym_specs(gym) if gym else [])
+    )
 
 
 def cost(spec: RunSpec) -> float:
@@ -318,8 +352,12 @@ class Progress:
 def schedule(specs: list[RunSpec]) -> list[RunSpec]:
     """Submission order: the short budgets first, and within a budget the cheapest runs first, so that
     a suite stopped early (a deadline) holds every cheap run complete and only the costliest (SAC at the
-    long budget) partial; the paper suite has no budgets and goes costliest first (better packing)."""
-    return sorted(specs, key=lambda s: (s.total_steps, cost(s)) if s.budget else (0, -cost(s)))
+    long budget) partial; the paper suite has no budgets and goes costliest first (better packing).
+    The gym-tasks suite goes by task first (:func:`benchmarks.gym_tasks.priority`: Pendulum and
+    MountainCar, then CartPole, then LunarLander), each at the tenth budget before the full one."""
+    return sorted(
+        specs, key=lambda s: (*priority(s), s.total_steps, cost(s)) if s.budget else (0, 0, 0, -cost(s))
+    )
 
 
 Sink = Callable[[dict[str, Any]], None]
@@ -483,6 +521,7 @@ def write_results(out: Path, results: list[dict[str, Any]], meta: dict[str, Any]
         out / "evaluation.csv",
         (r["evaluation"] for r in results),
         ["run_id", "eval_episode", "eval_seed", "failures", "reward", "steer", "collisions"],
+        from_rows=True,
     )
     # poses to 0.1 mm and 1e-4 rad: plenty for drawing, half the file
     _concat_csv(
@@ -498,11 +537,19 @@ def write_results(out: Path, results: list[dict[str, Any]], meta: dict[str, Any]
 
 
 def _concat_csv(
-    path: Path, chunks: Iterable[list[dict[str, Any]]], columns: list[str], float_format: str | None = None
+    path: Path,
+    chunks: Iterable[list[dict[str, Any]]],
+    columns: list[str],
+    float_format: str | None = None,
+    from_rows: bool = False,
 ) -> None:
+    """The rows of every chunk as one CSV with ``columns`` (with ``from_rows``, the rows' own keys when
+    there are rows: a Gymnasium task's evaluation records its safety counts, not the robot's failures)."""
     import pandas as pd
 
     rows = [row for chunk in chunks for row in chunk]
+    if from_rows and rows:
+        columns = list(dict.fromkeys(k for row in rows for k in row))
     pd.DataFrame(rows, columns=columns).to_csv(path, index=False, float_format=float_format)
 
 
@@ -555,12 +602,15 @@ def run_suite(
     resume: bool = False,
     algos: tuple[str, ...] | None = None,
     note: str | None = None,
+    max_steps: int | None = None,
 ) -> Path:
     """Run the suite ``name`` (or the given ``specs``) and write everything under ``out``.
 
     With ``resume``, runs already saved under ``out/raw/`` are not run again (their saved results are
     used); ``algos`` restricts which runs are executed now (the others are not run; with ``resume``
-    their saved results still count). The report states how many of the planned runs are present.
+    their saved results still count); ``max_steps`` leaves out, this time, every run of more steps
+    (the longest runs, for a session without the time for them). The report states how many of the
+    planned runs are present, and lists the others as not run.
     """
     specs = suite_specs(name) if specs is None else specs
     workers = workers or os.cpu_count() or 1
@@ -569,7 +619,13 @@ def run_suite(
         for stale in _raw_dir(out).glob("*.json"):
             stale.unlink()
     saved = load_raw(out) if resume else {}
-    todo = [s for s in specs if s.run_id not in saved and (algos is None or s.algo in algos)]
+    todo = [
+        s
+        for s in specs
+        if s.run_id not in saved
+        and (algos is None or s.algo in algos)
+        and (max_steps is None or s.total_steps <= max_steps)
+    ]
     meta = machine_info()
     previous = json.loads((out / "meta.json").read_text()) if resume and (out / "meta.json").exists() else {}
     command = " ".join(shlex.quote(a) for a in (argv if argv is not None else sys.argv))
@@ -612,6 +668,7 @@ def run_suite(
             "started_utc": meta["started_utc"] if not previous else _now_started(t0),
             "finished_utc": meta["finished_utc"],
             "runs_executed": len(todo),
+            "max_steps": max_steps,
         },
     ]
     write_results(out, results, meta)
@@ -644,6 +701,12 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--algos", default=None, help="comma-separated algorithms to run now (e.g. dqn,ppo,sac); default: all"
     )
+    parser.add_argument(
+        "--max-steps",
+        type=int,
+        default=None,
+        help="leave out (this time) every run of more than this many steps; they stay 'not run'",
+    )
     args = parser.parse_args(argv)
     if args.workers is not None and args.workers < 1:
         parser.error(f"--workers must be at least 1, got {args.workers}")
@@ -663,6 +726,7 @@ def main(argv: list[str] | None = None) -> int:
         resume=args.resume,
         note=args.note,
         algos=algos,
+        max_steps=args.max_steps,
     )
     print(f"results, plots and report: {out}/report.md")
     return 0

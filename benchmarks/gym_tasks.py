@@ -1,0 +1,200 @@
+"""The ``gym-tasks`` suite's plan: CAQ, its reflex and RL Zoo's tuned baselines on standard Gymnasium tasks.
+
+Per task, each group at two budgets: ``full`` = RL Zoo's own ``n_timesteps`` for that algorithm and id
+(the installed rl_zoo3's YAML files), ``tenth`` = a tenth of it.
+
+- RL Zoo's tuned SAC, TD3 and PPO on the three continuous tasks, PPO and DQN on CartPole-v1, their
+  settings as the zoo ships them (:mod:`benchmarks.gym_agents` builds them through the zoo's own
+  ``ExperimentManager``); 5 seeds.
+- Residual SAC (continuous tasks): SAC's zoo settings on ``sb3_cq.ResidualReflexWrapper(env,
+  sb3_cq.reflex_for(id), scale=0.5)``, the wrapper part of the agent; 5 seeds.
+- The reflex alone, ``sb3_cq.reflex_for(id)``: no learning, its "learning" episodes reflex episodes for
+  CAQ's number of steps (so that the safety counts while learning compare); 5 seeds.
+- CAQ with its tuned settings (``caq_tuned.yml``; ``caq.yml``'s defaults when it has no entry for the
+  id, labelled so), at the budget of the zoo's off-policy baseline on the task (SAC's on the continuous
+  tasks, DQN's on CartPole-v1); 10 seeds. CAQ supports Box(1,) or Discrete actions only: no CAQ group on
+  LunarLanderContinuous-v3 (Box(2,)).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from benchmarks.gym_agents import caq_conf, rl_zoo_entry, rl_zoo_file
+from benchmarks.runs import Phase, RunSpec
+
+__all__ = [
+    "BUDGETS",
+    "CAQ_UNSUPPORTED",
+    "TASKS",
+    "GymSizes",
+    "budget_steps",
+    "group_name",
+    "gym_specs",
+    "priority",
+]
+
+PENDULUM, MOUNTAIN_CAR = "Pendulum-v1", "MountainCarContinuous-v0"
+LUNAR_LANDER, CART_POLE = "LunarLanderContinuous-v3", "CartPole-v1"
+#: The tasks, in the suite's order; each task's short name starts its groups' names.
+TASKS = {
+    PENDULUM: "pendulum",
+    MOUNTAIN_CAR: "mountaincar",
+    LUNAR_LANDER: "lunarlander",
+    CART_POLE: "cartpole",
+}
+#: RL Zoo's baselines on each task (the issue: SAC/TD3/PPO on the continuous ones, PPO/DQN on CartPole).
+ZOO_BASELINES = {
+    PENDULUM: ("sac", "td3", "ppo"),
+    MOUNTAIN_CAR: ("sac", "td3", "ppo"),
+    LUNAR_LANDER: ("sac", "td3", "ppo"),
+    CART_POLE: ("ppo", "dqn"),
+}
+#: The zoo's off-policy baseline of each task, whose budget CAQ and the reflex get.
+OFF_POLICY = {PENDULUM: "sac", MOUNTAIN_CAR: "sac", LUNAR_LANDER: "sac", CART_POLE: "dqn"}
+#: Tasks CAQ cannot run on (it supports Box(1,) or Discrete actions), and why.
+CAQ_UNSUPPORTED = {LUNAR_LANDER: "Box(2,) actions (CAQ supports Box(1,) or Discrete)"}
+#: The budgets, in the order they run: a tenth of the zoo's, then the zoo's.
+BUDGETS = ("tenth", "full")
+#: Residual SAC's correction range (a fraction of the action range: sb3_cq.residual's default).
+RESIDUAL_SCALE = 0.5
+#: How the report labels a CAQ group that runs caq.yml's defaults (no tuned entry for the task).
+DEFAULTS_LABEL = "defaults: no tuned entry"
+#: Order of the tasks in a run's schedule (the cheapest and most telling first; LunarLander last).
+TASK_RANK = {PENDULUM: 0, MOUNTAIN_CAR: 0, CART_POLE: 1, LUNAR_LANDER: 2}
+
+
+@dataclass(frozen=True)
+class GymSizes:
+    """The sizes of a gym-tasks suite.
+
+    :param caq_seeds: seeds of the CAQ groups (0 .. caq_seeds - 1)
+    :param baseline_seeds: seeds of every other group
+    :param eval_episodes: deterministic evaluation episodes per run
+    :param tasks: the tasks (ids of :data:`TASKS`)
+    :param full_steps: None: the zoo's ``n_timesteps`` (the real suite); a number: every group's
+        ``full`` budget (a miniature, for tests)
+    :param overrides: per algorithm, settings put over the zoo's entry (a miniature's: e.g. a shorter
+        PPO rollout); (algo, ((key, value), ...)) pairs
+    """
+
+    caq_seeds: int
+    baseline_seeds: int
+    eval_episodes: int
+    tasks: tuple[str, ...] = tuple(TASKS)
+    full_steps: int | None = None
+    overrides: tuple[tuple[str, tuple[tuple[str, Any], ...]], ...] = ()
+
+
+def group_name(env_id: str, name: str) -> str:
+    """A group's name: the task's short name and the agent's (``pendulum-residual-sac``)."""
+    return f"{TASKS[env_id]}-{name}"
+
+
+def budget_steps(sizes: GymSizes, algo: str, env_id: str) -> dict[str, int]:
+    """{budget: steps} of ``algo`` on ``env_id``: the zoo's ``n_timesteps`` (residual SAC: SAC's; CAQ
+    and the reflex: the task's off-policy baseline's) and a tenth of it."""
+    zoo_algo = {"residual_sac": "sac", "caq": OFF_POLICY[env_id], "reflex": OFF_POLICY[env_id]}.get(
+        algo, algo
+    )
+    full = sizes.full_steps or int(float(rl_zoo_entry(zoo_algo, env_id)["n_timesteps"]))
+    return {"tenth": full // 10, "full": full}
+
+
+def _runs(
+    sizes: GymSizes, env_id: str, budget: str, algo: str, name: str, seeds: int, **kw: Any
+) -> list[RunSpec]:
+    """The runs of one group at one budget, seeds 0 .. seeds - 1."""
+    steps = budget_steps(sizes, algo, env_id)[budget]
+    phase = Phase(env_id, steps, name="train")
+    return [
+        RunSpec(
+            algo,
+            group_name(env_id, name),
+            s,
+            (phase,),
+            eval_episodes=sizes.eval_episodes,
+            budget=budget,
+            **kw,
+        )
+        for s in range(seeds)
+    ]
+
+
+def _zoo_runs(sizes: GymSizes, env_id: str, budget: str, algo: str, name: str, **kw: Any) -> list[RunSpec]:
+    """A zoo-tuned baseline's runs: its entry as it is (the miniature's overrides on top)."""
+    settings = {**rl_zoo_entry(algo, env_id), **dict(dict(sizes.overrides).get(algo, ()))}
+    return _runs(
+        sizes,
+        env_id,
+        budget,
+        name.replace("-", "_"),
+        name,
+        sizes.baseline_seeds,
+        hyperparams=tuple(sorted(settings.items())),
+        n_envs=int(settings.get("n_envs", 1)),
+        **kw,
+    )
+
+
+def gym_specs(sizes: GymSizes) -> list[RunSpec]:
+    """Every run of the suite (module docstring)."""
+    specs: list[RunSpec] = []
+    for env_id in sizes.tasks:
+        for budget in BUDGETS:
+            for algo in ZOO_BASELINES[env_id]:
+                specs += _zoo_runs(
+                    sizes, env_id, budget, algo, algo, hyperparams_source=f"RL Zoo's {_zoo_path(algo)}"
+                )
+            if env_id != CART_POLE:
+                specs += _zoo_runs(
+                    sizes,
+                    env_id,
+                    budget,
+                    "sac",
+                    "residual-sac",
+                    hyperparams_source=f"RL Zoo's {_zoo_path('sac')} (SAC's), on "
+                    f"ResidualReflexWrapper(env, reflex_for(id), scale={RESIDUAL_SCALE})",
+                    extra=(("residual_scale", RESIDUAL_SCALE),),
+                )
+            specs += _runs(
+                sizes,
+                env_id,
+                budget,
+                "reflex",
+                "reflex",
+                sizes.baseline_seeds,
+                hyperparams_source="sb3_cq.reflex_for(id)",
+            )
+            if env_id not in CAQ_UNSUPPORTED:
+                conf = caq_conf(env_id)
+                source = (
+                    "sb3_cq/zoo/hyperparams/caq_tuned.yml"
+                    if conf
+                    else f"sb3_cq/zoo/hyperparams/caq.yml ({DEFAULTS_LABEL})"
+                )
+                specs += _runs(
+                    sizes,
+                    env_id,
+                    budget,
+                    "caq",
+                    "caq",
+                    sizes.caq_seeds,
+                    hyperparams_source=source,
+                    extra=(("conf", conf),),
+                )
+    return specs
+
+
+def _zoo_path(algo: str) -> str:
+    import rl_zoo3
+
+    return f"rl_zoo3 {rl_zoo3.__version__} hyperparams/{rl_zoo_file(algo).name}"
+
+
+def priority(spec: RunSpec) -> tuple[int, int]:
+    """A run's place in the schedule: Pendulum and MountainCar first, then CartPole, then LunarLander
+    (any other env: first), each at the tenth budget before the full one."""
+    env_id = spec.phases[0].env_id
+    return TASK_RANK.get(env_id, 0), BUDGETS.index(spec.budget) if spec.budget in BUDGETS else 0
