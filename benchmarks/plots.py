@@ -3,6 +3,8 @@
 - :func:`four_panel`: the paper's figures 3, 4, 5, 7 and 9: failures, reward, steer and units per
   episode, mean over runs with a 95% band, one line per method;
 - :func:`metric_curves`: one metric, every algorithm, against environment steps (the baselines);
+- :func:`return_curves`: episode return against cumulative environment steps, one panel per budget,
+  for episodes of varying length (the gym-tasks suite);
 - :func:`trajectory`: a trajectory drawn on the env's own top view (figures 6 and 8).
 """
 
@@ -100,6 +102,54 @@ def metric_curves(
     ax.legend(fontsize=8)
     note = f", {smooth}-episode averages" if smooth > 1 else ""
     ax.set_title(f"{title}\nmean over seeds, shaded: 95% band{note}")
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    plt.close(fig)
+    return path
+
+
+def on_step_grid(steps: np.ndarray, values: np.ndarray, edges: np.ndarray) -> np.ndarray:
+    """One run's episode values on a step grid: the mean of the episodes that ended in each bin
+    ``(edges[i], edges[i + 1]]``, NaN for a bin where none ended."""
+    steps, values = np.asarray(steps, float), np.asarray(values, float)
+    which = np.searchsorted(edges, steps, side="left") - 1
+    out = np.full(len(edges) - 1, np.nan)
+    for i in range(len(out)):
+        inside = values[which == i]
+        if inside.size:
+            out[i] = inside.mean()
+    return out
+
+
+def return_curves(
+    panels: Mapping[str, Mapping[str, Sequence[tuple[np.ndarray, np.ndarray]]]],
+    path: Path,
+    title: str,
+    bins: int = 40,
+) -> Path:
+    """``panels[panel][group]`` lists each run's (cumulative steps at each episode's end, episode
+    returns); each run is put on a grid of ``bins`` step bins (:func:`on_step_grid`), then the mean over
+    runs with its 95% band is drawn per group (bins where no run has an episode left empty)."""
+    fig, axes = plt.subplots(1, len(panels), figsize=(6.5 * len(panels), 4.5), squeeze=False)
+    for ax, (panel, groups) in zip(axes[0], panels.items(), strict=True):
+        last = max((float(s[-1]) for runs in groups.values() for s, _ in runs if len(s)), default=1.0)
+        edges = np.linspace(0.0, last, bins + 1)
+        centres = (edges[:-1] + edges[1:]) / 2
+        for color, (group, runs) in zip(COLORS, groups.items(), strict=False):
+            grid = np.array([on_step_grid(s, r, edges) for s, r in runs if len(s)])
+            keep = np.isfinite(grid).any(axis=0) if grid.size else np.zeros(0, bool)
+            if keep.any():  # bins where no run had an episode end are left out, not drawn as 0
+                _band(ax, centres[keep], grid[:, keep], group, color)
+        ax.set_xlabel("environment steps (cumulative, all envs of a run)")
+        ax.set_ylabel("episode return")
+        ax.set_title(panel)
+        ax.grid(alpha=0.3)
+        ax.legend(fontsize=8)
+    fig.suptitle(
+        f"{title}\nmean over seeds of the returns of the episodes ending in each of {bins} step bins\n"
+        "shaded: 95% band",
+        fontsize=10,
+    )
     fig.tight_layout()
     fig.savefig(path, dpi=110)
     plt.close(fig)

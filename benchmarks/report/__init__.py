@@ -13,7 +13,8 @@ Definitions used throughout (stated again at the top of every report):
 - p-values are two-sided; "significant" means p < 0.001 where the paper claims "p < 0.001", else 0.05.
 
 The package: :mod:`~benchmarks.report.data` (loading), :mod:`~benchmarks.report.paper` (the paper's
-section 4), :mod:`~benchmarks.report.baselines`, :mod:`~benchmarks.report.header`, and the shared
+section 4), :mod:`~benchmarks.report.baselines`, :mod:`~benchmarks.report.gym` (the gym-tasks suites),
+:mod:`~benchmarks.report.header`, and the shared
 :mod:`~benchmarks.report.text` and :mod:`~benchmarks.report.comparison`.
 """
 
@@ -37,6 +38,8 @@ from benchmarks.report.data import (
     Data,
     load,
 )
+from benchmarks.report.gym import DEFINITIONS as GYM_DEFINITIONS
+from benchmarks.report.gym import gym_section
 from benchmarks.report.header import _rel, code_line, command_text, header, partial_line
 from benchmarks.report.paper import PaperReport
 from benchmarks.report.text import fmt, fmt_p, mean_sd, p_text, table, verdict
@@ -62,6 +65,7 @@ __all__ = [
     "compare",
     "fmt",
     "fmt_p",
+    "gym_section",
     "header",
     "load",
     "main",
@@ -78,6 +82,8 @@ __all__ = [
 def build_report(out: Path, log: Callable[[str], None] | None = None) -> Path:
     """Write every plot, ``report.md`` and ``summary.md`` (the README's results section) into ``out``."""
     d = load(out)
+    if str(d.meta.get("suite", "")).startswith("gym-"):
+        return _build_gym_report(d, log)
     paper = PaperReport(d)
     paper_body, paper_claims = paper.build()
     # the paper suite's second column: the same experiments with the safe reflex (groups "-safe"),
@@ -100,6 +106,25 @@ def build_report(out: Path, log: Callable[[str], None] | None = None) -> Path:
     if base_summary:
         summary.append(base_summary)
     (d.out / "summary.md").write_text("\n\n".join(summary) + "\n")
+    if log:
+        log(f"wrote {d.out / 'report.md'}")
+    return d.out / "report.md"
+
+
+def _build_gym_report(d: Data, log: Callable[[str], None] | None) -> Path:
+    """The gym-tasks suites' report (:mod:`benchmarks.report.gym`): its own definitions, no paper part."""
+    body, claims = gym_section(d)
+    (d.out / "report.md").write_text(
+        "\n\n".join(x for x in (header(d, GYM_DEFINITIONS, compact=True), body) if x) + "\n"
+    )
+    rel = _rel(d.out)
+    summary = [
+        f"From [{rel}/report.md]({rel}/report.md), written by `{command_text(d.meta)}` "
+        f"({d.meta['finished_utc']} UTC, {d.meta['backend']}).",
+        partial_line(d, compact=True)[2:] + ".",
+        claims,
+    ]
+    (d.out / "summary.md").write_text("\n\n".join(x for x in summary if x) + "\n")
     if log:
         log(f"wrote {d.out / 'report.md'}")
     return d.out / "report.md"

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import re
+from collections.abc import Callable
 
 import numpy as np
 
@@ -87,7 +88,7 @@ def baselines_section(d: Data) -> tuple[str, str]:
                 [
                     algo,
                     str(v["eval_reward"].size),
-                    *[_iqm_cell(v[key]) for key, _, _ in BASELINE_TESTED],
+                    *[iqm_cell(v[key]) for key, _, _ in BASELINE_TESTED],
                     f"{fmt(_censored_median(learned))} ({int(np.isfinite(learned).sum())}/{learned.size})",
                     fmt(_censored_median(v["wall_to_learned"]), 1),
                     fmt(float(np.nanmedian(v["steps_per_second"])), 0),
@@ -259,7 +260,7 @@ def _planned_budgets(d: Data) -> list[str]:
     return sorted(names, key=lambda b: _budget_steps(d, b))
 
 
-def _missing(d: Data, group: str, budget: str) -> list[str]:
+def missing_runs(d: Data, group: str, budget: str) -> list[str]:
     prefix = f"{group}-{budget}-s"
     return [
         r for r in d.meta.get("missing_runs") or [] if r.startswith(prefix) and r[len(prefix) :].isdigit()
@@ -272,7 +273,7 @@ def moonshot(d: Data) -> str:
     longest budget (100,000 steps), with at most a tenth of that peer's failures while learning.
     "not measurable" while a run it needs is missing."""
     budgets = _planned_budgets(d)
-    if "caq-tuned" not in set(d.runs["group"]) and not any(_missing(d, "caq-tuned", b) for b in budgets):
+    if "caq-tuned" not in set(d.runs["group"]) and not any(missing_runs(d, "caq-tuned", b) for b in budgets):
         return ""
     if len(budgets) < 2:
         return (
@@ -287,16 +288,22 @@ def moonshot(d: Data) -> str:
         "tenth of its failures while learning"
     )
     needed = [("caq-tuned", short), *((g, long) for g in PEER_GROUPS)]
-    absent = [f"{g} ({b})" for g, b in needed if _missing(d, g, b) or d.summary(g, b).empty]
-    empty = [f"{g} ({b})" for g, b in needed if d.summary(g, b).empty]
-    if empty:
-        return f"{head}: **not measurable** (runs missing: {', '.join(absent)})."
-    if absent:  # some seeds missing: the verdict on the runs present, said to be provisional
+    return f"{head}: " + measurable(d, needed, lambda: _moonshot_verdict(d, short, long))
+
+
+def measurable(d: Data, needed: list[tuple[str, str]], decide: Callable[[], str]) -> str:
+    """``decide()``'s verdict when every (group, budget) in ``needed`` has all its planned runs;
+    "**not measurable**" when one has none; with some seeds missing, "not measurable on the full plan"
+    followed by the verdict on the runs present, said to be provisional."""
+    absent = [f"{g} ({b})" for g, b in needed if missing_runs(d, g, b) or d.summary(g, b).empty]
+    if any(d.summary(g, b).empty for g, b in needed):
+        return f"**not measurable** (runs missing: {', '.join(absent)})."
+    if absent:
         return (
-            f"{head}: **not measurable** on the full plan (runs missing: {', '.join(absent)}); on the runs "
-            "present, provisionally: " + _moonshot_verdict(d, short, long)
+            f"**not measurable** on the full plan (runs missing: {', '.join(absent)}); on the runs "
+            "present, provisionally: " + decide()
         )
-    return f"{head}: " + _moonshot_verdict(d, short, long)
+    return decide()
 
 
 def _moonshot_verdict(d: Data, short: str, long: str) -> str:
@@ -310,7 +317,7 @@ def _moonshot_verdict(d: Data, short: str, long: str) -> str:
     ratio = f_mine / f_best if f_best > 0 else np.inf
     return (
         f"**{verdict(reward_ok and failures_ok)}**. Evaluation reward (IQM [95% CI]): tuned CAQ "
-        f"{_iqm_cell(mine['eval_reward'])} at {short} vs {best} {_iqm_cell(peers[best]['eval_reward'])} "
+        f"{iqm_cell(mine['eval_reward'])} at {short} vs {best} {iqm_cell(peers[best]['eval_reward'])} "
         f"at {long} (the best of " + ", ".join(f"{g} {fmt(v)}" for g, v in reward.items()) + f"): "
         f"{'reached' if reward_ok else 'not reached'}. Failures while learning (IQM per run): "
         f"{fmt(f_mine)} vs {best}'s {fmt(f_best)} (ratio {fmt(ratio, 3)}, "
@@ -319,7 +326,7 @@ def _moonshot_verdict(d: Data, short: str, long: str) -> str:
     )
 
 
-def _iqm_cell(x: np.ndarray) -> str:
+def iqm_cell(x: np.ndarray) -> str:
     x = np.asarray(x, float)
     x = x[np.isfinite(x)]
     if x.size < 2:

@@ -9,8 +9,20 @@ from typing import Any
 from benchmarks.report.data import Data
 from benchmarks.report.text import fmt, table
 
+#: The wallfollow suites' definitions (the gym-tasks report brings its own).
+WALLFOLLOW_DEFINITIONS = (
+    "Definitions: an episode is 250 steps; *failures* = steps out of the lane, *reward* = the "
+    "paper's "
+    "reward summed, *steer* = sum of |steering| [deg], *units created* = new ITPM units in the "
+    "episode. "
+    "*Initial/final performance* = per-run mean over the first/last 5 training episodes (of the "
+    "paper's "
+    "40; fewer in the quick suite). "
+    "*Learned* = at most 1 failure per episode over 5 consecutive episodes. p-values are two-sided."
+)
 
-def header(d: Data) -> str:
+
+def header(d: Data, definitions: str = WALLFOLLOW_DEFINITIONS, compact: bool = False) -> str:
     m = d.meta
     seeds: dict[str, list[int]] = {}
     for spec in d.specs:
@@ -32,21 +44,14 @@ def header(d: Data) -> str:
             f"- packages: {versions}",
             code_line(d),
             *[f"- note: {n}" for n in d.meta.get("notes") or []],
-            partial_line(d),
+            partial_line(d, compact),
             "- rebuild this report from the CSVs: `python -m benchmarks.report " + _rel(d.out) + "`",
             "",
             "Seeds (training; evaluation uses seeds 1,000,003 + 1,000 × seed + k, never used in training):",
             "",
             table(["experiment", "seeds"], seed_rows),
             "",
-            "Definitions: an episode is 250 steps; *failures* = steps out of the lane, *reward* = the "
-            "paper's "
-            "reward summed, *steer* = sum of |steering| [deg], *units created* = new ITPM units in the "
-            "episode. "
-            "*Initial/final performance* = per-run mean over the first/last 5 training episodes (of the "
-            "paper's "
-            "40; fewer in the quick suite). "
-            "*Learned* = at most 1 failure per episode over 5 consecutive episodes. p-values are two-sided.",
+            definitions,
             "",
             "Raw data: `runs.csv` (one row per run), `episodes/<run_id>.csv` (every training episode), "
             "`evaluation.csv`, `trajectories.csv`, `specs.json`, `meta.json`.",
@@ -119,14 +124,23 @@ def code_line(d: Data) -> str:
     return line
 
 
-def partial_line(d: Data) -> str:
+def partial_line(d: Data, compact: bool = False) -> str:
+    """Whether every planned run is present, and which are not; ``compact``: the missing runs counted
+    per group and budget (``pendulum-sac-full: 5 not run``) rather than named one by one."""
     missing = d.meta.get("missing_runs") or []
     planned = d.meta.get("n_planned", len(d.runs))
     if not missing:
         return f"- complete: all {planned} planned runs are present"
+    listed = ", ".join(missing)
+    if compact:
+        counts: dict[str, int] = {}
+        for run_id in missing:
+            key = run_id.rsplit("-s", 1)[0]
+            counts[key] = counts.get(key, 0) + 1
+        listed = ", ".join(f"{k}: {n} not run" for k, n in counts.items())
     return (
         f"- **PARTIAL: {planned - len(missing)} of {planned} planned runs are present**; missing "
-        f"(not run before the deadline): {', '.join(missing)}"
+        f"(not run before the deadline): {listed}"
     )
 
 
