@@ -38,18 +38,27 @@ ZOO_ALGOS = {"sac": "sac", "td3": "td3", "ppo": "ppo", "dqn": "dqn", "residual_s
 
 
 def rl_zoo_file(algo: str) -> Path:
-    """The installed rl_zoo3's own hyperparameter file for ``algo`` (``rl_zoo3/hyperparams/<algo>.yml``)."""
-    import rl_zoo3
+    """The installed rl_zoo3's own hyperparameter file for ``algo`` (``rl_zoo3/hyperparams/<algo>.yml``),
+    found without importing the package (which imports much)."""
+    import importlib.util
 
-    return Path(rl_zoo3.__file__).resolve().parent / "hyperparams" / f"{ZOO_ALGOS[algo]}.yml"
+    spec = importlib.util.find_spec("rl_zoo3")
+    if spec is None or spec.origin is None:
+        raise ModuleNotFoundError("rl_zoo3 is not installed (the `zoo` extra)")
+    return Path(spec.origin).resolve().parent / "hyperparams" / f"{ZOO_ALGOS[algo]}.yml"
+
+
+@functools.cache
+def _zoo_table(path: Path) -> dict[str, Any]:
+    import yaml
+
+    return yaml.safe_load(path.read_text())
 
 
 def rl_zoo_entry(algo: str, env_id: str) -> dict[str, Any]:
     """RL Zoo's tuned entry for ``algo`` on ``env_id``, as its YAML writes it (``n_timesteps``,
-    ``n_envs``, ``normalize``... included)."""
-    import yaml
-
-    table = yaml.safe_load(rl_zoo_file(algo).read_text())
+    ``n_envs``, ``normalize``... included); a copy."""
+    table = _zoo_table(rl_zoo_file(algo))
     if env_id not in table:
         raise KeyError(f"{rl_zoo_file(algo)} has no entry for {env_id!r}")
     return dict(table[env_id])

@@ -188,9 +188,9 @@ def gym_specs(sizes: GymSizes) -> list[RunSpec]:
 
 
 def _zoo_path(algo: str) -> str:
-    import rl_zoo3
+    from importlib.metadata import version
 
-    return f"rl_zoo3 {rl_zoo3.__version__} hyperparams/{rl_zoo_file(algo).name}"
+    return f"rl_zoo3 {version('rl_zoo3')} hyperparams/{rl_zoo_file(algo).name}"
 
 
 def priority(spec: RunSpec) -> tuple[int, int]:

@@ -114,11 +114,12 @@ def main() -> None:
             f"| {int(r['collisions'].sum())} | {r['min_true_distance'].min():.3f} |"
         )
     status = (
-        "matches the shipped default" if tuple(chosen) == tuple(PAPER_DISTANCES)
+        "matches the shipped default"
+        if tuple(chosen) == tuple(PAPER_DISTANCES)
         else f"DIFFERS from the shipped default {PAPER_DISTANCES}"
     )
     lines = [
-        "# Calibration of the \"paper\" reflex (`wallfollow.PaperReflex`)",
+        '# Calibration of the "paper" reflex (`wallfollow.PaperReflex`)',
         "",
         f"Written by `python benchmarks/reflex_calibration.py --episodes {args.episodes}` "
         f"(wallfollow {wallfollow.__version__}, Python {platform.python_version()}, "

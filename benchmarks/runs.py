@@ -37,8 +37,11 @@ ALGORITHMS = ("caq", "dqn", "ppo", "sac", "td3", "reflex", "residual_sac")
 
 #: What a wallfollow episode records from the env's info contract (docs/architecture.md): (column,
 #: info key at the episode's last step, whether it is a count summed over the run as ``cum_<column>``).
-WALLFOLLOW_COLUMNS = (("failures", "failures", True), ("steer", "steer_total_deg", False),
-                      ("collisions", "collisions", True))
+WALLFOLLOW_COLUMNS = (
+    ("failures", "failures", True),
+    ("steer", "steer_total_deg", False),
+    ("collisions", "collisions", True),
+)
 
 #: Learned criterion (all suites): at most this many failures per episode ...
 LEARNED_MAX_FAILURES = 1

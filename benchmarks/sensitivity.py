@@ -132,8 +132,13 @@ def sweep_specs(seeds: int, steps: int) -> list[RunSpec]:
         for seed in range(seeds)
     ]
     specs += [
-        RunSpec(algo="reflex", group="reflex", seed=seed, phases=(Phase(ENV_ID, steps, name="room"),),
-                eval_episodes=5)
+        RunSpec(
+            algo="reflex",
+            group="reflex",
+            seed=seed,
+            phases=(Phase(ENV_ID, steps, name="room"),),
+            eval_episodes=5,
+        )
         for seed in range(seeds)
     ]
     return specs

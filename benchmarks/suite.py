@@ -86,11 +86,13 @@ class BaselineSizes:
     eval_episodes: int
 
 
-#: The miniature gym-tasks suite's settings over the zoo's, so that a few hundred steps learn something
-#: (a PPO rollout shorter than the budget, off-policy learning starting within it).
+#: The miniature gym-tasks suite's settings over the zoo's, so that a few hundred steps go through every
+#: part of each algorithm quickly (a PPO rollout shorter than the budget, off-policy learning starting
+#: within it, for a few gradient steps).
 GYM_QUICK_OVERRIDES = (
     ("ppo", (("n_steps", 64), ("batch_size", 64))),
-    ("td3", (("learning_starts", 100),)),
+    ("sac", (("learning_starts", 250),)),
+    ("td3", (("learning_starts", 250),)),
     ("dqn", (("learning_starts", 100), ("train_freq", 64), ("gradient_steps", 8))),
 )
 
@@ -117,7 +119,7 @@ SUITES: dict[str, tuple[PaperSizes | None, BaselineSizes | None, GymSizes | None
             baseline_seeds=1,
             eval_episodes=1,
             tasks=(PENDULUM, CART_POLE),
-            full_steps=400,
+            full_steps=300,
             overrides=GYM_QUICK_OVERRIDES,
         ),
     ),

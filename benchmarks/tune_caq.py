@@ -137,9 +137,7 @@ def write_part(path: Path, marker: str, text: str) -> None:
             elif WALLFOLLOW_PART in parts:  # a file from before the parts existed: all of it is wallfollow's
                 parts[WALLFOLLOW_PART] += line
     parts[marker] = text.rstrip("\n") + "\n"
-    path.write_text(
-        "".join(f"{m}\n{body}\n" for m, body in parts.items() if body.strip()), encoding="utf-8"
-    )
+    path.write_text("".join(f"{m}\n{body}\n" for m, body in parts.items() if body.strip()), encoding="utf-8")
 
 
 def main(argv: list[str] | None = None) -> int:

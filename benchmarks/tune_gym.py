@@ -84,7 +84,13 @@ def run_one(job: tuple[str, str, dict[str, Any], int]) -> dict[str, Any]:
     seeds = [seed * 100 + 500_000 + k for k in range(EVAL_EPISODES)]
     caq = [episode_return(env, lambda o: model.predict(o, deterministic=True)[0], s) for s in seeds]
     reflex = [episode_return(env, model.reflex, s) for s in seeds]
-    return {"env": env_id, "name": name, "seed": seed, "caq": float(np.mean(caq)), "reflex": float(np.mean(reflex))}  # noqa: E501
+    return {
+        "env": env_id,
+        "name": name,
+        "seed": seed,
+        "caq": float(np.mean(caq)),
+        "reflex": float(np.mean(reflex)),
+    }
 
 
 def _budget(env_id: str) -> int:
