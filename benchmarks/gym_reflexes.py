@@ -9,7 +9,8 @@ upper reference, close to solving the task), each over the same seeded episodes 
 table and writes it, with the command and the versions, to ``benchmarks/results/gym_reflexes.md``
 (``--out``).
 
-The safety count of each task, fixed before measuring:
+The safety count of each task, fixed before measuring (counted by
+:class:`benchmarks.safety.SafetyCounter`, which the gym-tasks suite uses too):
 
 - Pendulum-v1: steps with |θ| > 90° after the first step within 30° of upright (falls after a catch);
 - MountainCarContinuous-v0: steps at the left wall (position at its minimum, -1.2, where the car stops);
@@ -23,7 +24,6 @@ from __future__ import annotations
 
 import argparse
 import importlib.metadata
-import math
 import platform
 import sys
 from collections.abc import Callable
@@ -33,16 +33,14 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
+from benchmarks.safety import SAFETY as COUNTS
+from benchmarks.safety import SPLITS, SafetyCounter, episode_columns
 from sb3_cq.reflexes import REFLEXES, CartPoleReflex, GymReflex, PendulumReflex
 
 ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "benchmarks" / "results" / "gym_reflexes.md"
-SAFETY = {
-    "Pendulum-v1": "steps past 90° after a catch",
-    "MountainCarContinuous-v0": "steps at the left wall",
-    "LunarLanderContinuous-v3": "crashes (landed / time-outs)",
-    "CartPole-v1": "terminations (pole / track)",
-}
+#: The safety counts' names here (benchmarks.safety's, LunarLander's with its split).
+SAFETY = {**COUNTS, "LunarLanderContinuous-v3": "crashes (landed / time-outs)"}
 
 #: Other settings of a default reflex, measured for the "why this setting" of its docstring.
 VARIANTS: dict[str, list[GymReflex]] = {
@@ -62,51 +60,29 @@ class Row:
     safety: str
 
 
-def _theta_deg(obs: np.ndarray) -> float:
-    return abs(math.degrees(math.atan2(float(obs[1]), float(obs[0]))))
-
-
 def run(env_id: str, name: str, policy: Policy, seeds: list[int]) -> Row:
-    """``policy`` over one episode per seed, with the task's safety count."""
-    env = gym.make(env_id)
+    """``policy`` over one episode per seed, with the task's safety count (:class:`SafetyCounter`)."""
+    env = SafetyCounter(gym.make(env_id))
     returns, lengths = [], []
-    count, split_a, split_b = 0, 0, 0
+    totals = dict.fromkeys(episode_columns(env_id), 0)
     for seed in seeds:
         obs, _ = env.reset(seed=seed)
         env.action_space.seed(seed)
-        total, steps, caught = 0.0, 0, False
+        total, steps = 0.0, 0
         while True:
-            if env_id == "Pendulum-v1":
-                caught = caught or _theta_deg(obs) <= 30.0
-            obs, reward, terminated, truncated, _ = env.step(policy(env, obs))
+            obs, reward, terminated, truncated, info = env.step(policy(env, obs))
             total += float(reward)
             steps += 1
-            if env_id == "Pendulum-v1":
-                count += int(caught and _theta_deg(obs) > 90.0)
-            elif env_id == "MountainCarContinuous-v0":
-                count += int(obs[0] <= env.unwrapped.min_position + 1e-6)
             if terminated or truncated:
                 break
-        if env_id == "LunarLanderContinuous-v3" and terminated:
-            lander = env.unwrapped
-            if lander.game_over or abs(float(obs[0])) >= 1.0:
-                count += 1
-            elif not lander.lander.awake:
-                split_a += 1
-        elif env_id == "LunarLanderContinuous-v3":
-            split_b += 1
-        elif env_id == "CartPole-v1" and terminated:
-            count += 1
-            if abs(float(obs[2])) > env.unwrapped.theta_threshold_radians:
-                split_a += 1
-            else:
-                split_b += 1
+        for key in totals:
+            totals[key] += int(info[key])
         returns.append(total)
         lengths.append(steps)
     env.close()
-    safety = str(count)
-    if env_id in ("LunarLanderContinuous-v3", "CartPole-v1"):
-        safety += f" ({split_a} / {split_b})"
+    safety = str(totals["safety"])
+    if env_id in SPLITS:
+        safety += " ({} / {})".format(*(totals[f"safety_{part}"] for part in SPLITS[env_id]))
     return Row(env_id, name, returns, lengths, safety)
 
 

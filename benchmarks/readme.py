@@ -4,7 +4,8 @@
 
 In ``docs/results.md`` it replaces what lies between the ``<!-- section: results -->`` marker and the
 next section marker with a fixed introduction followed by ``benchmarks/results/paper/summary.md`` and
-``benchmarks/results/baselines/summary.md`` as :mod:`benchmarks.report` wrote them (links re-rooted for
+``benchmarks/results/baselines/summary.md`` and ``benchmarks/results/gym-tasks/summary.md`` as
+:mod:`benchmarks.report` wrote them (links re-rooted for
 the docs/ folder). In ``README.md`` it replaces the ``<!-- section: summary -->`` section with the
 headline lines of those summaries, the tuned settings' held-out choice
 (``benchmarks/results/tuning/report.md``) and the learning-curve pictures. No number in either is
@@ -38,6 +39,7 @@ report with the machine, the package versions, the seeds and the exact command l
 .venv/bin/python -m benchmarks.suite quick       # a few minutes: every experiment in miniature, same code
 .venv/bin/python -m benchmarks.suite paper       # section 4, 15 runs each, Table 1; paper and safe reflex
 .venv/bin/python -m benchmarks.suite baselines   # CAQ (Table 1, tuned) vs DQN, PPO, SAC, residual SAC
+.venv/bin/python -m benchmarks.suite gym-tasks   # Gymnasium tasks: CAQ, reflex, RL Zoo's SAC/TD3/PPO/DQN
 .venv/bin/python -m benchmarks.frozen paper      # the same, run from a `git archive` copy of HEAD
 .venv/bin/python -m benchmarks.report benchmarks/results/paper   # rebuild plots and report from the CSVs
 .venv/bin/python -m benchmarks.readme            # rewrite this page's section and the README summary
@@ -61,6 +63,7 @@ def section_text() -> str:
     for suite, title in (
         ("paper", "The paper's claims (section 4 and conclusions)"),
         ("baselines", "Against DQN, PPO and SAC"),
+        ("gym-tasks", "On standard Gymnasium tasks, against the reflex and RL Zoo's tuned baselines"),
     ):
         path = ROOT / "benchmarks" / "results" / suite / "summary.md"
         if path.exists():
@@ -81,6 +84,7 @@ def summary_text() -> str:
     paper = ROOT / "benchmarks" / "results" / "paper" / "summary.md"
     baselines = ROOT / "benchmarks" / "results" / "baselines" / "summary.md"
     tuning = ROOT / "benchmarks" / "results" / "tuning" / "report.md"
+    gym = ROOT / "benchmarks" / "results" / "gym-tasks" / "summary.md"
     if paper.exists():
         text = paper.read_text()
         lines += [
@@ -104,6 +108,20 @@ def summary_text() -> str:
         bullets = [line for line in baselines.read_text().splitlines() if line.startswith("- ")]
         lines += ["**Against DQN, PPO, SAC and residual SAC** (`benchmarks/results/baselines/`):", ""]
         lines += [*bullets, ""]
+    if gym.exists():
+        bullets = [line for line in gym.read_text().splitlines() if line.startswith("- ")]
+        partial = [line for line in gym.read_text().splitlines() if line.startswith("**PARTIAL")]
+        lines += [
+            "**On Pendulum, MountainCarContinuous, LunarLanderContinuous and CartPole** against the reflex "
+            "and RL Zoo's tuned SAC, TD3, PPO, DQN and residual SAC "
+            "([benchmarks/results/gym-tasks/report.md](benchmarks/results/gym-tasks/report.md)"
+            + (", partial: " + partial[0].split("**")[1].removeprefix("PARTIAL: ") if partial else "")
+            + "): (1) CAQ beats its reflex's evaluation return, (2) with fewer safety events while learning "
+            "than every baseline, (3) at a tenth of the budget it reaches the best baseline at the full one:",
+            "",
+            *bullets,
+            "",
+        ]
     for path, alt in PICTURES:
         if (ROOT / path).exists():
             lines += [f"![{alt}]({path})", ""]
