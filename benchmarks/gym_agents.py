@@ -72,17 +72,10 @@ def caq_conf(env_id: str) -> str | None:
 
 
 def _wrap_caq(env: gym.Env, env_id: str, conf: str | None) -> gym.Env:
-    from sb3_cq import zoo
+    """CAQ's env as RL Zoo wraps it for the entry (its ``env_wrapper``; ``env`` when it has none)."""
+    from sb3_cq.zoo import wrap_env
 
-    if hasattr(zoo, "wrap_env"):
-        return zoo.wrap_env(env, "caq", env_id, conf=conf)
-    # Until sb3_cq.zoo.wrap_env is merged: the same contract (the entry's RL-Zoo env_wrapper, or env).
-    import yaml
-    from rl_zoo3.utils import get_wrapper_class
-
-    entry = yaml.safe_load(zoo.config_file("caq", conf).read_text())[env_id]
-    wrapper = get_wrapper_class(entry) if entry.get("env_wrapper") is not None else None
-    return wrapper(env) if wrapper is not None else env
+    return wrap_env(env, "caq", env_id, conf=conf)
 
 
 def _compose(*wrappers: Callable | None) -> Callable[[gym.Env], gym.Env]:

@@ -239,7 +239,9 @@ def test_poi_vectorised_statistic_matches_rliable(seed):
 
 #: What may differ between two executions of one spec: timings, the worker's process id, and the
 #: source hash (other engineers edit the shared tree between the two executions of this test).
-TIMING_KEYS = ("wall_time", "learn_seconds", "steps_per_second", "wall_to_learned", "pid", "code_version")
+TIMING_KEYS = (
+    "wall_time", "learn_seconds", "run_seconds", "steps_per_second", "wall_to_learned", "pid", "code_version",
+)  # fmt: skip
 
 
 def _tiny_specs():

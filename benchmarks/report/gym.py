@@ -303,7 +303,7 @@ def _task_section(d: Data, env_id: str) -> tuple[str, list[dict], dict[str, str]
                 fmt(r["learning_return_mean"]),
                 fmt(r["safety_learning_mean"]),
                 fmt(r["safety_eval_mean"]),
-                fmt(r["wall_seconds_mean"], 0),
+                fmt(r["wall_seconds_mean"], 1),
             ]
             for r in rows
         ]
