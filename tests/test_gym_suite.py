@@ -434,3 +434,29 @@ def test_report_from_raw_results(tmp_path):
         "cartpole-dqn",
     }
     assert "CartPole-v1" in (tmp_path / "summary.md").read_text()
+
+
+def test_committed_report_rebuilds_from_its_csvs(tmp_path):
+    """The committed gym-tasks report's tables and verdicts are what its CSVs give (none typed by hand)."""
+    import shutil
+    from pathlib import Path
+
+    from benchmarks.report import build_report
+
+    committed = Path(__file__).resolve().parents[1] / "benchmarks" / "results" / "gym-tasks"
+    if not (committed / "runs.csv").exists():
+        pytest.skip("no gym-tasks results committed yet")
+    copy = tmp_path / "gym-tasks"
+    shutil.copytree(committed, copy, ignore=shutil.ignore_patterns("*.png", "raw"))
+    build_report(copy)
+    start = "# CAQ on standard Gymnasium tasks"
+
+    def body(folder):
+        text = (folder / "report.md").read_text()
+        return text[text.index(start) :]
+
+    assert body(copy) == body(committed)
+    claims = [ln for ln in (committed / "summary.md").read_text().splitlines() if ln.startswith("- ")]
+    assert claims and claims == [
+        ln for ln in (copy / "summary.md").read_text().splitlines() if ln.startswith("- ")
+    ]
