@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import json
 import re
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -336,6 +337,20 @@ def _task_section(d: Data, env_id: str) -> tuple[str, list[dict], dict[str, str]
     return "\n\n".join(parts), rows_all, claims
 
 
+#: Written by ``python -m benchmarks.multi_env`` (several robots, one map); quoted at the report's end.
+MULTI_ENV = Path(__file__).resolve().parents[1] / "results" / "multi_env.md"
+
+
+def _scaling_section() -> str:
+    """The scaling figures of ``benchmarks.multi_env`` (n_envs = 1, 2, 4, 8), as that script wrote them."""
+    if not MULTI_ENV.is_file():
+        return "## Several robots, one map\n\nNot measured yet: run `python -m benchmarks.multi_env`."
+    text = MULTI_ENV.read_text(encoding="utf-8").strip()
+    return "## Several robots, one map\n\n" + "\n".join(
+        "#" + line if line.startswith("# ") else line for line in text.splitlines()[1:]
+    ).strip() + "\n\n(copied from [multi_env.md](../multi_env.md))"
+
+
 def gym_section(d: Data) -> tuple[str, str]:
     """The report's body and the README summary's lines; writes results.json and results.csv."""
     tasks = _tasks(d)
@@ -356,6 +371,7 @@ def gym_section(d: Data) -> tuple[str, str]:
         body.append(text)
         results += rows
         summary.append(f"- {env_id}: {_short_claims(claims)}")
+    body.append(_scaling_section())
     table_rows = [{k: v for k, v in r.items() if k != "eval_return_cell"} for r in results]
     (d.out / "results.json").write_text(
         json.dumps(
