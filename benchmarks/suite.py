@@ -605,13 +605,16 @@ def run_suite(
     algos: tuple[str, ...] | None = None,
     note: str | None = None,
     max_steps: int | None = None,
+    envs: tuple[str, ...] | None = None,
 ) -> Path:
     """Run the suite ``name`` (or the given ``specs``) and write everything under ``out``.
 
     With ``resume``, runs already saved under ``out/raw/`` are not run again (their saved results are
     used); ``algos`` restricts which runs are executed now (the others are not run; with ``resume``
     their saved results still count); ``max_steps`` leaves out, this time, every run of more steps
-    (the longest runs, for a session without the time for them). The report states how many of the
+    (the longest runs, for a session without the time for them); ``envs`` runs now only the runs whose
+    first phase is on one of these env ids (e.g. one Gymnasium task while another session runs the rest).
+    The report states how many of the
     planned runs are present, and lists the others as not run.
     """
     specs = suite_specs(name) if specs is None else specs
@@ -627,6 +630,7 @@ def run_suite(
         if s.run_id not in saved
         and (algos is None or s.algo in algos)
         and (max_steps is None or s.total_steps <= max_steps)
+        and (envs is None or s.phases[0].env_id in envs)
     ]
     meta = machine_info()
     previous = json.loads((out / "meta.json").read_text()) if resume and (out / "meta.json").exists() else {}
@@ -709,6 +713,9 @@ def main(argv: list[str] | None = None) -> int:
         default=None,
         help="leave out (this time) every run of more than this many steps; they stay 'not run'",
     )
+    parser.add_argument(
+        "--envs", default=None, help="comma-separated env ids whose runs to run now (default: all)"
+    )
     args = parser.parse_args(argv)
     if args.workers is not None and args.workers < 1:
         parser.error(f"--workers must be at least 1, got {args.workers}")
@@ -729,6 +736,7 @@ def main(argv: list[str] | None = None) -> int:
         note=args.note,
         algos=algos,
         max_steps=args.max_steps,
+        envs=tuple(args.envs.split(",")) if args.envs else None,
     )
     print(f"results, plots and report: {out}/report.md")
     return 0

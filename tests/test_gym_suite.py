@@ -460,3 +460,16 @@ def test_committed_report_rebuilds_from_its_csvs(tmp_path):
     assert claims and claims == [
         ln for ln in (copy / "summary.md").read_text().splitlines() if ln.startswith("- ")
     ]
+
+
+def test_envs_and_algos_choose_which_runs_run_now(tmp_path):
+    """``--envs`` with ``--algos`` runs only those runs (the others stay planned, not run)."""
+    from benchmarks.suite import load_raw, run_suite, suite_specs
+
+    run_suite(
+        "gym-quick", 1, out=tmp_path, progress=False, report=False, envs=("CartPole-v1",), algos=("reflex",)
+    )
+    ran = set(load_raw(tmp_path))
+    specs = suite_specs("gym-quick")
+    expected = {s.run_id for s in specs if s.algo == "reflex" and s.phases[0].env_id == "CartPole-v1"}
+    assert ran == expected and expected
