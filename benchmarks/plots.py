@@ -128,26 +128,33 @@ def return_curves(
     bins: int = 40,
 ) -> Path:
     """``panels[panel][group]`` lists each run's (cumulative steps at each episode's end, episode
-    returns); each run is put on a grid of ``bins`` step bins (:func:`on_step_grid`), then the mean over
-    runs with its 95% band is drawn per group (bins where no run has an episode left empty)."""
+    returns); each run is put on a grid of ``bins`` step bins over its group's steps
+    (:func:`on_step_grid`), then the mean over runs with its 95% band is drawn per group (bins where no
+    run has an episode left empty), on a log step axis."""
     fig, axes = plt.subplots(1, len(panels), figsize=(6.5 * len(panels), 4.5), squeeze=False)
     for ax, (panel, groups) in zip(axes[0], panels.items(), strict=True):
-        last = max((float(s[-1]) for runs in groups.values() for s, _ in runs if len(s)), default=1.0)
-        edges = np.linspace(0.0, last, bins + 1)
-        centres = (edges[:-1] + edges[1:]) / 2
         for color, (group, runs) in zip(COLORS, groups.items(), strict=False):
+            # each group on its own grid: its budget may be a tenth or ten times another's
+            last = max((float(s[-1]) for s, _ in runs if len(s)), default=1.0)
+            edges = np.linspace(0.0, last, bins + 1)
+            centres = (edges[:-1] + edges[1:]) / 2
             grid = np.array([on_step_grid(s, r, edges) for s, r in runs if len(s)])
             keep = np.isfinite(grid).any(axis=0) if grid.size else np.zeros(0, bool)
             if keep.any():  # bins where no run had an episode end are left out, not drawn as 0
                 _band(ax, centres[keep], grid[:, keep], group, color)
-        ax.set_xlabel("environment steps (cumulative, all envs of a run)")
+        means = np.concatenate([line.get_ydata() for line in ax.get_lines()] or [np.zeros(1)])
+        low, high = float(np.nanmin(means)), float(np.nanmax(means))
+        pad = 0.15 * (high - low) + 1.0
+        ax.set_ylim(low - pad, high + pad)  # the means decide the range (a 2-run band may be very wide)
+        ax.set_xscale("log")  # budgets from thousands to a million steps in one panel
+        ax.set_xlabel("environment steps (cumulative, all envs of a run; log scale)")
         ax.set_ylabel("episode return")
         ax.set_title(panel)
         ax.grid(alpha=0.3)
         ax.legend(fontsize=8)
     fig.suptitle(
-        f"{title}\nmean over seeds of the returns of the episodes ending in each of {bins} step bins\n"
-        "shaded: 95% band",
+        f"{title}\nmean over seeds of the episode returns in {bins} step bins per group\n"
+        "shaded: 95% band (the axis range is the means')",
         fontsize=10,
     )
     fig.tight_layout()
