@@ -45,7 +45,8 @@ def test_core_does_not_import_wallfollow(module):
             {"sb3_cq.itpm", "sb3_cq.selection", "sb3_cq.learner_state"},
         ),
         ("sb3_cq/reflexes.py", {"numpy"}, set()),  # never an environment package (gymnasium envs, Box2D)
-        ("sb3_cq/residual.py", {"numpy", "gymnasium"}, set()),  # the reflex is passed in: no wallfollow
+        # the reflex is passed in, or the numpy-only one sb3_cq.reflexes ships for the id: no wallfollow
+        ("sb3_cq/residual.py", {"numpy", "gymnasium", "sb3_cq"}, {"sb3_cq.reflexes"}),
     ],
 )
 def test_map_and_learners_use_only_numpy_and_numba(path, allowed, own):
