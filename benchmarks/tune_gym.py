@@ -43,6 +43,7 @@ import numpy as np
 from scipy import stats
 
 from benchmarks.tune_caq import GYM_PART, TUNED_YAML, read_part, write_part
+from sb3_cq.zoo import config_for
 
 ROOT = Path(__file__).resolve().parent.parent
 DB = ROOT / "benchmarks" / "results" / "tuning" / "caq_gym_tasks.db"
@@ -143,7 +144,7 @@ def main(argv: list[str] | None = None) -> int:
         (e, form): candidates(e, form, args.top)
         for e in tasks
         for form in forms
-        if _has_entry(e, FORMS[form][0])
+        if config_for("caq", e, FORMS[form][0]) is not None
     }
     seeds = range(args.first_seed, args.first_seed + args.seeds)
     jobs = [(e, f, n, kw, s) for (e, f), cands in settings.items() for n, kw in cands.items() for s in seeds]
@@ -205,14 +206,6 @@ def main(argv: list[str] | None = None) -> int:
     args.report.write_text("\n".join(lines) + "\n", encoding="utf-8")
     print("\n".join(lines))
     return 0
-
-
-def _has_entry(env_id: str, conf: str | None) -> bool:
-    import yaml
-
-    from sb3_cq.zoo import config_file
-
-    return env_id in (yaml.safe_load(config_file("caq", conf).read_text()) or {})
 
 
 def _entry_blocks(part: str) -> list[tuple[str, list[str]]]:

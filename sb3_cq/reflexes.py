@@ -42,6 +42,7 @@ __all__ = [
     "MountainCarReflex",
     "PendulumReflex",
     "reflex_for",
+    "shipped_reflex",
 ]
 
 
@@ -297,3 +298,18 @@ def reflex_for(env_id: str, **params: Any) -> GymReflex:
     except (KeyError, TypeError):
         raise ValueError(f"no reflex for env id {env_id!r}: known ids are {sorted(REFLEXES)}") from None
     return cls(**params)
+
+
+def shipped_reflex(env_id: str | None, how_to_pass: str) -> GymReflex:
+    """The default reflex for an env that has no ``reflex`` attribute, found by its id.
+
+    :param env_id: the env's registered id (None: made without one)
+    :param how_to_pass: what the caller's user can do instead, ending the error message
+    :raises ValueError: for an id without a reflex here, naming the known ids
+    """
+    if env_id not in REFLEXES:
+        raise ValueError(
+            f"the env ({env_id or 'no registered id'}) has no `reflex` attribute and sb3_cq ships no reflex "
+            f"for it (it has reflexes for {sorted(REFLEXES)}): {how_to_pass}"
+        )
+    return REFLEXES[env_id]()

@@ -75,15 +75,10 @@ def env_reflex(env: gym.Env) -> Callable[[Any], Any]:
     reflex = getattr(env.unwrapped, "reflex", None)
     if reflex is not None:
         return reflex
-    from sb3_cq.reflexes import REFLEXES, reflex_for
+    from sb3_cq.reflexes import shipped_reflex
 
     env_id = env.spec.id if env.spec is not None else None
-    if env_id not in REFLEXES:
-        raise ValueError(
-            f"the env ({env_id or 'no registered id'}) has no `reflex` attribute and sb3_cq ships no reflex "
-            f"for it (it has reflexes for {sorted(REFLEXES)}): pass the reflex to ResidualReflexWrapper"
-        )
-    return reflex_for(env_id)
+    return shipped_reflex(env_id, "pass the reflex to ResidualReflexWrapper")
 
 
 class ResidualReflexWrapper(gym.Wrapper):

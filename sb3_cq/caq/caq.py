@@ -239,21 +239,18 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
 
     def _shipped_reflex(self) -> Any:
         # an env without a `reflex` attribute: the crude reflex sb3_cq ships for its Gymnasium id, if any
-        from sb3_cq.reflexes import REFLEXES
+        from sb3_cq.reflexes import shipped_reflex
 
         assert self.env is not None
         try:
             spec = self.env.get_attr("spec")[0]
         except AttributeError:
             spec = None
-        env_id = getattr(spec, "id", None)
-        if env_id in REFLEXES:
-            return REFLEXES[env_id]()
-        raise ValueError(
-            f"the env ({env_id or 'no registered id'}) has no `reflex` attribute and sb3_cq ships no reflex "
-            f"for it (it has reflexes for {sorted(REFLEXES)}): pass reflex=<callable observation -> "
-            "action>, or reflex='none' to ask for unbiased initialisation (no built-in reflex)"
+        how = (
+            "pass reflex=<callable observation -> action>, or reflex='none' to ask for unbiased "
+            "initialisation (no built-in reflex)"
         )
+        return shipped_reflex(getattr(spec, "id", None), how)
 
     def _setup_model(self) -> None:
         self._setup_lr_schedule()
