@@ -1,5 +1,6 @@
 """sb3-cq: continuous-action Q-learning (Millán, Posenato & Dedieu, 2002) for Stable-Baselines3."""
 
+from sb3_cq.action_grid import GridActionWrapper, GridReflex
 from sb3_cq.caq import ContinuousActionQ, ITPMPolicy
 from sb3_cq.reflexes import (
     REFLEXES,
@@ -17,6 +18,8 @@ __all__ = [
     "REFLEXES",
     "CartPoleReflex",
     "ContinuousActionQ",
+    "GridActionWrapper",
+    "GridReflex",
     "ITPMPolicy",
     "LunarLanderReflex",
     "MountainCarReflex",

@@ -217,8 +217,9 @@ class LunarLanderReflex(GymReflex):
     Gymnasium's own ``heuristic`` (which steers to the pad) scores 279.5 ± 41.3 (1 crash), a random policy
     -224.6 ± 123.2 (100 crashes). ``SCORE_RANGE``: the mean over 10 episodes lies in [110, 250].
 
-    ContinuousActionQ handles only 1-D Box actions today (``sb3_cq.validation.check_spaces``): this
-    2-D reflex is a reference and the base of residual baselines until it does.
+    ContinuousActionQ's actions are one command (``sb3_cq.validation.check_spaces``): it learns from this
+    2-D reflex on ``sb3_cq.action_grid.GridActionWrapper``, a 5 x 5 grid of discrete actions on which
+    every action of the reflex lies.
 
     :param descent_speed: the falling speed above which the main engine fires (observation units), > 0
     :param drift_gain: the weight of ẋ in the attitude switch, >= 0

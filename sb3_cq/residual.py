@@ -67,9 +67,11 @@ class ZeroCorrection:
         return f"ZeroCorrection(size={self.size})"
 
 
-def env_reflex(env: gym.Env) -> Callable[[Any], Any]:
+def env_reflex(env: gym.Env, wrapper: str = "ResidualReflexWrapper") -> Callable[[Any], Any]:
     """The reflex of ``env``: its ``reflex`` attribute, else the one ``sb3_cq.reflexes`` ships for its id.
 
+    :param env: the env a wrapper is built on
+    :param wrapper: the wrapper's name, for the error message ("pass the reflex to <wrapper>")
     :raises ValueError: when the env has neither
     """
     reflex = getattr(env.unwrapped, "reflex", None)
@@ -78,7 +80,7 @@ def env_reflex(env: gym.Env) -> Callable[[Any], Any]:
     from sb3_cq.reflexes import shipped_reflex
 
     env_id = env.spec.id if env.spec is not None else None
-    return shipped_reflex(env_id, "pass the reflex to ResidualReflexWrapper")
+    return shipped_reflex(env_id, f"pass the reflex to {wrapper}")
 
 
 class ResidualReflexWrapper(gym.Wrapper):

@@ -167,7 +167,8 @@ def check_spaces(
 
     Observations must be a 1-D Box (the map's units live in it). Actions: a Box of shape (1,) (M values
     evenly spaced over its bounds, ordered) in either mode, or Discrete(M) (its M actions, in order) in
-    discrete mode only.
+    discrete mode only. A Box of several commands is learnt as a Discrete grid of its values
+    (``sb3_cq.action_grid.GridActionWrapper``), which the message for such a Box names.
     """
     if not isinstance(observation_space, spaces.Box):
         raise ValueError(
@@ -200,7 +201,9 @@ def check_spaces(
         if action_space.shape != (1,):
             raise ValueError(
                 f"ContinuousActionQ needs a Box action space of shape (1,) (one command, e.g. the steering "
-                f"angle), got shape {action_space.shape}"
+                f"angle), got shape {action_space.shape}: for several commands wrap the env in "
+                "sb3_cq.action_grid.GridActionWrapper (a grid of discrete actions) and use "
+                "action_mode='discrete'"
             )
         low, high = float(action_space.low[0]), float(action_space.high[0])
         if not (math.isfinite(low) and math.isfinite(high) and low < high):

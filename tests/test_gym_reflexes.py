@@ -147,10 +147,16 @@ def test_passes_check_reflex_for_the_env_spaces(env_id):
             out = reflex(o)
             index = reflex_to_index(out, env.action_space, actions)
             assert np.isclose(float(np.asarray(out).reshape(-1)[0]), actions[index])
-    else:  # LunarLander's Box(2): CAQ handles (1,) Box actions only, check_spaces says so
-        with pytest.raises(ValueError, match=r"shape \(1,\)"):
+    else:  # LunarLander's Box(2): CAQ takes it as a 5 x 5 grid of discrete actions (sb3_cq.action_grid)
+        with pytest.raises(ValueError, match=r"shape \(1,\).*GridActionWrapper"):
             check_spaces(env.observation_space, env.action_space, "continuous", 5)
         assert env.action_space.contains(reflex((env.observation_space.low + env.observation_space.high) / 2))
+        grid = sb3_cq.GridActionWrapper(env)
+        actions = action_values(grid.action_space, 25)
+        check_reflex(grid.reflex, env.observation_space, grid.action_space, actions)
+        # every action of the reflex is exactly one of the grid's points
+        for o in sample_observations(env, 50):
+            np.testing.assert_array_equal(grid.action(grid.reflex(o)), reflex(o))
     env.close()
 
 

@@ -18,18 +18,20 @@ CORE_MODULES = [
     "sb3_cq.caq",
     "sb3_cq.reflexes",
     "sb3_cq.residual",
+    "sb3_cq.action_grid",
 ]
 
 
 @pytest.mark.parametrize("module", CORE_MODULES)
 def test_core_does_not_import_wallfollow(module):
+    # nor Box2D, the physics of LunarLander (a reflex or a wrapper for it is numpy and gymnasium only)
     code = (
         "import importlib, sys\n"
         f"importlib.import_module({module!r})\n"
-        "raise SystemExit(1 if 'wallfollow' in sys.modules else 0)\n"
+        "raise SystemExit(1 if {'wallfollow', 'Box2D'} & set(sys.modules) else 0)\n"
     )
     result = subprocess.run([sys.executable, "-c", code], check=False)
-    assert result.returncode == 0, f"importing {module} imported wallfollow"
+    assert result.returncode == 0, f"importing {module} imported wallfollow or Box2D"
 
 
 @pytest.mark.parametrize(
@@ -47,6 +49,13 @@ def test_core_does_not_import_wallfollow(module):
         ("sb3_cq/reflexes.py", {"numpy"}, set()),  # never an environment package (gymnasium envs, Box2D)
         # the reflex is passed in, or the numpy-only one sb3_cq.reflexes ships for the id: no wallfollow
         ("sb3_cq/residual.py", {"numpy", "gymnasium", "sb3_cq"}, {"sb3_cq.reflexes"}),
+        # the grid wrapper takes the reflex as residual.py does, names its class under the model file's
+        # import policy, and caps the grid at CAQ's limit on M
+        (
+            "sb3_cq/action_grid.py",
+            {"numpy", "gymnasium", "sb3_cq"},
+            {"sb3_cq.residual", "sb3_cq.serialization.trust", "sb3_cq.validation"},
+        ),
     ],
 )
 def test_map_and_learners_use_only_numpy_and_numba(path, allowed, own):

@@ -250,6 +250,8 @@ def _decode_object(obj: dict[str, Any], where: str, ctx: _DecodeContext) -> Any:
     cls = _resolve_class(name, where, need_get_params=True)
     try:
         return cls(**params)
+    except ModelFileError:  # the object names a class itself (GridReflex's base reflex): refused as named
+        raise
     except (TypeError, ValueError) as error:
         raise WrongFormatError(
             f"entry {where}: {name}(**{params}) failed ({error}): the file was probably written with another"
