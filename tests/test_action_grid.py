@@ -11,6 +11,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
+from sb3_cq import ContinuousActionQ
 from sb3_cq.action_grid import MAX_GRID_ACTIONS, GridActionWrapper, GridReflex, grid_index, grid_points
 from sb3_cq.reflexes import LunarLanderReflex
 
@@ -265,3 +266,100 @@ def test_grid_reflex_refuses_bad_parameters():
         GridReflex("sb3_cq.reflexes:LunarLanderReflex", {}, [-1.0, -1.0], [1.0], 5)
     with pytest.raises(ValueError, match="is not of the form 'module:Class'"):
         GridReflex("LunarLanderReflex", {}, [-1.0, -1.0], [1.0, 1.0], 5)
+
+
+# ------------------------------------------------------------------------------------------------
+# CAQ on the wrapped LunarLanderContinuous-v3
+# ------------------------------------------------------------------------------------------------
+
+
+class Executed(gym.Wrapper):
+    """Records (observation acted on, action executed) under the grid wrapper."""
+
+    def __init__(self, env):
+        super().__init__(env)
+        self.pairs: list[tuple[np.ndarray, np.ndarray]] = []
+
+    def reset(self, **kwargs):
+        obs, info = self.env.reset(**kwargs)
+        self._obs = obs
+        return obs, info
+
+    def step(self, action):
+        self.pairs.append((self._obs, np.array(action)))
+        obs, *rest = self.env.step(action)
+        self._obs = obs
+        return (obs, *rest)
+
+
+@pytest.fixture
+def lunar():
+    pytest.importorskip("Box2D")
+    from sb3_cq.zoo import hyperparameters, wrap_env
+
+    env = wrap_env(gym.make(LUNAR), "caq", LUNAR)
+    return env, hyperparameters("caq", LUNAR)
+
+
+def test_the_zoo_entry_wraps_lunar_lander_in_a_5_by_5_grid(lunar):
+    env, kwargs = lunar
+    assert isinstance(env, GridActionWrapper) and env.n_per_dim == 5
+    assert env.action_space == gym.spaces.Discrete(25) and env.base_reflex == LunarLanderReflex()
+    assert kwargs["action_mode"] == "discrete" and kwargs["n_actions"] == 25
+    assert "env_wrapper" not in kwargs and "n_timesteps" not in kwargs  # the zoo's own keys
+    import yaml
+
+    from benchmarks.gym_agents import rl_zoo_entry
+    from sb3_cq.zoo import config_file
+
+    entry = yaml.safe_load(config_file("caq").read_text())[LUNAR]
+    assert entry["n_timesteps"] == int(float(rl_zoo_entry("sac", LUNAR)["n_timesteps"]))  # RL Zoo's SAC
+
+
+def test_caq_learns_saves_and_loads_on_the_grid(lunar, tmp_path):
+    env, kwargs = lunar
+    model = ContinuousActionQ(env=env, seed=0, **kwargs)
+    assert model.reflex == env.reflex and isinstance(model.reflex, GridReflex)
+    model.learn(300)
+    assert model.policy.itpm.n_units >= 10
+    model.save(tmp_path / "lunar.zip")
+    loaded = ContinuousActionQ.load(tmp_path / "lunar.zip", env=env)
+    assert loaded.reflex == model.reflex and loaded.reflex is not model.reflex
+    obs, _ = env.reset(seed=7)
+    for _ in range(30):
+        action, _ = model.predict(obs, deterministic=True)
+        assert loaded.predict(obs, deterministic=True)[0] == action
+        obs, *_ = env.step(action)
+
+
+def test_caq_starts_exactly_from_the_reflex(lunar):
+    """Each new unit favours the reflex's grid index (section 2.1) and the base reflex acts on the grid: on
+    an empty map ``predict`` executes the reflex's own action, and with a receptive field so small that
+    every situation is new (a unit per step) every step of learning executes it, bit for bit."""
+    _, kwargs = lunar
+    base = LunarLanderReflex()
+    env = GridActionWrapper(Executed(gym.make(LUNAR)))
+    model = ContinuousActionQ(env=env, seed=0, **kwargs)
+    obs, _ = env.reset(seed=5)
+    for _ in range(50):
+        index, _ = model.predict(obs, deterministic=True)
+        np.testing.assert_array_equal(env.action(index), base(obs))
+        obs, *_ = env.step(index)
+    recorder = Executed(gym.make(LUNAR))
+    env = GridActionWrapper(recorder)
+    tiny = ContinuousActionQ(env=env, seed=0, **{**kwargs, "receptive_field": 1e-9})
+    tiny.learn(400)
+    assert tiny.policy.itpm.n_units >= 390 and len(recorder.pairs) == 400
+    for obs, executed in recorder.pairs:
+        np.testing.assert_array_equal(executed, base(obs))
+
+
+def test_the_zoo_trains_caq_on_lunar_lander(tmp_path, monkeypatch):
+    pytest.importorskip("Box2D")
+    from sb3_cq.zoo import main
+
+    monkeypatch.chdir(tmp_path)
+    main(["train", "--algo", "caq", "--env", LUNAR, "-n", "400", "--eval-freq", "-1", "--seed", "0"])
+    (path,) = tmp_path.glob(f"logs/caq/{LUNAR}_*/{LUNAR}.zip")
+    model = ContinuousActionQ.load(path)
+    assert model.action_space == gym.spaces.Discrete(25) and isinstance(model.reflex, GridReflex)

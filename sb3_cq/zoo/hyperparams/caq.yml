@@ -85,3 +85,23 @@ CartPole-v1:
   n_actions: 2                # M: the env's two actions
   observation_scale: [4.8, 3.0, 0.42, 3.0]   # x [m], ẋ, θ [rad], θ̇: the velocities are unbounded
   receptive_field: 0.1        # k_r in shares of each scale
+
+# Two commands (main and lateral engine, Box(2,)): the paper has one continuous command, so CAQ learns
+# here in its discrete mode over a product grid of 5 values per command (sb3_cq.action_grid, our
+# extension: 25 discrete actions, no continuous blend across the two dimensions). The wrapper's own
+# reflex is the shipped LunarLanderReflex's action as its grid index (every action of that reflex lies on
+# the grid). The env's declared observation bounds (±2.5 m, ±10 velocity units, ±2π) are far wider than
+# what a flight visits, so k_r is measured in shares of a scale per dimension instead (as for CartPole-v1):
+# the span of the observations the reflex visits (1st to 99th percentile over 10 episodes, rounded),
+# and 1 for the two leg contacts (0 or 1), so a contact always lies outside the receptive field.
+LunarLanderContinuous-v3:
+  n_timesteps: 500000         # RL Zoo's SAC: 500,000
+  policy: ITPMPolicy          # the map of section 2
+  action_mode: discrete       # section 3.1: the grid's discrete actions (no blend across dimensions)
+  reward_mode: discounted     # section 3.1
+  n_actions: 25               # M = 5 values per command, 5 × 5 grid points
+  observation_scale: [1.0, 1.5, 1.0, 0.3, 0.5, 0.5, 1.0, 1.0]   # x, y, ẋ, ẏ, θ [rad], θ̇, left leg, right leg
+  receptive_field: 0.1        # k_r in shares of each scale
+  env_wrapper:
+    - sb3_cq.action_grid.GridActionWrapper:
+        n_per_dim: 5
