@@ -12,8 +12,9 @@ Per task, each group at two budgets: ``full`` = RL Zoo's own ``n_timesteps`` for
   CAQ's number of steps (so that the safety counts while learning compare); 5 seeds.
 - CAQ with its tuned settings (``caq_tuned.yml``; ``caq.yml``'s defaults when it has no entry for the
   id, labelled so), at the budget of the zoo's off-policy baseline on the task (SAC's on the continuous
-  tasks, DQN's on CartPole-v1); 10 seeds. CAQ supports Box(1,) or Discrete actions only: no CAQ group on
-  LunarLanderContinuous-v3 (Box(2,)).
+  tasks, DQN's on CartPole-v1); 10 seeds. On LunarLanderContinuous-v3 (Box(2,) actions) CAQ learns on
+  the 5 x 5 grid of discrete actions of ``caq.yml``'s entry (``sb3_cq.action_grid.GridActionWrapper``,
+  applied by ``sb3_cq.zoo.wrap_env`` as the entry's ``env_wrapper``).
 """
 
 from __future__ import annotations
@@ -53,8 +54,9 @@ ZOO_BASELINES = {
 }
 #: The zoo's off-policy baseline of each task, whose budget CAQ and the reflex get.
 OFF_POLICY = {PENDULUM: "sac", MOUNTAIN_CAR: "sac", LUNAR_LANDER: "sac", CART_POLE: "dqn"}
-#: Tasks CAQ cannot run on (it supports Box(1,) or Discrete actions), and why.
-CAQ_UNSUPPORTED = {LUNAR_LANDER: "Box(2,) actions (CAQ supports Box(1,) or Discrete)"}
+#: Tasks CAQ cannot run on, and why (none: a Box of several commands is learnt as a grid of discrete
+#: actions, sb3_cq.action_grid); the report says why a task listed here has no CAQ group.
+CAQ_UNSUPPORTED: dict[str, str] = {}
 #: The budgets, in the order they run: a tenth of the zoo's, then the zoo's.
 BUDGETS = ("tenth", "full")
 #: Residual SAC's correction range (a fraction of the action range: sb3_cq.residual's default).

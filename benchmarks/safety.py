@@ -12,7 +12,8 @@ The counts were fixed before measuring (:mod:`benchmarks.gym_reflexes`'s docstri
 :class:`SafetyCounter` adds the running count of the episode to every step's ``info`` (``info["safety"]``,
 and each part of a split as ``info["safety_<part>"]``), so the last step of an episode holds the
 episode's totals. It only reads observations and the env's own state, never changes a step, and sits
-under any agent-side wrapper (a residual correction acts on the same observations), in a ``VecEnv`` as
+under any agent-side wrapper (a residual correction, or CAQ's grid of discrete actions on LunarLander,
+acts on the same observations and executes a Box action underneath), in a ``VecEnv`` as
 ``wrapper_class`` of ``make_vec_env`` (one counter per env) as in a single evaluation env.
 """
 

@@ -57,10 +57,37 @@ def test_each_task_has_its_groups_at_the_zoo_budget_and_a_tenth(plan, env_id):
             assert all(s.eval_episodes == 10 for s in runs)
 
 
-def test_no_caq_on_lunar_lander_whose_actions_are_two_dimensional(plan):
-    assert not [s for s in plan if s.algo == "caq" and s.phases[0].env_id == "LunarLanderContinuous-v3"]
+def test_caq_on_lunar_lander_runs_caq_yml_on_the_grid(plan):
+    """LunarLander's Box(2,) actions: CAQ's group runs caq.yml's defaults (no tuned entry), whose
+    env_wrapper the runner applies over the safety counter: a 5 x 5 grid of discrete actions, the
+    shipped reflex's action as its grid index."""
+    from benchmarks.gym_tasks import DEFAULTS_LABEL
+
+    caq = [s for s in plan if s.algo == "caq" and s.phases[0].env_id == "LunarLanderContinuous-v3"]
+    assert len(caq) == 20 and all(dict(s.extra) == {"conf": None} for s in caq)
+    assert all(s.hyperparams_source == f"sb3_cq/zoo/hyperparams/caq.yml ({DEFAULTS_LABEL})" for s in caq)
     pytest.importorskip("Box2D")
-    assert gym.make("LunarLanderContinuous-v3").action_space.shape == (2,)
+    import dataclasses
+
+    from benchmarks.runs import build_agent
+    from sb3_cq import GridActionWrapper, GridReflex, LunarLanderReflex
+
+    spec = dataclasses.replace(caq[0], phases=(dataclasses.replace(caq[0].phases[0], steps=64),))
+    agent = build_agent(spec)
+    grid = agent.env.envs[0]
+    assert isinstance(grid, GridActionWrapper) and isinstance(grid.env, SafetyCounter)
+    assert agent.model.action_space == gym.spaces.Discrete(25) and agent.model.n_actions == 25
+    assert agent.model.reflex == grid.reflex and isinstance(agent.model.reflex, GridReflex)
+    assert grid.base_reflex == LunarLanderReflex()
+    # the counter, under the grid, still sees the lander's own state: engines off (action 5 j_main + j_lat
+    # = 2, main off and no lateral thrust) is a free fall, which ends in a crash
+    agent.env.reset()
+    for _ in range(1000):
+        _, _, dones, infos = agent.env.step(np.array([2]))
+        if dones[0]:
+            break
+    assert dones[0] and infos[0]["safety"] == 1 and infos[0]["safety_landed"] == 0
+    assert infos[0]["episode"]["l"] < 1000
 
 
 @pytest.mark.parametrize(
@@ -365,10 +392,22 @@ def test_verdicts(kwargs, claim, words):
         assert w in text
 
 
-def test_lunar_lander_verdicts_say_why_there_is_no_caq():
+def test_lunar_lander_verdicts_wait_for_its_caq_runs():
     from benchmarks.report.gym import verdicts
 
-    assert all("no CAQ group (Box(2,)" in v for v in verdicts(_data(), "LunarLanderContinuous-v3").values())
+    claims = verdicts(_data(), "LunarLanderContinuous-v3")
+    assert all("**not measurable**" in v for v in claims.values())
+    assert "lunarlander-caq (tenth)" in claims["tenth_reaches_full"]
+
+
+def test_a_task_without_caq_says_why(monkeypatch):
+    from benchmarks.gym_tasks import CAQ_UNSUPPORTED
+    from benchmarks.report.gym import verdicts
+
+    monkeypatch.setitem(CAQ_UNSUPPORTED, "LunarLanderContinuous-v3", "a made-up reason")
+    assert all(
+        "no CAQ group (a made-up reason)" in v for v in verdicts(_data(), "LunarLanderContinuous-v3").values()
+    )
 
 
 def test_report_from_raw_results(tmp_path):
