@@ -38,7 +38,12 @@ OUR_IDS = (
     "WallFollowingFurnished-v1",
     "WallFollowingFurnishedDiscrete-v1",
 )
-GYM_IDS = ("Pendulum-v1", "MountainCarContinuous-v0", "CartPole-v1")  # started from sb3_cq.reflexes
+GYM_IDS = (  # started from sb3_cq.reflexes (LunarLander on sb3_cq.action_grid's grid)
+    "Pendulum-v1",
+    "MountainCarContinuous-v0",
+    "CartPole-v1",
+    "LunarLanderContinuous-v3",
+)
 SHIPPED = {
     "caq": (*OUR_IDS, *GYM_IDS),
     "dqn": ("WallFollowingDiscrete-v1", "WallFollowingFurnishedDiscrete-v1"),
