@@ -9,20 +9,26 @@ one study per task and form of the learner:
 - the paper's form (``caq.yml``: units inserted from the reflex, whose action each unit copies), study
   ``caq-ENV_ID``;
 - the residual form (``caq_residual.yml``: CAQ on ``sb3_cq.ResidualReflexWrapper``, every unit favouring
-  the zero correction, so the map learns what to add to the reflex), study ``caq-residual-ENV_ID``:
+  the zero correction, so the map learns what to add to the reflex), study ``caq-residual-ENV_ID``;
+- the residual form with a decision interval (``caq_residual_repeat.yml``, Pendulum-v1 only: the residual
+  form inside ``sb3_cq.ActionRepeat``, each correction held for 4 environment steps; its ``n_timesteps``
+  counts decisions), study ``caq-residual-repeat-ENV_ID``:
 
-    python -m sb3_cq.zoo train --algo caq --env ENV_ID [-conf residual] -optimize --n-trials 100 \\
-        --n-jobs 1 --sampler tpe --pruner none --n-evaluations 1 --eval-episodes 5 --seed 1000 \\
-        --no-optim-plots --storage sqlite:///benchmarks/results/tuning/caq_gym_tasks.db \\
-        --study-name caq-[residual-]ENV_ID
+    python -m sb3_cq.zoo train --algo caq --env ENV_ID [-conf residual|residual_repeat] -optimize \\
+        --n-trials 100 --n-jobs 1 --sampler tpe --pruner none --n-evaluations 1 --eval-episodes 5 \\
+        --seed 1000 --no-optim-plots --storage sqlite:///benchmarks/results/tuning/caq_gym_tasks.db \\
+        --study-name caq-[residual-|residual-repeat-]ENV_ID
 
 The residual form was added after the paper's form, every candidate of which ended below the reflex on
 held-out seeds (the measured reason, in ``sb3_cq.residual``'s docstring: a map copies a continuous
-reflex only piecewise-constantly). For each task and form with a study, the shipped entry and the
+reflex only piecewise-constantly). The residual form with a decision interval was added after the
+residual form's best Pendulum candidate did not beat the reflex significantly (p 0.72, then 0.52 in the
+gym-tasks suite; the measured reason in ``sb3_cq.action_repeat``'s docstring).
+For each task and form with a study, the shipped entry and the
 ``--top`` best trials are re-measured on held-out seeds (2000..): learn the YAML's ``n_timesteps``,
 then 10 evaluation episodes through the stock predict loop, beside the shipped reflex alone on the same
 evaluation seeds. Rule, fixed before this ran: the candidate with the highest mean evaluation return
-(over both forms); it is written to ``sb3_cq/zoo/hyperparams/caq_tuned.yml`` (its Gymnasium part,
+(over the forms); it is written to ``sb3_cq/zoo/hyperparams/caq_tuned.yml`` (its Gymnasium part,
 with its form's whole entry: the residual form keeps its ``env_wrapper``) only if that return is above
 the reflex's, and every figure goes to ``benchmarks/results/tuning/gym_tasks.md`` with Welch's p against
 the reflex. Whether the choice beats the reflex on yet other seeds is the ``gym-tasks`` suite's question.
@@ -43,7 +49,7 @@ import numpy as np
 from scipy import stats
 
 from benchmarks.tune_caq import GYM_PART, TUNED_YAML, read_part, write_part
-from sb3_cq.zoo import config_for
+from sb3_cq.zoo import config_file, config_for
 
 ROOT = Path(__file__).resolve().parent.parent
 DB = ROOT / "benchmarks" / "results" / "tuning" / "caq_gym_tasks.db"
@@ -54,6 +60,7 @@ EVAL_EPISODES = 10
 FORMS: dict[str, tuple[str | None, str]] = {
     "paper": (None, "caq-"),
     "residual": ("residual", "caq-residual-"),
+    "residual_repeat": ("residual_repeat", "caq-residual-repeat-"),
 }
 
 
@@ -160,7 +167,9 @@ def main(argv: list[str] | None = None) -> int:
         f"seed the YAML's budget of learning, then {EVAL_EPISODES} evaluation episodes (stock predict "
         "loop) beside the reflex alone on the same seeds; mean over seeds; p: Welch's t-test of the per-seed "
         "means against the reflex's. Form: `paper` (caq.yml, units copy the reflex's action) or `residual` "
-        "(caq_residual.yml, CAQ learns corrections of the reflex on `ResidualReflexWrapper`).",
+        "(caq_residual.yml, CAQ learns corrections of the reflex on `ResidualReflexWrapper`) or "
+        "`residual_repeat` (caq_residual_repeat.yml: the residual form with each correction held for 4 "
+        "environment steps by `ActionRepeat`; its budget counts decisions).",
         "",
         *(
             []
@@ -177,7 +186,7 @@ def main(argv: list[str] | None = None) -> int:
     yaml_lines = [
         "# CAQ's tuned settings on Gymnasium tasks, written by `python -m benchmarks.tune_gym`",
         "# (benchmarks/results/tuning/gym_tasks.md); the rest of each entry is its form's shipped entry",
-        "# (caq.yml, or caq_residual.yml for the residual form).",
+        "# (caq.yml, or caq_<form>.yml for the residual forms).",
     ]
     kept = [b for b in _entry_blocks(read_part(TUNED_YAML, GYM_PART)) if b[0] not in tasks]
     yaml_lines += [line for _, block in kept for line in ["", *block]]
@@ -189,7 +198,7 @@ def main(argv: list[str] | None = None) -> int:
                 caq, reflex = np.array([r["caq"] for r in sel]), np.array([r["reflex"] for r in sel])
                 p = stats.ttest_ind(caq, reflex, equal_var=False).pvalue
                 means[(form, name)] = (caq.mean(), reflex.mean())
-                source = "caq.yml" if form == "paper" else "caq_residual.yml"
+                source = config_file("caq", FORMS[form][0]).name
                 lines.append(
                     f"| {env_id} | {form} | {name} | {kw or source} "
                     f"| {caq.mean():.2f} ± {caq.std(ddof=1):.2f} "

@@ -1,6 +1,7 @@
 """sb3-cq: continuous-action Q-learning (Millán, Posenato & Dedieu, 2002) for Stable-Baselines3."""
 
 from sb3_cq.action_grid import GridActionWrapper, GridReflex
+from sb3_cq.action_repeat import ActionRepeat
 from sb3_cq.caq import ContinuousActionQ, ITPMPolicy
 from sb3_cq.reflexes import (
     REFLEXES,
@@ -16,6 +17,7 @@ __version__ = "0.1.0"
 
 __all__ = [
     "REFLEXES",
+    "ActionRepeat",
     "CartPoleReflex",
     "ContinuousActionQ",
     "GridActionWrapper",

@@ -138,7 +138,7 @@ def test_the_zoo_trains_caq_on_the_residual_form(tmp_path, monkeypatch):
     assert list(tmp_path.glob("logs/caq/MountainCarContinuous-v0_*/MountainCarContinuous-v0.zip"))
 
 
-@pytest.mark.parametrize("conf", ["residual", "tuned"])
+@pytest.mark.parametrize("conf", ["residual", "residual_repeat", "tuned"])
 def test_every_gymnasium_entry_of_a_named_configuration_builds_its_model(conf):
     """Each Gymnasium entry of caq_<conf>.yml holds only zoo keys and CAQ arguments, and
     ``wrap_env`` + ``hyperparameters`` build the model the zoo would train (with the reflex it starts
