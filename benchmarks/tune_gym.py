@@ -15,7 +15,7 @@ one study per task and form of the learner:
   counts decisions), study ``caq-residual-repeat-ENV_ID``:
 
     python -m sb3_cq.zoo train --algo caq --env ENV_ID [-conf residual|residual_repeat] -optimize \\
-        --n-trials 100 --n-jobs 1 --sampler tpe --pruner none --n-evaluations 1 --eval-episodes 5 \\
+        --n-trials 100 --n-jobs 1 --sampler tpe --pruner none --n-evaluations 1 --eval-episodes 5|30 \\
         --seed 1000 --no-optim-plots --storage sqlite:///benchmarks/results/tuning/caq_gym_tasks.db \\
         --study-name caq-[residual-|residual-repeat-]ENV_ID
 
@@ -24,6 +24,14 @@ held-out seeds (the measured reason, in ``sb3_cq.residual``'s docstring: a map c
 reflex only piecewise-constantly). The residual form with a decision interval was added after the
 residual form's best Pendulum candidate did not beat the reflex significantly (p 0.72, then 0.52 in the
 gym-tasks suite; the measured reason in ``sb3_cq.action_repeat``'s docstring).
+On Pendulum-v1 the studies with 5 evaluation episodes per trial could not tell candidates apart: the
+zoo's evaluation env starts its 5 episodes from the same states in every trial, near enough upright
+that 58 of the residual form's 100 trials and 28 of the decision-interval form's 80 scored within 1 of
+the best (about -50, while the reflex scores about -230 from random starts); on held-out seeds the
+decision-interval form's three best ended below the reflex and the residual form's were within its noise
+(``benchmarks/results/tuning/gym_tasks-pendulum-eval5.md``). Those
+studies are kept as ``caq-residual-Pendulum-v1-eval5`` and ``caq-residual-repeat-Pendulum-v1-eval5``;
+both forms' Pendulum studies were run again with ``--eval-episodes 30``.
 For each task and form with a study, the shipped entry and the
 ``--top`` best trials are re-measured on held-out seeds (2000..): learn the YAML's ``n_timesteps``,
 then 10 evaluation episodes through the stock predict loop, beside the shipped reflex alone on the same
@@ -185,7 +193,7 @@ def main(argv: list[str] | None = None) -> int:
     ]
     yaml_lines = [
         "# CAQ's tuned settings on Gymnasium tasks, written by `python -m benchmarks.tune_gym`",
-        "# (benchmarks/results/tuning/gym_tasks.md); the rest of each entry is its form's shipped entry",
+        "# (each entry names the report of its choice); the rest of each entry is its form's shipped entry",
         "# (caq.yml, or caq_<form>.yml for the residual forms).",
     ]
     kept = [b for b in _entry_blocks(read_part(TUNED_YAML, GYM_PART)) if b[0] not in tasks]
@@ -208,7 +216,9 @@ def main(argv: list[str] | None = None) -> int:
         if means[(form, best)][0] > means[(form, best)][1]:
             lines += [f"| {env_id} | **chosen: {form} {best}** | | | | | |"]
             entry = {**_entry(env_id, FORMS[form][0]), **settings[(env_id, form)][best]}
-            yaml_lines += ["", f"# {form} form, candidate {best}", *_yaml_entry(env_id, entry)]
+            report = args.report.resolve()
+            where = report.relative_to(ROOT) if report.is_relative_to(ROOT) else report
+            yaml_lines += ["", f"# {form} form, candidate {best} ({where})", *_yaml_entry(env_id, entry)]
         else:
             lines += [f"| {env_id} | no candidate beat the reflex: nothing written | | | | | |"]
     write_part(TUNED_YAML, GYM_PART, "\n".join(yaml_lines))

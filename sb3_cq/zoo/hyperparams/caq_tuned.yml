@@ -38,10 +38,10 @@ WallFollowingFurnishedDiscrete-v1:
 
 # --- Gymnasium tasks (benchmarks.tune_gym) ---
 # CAQ's tuned settings on Gymnasium tasks, written by `python -m benchmarks.tune_gym`
-# (benchmarks/results/tuning/gym_tasks.md); the rest of each entry is its form's shipped entry
-# (caq.yml, or caq_residual.yml for the residual form).
+# (each entry names the report of its choice); the rest of each entry is its form's shipped entry
+# (caq.yml, or caq_<form>.yml for the residual forms).
 
-# residual form, candidate #28
+# residual form, candidate #28 (benchmarks/results/tuning/gym_tasks.md)
 MountainCarContinuous-v0:
   n_timesteps: 50000
   policy: ITPMPolicy
@@ -60,21 +60,23 @@ MountainCarContinuous-v0:
   gamma: 0.807152
   neighbor_lr: 3.3e-05
 
-# residual form, candidate #75
+# residual_repeat form, candidate #11 (benchmarks/results/tuning/gym_tasks-pendulum.md)
 Pendulum-v1:
-  n_timesteps: 20000
+  n_timesteps: 50000
   policy: ITPMPolicy
   action_mode: continuous
   reward_mode: discounted
   observation_scale: bounds
-  receptive_field: 0.15726
+  receptive_field: 0.193815
   env_wrapper:
   - sb3_cq.residual.ResidualReflexWrapper:
       scale: 0.5
-  initial_q: 2.066274
-  nearest_lr: 0.001372
-  trace_decay: 0.90904
-  learning_rate: 0.022208
-  other_q_fraction: 0.204662
-  gamma: 0.919046
-  neighbor_lr: 0.000155
+  - sb3_cq.action_repeat.ActionRepeat:
+      repeat: 4
+  initial_q: 2.641761
+  nearest_lr: 0.139201
+  trace_decay: 0.694305
+  learning_rate: 0.202942
+  other_q_fraction: 0.083333
+  gamma: 0.979217
+  neighbor_lr: 0.003188
