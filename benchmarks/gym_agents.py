@@ -31,7 +31,9 @@ import gymnasium as gym
 from benchmarks.runs import Agent, Phase, RunSpec, _ReflexModel, _wrapper_of
 from benchmarks.safety import SafetyCounter, episode_columns
 
-__all__ = ["ZOO_ALGOS", "caq_conf", "gym_agent", "rl_zoo_entry", "rl_zoo_file"]
+__all__ = [
+    "ZOO_ALGOS", "caq_conf", "caq_entry", "decision_interval", "gym_agent", "rl_zoo_entry", "rl_zoo_file",
+]  # fmt: skip
 
 #: The RL-Zoo algorithm whose settings a run uses (residual SAC: SAC's).
 ZOO_ALGOS = {"sac": "sac", "td3": "td3", "ppo": "ppo", "dqn": "dqn", "residual_sac": "sac"}
@@ -69,6 +71,28 @@ def caq_conf(env_id: str) -> str | None:
     from sb3_cq.zoo import config_for
 
     return "tuned" if config_for("caq", env_id, conf="tuned") is not None else None
+
+
+def caq_entry(env_id: str) -> dict[str, Any]:
+    """The zoo entry CAQ's group runs on ``env_id``: ``caq_tuned.yml``'s, else ``caq.yml``'s (a copy)."""
+    from sb3_cq.zoo import config_file
+
+    table = _zoo_table(config_file("caq", caq_conf(env_id)))
+    return dict(table[env_id])
+
+
+def decision_interval(entry: dict[str, Any]) -> int:
+    """Environment steps per decision of a zoo entry: the ``repeat`` of an
+    ``sb3_cq.action_repeat.ActionRepeat`` in its ``env_wrapper`` list (the wrapper's default when given
+    without arguments), else 1."""
+    from sb3_cq.action_repeat import ActionRepeat
+
+    wrappers = entry.get("env_wrapper") or []
+    for item in wrappers if isinstance(wrappers, list) else [wrappers]:
+        name, kwargs = next(iter(item.items())) if isinstance(item, dict) else (item, None)
+        if name == "sb3_cq.action_repeat.ActionRepeat":
+            return int((kwargs or {}).get("repeat", ActionRepeat.__init__.__defaults__[0]))
+    return 1
 
 
 def _wrap_caq(env: gym.Env, env_id: str, conf: str | None) -> gym.Env:

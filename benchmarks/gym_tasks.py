@@ -11,8 +11,13 @@ Per task, each group at two budgets: ``full`` = RL Zoo's own ``n_timesteps`` for
 - The reflex alone, ``sb3_cq.reflex_for(id)``: no learning, its "learning" episodes reflex episodes for
   CAQ's number of steps (so that the safety counts while learning compare); 5 seeds.
 - CAQ with its tuned settings (``caq_tuned.yml``; ``caq.yml``'s defaults when it has no entry for the
-  id, labelled so), at the budget of the zoo's off-policy baseline on the task (SAC's on the continuous
-  tasks, DQN's on CartPole-v1); 10 seeds. On LunarLanderContinuous-v3 (Box(2,) actions) CAQ learns on
+  id, labelled so), at its own budget: the entry's ``n_timesteps``, in environment steps (times the
+  entry's decision interval, ``sb3_cq.ActionRepeat``'s ``repeat``, where CAQ holds each decision for
+  several steps: Pendulum-v1's tuned entry); 10 seeds. The entries' budgets are the zoo's off-policy
+  baseline's on the task (SAC's on the continuous tasks, DQN's on CartPole-v1) except on Pendulum-v1,
+  where the tuned entry learns for 200,000 environment steps (ten times SAC's; its YAML says why): there
+  CAQ's tenth budget is SAC's full one. The reflex alone gets CAQ's budget. On LunarLanderContinuous-v3
+  (Box(2,) actions) CAQ learns on
   the 5 x 5 grid of discrete actions of ``caq.yml``'s entry (``sb3_cq.action_grid.GridActionWrapper``,
   applied by ``sb3_cq.zoo.wrap_env`` as the entry's ``env_wrapper``).
 """
@@ -22,7 +27,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from benchmarks.gym_agents import caq_conf, rl_zoo_entry, rl_zoo_file
+from benchmarks.gym_agents import caq_conf, caq_entry, decision_interval, rl_zoo_entry, rl_zoo_file
 from benchmarks.runs import Phase, RunSpec
 
 __all__ = [
@@ -52,8 +57,6 @@ ZOO_BASELINES = {
     LUNAR_LANDER: ("sac", "td3", "ppo"),
     CART_POLE: ("ppo", "dqn"),
 }
-#: The zoo's off-policy baseline of each task, whose budget CAQ and the reflex get.
-OFF_POLICY = {PENDULUM: "sac", MOUNTAIN_CAR: "sac", LUNAR_LANDER: "sac", CART_POLE: "dqn"}
 #: Tasks CAQ cannot run on, and why (none: a Box of several commands is learnt as a grid of discrete
 #: actions, sb3_cq.action_grid); the report says why a task listed here has no CAQ group.
 CAQ_UNSUPPORTED: dict[str, str] = {}
@@ -95,21 +98,25 @@ def group_name(env_id: str, name: str) -> str:
 
 
 def budget_steps(sizes: GymSizes, algo: str, env_id: str) -> dict[str, int]:
-    """{budget: steps} of ``algo`` on ``env_id``: the zoo's ``n_timesteps`` (residual SAC: SAC's; CAQ
-    and the reflex: the task's off-policy baseline's) and a tenth of it."""
-    zoo_algo = {"residual_sac": "sac", "caq": OFF_POLICY[env_id], "reflex": OFF_POLICY[env_id]}.get(
-        algo, algo
-    )
-    full = sizes.full_steps or int(float(rl_zoo_entry(zoo_algo, env_id)["n_timesteps"]))
+    """{budget: environment steps} of ``algo`` on ``env_id``: the zoo's ``n_timesteps`` (residual SAC:
+    SAC's; CAQ and the reflex: CAQ's entry's, times its decision interval) and a tenth of it."""
+    if sizes.full_steps:
+        full = sizes.full_steps
+    elif algo in ("caq", "reflex"):
+        entry = caq_entry(env_id)
+        full = int(float(entry["n_timesteps"])) * decision_interval(entry)
+    else:
+        full = int(float(rl_zoo_entry({"residual_sac": "sac"}.get(algo, algo), env_id)["n_timesteps"]))
     return {"tenth": full // 10, "full": full}
 
 
 def _runs(
     sizes: GymSizes, env_id: str, budget: str, algo: str, name: str, seeds: int, **kw: Any
 ) -> list[RunSpec]:
-    """The runs of one group at one budget, seeds 0 .. seeds - 1."""
+    """The runs of one group at one budget, seeds 0 .. seeds - 1 (CAQ's phase counts its decisions)."""
     steps = budget_steps(sizes, algo, env_id)[budget]
-    phase = Phase(env_id, steps, name="train")
+    interval = dict(kw.get("extra", ())).get("decision_interval", 1)
+    phase = Phase(env_id, steps // interval, name="train")
     return [
         RunSpec(
             algo,
@@ -171,6 +178,7 @@ def gym_specs(sizes: GymSizes) -> list[RunSpec]:
             )
             if env_id not in CAQ_UNSUPPORTED:
                 conf = caq_conf(env_id)
+                interval = decision_interval(caq_entry(env_id))
                 source = (
                     "sb3_cq/zoo/hyperparams/caq_tuned.yml"
                     if conf
@@ -184,7 +192,8 @@ def gym_specs(sizes: GymSizes) -> list[RunSpec]:
                     "caq",
                     sizes.caq_seeds,
                     hyperparams_source=source,
-                    extra=(("conf", conf),),
+                    # the decision interval only where it is not 1, so that the other runs keep their ids
+                    extra=(("conf", conf), *((("decision_interval", interval),) if interval > 1 else ())),
                 )
     return specs
 

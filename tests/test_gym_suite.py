@@ -18,15 +18,23 @@ from benchmarks.suite import suite_specs
 # the plan
 # ------------------------------------------------------------------------------------------------
 
-#: RL Zoo's n_timesteps (rl_zoo3 2.9's hyperparams/*.yml) for each (task, group); residual SAC has SAC's,
-#: CAQ and the reflex the task's off-policy baseline's (SAC's, DQN's on CartPole).
+#: RL Zoo's n_timesteps (rl_zoo3 2.9's hyperparams/*.yml) for each (task, group); residual SAC has SAC's.
 ZOO_BUDGETS = {
     "Pendulum-v1": {"sac": 20_000, "td3": 20_000, "ppo": 100_000, "residual-sac": 20_000},
     "MountainCarContinuous-v0": {"sac": 50_000, "td3": 300_000, "ppo": 20_000, "residual-sac": 50_000},
     "LunarLanderContinuous-v3": {"sac": 500_000, "td3": 300_000, "ppo": 1_000_000, "residual-sac": 500_000},
     "CartPole-v1": {"ppo": 100_000, "dqn": 50_000},
 }
-OFF_POLICY = {"CartPole-v1": "dqn"}
+#: CAQ's own budget in environment steps (its entry's n_timesteps times its decision interval), which the
+#: reflex alone gets too, and CAQ's decision interval: caq_tuned.yml's Pendulum-v1 entry holds each
+#: correction for 4 steps over 50,000 decisions; the others decide every step, at the off-policy baseline's
+#: budget (SAC's, DQN's on CartPole).
+CAQ_BUDGETS = {
+    "Pendulum-v1": (200_000, 4),
+    "MountainCarContinuous-v0": (50_000, 1),
+    "LunarLanderContinuous-v3": (500_000, 1),
+    "CartPole-v1": (50_000, 1),
+}
 
 
 @pytest.fixture(scope="module")
@@ -36,10 +44,9 @@ def plan():
 
 def _expected_groups(env_id):
     names = dict(ZOO_BUDGETS[env_id])
-    own = names[OFF_POLICY.get(env_id, "sac")]
-    names["reflex"] = own
+    names["reflex"] = CAQ_BUDGETS[env_id][0]
     if env_id not in CAQ_UNSUPPORTED:
-        names["caq"] = own
+        names["caq"] = CAQ_BUDGETS[env_id][0]
     return names
 
 
@@ -50,9 +57,11 @@ def test_each_task_has_its_groups_at_the_zoo_budget_and_a_tenth(plan, env_id):
     assert {s.group for s in specs} == {f"{TASKS[env_id]}-{n}" for n in expected}
     for name, full in expected.items():
         group = [s for s in specs if s.group == f"{TASKS[env_id]}-{name}"]
+        interval = CAQ_BUDGETS[env_id][1] if name == "caq" else 1
         for budget, steps in (("full", full), ("tenth", full // 10)):
             runs = [s for s in group if s.budget == budget]
-            assert {s.total_steps for s in runs} == {steps}, (name, budget)
+            assert {s.total_steps * interval for s in runs} == {steps}, (name, budget)
+            assert {dict(s.extra).get("decision_interval", 1) for s in runs} == {interval}
             assert [s.seed for s in runs] == list(range(10 if name == "caq" else 5))
             assert all(s.eval_episodes == 10 for s in runs)
 
@@ -326,7 +335,7 @@ def test_normalised_learner_is_evaluated_with_frozen_statistics():
 PENDULUM_GROUPS = {"caq": 10, "reflex": 5, "sac": 5, "td3": 5, "ppo": 5, "residual-sac": 5}
 
 
-def _data(caq_return=-150.0, caq_safety=1.0, missing=(), sac_full=-160.0):
+def _data(caq_return=-150.0, caq_safety=1.0, missing=(), sac_full=-160.0, caq_interval=1):
     import pandas as pd
 
     from benchmarks.report import Data
@@ -340,6 +349,7 @@ def _data(caq_return=-150.0, caq_safety=1.0, missing=(), sac_full=-160.0):
         "residual-sac": (-200.0, 4.0),
     }
     rows, specs = [], []
+    caq_extra = {"conf": "tuned", **({"decision_interval": caq_interval} if caq_interval > 1 else {})}
     for budget in BUDGETS:
         for name, n in PENDULUM_GROUPS.items():
             reward, safety = values[name]
@@ -360,7 +370,7 @@ def _data(caq_return=-150.0, caq_safety=1.0, missing=(), sac_full=-160.0):
                 )  # fmt: skip
                 specs.append(
                     {"group": group, "budget": budget, "algo": name, "phases": [{"env_id": "Pendulum-v1"}],
-                     "extra": {"conf": "tuned"} if name == "caq" else {}, "hyperparams": {},
+                     "extra": caq_extra if name == "caq" else {}, "hyperparams": {},
                      "hyperparams_source": "test", "n_envs": 1}
                 )  # fmt: skip
     empty = pd.DataFrame(columns=["run_id", "group", "budget", "steps", "reward"])
@@ -390,6 +400,16 @@ def test_verdicts(kwargs, claim, words):
     text = verdicts(_data(**kwargs), "Pendulum-v1")[claim]
     for w in words:
         assert w in text
+
+
+@pytest.mark.parametrize("interval", [1, 4])
+def test_report_counts_environment_steps_of_a_caq_holding_its_decisions(interval):
+    """A CAQ run records its decisions (SB3's num_timesteps); the report's steps are environment steps."""
+    from benchmarks.report.gym import group_rows
+
+    rows = {r["group"]: r for r in group_rows(_data(caq_interval=interval), "Pendulum-v1", "full")}
+    assert rows["pendulum-caq"]["steps"] == 2000.0 * interval
+    assert rows["pendulum-sac"]["steps"] == rows["pendulum-reflex"]["steps"] == 2000.0
 
 
 def test_lunar_lander_verdicts_wait_for_its_caq_runs():

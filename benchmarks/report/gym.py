@@ -52,7 +52,11 @@ DEFINITIONS = (
     "*safety events while learning* = the task's safety count summed over a run's training episodes "
     "(chosen before measuring, `benchmarks/safety.py`): "
     + "; ".join(f"{k}: {v}" for k, v in SAFETY.items())
-    + ". *wall-clock* = seconds of the whole run (building, learning, evaluation) on this shared machine. "
+    + ". *steps per run* = environment steps; a group's budgets are RL Zoo's `n_timesteps` for its "
+    "algorithm on the task and a tenth of it (residual SAC: SAC's), CAQ's and the reflex's those of the "
+    "CAQ entry that runs (its `n_timesteps` times its decision interval: a CAQ holding each decision for "
+    "several environment steps, `sb3_cq.ActionRepeat`, counts its decisions)"
+    ". *wall-clock* = seconds of the whole run (building, learning, evaluation) on this shared machine. "
     "IQM = interquartile mean over runs with a 95% percentile-bootstrap CI. p-values are two-sided."
 )
 
@@ -108,6 +112,13 @@ def _iqm(x: np.ndarray) -> float:
     return st.iqm(x) if x.size else float("nan")
 
 
+def _decision_interval(d: Data, group: str) -> int:
+    """Environment steps per decision of a group's runs (CAQ holding each action, sb3_cq.ActionRepeat)."""
+    extras = [sp.get("extra") or {} for sp in d.specs if sp["group"] == group]
+    intervals = {int(extra.get("decision_interval", 1)) for extra in extras}
+    return max(intervals, default=1)
+
+
 def group_rows(d: Data, env_id: str, budget: str) -> list[dict]:
     """One plain row per group of the task at ``budget`` (what the tables and results.json show)."""
     rows = []
@@ -116,7 +127,7 @@ def group_rows(d: Data, env_id: str, budget: str) -> list[dict]:
         present, missing = _planned(d, group, budget)
         if not present + missing:
             continue
-        steps = _values(d, group, budget, "train/steps")
+        steps = _values(d, group, budget, "train/steps") * _decision_interval(d, group)
         ev = _values(d, group, budget, "eval/reward")
         rows.append(
             {
