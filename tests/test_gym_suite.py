@@ -405,11 +405,15 @@ def test_verdicts(kwargs, claim, words):
 @pytest.mark.parametrize("interval", [1, 4])
 def test_report_counts_environment_steps_of_a_caq_holding_its_decisions(interval):
     """A CAQ run records its decisions (SB3's num_timesteps); the report's steps are environment steps."""
-    from benchmarks.report.gym import group_rows
+    from benchmarks.report.gym import group_rows, verdicts
 
-    rows = {r["group"]: r for r in group_rows(_data(caq_interval=interval), "Pendulum-v1", "full")}
+    data = _data(caq_interval=interval)
+    rows = {r["group"]: r for r in group_rows(data, "Pendulum-v1", "full")}
     assert rows["pendulum-caq"]["steps"] == 2000.0 * interval
     assert rows["pendulum-sac"]["steps"] == rows["pendulum-reflex"]["steps"] == 2000.0
+    # the safety verdict compares per-run totals: it names the budgets when they differ
+    unequal = "per run CAQ learns 8,000 environment steps, SAC (RL Zoo) 2,000"
+    assert (unequal in verdicts(data, "Pendulum-v1")["fewer_unsafe"]) == (interval == 4)
 
 
 def test_lunar_lander_verdicts_wait_for_its_caq_runs():

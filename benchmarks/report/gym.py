@@ -127,7 +127,6 @@ def group_rows(d: Data, env_id: str, budget: str) -> list[dict]:
         present, missing = _planned(d, group, budget)
         if not present + missing:
             continue
-        steps = _values(d, group, budget, "train/steps") * _decision_interval(d, group)
         ev = _values(d, group, budget, "eval/reward")
         rows.append(
             {
@@ -137,7 +136,7 @@ def group_rows(d: Data, env_id: str, budget: str) -> list[dict]:
                 "label": _label(d, env_id, name),
                 "runs": present,
                 "not_run": missing,
-                "steps": _mean(steps),
+                "steps": _steps(d, group, budget),
                 "eval_return_iqm": _iqm(ev),
                 "eval_return_cell": iqm_cell(ev) if ev.size else "not run",
                 "learning_return_mean": _mean(_values(d, group, budget, "train/mean_return")),
@@ -171,11 +170,26 @@ def _safer(d: Data, env_id: str, budget: str) -> str:
     }
     present = {n: v for n, v in peers.items() if np.isfinite(v)}
     ok = bool(present) and all(mine < v for v in present.values())
+    # a per-run total compares budgets: say so where CAQ's run is not as long as a baseline's
+    steps = {n: _steps(d, _group(env_id, n), budget) for n in ("caq", *present)}
+    unequal = {n: v for n, v in steps.items() if n != "caq" and v != steps["caq"]}
+    budgets = (
+        f"; per run CAQ learns {fmt(steps['caq'], 0)} environment steps, "
+        + ", ".join(f"{LABELS[n]} {fmt(v, 0)}" for n, v in unequal.items())
+        if unequal
+        else ""
+    )
     return (
         f"**{'holds' if ok else 'does not hold'}** (CAQ {fmt(mine)} per run; "
         + ", ".join(f"{LABELS[n]} {fmt(v)}" for n, v in present.items())
+        + budgets
         + ")"
     )
+
+
+def _steps(d: Data, group: str, budget: str) -> float:
+    """A group's mean environment steps per run at ``budget`` (decisions times the decision interval)."""
+    return _mean(_values(d, group, budget, "train/steps") * _decision_interval(d, group))
 
 
 def _tenth_reaches_full(d: Data, env_id: str) -> str:
