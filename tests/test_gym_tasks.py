@@ -104,7 +104,7 @@ def test_caq_on_the_residual_form_starts_exactly_from_the_reflex(env_id, tmp_pat
     assert model.reflex == ZeroCorrection(1)
     base = reflex_for(env_id)
     obs, _ = env.reset(seed=5)
-    for _ in range(50):  # an empty map, then the units the learner inserts: all favour no correction
+    for _ in range(50):  # an empty map (predict inserts no unit): the zero correction
         correction, _ = model.predict(obs, deterministic=True)
         assert correction[0] == 0.0
         np.testing.assert_array_equal(env.action(correction), base(obs))
