@@ -75,24 +75,23 @@ def caq_conf(env_id: str) -> str | None:
 
 def caq_entry(env_id: str) -> dict[str, Any]:
     """The zoo entry CAQ's group runs on ``env_id``: ``caq_tuned.yml``'s, else ``caq.yml``'s (a copy)."""
-    from sb3_cq.zoo import config_file
+    from sb3_cq.zoo import entry
 
-    table = _zoo_table(config_file("caq", caq_conf(env_id)))
-    return dict(table[env_id])
+    return entry("caq", env_id, caq_conf(env_id))
 
 
-def decision_interval(entry: dict[str, Any]) -> int:
-    """Environment steps per decision of a zoo entry: the ``repeat`` of an
-    ``sb3_cq.action_repeat.ActionRepeat`` in its ``env_wrapper`` list (the wrapper's default when given
-    without arguments), else 1."""
+def decision_interval(env_id: str) -> int:
+    """Environment steps per decision of CAQ's group on ``env_id``: the product of the ``repeat`` of every
+    ``sb3_cq.ActionRepeat`` in the env its entry builds (``sb3_cq.zoo.wrap_env``), 1 without one."""
     from sb3_cq.action_repeat import ActionRepeat
 
-    wrappers = entry.get("env_wrapper") or []
-    for item in wrappers if isinstance(wrappers, list) else [wrappers]:
-        name, kwargs = next(iter(item.items())) if isinstance(item, dict) else (item, None)
-        if name == "sb3_cq.action_repeat.ActionRepeat":
-            return int((kwargs or {}).get("repeat", ActionRepeat.__init__.__defaults__[0]))
-    return 1
+    env = _wrap_caq(gym.make(env_id), env_id, caq_conf(env_id))
+    interval, layer = 1, env
+    while isinstance(layer, gym.Wrapper):
+        interval *= layer.repeat if isinstance(layer, ActionRepeat) else 1
+        layer = layer.env
+    env.close()
+    return interval
 
 
 def _wrap_caq(env: gym.Env, env_id: str, conf: str | None) -> gym.Env:

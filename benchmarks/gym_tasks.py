@@ -103,8 +103,7 @@ def budget_steps(sizes: GymSizes, algo: str, env_id: str) -> dict[str, int]:
     if sizes.full_steps:
         full = sizes.full_steps
     elif algo in ("caq", "reflex"):
-        entry = caq_entry(env_id)
-        full = int(float(entry["n_timesteps"])) * decision_interval(entry)
+        full = int(float(caq_entry(env_id)["n_timesteps"])) * decision_interval(env_id)
     else:
         full = int(float(rl_zoo_entry({"residual_sac": "sac"}.get(algo, algo), env_id)["n_timesteps"]))
     return {"tenth": full // 10, "full": full}
@@ -178,7 +177,7 @@ def gym_specs(sizes: GymSizes) -> list[RunSpec]:
             )
             if env_id not in CAQ_UNSUPPORTED:
                 conf = caq_conf(env_id)
-                interval = decision_interval(caq_entry(env_id))
+                interval = decision_interval(env_id)
                 source = (
                     "sb3_cq/zoo/hyperparams/caq_tuned.yml"
                     if conf

@@ -38,8 +38,9 @@ then 10 evaluation episodes through the stock predict loop, beside the shipped r
 evaluation seeds. Rule, fixed before this ran: the candidate with the highest mean evaluation return
 (over the forms); it is written to ``sb3_cq/zoo/hyperparams/caq_tuned.yml`` (its Gymnasium part,
 with its form's whole entry: the residual form keeps its ``env_wrapper``) only if that return is above
-the reflex's, and every figure goes to ``benchmarks/results/tuning/gym_tasks.md`` with Welch's p against
-the reflex. Whether the choice beats the reflex on yet other seeds is the ``gym-tasks`` suite's question.
+the reflex's, and every figure goes to ``benchmarks/results/tuning/gym_tasks.md`` (or ``--report``) with
+Welch's p against the reflex. Whether the choice beats the reflex on yet other seeds is the
+``gym-tasks`` suite's question.
 A form is measured on a task only where its file has an entry (the residual form needs a Box action:
 not CartPole-v1). A run limited with ``--tasks`` rewrites only those tasks' entries of the YAML (the
 others are kept as they are) and writes its own report (``--report``).
@@ -57,7 +58,7 @@ import numpy as np
 from scipy import stats
 
 from benchmarks.tune_caq import GYM_PART, TUNED_YAML, read_part, write_part
-from sb3_cq.zoo import config_file, config_for
+from sb3_cq.zoo import config_file, config_for, entry
 
 ROOT = Path(__file__).resolve().parent.parent
 DB = ROOT / "benchmarks" / "results" / "tuning" / "caq_gym_tasks.db"
@@ -116,7 +117,7 @@ def run_one(job: tuple[str, str, str, dict[str, Any], int]) -> dict[str, Any]:
     model = ContinuousActionQ(env=wrap_env(gym.make(env_id), "caq", env_id, conf), seed=seed, **kwargs)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        model.learn(int(_entry(env_id, conf)["n_timesteps"]))
+        model.learn(int(entry("caq", env_id, conf)["n_timesteps"]))
     env = wrap_env(gym.make(env_id), "caq", env_id, conf)  # the agent's env: the wrapper is part of it
     seeds = [seed * 100 + 500_000 + k for k in range(EVAL_EPISODES)]
     caq = [episode_return(env, lambda o: model.predict(o, deterministic=True)[0], s) for s in seeds]
@@ -130,14 +131,6 @@ def run_one(job: tuple[str, str, str, dict[str, Any], int]) -> dict[str, Any]:
         "caq": float(np.mean(caq)),
         "reflex": float(np.mean(reflex)),
     }
-
-
-def _entry(env_id: str, conf: str | None) -> dict[str, Any]:
-    import yaml
-
-    from sb3_cq.zoo import config_file
-
-    return dict(yaml.safe_load(config_file("caq", conf).read_text())[env_id])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -215,10 +208,10 @@ def main(argv: list[str] | None = None) -> int:
         form, best = max(means, key=lambda key: means[key][0])
         if means[(form, best)][0] > means[(form, best)][1]:
             lines += [f"| {env_id} | **chosen: {form} {best}** | | | | | |"]
-            entry = {**_entry(env_id, FORMS[form][0]), **settings[(env_id, form)][best]}
+            chosen = {**entry("caq", env_id, FORMS[form][0]), **settings[(env_id, form)][best]}
             report = args.report.resolve()
             where = report.relative_to(ROOT) if report.is_relative_to(ROOT) else report
-            yaml_lines += ["", f"# {form} form, candidate {best} ({where})", *_yaml_entry(env_id, entry)]
+            yaml_lines += ["", f"# {form} form, candidate {best} ({where})", *_yaml_entry(env_id, chosen)]
         else:
             lines += [f"| {env_id} | no candidate beat the reflex: nothing written | | | | | |"]
     write_part(TUNED_YAML, GYM_PART, "\n".join(yaml_lines))
@@ -238,10 +231,10 @@ def _entry_blocks(part: str) -> list[tuple[str, list[str]]]:
     return blocks
 
 
-def _yaml_entry(env_id: str, entry: dict[str, Any]) -> list[str]:
+def _yaml_entry(env_id: str, values: dict[str, Any]) -> list[str]:
     import yaml
 
-    text = yaml.safe_dump({env_id: entry}, sort_keys=False, default_flow_style=False)
+    text = yaml.safe_dump({env_id: values}, sort_keys=False, default_flow_style=False)
     return text.rstrip("\n").splitlines()
 
 

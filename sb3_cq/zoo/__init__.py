@@ -39,6 +39,7 @@ __all__ = [
     "config_file",
     "config_for",
     "convert_caq_params",
+    "entry",
     "hyperparameters",
     "main",
     "register",
@@ -190,7 +191,7 @@ def hyperparameters(algo: str, env_id: str, conf: str | None = None) -> dict[str
     :param conf: None (the shipped defaults: Table 1 for CAQ) or ``"tuned"``
     :return: keyword arguments (``policy`` included)
     """
-    kwargs = {k: v for k, v in _entry(algo, env_id, conf).items() if k not in ZOO_ONLY_KEYS}
+    kwargs = {k: v for k, v in entry(algo, env_id, conf).items() if k not in ZOO_ONLY_KEYS}
     if not any(isinstance(v, str) and v.startswith("lin_") for v in kwargs.values()):
         return kwargs  # nothing for the zoo to preprocess (rl_zoo3 not needed)
     from rl_zoo3 import exp_manager
@@ -198,8 +199,12 @@ def hyperparameters(algo: str, env_id: str, conf: str | None = None) -> dict[str
     return exp_manager.ExperimentManager._preprocess_schedules(kwargs)
 
 
-def _entry(algo: str, env_id: str, conf: str | None) -> dict[str, Any]:
-    # the YAML entry of env_id in the shipped file of (algo, conf), with a clear error when there is none
+def entry(algo: str, env_id: str, conf: str | None = None) -> dict[str, Any]:
+    """The YAML entry of ``env_id`` in the shipped file of ``algo`` (and ``conf``), as written: the zoo's own
+    keys (``n_timesteps``, ``env_wrapper``, ...) included; a copy.
+
+    :raises ValueError: when there is no such file or it has no entry for ``env_id``
+    """
     path = config_file(algo, conf)
     if not path.is_file():
         known = sorted(p.stem for p in HYPERPARAMS_DIR.glob(f"{algo}*.yml"))
@@ -223,12 +228,12 @@ def wrap_env(env: Any, algo: str, env_id: str, conf: str | None = None) -> Any:
     :param env: a Gymnasium env
     :return: the wrapped env, or ``env`` itself when the entry has no ``env_wrapper``
     """
-    entry = _entry(algo, env_id, conf)
-    if entry.get("env_wrapper") is None:
+    settings = entry(algo, env_id, conf)
+    if settings.get("env_wrapper") is None:
         return env
     from rl_zoo3.utils import get_wrapper_class
 
-    wrapper = get_wrapper_class(entry)
+    wrapper = get_wrapper_class(settings)
     assert wrapper is not None
     return wrapper(env)
 
