@@ -101,3 +101,18 @@ def test_residual_repeat_starts_exactly_from_the_reflex(tmp_path):
     assert model.num_timesteps == 200
     model.save(tmp_path / "m.zip")
     assert ContinuousActionQ.load(tmp_path / "m.zip").reflex == ZeroCorrection(1)
+
+
+def test_the_action_gap_benchmark_writes_its_table(tmp_path):
+    """benchmarks.action_gap (the evidence in sb3_cq.action_repeat's docstring): without a correction the
+    return is the reflex's whatever k; a correction changes it; the script writes one row per (γ, k)."""
+    from benchmarks.action_gap import GAMMAS, discounted_return, main, swing_states
+
+    state, torque = swing_states(1)[0]
+    assert abs(torque) in (0.0, 1.0)  # the reflex pumps with ±1 N·m or coasts
+    assert discounted_return(state, 0.0, 1, 0.95) == discounted_return(state, 0.0, 4, 0.95)
+    assert discounted_return(state, 1.0, 4, 0.95) != discounted_return(state, 0.0, 4, 0.95)
+    out = tmp_path / "gap.md"
+    assert main(["--episodes", "1", "--out", str(out)]) == 0
+    rows = [line for line in out.read_text().splitlines() if line.startswith("| 0.")]
+    assert len(rows) == 2 * len(GAMMAS)
