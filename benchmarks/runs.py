@@ -468,6 +468,11 @@ def observation_filter(model) -> Callable[[np.ndarray], np.ndarray] | None:
     return norm.normalize_obs
 
 
+#: The ``info`` key of the env's own episode statistics in :func:`evaluate` (gymnasium's
+#: ``RecordEpisodeStatistics`` under the agent's wrappers).
+ENV_EPISODE = "env_episode"
+
+
 def evaluate(
     model,
     env_id: str,
@@ -479,26 +484,28 @@ def evaluate(
     """Deterministic evaluation: one episode per seed, actions from ``model.predict(deterministic=True)``
     on ``gymnasium.make(env_id, **env_kwargs)`` (wrapped by ``wrapper`` when the agent includes one, as
     residual SAC's correction of the reflex does; the observations normalised with the training env's
-    frozen ``VecNormalize`` statistics when it had one). Never changes the model (the algorithm
-    contract: predict() learns nothing)."""
+    frozen ``VecNormalize`` statistics when it had one). The return is the env's own reward summed over
+    its steps, recorded under the agent's wrappers (one of which may change the learner's reward, as
+    ``sb3_cq.AffineReward`` does). Never changes the model (the algorithm contract: predict() learns
+    nothing)."""
     import gymnasium as gym
 
     _import_envs()
     out = []
-    env = gym.make(env_id, **dict(env_kwargs))
+    env = gym.wrappers.RecordEpisodeStatistics(gym.make(env_id, **dict(env_kwargs)), stats_key=ENV_EPISODE)
     if wrapper is not None:
         env = wrapper(env)
     normalize = observation_filter(model)
     for k, seed in enumerate(seeds):
         obs, _ = env.reset(seed=seed)
-        reward, done, info = 0.0, False, {}
+        done, info = False, {}
         while not done:
             action, _ = model.predict(normalize(obs) if normalize else obs, deterministic=True)
             if isinstance(env.action_space, gym.spaces.Discrete):
                 action = int(np.asarray(action).reshape(()))
-            obs, z, terminated, truncated, info = env.step(action)
-            reward += float(z)
+            obs, _, terminated, truncated, info = env.step(action)
             done = terminated or truncated
+        reward = float(info[ENV_EPISODE]["r"])
         row = {"eval_episode": k, "eval_seed": int(seed), "reward": reward, **read_columns(info, columns)}
         out.append(row)
     env.close()

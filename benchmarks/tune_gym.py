@@ -2,6 +2,7 @@
 
     python -m benchmarks.tune_gym [--top 3] [--seeds 10] [--first-seed 2000] [--workers 2]
                                   [--forms paper,residual] [--tasks ID,...] [--report FILE]
+                                  [--screen K [--screen-seeds 5] [--screen-first-seed 1002]]
 
 The studies come from the zoo's optimizer (training seed 1000, one seed per trial, the YAML's budget),
 one study per task and form of the learner:
@@ -12,7 +13,11 @@ one study per task and form of the learner:
   the zero correction, so the map learns what to add to the reflex), study ``caq-residual-ENV_ID``;
 - the residual form with a decision interval (``caq_residual_repeat.yml``, Pendulum-v1 only: the residual
   form inside ``sb3_cq.ActionRepeat``, each correction held for 4 environment steps; its ``n_timesteps``
-  counts decisions), study ``caq-residual-repeat-ENV_ID``:
+  counts decisions), study ``caq-residual-repeat-ENV_ID``;
+- the same with the reward in the paper's units (``caq_residual_scaled.yml``, Pendulum-v1 only:
+  ``sb3_cq.AffineReward`` between the two wrappers, its constants set from the task's reward definition
+  and the reflex's score, ``sb3_cq.reward_scale``'s docstring), study ``caq-residual-scaled-ENV_ID``, run
+  as two processes of 50 trials each on training seeds 1000 and 1001:
 
     python -m sb3_cq.zoo train --algo caq --env ENV_ID [-conf residual|residual_repeat] -optimize \\
         --n-trials 100 --n-jobs 1 --sampler tpe --pruner none --n-evaluations 1 --eval-episodes 5|30 \\
@@ -32,7 +37,11 @@ decision-interval form's three best ended below the reflex and the residual form
 (``benchmarks/results/tuning/gym_tasks-pendulum-eval5.md``). Those
 studies are kept as ``caq-residual-Pendulum-v1-eval5`` and ``caq-residual-repeat-Pendulum-v1-eval5``;
 both forms' Pendulum studies were run again with ``--eval-episodes 30``.
-For each task and form with a study, the shipped entry and the
+With ``--screen K`` the study's K best trials are first re-measured on ``--screen-seeds`` training seeds
+(1002.., disjoint from the studies' and the held-out seeds) and the ``--top`` best by their mean go on:
+a trial of the zoo's optimizer is one training seed, so a study's best trials are the luckiest as much as
+the best (Pendulum-v1's decision-interval choice, #11, scored p 0.042 on the held-out seeds and p 0.81 on
+the gym-tasks suite's). For each task and form with a study, the shipped entry and the
 ``--top`` best trials are re-measured on held-out seeds (2000..): learn the YAML's ``n_timesteps``,
 then 10 evaluation episodes through the stock predict loop, beside the shipped reflex alone on the same
 evaluation seeds. Rule, fixed before this ran: the candidate with the highest mean evaluation return
@@ -57,6 +66,7 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
+from benchmarks.runs import ENV_EPISODE
 from benchmarks.tune_caq import GYM_PART, TUNED_YAML, read_part, write_part
 from sb3_cq.zoo import config_file, config_for, entry
 
@@ -70,6 +80,7 @@ FORMS: dict[str, tuple[str | None, str]] = {
     "paper": (None, "caq-"),
     "residual": ("residual", "caq-residual-"),
     "residual_repeat": ("residual_repeat", "caq-residual-repeat-"),
+    "residual_scaled": ("residual_scaled", "caq-residual-scaled-"),
 }
 
 
@@ -93,14 +104,34 @@ def candidates(env_id: str, form: str, top: int) -> dict[str, dict[str, Any]]:
     return out
 
 
+def trial_values(env_id: str, form: str) -> dict[str, float]:
+    """The study's value of each finished trial, by candidate name ("#N"; empty without a study)."""
+    import optuna
+
+    optuna.logging.set_verbosity(optuna.logging.WARNING)
+    try:
+        study = optuna.load_study(study_name=f"{FORMS[form][1]}{env_id}", storage=f"sqlite:///{DB}")
+    except KeyError:
+        return {}
+    return {f"#{t.number}": float(t.value) for t in study.trials if t.value is not None}
+
+
 def episode_return(env: Any, act: Any, seed: int) -> float:
+    """The env's own return of one episode (``env`` built on :func:`recorded`, under any wrapper that
+    changes the learner's reward, as ``sb3_cq.AffineReward`` does)."""
     obs, _ = env.reset(seed=seed)
-    total, done = 0.0, False
+    done, info = False, {}
     while not done:
-        obs, reward, terminated, truncated, _ = env.step(act(obs))
-        total += float(reward)
+        obs, _, terminated, truncated, info = env.step(act(obs))
         done = terminated or truncated
-    return total
+    return float(info[ENV_EPISODE]["r"])
+
+
+def recorded(env_id: str) -> Any:
+    """``gymnasium.make(env_id)`` recording its own episode returns (``info[ENV_EPISODE]``)."""
+    import gymnasium as gym
+
+    return gym.wrappers.RecordEpisodeStatistics(gym.make(env_id), stats_key=ENV_EPISODE)
 
 
 def run_one(job: tuple[str, str, str, dict[str, Any], int]) -> dict[str, Any]:
@@ -118,10 +149,10 @@ def run_one(job: tuple[str, str, str, dict[str, Any], int]) -> dict[str, Any]:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         model.learn(int(entry("caq", env_id, conf)["n_timesteps"]))
-    env = wrap_env(gym.make(env_id), "caq", env_id, conf)  # the agent's env: the wrapper is part of it
+    env = wrap_env(recorded(env_id), "caq", env_id, conf)  # the agent's env: the wrapper is part of it
     seeds = [seed * 100 + 500_000 + k for k in range(EVAL_EPISODES)]
     caq = [episode_return(env, lambda o: model.predict(o, deterministic=True)[0], s) for s in seeds]
-    plain = gym.make(env_id)
+    plain = recorded(env_id)
     reflex = [episode_return(plain, reflex_for(env_id), s) for s in seeds]
     return {
         "env": env_id,
@@ -133,6 +164,45 @@ def run_one(job: tuple[str, str, str, dict[str, Any], int]) -> dict[str, Any]:
     }
 
 
+def screen(
+    pool: Any, settings: dict[tuple[str, str], dict[str, dict[str, Any]]], seeds: range, top: int
+) -> tuple[dict[tuple[str, str], dict[str, dict[str, Any]]], list[str]]:
+    """Each study's trials re-measured on the training seeds ``seeds`` (one trial of the zoo's optimizer is
+    one training seed: its best trials are the luckiest as much as the best); the ``top`` best by their
+    mean return stay, with the defaults. Returns the kept settings and the screening's report lines."""
+    jobs = [
+        (e, f, n, kw, s) for (e, f), cands in settings.items() for n, kw in cands.items() if n != "defaults"
+        for s in seeds
+    ]  # fmt: skip
+    results = pool.map(run_one, jobs, chunksize=1)
+    lines = [
+        f"## Screening on training seeds {seeds.start}..{seeds.stop - 1}",
+        "",
+        f"Each study's best trials re-measured on {len(seeds)} training seeds (the same budget and "
+        f"evaluation as below); the {top} with the highest mean go on to the held-out seeds.",
+        "",
+        "| task | form | candidate | study value | CAQ return (mean ± std over seeds) | kept |",
+        "|---|---|---|---|---|---|",
+    ]
+    kept = {}
+    for (env_id, form), cands in settings.items():
+        values = trial_values(env_id, form)
+        runs = {
+            name: [r["caq"] for r in results if (r["env"], r["form"], r["name"]) == (env_id, form, name)]
+            for name in cands
+            if name != "defaults"
+        }
+        ranked = sorted(runs, key=lambda n: -np.mean(runs[n]))
+        kept[(env_id, form)] = {n: kw for n, kw in cands.items() if n == "defaults" or n in ranked[:top]}
+        for name in ranked:
+            spread = np.std(runs[name], ddof=1) if len(runs[name]) > 1 else 0.0
+            lines.append(
+                f"| {env_id} | {form} | {name} | {values[name]:.2f} "
+                f"| {np.mean(runs[name]):.2f} ± {spread:.2f} | {'yes' if name in ranked[:top] else ''} |"
+            )
+    return kept, [*lines, ""]
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--top", type=int, default=3)
@@ -142,28 +212,52 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--forms", default=",".join(FORMS), help="the forms to measure (comma-separated)")
     parser.add_argument("--tasks", default=",".join(TASKS), help="the env ids to measure (comma-separated)")
     parser.add_argument("--report", type=Path, default=REPORT, help=f"the report to write (default {REPORT})")
+    parser.add_argument(
+        "--screen", type=int, default=0, help="re-measure the study's SCREEN best trials on training seeds "
+        "first and keep the --top best of them by their mean (0: no screening, the study's --top best)",
+    )
+    parser.add_argument("--screen-seeds", type=int, default=5, help="training seeds of the screening")
+    parser.add_argument("--screen-first-seed", type=int, default=1002, help="the first of them")
     args = parser.parse_args(argv)
+    if args.top < 1 or args.seeds < 2 or args.screen < 0 or args.screen_seeds < 1:
+        parser.error("--top must be >= 1, --seeds >= 2, --screen >= 0 and --screen-seeds >= 1")
+    if args.screen and args.screen < args.top:
+        parser.error(f"--screen ({args.screen}) must be 0 or at least --top ({args.top})")
+    held_out = range(args.first_seed, args.first_seed + args.seeds)
+    screen_seeds = range(args.screen_first_seed, args.screen_first_seed + args.screen_seeds)
+    if args.screen and set(held_out) & set(screen_seeds):
+        parser.error(f"the screening seeds {list(screen_seeds)} overlap the held-out seeds {list(held_out)}")
     forms, tasks = args.forms.split(","), args.tasks.split(",")
     if unknown := set(forms) - set(FORMS):
         parser.error(f"unknown forms {sorted(unknown)}: expected some of {sorted(FORMS)}")
     if unknown := set(tasks) - set(TASKS):
         parser.error(f"unknown tasks {sorted(unknown)}: expected some of {list(TASKS)}")
     settings = {
-        (e, form): candidates(e, form, args.top)
+        (e, form): candidates(e, form, args.screen or args.top)
         for e in tasks
         for form in forms
         if config_for("caq", e, FORMS[form][0]) is not None
     }
-    seeds = range(args.first_seed, args.first_seed + args.seeds)
-    jobs = [(e, f, n, kw, s) for (e, f), cands in settings.items() for n, kw in cands.items() for s in seeds]
     t0 = time.perf_counter()
+    screened: list[str] = []
     with mp.get_context("spawn").Pool(args.workers) as pool:
+        if args.screen:
+            settings, screened = screen(pool, settings, screen_seeds, args.top)
+        seeds = held_out
+        jobs = [(e, f, n, kw, s) for (e, f), c in settings.items() for n, kw in c.items() for s in seeds]
         results = pool.map(run_one, jobs, chunksize=1)
     lines = [
         "# CAQ on Gymnasium tasks: tuned settings chosen on held-out seeds",
         "",
         f"Written by `python -m benchmarks.tune_gym --top {args.top} --seeds {args.seeds} --first-seed "
-        f"{args.first_seed} --forms {args.forms} --tasks {args.tasks}` ({time.perf_counter() - t0:.0f} s). "
+        f"{args.first_seed} --forms {args.forms} --tasks {args.tasks}"
+        + (
+            f" --screen {args.screen} --screen-seeds {args.screen_seeds} --screen-first-seed "
+            f"{args.screen_first_seed}"
+            if args.screen
+            else ""
+        )
+        + f"` ({time.perf_counter() - t0:.0f} s). "
         f"Seeds {seeds.start}..{seeds.stop - 1}; per "
         f"seed the YAML's budget of learning, then {EVAL_EPISODES} evaluation episodes (stock predict "
         "loop) beside the reflex alone on the same seeds; mean over seeds; p: Welch's t-test of the per-seed "
@@ -181,6 +275,9 @@ def main(argv: list[str] | None = None) -> int:
                 "",
             ]
         ),
+        *screened,
+        "## Held-out seeds",
+        "",
         "| task | form | candidate | settings | CAQ return | reflex return | p |",
         "|---|---|---|---|---|---|---|",
     ]

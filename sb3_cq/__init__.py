@@ -12,12 +12,14 @@ from sb3_cq.reflexes import (
     reflex_for,
 )
 from sb3_cq.residual import ResidualReflexWrapper
+from sb3_cq.reward_scale import AffineReward
 
 __version__ = "0.1.0"
 
 __all__ = [
     "REFLEXES",
     "ActionRepeat",
+    "AffineReward",
     "CartPoleReflex",
     "ContinuousActionQ",
     "GridActionWrapper",

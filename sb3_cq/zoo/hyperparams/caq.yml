@@ -70,7 +70,7 @@ Pendulum-v1:
   receptive_field: 0.1        # k_r in shares of each dimension's range
 
 MountainCarContinuous-v0:
-  n_timesteps: 20000          # RL Zoo's SAC: 50,000
+  n_timesteps: 20000          # 2/5 of RL Zoo's SAC (50,000): the budget its zoo study and held-out check ran at
   policy: ITPMPolicy          # the map of section 2
   action_mode: continuous     # section 3.2
   reward_mode: discounted     # section 3.2
