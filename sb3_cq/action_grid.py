@@ -240,7 +240,7 @@ class GridReflex:
         self._setup(state["base"], state["low"], state["high"], state["n_per_dim"])
 
 
-class GridActionWrapper(gym.ActionWrapper):
+class GridActionWrapper(gym.ActionWrapper, gym.utils.RecordConstructorArgs):
     """The Box(n) action space of ``env`` as ``Discrete(n_per_dim ** n)``, one action per point of a grid.
 
     Discrete action ``k`` executes the grid point whose per-dimension index ``j_d`` is the ``d``-th digit
@@ -265,6 +265,7 @@ class GridActionWrapper(gym.ActionWrapper):
     """
 
     def __init__(self, env: gym.Env, n_per_dim: int = 5, reflex: Callable[[Any], Any] | None = None) -> None:
+        gym.utils.RecordConstructorArgs.__init__(self, n_per_dim=n_per_dim, reflex=reflex)  # env.spec
         super().__init__(env)
         space = env.action_space
         if not isinstance(space, gym.spaces.Box):

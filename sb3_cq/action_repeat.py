@@ -27,7 +27,7 @@ import numpy as np
 __all__ = ["ActionRepeat"]
 
 
-class ActionRepeat(gym.Wrapper):
+class ActionRepeat(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """Each ``step(action)`` runs ``action`` for up to ``repeat`` steps of the inner env.
 
     The returned reward is the (undiscounted) sum of the inner steps' rewards, the observation and info
@@ -44,6 +44,7 @@ class ActionRepeat(gym.Wrapper):
     """
 
     def __init__(self, env: gym.Env, repeat: int = 4) -> None:
+        gym.utils.RecordConstructorArgs.__init__(self, repeat=repeat)  # gym.make(env.spec) rebuilds it
         super().__init__(env)
         if isinstance(repeat, bool) or not isinstance(repeat, int | np.integer) or repeat < 1:
             raise ValueError(f"repeat must be an int >= 1, got {repeat!r}")

@@ -83,7 +83,7 @@ def env_reflex(env: gym.Env, wrapper: str = "ResidualReflexWrapper") -> Callable
     return shipped_reflex(env_id, f"pass the reflex to {wrapper}")
 
 
-class ResidualReflexWrapper(gym.Wrapper):
+class ResidualReflexWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
     """The agent's action ``a_r`` in ``[-1, 1]^n`` is a correction of the reflex's action: the inner env
     executes ``clip(reflex(obs) + scale * half_range * a_r, low, high)``, where ``low``/``high`` are the
     inner env's ``Box`` bounds and ``half_range = (high - low) / 2`` (so for a ``[-1, 1]`` Box, as in
@@ -112,6 +112,7 @@ class ResidualReflexWrapper(gym.Wrapper):
     def __init__(
         self, env: gym.Env, reflex: Callable[[Any], Any] | None = None, scale: float = DEFAULT_SCALE
     ) -> None:
+        gym.utils.RecordConstructorArgs.__init__(self, reflex=reflex, scale=scale)  # env.spec rebuilds it
         super().__init__(env)
         space = env.action_space
         if not isinstance(space, gym.spaces.Box):

@@ -45,7 +45,7 @@ def _finite(name: str, value: Any) -> float:
     return float(value)
 
 
-class AffineReward(gym.RewardWrapper):
+class AffineReward(gym.RewardWrapper, gym.utils.RecordConstructorArgs):
     """Every reward becomes ``scale * (reward + offset)``; ``info["env_reward"]`` is the env's own reward.
 
     :param env: any Gymnasium env
@@ -54,6 +54,7 @@ class AffineReward(gym.RewardWrapper):
     """
 
     def __init__(self, env: gym.Env, offset: float = 0.0, scale: float = 1.0) -> None:
+        gym.utils.RecordConstructorArgs.__init__(self, offset=offset, scale=scale)  # gym.make(env.spec)
         super().__init__(env)
         self.offset = _finite("offset", offset)
         self.scale = _finite("scale", scale)

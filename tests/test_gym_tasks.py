@@ -138,7 +138,7 @@ def test_the_zoo_trains_caq_on_the_residual_form(tmp_path, monkeypatch):
     assert list(tmp_path.glob("logs/caq/MountainCarContinuous-v0_*/MountainCarContinuous-v0.zip"))
 
 
-@pytest.mark.parametrize("conf", ["residual", "residual_repeat", "tuned"])
+@pytest.mark.parametrize("conf", ["residual", "residual_repeat", "residual_scaled", "tuned"])
 def test_every_gymnasium_entry_of_a_named_configuration_builds_its_model(conf):
     """Each Gymnasium entry of caq_<conf>.yml holds only zoo keys and CAQ arguments, and
     ``wrap_env`` + ``hyperparameters`` build the model the zoo would train (with the reflex it starts
@@ -165,6 +165,34 @@ def test_every_gymnasium_entry_of_a_named_configuration_builds_its_model(conf):
             assert model.reflex == ZeroCorrection(1)
         model.learn(100)
         assert model.policy.itpm.n_units >= 1
+
+
+@pytest.mark.parametrize("conf", [None, "residual", "residual_repeat", "residual_scaled", "tuned"])
+def test_gym_make_of_the_spec_rebuilds_every_shipped_wrapper_chain(conf):
+    """Every wrapper an entry's env_wrapper names records its constructor arguments (Gymnasium's
+    RecordConstructorArgs): ``gym.make(env.spec)`` builds the same chain, which steps the same."""
+    import numpy as np
+    import yaml
+
+    from sb3_cq.zoo import config_file, wrap_env
+
+    table = yaml.safe_load(config_file("caq", conf).read_text()) or {}
+    wrapped = [e for e, v in table.items() if not e.startswith("WallFollowing") and "env_wrapper" in v]
+    assert wrapped or conf is None
+    for env_id in wrapped:
+        env = wrap_env(gym.make(env_id), "caq", env_id, conf)
+        again = gym.make(env.spec)
+        assert str(again) == str(env)
+        names = [next(iter(w)).rsplit(".", 1)[1] for w in table[env_id]["env_wrapper"]]
+        assert [w.name for w in env.spec.additional_wrappers] == names
+        env.action_space.seed(0)
+        actions = [env.action_space.sample() for _ in range(10)]
+        for e in (env, again):
+            e.reset(seed=4)
+        for action in actions:
+            one, two = env.step(action), again.step(action)
+            np.testing.assert_array_equal(one[0], two[0])
+            assert one[1:4] == two[1:4]
 
 
 def test_tune_gym_keeps_the_entries_of_tasks_it_did_not_measure(tmp_path):
