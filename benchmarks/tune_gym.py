@@ -42,13 +42,18 @@ With ``--screen K`` the study's K best trials are first re-measured on ``--scree
 a trial of the zoo's optimizer is one training seed, so a study's best trials are the luckiest as much as
 the best (Pendulum-v1's decision-interval choice, #11, scored p 0.042 on the held-out seeds and p 0.81 on
 the gym-tasks suite's). For each task and form with a study, the shipped entry and the
-``--top`` best trials are re-measured on held-out seeds (2000..): learn the YAML's ``n_timesteps``,
+``--top`` best trials are re-measured on held-out seeds (2000..): learn the YAML's ``n_timesteps`` (or
+``--n-timesteps N``, for a study run with the zoo's ``-n N``: LunarLanderContinuous-v3's, whose YAML
+budget of 500,000 steps costs about 400 s a run here),
 then 10 evaluation episodes through the stock predict loop, beside the shipped reflex alone on the same
 evaluation seeds. Rule, fixed before this ran: the candidate with the highest mean evaluation return
-(over the forms); it is written to ``sb3_cq/zoo/hyperparams/caq_tuned.yml`` (its Gymnasium part,
-with its form's whole entry: the residual form keeps its ``env_wrapper``) only if that return is above
-the reflex's, and every figure goes to ``benchmarks/results/tuning/gym_tasks.md`` (or ``--report``) with
-Welch's p against the reflex. Whether the choice beats the reflex on yet other seeds is the
+(over the forms) is written to ``sb3_cq/zoo/hyperparams/caq_tuned.yml`` (its Gymnasium part, with its
+form's whole entry: the residual form keeps its ``env_wrapper``), its comment saying whether it is above
+the reflex's return on the held-out seeds (with Welch's p) or only the best found; every figure goes to
+``benchmarks/results/tuning/gym_tasks.md`` (or ``--report``) with Welch's p against the reflex. (Earlier
+runs wrote a choice only if it was above the reflex's, which left CartPole-v1 without a ``-conf tuned``
+entry, ``gym_tasks-cartpole.md``; a user asking for ``tuned`` now gets the best settings found, and is
+told how good they are.) Whether the choice beats the reflex on yet other seeds is the
 ``gym-tasks`` suite's question.
 A form is measured on a task only where its file has an entry (the residual form needs a Box action:
 not CartPole-v1). A run limited with ``--tasks`` rewrites only those tasks' entries of the YAML (the
@@ -73,7 +78,7 @@ from sb3_cq.zoo import config_file, config_for, entry
 ROOT = Path(__file__).resolve().parent.parent
 DB = ROOT / "benchmarks" / "results" / "tuning" / "caq_gym_tasks.db"
 REPORT = ROOT / "benchmarks" / "results" / "tuning" / "gym_tasks.md"
-TASKS = ("MountainCarContinuous-v0", "Pendulum-v1", "CartPole-v1")
+TASKS = ("MountainCarContinuous-v0", "Pendulum-v1", "CartPole-v1", "LunarLanderContinuous-v3")
 EVAL_EPISODES = 10
 #: form -> (the zoo configuration it starts from, the study name's prefix)
 FORMS: dict[str, tuple[str | None, str]] = {
@@ -144,11 +149,13 @@ def run_one(job: tuple[str, str, str, dict[str, Any], int]) -> dict[str, Any]:
     from sb3_cq.zoo import hyperparameters, wrap_env
 
     conf = FORMS[form][0]
+    params = dict(params)
+    budget = int(params.pop("n_timesteps", entry("caq", env_id, conf)["n_timesteps"]))
     kwargs = {**hyperparameters("caq", env_id, conf), **params}
     model = ContinuousActionQ(env=wrap_env(gym.make(env_id), "caq", env_id, conf), seed=seed, **kwargs)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
-        model.learn(int(entry("caq", env_id, conf)["n_timesteps"]))
+        model.learn(budget)
     env = wrap_env(recorded(env_id), "caq", env_id, conf)  # the agent's env: the wrapper is part of it
     seeds = [seed * 100 + 500_000 + k for k in range(EVAL_EPISODES)]
     caq = [episode_return(env, lambda o: model.predict(o, deterministic=True)[0], s) for s in seeds]
@@ -218,9 +225,15 @@ def main(argv: list[str] | None = None) -> int:
     )
     parser.add_argument("--screen-seeds", type=int, default=5, help="training seeds of the screening")
     parser.add_argument("--screen-first-seed", type=int, default=1002, help="the first of them")
+    parser.add_argument(
+        "--n-timesteps", type=int, default=None, help="every candidate's budget (the defaults' too), "
+        "written into the chosen entry; the study must have run with the zoo's -n N (default: the YAML's)",
+    )
     args = parser.parse_args(argv)
     if args.top < 1 or args.seeds < 2 or args.screen < 0 or args.screen_seeds < 1:
         parser.error("--top must be >= 1, --seeds >= 2, --screen >= 0 and --screen-seeds >= 1")
+    if args.n_timesteps is not None and args.n_timesteps < 1:
+        parser.error(f"--n-timesteps must be >= 1, got {args.n_timesteps}")
     if args.screen and args.screen < args.top:
         parser.error(f"--screen ({args.screen}) must be 0 or at least --top ({args.top})")
     held_out = range(args.first_seed, args.first_seed + args.seeds)
@@ -238,6 +251,9 @@ def main(argv: list[str] | None = None) -> int:
         for form in forms
         if config_for("caq", e, FORMS[form][0]) is not None
     }
+    if args.n_timesteps is not None:
+        budget = {"n_timesteps": args.n_timesteps}
+        settings = {key: {n: {**kw, **budget} for n, kw in c.items()} for key, c in settings.items()}
     t0 = time.perf_counter()
     screened: list[str] = []
     with mp.get_context("spawn").Pool(args.workers) as pool:
@@ -257,6 +273,7 @@ def main(argv: list[str] | None = None) -> int:
             if args.screen
             else ""
         )
+        + (f" --n-timesteps {args.n_timesteps}" if args.n_timesteps is not None else "")
         + f"` ({time.perf_counter() - t0:.0f} s). "
         f"Seeds {seeds.start}..{seeds.stop - 1}; per "
         f"seed the YAML's budget of learning, then {EVAL_EPISODES} evaluation episodes (stock predict "
@@ -295,22 +312,26 @@ def main(argv: list[str] | None = None) -> int:
                 sel = [r for r in results if (r["env"], r["form"], r["name"]) == (env_id, form, name)]
                 caq, reflex = np.array([r["caq"] for r in sel]), np.array([r["reflex"] for r in sel])
                 p = stats.ttest_ind(caq, reflex, equal_var=False).pvalue
-                means[(form, name)] = (caq.mean(), reflex.mean())
+                means[(form, name)] = (caq.mean(), reflex.mean(), p)
                 source = config_file("caq", FORMS[form][0]).name
                 lines.append(
-                    f"| {env_id} | {form} | {name} | {kw or source} "
+                    f"| {env_id} | {form} | {name} | {source if name == 'defaults' else ''} {kw} "
                     f"| {caq.mean():.2f} ± {caq.std(ddof=1):.2f} "
                     f"| {reflex.mean():.2f} ± {reflex.std(ddof=1):.2f} | {p:.2g} |"
                 )
         form, best = max(means, key=lambda key: means[key][0])
-        if means[(form, best)][0] > means[(form, best)][1]:
-            lines += [f"| {env_id} | **chosen: {form} {best}** | | | | | |"]
-            chosen = {**entry("caq", env_id, FORMS[form][0]), **settings[(env_id, form)][best]}
-            report = args.report.resolve()
-            where = report.relative_to(ROOT) if report.is_relative_to(ROOT) else report
-            yaml_lines += ["", f"# {form} form, candidate {best} ({where})", *_yaml_entry(env_id, chosen)]
-        else:
-            lines += [f"| {env_id} | no candidate beat the reflex: nothing written | | | | | |"]
+        caq_mean, reflex_mean, p = means[(form, best)]
+        verdict = (
+            f"above the reflex on the held-out seeds, {caq_mean:.2f} vs {reflex_mean:.2f}, p {p:.2g}"
+            if caq_mean > reflex_mean
+            else f"the best found, below the reflex on held-out seeds: {caq_mean:.2f} vs {reflex_mean:.2f}"
+        )
+        lines += [f"| {env_id} | **chosen: {form} {best}** ({verdict}) | | | | | |"]
+        chosen = {**entry("caq", env_id, FORMS[form][0]), **settings[(env_id, form)][best]}
+        report = args.report.resolve()
+        where = report.relative_to(ROOT) if report.is_relative_to(ROOT) else report
+        comment = f"# {form} form, candidate {best}: {verdict} ({where})"
+        yaml_lines += ["", comment, *_yaml_entry(env_id, chosen)]
     write_part(TUNED_YAML, GYM_PART, "\n".join(yaml_lines))
     args.report.write_text("\n".join(lines) + "\n", encoding="utf-8")
     print("\n".join(lines))

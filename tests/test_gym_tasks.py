@@ -215,3 +215,60 @@ def test_tune_gym_keeps_the_entries_of_tasks_it_did_not_measure(tmp_path):
     before = path.read_text()
     write_part(path, GYM_PART, read_part(path, GYM_PART))  # rewriting a part changes nothing
     assert path.read_text() == before
+
+
+class _InlinePool:
+    """multiprocessing's Pool, run inline (the context manager and map that tune_gym uses)."""
+
+    def __init__(self, *args) -> None:
+        pass
+
+    def __enter__(self):
+        return self
+
+    def __exit__(self, *exc) -> None:
+        pass
+
+    def map(self, fn, jobs, chunksize=1):
+        return [fn(job) for job in jobs]
+
+
+@pytest.mark.parametrize("above", [True, False])
+def test_tune_gym_writes_its_best_candidate_with_its_verdict_and_budget(tmp_path, monkeypatch, above):
+    """The candidate with the highest held-out mean is written whether or not it beats the reflex (its
+    comment says which); --n-timesteps is every candidate's budget and the written entry's."""
+    import types
+
+    import yaml
+
+    import benchmarks.tune_gym as tune_gym
+    from benchmarks.tune_caq import GYM_PART, read_part
+
+    path = tmp_path / "caq_tuned.yml"
+    path.write_text(tune_gym.TUNED_YAML.read_text())
+    monkeypatch.setattr(tune_gym, "TUNED_YAML", path)
+    inline = types.SimpleNamespace(Pool=_InlinePool)
+    monkeypatch.setattr(tune_gym, "mp", types.SimpleNamespace(get_context=lambda _: inline))
+    monkeypatch.setattr(tune_gym, "candidates", lambda e, f, top: {"defaults": {}, "#4": {"gamma": 0.9}})
+    budgets = []
+
+    def fake_run(job):
+        env_id, form, name, params, seed = job
+        budgets.append(params["n_timesteps"])
+        caq = (420.0 if above else 300.0) + seed % 3 if name == "#4" else 100.0 + seed % 2
+        reflex = 400.0 + seed % 5
+        return {"env": env_id, "form": form, "name": name, "seed": seed, "caq": caq, "reflex": reflex}
+
+    monkeypatch.setattr(tune_gym, "run_one", fake_run)
+    report = tmp_path / "report.md"
+    args = ["--tasks", "CartPole-v1", "--forms", "paper", "--n-timesteps", "123", "--report", str(report)]
+    assert tune_gym.main(args) == 0
+    assert set(budgets) == {123}
+    blocks = dict(tune_gym._entry_blocks(read_part(path, GYM_PART)))
+    written = yaml.safe_load("\n".join(blocks["CartPole-v1"]))["CartPole-v1"]
+    assert written["gamma"] == 0.9 and written["n_timesteps"] == 123 and written["action_mode"] == "discrete"
+    comment = blocks["CartPole-v1"][0]
+    assert comment.startswith("# paper form, candidate #4: ")
+    assert ("above the reflex" in comment) == above and ("below the reflex" in comment) != above
+    assert "MountainCarContinuous-v0" in blocks  # the other tasks' entries are kept
+    assert "**chosen: paper #4**" in report.read_text()
