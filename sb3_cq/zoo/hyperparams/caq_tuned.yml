@@ -60,23 +60,26 @@ MountainCarContinuous-v0:
   gamma: 0.807152
   neighbor_lr: 3.3e-05
 
-# residual_repeat form, candidate #11 (benchmarks/results/tuning/gym_tasks-pendulum.md)
+# residual_scaled form, candidate #89 (benchmarks/results/tuning/gym_tasks-pendulum-screened.md)
 Pendulum-v1:
   n_timesteps: 50000
   policy: ITPMPolicy
   action_mode: continuous
   reward_mode: discounted
   observation_scale: bounds
-  receptive_field: 0.193815
+  receptive_field: 0.170022
   env_wrapper:
   - sb3_cq.residual.ResidualReflexWrapper:
       scale: 0.5
+  - sb3_cq.reward_scale.AffineReward:
+      offset: 1.313
+      scale: 0.047623
   - sb3_cq.action_repeat.ActionRepeat:
       repeat: 4
-  initial_q: 2.641761
-  nearest_lr: 0.139201
-  trace_decay: 0.694305
-  learning_rate: 0.202942
-  other_q_fraction: 0.083333
-  gamma: 0.979217
-  neighbor_lr: 0.003188
+  initial_q: 1.33012
+  nearest_lr: 0.119045
+  trace_decay: 0.801323
+  learning_rate: 0.019144
+  other_q_fraction: 0.05001
+  gamma: 0.994998
+  neighbor_lr: 0.002531
