@@ -9,7 +9,10 @@ Per task, each group at two budgets: ``full`` = RL Zoo's own ``n_timesteps`` for
 - Residual SAC (continuous tasks): SAC's zoo settings on ``sb3_cq.ResidualReflexWrapper(env,
   sb3_cq.reflex_for(id), scale=0.5)``, the wrapper part of the agent; 5 seeds.
 - The reflex alone, ``sb3_cq.reflex_for(id)``: no learning, its "learning" episodes reflex episodes for
-  CAQ's number of steps (so that the safety counts while learning compare); 5 seeds.
+  CAQ's number of steps (so that the safety counts while learning compare); CAQ's 10 seeds, so that
+  CAQ and the reflex it starts from are evaluated on the same episodes (a run's evaluation seeds follow
+  from its seed, ``benchmarks.runs.eval_seeds``): on Pendulum-v1 the reflex's return depends on the
+  starting state more than any learner's gain (-307 to -172 over the first 5 seeds' episodes).
 - CAQ with its tuned settings (``caq_tuned.yml``; ``caq.yml``'s defaults when it has no entry for the
   id, labelled so), at its own budget: the entry's ``n_timesteps``, in environment steps (times the
   entry's decision interval, ``sb3_cq.ActionRepeat``'s ``repeat``, where CAQ holds each decision for
@@ -172,7 +175,7 @@ def gym_specs(sizes: GymSizes) -> list[RunSpec]:
                 budget,
                 "reflex",
                 "reflex",
-                sizes.baseline_seeds,
+                sizes.caq_seeds,  # CAQ's seeds: the same evaluation episodes as CAQ's (docstring)
                 hyperparams_source="sb3_cq.reflex_for(id)",
             )
             if env_id not in CAQ_UNSUPPORTED:

@@ -321,11 +321,13 @@ def main(argv: list[str] | None = None) -> int:
                 )
         form, best = max(means, key=lambda key: means[key][0])
         caq_mean, reflex_mean, p = means[(form, best)]
-        verdict = (
-            f"above the reflex on the held-out seeds, {caq_mean:.2f} vs {reflex_mean:.2f}, p {p:.2g}"
-            if caq_mean > reflex_mean
-            else f"the best found, below the reflex on held-out seeds: {caq_mean:.2f} vs {reflex_mean:.2f}"
-        )
+        versus = f"{caq_mean:.2f} vs {reflex_mean:.2f}, Welch p {p:.2g}"
+        if caq_mean > reflex_mean and p < 0.05:
+            verdict = f"beats the reflex on the held-out seeds ({versus})"
+        elif caq_mean > reflex_mean:
+            verdict = f"level with the reflex on the held-out seeds, the mean above it ({versus})"
+        else:
+            verdict = f"the best found, below the reflex on the held-out seeds ({versus})"
         lines += [f"| {env_id} | **chosen: {form} {best}** ({verdict}) | | | | | |"]
         chosen = {**entry("caq", env_id, FORMS[form][0]), **settings[(env_id, form)][best]}
         report = args.report.resolve()

@@ -28,11 +28,11 @@ ZOO_BUDGETS = {
 #: CAQ's own budget in environment steps (its entry's n_timesteps times its decision interval), which the
 #: reflex alone gets too, and CAQ's decision interval: caq_tuned.yml's Pendulum-v1 entry holds each
 #: correction for 4 steps over 50,000 decisions; the others decide every step, at the off-policy baseline's
-#: budget (SAC's, DQN's on CartPole).
+#: budget (SAC's, DQN's on CartPole) except LunarLander's, tuned at a tenth of SAC's (50,000 steps).
 CAQ_BUDGETS = {
     "Pendulum-v1": (200_000, 4),
     "MountainCarContinuous-v0": (50_000, 1),
-    "LunarLanderContinuous-v3": (500_000, 1),
+    "LunarLanderContinuous-v3": (50_000, 1),
     "CartPole-v1": (50_000, 1),
 }
 
@@ -62,19 +62,17 @@ def test_each_task_has_its_groups_at_the_zoo_budget_and_a_tenth(plan, env_id):
             runs = [s for s in group if s.budget == budget]
             assert {s.total_steps * interval for s in runs} == {steps}, (name, budget)
             assert {dict(s.extra).get("decision_interval", 1) for s in runs} == {interval}
-            assert [s.seed for s in runs] == list(range(10 if name == "caq" else 5))
+            assert [s.seed for s in runs] == list(range(10 if name in ("caq", "reflex") else 5))
             assert all(s.eval_episodes == 10 for s in runs)
 
 
 def test_caq_on_lunar_lander_runs_caq_yml_on_the_grid(plan):
-    """LunarLander's Box(2,) actions: CAQ's group runs caq.yml's defaults (no tuned entry), whose
-    env_wrapper the runner applies over the safety counter: a 5 x 5 grid of discrete actions, the
-    shipped reflex's action as its grid index."""
-    from benchmarks.gym_tasks import DEFAULTS_LABEL
-
+    """LunarLander's Box(2,) actions: CAQ's group runs its tuned entry (caq.yml's paper form, tuned at
+    50,000 steps), whose env_wrapper the runner applies over the safety counter: a 5 x 5 grid of discrete
+    actions, the shipped reflex's action as its grid index."""
     caq = [s for s in plan if s.algo == "caq" and s.phases[0].env_id == "LunarLanderContinuous-v3"]
-    assert len(caq) == 20 and all(dict(s.extra) == {"conf": None} for s in caq)
-    assert all(s.hyperparams_source == f"sb3_cq/zoo/hyperparams/caq.yml ({DEFAULTS_LABEL})" for s in caq)
+    assert len(caq) == 20 and all(dict(s.extra) == {"conf": "tuned"} for s in caq)
+    assert all(s.hyperparams_source == "sb3_cq/zoo/hyperparams/caq_tuned.yml" for s in caq)
     pytest.importorskip("Box2D")
     import dataclasses
 
@@ -332,7 +330,7 @@ def test_normalised_learner_is_evaluated_with_frozen_statistics():
 # the report, on made-up results
 # ------------------------------------------------------------------------------------------------
 
-PENDULUM_GROUPS = {"caq": 10, "reflex": 5, "sac": 5, "td3": 5, "ppo": 5, "residual-sac": 5}
+PENDULUM_GROUPS = {"caq": 10, "reflex": 10, "sac": 5, "td3": 5, "ppo": 5, "residual-sac": 5}
 
 
 def _data(caq_return=-150.0, caq_safety=1.0, missing=(), sac_full=-160.0, caq_interval=1):

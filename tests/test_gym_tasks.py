@@ -159,10 +159,13 @@ def test_every_gymnasium_entry_of_a_named_configuration_builds_its_model(conf):
         assert set(table[env_id]) <= accepted | zoo_keys, env_id
         env = wrap_env(gym.make(env_id), "caq", env_id, conf)
         model = ContinuousActionQ(env=env, seed=0, **hyperparameters("caq", env_id, conf))
-        if "env_wrapper" in table[env_id]:
+        wrappers = [next(iter(w)) for w in table[env_id].get("env_wrapper", [])]
+        if "sb3_cq.residual.ResidualReflexWrapper" in wrappers:
             from sb3_cq.residual import ZeroCorrection
 
             assert model.reflex == ZeroCorrection(1)
+        elif wrappers:  # a grid of discrete actions: the reflex's action as its grid index
+            assert model.reflex == env.get_wrapper_attr("reflex")
         model.learn(100)
         assert model.policy.itpm.n_units >= 1
 
@@ -269,6 +272,6 @@ def test_tune_gym_writes_its_best_candidate_with_its_verdict_and_budget(tmp_path
     assert written["gamma"] == 0.9 and written["n_timesteps"] == 123 and written["action_mode"] == "discrete"
     comment = blocks["CartPole-v1"][0]
     assert comment.startswith("# paper form, candidate #4: ")
-    assert ("above the reflex" in comment) == above and ("below the reflex" in comment) != above
+    assert ("beats the reflex" in comment) == above and ("below the reflex" in comment) != above
     assert "MountainCarContinuous-v0" in blocks  # the other tasks' entries are kept
     assert "**chosen: paper #4**" in report.read_text()

@@ -83,3 +83,52 @@ Pendulum-v1:
   other_q_fraction: 0.05001
   gamma: 0.994998
   neighbor_lr: 0.002531
+
+# paper form, candidate #53: level with the reflex on the held-out seeds, the mean above it (191.32 vs 190.76, Welch p 0.94) (benchmarks/results/tuning/gym_tasks-lunarlander.md)
+LunarLanderContinuous-v3:
+  n_timesteps: 50000
+  policy: ITPMPolicy
+  action_mode: discrete
+  reward_mode: discounted
+  n_actions: 25
+  observation_scale:
+  - 1.0
+  - 1.5
+  - 1.0
+  - 0.3
+  - 0.5
+  - 0.5
+  - 1.0
+  - 1.0
+  receptive_field: 0.150036
+  env_wrapper:
+  - sb3_cq.action_grid.GridActionWrapper:
+      n_per_dim: 5
+  initial_q: 5.395318
+  nearest_lr: 0.000127
+  trace_decay: 0.88222
+  learning_rate: 0.022988
+  other_q_fraction: 0.109299
+  gamma: 0.989113
+  neighbor_lr: 2.4e-05
+
+# paper form, candidate #6: the best found, below the reflex on the held-out seeds (348.83 vs 398.03, Welch p 0.34) (benchmarks/results/tuning/gym_tasks-cartpole-screened.md)
+CartPole-v1:
+  n_timesteps: 50000
+  policy: ITPMPolicy
+  action_mode: discrete
+  reward_mode: discounted
+  n_actions: 2
+  observation_scale:
+  - 4.8
+  - 3.0
+  - 0.42
+  - 3.0
+  receptive_field: 0.165415
+  initial_q: 3.612939
+  nearest_lr: 0.00286
+  trace_decay: 0.209272
+  learning_rate: 0.035284
+  other_q_fraction: 0.263749
+  gamma: 0.991822
+  neighbor_lr: 4.9e-05
