@@ -400,6 +400,20 @@ def test_verdicts(kwargs, claim, words):
         assert w in text
 
 
+@pytest.mark.parametrize(
+    ("caq_return", "expected"),
+    [(-150.0, "10 of 10 (mean difference 70.00)"), (-224.5, "0 of 10 (mean difference -4.50)")],
+)
+def test_the_welch_table_compares_caq_and_its_reflex_seed_by_seed(caq_return, expected):
+    """Both groups' run of seed k scored (value + k) in the made-up data: seed by seed CAQ is above its
+    reflex where caq_return > -220, by caq_return + 220 on each of the 10 seeds both ran."""
+    from benchmarks.report.gym import _welch_rows
+
+    rows = _welch_rows(_data(caq_return=caq_return), "Pendulum-v1")
+    assert [r[0] for r in rows] == list(BUDGETS)
+    assert [r[-1] for r in rows] == [expected] * len(BUDGETS)
+
+
 @pytest.mark.parametrize("interval", [1, 4])
 def test_report_counts_environment_steps_of_a_caq_holding_its_decisions(interval):
     """A CAQ run records its decisions (SB3's num_timesteps); the report's steps are environment steps."""

@@ -264,6 +264,19 @@ CLAIMS = (
 )
 
 
+def _same_episodes(d: Data, env_id: str, budget: str) -> str:
+    """CAQ against its reflex seed by seed: a run's evaluation episodes follow from its seed
+    (``benchmarks.runs.eval_seeds``), so on a seed both groups ran, both met the same starting states."""
+    caq, reflex = (
+        d.summary(_group(env_id, n), budget).set_index("seed")["eval/reward"] for n in ("caq", "reflex")
+    )
+    both = caq.index.intersection(reflex.index)
+    if both.empty:
+        return "n/a"
+    diff = (caq[both] - reflex[both]).to_numpy(float)
+    return f"{int((diff > 0).sum())} of {diff.size} (mean difference {fmt(float(diff.mean()))})"
+
+
 def _welch_rows(d: Data, env_id: str) -> list[list[str]]:
     rows = []
     for b in BUDGETS:
@@ -274,7 +287,15 @@ def _welch_rows(d: Data, env_id: str) -> list[list[str]]:
             cells = [fmt(t.statistic), fmt(t.df, 1), fmt_p(t.p_value)]
         else:
             cells = ["n/a", "n/a", "not measurable"]
-        rows.append([b, f"{fmt(_mean(caq))} ({caq.size})", f"{fmt(_mean(reflex))} ({reflex.size})", *cells])
+        rows.append(
+            [
+                b,
+                f"{fmt(_mean(caq))} ({caq.size})",
+                f"{fmt(_mean(reflex))} ({reflex.size})",
+                *cells,
+                _same_episodes(d, env_id, b),
+            ]
+        )
     return rows
 
 
@@ -351,9 +372,12 @@ def _task_section(d: Data, env_id: str) -> tuple[str, list[dict], dict[str, str]
         )
     if env_id not in CAQ_UNSUPPORTED:
         parts.append(
-            "CAQ vs its reflex, Welch's t-test on the per-seed evaluation returns:\n\n"
+            "CAQ vs its reflex, Welch's t-test on the per-seed evaluation returns (the verdict's test), and "
+            "seed by seed on the seeds both ran, whose evaluation episodes are the same (information, not "
+            "the verdict):\n\n"
             + table(
-                ["budget", "CAQ mean (runs)", "reflex mean (runs)", "t", "df", "p"], _welch_rows(d, env_id)
+                ["budget", "CAQ mean (runs)", "reflex mean (runs)", "t", "df", "p", "seeds CAQ is above"],
+                _welch_rows(d, env_id),
             )
         )
     claims = verdicts(d, env_id)
