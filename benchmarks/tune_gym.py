@@ -55,6 +55,10 @@ runs wrote a choice only if it was above the reflex's, which left CartPole-v1 wi
 entry, ``gym_tasks-cartpole.md``; a user asking for ``tuned`` now gets the best settings found, and is
 told how good they are.) Whether the choice beats the reflex on yet other seeds is the
 ``gym-tasks`` suite's question.
+With ``--no-write`` nothing is written but the report: Pendulum-v1's choice (#89, the study's best trial)
+was confirmed that way on seeds 3000-3009, a protocol fixed before it ran (``--top 1 --forms
+residual_scaled --first-seed 3000``; the claim holds if #89's mean is above the reflex's with Welch's
+p < 0.05), ``benchmarks/results/tuning/gym_tasks-pendulum-confirm.md``.
 A form is measured on a task only where its file has an entry (the residual form needs a Box action:
 not CartPole-v1). A run limited with ``--tasks`` rewrites only those tasks' entries of the YAML (the
 others are kept as they are) and writes its own report (``--report``).
@@ -229,6 +233,10 @@ def main(argv: list[str] | None = None) -> int:
         "--n-timesteps", type=int, default=None, help="every candidate's budget (the defaults' too), "
         "written into the chosen entry; the study must have run with the zoo's -n N (default: the YAML's)",
     )
+    parser.add_argument(
+        "--no-write", action="store_true", help="measure and report only: caq_tuned.yml is left as it is "
+        "(a confirmation of a choice on yet other seeds)",
+    )
     args = parser.parse_args(argv)
     if args.top < 1 or args.seeds < 2 or args.screen < 0 or args.screen_seeds < 1:
         parser.error("--top must be >= 1, --seeds >= 2, --screen >= 0 and --screen-seeds >= 1")
@@ -274,6 +282,7 @@ def main(argv: list[str] | None = None) -> int:
             else ""
         )
         + (f" --n-timesteps {args.n_timesteps}" if args.n_timesteps is not None else "")
+        + (" --no-write" if args.no_write else "")
         + f"` ({time.perf_counter() - t0:.0f} s). "
         f"Seeds {seeds.start}..{seeds.stop - 1}; per "
         f"seed the YAML's budget of learning, then {EVAL_EPISODES} evaluation episodes (stock predict "
@@ -334,7 +343,8 @@ def main(argv: list[str] | None = None) -> int:
         where = report.relative_to(ROOT) if report.is_relative_to(ROOT) else report
         comment = f"# {form} form, candidate {best}: {verdict} ({where})"
         yaml_lines += ["", comment, *_yaml_entry(env_id, chosen)]
-    write_part(TUNED_YAML, GYM_PART, "\n".join(yaml_lines))
+    if not args.no_write:
+        write_part(TUNED_YAML, GYM_PART, "\n".join(yaml_lines))
     args.report.write_text("\n".join(lines) + "\n", encoding="utf-8")
     print("\n".join(lines))
     return 0
