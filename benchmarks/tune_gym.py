@@ -214,7 +214,8 @@ def screen(
     return kept, [*lines, ""]
 
 
-def main(argv: list[str] | None = None) -> int:
+def _arguments(argv: list[str] | None) -> argparse.Namespace:
+    """The command line, checked (argparse's errors name the bad option)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--top", type=int, default=3)
     parser.add_argument("--seeds", type=int, default=10)
@@ -237,7 +238,13 @@ def main(argv: list[str] | None = None) -> int:
         "--no-write", action="store_true", help="measure and report only: caq_tuned.yml is left as it is "
         "(a confirmation of a choice on yet other seeds)",
     )
+    parser.add_argument(
+        "--only", default="", help="measure only these candidates (comma-separated: defaults, #N), "
+        "not the study's best (a confirmation of a choice)",
+    )
     args = parser.parse_args(argv)
+    if args.only and args.screen:
+        parser.error("--only names the candidates: it does not go with --screen")
     if args.top < 1 or args.seeds < 2 or args.screen < 0 or args.screen_seeds < 1:
         parser.error("--top must be >= 1, --seeds >= 2, --screen >= 0 and --screen-seeds >= 1")
     if args.n_timesteps is not None and args.n_timesteps < 1:
@@ -253,15 +260,37 @@ def main(argv: list[str] | None = None) -> int:
         parser.error(f"unknown forms {sorted(unknown)}: expected some of {sorted(FORMS)}")
     if unknown := set(tasks) - set(TASKS):
         parser.error(f"unknown tasks {sorted(unknown)}: expected some of {list(TASKS)}")
+    args.parser, args.held_out, args.screen_range = parser, held_out, screen_seeds
+    args.form_list, args.task_list = forms, tasks
+    return args
+
+
+def _settings(args: argparse.Namespace) -> dict[tuple[str, str], dict[str, dict[str, Any]]]:
+    """The candidates of every (task, form) measured: the defaults and the study's best (or --only's),
+    each with --n-timesteps' budget when given."""
+    parser, forms, tasks = args.parser, args.form_list, args.task_list
     settings = {
-        (e, form): candidates(e, form, args.screen or args.top)
+        (e, form): candidates(e, form, 10**9 if args.only else args.screen or args.top)
         for e in tasks
         for form in forms
         if config_for("caq", e, FORMS[form][0]) is not None
     }
+    if args.only:
+        only = args.only.split(",")
+        for key, cands in settings.items():
+            if unknown := set(only) - set(cands):
+                parser.error(f"--only: no candidates {sorted(unknown)} for {key}: known: defaults and #N")
+        settings = {key: {n: kw for n, kw in cands.items() if n in only} for key, cands in settings.items()}
     if args.n_timesteps is not None:
         budget = {"n_timesteps": args.n_timesteps}
         settings = {key: {n: {**kw, **budget} for n, kw in c.items()} for key, c in settings.items()}
+    return settings
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _arguments(argv)
+    held_out, screen_seeds, forms, tasks = args.held_out, args.screen_range, args.form_list, args.task_list
+    settings = _settings(args)
     t0 = time.perf_counter()
     screened: list[str] = []
     with mp.get_context("spawn").Pool(args.workers) as pool:
@@ -283,6 +312,7 @@ def main(argv: list[str] | None = None) -> int:
         )
         + (f" --n-timesteps {args.n_timesteps}" if args.n_timesteps is not None else "")
         + (" --no-write" if args.no_write else "")
+        + (f" --only {args.only}" if args.only else "")
         + f"` ({time.perf_counter() - t0:.0f} s). "
         f"Seeds {seeds.start}..{seeds.stop - 1}; per "
         f"seed the YAML's budget of learning, then {EVAL_EPISODES} evaluation episodes (stock predict "

@@ -276,6 +276,8 @@ def test_tune_gym_writes_its_best_candidate_with_its_verdict_and_budget(tmp_path
     assert ("beats the reflex" in comment) == above and ("below the reflex" in comment) != above
     assert "MountainCarContinuous-v0" in blocks  # the other tasks' entries are kept
     assert "**chosen: paper #4**" in report.read_text()
+    with pytest.raises(SystemExit):  # --only names candidates the study does not have
+        tune_gym.main([*args, "--only", "#5"])
     path.write_text(tune_gym_yaml)  # CartPole-v1 at gamma 0.5: a write would make it 0.9
     assert tune_gym.main([*args, "--no-write"]) == 0  # a confirmation: the report only
     assert path.read_text() == tune_gym_yaml and "--no-write" in report.read_text()
