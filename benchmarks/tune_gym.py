@@ -334,8 +334,11 @@ def main(argv: list[str] | None = None) -> int:
         *screened,
         "## Held-out seeds",
         "",
-        "| task | form | candidate | settings | CAQ return | reflex return | p |",
-        "|---|---|---|---|---|---|---|",
+        "Seeds above: on how many seeds CAQ's return is above the reflex's on the same evaluation episodes "
+        "(information; the choice and p use the means).",
+        "",
+        "| task | form | candidate | settings | CAQ return | reflex return | p | seeds above |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     yaml_lines = [
         "# CAQ's tuned settings on Gymnasium tasks, written by `python -m benchmarks.tune_gym`",
@@ -356,7 +359,8 @@ def main(argv: list[str] | None = None) -> int:
                 lines.append(
                     f"| {env_id} | {form} | {name} | {source if name == 'defaults' else ''} {kw} "
                     f"| {caq.mean():.2f} ± {caq.std(ddof=1):.2f} "
-                    f"| {reflex.mean():.2f} ± {reflex.std(ddof=1):.2f} | {p:.2g} |"
+                    f"| {reflex.mean():.2f} ± {reflex.std(ddof=1):.2f} | {p:.2g} "
+                    f"| {int((caq > reflex).sum())} of {caq.size} |"
                 )
         form, best = max(means, key=lambda key: means[key][0])
         caq_mean, reflex_mean, p = means[(form, best)]
@@ -367,7 +371,7 @@ def main(argv: list[str] | None = None) -> int:
             verdict = f"level with the reflex on the held-out seeds, the mean above it ({versus})"
         else:
             verdict = f"the best found, below the reflex on the held-out seeds ({versus})"
-        lines += [f"| {env_id} | **chosen: {form} {best}** ({verdict}) | | | | | |"]
+        lines += [f"| {env_id} | **chosen: {form} {best}** ({verdict}) | | | | | | |"]
         chosen = {**entry("caq", env_id, FORMS[form][0]), **settings[(env_id, form)][best]}
         report = args.report.resolve()
         where = report.relative_to(ROOT) if report.is_relative_to(ROOT) else report

@@ -276,6 +276,9 @@ def test_tune_gym_writes_its_best_candidate_with_its_verdict_and_budget(tmp_path
     assert ("beats the reflex" in comment) == above and ("below the reflex" in comment) != above
     assert "MountainCarContinuous-v0" in blocks  # the other tasks' entries are kept
     assert "**chosen: paper #4**" in report.read_text()
+    lines = report.read_text().splitlines()
+    row = next(line for line in lines if line.startswith("| CartPole-v1 | paper | #4 "))
+    assert row.endswith(f"| {10 if above else 0} of 10 |")  # seed by seed against the reflex
     with pytest.raises(SystemExit):  # --only names candidates the study does not have
         tune_gym.main([*args, "--only", "#5"])
     path.write_text(tune_gym_yaml)  # CartPole-v1 at gamma 0.5: a write would make it 0.9
