@@ -19,10 +19,11 @@ Per task, each group at two budgets: ``full`` = RL Zoo's own ``n_timesteps`` for
   several steps: Pendulum-v1's tuned entry); 10 seeds. The entries' budgets are the zoo's off-policy
   baseline's on the task (SAC's on the continuous tasks, DQN's on CartPole-v1) except on Pendulum-v1,
   where the tuned entry learns for 200,000 environment steps (ten times SAC's; its YAML says why): there
-  CAQ's tenth budget is SAC's full one. The reflex alone gets CAQ's budget. On LunarLanderContinuous-v3
-  (Box(2,) actions) CAQ learns on
-  the 5 x 5 grid of discrete actions of ``caq.yml``'s entry (``sb3_cq.action_grid.GridActionWrapper``,
-  applied by ``sb3_cq.zoo.wrap_env`` as the entry's ``env_wrapper``).
+  CAQ's tenth budget is SAC's full one; and on LunarLanderContinuous-v3, whose tuned entry was studied
+  and chosen at 50,000 steps, a tenth of SAC's (``benchmarks.tune_gym``'s docstring says why). The
+  reflex alone gets CAQ's budget. On LunarLanderContinuous-v3 (Box(2,) actions) CAQ learns on the 5 x 5
+  grid of discrete actions of its entry (``sb3_cq.action_grid.GridActionWrapper``, applied by
+  ``sb3_cq.zoo.wrap_env`` as the entry's ``env_wrapper``).
 """
 
 from __future__ import annotations
