@@ -28,21 +28,13 @@ own returns, which are what every evaluation reports.
 
 from __future__ import annotations
 
-import math
 from typing import Any
 
 import gymnasium as gym
-import numpy as np
+
+from sb3_cq.validation import finite_number
 
 __all__ = ["AffineReward"]
-
-
-def _finite(name: str, value: Any) -> float:
-    if isinstance(value, bool) or not isinstance(value, int | float | np.integer | np.floating):
-        raise ValueError(f"{name} must be a finite number, got {value!r} ({type(value).__name__})")
-    if not math.isfinite(float(value)):
-        raise ValueError(f"{name} must be a finite number, got {value!r}")
-    return float(value)
 
 
 class AffineReward(gym.RewardWrapper, gym.utils.RecordConstructorArgs):
@@ -56,8 +48,8 @@ class AffineReward(gym.RewardWrapper, gym.utils.RecordConstructorArgs):
     def __init__(self, env: gym.Env, offset: float = 0.0, scale: float = 1.0) -> None:
         gym.utils.RecordConstructorArgs.__init__(self, offset=offset, scale=scale)  # gym.make(env.spec)
         super().__init__(env)
-        self.offset = _finite("offset", offset)
-        self.scale = _finite("scale", scale)
+        self.offset = finite_number("offset", offset)
+        self.scale = finite_number("scale", scale)
         if self.scale <= 0.0:
             raise ValueError(f"scale must be > 0 (a negative scale would reward the opposite), got {scale!r}")
 

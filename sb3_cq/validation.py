@@ -46,7 +46,8 @@ MIN_OBSERVATION_SCALE = 1e-12
 MAX_OBSERVATION_SCALE = 1e12
 
 
-def _number(name: str, value: Any) -> float:
+def finite_number(name: str, value: Any) -> float:
+    """``value`` as a float: a TypeError unless a real number (bool refused), a ValueError unless finite."""
     if isinstance(value, bool) or not isinstance(value, Real):
         raise TypeError(f"{name} must be a real number, got {value!r} ({type(value).__name__})")
     value = float(value)
@@ -56,13 +57,13 @@ def _number(name: str, value: Any) -> float:
 
 
 def _rate(name: str, value: Any, symbol: str) -> None:
-    v = _number(name, value)
+    v = finite_number(name, value)
     if not 0.0 < v <= 1.0:
         raise ValueError(f"{name} ({symbol}) must be in (0, 1], got {v}")
 
 
 def _unit_interval(name: str, value: Any, symbol: str) -> None:
-    v = _number(name, value)
+    v = finite_number(name, value)
     if not 0.0 <= v <= 1.0:
         raise ValueError(f"{name} ({symbol}) must be in [0, 1], got {v}")
 
@@ -93,9 +94,9 @@ def check_hyperparameters(
         check_learning_rate(learning_rate, 1.0)
     else:
         _rate("learning_rate", learning_rate, "α")
-    if _number("receptive_field", receptive_field) <= 0.0:
+    if finite_number("receptive_field", receptive_field) <= 0.0:
         raise ValueError(f"receptive_field (k_r) must be > 0, got {receptive_field}")
-    if _number("initial_q", initial_q) <= 0.0:
+    if finite_number("initial_q", initial_q) <= 0.0:
         raise ValueError(
             f"initial_q (k_q) must be > 0 so that a new unit's greedy action is the reflex's (the others are "
             f"drawn from [0, k_q/2]), got {initial_q}"
@@ -110,7 +111,7 @@ def check_hyperparameters(
     _rate("average_reward_lr", average_reward_lr, "β0")
     _unit_interval("exploration_rate", exploration_rate, "ε")
     _unit_interval("trace_decay", trace_decay, "λ")
-    g = _number("gamma", gamma)
+    g = finite_number("gamma", gamma)
     if not 0.0 <= g < 1.0:
         raise ValueError(f"gamma (γ) must be in [0, 1), got {g}")
     if isinstance(n_actions, bool) or not isinstance(n_actions, Integral):
@@ -330,7 +331,7 @@ def check_observation_scale(observation_scale: Any) -> None:
         )
     values = [observation_scale] if isinstance(observation_scale, Real) else observation_scale
     try:
-        numbers = [_number("observation_scale", v) for v in values]
+        numbers = [finite_number("observation_scale", v) for v in values]
     except TypeError as error:
         raise ValueError(f"observation_scale must hold real numbers: {error}") from None
     if not numbers or min(numbers) <= 0.0:
@@ -375,7 +376,7 @@ def resolve_observation_scale(
 
 def check_other_q_fraction(other_q_fraction: Any) -> None:
     """f in [0, 1): a new unit's other Q-values lie in [0, f k_q], below the reflex action's k_q."""
-    f = _number("other_q_fraction", other_q_fraction)
+    f = finite_number("other_q_fraction", other_q_fraction)
     if not 0.0 <= f < 1.0:
         raise ValueError(
             f"other_q_fraction (f) must be in [0, 1) so that a new unit's greedy action is the reflex's "

@@ -31,18 +31,18 @@ def test_every_reward_becomes_scale_times_reward_plus_offset(offset, scale):
 
 
 @pytest.mark.parametrize(
-    ("kwargs", "message"),
+    ("kwargs", "error", "message"),
     [
-        ({"scale": 0.0}, "scale must be > 0"),
-        ({"scale": -1.0}, "scale must be > 0"),
-        ({"scale": math.inf}, "scale must be a finite number"),
-        ({"offset": math.nan}, "offset must be a finite number"),
-        ({"offset": "1"}, "offset must be a finite number"),
-        ({"scale": True}, "scale must be a finite number"),
+        ({"scale": 0.0}, ValueError, "scale must be > 0"),
+        ({"scale": -1.0}, ValueError, "scale must be > 0"),
+        ({"scale": math.inf}, ValueError, "scale must be finite"),
+        ({"offset": math.nan}, ValueError, "offset must be finite"),
+        ({"offset": "1"}, TypeError, "offset must be a real number"),
+        ({"scale": True}, TypeError, "scale must be a real number"),
     ],
 )
-def test_a_bad_offset_or_scale_is_refused(kwargs, message):
-    with pytest.raises(ValueError, match=message):
+def test_a_bad_offset_or_scale_is_refused(kwargs, error, message):
+    with pytest.raises(error, match=message):
         AffineReward(gym.make(ENV), **kwargs)
 
 
