@@ -21,7 +21,7 @@ So the wrapper puts the reward into the paper's regime, with both constants set 
 definition and the reflex's own score, before any learner is measured on it (``caq_residual_scaled.yml``):
 ``offset`` minus the reflex's mean reward per step (the reflex then earns about 0 per step, as the
 paper's does), ``scale`` the paper's reward width (3.1 = 0.1 - (-3.0)) over the width of one decision's
-reward. The learner sees ``z'``; ``info["env_reward"]`` keeps the env's ``z``, and a ``Monitor`` inside
+reward. The learner sees ``z'``; a ``Monitor`` (or gymnasium's ``RecordEpisodeStatistics``) inside
 this wrapper (SB3's ``make_vec_env(..., wrapper_class=...)`` and RL Zoo put it there) records the env's
 own returns, which are what every evaluation reports.
 """
@@ -38,7 +38,7 @@ __all__ = ["AffineReward"]
 
 
 class AffineReward(gym.RewardWrapper, gym.utils.RecordConstructorArgs):
-    """Every reward becomes ``scale * (reward + offset)``; ``info["env_reward"]`` is the env's own reward.
+    """Every reward becomes ``scale * (reward + offset)`` (the env's own return: a recorder inside it).
 
     :param env: any Gymnasium env
     :param offset: added to the env's reward before scaling (in the env's reward units)
@@ -55,8 +55,3 @@ class AffineReward(gym.RewardWrapper, gym.utils.RecordConstructorArgs):
 
     def reward(self, reward: Any) -> float:
         return self.scale * (float(reward) + self.offset)
-
-    def step(self, action: Any):
-        obs, reward, terminated, truncated, info = self.env.step(action)
-        info = {**info, "env_reward": float(reward)}
-        return obs, self.reward(reward), terminated, truncated, info

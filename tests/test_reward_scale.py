@@ -24,10 +24,9 @@ def test_every_reward_becomes_scale_times_reward_plus_offset(offset, scale):
     for _ in range(20):
         action = np.array([0.7], dtype=np.float32)
         obs, z, *_ = plain.step(action)
-        obs2, z2, _, _, info = env.step(action)
+        obs2, z2, *_ = env.step(action)
         np.testing.assert_array_equal(obs, obs2)
         assert z2 == scale * (float(z) + offset)
-        assert info["env_reward"] == float(z)
 
 
 @pytest.mark.parametrize(
