@@ -93,20 +93,24 @@ FORMS: dict[str, tuple[str | None, str]] = {
 }
 
 
-def candidates(env_id: str, form: str, top: int) -> dict[str, dict[str, Any]]:
-    """The form's shipped entry ("defaults") and its study's ``top`` best trials (constructor kwargs)."""
+def _finished_trials(env_id: str, form: str) -> list[Any]:
+    """The finished trials of the form's study on ``env_id``, best first (none without a study)."""
     import optuna
 
-    from sb3_cq.zoo import convert_caq_params
-
     optuna.logging.set_verbosity(optuna.logging.WARNING)
-    out: dict[str, dict[str, Any]] = {"defaults": {}}
     try:
         study = optuna.load_study(study_name=f"{FORMS[form][1]}{env_id}", storage=f"sqlite:///{DB}")
     except KeyError:
-        return out
-    done = [t for t in study.trials if t.value is not None]
-    for trial in sorted(done, key=lambda t: -t.value)[:top]:
+        return []
+    return sorted((t for t in study.trials if t.value is not None), key=lambda t: -t.value)
+
+
+def candidates(env_id: str, form: str, top: int) -> dict[str, dict[str, Any]]:
+    """The form's shipped entry ("defaults") and its study's ``top`` best trials (constructor kwargs)."""
+    from sb3_cq.zoo import convert_caq_params
+
+    out: dict[str, dict[str, Any]] = {"defaults": {}}
+    for trial in _finished_trials(env_id, form)[:top]:
         params = convert_caq_params(dict(trial.params))
         params.pop("average_reward_lr", None)
         out[f"#{trial.number}"] = {k: round(float(v), 6) for k, v in params.items()}
@@ -115,14 +119,7 @@ def candidates(env_id: str, form: str, top: int) -> dict[str, dict[str, Any]]:
 
 def trial_values(env_id: str, form: str) -> dict[str, float]:
     """The study's value of each finished trial, by candidate name ("#N"; empty without a study)."""
-    import optuna
-
-    optuna.logging.set_verbosity(optuna.logging.WARNING)
-    try:
-        study = optuna.load_study(study_name=f"{FORMS[form][1]}{env_id}", storage=f"sqlite:///{DB}")
-    except KeyError:
-        return {}
-    return {f"#{t.number}": float(t.value) for t in study.trials if t.value is not None}
+    return {f"#{t.number}": float(t.value) for t in _finished_trials(env_id, form)}
 
 
 def episode_return(env: Any, act: Any, seed: int) -> float:
@@ -214,8 +211,8 @@ def screen(
     return kept, [*lines, ""]
 
 
-def _arguments(argv: list[str] | None) -> argparse.Namespace:
-    """The command line, checked (argparse's errors name the bad option)."""
+def _arguments(argv: list[str] | None) -> tuple[argparse.ArgumentParser, argparse.Namespace]:
+    """The parser and the command line, checked (argparse's errors name the bad option)."""
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--top", type=int, default=3)
     parser.add_argument("--seeds", type=int, default=10)
@@ -260,15 +257,16 @@ def _arguments(argv: list[str] | None) -> argparse.Namespace:
         parser.error(f"unknown forms {sorted(unknown)}: expected some of {sorted(FORMS)}")
     if unknown := set(tasks) - set(TASKS):
         parser.error(f"unknown tasks {sorted(unknown)}: expected some of {list(TASKS)}")
-    args.parser, args.held_out, args.screen_range = parser, held_out, screen_seeds
-    args.form_list, args.task_list = forms, tasks
-    return args
+    args.held_out, args.screen_range, args.form_list, args.task_list = held_out, screen_seeds, forms, tasks
+    return parser, args
 
 
-def _settings(args: argparse.Namespace) -> dict[tuple[str, str], dict[str, dict[str, Any]]]:
+def _settings(
+    parser: argparse.ArgumentParser, args: argparse.Namespace
+) -> dict[tuple[str, str], dict[str, dict[str, Any]]]:
     """The candidates of every (task, form) measured: the defaults and the study's best (or --only's),
-    each with --n-timesteps' budget when given."""
-    parser, forms, tasks = args.parser, args.form_list, args.task_list
+    each with --n-timesteps' budget when given (an unknown --only name is the parser's error)."""
+    forms, tasks = args.form_list, args.task_list
     settings = {
         (e, form): candidates(e, form, 10**9 if args.only else args.screen or args.top)
         for e in tasks
@@ -288,9 +286,9 @@ def _settings(args: argparse.Namespace) -> dict[tuple[str, str], dict[str, dict[
 
 
 def main(argv: list[str] | None = None) -> int:
-    args = _arguments(argv)
+    parser, args = _arguments(argv)
     held_out, screen_seeds, forms, tasks = args.held_out, args.screen_range, args.form_list, args.task_list
-    settings = _settings(args)
+    settings = _settings(parser, args)
     t0 = time.perf_counter()
     screened: list[str] = []
     with mp.get_context("spawn").Pool(args.workers) as pool:
@@ -320,7 +318,8 @@ def main(argv: list[str] | None = None) -> int:
         "means against the reflex's. Form: `paper` (caq.yml, units copy the reflex's action) or `residual` "
         "(caq_residual.yml, CAQ learns corrections of the reflex on `ResidualReflexWrapper`) or "
         "`residual_repeat` (caq_residual_repeat.yml: the residual form with each correction held for 4 "
-        "environment steps by `ActionRepeat`; its budget counts decisions).",
+        "environment steps by `ActionRepeat`; its budget counts decisions) or `residual_scaled` "
+        "(caq_residual_scaled.yml: the same with the learner's reward in the paper's units, `AffineReward`).",
         "",
         *(
             []
