@@ -66,7 +66,7 @@ def test_each_task_has_its_groups_at_the_zoo_budget_and_a_tenth(plan, env_id):
             assert all(s.eval_episodes == 10 for s in runs)
 
 
-def test_caq_on_lunar_lander_runs_caq_yml_on_the_grid(plan):
+def test_caq_on_lunar_lander_runs_its_tuned_entry_on_the_grid(plan):
     """LunarLander's Box(2,) actions: CAQ's group runs its tuned entry (caq.yml's paper form, tuned at
     50,000 steps), whose env_wrapper the runner applies over the safety counter: a 5 x 5 grid of discrete
     actions, the shipped reflex's action as its grid index."""
