@@ -3,6 +3,7 @@
     python -m benchmarks.tune_gym [--top 3] [--seeds 10] [--first-seed 2000] [--workers 2]
                                   [--forms paper,residual] [--tasks ID,...] [--report FILE]
                                   [--screen K [--screen-seeds 5] [--screen-first-seed 1002]]
+                                  [--n-timesteps N] [--no-write] [--only NAMES] [--eval-episodes 10]
 
 The studies come from the zoo's optimizer (training seed 1000, one seed per trial, the YAML's budget),
 one study per task and form of the learner:
@@ -44,11 +45,11 @@ the best (Pendulum-v1's decision-interval choice, #11, scored p 0.042 on the hel
 the gym-tasks suite's). For each task and form with a study, the shipped entry and the
 ``--top`` best trials are re-measured on held-out seeds (2000..): learn the YAML's ``n_timesteps`` (or
 ``--n-timesteps N``, for a study run with the zoo's ``-n N``: LunarLanderContinuous-v3's, whose YAML
-budget of 500,000 steps costs about 400 s a run here),
-then 10 evaluation episodes through the stock predict loop, beside the shipped reflex alone on the same
-evaluation seeds. Rule, fixed before this ran: the candidate with the highest mean evaluation return
-(over the forms) is written to ``sb3_cq/zoo/hyperparams/caq_tuned.yml`` (its Gymnasium part, with its
-form's whole entry: the residual form keeps its ``env_wrapper``), its comment saying whether it is above
+budget of 500,000 steps costs about 400 s a run here), then ``--eval-episodes`` (10) evaluation episodes
+through the stock predict loop, beside the shipped reflex alone on the same evaluation seeds. Rule, fixed
+before this ran: the candidate with the highest mean evaluation return (over the forms) is written to
+``sb3_cq/zoo/hyperparams/caq_tuned.yml`` (its Gymnasium part, with its form's whole entry: the residual
+form keeps its ``env_wrapper``), its comment saying whether it is above
 the reflex's return on the held-out seeds (with Welch's p) or only the best found; every figure goes to
 ``benchmarks/results/tuning/gym_tasks.md`` (or ``--report``) with Welch's p against the reflex. (Earlier
 runs wrote a choice only if it was above the reflex's, which left CartPole-v1 without a ``-conf tuned``
@@ -58,7 +59,21 @@ told how good they are.) Whether the choice beats the reflex on yet other seeds 
 With ``--no-write`` nothing is written but the report: Pendulum-v1's choice (#89, the study's best trial)
 was confirmed that way on seeds 3000-3009, a protocol fixed before it ran (``--top 1 --forms
 residual_scaled --first-seed 3000``; the claim holds if #89's mean is above the reflex's with Welch's
-p < 0.05), ``benchmarks/results/tuning/gym_tasks-pendulum-confirm.md``.
+p < 0.05), ``benchmarks/results/tuning/gym_tasks-pendulum-confirm.md``: it did not (p 0.24), while CAQ
+was above the reflex on all 10 seeds. With 10 evaluation episodes a seed's mean return carries the
+spread of the starting states: the reflex's return has a standard deviation of 188.3 per episode on
+Pendulum-v1 (``benchmarks/results/gym_reflexes.md``), so ±60 per seed, more than every gain measured
+(24.5 to 39.9). ``--eval-episodes 100`` makes it ±19 per seed (about ±8 for the difference of 10 seeds'
+means), and the two shipped entries that the issue's claim is about were confirmed that way on fresh
+seeds 4000-4009, a protocol fixed before it ran (the claim holds for a task if the entry's mean is above
+the reflex's with Welch's p < 0.05):
+
+    python -m benchmarks.tune_gym --top 1 --seeds 10 --first-seed 4000 --forms residual_scaled \
+        --tasks Pendulum-v1 --only '#89' --no-write --eval-episodes 100 \
+        --report benchmarks/results/tuning/gym_tasks-pendulum-confirm100.md
+    python -m benchmarks.tune_gym --top 1 --seeds 10 --first-seed 4000 --forms residual \
+        --tasks MountainCarContinuous-v0 --only '#28' --no-write --eval-episodes 100 \
+        --report benchmarks/results/tuning/gym_tasks-mountaincar-confirm100.md
 A form is measured on a task only where its file has an entry (the residual form needs a Box action:
 not CartPole-v1). A run limited with ``--tasks`` rewrites only those tasks' entries of the YAML (the
 others are kept as they are) and writes its own report (``--report``).
@@ -83,7 +98,9 @@ ROOT = Path(__file__).resolve().parent.parent
 DB = ROOT / "benchmarks" / "results" / "tuning" / "caq_gym_tasks.db"
 REPORT = ROOT / "benchmarks" / "results" / "tuning" / "gym_tasks.md"
 TASKS = ("MountainCarContinuous-v0", "Pendulum-v1", "CartPole-v1", "LunarLanderContinuous-v3")
-EVAL_EPISODES = 10
+#: Evaluation episodes per seed (``--eval-episodes``' default) and the most a seed may have: a seed's
+#: evaluation episodes are seeded ``seed * 100 + 500_000 + k``, so more than 100 would reuse the next seed's.
+EVAL_EPISODES, MAX_EVAL_EPISODES = 10, 100
 #: form -> (the zoo configuration it starts from, the study name's prefix)
 FORMS: dict[str, tuple[str | None, str]] = {
     "paper": (None, "caq-"),
@@ -140,8 +157,10 @@ def recorded(env_id: str) -> Any:
     return gym.wrappers.RecordEpisodeStatistics(gym.make(env_id), stats_key=ENV_EPISODE)
 
 
-def run_one(job: tuple[str, str, str, dict[str, Any], int]) -> dict[str, Any]:
-    env_id, form, name, params, seed = job
+def run_one(job: tuple[str, str, str, dict[str, Any], int, int]) -> dict[str, Any]:
+    """One candidate on one seed: learn, then ``eval_episodes`` evaluation episodes of CAQ and of the reflex
+    alone from the same starting states; their mean returns (the env's own, ``recorded``)."""
+    env_id, form, name, params, seed, eval_episodes = job
     import warnings
 
     import gymnasium as gym
@@ -158,7 +177,7 @@ def run_one(job: tuple[str, str, str, dict[str, Any], int]) -> dict[str, Any]:
         warnings.simplefilter("ignore")
         model.learn(budget)
     env = wrap_env(recorded(env_id), "caq", env_id, conf)  # the agent's env: the wrapper is part of it
-    seeds = [seed * 100 + 500_000 + k for k in range(EVAL_EPISODES)]
+    seeds = [seed * 100 + 500_000 + k for k in range(eval_episodes)]
     caq = [episode_return(env, lambda o: model.predict(o, deterministic=True)[0], s) for s in seeds]
     plain = recorded(env_id)
     reflex = [episode_return(plain, reflex_for(env_id), s) for s in seeds]
@@ -173,13 +192,18 @@ def run_one(job: tuple[str, str, str, dict[str, Any], int]) -> dict[str, Any]:
 
 
 def screen(
-    pool: Any, settings: dict[tuple[str, str], dict[str, dict[str, Any]]], seeds: range, top: int
+    pool: Any,
+    settings: dict[tuple[str, str], dict[str, dict[str, Any]]],
+    seeds: range,
+    top: int,
+    eval_episodes: int = EVAL_EPISODES,
 ) -> tuple[dict[tuple[str, str], dict[str, dict[str, Any]]], list[str]]:
     """Each study's trials re-measured on the training seeds ``seeds`` (one trial of the zoo's optimizer is
     one training seed: its best trials are the luckiest as much as the best); the ``top`` best by their
     mean return stay, with the defaults. Returns the kept settings and the screening's report lines."""
     jobs = [
-        (e, f, n, kw, s) for (e, f), cands in settings.items() for n, kw in cands.items() if n != "defaults"
+        (e, f, n, kw, s, eval_episodes)
+        for (e, f), cands in settings.items() for n, kw in cands.items() if n != "defaults"
         for s in seeds
     ]  # fmt: skip
     results = pool.map(run_one, jobs, chunksize=1)
@@ -239,7 +263,16 @@ def _arguments(argv: list[str] | None) -> tuple[argparse.ArgumentParser, argpars
         "--only", default="", help="measure only these candidates (comma-separated: defaults, #N), "
         "not the study's best (a confirmation of a choice)",
     )
+    parser.add_argument(
+        "--eval-episodes", type=int, default=EVAL_EPISODES, help="evaluation episodes per seed, CAQ's and "
+        f"the reflex's from the same starting states (default {EVAL_EPISODES}, at most {MAX_EVAL_EPISODES})",
+    )
     args = parser.parse_args(argv)
+    if not 1 <= args.eval_episodes <= MAX_EVAL_EPISODES:
+        parser.error(
+            f"--eval-episodes must be in 1..{MAX_EVAL_EPISODES} (a seed's evaluation episodes are seeded "
+            f"seed * 100 + 500000 + k: more would be the next seed's), got {args.eval_episodes}"
+        )
     if args.only and args.screen:
         parser.error("--only names the candidates: it does not go with --screen")
     if args.top < 1 or args.seeds < 2 or args.screen < 0 or args.screen_seeds < 1:
@@ -293,9 +326,12 @@ def main(argv: list[str] | None = None) -> int:
     screened: list[str] = []
     with mp.get_context("spawn").Pool(args.workers) as pool:
         if args.screen:
-            settings, screened = screen(pool, settings, screen_seeds, args.top)
+            settings, screened = screen(pool, settings, screen_seeds, args.top, args.eval_episodes)
         seeds = held_out
-        jobs = [(e, f, n, kw, s) for (e, f), c in settings.items() for n, kw in c.items() for s in seeds]
+        jobs = [
+            (e, f, n, kw, s, args.eval_episodes)
+            for (e, f), c in settings.items() for n, kw in c.items() for s in seeds
+        ]  # fmt: skip
         results = pool.map(run_one, jobs, chunksize=1)
     lines = [
         "# CAQ on Gymnasium tasks: tuned settings chosen on held-out seeds",
@@ -311,9 +347,10 @@ def main(argv: list[str] | None = None) -> int:
         + (f" --n-timesteps {args.n_timesteps}" if args.n_timesteps is not None else "")
         + (" --no-write" if args.no_write else "")
         + (f" --only {args.only}" if args.only else "")
+        + (f" --eval-episodes {args.eval_episodes}" if args.eval_episodes != EVAL_EPISODES else "")
         + f"` ({time.perf_counter() - t0:.0f} s). "
         f"Seeds {seeds.start}..{seeds.stop - 1}; per "
-        f"seed the YAML's budget of learning, then {EVAL_EPISODES} evaluation episodes (stock predict "
+        f"seed the YAML's budget of learning, then {args.eval_episodes} evaluation episodes (stock predict "
         "loop) beside the reflex alone on the same seeds; mean over seeds; p: Welch's t-test of the per-seed "
         "means against the reflex's. Form: `paper` (caq.yml, units copy the reflex's action) or `residual` "
         "(caq_residual.yml, CAQ learns corrections of the reflex on `ResidualReflexWrapper`) or "

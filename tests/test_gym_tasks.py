@@ -254,11 +254,12 @@ def test_tune_gym_writes_its_best_candidate_with_its_verdict_and_budget(tmp_path
     inline = types.SimpleNamespace(Pool=_InlinePool)
     monkeypatch.setattr(tune_gym, "mp", types.SimpleNamespace(get_context=lambda _: inline))
     monkeypatch.setattr(tune_gym, "candidates", lambda e, f, top: {"defaults": {}, "#4": {"gamma": 0.9}})
-    budgets = []
+    budgets, episodes = [], []
 
     def fake_run(job):
-        env_id, form, name, params, seed = job
+        env_id, form, name, params, seed, eval_episodes = job
         budgets.append(params["n_timesteps"])
+        episodes.append(eval_episodes)
         caq = (420.0 if above else 300.0) + seed % 3 if name == "#4" else 100.0 + seed % 2
         reflex = 400.0 + seed % 5
         return {"env": env_id, "form": form, "name": name, "seed": seed, "caq": caq, "reflex": reflex}
@@ -267,7 +268,7 @@ def test_tune_gym_writes_its_best_candidate_with_its_verdict_and_budget(tmp_path
     report = tmp_path / "report.md"
     args = ["--tasks", "CartPole-v1", "--forms", "paper", "--n-timesteps", "123", "--report", str(report)]
     assert tune_gym.main(args) == 0
-    assert set(budgets) == {123}
+    assert set(budgets) == {123} and set(episodes) == {tune_gym.EVAL_EPISODES}
     blocks = dict(tune_gym._entry_blocks(read_part(path, GYM_PART)))
     written = yaml.safe_load("\n".join(blocks["CartPole-v1"]))["CartPole-v1"]
     assert written["gamma"] == 0.9 and written["n_timesteps"] == 123 and written["action_mode"] == "discrete"
@@ -284,3 +285,8 @@ def test_tune_gym_writes_its_best_candidate_with_its_verdict_and_budget(tmp_path
     path.write_text(tune_gym_yaml)  # CartPole-v1 at gamma 0.5: a write would make it 0.9
     assert tune_gym.main([*args, "--no-write"]) == 0  # a confirmation: the report only
     assert path.read_text() == tune_gym_yaml and "--no-write" in report.read_text()
+    episodes.clear()  # a confirmation with more evaluation episodes per seed: every job gets them
+    assert tune_gym.main([*args, "--no-write", "--eval-episodes", "40"]) == 0
+    assert set(episodes) == {40}
+    text = report.read_text()
+    assert "--eval-episodes 40" in text and "then 40 evaluation episodes" in text

@@ -129,24 +129,29 @@ def test_screening_keeps_the_trials_best_on_average_over_the_training_seeds(monk
     seeds = range(1002, 1005)
 
     def fake_run(job):
-        env_id, form, name, _, seed = job
-        assert seed in seeds and name != "defaults"
+        env_id, form, name, _, seed, eval_episodes = job
+        assert seed in seeds and name != "defaults" and eval_episodes == 7
         return {"env": env_id, "form": form, "name": name, "seed": seed, "caq": score[name][seed - 1002]}
 
     monkeypatch.setattr(tune_gym, "run_one", fake_run)
     monkeypatch.setattr(tune_gym, "trial_values", lambda e, f: {"#1": -90.0, "#2": -120.0, "#3": -130.0})
     settings = {(ENV, "residual_scaled"): {"defaults": {}, "#1": {"a": 1}, "#2": {"a": 2}, "#3": {"a": 3}}}
-    kept, lines = tune_gym.screen(_Pool(), settings, seeds, top=2)
+    kept, lines = tune_gym.screen(_Pool(), settings, seeds, top=2, eval_episodes=7)
     assert kept == {(ENV, "residual_scaled"): {"defaults": {}, "#2": {"a": 2}, "#3": {"a": 3}}}
     rows = [line for line in lines if line.startswith(f"| {ENV}")]
     assert [r.split("|")[3].strip() for r in rows] == ["#3", "#2", "#1"]  # by mean: -186.7, -196.7, -233.3
     assert rows[-1].split("|")[4].strip() == "-90.00" and rows[-1].split("|")[6].strip() == ""
 
 
-def test_tune_gym_refuses_overlapping_or_bad_screening_seeds():
+def test_tune_gym_refuses_bad_screening_seeds_or_evaluation_episodes(capsys):
     from benchmarks.tune_gym import main
 
     with pytest.raises(SystemExit):
         main(["--screen", "5", "--screen-first-seed", "2005", "--tasks", ENV, "--forms", "residual_scaled"])
     with pytest.raises(SystemExit):
         main(["--screen", "2", "--top", "3", "--tasks", ENV, "--forms", "residual_scaled"])
+    for bad in ("0", "101"):  # a seed's evaluation episodes are seeded seed * 100 + 500000 + k
+        with pytest.raises(SystemExit):
+            main(["--eval-episodes", bad, "--tasks", ENV, "--forms", "residual_scaled"])
+        err = capsys.readouterr().err
+        assert "--eval-episodes must be in 1..100 (" in err and err.rstrip().endswith(f"got {bad}")
