@@ -8,8 +8,9 @@ next section marker with a fixed introduction followed by ``benchmarks/results/p
 :mod:`benchmarks.report` wrote them (links re-rooted for
 the docs/ folder). In ``README.md`` it replaces the ``<!-- section: summary -->`` section with the
 headline lines of those summaries, the tuned settings' held-out choice
-(``benchmarks/results/tuning/report.md``) and the learning-curve pictures. No number in either is
-typed by hand.
+(``benchmarks/results/tuning/report.md``), the fresh-seed confirmations of CAQ against its reflex on
+Gymnasium tasks (:data:`CONFIRMATIONS`, ``benchmarks.tune_gym --no-write`` reports) and the
+learning-curve pictures. No number in either is typed by hand.
 """
 
 from __future__ import annotations
@@ -26,6 +27,33 @@ PICTURES = (
     ("benchmarks/results/baselines/baselines-10k-reward.png", "reward per episode while learning, 10k"),
     ("benchmarks/results/baselines/baselines-10k-failures.png", "failures per episode while learning, 10k"),
 )
+
+#: The fresh-seed confirmations of claim (1) on Gymnasium tasks (benchmarks.tune_gym's docstring: fixed
+#: before they ran, 100 evaluation episodes per seed): (env id, report).
+CONFIRMATIONS = (
+    ("Pendulum-v1", "benchmarks/results/tuning/gym_tasks-pendulum-confirm100.md"),
+    ("MountainCarContinuous-v0", "benchmarks/results/tuning/gym_tasks-mountaincar-confirm100.md"),
+)
+_SEEDS = re.compile(r"Seeds (\d+)\.\.(\d+); per seed .*?, then (\d+) evaluation episodes")
+_CHOSEN = re.compile(r"^\| (\S+) \| \*\*chosen: (\S+) (\S+)\*\* \((.*)\) \|")
+
+
+def confirmation_line(env_id: str, report: Path, link: str) -> str:
+    """One confirmation, as the README states it: seeds, episodes, the entry and its verdict, all read
+    from the ``tune_gym`` report ``report`` (a ValueError when the report has no verdict for ``env_id``)."""
+    text = report.read_text()
+    seeds = _SEEDS.search(text)
+    verdicts = [m for line in text.splitlines() if (m := _CHOSEN.match(line)) and m.group(1) == env_id]
+    if seeds is None or not verdicts:
+        raise ValueError(f"{report}: no seeds line or no chosen row for {env_id}")
+    first, last, episodes = seeds.groups()
+    _, form, name, verdict = verdicts[0].groups()
+    verdict = verdict.replace(" on the held-out seeds", "")
+    return (
+        f"- {env_id}, the tuned entry ({form} {name}) on seeds {first}-{last}, {episodes} evaluation "
+        f"episodes each: {verdict} ([{Path(link).name}]({link}))"
+    )
+
 
 INTRO = """## Results: the paper's experiments and SB3 baselines
 
@@ -120,6 +148,21 @@ def summary_text() -> str:
             "than every baseline, (3) at a tenth of the budget it reaches the best baseline at the full one:",
             "",
             *bullets,
+            "",
+        ]
+    confirmations = [
+        confirmation_line(env_id, ROOT / link, link)
+        for env_id, link in CONFIRMATIONS
+        if (ROOT / link).exists()
+    ]
+    if confirmations:
+        lines += [
+            "Claim (1) at the tuned entries' own budget (the suite's full one), checked again on fresh seeds "
+            "with as many evaluation episodes as the spread of the starting states needs "
+            "(`benchmarks.tune_gym --no-write --eval-episodes 100`, a protocol fixed before it ran; "
+            "[docs/gym-tasks.md](docs/gym-tasks.md) says why):",
+            "",
+            *confirmations,
             "",
         ]
     for path, alt in PICTURES:

@@ -74,6 +74,9 @@ the reflex's with Welch's p < 0.05):
     python -m benchmarks.tune_gym --top 1 --seeds 10 --first-seed 4000 --forms residual \
         --tasks MountainCarContinuous-v0 --only '#28' --no-write --eval-episodes 100 \
         --report benchmarks/results/tuning/gym_tasks-mountaincar-confirm100.md
+
+Both held (Pendulum-v1: -201.88 vs -235.37, p 0.0002; MountainCarContinuous-v0: 92.73 vs 89.35, p 3.6e-7;
+above the reflex on all 10 seeds each); ``benchmarks.readme`` puts the two verdicts in the README.
 A form is measured on a task only where its file has an entry (the residual form needs a Box action:
 not CartPole-v1). A run limited with ``--tasks`` rewrites only those tasks' entries of the YAML (the
 others are kept as they are) and writes its own report (``--report``).

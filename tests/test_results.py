@@ -34,6 +34,30 @@ def test_results_page_and_readme_summary_are_the_generated_ones(tmp_path):
         assert f"]({path})" in summary and (ROOT / path).exists()
 
 
+def test_readme_states_each_confirmation_as_its_report_does(tmp_path):
+    """The README's confirmation lines are read from the tune_gym reports (seeds, episodes, the entry, the
+    verdict with its figures), one per committed report; a report without the task's verdict is an error."""
+    summary = _section(ROOT / "README.md", readme.SUMMARY_MARKER)
+    for env_id, link in readme.CONFIRMATIONS:
+        report = (ROOT / link).read_text()
+        chosen = next(line for line in report.splitlines() if line.startswith(f"| {env_id} | **chosen:"))
+        figures = chosen[chosen.index("(") : chosen.rindex(")") + 1].split(" (", 1)[1].rstrip(")")
+        line = next(line for line in summary.splitlines() if line.startswith(f"- {env_id}, the tuned entry"))
+        assert figures in line and f"]({link})" in line and "100 evaluation episodes each" in line
+    fake = tmp_path / "report.md"
+    fake.write_text(
+        "Written by `x`. Seeds 7..16; per seed the YAML's budget of learning, then 40 evaluation "
+        "episodes (x)\n| Pendulum-v1 | **chosen: residual_scaled #3** (level with the reflex on the "
+        "held-out seeds, the mean above it (-1.00 vs -2.00, Welch p 0.5)) | | | | | | |\n"
+    )
+    assert readme.confirmation_line("Pendulum-v1", fake, "x/report.md") == (
+        "- Pendulum-v1, the tuned entry (residual_scaled #3) on seeds 7-16, 40 evaluation episodes each: "
+        "level with the reflex, the mean above it (-1.00 vs -2.00, Welch p 0.5) ([report.md](x/report.md))"
+    )
+    with pytest.raises(ValueError, match="no chosen row for CartPole-v1"):
+        readme.confirmation_line("CartPole-v1", fake, "x/report.md")
+
+
 def _claims_table(text: str) -> str:
     start = text.index("## Claims")
     return text[start : text.index("\n## ", start + 1)]
