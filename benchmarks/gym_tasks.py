@@ -13,6 +13,16 @@ Per task, each group at two budgets: ``full`` = RL Zoo's own ``n_timesteps`` for
   CAQ and the reflex it starts from are evaluated on the same episodes (a run's evaluation seeds follow
   from its seed, ``benchmarks.runs.eval_seeds``): on Pendulum-v1 the reflex's return depends on the
   starting state more than any learner's gain (-307 to -172 over the first 5 seeds' episodes).
+- Evaluation: 10 deterministic episodes per run, 100 for CAQ and the reflex (``caq_eval_episodes``; a
+  run's first 10 are the same episodes whatever its group). Claim (1) compares those two groups, and on
+  Pendulum-v1 the reflex's return has a standard deviation of 188 per episode over the starting states
+  (``benchmarks/results/gym_reflexes.md``): a 10-episode mean is ±60, more than the gains CAQ was
+  measured with (24.5-39.9, ``benchmarks.tune_gym``'s docstring), which made Welch's test on 10 seeds
+  pass on some seed sets and not on others; 100 episodes make it ±19. The change was made after the
+  suite had run with 10 (Pendulum's full budget then: -202.93 vs -242.86, p 0.035; commit 1e0173c's
+  report), fixed before the CAQ and reflex groups were run again with 100. The baselines keep 10: their
+  runs (SAC's 672 s each on Pendulum) are not repeated for it, and no claim tests them against each other
+  at that precision.
 - CAQ with its tuned settings (``caq_tuned.yml``; ``caq.yml``'s defaults when it has no entry for the
   id, labelled so), at its own budget: the entry's ``n_timesteps``, in environment steps (times the
   entry's decision interval, ``sb3_cq.ActionRepeat``'s ``repeat``, where CAQ holds each decision for
@@ -81,6 +91,8 @@ class GymSizes:
     :param caq_seeds: seeds of the CAQ groups (0 .. caq_seeds - 1)
     :param baseline_seeds: seeds of every other group
     :param eval_episodes: deterministic evaluation episodes per run
+    :param caq_eval_episodes: those of the CAQ and reflex groups (None: ``eval_episodes``); the module
+        docstring says why the real suite gives them more
     :param tasks: the tasks (ids of :data:`TASKS`)
     :param full_steps: None: the zoo's ``n_timesteps`` (the real suite); a number: every group's
         ``full`` budget (a miniature, for tests)
@@ -91,6 +103,7 @@ class GymSizes:
     caq_seeds: int
     baseline_seeds: int
     eval_episodes: int
+    caq_eval_episodes: int | None = None
     tasks: tuple[str, ...] = tuple(TASKS)
     full_steps: int | None = None
     overrides: tuple[tuple[str, tuple[tuple[str, Any], ...]], ...] = ()
@@ -116,8 +129,12 @@ def budget_steps(sizes: GymSizes, algo: str, env_id: str) -> dict[str, int]:
 def _runs(
     sizes: GymSizes, env_id: str, budget: str, algo: str, name: str, seeds: int, **kw: Any
 ) -> list[RunSpec]:
-    """The runs of one group at one budget, seeds 0 .. seeds - 1 (CAQ's phase counts its decisions)."""
+    """The runs of one group at one budget, seeds 0 .. seeds - 1 (CAQ's phase counts its decisions; CAQ
+    and the reflex get ``caq_eval_episodes``)."""
     steps = budget_steps(sizes, algo, env_id)[budget]
+    episodes = sizes.eval_episodes
+    if algo in ("caq", "reflex") and sizes.caq_eval_episodes is not None:
+        episodes = sizes.caq_eval_episodes
     interval = dict(kw.get("extra", ())).get("decision_interval", 1)
     phase = Phase(env_id, steps // interval, name="train")
     return [
@@ -126,7 +143,7 @@ def _runs(
             group_name(env_id, name),
             s,
             (phase,),
-            eval_episodes=sizes.eval_episodes,
+            eval_episodes=episodes,
             budget=budget,
             **kw,
         )

@@ -110,7 +110,11 @@ SUITES: dict[str, tuple[PaperSizes | None, BaselineSizes | None, GymSizes | None
         ),
         None,
     ),
-    "gym-tasks": (None, None, GymSizes(caq_seeds=10, baseline_seeds=5, eval_episodes=10)),
+    "gym-tasks": (
+        None,
+        None,
+        GymSizes(caq_seeds=10, baseline_seeds=5, eval_episodes=10, caq_eval_episodes=100),
+    ),
     "gym-quick": (
         None,
         None,

@@ -63,7 +63,8 @@ def test_each_task_has_its_groups_at_the_zoo_budget_and_a_tenth(plan, env_id):
             assert {s.total_steps * interval for s in runs} == {steps}, (name, budget)
             assert {dict(s.extra).get("decision_interval", 1) for s in runs} == {interval}
             assert [s.seed for s in runs] == list(range(10 if name in ("caq", "reflex") else 5))
-            assert all(s.eval_episodes == 10 for s in runs)
+            # claim (1)'s two groups get 100 evaluation episodes (gym_tasks' docstring), the others 10
+            assert {s.eval_episodes for s in runs} == {100 if name in ("caq", "reflex") else 10}
 
 
 def test_caq_on_lunar_lander_runs_its_tuned_entry_on_the_grid(plan):
