@@ -85,6 +85,7 @@ others are kept as they are) and writes its own report (``--report``).
 from __future__ import annotations
 
 import argparse
+import functools
 import multiprocessing as mp
 import time
 from pathlib import Path
@@ -160,6 +161,21 @@ def recorded(env_id: str) -> Any:
     return gym.wrappers.RecordEpisodeStatistics(gym.make(env_id), stats_key=ENV_EPISODE)
 
 
+def eval_seeds(seed: int, eval_episodes: int) -> list[int]:
+    """The evaluation episodes' seeds of a training seed (``MAX_EVAL_EPISODES`` apart: disjoint)."""
+    return [seed * MAX_EVAL_EPISODES + 500_000 + k for k in range(eval_episodes)]
+
+
+@functools.cache
+def reflex_returns(env_id: str, seed: int, eval_episodes: int) -> tuple[float, ...]:
+    """The shipped reflex's returns on a seed's evaluation episodes, computed once per worker process:
+    the reflex does not learn, so every candidate measured on ``seed`` meets the same returns."""
+    from sb3_cq import reflex_for
+
+    plain, reflex = recorded(env_id), reflex_for(env_id)
+    return tuple(episode_return(plain, reflex, s) for s in eval_seeds(seed, eval_episodes))
+
+
 def run_one(job: tuple[str, str, str, dict[str, Any], int, int]) -> dict[str, Any]:
     """One candidate on one seed: learn, then ``eval_episodes`` evaluation episodes of CAQ and of the reflex
     alone from the same starting states; their mean returns (the env's own, ``recorded``)."""
@@ -168,7 +184,7 @@ def run_one(job: tuple[str, str, str, dict[str, Any], int, int]) -> dict[str, An
 
     import gymnasium as gym
 
-    from sb3_cq import ContinuousActionQ, reflex_for
+    from sb3_cq import ContinuousActionQ
     from sb3_cq.zoo import hyperparameters, wrap_env
 
     conf = FORMS[form][0]
@@ -180,10 +196,9 @@ def run_one(job: tuple[str, str, str, dict[str, Any], int, int]) -> dict[str, An
         warnings.simplefilter("ignore")
         model.learn(budget)
     env = wrap_env(recorded(env_id), "caq", env_id, conf)  # the agent's env: the wrapper is part of it
-    seeds = [seed * 100 + 500_000 + k for k in range(eval_episodes)]
+    seeds = eval_seeds(seed, eval_episodes)
     caq = [episode_return(env, lambda o: model.predict(o, deterministic=True)[0], s) for s in seeds]
-    plain = recorded(env_id)
-    reflex = [episode_return(plain, reflex_for(env_id), s) for s in seeds]
+    reflex = reflex_returns(env_id, seed, eval_episodes)
     return {
         "env": env_id,
         "form": form,

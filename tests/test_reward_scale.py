@@ -155,3 +155,20 @@ def test_tune_gym_refuses_bad_screening_seeds_or_evaluation_episodes(capsys):
             main(["--eval-episodes", bad, "--tasks", ENV, "--forms", "residual_scaled"])
         err = capsys.readouterr().err
         assert "--eval-episodes must be in 1..100 (" in err and err.rstrip().endswith(f"got {bad}")
+
+
+def test_tune_gym_measures_the_reflex_once_per_seed_on_the_candidates_evaluation_episodes():
+    """Every candidate of a seed meets the same reflex returns: computed once (cached), equal to the
+    shipped reflex's own episodes from the seed's evaluation seeds, which are disjoint across seeds."""
+    from benchmarks import tune_gym
+    from sb3_cq import reflex_for
+
+    tune_gym.reflex_returns.cache_clear()
+    first = tune_gym.reflex_returns(ENV, 7, 3)
+    assert tune_gym.reflex_returns(ENV, 7, 3) is first and tune_gym.reflex_returns.cache_info().hits == 1
+    plain = tune_gym.recorded(ENV)
+    direct = [tune_gym.episode_return(plain, reflex_for(ENV), s) for s in (500_700, 500_701, 500_702)]
+    assert list(first) == direct
+    assert tune_gym.eval_seeds(7, 3) == [500_700, 500_701, 500_702]
+    last = tune_gym.eval_seeds(7, tune_gym.MAX_EVAL_EPISODES)[-1]
+    assert last < tune_gym.eval_seeds(8, 1)[0]  # the most a seed may have still ends before the next's
