@@ -477,7 +477,8 @@ def test_report_from_raw_results(tmp_path):
                 "trajectory": [],
                 "spec": {"group": spec.group, "budget": spec.budget, "algo": spec.algo, "seed": spec.seed,
                          "phases": [{"env_id": "CartPole-v1", "steps": steps}], "extra": dict(spec.extra),
-                         "hyperparams": dict(spec.hyperparams), "hyperparams_source": "test", "n_envs": 1},
+                         "hyperparams": dict(spec.hyperparams), "hyperparams_source": "test", "n_envs": 1,
+                         "eval_episodes": spec.eval_episodes},
             }
         )  # fmt: skip
     meta = {
@@ -549,3 +550,30 @@ def test_envs_and_algos_choose_which_runs_run_now(tmp_path):
     specs = suite_specs("gym-quick")
     expected = {s.run_id for s in specs if s.algo == "reflex" and s.phases[0].env_id == "CartPole-v1"}
     assert ran == expected and expected
+
+
+def test_the_settings_table_says_how_many_evaluation_episodes_each_group_ran():
+    """One row per group of the task, with its spec's evaluation episodes (CAQ's and the reflex's are
+    more than the baselines' in the real suite) beside its settings."""
+    import types
+
+    from benchmarks.report.gym import _settings_rows
+
+    def spec(group, algo, episodes, env_id="Pendulum-v1", hyperparams=None):
+        return {
+            "group": group, "algo": algo, "hyperparams_source": f"{algo}.yml", "n_envs": 1,
+            "eval_episodes": episodes, "hyperparams": hyperparams or {}, "phases": [{"env_id": env_id}],
+        }  # fmt: skip
+
+    d = types.SimpleNamespace(
+        specs=[
+            spec("pendulum-caq", "caq", 100),
+            spec("pendulum-caq", "caq", 100),
+            spec("pendulum-sac", "sac", 10, hyperparams={"gamma": 0.9, "batch_size": 64}),
+            spec("cartpole-dqn", "dqn", 10, env_id="CartPole-v1"),
+        ]
+    )
+    assert _settings_rows(d, "Pendulum-v1") == [
+        ["pendulum-caq", "caq", "caq.yml", "1", "100", ""],
+        ["pendulum-sac", "sac", "sac.yml", "1", "10", "batch_size=64, gamma=0.9"],
+    ]

@@ -305,7 +305,8 @@ def _settings_rows(d: Data, env_id: str) -> list[list[str]]:
         if sp["phases"][0]["env_id"] != env_id or sp["group"] in seen:
             continue
         values = ", ".join(f"{k}={v}" for k, v in sorted(sp["hyperparams"].items()))
-        seen[sp["group"]] = [sp["group"], sp["algo"], sp["hyperparams_source"], str(sp["n_envs"]), values]
+        source, n_envs, episodes = sp["hyperparams_source"], str(sp["n_envs"]), str(sp["eval_episodes"])
+        seen[sp["group"]] = [sp["group"], sp["algo"], source, n_envs, episodes, values]
     return list(seen.values())
 
 
@@ -335,7 +336,10 @@ def _task_section(d: Data, env_id: str) -> tuple[str, list[dict], dict[str, str]
         parts.append(f"No CAQ group on {env_id}: {CAQ_UNSUPPORTED[env_id]}.")
     parts.append(
         "Settings:\n\n"
-        + table(["group", "algorithm", "settings from", "n_envs", "values"], _settings_rows(d, env_id))
+        + table(
+            ["group", "algorithm", "settings from", "n_envs", "evaluation episodes", "values"],
+            _settings_rows(d, env_id),
+        )
     )
     rows_all = []
     for b in BUDGETS:
