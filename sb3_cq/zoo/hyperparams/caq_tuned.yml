@@ -60,30 +60,6 @@ MountainCarContinuous-v0:
   gamma: 0.807152
   neighbor_lr: 3.3e-05
 
-# residual_scaled form, candidate #89 (benchmarks/results/tuning/gym_tasks-pendulum-screened.md)
-Pendulum-v1:
-  n_timesteps: 50000
-  policy: ITPMPolicy
-  action_mode: continuous
-  reward_mode: discounted
-  observation_scale: bounds
-  receptive_field: 0.170022
-  env_wrapper:
-  - sb3_cq.residual.ResidualReflexWrapper:
-      scale: 0.5
-  - sb3_cq.reward_scale.AffineReward:
-      offset: 1.313
-      scale: 0.047623
-  - sb3_cq.action_repeat.ActionRepeat:
-      repeat: 4
-  initial_q: 1.33012
-  nearest_lr: 0.119045
-  trace_decay: 0.801323
-  learning_rate: 0.019144
-  other_q_fraction: 0.05001
-  gamma: 0.994998
-  neighbor_lr: 0.002531
-
 # paper form, candidate #53: level with the reflex on the held-out seeds, the mean above it (191.32 vs 190.76, Welch p 0.94) (benchmarks/results/tuning/gym_tasks-lunarlander.md)
 LunarLanderContinuous-v3:
   n_timesteps: 50000
@@ -132,3 +108,27 @@ CartPole-v1:
   other_q_fraction: 0.263749
   gamma: 0.991822
   neighbor_lr: 4.9e-05
+
+# residual_scaled form, candidate #89: beats the reflex on the held-out seeds (-195.55 vs -234.80, Welch p 0.031) (benchmarks/results/tuning/gym_tasks-pendulum-screened.md)
+Pendulum-v1:
+  n_timesteps: 50000
+  policy: ITPMPolicy
+  action_mode: continuous
+  reward_mode: discounted
+  observation_scale: bounds
+  receptive_field: 0.170022
+  env_wrapper:
+  - sb3_cq.residual.ResidualReflexWrapper:
+      scale: 0.5
+  - sb3_cq.reward_scale.AffineReward:
+      offset: 1.313
+      scale: 0.047623
+  - sb3_cq.action_repeat.ActionRepeat:
+      repeat: 4
+  initial_q: 1.33012
+  nearest_lr: 0.119045
+  trace_decay: 0.801323
+  learning_rate: 0.019144
+  other_q_fraction: 0.05001
+  gamma: 0.994998
+  neighbor_lr: 0.002531
