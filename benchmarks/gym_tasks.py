@@ -127,14 +127,18 @@ def budget_steps(sizes: GymSizes, algo: str, env_id: str) -> dict[str, int]:
 
 
 def _runs(
-    sizes: GymSizes, env_id: str, budget: str, algo: str, name: str, seeds: int, **kw: Any
+    sizes: GymSizes,
+    env_id: str,
+    budget: str,
+    algo: str,
+    name: str,
+    seeds: int,
+    eval_episodes: int | None = None,
+    **kw: Any,
 ) -> list[RunSpec]:
-    """The runs of one group at one budget, seeds 0 .. seeds - 1 (CAQ's phase counts its decisions; CAQ
-    and the reflex get ``caq_eval_episodes``)."""
+    """The runs of one group at one budget, seeds 0 .. seeds - 1 (CAQ's phase counts its decisions),
+    ``eval_episodes`` each (None: the suite's ``eval_episodes``)."""
     steps = budget_steps(sizes, algo, env_id)[budget]
-    episodes = sizes.eval_episodes
-    if algo in ("caq", "reflex") and sizes.caq_eval_episodes is not None:
-        episodes = sizes.caq_eval_episodes
     interval = dict(kw.get("extra", ())).get("decision_interval", 1)
     phase = Phase(env_id, steps // interval, name="train")
     return [
@@ -143,7 +147,7 @@ def _runs(
             group_name(env_id, name),
             s,
             (phase,),
-            eval_episodes=episodes,
+            eval_episodes=eval_episodes or sizes.eval_episodes,
             budget=budget,
             **kw,
         )
@@ -170,6 +174,7 @@ def _zoo_runs(sizes: GymSizes, env_id: str, budget: str, algo: str, name: str, *
 def gym_specs(sizes: GymSizes) -> list[RunSpec]:
     """Every run of the suite (module docstring)."""
     specs: list[RunSpec] = []
+    claim_episodes = sizes.caq_eval_episodes  # claim (1)'s two groups: CAQ and its reflex
     for env_id in sizes.tasks:
         for budget in BUDGETS:
             for algo in ZOO_BASELINES[env_id]:
@@ -194,6 +199,7 @@ def gym_specs(sizes: GymSizes) -> list[RunSpec]:
                 "reflex",
                 "reflex",
                 sizes.caq_seeds,  # CAQ's seeds: the same evaluation episodes as CAQ's (docstring)
+                claim_episodes,
                 hyperparams_source="sb3_cq.reflex_for(id)",
             )
             if env_id not in CAQ_UNSUPPORTED:
@@ -211,6 +217,7 @@ def gym_specs(sizes: GymSizes) -> list[RunSpec]:
                     "caq",
                     "caq",
                     sizes.caq_seeds,
+                    claim_episodes,
                     hyperparams_source=source,
                     # the decision interval only where it is not 1, so that the other runs keep their ids
                     extra=(("conf", conf), *((("decision_interval", interval),) if interval > 1 else ())),

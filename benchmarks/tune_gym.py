@@ -126,8 +126,9 @@ def _finished_trials(env_id: str, form: str) -> list[Any]:
     return sorted((t for t in study.trials if t.value is not None), key=lambda t: -t.value)
 
 
-def candidates(env_id: str, form: str, top: int) -> dict[str, dict[str, Any]]:
-    """The form's shipped entry ("defaults") and its study's ``top`` best trials (constructor kwargs)."""
+def candidates(env_id: str, form: str, top: int | None) -> dict[str, dict[str, Any]]:
+    """The form's shipped entry ("defaults") and its study's ``top`` best trials (None: all of them;
+    constructor kwargs)."""
     from sb3_cq.zoo import convert_caq_params
 
     out: dict[str, dict[str, Any]] = {"defaults": {}}
@@ -319,7 +320,7 @@ def _settings(
     each with --n-timesteps' budget when given (an unknown --only name is the parser's error)."""
     forms, tasks = args.form_list, args.task_list
     settings = {
-        (e, form): candidates(e, form, 10**9 if args.only else args.screen or args.top)
+        (e, form): candidates(e, form, None if args.only else args.screen or args.top)
         for e in tasks
         for form in forms
         if config_for("caq", e, FORMS[form][0]) is not None
