@@ -21,11 +21,16 @@ from typing import Any, NamedTuple
 import numpy as np
 
 from sb3_cq.kernels import (
-    EDGE_ADDED,
+    COUNT_EDGES,
+    COUNT_UNITS,
     EDGE_ROW_FULL,
     STEP_DONE,
     STEP_GROW_DEGREE,
     STEP_NEEDS_GENERAL_PATH,
+    MapArrays,
+    MapRules,
+    Pair,
+    TDRule,
     add_edge_kernel,
     inside_step_kernel,
     move_kernel,
@@ -43,6 +48,8 @@ __all__ = [
     "STEP_NEEDS_GENERAL_PATH",
     "InsideStep",
     "InvalidMapStateError",
+    "MapArrays",
+    "Pair",
 ]
 
 _INITIAL_DEGREE_CAPACITY = 16  # columns of the adjacency array (doubled when a unit's degree reaches it)
@@ -64,21 +71,32 @@ def _capacity(n: int) -> int:
     return max(64, 1 << max(0, (n - 1).bit_length()))
 
 
+def _empty_arrays(obs_dim: int, n_actions: int, capacity: int, width: int) -> MapArrays:
+    # all-zero arrays for ``capacity`` units of ``width`` neighbours each, no unit, no edge
+    return MapArrays(
+        positions_t=np.zeros((obs_dim, capacity), dtype=np.float64),
+        scratch=np.zeros(capacity, dtype=np.float64),
+        sqnorm=np.zeros(capacity, dtype=np.float64),
+        neighbors=np.zeros((capacity, width), dtype=np.int64),
+        degree=np.zeros(capacity, dtype=np.int64),
+        q=np.zeros((capacity, n_actions), dtype=np.float64),
+        traces=np.zeros((capacity, n_actions), dtype=np.float64),
+        counts=np.zeros(2, dtype=np.int64),
+    )
+
+
 class InvalidMapStateError(ValueError):
     """A map or learner state given to ``set_state`` is inconsistent; the message names the entry."""
 
 
 class InsideStep(NamedTuple):
     """What ``ITPM.step_inside`` did: with status STEP_DONE, the whole learning step; with
-    STEP_NEEDS_GENERAL_PATH nothing (x' is outside every receptive field; ``unit`` is b', -1 when no
-    distance was finite) and the learner takes its general path."""
+    STEP_NEEDS_GENERAL_PATH nothing (x' needs a new unit; ``pair.unit`` is b', -1 when no distance was
+    finite) and the learner takes its general path."""
 
     status: int  # STEP_DONE or STEP_NEEDS_GENERAL_PATH
+    pair: Pair  # (i', a'): b', the best discrete action l' there and its blend weights (0 in discrete mode)
     delta: float  # the TD error δ
-    unit: int  # b' = i', the unit that classifies x'
-    best: int  # l', the best discrete action at i'
-    right: float  # the blend weights of a' (0 in discrete mode)
-    left: float
     action: float  # a', in the units of the actions
 
 
@@ -89,7 +107,7 @@ class ITPM:
     A unit i holds a position w_i (the centre of its receptive field), Q-values Q(i, ϱ) and eligibility
     traces e(i, ϱ) for the M discrete actions ϱ = 0 ... M-1. Every receptive field has the same radius
     k_r (the paper's note 2); distances are Euclidean (note 1). Edges are undirected and never join a
-    unit to itself.
+    unit to itself. The arrays are one ``sb3_cq.kernels.MapArrays``, which the map passes to its kernels.
 
     :param obs_dim: Dimension D of the observation space (the paper: 16 sensor values).
     :param n_actions: Number M of discrete actions (the paper: 5).
@@ -122,31 +140,31 @@ class ITPM:
         self.receptive_field = float(receptive_field)  # k_r
         self.nearest_lr = float(nearest_lr)  # δ
         self.neighbor_lr = float(neighbor_lr)  # δ_r
+        self.rules = MapRules(self.receptive_field, self.nearest_lr, self.neighbor_lr)
+        self._rules = tuple(self.rules)  # the kernels' plain-tuple form (sb3_cq.kernels: why)
         self.max_units = None if max_units is None else int(max_units)
         capacity = max(1, int(initial_capacity))
-        # positions stored transposed, (D, capacity), for the nearest-unit search; _pos is its (capacity, D)
-        # view
-        self._pos_t = np.zeros((self.obs_dim, capacity), dtype=np.float64)
-        self._scratch = np.zeros(capacity, dtype=np.float64)  # the search's squared distances
-        self._sqnorm = np.zeros(capacity, dtype=np.float64)  # |w_i|², kept in step with _pos
-        self._q = np.zeros((capacity, self.n_actions), dtype=np.float64)
-        self._e = np.zeros((capacity, self.n_actions), dtype=np.float64)
-        # undirected edges: row i of _nbr holds the _deg[i] neighbours of unit i (unordered), then padding
-        self._nbr = np.zeros((capacity, _INITIAL_DEGREE_CAPACITY), dtype=np.int64)
-        self._deg = np.zeros(capacity, dtype=np.int64)
-        self._n = 0
-        self._n_edges = 0
+        self._use(_empty_arrays(self.obs_dim, self.n_actions, capacity, _INITIAL_DEGREE_CAPACITY))
+
+    def _use(self, arrays: MapArrays) -> None:
+        # make ``arrays`` the map's arrays (and keep the plain tuple the kernels take in step with them)
+        self.arrays = arrays
+        self._raw = tuple(arrays)
 
     # ------------------------------------------------------------------ views
     @property
+    def _n(self) -> int:
+        return int(self.arrays.counts[COUNT_UNITS])
+
+    @property
     def _pos(self) -> np.ndarray:
         # w_i for every allocated unit, shape (capacity, D): a view of the transposed store
-        return self._pos_t.T
+        return self.arrays.positions_t.T
 
     @property
     def n_units(self) -> int:
         """Number of units in the map."""
-        return self._n
+        return int(self.arrays.counts[COUNT_UNITS])
 
     @property
     def positions(self) -> np.ndarray:
@@ -156,17 +174,17 @@ class ITPM:
     @property
     def q_values(self) -> np.ndarray:
         """Q(i, ϱ), shape (n_units, M) (a view)."""
-        return self._q[: self._n]
+        return self.arrays.q[: self._n]
 
     @property
     def traces(self) -> np.ndarray:
         """Eligibility traces e(i, ϱ), shape (n_units, M) (a view)."""
-        return self._e[: self._n]
+        return self.arrays.traces[: self._n]
 
     @property
     def n_edges(self) -> int:
         """Number of undirected edges."""
-        return self._n_edges
+        return int(self.arrays.counts[COUNT_EDGES])
 
     @property
     def edges(self) -> set[tuple[int, int]]:
@@ -182,16 +200,17 @@ class ITPM:
 
     def neighbor_index(self, i: int) -> np.ndarray:
         """The neighbours of unit i as an int64 array, in increasing order."""
-        return np.sort(self._nbr[i, : self._deg[i]])
+        return np.sort(self.arrays.neighbors[i, : self.arrays.degree[i]])
 
     def neighbors(self, i: int) -> list[int]:
         """The units joined to unit i by an edge, in increasing order."""
-        return sorted(self._nbr[i, : self._deg[i]].tolist())
+        return sorted(self.arrays.neighbors[i, : self.arrays.degree[i]].tolist())
 
     @property
     def mean_degree(self) -> float:
         """Mean number of neighbours per unit (the paper reports about 5 at the end of learning)."""
-        return 2.0 * self._n_edges / self._n if self._n else 0.0
+        n = self._n
+        return 2.0 * self.n_edges / n if n else 0.0
 
     @property
     def is_full(self) -> bool:
@@ -202,7 +221,7 @@ class ITPM:
     def _sq_distances(self, x: np.ndarray) -> np.ndarray:
         # ‖x − w_i‖² = |w_i|² − 2 w_i·x + |x|² (one matrix-vector product; note 1: Euclidean)
         n = self._n
-        return self._sqnorm[:n] - 2.0 * (np.ascontiguousarray(self._pos[:n]) @ x) + float(x @ x)
+        return self.arrays.sqnorm[:n] - 2.0 * (np.ascontiguousarray(self._pos[:n]) @ x) + float(x @ x)
 
     def nearest(self, x: np.ndarray) -> tuple[int, float]:
         """
@@ -222,11 +241,11 @@ class ITPM:
 
         With one unit, b' = b'' (section 2.2); with none, (-1, inf, -1). Ties go to the lower index.
         """
-        if self._n == 0:
+        n = self._n
+        if n == 0:
             return -1, float("inf"), -1
-        b1, dist, b2 = nearest_two_kernel(
-            self._pos_t, self._n, np.asarray(x, dtype=np.float64), self._scratch
-        )
+        m = self.arrays
+        b1, dist, b2 = nearest_two_kernel(m.positions_t, n, np.asarray(x, dtype=np.float64), m.scratch)
         return b1, dist, (b1 if b2 < 0 else b2)
 
     def nearest_batch(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -235,42 +254,32 @@ class ITPM:
         if n == 0:
             return np.full(len(x), -1, dtype=np.int64), np.full(len(x), np.inf)
         pos = np.ascontiguousarray(self._pos[:n])  # the (n, D) layout the products were always computed on
-        d2 = self._sqnorm[:n][None, :] - 2.0 * (x @ pos.T) + np.einsum("ij,ij->i", x, x)[:, None]
+        d2 = self.arrays.sqnorm[:n][None, :] - 2.0 * (x @ pos.T) + np.einsum("ij,ij->i", x, x)[:, None]
         idx = np.argmin(d2, axis=1)
         dist = np.sqrt(np.sum((self._pos[idx] - x) ** 2, axis=1))
         return idx.astype(np.int64), dist
 
     # --------------------------------------------------------------- mutation
     def _grow(self) -> None:
-        cap = 2 * len(self._pos)
-        pos_t = np.zeros((self.obs_dim, cap), dtype=np.float64)
-        pos_t[:, : self._n] = self._pos_t[:, : self._n]
-        self._pos_t = pos_t
-        self._scratch = np.zeros(cap, dtype=np.float64)
-        for name in ("_q", "_e"):
-            old = getattr(self, name)
-            new = np.zeros((cap, old.shape[1]), dtype=old.dtype)
-            new[: self._n] = old[: self._n]
-            setattr(self, name, new)
-        sq = np.zeros(cap, dtype=np.float64)
-        sq[: self._n] = self._sqnorm[: self._n]
-        self._sqnorm = sq
-        nbr = np.zeros((cap, self._nbr.shape[1]), dtype=np.int64)
-        nbr[: self._n] = self._nbr[: self._n]
-        self._nbr = nbr
-        deg = np.zeros(cap, dtype=np.int64)
-        deg[: self._n] = self._deg[: self._n]
-        self._deg = deg
+        # double the number of units the arrays hold (the first n rows copied)
+        old, n = self.arrays, self._n
+        new = _empty_arrays(self.obs_dim, self.n_actions, 2 * len(old.sqnorm), old.neighbors.shape[1])
+        new.positions_t[:, :n] = old.positions_t[:, :n]
+        for name in ("sqnorm", "neighbors", "degree", "q", "traces"):
+            getattr(new, name)[:n] = getattr(old, name)[:n]
+        new.counts[:] = old.counts
+        self._use(new)
 
     def _grow_degree(self) -> None:
         # double the width of the adjacency array (a unit's degree reached it)
-        old = self._nbr
-        self._nbr = np.zeros((len(old), 2 * old.shape[1]), dtype=np.int64)
-        self._nbr[:, : old.shape[1]] = old
+        old = self.arrays.neighbors
+        wide = np.zeros((len(old), 2 * old.shape[1]), dtype=np.int64)
+        wide[:, : old.shape[1]] = old
+        self._use(self.arrays._replace(neighbors=wide))
 
     def has_edge(self, i: int, j: int) -> bool:
         """True when units i and j are joined by an edge."""
-        return j in self._nbr[i, : self._deg[i]].tolist()
+        return j in self.arrays.neighbors[i, : self.arrays.degree[i]].tolist()
 
     def add_unit(self, x: np.ndarray, q_row: np.ndarray, trace_row: np.ndarray) -> int:
         """
@@ -281,35 +290,34 @@ class ITPM:
         """
         if self.is_full:
             raise RuntimeError(f"the map is full: max_units={self.max_units} units")
-        if self._n == len(self._pos):
-            self._grow()
         u = self._n
-        self._pos[u] = x
-        w = np.ascontiguousarray(self._pos[u])
-        self._sqnorm[u] = float(w @ w)
-        self._q[u] = q_row
-        self._e[u] = trace_row
-        self._deg[u] = 0
-        self._n += 1
+        if u == len(self.arrays.sqnorm):
+            self._grow()
+        m = self.arrays
+        m.positions_t[:, u] = x
+        w = np.ascontiguousarray(m.positions_t[:, u])
+        m.sqnorm[u] = float(w @ w)
+        m.q[u] = q_row
+        m.traces[u] = trace_row
+        m.degree[u] = 0
+        m.counts[COUNT_UNITS] = u + 1
         return u
 
     def add_edge(self, i: int, j: int) -> None:
         """Join units i and j (nothing happens for i == j or an existing edge)."""
-        added = add_edge_kernel(self._nbr, self._deg, i, j)
-        if added == EDGE_ROW_FULL:
+        if add_edge_kernel(self._raw, i, j) == EDGE_ROW_FULL:
             self._grow_degree()
-            added = add_edge_kernel(self._nbr, self._deg, i, j)
-        if added == EDGE_ADDED:
-            self._n_edges += 1
+            add_edge_kernel(self._raw, i, j)
 
     def remove_edge(self, i: int, j: int) -> None:
         """Remove the edge between i and j if it exists."""
         if self.has_edge(i, j):
+            m = self.arrays
             for a, b in ((i, j), (j, i)):
-                row, k = self._nbr[a], int(self._deg[a]) - 1
+                row, k = m.neighbors[a], int(m.degree[a]) - 1
                 row[row[: k + 1].tolist().index(b)] = row[k]  # the last neighbour takes b's place
-                self._deg[a] = k
-            self._n_edges -= 1
+                m.degree[a] = k
+            m.counts[COUNT_EDGES] -= 1
 
     def self_organize(self, x: np.ndarray, b1: int, b2: int, new_unit: int) -> int:
         """
@@ -336,22 +344,19 @@ class ITPM:
             self.add_edge(b1, b2)  # 1D
         else:
             return -1
-        r = self._nbr[b1, : self._deg[b1]]  # any order: each unit's move depends on x' and itself only
         # rule 2: Δw_b' = δ (x' − w_b'), Δw_r = δ_r (x' − w_r)
-        move_kernel(
-            self._pos, self._sqnorm, b1, r, np.asarray(x, dtype=np.float64), self.nearest_lr, self.neighbor_lr
-        )
+        move_kernel(self._raw, self._rules, b1, np.asarray(x, dtype=np.float64))
         return b1
 
     # ------------------------------------------------- the learner's compiled step
     @property
     def capacity(self) -> int:
         """Number of units the arrays hold before they grow (the length of a trace array)."""
-        return self._q.shape[0]
+        return self.arrays.q.shape[0]
 
     def new_traces(self) -> np.ndarray:
         """An all-zero trace array of the map's capacity (for ``use_traces``)."""
-        return np.zeros_like(self._q)
+        return np.zeros_like(self.arrays.q)
 
     def use_traces(self, traces: np.ndarray) -> np.ndarray:
         """Make ``traces`` (capacity rows or fewer, M columns) the map's eligibility traces and return the
@@ -361,100 +366,57 @@ class ITPM:
             grown = self.new_traces()
             grown[: traces.shape[0]] = traces
             traces = grown
-        previous, self._e = self._e, traces
+        previous = self.arrays.traces
+        self._use(self.arrays._replace(traces=traces))
         return previous
 
     def clear_traces(self, units: np.ndarray) -> None:
         """Set every trace of the given units to 0."""
-        self._e[units] = 0.0
+        self.arrays.traces[units] = 0.0
 
     def td_update(
         self,
         active: np.ndarray,
         n_decay: int,
         n_update: int,
-        unit: int,
-        best: int,
-        right: float,
-        left: float,
-        decay: float,
+        pair: Pair,
+        rule: TDRule,
         alpha: float,
         target: float,
     ) -> float:
         """Step 6 of section 2.3 on the map's Q-values and traces (``sb3_cq.kernels.trace_td_kernel``): δ =
-        target − Q(i, a); the traces of ``active[:n_decay]`` × λγ (``decay``), the pair's replacing traces;
-        ΔQ = α δ e on ``active[:n_update]``. Returns δ."""
-        return trace_td_kernel(
-            self._q, self._e, active, n_decay, n_update, unit, best, right, left, decay, alpha, target
-        )
+        target − Q(i, a) for the pair (i, a); the traces of ``active[:n_decay]`` × λγ (``rule.decay``), the
+        pair's replacing traces; ΔQ = α δ e on ``active[:n_update]``. Returns δ."""
+        return trace_td_kernel(self._raw, active, n_decay, n_update, tuple(pair), rule.decay, alpha, target)
 
     def prune_traces(self, active: np.ndarray, n: int, cutoff: float) -> int:
         """Set to 0 the traces of the units of ``active[:n]`` whose largest trace is at most ``cutoff`` and
         keep the others, in order, first in ``active``; returns how many are kept."""
-        return prune_kernel(self._e, active, n, cutoff)
+        return prune_kernel(self.arrays.traces, active, n, cutoff)
 
     def step_inside(
-        self,
-        x: np.ndarray,
-        active: np.ndarray,
-        n_active: int,
-        unit: int,
-        best: int,
-        right: float,
-        left: float,
-        decay: float,
-        alpha: float,
-        reward: float,
-        gamma: float,
-        rho: float,
-        average: bool,
-        continuous: bool,
-        actions: np.ndarray,
+        self, td: tuple, pair: Pair, x: np.ndarray, active: np.ndarray, n_active: int, step: tuple
     ) -> InsideStep:
         """
-        One whole learning step when x' (float64, shape (D,)) falls inside the nearest unit's receptive
-        field and the next action is greedy, in one compiled call (``sb3_cq.kernels.inside_step_kernel``):
-        b', b'' (steps 3-4), rule 1D, the selection at b' (step 5), the TD update of the pair (i, a) =
-        (``unit``, ``best``, ``right``, ``left``) with target z + γ Q(i', a') or, when ``average``,
-        z − ρ + Q(i', a') (step 6, traces of ``active[:n_active]``) and rule 2's moves.
+        One whole learning step when x' (float64, shape (D,)) needs no new unit and the next action is greedy,
+        in one compiled call (``sb3_cq.kernels.inside_step_kernel``): b', b'' (steps 3-4), rule 1D, the
+        selection at b' (step 5), the TD update of the pair (i, a) with target z + γ Q(i', a') or, with
+        R-learning, z − ρ + Q(i', a') (step 6, traces of ``active[:n_active]``) and rule 2's moves.
 
+        :param td: The learner's ``TDRule`` as a plain tuple (``sb3_cq.kernels``: why).
+        :param pair: The current pair (i, a).
+        :param step: (z, α, ρ) of this step.
         :return: an ``InsideStep``; with status STEP_NEEDS_GENERAL_PATH nothing was changed.
         """
+        reward, alpha, rho = step
+        pair = tuple(pair)
         while True:
-            status, delta, b1, best1, right1, left1, added, action = inside_step_kernel(
-                self._pos_t,
-                self._scratch,
-                self._sqnorm,
-                self._n,
-                self._nbr,
-                self._deg,
-                self.receptive_field,
-                self.nearest_lr,
-                self.neighbor_lr,
-                self._q,
-                self._e,
-                x,
-                active,
-                n_active,
-                unit,
-                best,
-                right,
-                left,
-                decay,
-                alpha,
-                reward,
-                gamma,
-                rho,
-                average,
-                continuous,
-                actions,
+            status, next_pair, values = inside_step_kernel(
+                self._raw, self._rules, td, pair, x, active, n_active, reward, alpha, rho
             )
             if status != STEP_GROW_DEGREE:
-                break
+                return InsideStep(status, Pair(*next_pair), *values)
             self._grow_degree()  # a unit's adjacency row is full (rare): widen it and redo the step
-        if added:
-            self._n_edges += 1  # rule 1D added the edge b'–b''
-        return InsideStep(status, delta, b1, best1, right1, left1, action)
 
     # -------------------------------------------------------------- state I/O
     def get_state(self) -> dict[str, Any]:
@@ -560,14 +522,6 @@ class ITPM:
         pos, q, e, edges = self.check_state(state)
         n = len(pos)
         cap = _capacity(n)
-        self._pos_t = np.zeros((self.obs_dim, cap))
-        self._scratch = np.zeros(cap)
-        self._q = np.zeros((cap, self.n_actions))
-        self._e = np.zeros((cap, self.n_actions))
-        self._sqnorm = np.zeros(cap)
-        self._pos[:n], self._q[:n], self._e[:n] = pos, q, e
-        self._sqnorm[:n] = np.einsum("ij,ij->i", pos, pos)
-        self._n = n
         # the adjacency rows exactly as add_edge() would build them edge after edge (each edge is new, as
         # check_state verified): row i lists i's neighbours in the order of the edges, the width is the
         # smallest power-of-two multiple of the initial one that holds the largest degree
@@ -577,12 +531,15 @@ class ITPM:
         width = _INITIAL_DEGREE_CAPACITY
         while width < (int(deg.max()) if len(deg) else 0):
             width *= 2
-        self._nbr = np.zeros((cap, width), dtype=np.int64)
+        m = _empty_arrays(self.obs_dim, self.n_actions, cap, width)
+        m.positions_t.T[:n], m.q[:n], m.traces[:n] = pos, q, e
+        m.sqnorm[:n] = np.einsum("ij,ij->i", pos, pos)
         if len(owners):
             order = np.argsort(owners, kind="stable")
             sorted_owners = owners[order]
             starts = np.concatenate(([0], np.cumsum(deg)[:-1]))
             rank = np.arange(len(owners)) - starts[sorted_owners]
-            self._nbr[sorted_owners, rank] = others[order]
-        self._deg = deg
-        self._n_edges = len(edges)
+            m.neighbors[sorted_owners, rank] = others[order]
+        m.degree[:] = deg
+        m.counts[:] = (n, len(edges))
+        self._use(m)

@@ -2,25 +2,44 @@
 
 Each kernel works on arrays the map (``sb3_cq.itpm.ITPM``) owns and passes in itself: no other module calls
 these with the map's arrays. The section-3.2 blend is written once here (``blend_q_kernel``,
-``blend_action_kernel``) and called by every kernel that needs it; the Python functions
-``sb3_cq.selection.blended_q``/``blended_action`` perform the same operations in the same order, so the
-compiled and the Python paths give bit-identical results.
+``blend_action_kernel``), and so is the rule that inserts a unit (``needs_new_unit``, step 4 of section
+2.3); every kernel and the learner's Python path call them, so the compiled and the Python paths give
+bit-identical results.
+
+The named structures
+--------------------
+The map's arrays travel as one ``MapArrays``, the current situation-action pair (i, a) as one ``Pair``, the
+self-organising rates as ``MapRules`` and the TD constants of a learner as ``TDRule``: a new piece of map or
+learner state is one field, not one more positional argument in four signatures. At the Python boundary a
+kernel takes each structure as a *plain tuple* (``tuple(arrays)``, in the field order) and names it again
+inside (``MapArrays(*arrays)``, which numba compiles away), and returns plain tuples of at most three
+values, which the map wraps in named results (``sb3_cq.itpm.InsideStep``). The reason is measured: numba's
+dispatcher types a plain tuple of arrays in C (about 0.4 µs over the same arrays passed one by one) but a
+namedtuple in Python (about 4 µs a call), and boxing a returned namedtuple costs another 3 µs; the common
+learning step (``inside_step_kernel``) runs 20,000+ times a second.
 """
 
 from __future__ import annotations
 
 import math
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 __all__ = [
+    "COUNT_EDGES",
+    "COUNT_UNITS",
     "EDGE_ADDED",
     "EDGE_ROW_FULL",
     "EDGE_UNCHANGED",
     "STEP_DONE",
     "STEP_GROW_DEGREE",
     "STEP_NEEDS_GENERAL_PATH",
+    "MapArrays",
+    "MapRules",
+    "Pair",
+    "TDRule",
 ]
 
 # results of add_edge_kernel
@@ -29,9 +48,66 @@ EDGE_ADDED = 1
 EDGE_ROW_FULL = 2  # a unit's adjacency row is full: nothing changed, the caller widens the array
 
 # status of inside_step_kernel
-STEP_NEEDS_GENERAL_PATH = 0  # x' is outside every receptive field, or the map is empty: nothing changed
+STEP_NEEDS_GENERAL_PATH = 0  # x' needs a new unit (outside every receptive field) or the map is empty
 STEP_DONE = 1  # the whole step was done
 STEP_GROW_DEGREE = 2  # a unit's adjacency row is full: nothing changed, widen it and call again
+
+# the slots of MapArrays.counts
+COUNT_UNITS = 0  # units in the map
+COUNT_EDGES = 1  # undirected edges
+
+
+class MapArrays(NamedTuple):
+    """The map's arrays (section 2: a unit is b_i = (w_i, {Q(i, ϱ)}, {e(i, ϱ)}), plus the edges), each with
+    room for ``capacity`` units. Kernels take them as one argument; ``sb3_cq.itpm.ITPM`` owns them."""
+
+    positions_t: np.ndarray  # (D, capacity) float64: w_i, transposed for the nearest-unit search
+    scratch: np.ndarray  # (capacity,) float64: the search's squared distances
+    sqnorm: np.ndarray  # (capacity,) float64: |w_i|², kept in step with the positions
+    neighbors: np.ndarray  # (capacity, width) int64: row i holds the degree[i] neighbours of i, then padding
+    degree: np.ndarray  # (capacity,) int64: neighbours of each unit
+    q: np.ndarray  # (capacity, M) float64: Q(i, ϱ)
+    traces: np.ndarray  # (capacity, M) float64: e(i, ϱ) (the robot being stepped; ITPM.use_traces)
+    counts: np.ndarray  # (2,) int64: [units, edges] (slots COUNT_UNITS, COUNT_EDGES)
+
+
+class MapRules(NamedTuple):
+    """The map's constants (section 2.2, note 2)."""
+
+    receptive_field: float  # k_r
+    nearest_rate: float  # δ
+    neighbor_rate: float  # δ_r
+
+
+class Pair(NamedTuple):
+    """A situation-action pair (i, a) (section 3): the unit i, the best discrete action l (the action itself
+    in discrete mode) and the section-3.2 blend weights toward l+1 and l−1 (both 0 for a discrete action)."""
+
+    unit: int  # i (-1: no current situation)
+    best: int  # l
+    right: float
+    left: float
+
+
+#: The pair of a learner with no current situation (before ``start``, after ``end_episode``).
+NO_PAIR = Pair(-1, 0, 0.0, 0.0)
+
+
+class TDRule(NamedTuple):
+    """A learner's TD constants (section 3)."""
+
+    decay: float  # λγ, the trace decay in every variant
+    gamma: float  # γ
+    average: bool  # R-learning (3.3) instead of discounted Sarsa(λ) (3.1, 3.2)
+    continuous: bool  # the section-3.2 blend instead of the greedy discrete action
+    actions: np.ndarray  # (M,) float64: a_0 < ... < a_{M−1}
+
+
+@njit(cache=True)
+def needs_new_unit(nearest: int, distance: float, receptive_field: float, failure: bool) -> bool:
+    # step 4 of section 2.3: a unit is inserted from the reflex when the map is empty, x' lies outside the
+    # receptive field of its nearest unit b' (‖x' − w_b'‖ > k_r, note 1), or x' is a failure state
+    return nearest < 0 or not distance <= receptive_field or failure
 
 
 @njit(cache=True)
@@ -61,84 +137,82 @@ def nearest_two_kernel(pos_t: np.ndarray, n: int, x: np.ndarray, s: np.ndarray) 
 
 
 @njit(cache=True)
-def move_kernel(
-    pos: np.ndarray,
-    sqnorm: np.ndarray,
-    b: int,
-    nbrs: np.ndarray,
-    x: np.ndarray,
-    nearest_rate: float,  # δ
-    neighbor_rate: float,  # δ_r
-) -> None:
-    # rule 2 (section 2.2): Δw_b' = δ (x' − w_b'), Δw_r = δ_r (x' − w_r) for each neighbour r of b'
+def move_kernel(arrays: tuple, rules: tuple, b: int, x: np.ndarray) -> None:
+    # rule 2 (section 2.2): Δw_b' = δ (x' − w_b'), Δw_r = δ_r (x' − w_r) for each neighbour r of b', in the
+    # order of b's adjacency row (each unit's move depends on x' and itself only)
+    m = MapArrays(*arrays)
+    rule = MapRules(*rules)
+    pos = m.positions_t.T
     s = 0.0
     for j in range(x.shape[0]):
-        pos[b, j] += nearest_rate * (x[j] - pos[b, j])
+        pos[b, j] += rule.nearest_rate * (x[j] - pos[b, j])
         s += pos[b, j] * pos[b, j]
-    sqnorm[b] = s
-    for k in range(nbrs.shape[0]):
-        r = nbrs[k]
+    m.sqnorm[b] = s
+    for k in range(m.degree[b]):
+        r = m.neighbors[b, k]
         s = 0.0
         for j in range(x.shape[0]):
-            pos[r, j] += neighbor_rate * (x[j] - pos[r, j])
+            pos[r, j] += rule.neighbor_rate * (x[j] - pos[r, j])
             s += pos[r, j] * pos[r, j]
-        sqnorm[r] = s
+        m.sqnorm[r] = s
 
 
 @njit(cache=True)
-def add_edge_kernel(nbr: np.ndarray, deg: np.ndarray, i: int, j: int) -> int:
-    # the edge i–j in the padded adjacency array (row i: the deg[i] neighbours of i, then padding):
-    # EDGE_UNCHANGED, EDGE_ADDED or EDGE_ROW_FULL (nothing changed: the caller widens the array)
+def add_edge_kernel(arrays: tuple, i: int, j: int) -> int:
+    # the edge i–j in the padded adjacency array (row i: the degree[i] neighbours of i, then padding):
+    # EDGE_UNCHANGED, EDGE_ADDED (the edge count goes up by one) or EDGE_ROW_FULL (nothing changed: the
+    # caller widens the array)
+    m = MapArrays(*arrays)
     if i == j:
         return EDGE_UNCHANGED
-    for k in range(deg[i]):
-        if nbr[i, k] == j:
+    for k in range(m.degree[i]):
+        if m.neighbors[i, k] == j:
             return EDGE_UNCHANGED
-    if deg[i] >= nbr.shape[1] or deg[j] >= nbr.shape[1]:
+    width = m.neighbors.shape[1]
+    if m.degree[i] >= width or m.degree[j] >= width:
         return EDGE_ROW_FULL
-    nbr[i, deg[i]] = j
-    nbr[j, deg[j]] = i
-    deg[i] += 1
-    deg[j] += 1
+    m.neighbors[i, m.degree[i]] = j
+    m.neighbors[j, m.degree[j]] = i
+    m.degree[i] += 1
+    m.degree[j] += 1
+    m.counts[COUNT_EDGES] += 1
     return EDGE_ADDED
 
 
 @njit(cache=True)
-def blend_q_kernel(q: np.ndarray, unit: int, best: int, right: float, left: float) -> float:
+def blend_q_kernel(q: np.ndarray, pair: tuple) -> float:
     # section 3.2: Q(i, a) = (Q(i,l) + right Q(i,l+1) + left Q(i,l−1)) / (1 + right + left), or Q(i, l)
     # for a discrete action (right = left = 0)
-    q_sa = q[unit, best]
-    if right == 0.0 and left == 0.0:
+    p = Pair(*pair)
+    q_sa = q[p.unit, p.best]
+    if p.right == 0.0 and p.left == 0.0:
         return q_sa
-    if right != 0.0:
-        q_sa += right * q[unit, best + 1]
-    if left != 0.0:
-        q_sa += left * q[unit, best - 1]
-    return q_sa / (1.0 + right + left)
+    if p.right != 0.0:
+        q_sa += p.right * q[p.unit, p.best + 1]
+    if p.left != 0.0:
+        q_sa += p.left * q[p.unit, p.best - 1]
+    return q_sa / (1.0 + p.right + p.left)
 
 
 @njit(cache=True)
-def blend_action_kernel(actions: np.ndarray, best: int, right: float, left: float) -> float:
-    # section 3.2: a = a_l + right (a_{l+1} − a_l) + left (a_{l−1} − a_l)
-    a = actions[best]
-    if right != 0.0:
-        a += right * (actions[best + 1] - actions[best])
-    if left != 0.0:
-        a += left * (actions[best - 1] - actions[best])
+def blend_action_kernel(actions: np.ndarray, pair: tuple) -> float:
+    # section 3.2: a = a_l + right (a_{l+1} − a_l) + left (a_{l−1} − a_l) (the unit is not read)
+    p = Pair(*pair)
+    a = actions[p.best]
+    if p.right != 0.0:
+        a += p.right * (actions[p.best + 1] - actions[p.best])
+    if p.left != 0.0:
+        a += p.left * (actions[p.best - 1] - actions[p.best])
     return a
 
 
 @njit(cache=True)
 def trace_td_kernel(
-    q: np.ndarray,
-    e: np.ndarray,
+    arrays: tuple,
     active: np.ndarray,
     n_decay: int,
     n_update: int,
-    unit: int,
-    best: int,
-    right: float,
-    left: float,
+    pair: tuple,
     decay: float,  # λγ
     alpha: float,  # α
     target: float,
@@ -147,39 +221,42 @@ def trace_td_kernel(
     # the section-3.2 blend for a continuous action;
     # 6.1: e × λγ on the units active before this step, then the current pair's replacing trace(s);
     # 6.2: ΔQ(j, ϱ) = α δ e(j, ϱ) on every active unit. Returns δ.
-    delta = target - blend_q_kernel(q, unit, best, right, left)
+    m = MapArrays(*arrays)
+    p = Pair(*pair)
+    q, e = m.q, m.traces
+    delta = target - blend_q_kernel(q, pair)
     for a in range(n_decay):
         i = active[a]
-        for m in range(e.shape[1]):
-            e[i, m] *= decay
-    if right != 0.0 or left != 0.0:
-        norm = 1.0 + right + left
-        e[unit, best] = 1.0 / norm
-        if right != 0.0:
-            e[unit, best + 1] = right / norm
-        if left != 0.0:
-            e[unit, best - 1] = left / norm
+        for k in range(e.shape[1]):
+            e[i, k] *= decay
+    if p.right != 0.0 or p.left != 0.0:
+        norm = 1.0 + p.right + p.left
+        e[p.unit, p.best] = 1.0 / norm
+        if p.right != 0.0:
+            e[p.unit, p.best + 1] = p.right / norm
+        if p.left != 0.0:
+            e[p.unit, p.best - 1] = p.left / norm
     else:
-        e[unit, best] = 1.0
+        e[p.unit, p.best] = 1.0
     step = alpha * delta
     for a in range(n_update):
         i = active[a]
-        for m in range(q.shape[1]):
-            q[i, m] += step * e[i, m]
+        for k in range(q.shape[1]):
+            q[i, k] += step * e[i, k]
     return delta
 
 
 @njit(cache=True)
-def select_kernel(q: np.ndarray, unit: int, continuous: bool) -> tuple[int, float, float, float]:
-    # step 5 at a unit, with the same operations as continuous_selection/blended_q (or the greedy
-    # discrete action): (l, right, left, Q(i', a'))
+def select_kernel(q: np.ndarray, unit: int, continuous: bool) -> tuple[tuple[int, int, float, float], float]:
+    # step 5 at a unit: the greedy discrete action l (3.1) or, in continuous mode, l with its blend weights
+    # (3.2); returns the pair (i', a') and Q(i', a')
     n_actions = q.shape[1]
     best = 0  # l
     q_best = q[unit, 0]
-    for m in range(1, n_actions):
-        if q[unit, m] > q_best:  # the first maximum: the lowest index on ties
-            best = m
-            q_best = q[unit, m]
+    for k in range(1, n_actions):
+        if q[unit, k] > q_best:  # the first maximum: the lowest index on ties
+            best = k
+            q_best = q[unit, k]
     right = 0.0
     left = 0.0
     if continuous:
@@ -189,62 +266,48 @@ def select_kernel(q: np.ndarray, unit: int, continuous: bool) -> tuple[int, floa
         if best < n_actions - 1:
             d = q_best - q[unit, best + 1]
             right = 1.0 / (2.0 + d * d)  # right = 1 / (2 + (Q(i,l) − Q(i,l+1))²)
-    return best, right, left, blend_q_kernel(q, unit, best, right, left)  # Q(i', a')
+    pair = (unit, best, right, left)
+    return pair, blend_q_kernel(q, pair)  # Q(i', a')
 
 
 @njit(cache=True)
 def inside_step_kernel(
-    pos_t: np.ndarray,
-    scratch: np.ndarray,
-    sqnorm: np.ndarray,
-    n_units: int,
-    nbr: np.ndarray,
-    deg: np.ndarray,
-    receptive_field: float,  # k_r
-    nearest_rate: float,  # δ
-    neighbor_rate: float,  # δ_r
-    q: np.ndarray,
-    e: np.ndarray,
+    arrays: tuple,
+    rules: tuple,
+    td: tuple,
+    pair: tuple,
     x: np.ndarray,
     active: np.ndarray,
     n_active: int,
-    unit: int,
-    best: int,
-    right: float,
-    left: float,
-    decay: float,  # λγ
-    alpha: float,  # α
     reward: float,  # z
-    gamma: float,  # γ
+    alpha: float,  # α
     rho: float,  # ρ
-    average: bool,
-    continuous: bool,
-    actions: np.ndarray,
-) -> tuple[int, float, int, int, float, float, bool, float]:
-    # One step when x' falls inside b1's receptive field (no insertion) and the selection is greedy, in
-    # the general path's order: steps 3-4 (b', ‖x' − w_b'‖ and b''), rule 1D (edges do not touch Q),
-    # step 5 (the greedy or continuous selection at b1), step 6 (trace_td_kernel) and rule 2's moves.
-    # Returns (status, δ, b', l', right', left', edge added, a'): status STEP_NEEDS_GENERAL_PATH or
-    # STEP_GROW_DEGREE change nothing (see their definitions).
+) -> tuple[int, tuple[int, int, float, float], tuple[float, float]]:
+    # One step when x' needs no new unit and the selection is greedy, in the general path's order: steps 3-4
+    # (b', ‖x' − w_b'‖ and b''), rule 1D (edges do not touch Q), step 5 (the greedy or continuous selection
+    # at b'), step 6 (trace_td_kernel on the pair (i, a) with the traces of active[:n_active]) and rule 2's
+    # moves. Returns (status, the next pair (i', a'), (δ, a')); a status other than STEP_DONE changes nothing
+    # (see their definitions).
+    m = MapArrays(*arrays)
+    rule = MapRules(*rules)
+    t = TDRule(*td)
+    n_units = m.counts[COUNT_UNITS]
     if n_units == 0:
-        return STEP_NEEDS_GENERAL_PATH, 0.0, -1, 0, 0.0, 0.0, False, 0.0
-    b1, dist, b2 = nearest_two_kernel(pos_t, n_units, x, scratch)
-    if b1 < 0 or not dist <= receptive_field:
-        return STEP_NEEDS_GENERAL_PATH, 0.0, b1, 0, 0.0, 0.0, False, 0.0
+        return STEP_NEEDS_GENERAL_PATH, (-1, 0, 0.0, 0.0), (0.0, 0.0)
+    b1, dist, b2 = nearest_two_kernel(m.positions_t, n_units, x, m.scratch)
+    if needs_new_unit(b1, dist, rule.receptive_field, False):
+        return STEP_NEEDS_GENERAL_PATH, (b1, 0, 0.0, 0.0), (0.0, 0.0)
     if b2 < 0:
         b2 = b1  # a one-unit map: b' = b'' (section 2.2)
-    added = add_edge_kernel(nbr, deg, b1, b2)  # rule 1D: create the edge b'–b'' if absent
-    if added == EDGE_ROW_FULL:
-        return STEP_GROW_DEGREE, 0.0, b1, 0, 0.0, 0.0, False, 0.0
-    best_next, right_next, left_next, q_next = select_kernel(q, b1, continuous)
+    if add_edge_kernel(arrays, b1, b2) == EDGE_ROW_FULL:  # rule 1D: create the edge b'–b'' if absent
+        return STEP_GROW_DEGREE, (b1, 0, 0.0, 0.0), (0.0, 0.0)
+    next_pair, q_next = select_kernel(m.q, b1, t.continuous)
     # TD target: discounted z + γ Q(i', a') (3.1, 3.2); average reward z − ρ + Q(i', a') (3.3)
-    target = reward - rho + q_next if average else reward + gamma * q_next
-    delta = trace_td_kernel(q, e, active, n_active, n_active, unit, best, right, left, decay, alpha, target)
-    # rule 2 (section 2.2): Δw_b' = δ (x' − w_b'), Δw_r = δ_r (x' − w_r), the neighbours in any order
-    move_kernel(pos_t.T, sqnorm, b1, nbr[b1, : deg[b1]], x, nearest_rate, neighbor_rate)
-    # step 8's action a' (section 3.2's blend)
-    a = blend_action_kernel(actions, best_next, right_next, left_next)
-    return STEP_DONE, delta, b1, best_next, right_next, left_next, added == EDGE_ADDED, a
+    target = reward - rho + q_next if t.average else reward + t.gamma * q_next
+    delta = trace_td_kernel(arrays, active, n_active, n_active, pair, t.decay, alpha, target)
+    move_kernel(arrays, rules, b1, x)  # rule 2 (section 2.2)
+    # step 8's action a' (section 3.2's blend; the discrete action itself when right = left = 0)
+    return STEP_DONE, next_pair, (delta, blend_action_kernel(t.actions, next_pair))
 
 
 @njit(cache=True)
@@ -256,16 +319,16 @@ def prune_kernel(e: np.ndarray, active: np.ndarray, n: int, cutoff: float) -> in
     for a in range(n):
         i = active[a]
         mx = e[i, 0]
-        for m in range(1, e.shape[1]):
-            v = e[i, m]
+        for c in range(1, e.shape[1]):
+            v = e[i, c]
             if v != v or mx != mx:
                 mx = np.nan
                 break
             if v > mx:
                 mx = v
         if mx <= cutoff:
-            for m in range(e.shape[1]):
-                e[i, m] = 0.0
+            for c in range(e.shape[1]):
+                e[i, c] = 0.0
         else:
             active[k] = i
             k += 1

@@ -15,8 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from sb3_cq.itpm import MAX_ABS_VALUE, InvalidMapStateError
-from sb3_cq.selection import blended_action
+from sb3_cq.itpm import MAX_ABS_VALUE, InvalidMapStateError, Pair
 
 if TYPE_CHECKING:
     from sb3_cq.itpm import ITPM
@@ -105,33 +104,35 @@ class LearnerStateMixin:
     def get_state(self) -> dict[str, Any]:
         """All learning state: the map, ρ, β, the current pair, the active traces and the RNG (and, when
         several robots share the map, each other robot's pair and traces as ``robot<k>_*`` entries)."""
-        self.use_slot(0)
+        self.use_robot(0)
+        robot = self.robot
+        pair = robot.pair
         state = self.itpm.get_state()
         state.update(
             rho=float(self.rho),
             beta=float(self.beta),
-            unit=int(self.unit),
-            action_index=int(self.action_index),
-            right=float(self.right),
-            left=float(self.left),
-            greedy=bool(self.greedy),
+            unit=int(pair.unit),
+            action_index=int(pair.best),
+            right=float(pair.right),
+            left=float(pair.left),
+            greedy=bool(robot.greedy),
             max_units_warned=bool(self.max_units_warned),
-            since_prune=int(self._since_prune),
-            active=np.array(self._active, dtype=np.int64),
+            since_prune=int(robot.since_prune),
+            active=np.array(robot.active, dtype=np.int64),
             rng_state=json.dumps(self.rng.bit_generator.state),
         )
-        if self.n_slots > 1:
-            state["n_robots"] = self.n_slots
+        if self.n_robots > 1:
+            state["n_robots"] = self.n_robots
             n = self.itpm.n_units
-            for k in range(1, self.n_slots):
-                saved = self._slots[k] or self._empty_slot_state()
-                state[f"robot{k}_traces"] = np.array(saved["traces"][:n], dtype=np.float64)
-                state[f"robot{k}_active"] = np.array(saved["_active"], dtype=np.int64)
+            for k in range(1, self.n_robots):
+                other = self.robots[k]
+                traces = other.traces if other.traces is not None else self.itpm.new_traces()
+                state[f"robot{k}_traces"] = np.array(traces[:n], dtype=np.float64)
+                state[f"robot{k}_active"] = np.array(other.active, dtype=np.int64)
                 state[f"robot{k}_pair"] = np.array(
-                    [saved["unit"], saved["action_index"], saved["_since_prune"], int(saved["greedy"])],
-                    dtype=np.int64,
+                    [other.pair.unit, other.pair.best, other.since_prune, int(other.greedy)], dtype=np.int64
                 )
-                state[f"robot{k}_weights"] = np.array([saved["right"], saved["left"]], dtype=np.float64)
+                state[f"robot{k}_weights"] = np.array([other.pair.right, other.pair.left], dtype=np.float64)
         return state
 
     def _check_state(self, state: dict[str, Any]) -> tuple[Any, list[int], dict[str, Any]]:  # noqa: C901
@@ -226,17 +227,17 @@ class LearnerStateMixin:
         return rng, active.tolist(), checked
 
     def _restore_robots(self, state: dict[str, Any]) -> None:
-        # the robots 1..n-1 of get_state (robot 0 is the learner's own attributes)
+        # the robots 1..n-1 of get_state (robot 0 is restored by set_state)
         n_robots = int(state.get("n_robots", 1))
         if not 1 <= n_robots <= MAX_ROBOTS:
             raise ValueError(f"learner state names {n_robots} robots; expected 1..{MAX_ROBOTS}")
-        self._slot, self._slots = 0, [None] * n_robots
+        self.robots = [self._new_robot() for _ in range(n_robots)]
+        self.robot = self.robots[0]
         n, m = self.itpm.n_units, self.n_actions
         for k in range(1, n_robots):
             traces = np.asarray(state[f"robot{k}_traces"], dtype=np.float64)
             active = np.asarray(state[f"robot{k}_active"], dtype=np.int64).reshape(-1)
-            pair = np.asarray(state[f"robot{k}_pair"]).reshape(4)
-            unit, best, since_prune, greedy = (int(v) for v in pair)
+            unit, best, since_prune, greedy = (int(v) for v in np.asarray(state[f"robot{k}_pair"]).reshape(4))
             weights = np.asarray(state[f"robot{k}_weights"], dtype=np.float64).reshape(2)
             right, left = (float(v) for v in weights)
             if traces.shape != (n, m) or not np.all(np.isfinite(traces)):
@@ -248,20 +249,13 @@ class LearnerStateMixin:
                 raise ValueError(f"robot {k}'s current pair ({unit}, {best}) is outside the map")
             if not (0.0 <= right <= 0.5 and 0.0 <= left <= 0.5):
                 raise ValueError(f"robot {k}'s blend weights must lie in [0, 1/2], got {right}, {left}")
-            grown = self.itpm.new_traces()
-            grown[:n] = traces
-            buf = np.zeros(max(64, 2 * len(active)), dtype=np.int64)
-            buf[: len(active)] = active
-            value = (
-                blended_action(self._actions_arr, best, right, left)
-                if self.continuous
-                else self.actions[best]
-            )
-            self._slots[k] = {
-                "unit": unit, "action_index": best, "right": right, "left": left, "greedy": bool(greedy),
-                "action_value": value, "_active": active.tolist(), "_active_set": set(active.tolist()),
-                "_active_buf": buf, "_since_prune": since_prune, "traces": grown,
-            }  # fmt: skip
+            robot = self.robots[k]
+            robot.traces = self.itpm.new_traces()
+            robot.traces[:n] = traces
+            robot.set_active(active.tolist())
+            robot.since_prune = since_prune
+            robot.pair, robot.greedy = Pair(unit, best, right, left), bool(greedy)
+            robot.action_value = self._action_of(robot.pair)
 
     def set_state(self, state: dict[str, Any]) -> None:
         """Restore a state saved by ``get_state``, after checking every entry (nothing changes on an error).
@@ -274,13 +268,10 @@ class LearnerStateMixin:
         self._restore_robots(state)  # the robots' entries were checked with the rest
         self.rho, self.beta = checked["rho"], checked["beta"]
         self.max_units_warned = bool(state["max_units_warned"])
-        self._since_prune = checked["since_prune"]
-        self._set_active(active)
+        robot = self.robot
+        robot.since_prune = checked["since_prune"]
+        robot.set_active(active)
         self.rng = rng
-        unit = checked["unit"]
-        if unit >= 0:
-            self._commit(
-                unit, checked["action_index"], checked["right"], checked["left"], bool(state["greedy"])
-            )
-        else:
-            self.unit = -1
+        if checked["unit"] >= 0:
+            pair = Pair(checked["unit"], checked["action_index"], checked["right"], checked["left"])
+            self._commit(pair, bool(state["greedy"]))

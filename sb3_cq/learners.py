@@ -19,11 +19,13 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable, Sequence
-from typing import Any
+from dataclasses import dataclass, field
+from typing import NamedTuple
 
 import numpy as np
 
 from sb3_cq.itpm import ITPM, STEP_NEEDS_GENERAL_PATH, InvalidMapStateError
+from sb3_cq.kernels import NO_PAIR, Pair, TDRule, needs_new_unit
 from sb3_cq.learner_state import (
     BIT_GENERATORS,
     MAX_ROBOTS,
@@ -42,6 +44,8 @@ __all__ = [
     "TRACE_CUTOFF",
     "InvalidMapStateError",
     "NonFiniteObservationError",
+    "Pair",
+    "Robot",
     "TDLearner",
     "blended_action",
     "blended_q",
@@ -58,12 +62,51 @@ class NonFiniteObservationError(ValueError):
 
 ACTION_MODES = ("continuous", "discrete")
 REWARD_MODES = ("discounted", "average")
-#: The per-robot attributes of a TDLearner (with the map's traces, ``ITPM.use_traces``) when several robots
-#: share a map.
-_SLOT_FIELDS = (
-    "unit", "action_index", "right", "left", "greedy", "action_value",
-    "_active", "_active_set", "_active_buf", "_since_prune",
-)  # fmt: skip
+
+
+@dataclass
+class Robot:
+    """One robot's learning state on a (possibly shared) map: its current pair (i, a), whether a was greedy,
+    a's value, and its eligibility traces (section 3) with the units whose traces are not all zero."""
+
+    pair: Pair = NO_PAIR  # (i, a); unit -1: no current situation
+    greedy: bool = True  # a was greedy (R-learning updates ρ after greedy steps only, 3.3)
+    action_value: float = 0.0  # a, in the units of the actions
+    active: list[int] = field(default_factory=list)  # units whose trace row is not all zero
+    active_set: set[int] = field(default_factory=set)  # the same units
+    active_buf: np.ndarray = field(default_factory=lambda: np.zeros(64, dtype=np.int64))  # the same, first
+    since_prune: int = 0  # steps since the traces under the cutoff were last dropped
+    traces: np.ndarray | None = None  # e(i, ϱ) while another robot is stepped (else the map holds them)
+
+    def activate(self, unit: int) -> None:
+        """Add ``unit`` to the active units (it now has a non-zero trace)."""
+        if unit not in self.active_set:
+            self.active_set.add(unit)
+            self.active.append(unit)
+            k = len(self.active)
+            if k > len(self.active_buf):
+                self.active_buf = np.concatenate([self.active_buf, np.zeros_like(self.active_buf)])
+            self.active_buf[k - 1] = unit
+
+    def set_active(self, units: list[int]) -> None:
+        """Make ``units`` the active units."""
+        self.active = units
+        self.active_set = set(units)
+        if len(units) > len(self.active_buf):
+            self.active_buf = np.zeros(2 * len(units), dtype=np.int64)
+        self.active_buf[: len(units)] = units
+
+
+class Perception(NamedTuple):
+    """Steps 3-5 of section 2.3 for a situation x': the pair (i', a') that classifies it, and what the
+    self-organising rules of section 2.2 need."""
+
+    pair: Pair  # (i', a'): u or b', and the selected action
+    greedy: bool  # a' was greedy
+    q_value: float  # Q(i', a')
+    nearest: int  # b', before any insertion (-1 with an empty map)
+    second: int  # b''
+    new_unit: int  # u, or -1 when no unit was inserted
 
 
 class TDLearner(LearnerStateMixin):
@@ -143,6 +186,10 @@ class TDLearner(LearnerStateMixin):
         self.average_reward_lr = float(average_reward_lr)  # β0
         self.trace_cutoff = float(trace_cutoff)
         self.reflex_index = reflex_index
+        self.td_rule = TDRule(
+            self.trace_decay * self.gamma, self.gamma, self.average, self.continuous, self._actions_arr
+        )
+        self._td = tuple(self.td_rule)  # the kernels' plain-tuple form (sb3_cq.kernels: why)
         self.observation_scale = None if observation_scale is None else [float(v) for v in observation_scale]
         self._inv_scale = None
         if self.observation_scale is not None:
@@ -165,62 +212,78 @@ class TDLearner(LearnerStateMixin):
         self.learning_rate = float(learning_rate)  # α; the caller may change it before each step (a schedule)
         self.rho = 0.0  # ρ, the average reward estimate (3.3), starts at 0
         self.beta = self.average_reward_lr  # β, starts at β0
-        # the current pair (i, a): unit, best discrete action l and the blend weights right/left
-        self.unit = -1
-        self.action_index = 0
-        self.right = 0.0
-        self.left = 0.0
-        self.greedy = True
-        self.action_value = self.actions[0]
         self.max_units_warned = False
-        self._active: list[int] = []  # units whose trace row is not all zero
-        self._active_set: set[int] = set()
-        self._active_buf = np.zeros(64, dtype=np.int64)  # the same units, first in an index array
-        self._since_prune = 0
-        # several robots on one map (n_envs > 1): the per-robot state of the robots not being stepped
-        self._slot = 0
-        self._slots: list[dict[str, Any] | None] = [None]
+        # several robots on one map (n_envs > 1): robots[k] is robot k's state; ``robot`` the one stepped
+        self.robots = [self._new_robot()]
+        self.robot = self.robots[0]
+
+    # ------------------------------------------------------------ the current pair, read-only
+    @property
+    def pair(self) -> Pair:
+        """The current robot's pair (i, a)."""
+        return self.robot.pair
+
+    @property
+    def unit(self) -> int:
+        """i, the unit of the current pair (-1: no current situation)."""
+        return self.robot.pair.unit
+
+    @property
+    def action_index(self) -> int:
+        """The discrete action l of the current pair (the reflex's action in a new unit)."""
+        return self.robot.pair.best
+
+    @property
+    def right(self) -> float:
+        """The section-3.2 blend weight toward l+1 (0 in discrete mode)."""
+        return self.robot.pair.right
+
+    @property
+    def left(self) -> float:
+        """The section-3.2 blend weight toward l−1 (0 in discrete mode)."""
+        return self.robot.pair.left
+
+    @property
+    def greedy(self) -> bool:
+        """Whether the current action was greedy."""
+        return self.robot.greedy
+
+    @property
+    def action_value(self) -> float:
+        """The action to take next, in the units of ``actions``."""
+        return self.robot.action_value
 
     # ------------------------------------------------------------ several robots, one map
     @property
-    def n_slots(self) -> int:
+    def n_robots(self) -> int:
         """The number of robots (envs) sharing this map, each with its own current pair and traces."""
-        return len(self._slots)
+        return len(self.robots)
 
-    def set_n_slots(self, n: int) -> None:
-        """Share the map between ``n`` robots. Each robot (slot) has its own current pair (unit, action,
-        blend weights) and its own eligibility traces; the map (positions, Q-values, edges), ρ, β and the
-        RNG are shared. New slots start with no current situation (call ``start`` for each)."""
+    def _new_robot(self) -> Robot:
+        return Robot(action_value=self.actions[0])
+
+    def set_n_robots(self, n: int) -> None:
+        """Share the map between ``n`` robots. Each robot has its own current pair (unit, action, blend
+        weights) and its own eligibility traces; the map (positions, Q-values, edges), ρ, β and the RNG are
+        shared. New robots start with no current situation (call ``start`` for each)."""
         if not isinstance(n, int) or n < 1:
             raise ValueError(f"the number of robots sharing the map must be an int >= 1, got {n!r}")
-        self.use_slot(0)
-        self._slots = self._slots[:n] + [None] * (n - len(self._slots))
+        self.use_robot(0)
+        self.robots = self.robots[:n] + [self._new_robot() for _ in range(n - len(self.robots))]
 
-    def use_slot(self, k: int) -> None:
+    def use_robot(self, k: int) -> None:
         """Make robot ``k`` the current one: ``start``, ``step``, ``end_episode`` and ``action_value`` then
         concern it. Switching keeps every robot's state exactly (one robot: nothing ever switches)."""
-        if k == self._slot:
+        robot = self.robots[k] if 0 <= k < len(self.robots) else None
+        if robot is None:
+            raise IndexError(f"robot {k} does not exist: the map is shared by {len(self.robots)} robots")
+        if robot is self.robot:
             return
-        if not 0 <= k < len(self._slots):
-            raise IndexError(f"robot {k} does not exist: the map is shared by {len(self._slots)} robots")
-        self._slots[self._slot] = {name: getattr(self, name) for name in _SLOT_FIELDS}
-        saved = self._slots[k]
-        if saved is None:  # a robot that has not started yet: no pair, no traces
-            saved = self._empty_slot_state()
-        # the map pads the traces with zeros when it grew while another robot was stepped
-        self._slots[self._slot]["traces"] = self.itpm.use_traces(saved["traces"])
-        for name in _SLOT_FIELDS:
-            setattr(self, name, saved[name])
-        self._slots[k] = None
-        self._slot = k
-
-    def _empty_slot_state(self) -> dict[str, Any]:
-        return {
-            "unit": -1, "action_index": 0, "right": 0.0, "left": 0.0, "greedy": True,
-            "action_value": self.actions[0], "_active": [], "_active_set": set(),
-            "_active_buf": np.zeros(64, dtype=np.int64), "_since_prune": 0,
-            "traces": self.itpm.new_traces(),
-        }  # fmt: skip
+        # the map holds the stepped robot's traces (padded with zeros when it grew meanwhile)
+        traces = robot.traces if robot.traces is not None else self.itpm.new_traces()
+        self.robot.traces = self.itpm.use_traces(traces)
+        robot.traces = None
+        self.robot = robot
 
     # ------------------------------------------------------------ primitives
     def _map_input(self, x: np.ndarray) -> np.ndarray:
@@ -229,37 +292,16 @@ class TDLearner(LearnerStateMixin):
         x64 = np.asarray(x, dtype=np.float64)
         return x64 if self._inv_scale is None else x64 * self._inv_scale
 
-    def _q_of(self, unit: int, best: int, right: float, left: float) -> float:
-        # Q(i, a): the discrete value, or the section-3.2 blend for a continuous action
-        row = self.itpm.q_values[unit]
-        if not right and not left:
-            return float(row[best])
-        return blended_q(row.tolist(), best, right, left)
-
-    def _activate(self, unit: int) -> None:
-        if unit not in self._active_set:
-            self._active_set.add(unit)
-            self._active.append(unit)
-            k = len(self._active)
-            if k > len(self._active_buf):
-                self._active_buf = np.concatenate([self._active_buf, np.zeros_like(self._active_buf)])
-            self._active_buf[k - 1] = unit
-
-    def _set_active(self, units: list[int]) -> None:
-        self._active = units
-        self._active_set = set(units)
-        if len(units) > len(self._active_buf):
-            self._active_buf = np.zeros(2 * len(units), dtype=np.int64)
-        self._active_buf[: len(units)] = units
-
-    def _select(self, unit: int) -> tuple[int, float, float, bool, float]:
-        # step 5: the next action from the Q-values of the unit that classifies x', and its Q(i', a')
+    def _select(self, unit: int) -> tuple[Pair, bool, float]:
+        # step 5: the next pair from the Q-values of the unit that classifies x', whether it is greedy, and
+        # Q(i', a')
         q = self.itpm.q_values[unit].tolist()
         if self.continuous:
             best, right, left = continuous_selection(q)
-            return best, right, left, True, (blended_q(q, best, right, left) if right or left else q[best])
+            value = blended_q(q, best, right, left) if right or left else q[best]
+            return Pair(unit, best, right, left), True, value
         best, greedy = discrete_selection(q, self.exploration_rate, self.rng)
-        return best, 0.0, 0.0, greedy, q[best]
+        return Pair(unit, best, 0.0, 0.0), greedy, q[best]
 
     def _new_unit(self, x: np.ndarray, x_env: np.ndarray) -> tuple[int, int]:
         # step 4 / section 2.1: a unit at x' whose greedy action is the reflex's a' (the reflex sees the
@@ -277,16 +319,13 @@ class TDLearner(LearnerStateMixin):
         trace_row[favoured] = 1.0  # e(u, a') = 1, the others 0 (3.1)
         return self.itpm.add_unit(x, q_row, trace_row), favoured
 
-    def _perceive(
-        self, x: np.ndarray, failure: bool, x_env: np.ndarray
-    ) -> tuple[int, int, float, float, bool, int, int, int, float]:
+    def _perceive(self, x: np.ndarray, failure: bool, x_env: np.ndarray) -> Perception:
         # steps 3-5: classify x', inserting a unit from the reflex when needed, and select a' (with Q(i', a'))
         itpm = self.itpm
         b1, dist, b2 = itpm.nearest_two(x)
         if b1 < 0 and (itpm.n_units or not np.isfinite(x).all()):
             raise NonFiniteObservationError(f"the observation contains NaN or inf: {x!r}")
-        new = -1
-        if b1 < 0 or dist > itpm.receptive_field or failure:
+        if needs_new_unit(b1, dist, itpm.receptive_field, failure):
             if itpm.is_full:
                 if not self.max_units_warned:
                     self.max_units_warned = True
@@ -298,33 +337,38 @@ class TDLearner(LearnerStateMixin):
                     )
             else:
                 new, favoured = self._new_unit(x, x_env)
-                self._activate(new)
-                return new, favoured, 0.0, 0.0, True, b1, b2, new, self.initial_q  # Q(u, a') = k_q
-        best, right, left, greedy, q_value = self._select(b1)
-        return b1, best, right, left, greedy, b1, b2, new, q_value
+                self.robot.activate(new)
+                # Q(u, a') = k_q
+                return Perception(Pair(new, favoured, 0.0, 0.0), True, self.initial_q, b1, b2, new)
+        pair, greedy, q_value = self._select(b1)
+        return Perception(pair, greedy, q_value, b1, b2, -1)
 
-    def _commit(self, unit: int, best: int, right: float, left: float, greedy: bool) -> None:
-        # step 8: b ← i', a ← a'
-        self.unit, self.action_index, self.right, self.left, self.greedy = unit, best, right, left, greedy
+    def _action_of(self, pair: Pair) -> float:
+        # a, in the units of the actions: the section-3.2 blend, or the discrete action itself
         if self.continuous:
-            self.action_value = blended_action(self._actions_arr, best, right, left)
-        else:
-            self.action_value = self.actions[best]
+            return blended_action(self._actions_arr, pair.best, pair.right, pair.left)
+        return self.actions[pair.best]
+
+    def _commit(self, pair: Pair, greedy: bool) -> None:
+        # step 8: b ← i', a ← a'
+        robot = self.robot
+        robot.pair, robot.greedy, robot.action_value = pair, greedy, self._action_of(pair)
 
     # -------------------------------------------------------------- episodes
     def start(self, x: np.ndarray) -> None:
         """Step 1 (initialisation): classify the first situation of an episode and select its action."""
         x64 = self._map_input(x)  # one conversion: every map operation is then float64
-        unit, best, right, left, greedy, b1, b2, new, _ = self._perceive(x64, False, x)
-        self.itpm.self_organize(x64, b1, b2, new)
-        self._commit(unit, best, right, left, greedy)
+        seen = self._perceive(x64, False, x)
+        self.itpm.self_organize(x64, seen.nearest, seen.second, seen.new_unit)
+        self._commit(seen.pair, seen.greedy)
 
     def end_episode(self) -> None:
         """Clear every trace (the robot is placed anew, section 4); the next call must be ``start``."""
-        if self._active:
-            self.itpm.clear_traces(self._active_buf[: len(self._active)])
-        self._set_active([])
-        self.unit = -1
+        robot = self.robot
+        if robot.active:
+            self.itpm.clear_traces(robot.active_buf[: len(robot.active)])
+        robot.set_active([])
+        robot.pair = NO_PAIR
 
     def step(
         self, reward: float, x_next: np.ndarray, failure: bool = False, terminated: bool = False
@@ -338,40 +382,25 @@ class TDLearner(LearnerStateMixin):
         :param terminated: x' is a true terminal state: target z (no bootstrap, no classification).
         :return: The TD error δ.
         """
-        if self.unit < 0:
+        robot = self.robot
+        pair, greedy = robot.pair, robot.greedy
+        if pair.unit < 0:
             raise RuntimeError("TDLearner.step() called before start(): no current situation")
-        itpm = self.itpm
-        b, best, right, left, greedy = self.unit, self.action_index, self.right, self.left, self.greedy
-        if b not in self._active_set:
-            self._activate(b)
-        n_decay = len(self._active)  # the units whose traces decay: all but a unit inserted at x'
+        if pair.unit not in robot.active_set:
+            robot.activate(pair.unit)
+        n_decay = len(robot.active)  # the units whose traces decay: all but a unit inserted at x'
         if not terminated and not failure and (self.continuous or self.exploration_rate == 0.0):
             xk = self._map_input(x_next)  # one conversion (float64 is faster in the kernel than float32)
-            # the common case: x' inside b1's field, no failure, greedy selection. The same operations as
+            # the common case: x' needs no new unit, no failure, greedy selection. The same operations as
             # the general path below (bit-identical results) in one compiled call: the nearest two units,
-            # rule 1D, selection at b1, δ, traces, ΔQ, rule 2 (section 2.2) and the action a'
-            status, delta, b1, l1, right1, left1, value = itpm.step_inside(
-                xk,
-                self._active_buf,
-                n_decay,
-                b,
-                best,
-                right,
-                left,
-                self.trace_decay * self.gamma,
-                self.learning_rate,
-                reward,
-                self.gamma,
-                self.rho,
-                self.average,
-                self.continuous,
-                self._actions_arr,
+            # rule 1D, selection at b', δ, traces, ΔQ, rule 2 (section 2.2) and the action a'
+            done = self.itpm.step_inside(
+                self._td, pair, xk, robot.active_buf, n_decay, (reward, self.learning_rate, self.rho)
             )
-            if status != STEP_NEEDS_GENERAL_PATH:  # an InsideStep, unpacked (its fields in order)
-                # step 8: b ← i', a ← a' (as _commit)
-                self.unit, self.action_index, self.right, self.left, self.greedy = b1, l1, right1, left1, True
-                self.action_value = value if self.continuous else self.actions[l1]
-            elif b1 < 0 and itpm.n_units:  # every distance is NaN/inf: so is the observation
+            if done.status != STEP_NEEDS_GENERAL_PATH:
+                robot.pair, robot.greedy, robot.action_value = done.pair, True, done.action  # step 8
+                delta = done.delta
+            elif done.pair.unit < 0 and self.itpm.n_units:  # every distance is NaN/inf: so is x'
                 raise NonFiniteObservationError(f"the observation contains NaN or inf: {x_next!r}")
             else:
                 delta = self._general_step(reward, x_next, failure, terminated, n_decay)
@@ -381,56 +410,47 @@ class TDLearner(LearnerStateMixin):
             # 6.3: Δρ = β (z − ρ + Q(i', a') − Q(i, a)) on greedy steps (a greedy), then β ← β / (1 + β)
             self.rho += self.beta * delta
             self.beta = self.beta / (1.0 + self.beta)
-        self._since_prune += 1
-        if self._since_prune >= PRUNE_EVERY:
+        robot.since_prune += 1
+        if robot.since_prune >= PRUNE_EVERY:
             self._prune()  # traces and the active set only: the order among steps 7-8 does not matter
         return delta
 
     def _general_step(
         self, reward: float, x_next: np.ndarray, failure: bool, terminated: bool, n_decay: int
     ) -> float:
-        # step() when x' is outside every receptive field, a failure or terminal state, or the selection
-        # may explore: steps 3-8 of section 2.3 one by one (step() then updates ρ and prunes the traces)
-        itpm = self.itpm
-        b, best, right, left = self.unit, self.action_index, self.right, self.left
+        # step() when x' needs a new unit, is a failure or terminal state, or the selection may explore:
+        # steps 3-8 of section 2.3 one by one (step() then updates ρ and prunes the traces)
+        itpm, robot = self.itpm, self.robot
+        pair = robot.pair
         if terminated:
-            nxt = None
+            seen = None
             q_next = 0.0
         else:
             x64 = self._map_input(x_next)
-            nxt = self._perceive(x64, failure, x_next)  # steps 3-5 (may insert u with e(u, a') = 1)
-            q_next = nxt[8]
+            seen = self._perceive(x64, failure, x_next)  # steps 3-5 (may insert u with e(u, a') = 1)
+            q_next = seen.q_value
         # TD target: discounted z + γ Q(i', a') (3.1, 3.2); average reward z − ρ + Q(i', a') (3.3)
         target = reward - self.rho + q_next if self.average else reward + self.gamma * q_next
         # δ = target − Q(i, a); 6.1 replacing traces (every trace × λγ, then the current pair's set);
         # 6.2 ΔQ = α δ e
         delta = itpm.td_update(
-            self._active_buf,
-            n_decay,
-            len(self._active),
-            b,
-            best,
-            right,
-            left,
-            self.trace_decay * self.gamma,
-            self.learning_rate,
-            target,
+            robot.active_buf, n_decay, len(robot.active), pair, self.td_rule, self.learning_rate, target
         )
-        if nxt is not None:
-            unit, best, right, left, greedy, b1, b2, new, _ = nxt
-            itpm.self_organize(x64, b1, b2, new)  # step 7 (section 2.2)
-            self._commit(unit, best, right, left, greedy)
+        if seen is not None:
+            itpm.self_organize(x64, seen.nearest, seen.second, seen.new_unit)  # step 7 (section 2.2)
+            self._commit(seen.pair, seen.greedy)
         return float(delta)
 
     def _prune(self) -> None:
-        self._since_prune = 0
-        n = len(self._active)
+        robot = self.robot
+        robot.since_prune = 0
+        n = len(robot.active)
         if not n:
             return
-        k = self.itpm.prune_traces(self._active_buf, n, self.trace_cutoff)
+        k = self.itpm.prune_traces(robot.active_buf, n, self.trace_cutoff)
         if k < n:  # the kept units are now the first k of the buffer, in their order
-            self._active = self._active_buf[:k].tolist()
-            self._active_set = set(self._active)
+            robot.active = robot.active_buf[:k].tolist()
+            robot.active_set = set(robot.active)
 
     # ---------------------------------------------------------------- policy
     def greedy_actions(

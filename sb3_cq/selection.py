@@ -24,7 +24,7 @@ def _row(q: Sequence[float]) -> np.ndarray:
 
 def greedy_index(q: Sequence[float]) -> int:
     """argmax_ϱ Q(i, ϱ), ties to the lowest index (the greedy discrete action)."""
-    return select_kernel(_row(q), 0, False)[0]
+    return select_kernel(_row(q), 0, False)[0][1]
 
 
 def continuous_selection(q: Sequence[float]) -> tuple[int, float, float]:
@@ -37,18 +37,18 @@ def continuous_selection(q: Sequence[float]) -> tuple[int, float, float]:
     :param q: Q(i, ·) of the nearest unit, length M.
     :return: (l, right, left).
     """
-    best, right, left, _ = select_kernel(_row(q), 0, True)
+    (_, best, right, left), _ = select_kernel(_row(q), 0, True)
     return best, right, left
 
 
 def blended_action(actions: Sequence[float], best: int, right: float, left: float) -> float:
     """Section 3.2: a = a_l + right (a_{l+1} − a_l) + left (a_{l−1} − a_l)."""
-    return blend_action_kernel(np.asarray(actions, dtype=np.float64), best, right, left)
+    return blend_action_kernel(np.asarray(actions, dtype=np.float64), (0, best, right, left))
 
 
 def blended_q(q: Sequence[float], best: int, right: float, left: float) -> float:
     """Section 3.2: Q(i, a) = (Q(i,l) + right Q(i,l+1) + left Q(i,l−1)) / (1 + right + left)."""
-    return blend_q_kernel(_row(q), 0, best, right, left)
+    return blend_q_kernel(_row(q), (0, best, right, left))
 
 
 def discrete_selection(

@@ -95,8 +95,8 @@ def test_max_units_refuses_insertion():
 def test_state_round_trip_is_exact():
     rng = np.random.default_rng(1)
     itpm = make_map(rng.random((9, 2)))
-    itpm._q[:9] = rng.random((9, 3))
-    itpm._e[:9] = rng.random((9, 3))
+    itpm.arrays.q[:9] = rng.random((9, 3))
+    itpm.arrays.traces[:9] = rng.random((9, 3))
     for i, j in [(0, 1), (1, 2), (3, 8), (4, 8)]:
         itpm.add_edge(i, j)
     other = ITPM(obs_dim=2, n_actions=3, **map_kwargs())
@@ -149,7 +149,7 @@ def test_restored_adjacency_is_the_one_add_edge_builds():
     for i, j in state["edges"].tolist():
         reference.add_edge(i, j)
     n = reference.n_units
-    assert restored._nbr.shape[1] == reference._nbr.shape[1] > 16
-    np.testing.assert_array_equal(restored._deg[:n], reference._deg[:n])
-    np.testing.assert_array_equal(restored._nbr[:n], reference._nbr[:n])
+    assert restored.arrays.neighbors.shape[1] == reference.arrays.neighbors.shape[1] > 16
+    np.testing.assert_array_equal(restored.arrays.degree[:n], reference.arrays.degree[:n])
+    np.testing.assert_array_equal(restored.arrays.neighbors[:n], reference.arrays.neighbors[:n])
     assert restored.n_edges == reference.n_edges == len(state["edges"])

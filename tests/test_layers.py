@@ -40,11 +40,11 @@ def test_core_does_not_import_wallfollow(module):
         ("sb3_cq/kernels.py", {"numpy", "numba"}, set()),  # the compiled kernels: arrays in, numbers out
         ("sb3_cq/itpm.py", {"numpy", "sb3_cq"}, {"sb3_cq.kernels"}),  # the map runs its kernels
         ("sb3_cq/selection.py", {"numpy", "sb3_cq"}, {"sb3_cq.kernels"}),  # the 3.1/3.2 formulas, once
-        ("sb3_cq/learner_state.py", {"numpy", "sb3_cq"}, {"sb3_cq.itpm", "sb3_cq.selection"}),
-        (
+        ("sb3_cq/learner_state.py", {"numpy", "sb3_cq"}, {"sb3_cq.itpm"}),
+        (  # the named structures (Pair, TDRule) and step 4's rule (needs_new_unit) come from the kernels
             "sb3_cq/learners.py",
             {"numpy", "sb3_cq"},
-            {"sb3_cq.itpm", "sb3_cq.selection", "sb3_cq.learner_state"},
+            {"sb3_cq.itpm", "sb3_cq.kernels", "sb3_cq.selection", "sb3_cq.learner_state"},
         ),
         ("sb3_cq/reflexes.py", {"numpy"}, set()),  # never an environment package (gymnasium envs, Box2D)
         # the reflex is passed in, or the numpy-only one sb3_cq.reflexes ships for the id: no wallfollow

@@ -155,7 +155,7 @@ def test_average_reward_td_error_rho_and_beta(action_mode):
     assert lrn.rho == pytest.approx(0.1 * delta)  # ρ ← ρ + β0 δ (Q-values before this step's update)
     assert lrn.beta == pytest.approx(0.1 / 1.1)  # β ← β / (1 + β)
     rho, beta = lrn.rho, lrn.beta
-    q_sa = lrn._q_of(0, lrn.action_index, lrn.right, lrn.left)
+    q_sa = blended_q(lrn.itpm.q_values[0].tolist(), lrn.action_index, lrn.right, lrn.left)
     delta2 = lrn.step(0.0, np.array([0.02, 0.0]))
     q2 = lrn.itpm.q_values[0] - 0.1 * delta2 * lrn.itpm.traces[0]  # the Q-values before step 2
     b2, r2, le2 = continuous_selection(q2.tolist()) if action_mode == "continuous" else (2, 0.0, 0.0)
@@ -167,7 +167,7 @@ def test_average_reward_td_error_rho_and_beta(action_mode):
 def test_rho_is_frozen_on_exploratory_steps():
     lrn = make("discrete", "average")
     lrn.start(np.array([0.0, 0.0]))
-    lrn.greedy = False  # as if ε-exploration had picked a non-maximal action
+    lrn.robot.greedy = False  # as if ε-exploration had picked a non-maximal action
     lrn.step(1.0, np.array([0.01, 0.0]))
     assert (lrn.rho, lrn.beta) == (0.0, 0.1)
 
@@ -198,7 +198,7 @@ def test_trace_cutoff_changes_results_only_by_float_noise():
         deltas = [lrn.step(z, x, bool(f)) for z, x, f in zip(zs[1:], xs[1:], fails[1:], strict=True)]
         runs.append((lrn, np.array(deltas)))
     (exact, d_exact), (cut, d_cut) = runs
-    assert len(cut._active) < len(exact._active)  # the cutoff does keep the active set small
+    assert len(cut.robot.active) < len(exact.robot.active)  # the cutoff does keep the active set small
     assert exact.itpm.n_units == cut.itpm.n_units and exact.itpm.edges == cut.itpm.edges
     np.testing.assert_allclose(cut.itpm.q_values, exact.itpm.q_values, rtol=0, atol=1e-9)
     np.testing.assert_allclose(d_cut, d_exact, rtol=0, atol=1e-9)

@@ -36,8 +36,8 @@ def test_four_robots_learn_into_one_map():
     assert model.num_timesteps == 2000  # env steps: 500 vector steps of 4
     assert len(model.ep_info_buffer) == 8  # 4 robots x 2 episodes of 250 steps
     learner = model.policy.learner
-    assert learner.n_slots == 4
-    units = {learner._slots[k]["unit"] if k else learner.unit for k in range(4)}
+    assert learner.n_robots == 4
+    units = {robot.pair.unit for robot in learner.robots}
     assert len(units) > 1 and all(0 <= u < model.policy.itpm.n_units for u in units)
 
 
@@ -55,7 +55,7 @@ def test_save_load_resume_exactly_with_four_envs(tmp_path):
     half = _model(4).learn(1000)
     half.save(tmp_path / "m.zip")
     resumed = ContinuousActionQ.load(tmp_path / "m.zip", env=half.get_env(), force_reset=False)
-    assert resumed.policy.learner.n_slots == 4
+    assert resumed.policy.learner.n_robots == 4
     resumed.learn(1000, reset_num_timesteps=False)
     assert _digest(resumed) == _digest(straight)
     obs = straight.get_env().reset()
@@ -64,25 +64,25 @@ def test_save_load_resume_exactly_with_four_envs(tmp_path):
 
 def test_each_robot_has_its_own_traces_and_pair_on_a_shared_map():
     learner = TDLearner(2, STEER, reflex_index=lambda x: 2, seed=0, **learner_kwargs(receptive_field=0.1))
-    learner.set_n_slots(2)
+    learner.set_n_robots(2)
     learner.start(np.array([0.0, 0.0]))  # robot 0: unit 0
-    learner.use_slot(1)
+    learner.use_robot(1)
     assert learner.unit == -1 and not learner.itpm.traces.any()  # robot 1 has not started
     learner.start(np.array([1.0, 0.0]))  # robot 1 inserts unit 1 into the shared map
     assert learner.itpm.n_units == 2 and learner.unit == 1
     assert learner.itpm.traces[0].sum() == 0.0  # robot 1 never acted from unit 0
-    learner.use_slot(0)
+    learner.use_robot(0)
     assert learner.unit == 0 and learner.itpm.traces[1].sum() == 0.0  # nor robot 0 from unit 1
     delta = learner.step(0.1, np.array([0.01, 0.0]))  # robot 0's TD error reaches its own pair only
     q = learner.itpm.q_values
     assert q[1, 2] == 3.0 and q[0, 2] == pytest.approx(3.0 + 0.1 * delta)
-    learner.use_slot(1)
+    learner.use_robot(1)
     assert learner.unit == 1 and learner.itpm.traces[1, 2] == 1.0
 
 
 def test_bad_robot_state_in_a_file_is_refused():
     learner = TDLearner(2, STEER, reflex_index=lambda x: 2, seed=0, **learner_kwargs())
-    learner.set_n_slots(2)
+    learner.set_n_robots(2)
     learner.start(np.zeros(2))
     state = learner.get_state()
     state["robot1_pair"] = np.array([5, 0, 0, 1])

@@ -809,7 +809,7 @@ def test_resuming_exactly_with_another_number_of_envs_is_refused(model_file):
     with pytest.raises(ValueError, match="saved with n_envs=1 and the env has n_envs=2"):
         ContinuousActionQ.load(path, env=make_vec_env("WallFollowing-v1", n_envs=2), force_reset=False)
     model = ContinuousActionQ.load(path, env=make_vec_env("WallFollowing-v1", n_envs=2))  # fresh episodes
-    assert model.n_envs == 2 and model.policy.learner.n_slots == 2
+    assert model.n_envs == 2 and model.policy.learner.n_robots == 2
 
 
 def test_object_whose_class_changed_its_parameters_is_refused_with_advice():

@@ -284,7 +284,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         self.policy = self.policy.to(self.device)
         self.policy.set_reflex(self.reflex)
         if self.env is not None:
-            self.policy.learner.set_n_slots(self.n_envs)  # one current pair and trace set per robot
+            self.policy.learner.set_n_robots(self.n_envs)  # one current pair and trace set per robot
 
     # ------------------------------------------------------------------ learn
     def _record_episode(self, info: dict[str, Any]) -> None:
@@ -471,8 +471,8 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         assert self.env is not None
         env, n = self.env, self.env.num_envs
         learner = self.policy.learner
-        if learner.n_slots != n:
-            learner.set_n_slots(n)
+        if learner.n_robots != n:
+            learner.set_n_robots(n)
         obs_before = self._last_obs
         total_timesteps, callback = self._setup_learn(
             total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar
@@ -481,7 +481,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         assert self._last_obs is not None and isinstance(self._last_obs, np.ndarray)
         fresh = self._last_obs is not obs_before
         for k in range(n):
-            learner.use_slot(k)
+            learner.use_robot(k)
             if fresh or learner.unit < 0:  # step 1 of section 2.3 for robot k
                 check_learn_observation(self._last_obs[k], obs_space, "reset")  # type: ignore[arg-type]
                 learner.end_episode()
@@ -495,7 +495,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
             learner.learning_rate = self.lr_schedule(self._current_progress_remaining)  # α
             chosen = []
             for k in range(n):
-                learner.use_slot(k)
+                learner.use_robot(k)
                 index, value = learner.action_index, learner.action_value
                 chosen.append(index + action_start if discrete_actions else value)
             if discrete_actions:
@@ -508,7 +508,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
             rewards = np.asarray(rewards, dtype=np.float32)
             self.num_timesteps += n
             for k in range(n):
-                learner.use_slot(k)
+                learner.use_robot(k)
                 delta = self._learn_step(learner, float(rewards[k]), new_obs[k], bool(dones[k]), infos[k])
                 self._td_abs_sum += abs(delta)
                 self._td_count += 1
@@ -530,7 +530,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         if log_interval is not None and log_interval > 0 and episodes_since_dump:
             self.dump_logs()
         callback.on_training_end()
-        learner.use_slot(0)
+        learner.use_robot(0)
         self._warn_if_tiny_map()
         return self
 

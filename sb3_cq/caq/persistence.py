@@ -233,7 +233,7 @@ class ModelFileMixin:
             raise
         if vec_env is not None:
             model.n_envs = vec_env.num_envs  # SB3's load does the same before set_env
-            model.policy.learner.set_n_slots(vec_env.num_envs)
+            model.policy.learner.set_n_robots(vec_env.num_envs)
             model.set_env(vec_env, force_reset=force_reset)
             if force_reset and model.seed is not None:
                 vec_env.seed(model.seed)  # as SB3's load: the env's next reset uses the model's seed
