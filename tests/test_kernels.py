@@ -1,4 +1,4 @@
-"""The compiled kernels of sb3_cq.kernels on hand-built map arrays: each formula against a hand computation."""
+"""The compiled kernels of sb3_cq.kernels on hand-built map arrays, each against a hand computation."""
 
 import math
 
