@@ -15,6 +15,7 @@ one compiled call), and no other module touches them. Everything else is numpy a
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Iterator
 from typing import Any, NamedTuple
 
@@ -53,10 +54,11 @@ __all__ = [
 ]
 
 _INITIAL_DEGREE_CAPACITY = 16  # columns of the adjacency array (doubled when a unit's degree reaches it)
-# Limits on a restored map (``set_state``: a model file), so that a file cannot make loading allocate far
-# more than it holds: the adjacency array is (units x largest degree). Learning itself is not limited.
-MAX_UNITS = 2**22  # units in a restored map (the paper's maps hold hundreds)
-MAX_DEGREE = 1024  # neighbours of one unit in a restored map (the paper reports about 5 on average)
+# Limits on a map, so that a model file cannot make loading allocate far more than it holds (the adjacency
+# array is units x largest degree): ``set_state`` refuses a map beyond them, and learning never builds one
+# (``ITPM.is_full``, ``ITPM.add_edge``), so that whatever learn() builds, save() writes and load() reads.
+MAX_UNITS = 2**22  # units in a map (the paper's maps hold hundreds)
+MAX_DEGREE = 1024  # neighbours of one unit (the paper reports about 5 on average)
 # [bytes] a restored map's adjacency array (capacity x widest row, int64) may take at most the larger of
 # this and MAX_ADJACENCY_FACTOR times the bytes of the map's own arrays (positions, Q-values, traces, edges)
 MAX_ADJACENCY_BYTES = 64 * 2**20
@@ -69,6 +71,23 @@ MAX_ABS_VALUE = 1e100
 def _capacity(n: int) -> int:
     # the arrays' capacity for a restored map of n units (a power of two, at least 64)
     return max(64, 1 << max(0, (n - 1).bit_length()))
+
+
+def _width(degree: int) -> int:
+    # the adjacency array's width for a largest degree: the initial width doubled until it holds it
+    width = _INITIAL_DEGREE_CAPACITY
+    while width < degree:
+        width *= 2
+    return width
+
+
+def adjacency_fits(n_units: int, width: int, own_bytes: int) -> bool:
+    """Whether a map of ``n_units`` units whose adjacency array is ``width`` wide may be restored: the array
+    (capacity x width, int64) takes at most the larger of MAX_ADJACENCY_BYTES and MAX_ADJACENCY_FACTOR times
+    ``own_bytes`` (the map's positions, Q-values, traces and edges). ``set_state`` refuses a map that does not
+    fit, and learning never builds one (``ITPM.is_full``, ``ITPM.add_edge``): what learns, saves and loads.
+    """
+    return _capacity(n_units) * width * 8 <= max(MAX_ADJACENCY_BYTES, MAX_ADJACENCY_FACTOR * own_bytes)
 
 
 def _empty_arrays(obs_dim: int, n_actions: int, capacity: int, width: int) -> MapArrays:
@@ -143,6 +162,7 @@ class ITPM:
         self.rules = MapRules(self.receptive_field, self.nearest_lr, self.neighbor_lr)
         self._rules = tuple(self.rules)  # the kernels' plain-tuple form (sb3_cq.kernels: why)
         self.max_units = None if max_units is None else int(max_units)
+        self.degree_limit_warned = False
         capacity = max(1, int(initial_capacity))
         self._use(_empty_arrays(self.obs_dim, self.n_actions, capacity, _INITIAL_DEGREE_CAPACITY))
 
@@ -214,8 +234,31 @@ class ITPM:
 
     @property
     def is_full(self) -> bool:
-        """True when ``max_units`` is set and reached."""
-        return self.max_units is not None and self._n >= self.max_units
+        """True when the map may take no more units (``full_reason`` says why)."""
+        return self.full_reason is not None
+
+    @property
+    def full_reason(self) -> str | None:
+        """Why the map may take no more units, or None: ``unit_limit`` is reached, or one more unit would make
+        its adjacency array more than a model file may hold (``adjacency_fits``, with the map's own bytes
+        counted without its edges)."""
+        n = self._n
+        if self.max_units is not None and n >= self.max_units:
+            return f"max_units={self.max_units}"
+        if n >= MAX_UNITS:
+            return f"sb3_cq.itpm.MAX_UNITS = {MAX_UNITS:,}, the most units a model file may hold"
+        width = self.arrays.neighbors.shape[1]
+        if not adjacency_fits(n + 1, width, self._own_bytes(n + 1)):
+            return (
+                f"its adjacency array ({width} neighbours wide) would take more than a model file may hold"
+                f" (sb3_cq.itpm.MAX_ADJACENCY_FACTOR = {MAX_ADJACENCY_FACTOR} times the map's own bytes)"
+            )
+        return None
+
+    def _own_bytes(self, n_units: int) -> int:
+        # the bytes of n units' positions, Q-values and traces in a model file (the edges not counted: rule 1B
+        # may remove some later)
+        return n_units * (self.obs_dim + 2 * self.n_actions) * 8
 
     # ------------------------------------------------------------ nearest units
     def _sq_distances(self, x: np.ndarray) -> np.ndarray:
@@ -270,12 +313,28 @@ class ITPM:
         new.counts[:] = old.counts
         self._use(new)
 
-    def _grow_degree(self) -> None:
-        # double the width of the adjacency array (a unit's degree reached it)
+    def _grow_degree(self) -> bool:
+        # double the width of the adjacency array (a unit's degree reached it), unless that would allow more
+        # than MAX_DEGREE neighbours or an array that a model file may not hold (adjacency_fits): False then,
+        # and the edge that needed the room is not made (warned once)
         old = self.arrays.neighbors
-        wide = np.zeros((len(old), 2 * old.shape[1]), dtype=np.int64)
+        width = 2 * old.shape[1]
+        if width > MAX_DEGREE or not adjacency_fits(self._n, width, self._own_bytes(self._n)):
+            if not self.degree_limit_warned:
+                self.degree_limit_warned = True
+                warnings.warn(
+                    f"a unit of the map has {old.shape[1]} neighbours, the most a model file may hold here"
+                    f" (sb3_cq.itpm.MAX_DEGREE = {MAX_DEGREE}, and MAX_ADJACENCY_FACTOR ="
+                    f" {MAX_ADJACENCY_FACTOR} times the map's own bytes for its adjacency array): rule 1"
+                    " makes no more edges to it",
+                    RuntimeWarning,
+                    stacklevel=4,
+                )
+            return False
+        wide = np.zeros((len(old), width), dtype=np.int64)
         wide[:, : old.shape[1]] = old
         self._use(self.arrays._replace(neighbors=wide))
+        return True
 
     def has_edge(self, i: int, j: int) -> bool:
         """True when units i and j are joined by an edge."""
@@ -288,8 +347,9 @@ class ITPM:
         :return: The new unit's index.
         :raises RuntimeError: when the map is full (``max_units`` reached).
         """
-        if self.is_full:
-            raise RuntimeError(f"the map is full: max_units={self.max_units} units")
+        reason = self.full_reason
+        if reason is not None:
+            raise RuntimeError(f"the map is full ({self._n} units): {reason}")
         u = self._n
         if u == len(self.arrays.sqnorm):
             self._grow()
@@ -304,9 +364,9 @@ class ITPM:
         return u
 
     def add_edge(self, i: int, j: int) -> None:
-        """Join units i and j (nothing happens for i == j or an existing edge)."""
-        if add_edge_kernel(self._raw, i, j) == EDGE_ROW_FULL:
-            self._grow_degree()
+        """Join units i and j (nothing happens for i == j or an existing edge, nor when one of them has the
+        most neighbours a model file may hold: ``_grow_degree``)."""
+        if add_edge_kernel(self._raw, i, j) == EDGE_ROW_FULL and self._grow_degree():
             add_edge_kernel(self._raw, i, j)
 
     def remove_edge(self, i: int, j: int) -> None:
@@ -416,7 +476,9 @@ class ITPM:
             )
             if status != STEP_GROW_DEGREE:
                 return InsideStep(status, Pair(*next_pair), *values)
-            self._grow_degree()  # a unit's adjacency row is full (rare): widen it and redo the step
+            if not self._grow_degree():  # a unit's adjacency row is full (rare): widen it and redo the step
+                # or, at the limit, leave the step to the learner's general path, which makes no such edge
+                return InsideStep(STEP_NEEDS_GENERAL_PATH, Pair(*next_pair), *values)
 
     # -------------------------------------------------------------- state I/O
     def get_state(self) -> dict[str, Any]:
@@ -503,12 +565,10 @@ class ITPM:
                     f"entry 'edges': a unit has {degree} neighbours, more than"
                     f" sb3_cq.itpm.MAX_DEGREE = {MAX_DEGREE}"
                 )
-            width = _INITIAL_DEGREE_CAPACITY
-            while width < degree:
-                width *= 2
+            width = _width(degree)
             adjacency = _capacity(n) * width * 8
             own = pos.nbytes + q.nbytes + e.nbytes + edges.nbytes
-            if adjacency > max(MAX_ADJACENCY_BYTES, MAX_ADJACENCY_FACTOR * own):
+            if not adjacency_fits(n, width, own):
                 raise InvalidMapStateError(
                     f"entry 'edges': a unit with {degree} neighbours among {n:,} units needs a"
                     f" {adjacency:,}-byte adjacency array, more than sb3_cq.itpm.MAX_ADJACENCY_FACTOR ="
@@ -528,9 +588,7 @@ class ITPM:
         owners = edges.ravel()  # edge k's ends, in order: (i_k, j_k)
         others = edges[:, ::-1].ravel()
         deg = np.bincount(owners, minlength=cap).astype(np.int64)
-        width = _INITIAL_DEGREE_CAPACITY
-        while width < (int(deg.max()) if len(deg) else 0):
-            width *= 2
+        width = _width(int(deg.max()) if len(deg) else 0)
         m = _empty_arrays(self.obs_dim, self.n_actions, cap, width)
         m.positions_t.T[:n], m.q[:n], m.traces[:n] = pos, q, e
         m.sqnorm[:n] = np.einsum("ij,ij->i", pos, pos)

@@ -135,8 +135,12 @@ class LearnerStateMixin:
                 state[f"robot{k}_weights"] = np.array([other.pair.right, other.pair.left], dtype=np.float64)
         return state
 
-    def _check_state(self, state: dict[str, Any]) -> tuple[Any, list[int], dict[str, Any]]:  # noqa: C901
-        # every entry of a state, before anything is changed (see set_state)
+    def check_state(self, state: dict[str, Any]) -> tuple[Any, list[int], dict[str, Any]]:  # noqa: C901
+        """Check every entry of a state without changing anything (``set_state`` calls it first).
+
+        :return: (the RNG, the active units, the checked scalars)
+        :raises InvalidMapStateError: naming the entry and what was expected
+        """
         if not isinstance(state, dict):
             raise InvalidMapStateError(f"expected a dict of state entries, got {type(state).__name__}")
         n_robots = state.get("n_robots", 1)
@@ -263,7 +267,7 @@ class LearnerStateMixin:
         :raises InvalidMapStateError: naming the entry and what was expected (types, shapes, finite values,
             indices in range: the units of ``active``, ``unit``, the edges, ``action_index`` in [0, M))
         """
-        rng, active, checked = self._check_state(state)
+        rng, active, checked = self.check_state(state)
         self.itpm.set_state(state)
         self._restore_robots(state)  # the robots' entries were checked with the rest
         self.rho, self.beta = checked["rho"], checked["beta"]

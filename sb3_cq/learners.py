@@ -287,8 +287,12 @@ class TDLearner(LearnerStateMixin):
 
     # ------------------------------------------------------------ primitives
     def _map_input(self, x: np.ndarray) -> np.ndarray:
-        # the situation in the map's space: float64, divided by observation_scale when one is set (the
-        # reflex always sees the observation as the env returned it)
+        # the situation in the map's space: divided by observation_scale when one is set (the reflex always
+        # sees the observation as the env returned it). A float32 or float64 array is used as it is: the
+        # kernels promote each float32 value to float64 exactly before any arithmetic, so the results are
+        # those of a float64 copy, without the copy
+        if self._inv_scale is None and type(x) is np.ndarray and x.dtype.char in "fd":
+            return x
         x64 = np.asarray(x, dtype=np.float64)
         return x64 if self._inv_scale is None else x64 * self._inv_scale
 
@@ -326,11 +330,12 @@ class TDLearner(LearnerStateMixin):
         if b1 < 0 and (itpm.n_units or not np.isfinite(x).all()):
             raise NonFiniteObservationError(f"the observation contains NaN or inf: {x!r}")
         if needs_new_unit(b1, dist, itpm.receptive_field, failure):
-            if itpm.is_full:
+            full = itpm.full_reason
+            if full is not None:
                 if not self.max_units_warned:
                     self.max_units_warned = True
                     warnings.warn(
-                        f"the map reached max_units={itpm.max_units}: no more units are inserted; the "
+                        f"the map is full ({itpm.n_units} units, {full}): no more units are inserted; the "
                         "nearest unit is reused instead",
                         RuntimeWarning,
                         stacklevel=3,
@@ -390,7 +395,7 @@ class TDLearner(LearnerStateMixin):
             robot.activate(pair.unit)
         n_decay = len(robot.active)  # the units whose traces decay: all but a unit inserted at x'
         if not terminated and not failure and (self.continuous or self.exploration_rate == 0.0):
-            xk = self._map_input(x_next)  # one conversion (float64 is faster in the kernel than float32)
+            xk = self._map_input(x_next)
             # the common case: x' needs no new unit, no failure, greedy selection. The same operations as
             # the general path below (bit-identical results) in one compiled call: the nearest two units,
             # rule 1D, selection at b', δ, traces, ΔQ, rule 2 (section 2.2) and the action a'
@@ -464,7 +469,7 @@ class TDLearner(LearnerStateMixin):
         :return: (action values (n,), action indices (n,), inside (n,) bool: a unit acted; where none did
             (outside every receptive field), the caller must use the reflex, as the paper does).
         """
-        idx, dist = self.itpm.nearest_batch(self._map_input(obs))
+        idx, dist = self.itpm.nearest_batch(self._map_input(np.asarray(obs, dtype=np.float64)))
         inside = (idx >= 0) & (dist <= self.itpm.receptive_field) if require_inside else idx >= 0
         values = np.zeros(len(obs))
         best = np.zeros(len(obs), dtype=np.int64)

@@ -16,6 +16,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from sb3_cq.itpm import MAX_ABS_VALUE
 from sb3_cq.learners import ACTION_MODES, REWARD_MODES
 
 __all__ = [
@@ -258,15 +259,22 @@ def check_observation(observation: Any, space: spaces.Box) -> tuple[np.ndarray, 
 
 
 def check_learn_observation(obs: np.ndarray, space: spaces.Box, where: str) -> None:
-    """Check an observation returned by the env during ``learn()`` (shape (D,), finite, numeric)."""
-    if obs.shape != space.shape or obs.dtype.kind not in "fiu" or not np.isfinite(obs).all():
-        if obs.shape != space.shape:
-            problem = f"has shape {obs.shape}, expected {space.shape}"
-        elif obs.dtype.kind not in "fiu":
-            problem = f"has dtype {obs.dtype}, expected a numeric dtype"
-        else:
-            problem = "contains NaN or inf"
-        raise ValueError(f"the env's {where} observation {problem}: {obs!r}")
+    """Check an observation returned by the env during ``learn()`` (shape (D,), numeric, finite, and within
+    ±MAX_ABS_VALUE, so that the map's squared distances stay finite)."""
+    problem = None
+    if obs.shape != space.shape:
+        problem = f"has shape {obs.shape}, expected {space.shape}"
+    elif obs.dtype.kind not in "fiu":
+        problem = f"has dtype {obs.dtype}, expected a numeric dtype"
+    elif not np.isfinite(obs).all():
+        problem = "contains NaN or inf"
+    elif obs.size and float(np.abs(obs).max()) > MAX_ABS_VALUE:
+        problem = (
+            f"holds values beyond ±{MAX_ABS_VALUE:g} (sb3_cq.itpm.MAX_ABS_VALUE), whose squared distances"
+            " overflow: expected finite values within it (scale the observations, or pass observation_scale)"
+        )
+    if problem is not None:
+        raise ValueError(f"the env's {where} observation {problem}: {obs!r:.200}")
 
 
 def reflex_to_index(output: Any, action_space: gym.Space, actions: list[float]) -> int:

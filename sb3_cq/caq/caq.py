@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import functools
 import sys
 import time
 import warnings
@@ -11,6 +12,7 @@ from typing import Any, ClassVar, TypeVar
 import numpy as np
 from gymnasium import spaces
 from stable_baselines3.common.base_class import BaseAlgorithm
+from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import safe_mean
@@ -18,6 +20,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sb3_cq.caq.persistence import ModelFileMixin
 from sb3_cq.caq.policies import ITPMPolicy
+from sb3_cq.caq.stepping import StepInputError, check_failure_flag, checked_vec_env_step, one_env_step
 from sb3_cq.learners import NonFiniteObservationError
 from sb3_cq.validation import (
     NO_REFLEX,
@@ -295,13 +298,14 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
                 buffer = self._ep_metric_buffers.setdefault(key, deque(maxlen=self._stats_window_size))
                 buffer.append(float(value))
 
-    def _learn_step(
-        self, learner: Any, reward: float, x: np.ndarray, done: bool, info: dict[str, Any]
-    ) -> float:
-        # one transition of section 2.3; at an episode end, bootstrap from the true last observation on a
-        # truncation (a time limit is not a terminal state), clear the traces and classify the reset obs
-        obs_space = self.observation_space
-        failure = bool(info.get("failure", False))
+    def _transition(self, k: int, reward: float, x: np.ndarray, done: bool, info: dict[str, Any]) -> float:
+        # one transition of section 2.3 for robot k (the learner's current robot), steps 2-8; at an episode
+        # end, bootstrap from the true last observation on a truncation (a time limit is not a terminal
+        # state), clear the traces and classify the reset observation (step 1)
+        learner, obs_space = self.policy.learner, self.observation_space
+        failure = info.get("failure", False)
+        if type(failure) is not bool:
+            failure = check_failure_flag(failure, k, self.num_timesteps)
         if not done:
             if x.shape != obs_space.shape:
                 check_learn_observation(x, obs_space, "step")  # type: ignore[arg-type]
@@ -321,7 +325,94 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         learner.start(x)
         return delta
 
-    def learn(  # noqa: C901  (the per-step loop is kept inline: it runs 20,000+ times a second)
+    def _start_robots(self, fresh: bool) -> None:
+        # step 1 of section 2.3 for every robot whose env was just reset or that has no current situation
+        learner = self.policy.learner
+        assert self._last_obs is not None and isinstance(self._last_obs, np.ndarray)
+        for k in range(learner.n_robots):
+            learner.use_robot(k)
+            if fresh or learner.unit < 0:
+                check_learn_observation(self._last_obs[k], self.observation_space, "reset")  # type: ignore[arg-type]
+                learner.end_episode()
+                learner.start(self._last_obs[k])
+
+    def _action_reader(self) -> Any:
+        # a function giving the action a of each robot's current pair, in the env's action space (a batch for
+        # the VecEnv): its index (+ the space's start) for a Discrete space, its value for a Box
+        robots = self.policy.learner.robots
+        if isinstance(self.action_space, spaces.Discrete):
+            start = int(self.action_space.start)
+            return lambda: np.array([robot.pair.best + start for robot in robots])
+        dtype = self.action_space.dtype
+        if len(robots) == 1:  # the paper's single robot (a list comprehension costs a call per step)
+            robot = robots[0]
+            return lambda: np.array([[robot.action_value]], dtype=dtype)
+        return lambda: np.array([[robot.action_value] for robot in robots], dtype=dtype)
+
+    def _collect_step(
+        self, callback: BaseCallback, env_step: Any, read_actions: Any
+    ) -> tuple[bool, list[dict[str, Any]]]:
+        """One step of every robot (steps 2-8 of section 2.3), in the shape of SB3's ``collect_rollouts``.
+
+        ``read_actions`` gives the robots' actions (``_action_reader``), ``env_step`` steps the VecEnv with
+        them (``_env_step``). The transitions are then learnt **in env order 0, 1, ..., n-1**: env k's TD
+        update, unit insertion and self-organisation see the map as envs 0..k-1 left it in this step, so a
+        run is deterministic for a given seed and n_envs (the paper's single robot is n_envs=1). Every reward
+        is checked before any transition is learnt (a non-finite one, or one whose float32 value overflows,
+        raises a ValueError and changes nothing).
+
+        :return: (continue training, the last infos of the envs whose episode ended)
+        """
+        learner, obs_shape = self.policy.learner, self.observation_space.shape
+        if callable(self.learning_rate):  # α from a schedule of the remaining progress
+            learner.learning_rate = check_learning_rate(self.lr_schedule, self._current_progress_remaining)
+        actions = read_actions()
+        try:
+            new_obs, rewards, dones, infos = env_step(actions)  # rewards checked, float32
+        except StepInputError as error:
+            raise ValueError(f"learn(), env step {self.num_timesteps + len(actions)}: {error}") from None
+        self.num_timesteps += len(infos)
+        ended = dones.tolist()
+        several = len(ended) > 1
+        td_abs = 0.0
+        for k, reward in enumerate(rewards.tolist()):
+            if several:
+                learner.use_robot(k)
+            x, info = new_obs[k], infos[k]
+            failure = info.get("failure", False)
+            if not ended[k] and type(failure) is bool and x.shape == obs_shape:  # _transition's common case
+                try:
+                    delta = learner.step(reward, x, failure)
+                except NonFiniteObservationError:  # the learner found NaN/inf before changing anything
+                    check_learn_observation(x, self.observation_space, "step")  # type: ignore[arg-type]
+                    raise
+            else:
+                delta = self._transition(k, reward, x, ended[k], info)
+            td_abs += abs(delta)
+        self._td_abs_sum += td_abs
+        self._td_count += len(ended)
+        self._last_obs = new_obs
+        self._last_episode_starts = dones
+        callback.update_locals(locals())
+        if not callback.on_step():
+            return False, []
+        self._update_info_buffer(infos, dones)
+        self._update_current_progress_remaining(self.num_timesteps, self._total_timesteps)
+        if True not in ended:
+            return True, []
+        return True, [info for info, done in zip(infos, ended, strict=True) if done]
+
+    def _env_step(self) -> Any:
+        # how learn() steps the envs: the VecEnv's own step, or, for a bare DummyVecEnv of one env, its
+        # single env stepped directly (sb3_cq.caq.stepping.one_env_step: DummyVecEnv.step_wait's semantics
+        # without its deepcopy of the infos)
+        env = self.env
+        assert env is not None
+        if type(env) is not DummyVecEnv or env.num_envs != 1:
+            return functools.partial(checked_vec_env_step, env)
+        return functools.partial(one_env_step, env, self.observation_space.dtype)
+
+    def learn(
         self: SelfContinuousActionQ,
         total_timesteps: int,
         callback: MaybeCallback = None,
@@ -333,6 +424,11 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         """
         Learn on-line for ``total_timesteps`` env steps (the paper's section 2.3 loop, one step at a time).
 
+        With several envs (a VecEnv of n_envs > 1) the robots learn into one map: one map (positions,
+        Q-values, edges), one ρ and β, one RNG; each env has its own current pair and its own eligibility
+        traces, and inserts units where it needs them (``_collect_step``: the order). ``num_timesteps``
+        counts env steps (n per vector step). A rollout, for the callbacks, lasts until an episode ends.
+
         :param total_timesteps: Number of env steps.
         :param callback: Callback(s) called at every step (``on_step`` returning False stops learning).
         :param log_interval: Log every ``log_interval`` episodes (and once at the end of learning).
@@ -343,196 +439,48 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         """
         if self.env is None:
             raise ValueError("this model has no env: pass one with model.set_env(env) before learn()")
-        if self.env.num_envs != 1:
-            return self._learn_many(total_timesteps, callback, log_interval, tb_log_name, reset_num_timesteps,
-                                    progress_bar)  # fmt: skip
+        learner = self.policy.learner
+        if learner.n_robots != self.env.num_envs:
+            learner.set_n_robots(self.env.num_envs)
         obs_before = self._last_obs
         total_timesteps, callback = self._setup_learn(
             total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar
         )
-        env = self.env
-        learner = self.policy.learner
-        obs_space = self.observation_space
-        assert self._last_obs is not None and isinstance(self._last_obs, np.ndarray)
-        if self._last_obs is not obs_before or learner.unit < 0:
-            # a fresh episode (the env was reset): step 1 of section 2.3
-            check_learn_observation(self._last_obs[0], obs_space, "reset")  # type: ignore[arg-type]
-            learner.end_episode()
-            learner.start(self._last_obs[0])
-        # A bare DummyVecEnv of one env is stepped directly, with DummyVecEnv.step_wait's semantics
-        # (TimeLimit.truncated, terminal_observation, auto-reset) but without its deepcopy of the infos,
-        # the largest per-step cost of the VecEnv layer; any VecEnv wrapper takes the generic path.
-        env0 = env.envs[0] if type(env) is DummyVecEnv else None
-        obs_dtype = obs_space.dtype
-        callback.on_training_start(locals(), globals())
-        callback.on_rollout_start()
-        in_rollout = True
-        steps_since_dump = 0
-        constant_lr = not callable(self.learning_rate)
-        lr_schedule = self.lr_schedule
+        self._start_robots(fresh=self._last_obs is not obs_before)
         # α; a schedule is checked every time it is evaluated (a finite value in (0, 1])
-        learner.learning_rate = check_learning_rate(lr_schedule, self._current_progress_remaining)
-        ep_info_buffer, ep_success_buffer = self.ep_info_buffer, self.ep_success_buffer
-        assert ep_info_buffer is not None and ep_success_buffer is not None
-        discrete_actions = isinstance(self.action_space, spaces.Discrete)
-        action_start = int(self.action_space.start) if discrete_actions else 0  # type: ignore[attr-defined]
-        action_dtype = self.action_space.dtype
-        obs_shape = obs_space.shape
-        learner_step = learner.step
-        while self.num_timesteps < total_timesteps:
-            # the action a of the current pair, in the env's action space
-            if discrete_actions:
-                actions = np.array([learner.action_index + action_start])
-            else:
-                actions = np.array([[learner.action_value]], dtype=action_dtype)
-            if env0 is None:
-                new_obs, rewards, dones, infos = env.step(actions)
-                rewards = np.asarray(rewards, dtype=np.float32)  # as DummyVecEnv stores them (_learn_many)
-            else:  # DummyVecEnv.step_wait's semantics on its single env, without the deepcopy
-                obs, reward, terminated, truncated, info = env0.step(actions[0])
-                done = terminated or truncated
-                info["TimeLimit.truncated"] = truncated and not terminated
-                if done:
-                    info["terminal_observation"] = obs
-                    obs, env.reset_infos[0] = env0.reset()  # type: ignore[attr-defined]
-                new_obs = np.array(obs, dtype=obs_dtype)[None]
-                rewards = np.array([reward], dtype=np.float32)
-                dones = np.array([done])
-                infos = [info]
-            self.num_timesteps += 1
-            steps_since_dump += 1
-            info = infos[0]
-            if not constant_lr:
-                learner.learning_rate = check_learning_rate(
-                    lr_schedule, self._current_progress_remaining
-                )  # α
-            done = bool(dones[0])
-            x = new_obs[0]
-            if not done and x.shape == obs_shape:  # the common case of _learn_step
-                try:
-                    delta = learner_step(float(rewards[0]), x, bool(info.get("failure", False)))
-                except NonFiniteObservationError:  # the learner found NaN/inf before changing anything
-                    check_learn_observation(x, obs_space, "step")  # type: ignore[arg-type]
-                    raise
-            else:
-                delta = self._learn_step(learner, float(rewards[0]), x, done, info)
-            self._td_abs_sum += abs(delta)
-            self._td_count += 1
-            self._last_obs = new_obs
-            self._last_episode_starts = dones
-            callback.update_locals(locals())
-            if not callback.on_step():
-                break
-            # BaseAlgorithm._update_info_buffer and _update_current_progress_remaining, for one env
-            maybe_ep_info = info.get("episode")
-            if maybe_ep_info is not None:
-                ep_info_buffer.append(maybe_ep_info)
-            if done and info.get("is_success") is not None:
-                ep_success_buffer.append(info["is_success"])
-            self._current_progress_remaining = 1.0 - float(self.num_timesteps) / float(self._total_timesteps)
-            if dones[0]:
-                self._episode_num += 1
-                self._record_episode(info)
-                callback.on_rollout_end()
-                in_rollout = False
-                if log_interval is not None and log_interval > 0 and self._episode_num % log_interval == 0:
-                    self.dump_logs()
-                    steps_since_dump = 0
-                if self.num_timesteps < total_timesteps:
-                    callback.on_rollout_start()
-                    in_rollout = True
-        if in_rollout:
-            callback.on_rollout_end()
-        if steps_since_dump and log_interval is not None and log_interval > 0:
-            self.dump_logs()
-        callback.on_training_end()
-        self._warn_if_tiny_map()
-        return self
-
-    def _learn_many(
-        self: SelfContinuousActionQ,
-        total_timesteps: int,
-        callback: MaybeCallback,
-        log_interval: int,
-        tb_log_name: str,
-        reset_num_timesteps: bool,
-        progress_bar: bool,
-    ) -> SelfContinuousActionQ:
-        """``learn`` with several robots (a VecEnv of n_envs > 1) learning into one map.
-
-        One map (positions, Q-values, edges), one ρ and β, one RNG; each env k has its own current pair
-        (unit, action, blend weights) and its own eligibility traces, and inserts units where it needs
-        them. Order: at each vector step the actions of envs 0..n-1 are read from the map, the VecEnv
-        steps them all, then the transitions are applied **in env order 0, 1, ..., n-1**: env k's TD
-        update, unit insertion and self-organisation see the map as envs 0..k-1 left it in this step.
-        So a run is deterministic for a given seed and n_envs (the paper's single robot is n_envs=1,
-        the loop of :meth:`learn`). ``num_timesteps`` counts env steps (n per vector step).
-        """
-        assert self.env is not None
-        env, n = self.env, self.env.num_envs
-        learner = self.policy.learner
-        if learner.n_robots != n:
-            learner.set_n_robots(n)
-        obs_before = self._last_obs
-        total_timesteps, callback = self._setup_learn(
-            total_timesteps, callback, reset_num_timesteps, tb_log_name, progress_bar
-        )
-        obs_space = self.observation_space
-        assert self._last_obs is not None and isinstance(self._last_obs, np.ndarray)
-        fresh = self._last_obs is not obs_before
-        for k in range(n):
-            learner.use_robot(k)
-            if fresh or learner.unit < 0:  # step 1 of section 2.3 for robot k
-                check_learn_observation(self._last_obs[k], obs_space, "reset")  # type: ignore[arg-type]
-                learner.end_episode()
-                learner.start(self._last_obs[k])
+        learner.learning_rate = check_learning_rate(self.lr_schedule, self._current_progress_remaining)
+        env_step, read_actions = self._env_step(), self._action_reader()
+        dumped_at = self.num_timesteps  # the env steps at the last dump_logs()
         callback.on_training_start(locals(), globals())
-        callback.on_rollout_start()
-        discrete_actions = isinstance(self.action_space, spaces.Discrete)
-        action_start = int(self.action_space.start) if discrete_actions else 0  # type: ignore[attr-defined]
-        episodes_since_dump = 0
-        while self.num_timesteps < total_timesteps:
-            learner.learning_rate = self.lr_schedule(self._current_progress_remaining)  # α
-            chosen = []
-            for k in range(n):
-                learner.use_robot(k)
-                index, value = learner.action_index, learner.action_value
-                chosen.append(index + action_start if discrete_actions else value)
-            if discrete_actions:
-                actions = np.array(chosen)
-            else:
-                actions = np.array(chosen, dtype=self.action_space.dtype).reshape(n, 1)
-            new_obs, rewards, dones, infos = env.step(actions)
-            # float32, as DummyVecEnv stores rewards (SubprocVecEnv stacks them as float64): the same run
-            # whichever VecEnv steps the envs
-            rewards = np.asarray(rewards, dtype=np.float32)
-            self.num_timesteps += n
-            for k in range(n):
-                learner.use_robot(k)
-                delta = self._learn_step(learner, float(rewards[k]), new_obs[k], bool(dones[k]), infos[k])
-                self._td_abs_sum += abs(delta)
-                self._td_count += 1
-            self._last_obs = new_obs
-            self._last_episode_starts = dones
-            callback.update_locals(locals())
-            if not callback.on_step():
-                break
-            self._update_info_buffer(infos, dones)
-            self._update_current_progress_remaining(self.num_timesteps, self._total_timesteps)
-            for k in np.flatnonzero(dones).tolist():
-                self._episode_num += 1
-                episodes_since_dump += 1
-                self._record_episode(infos[k])
-                if log_interval is not None and log_interval > 0 and self._episode_num % log_interval == 0:
-                    self.dump_logs()
-                    episodes_since_dump = 0
-        callback.on_rollout_end()
-        if log_interval is not None and log_interval > 0 and episodes_since_dump:
+        continue_training = True
+        while continue_training and self.num_timesteps < total_timesteps:
+            callback.on_rollout_start()
+            ended: list[dict[str, Any]] = []
+            while not ended and self.num_timesteps < total_timesteps:
+                continue_training, ended = self._collect_step(callback, env_step, read_actions)
+                if not continue_training:
+                    break
+            callback.on_rollout_end()
+            if continue_training and self._end_episodes(ended, log_interval):
+                dumped_at = self.num_timesteps
+        if log_interval is not None and log_interval > 0 and self.num_timesteps > dumped_at:
             self.dump_logs()
         callback.on_training_end()
         learner.use_robot(0)
         self._warn_if_tiny_map()
         return self
+
+    def _end_episodes(self, ended: list[dict[str, Any]], log_interval: int) -> bool:
+        # the episodes that ended in the last step (their envs' last infos): counted, their metrics recorded,
+        # the logs written every log_interval episodes; returns whether the logs were written
+        dumped = False
+        for info in ended:
+            self._episode_num += 1
+            self._record_episode(info)
+            if log_interval is not None and log_interval > 0 and self._episode_num % log_interval == 0:
+                self.dump_logs()
+                dumped = True
+        return dumped
 
     def _warn_if_tiny_map(self) -> None:
         n_units = self.policy.itpm.n_units

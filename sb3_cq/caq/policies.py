@@ -131,8 +131,16 @@ class ITPMPolicy(BasePolicy):
 
     # ----------------------------------------------------------------- state
     def get_extra_state(self) -> dict[str, Any]:
-        """The whole map and learner state as tensors and Python scalars (any map size loads strictly)."""
+        """The whole map and learner state as tensors and Python scalars (any map size loads strictly).
+
+        :raises ValueError: when ``set_extra_state`` would refuse the state (so ``save()`` never writes a
+            file that ``load()`` refuses), naming the entry
+        """
         state = self.learner.get_state()
+        try:
+            self.learner.check_state(state)
+        except InvalidMapStateError as error:
+            raise ValueError(f"the model's map cannot be saved: load() would refuse it ({error})") from error
         return {
             key: th.as_tensor(value) if key in _ARRAY_KEYS or isinstance(value, np.ndarray) else value
             for key, value in state.items()

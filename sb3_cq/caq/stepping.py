@@ -1,0 +1,149 @@
+"""How ``ContinuousActionQ.learn`` steps its envs, and the checks of what they return.
+
+``learn()`` steps any VecEnv through its own ``step``. A bare ``DummyVecEnv`` of one env, the paper's single
+robot and what SB3 builds for a plain Gymnasium env, is stepped by ``one_env_step`` instead: the same
+semantics as ``DummyVecEnv.step_wait`` (``TimeLimit.truncated``, ``terminal_observation``, auto-reset,
+float32 rewards) without its deepcopy of the infos, the largest per-step cost of the VecEnv layer
+(``benchmarks/learn_speed.py`` measures the two). Each check raises a ``ValueError`` naming the env, what
+was wrong and what was expected, before anything is learnt from the step; ``learn()`` adds the step.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import Any
+
+import numpy as np
+from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
+
+__all__ = [
+    "FLOAT32_MAX",
+    "StepInputError",
+    "check_failure_flag",
+    "check_rewards",
+    "checked_vec_env_step",
+    "one_env_step",
+]
+
+FLOAT32_MAX = float(np.finfo(np.float32).max)  # the largest |z| DummyVecEnv's float32 rewards hold
+_FLOAT32 = np.dtype(np.float32)
+
+
+class StepInputError(ValueError):
+    """An env returned a malformed reward or observation (``learn()`` adds the env step to the message)."""
+
+
+def _reward_problem(reward: Any) -> str | None:
+    # what is wrong with one env's reward, or None (one real number whose float32 value is finite)
+    if isinstance(reward, float):  # the common case (float, numpy.float64), checked with no numpy call
+        return None if math.isfinite(reward) and abs(reward) <= FLOAT32_MAX else "is not finite in float32"
+    value = np.asarray(reward)
+    if value.dtype.kind not in "biuf" or value.size != 1:
+        return f"has dtype {value.dtype} and shape {value.shape}"
+    number = float(value.reshape(-1)[0])
+    return None if math.isfinite(number) and abs(number) <= FLOAT32_MAX else "is not finite in float32"
+
+
+def reward_error(reward: Any, env_index: int) -> StepInputError:
+    """The error for an env's malformed reward (``_reward_problem``)."""
+    return StepInputError(
+        f"env {env_index} returned the reward {reward!r:.100}, which"
+        f" {_reward_problem(reward)}: expected one real number z with |z| <= {FLOAT32_MAX:.4g} (rewards are"
+        " stored as float32, as SB3's DummyVecEnv stores them); nothing was learnt from this step"
+    )
+
+
+def check_rewards(rewards: Any) -> list[float]:
+    """The rewards of one vector step as Python floats, after checking that each is finite in float32.
+
+    :raises StepInputError: for the first malformed reward, before any transition is learnt
+    """
+    if type(rewards) is np.ndarray and rewards.dtype is _FLOAT32 and rewards.ndim == 1:
+        values = rewards.tolist()  # what DummyVecEnv and one_env_step return: no conversion
+    else:
+        try:
+            values = np.asarray(rewards, dtype=np.float32).reshape(-1).tolist()
+        except (TypeError, ValueError, OverflowError):
+            values = None
+        if values is not None and len(values) != np.size(rewards):
+            values = None  # a reward was not one real number
+    if values is None:
+        raw = np.asarray(rewards, dtype=object).reshape(-1)
+        bad = next((k for k, z in enumerate(raw) if _reward_problem(z) is not None), 0)
+        raise reward_error(raw[bad], bad)
+    for k, z in enumerate(values):
+        if not math.isfinite(z):
+            raise reward_error(np.asarray(rewards).reshape(-1)[k], k)
+    return values
+
+
+def checked_vec_env_step(
+    vec_env: VecEnv, actions: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+    """``vec_env.step(actions)`` (SB3's VecEnvStepReturn) with the rewards checked (``check_rewards``) and as
+    float32, as DummyVecEnv stores them (SubprocVecEnv stacks them as float64): the same run whichever VecEnv
+    steps the envs."""
+    new_obs, rewards, dones, infos = vec_env.step(actions)
+    check_rewards(rewards)
+    return new_obs, np.asarray(rewards, dtype=np.float32), dones, infos
+
+
+def check_failure_flag(value: Any, env_index: int, step: int) -> bool:
+    """An env's ``info["failure"]`` as a bool (a bool, numpy bool, or the integer 0 or 1).
+
+    :raises ValueError: naming the env, the step and the value, for anything else (an array, a string, ...)
+    """
+    if isinstance(value, (bool, np.bool_)):
+        return bool(value)
+    if isinstance(value, (int, np.integer)) and value in (0, 1):
+        return bool(value)
+    raise ValueError(
+        f"env {env_index}'s info['failure'] at env step {step} is {value!r:.100}: expected a bool (True when"
+        " the situation is a failure state, which makes the learner insert a unit from the reflex: the"
+        " paper's section 2.3, step 4)"
+    )
+
+
+def _raised_by_monitor(error: BaseException) -> bool:
+    # whether the innermost frame of the error's traceback is SB3's Monitor.step (its float(reward))
+    tb = error.__traceback__
+    while tb is not None and tb.tb_next is not None:
+        tb = tb.tb_next
+    name = tb.tb_frame.f_code.co_filename if tb is not None else ""
+    return name.replace("\\", "/").endswith("stable_baselines3/common/monitor.py")
+
+
+def one_env_step(
+    vec_env: DummyVecEnv, obs_dtype: np.dtype, actions: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
+    """``vec_env.step(actions)`` (SB3's VecEnvStepReturn) for a DummyVecEnv of one env, with
+    ``DummyVecEnv.step_wait``'s semantics but no deepcopy of the info, the reward checked as
+    ``check_rewards`` checks it.
+
+    :raises StepInputError: for a malformed reward or observation (naming it and what was expected)
+    """
+    env = vec_env.envs[0]
+    try:
+        obs, reward, terminated, truncated, info = env.step(actions[0])
+    except (TypeError, ValueError, OverflowError) as error:
+        if not _raised_by_monitor(error):
+            raise
+        raise StepInputError(
+            f"env 0 returned a reward that SB3's Monitor (which learn() puts around an env) could not read as"
+            f" one number ({error}): expected one real number z with |z| <= {FLOAT32_MAX:.4g}"
+        ) from None
+    if _reward_problem(reward) is not None:
+        raise reward_error(reward, 0)
+    done = terminated or truncated
+    info["TimeLimit.truncated"] = truncated and not terminated
+    if done:
+        info["terminal_observation"] = obs
+        obs, vec_env.reset_infos[0] = env.reset()
+    try:
+        batch = np.array(obs, dtype=obs_dtype)[None]
+    except (TypeError, ValueError, OverflowError) as error:
+        raise StepInputError(
+            f"env 0 returned the observation {obs!r:.100}: expected numbers of dtype"
+            f" {obs_dtype} ({error})"
+        ) from None
+    return batch, np.array([reward], dtype=np.float32), np.array([done]), [info]
