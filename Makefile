@@ -1,6 +1,7 @@
 # Two commands do everything on a fresh clone with Python 3.11 and pip:
 #   make demo   set up .venv, train the learner on the wall-following robot and show what it did
 #   make test   set up .venv, then run ruff and the whole test suite
+#   make docs   build the docs site into build/docs/html (index.html)
 PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
@@ -9,7 +10,7 @@ BIN := $(VENV)/bin
 TORCH ?= torch==2.13.0
 STAMP := $(VENV)/.installed
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test lint docs bench clean
 
 $(STAMP): pyproject.toml
 	$(PYTHON) -m venv $(VENV)
@@ -26,6 +27,10 @@ test: $(STAMP)
 
 lint: $(STAMP)
 	$(BIN)/ruff check .
+
+# The API reference and the guide pages as a site (docs/conf.py), warnings as errors: build/docs/html.
+docs: $(STAMP)
+	$(BIN)/python -m sphinx -W --keep-going -q -b html docs build/docs/html
 
 clean:
 	rm -rf $(VENV) runs demo_output
