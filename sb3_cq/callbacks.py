@@ -4,10 +4,10 @@ Millán, Posenato & Dedieu (2002), section 4, measure every 250-step episode by 
 out of the lane), accumulated *reward*, *steering* (total degrees steered) and the *units* the map
 created; figure 1 shows, for units of the map, the area of the arena where each one is active.
 
-- :class:`EpisodeMetricsCallback` writes those per-episode figures as TensorBoard scalars (one point
-  per episode, at the step the episode ended), plus collisions, length and the map's size, and writes
-  the model's hyperparameters as a text table and as TensorBoard hparams at the start of training. The
-  rows are also kept in :attr:`EpisodeMetricsCallback.episodes` for Python use.
+- :class:`EpisodeMetricsCallback` records those per-episode figures as scalars (one point per episode,
+  at the step the episode ended), plus collisions, length and the map's size, and the model's
+  hyperparameters as a text table and as TensorBoard hparams at the start of training. The rows are
+  also kept in :attr:`EpisodeMetricsCallback.episodes` for Python use.
 - :class:`TrajectoryImageCallback` logs, after the first episode and then every ``picture_freq``
   episodes, two images: the robot's trajectory over that episode drawn in the arena with the lane band,
   and (for a model with a map, ``model.policy.itpm``) the same trajectory's points coloured by the unit
@@ -17,10 +17,18 @@ Both work from Python (``model.learn(..., callback=[EpisodeMetricsCallback(), Tr
 and from an RL Zoo YAML (``callback: [sb3_cq.callbacks.EpisodeMetricsCallback, ...]``), for CAQ and for
 the SB3 baselines, so all runs compare in one TensorBoard view. They read what the env puts in ``info``
 (``failures``, ``collisions``, ``steer_total_deg``, ``pose``: docs/architecture.md) and draw through
-the env's ``draw(paths, points)``; they do not import :mod:`wallfollow`. Metrics an env does not
-report are simply not logged. Both need a TensorBoard output (``tensorboard_log=`` or the zoo's
-``-tb``) to write anything there; without one they warn once and only keep their Python records (and
-the picture files when ``save_dir`` is given).
+the env's ``draw(paths, points, title=...)``; they do not import :mod:`wallfollow`. Metrics an env
+does not report are simply not logged.
+
+Everything goes through SB3's logger (``self.logger.record``), so each of its output formats gets what
+fits it: the per-episode scalars go to TensorBoard, CSV and JSON (not to stdout, where the algorithm's
+own table shows the rollout means); the hyperparameters' text table, the :class:`~stable_baselines3.
+common.logger.HParam` record and the :class:`~stable_baselines3.common.logger.Image` pictures go to
+TensorBoard only (SB3's CSV, JSON and stdout formats take no images). A callback's records are written
+at once, at the step of the episode end, without flushing what the algorithm has recorded for its own
+next dump. With no output that takes them (no ``tensorboard_log=`` / zoo ``-tb``, no CSV or JSON
+format) they warn once and only keep their Python records (and the picture files when ``save_dir`` is
+given).
 """
 
 from __future__ import annotations
@@ -34,7 +42,16 @@ from typing import Any
 
 import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
-from stable_baselines3.common.logger import TensorBoardOutputFormat
+from stable_baselines3.common.logger import (
+    CSVOutputFormat,
+    HParam,
+    HumanOutputFormat,
+    Image,
+    JSONOutputFormat,
+    KVWriter,
+    Logger,
+    TensorBoardOutputFormat,
+)
 
 __all__ = ["EpisodeMetricsCallback", "TrajectoryImageCallback", "unit_colors"]
 
@@ -47,12 +64,60 @@ _NOT_HYPERPARAMETERS = frozenset(
 )
 
 
-def _tensorboard_writer(callback: BaseCallback) -> Any | None:
-    """The SummaryWriter of the model's logger, or None when it has no TensorBoard output."""
-    for output in callback.logger.output_formats:
-        if isinstance(output, TensorBoardOutputFormat):
-            return output.writer
-    return None
+#: SB3 output formats that take no text table, hparams or images (they raise FormatUnsupportedError).
+TENSORBOARD_ONLY = ("stdout", "log", "json", "csv")
+#: The per-episode scalars: TensorBoard, CSV and JSON; not stdout (one table per episode end).
+NOT_STDOUT = ("stdout", "log")
+
+
+# The names ``exclude=`` uses for SB3's output formats (stable_baselines3.common.logger).
+_FORMAT_NAMES: tuple[tuple[type[KVWriter], tuple[str, ...]], ...] = (
+    (HumanOutputFormat, ("stdout", "log")),
+    (CSVOutputFormat, ("csv",)),
+    (JSONOutputFormat, ("json",)),
+    (TensorBoardOutputFormat, ("tensorboard",)),
+)
+
+
+def _has_output(logger: Logger, formats: tuple[type, ...]) -> bool:
+    return any(isinstance(output, formats) for output in logger.output_formats)
+
+
+def _takes(output: KVWriter, exclude: tuple[str, ...]) -> bool:
+    """Whether the output format writes a record with this ``exclude`` (an unknown format: yes)."""
+    names = next((names for cls, names in _FORMAT_NAMES if isinstance(output, cls)), ())
+    return not any(name in exclude for name in names)
+
+
+def _write_now(logger: Logger, records: dict[str, tuple[Any, tuple[str, ...]]], step: int) -> None:
+    """``logger.record`` each ``key: (value, exclude)`` and dump them at ``step``, alone.
+
+    What the algorithm has recorded since its last dump (its ``train/...`` values, say) is set aside
+    and put back, so that it is written at the algorithm's own dump, with its own step, as without
+    the callback; an output format that takes none of the records is left out of this dump (SB3's
+    stdout format would warn about an empty table).
+
+    :param logger: the model's SB3 logger
+    :param records: key -> (value, the output formats that must not get it)
+    :param step: the x value of the records (``num_timesteps``)
+    """
+    pending = (dict(logger.name_to_value), dict(logger.name_to_count), dict(logger.name_to_excluded))
+    formats = logger.output_formats
+    logger.name_to_value.clear()
+    logger.name_to_count.clear()
+    logger.name_to_excluded.clear()
+    logger.output_formats = [
+        output for output in formats if any(_takes(output, exclude) for _, exclude in records.values())
+    ]
+    try:
+        for key, (value, exclude) in records.items():
+            logger.record(key, value, exclude=exclude)
+        logger.dump(step)
+    finally:
+        logger.output_formats = formats
+        logger.name_to_value.update(pending[0])
+        logger.name_to_count.update(pending[1])
+        logger.name_to_excluded.update(pending[2])
 
 
 def _itpm(model: Any) -> Any | None:
@@ -102,8 +167,11 @@ class EpisodeMetricsCallback(BaseCallback):
     ``collisions``, ``steer_total_deg``). At the start of training the hyperparameters are written as a
     text table (``hyperparameters``) and as TensorBoard hparams.
 
+    Through SB3's logger: the scalars go to its TensorBoard, CSV and JSON outputs; the text table
+    and the hparams to TensorBoard only.
+
     :param log_hparams: write the hyperparameters at the start of training
-    :param verbose: 0 silent, 1 warns when there is no TensorBoard output
+    :param verbose: 0 silent, 1 warns when there is no TensorBoard, CSV or JSON output
     """
 
     def __init__(self, log_hparams: bool = True, verbose: int = 1) -> None:
@@ -112,17 +180,17 @@ class EpisodeMetricsCallback(BaseCallback):
         #: One dict per finished episode, in order: episode, env, timesteps, reward, length and the
         #: metrics above that the env and model provide.
         self.episodes: list[dict[str, float | int]] = []
-        self._writer: Any | None = None
+        self._logs = False
         self._returns = np.zeros(0)
         self._lengths = np.zeros(0, dtype=np.int64)
         self._units_seen = 0
 
     def _on_training_start(self) -> None:
-        self._writer = _tensorboard_writer(self)
-        if self._writer is None and self.verbose > 0:
+        self._logs = _has_output(self.logger, (TensorBoardOutputFormat, CSVOutputFormat, JSONOutputFormat))
+        if not self._logs and self.verbose > 0:
             warnings.warn(
                 "EpisodeMetricsCallback: the model has no TensorBoard output (pass tensorboard_log= or the "
-                "zoo's -tb); the per-episode metrics are only kept in .episodes",
+                "zoo's -tb) and no CSV or JSON one; the per-episode metrics are only kept in .episodes",
                 stacklevel=2,
             )
         n_envs = self.training_env.num_envs
@@ -132,12 +200,10 @@ class EpisodeMetricsCallback(BaseCallback):
         # On a fresh start the unit made for the first observation (at the first reset) is episode 1's.
         fresh = self.model.num_timesteps == 0
         self._units_seen = 0 if itpm is None or fresh else int(itpm.n_units)
-        if self._writer is not None and self.log_hparams:
+        if self.log_hparams and _has_output(self.logger, (TensorBoardOutputFormat,)):
             self._write_hyperparameters()
 
     def _write_hyperparameters(self) -> None:
-        from torch.utils.tensorboard.summary import hparams
-
         params = hyperparameters(self.model)
         table = "| hyperparameter | value |\n| --- | --- |\n" + "\n".join(
             f"| {name} | {getattr(self.model, name, value)!r} |"
@@ -145,13 +211,14 @@ class EpisodeMetricsCallback(BaseCallback):
             else f"| {name} | {value} |"
             for name, value in params.items()
         )
-        self._writer.add_text("hyperparameters", table, self.num_timesteps)
         # The metric names tell the hparams plugin which scalar series to show beside the parameters
         # (their values are read from those series, not from here).
         metrics = dict.fromkeys(("episode/reward", "episode/failures", "episode/steer_deg"), 0.0)
-        experiment, session_start, session_end = hparams(params, metrics)
-        for summary in (experiment, session_start, session_end):
-            self._writer.file_writer.add_summary(summary)
+        records = {
+            "hyperparameters": (table, TENSORBOARD_ONLY),
+            "hparams": (HParam(params, metrics), TENSORBOARD_ONLY),
+        }
+        _write_now(self.logger, records, self.num_timesteps)
 
     def _on_step(self) -> bool:
         self._returns += np.asarray(self.locals["rewards"], dtype=np.float64)
@@ -184,10 +251,13 @@ class EpisodeMetricsCallback(BaseCallback):
         self._returns[env_index] = 0.0
         self._lengths[env_index] = 0
         self.episodes.append(row)
-        if self._writer is not None:
-            for name, value in row.items():
-                if name not in ("episode", "env", "timesteps"):
-                    self._writer.add_scalar(f"episode/{name}", value, self.num_timesteps)
+        if self._logs:
+            records = {
+                f"episode/{name}": (value, NOT_STDOUT)
+                for name, value in row.items()
+                if name not in ("episode", "env", "timesteps")
+            }
+            _write_now(self.logger, records, self.num_timesteps)
 
 
 def unit_colors(n: int) -> list[tuple[int, int, int]]:
@@ -309,7 +379,7 @@ class TrajectoryImageCallback(BaseCallback):
         self.last_episode_drawn = 0
         #: Files written, in order.
         self.saved_files: list[Path] = []
-        self._writer: Any | None = None
+        self._logs = False
         self._episode = 0
         self._path: list[tuple[float, float]] = []
         self._observations: list[np.ndarray] = []
@@ -320,8 +390,8 @@ class TrajectoryImageCallback(BaseCallback):
             raise ValueError(
                 f"env_index={self.env_index} but the training VecEnv has {self.training_env.num_envs} env(s)"
             )
-        self._writer = _tensorboard_writer(self)
-        if self._writer is None and self.save_dir is None and self.verbose > 0:
+        self._logs = _has_output(self.logger, (TensorBoardOutputFormat,))
+        if not self._logs and self.save_dir is None and self.verbose > 0:
             warnings.warn(
                 "TrajectoryImageCallback: no TensorBoard output (pass tensorboard_log= or the zoo's -tb) and "
                 "no save_dir: the pictures are only kept in .last_images",
@@ -367,14 +437,16 @@ class TrajectoryImageCallback(BaseCallback):
             positions = np.asarray(itpm.positions)
             points = units_points(path, np.stack(self._observations), positions, self.highlight_units)
             self.last_images["map_units"] = self._draw([path], points)
-        for name, image in self.last_images.items():
-            if self._writer is not None:
-                self._writer.add_image(f"pictures/{name}", image, self.num_timesteps, dataformats="HWC")
-            if self.save_dir is not None:
-                import imageio.v3 as iio
+        if self._logs:
+            records = {
+                f"pictures/{name}": (Image(image, "HWC"), TENSORBOARD_ONLY)
+                for name, image in self.last_images.items()
+            }
+            _write_now(self.logger, records, self.num_timesteps)
+        if self.save_dir is not None:
+            import imageio.v3 as iio
 
+            for name, image in self.last_images.items():
                 file = self.save_dir / f"{name}_{self._episode:04d}.png"
                 iio.imwrite(file, image)
                 self.saved_files.append(file)
-        if self._writer is not None:
-            self._writer.flush()

@@ -214,3 +214,50 @@ def test_hyperparameters_are_plain_values():
     assert params["receptive_field"] == 0.2 and params["action_mode"] == "continuous"
     assert all(isinstance(value, (bool, int, float, str)) for value in params.values())
     assert "env" not in params and "seed" not in params
+
+
+def test_each_logger_output_gets_what_fits_it(tmp_path, capsys):
+    """Through SB3's logger: TensorBoard gets scalars, text, hparams and images; CSV and JSON the
+    per-episode scalars only (no image blobs, no text table); stdout no per-episode table."""
+    import json
+    import warnings
+
+    import pandas as pd
+    import wallfollow  # noqa: F401
+    from stable_baselines3.common.logger import configure
+
+    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", seed=0)
+    model.set_logger(configure(str(tmp_path), ["stdout", "csv", "json", "tensorboard"]))
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # e.g. SB3's "Tried to write empty key-value dict"
+        model.learn(500, callback=[EpisodeMetricsCallback(), TrajectoryImageCallback(picture_freq=1)])
+    csv = pd.read_csv(tmp_path / "progress.csv")
+    assert EPISODE_SCALARS | MAP_SCALARS <= set(csv.columns)
+    not_for_csv = ("pictures/", "hyperparameters", "hparams")
+    assert not [column for column in csv.columns if column.startswith(not_for_csv)]
+    assert csv["episode/failures"].notna().sum() == 2  # one row per episode
+    lines = [json.loads(line) for line in (tmp_path / "progress.json").read_text().splitlines()]
+    assert sum("episode/failures" in line for line in lines) == 2
+    assert not [key for line in lines for key in line if key.startswith(("pictures/", "hyperparameters"))]
+    assert "episode/" not in capsys.readouterr().out
+    (run,) = _run_dirs(tmp_path).values()
+    tags = _events(run).Tags()
+    assert {"pictures/trajectory", "pictures/map_units"} <= set(tags["images"])
+    assert [image.step for image in _events(run).Images("pictures/trajectory")] == [250, 500]
+    assert "hyperparameters/text_summary" in tags["tensors"]
+    assert [point.step for point in _events(run).Scalars("episode/reward")] == [250, 500]
+
+
+def test_the_algorithms_own_records_wait_for_its_own_dump(tmp_path):
+    """The callbacks write their records at the episode end without flushing the algorithm's: DQN
+    records rollout/exploration_rate at every step and dumps every 4 episodes (its log_interval)."""
+    import wallfollow  # noqa: F401
+
+    model = DQN(
+        "MlpPolicy", "WallFollowingDiscrete-v1", seed=0, learning_starts=2000, tensorboard_log=str(tmp_path)
+    )
+    model.learn(1000, callback=[EpisodeMetricsCallback(), TrajectoryImageCallback(picture_freq=1)])
+    (run,) = _run_dirs(tmp_path).values()
+    events = _events(run)
+    assert [point.step for point in events.Scalars("episode/failures")] == [250, 500, 750, 1000]
+    assert [point.step for point in events.Scalars("rollout/exploration_rate")] == [1000]
