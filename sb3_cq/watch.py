@@ -6,9 +6,11 @@ an ``.mp4`` video (needs ``imageio-ffmpeg``) or a ``.png`` strip of frames. ``--
 units along the path in the file's frames: each point of the path coloured by the unit active there
 (the nearest one, section 2 of Millán, Posenato & Dedieu 2002), like the paper's figure 1.
 
-The model may be ContinuousActionQ or an SB3 baseline: the algorithm is read from the model file (its
-policy's module) unless ``--algo`` is given, and the env from its action space (Box ->
-``WallFollowing-v1``, Discrete -> ``WallFollowingDiscrete-v1``) unless ``--env`` is given.
+The model may be ContinuousActionQ or any algorithm of RL Zoo's table (``rl_zoo3.ALGOS``: SB3's and
+sb3-contrib's, with ``caq`` put in by :func:`sb3_cq.zoo.register`, as ``python -m sb3_cq.zoo`` does; so
+watch needs the ``zoo`` extra): the algorithm is read from the model file (its policy's module) unless
+``--algo`` is given, and the env from its action space (Box -> ``WallFollowing-v1``, Discrete ->
+``WallFollowingDiscrete-v1``) unless ``--env`` is given.
 """
 
 from __future__ import annotations
@@ -26,26 +28,40 @@ import numpy as np
 
 from sb3_cq.callbacks import units_points
 
-__all__ = ["ALGORITHMS", "algorithm_of", "main", "record_episode"]
+__all__ = ["algorithm_of", "algorithms", "main", "record_episode"]
 
-#: ``--algo`` name -> ``(module, class)``.
-ALGORITHMS: dict[str, tuple[str, str]] = {
-    "caq": ("sb3_cq", "ContinuousActionQ"),
-    "a2c": ("stable_baselines3", "A2C"),
-    "ddpg": ("stable_baselines3", "DDPG"),
-    "dqn": ("stable_baselines3", "DQN"),
-    "ppo": ("stable_baselines3", "PPO"),
-    "sac": ("stable_baselines3", "SAC"),
-    "td3": ("stable_baselines3", "TD3"),
-}
 VIDEO_SUFFIXES = (".gif", ".mp4", ".png")
+
+
+def algorithms() -> dict[str, Any]:
+    """RL Zoo's table of algorithms, ``--algo`` name -> class, with ``caq`` registered.
+
+    :return: ``rl_zoo3.ALGOS`` after :func:`sb3_cq.zoo.register`
+    :raises ImportError: naming the ``zoo`` extra when rl_zoo3 is not installed
+    """
+    try:
+        import rl_zoo3
+
+        from sb3_cq.zoo import register
+    except ImportError as error:
+        raise ImportError(
+            "python -m sb3_cq.watch takes its algorithms from RL Zoo's table (rl_zoo3.ALGOS): install the "
+            "'zoo' extra, e.g. pip install 'sb3-cq[zoo]'"
+        ) from error
+    register()
+    return rl_zoo3.ALGOS
 
 
 def algorithm_of(model_path: Path) -> str | None:
     """The ``--algo`` name of a saved SB3 model, from its policy class's module, or None if unknown.
 
+    A policy defined in an algorithm's package (``stable_baselines3.dqn.policies``,
+    ``sb3_contrib.tqc.policies``, ``sb3_cq.caq.policies``) names that algorithm's entry of
+    :func:`algorithms`. DDPG's policies are TD3's (SB3 defines them once), so a DDPG file reads as
+    ``td3``: pass ``--algo ddpg`` for it.
+
     :param model_path: an SB3 ``.zip`` model file
-    :return: a key of :data:`ALGORITHMS`, or None
+    :return: a key of :func:`algorithms`, or None
     """
     try:
         with zipfile.ZipFile(model_path) as archive:
@@ -56,20 +72,13 @@ def algorithm_of(model_path: Path) -> str | None:
         return None
     policy = data.get("policy_class")
     module = policy.get("__module__", "") if isinstance(policy, dict) else ""
-    if module.startswith("sb3_cq"):
-        return "caq"
-    parts = module.split(".")
-    if len(parts) >= 2 and parts[0] == "stable_baselines3" and parts[1] in ALGORITHMS:
-        return parts[1]
-    return None
+    # An algorithm's package: its class's module without the last part (stable_baselines3.dqn.dqn).
+    packages = {cls.__module__.rsplit(".", 1)[0]: name for name, cls in algorithms().items()}
+    return next((name for package, name in packages.items() if module.startswith(package + ".")), None)
 
 
 def _load(model_path: Path, algo: str) -> Any:
-    import importlib
-
-    module, name = ALGORITHMS[algo]
-    cls = getattr(importlib.import_module(module), name)
-    return cls.load(model_path, device="cpu")
+    return algorithms()[algo].load(model_path, device="cpu")
 
 
 def _default_env_id(model: Any) -> str:
@@ -215,7 +224,9 @@ def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
         "GIF/MP4/PNG file on a headless machine.",
     )
     parser.add_argument("model", type=Path, help="a saved model (.zip)")
-    parser.add_argument("--algo", choices=sorted(ALGORITHMS), help="algorithm (default: read from the model)")
+    parser.add_argument(
+        "--algo", choices=sorted(algorithms()), help="an algorithm of RL Zoo's table (default: the model's)"
+    )
     parser.add_argument("--env", help="env id (default: WallFollowing-v1, or its Discrete twin)")
     parser.add_argument(
         "--render",
@@ -257,7 +268,7 @@ def main(argv: Sequence[str] | None = None) -> Path | None:
 
     algo = args.algo or algorithm_of(args.model)
     if algo is None:
-        names = ", ".join(sorted(ALGORITHMS))
+        names = ", ".join(sorted(algorithms()))
         raise SystemExit(f"cannot tell the algorithm of {args.model}: pass --algo ({names})")
     model = _load(args.model, algo)
     env_id = args.env or _default_env_id(model)

@@ -47,6 +47,25 @@ def test_writes_one_episode(models, tmp_path, capsys, suffix, units):
         assert frames[-1].std() > 0, "the last frame is blank"
 
 
+def test_the_algorithms_are_rl_zoos_table(models, tmp_path, capsys):
+    """watch reads RL Zoo's ALGOS (caq registered as sb3_cq.zoo does): an sb3-contrib model works too."""
+    import rl_zoo3
+    from sb3_contrib import QRDQN
+
+    from sb3_cq.watch import algorithms
+
+    assert algorithms() is rl_zoo3.ALGOS and algorithms()["caq"] is ContinuousActionQ
+    qrdqn = QRDQN("MlpPolicy", "WallFollowingDiscrete-v1", seed=0, learning_starts=1000)
+    qrdqn.save(tmp_path / "qrdqn.zip")
+    assert algorithm_of(tmp_path / "qrdqn.zip") == "qrdqn"
+    main([str(tmp_path / "qrdqn.zip"), "--output", str(tmp_path / "q.png"), "--steps", "3"])
+    assert "qrdqn on WallFollowingDiscrete-v1, seed 0: 3 steps" in capsys.readouterr().out
+    with pytest.raises(SystemExit):
+        main([str(models / "caq.zip"), "--algo", "nonesuch"])
+    err = capsys.readouterr().err
+    assert "invalid choice: 'nonesuch'" in err and "'qrdqn'" in err
+
+
 def test_headless_default_is_a_gif_named_after_the_model(models, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
     monkeypatch.delenv("DISPLAY", raising=False)
