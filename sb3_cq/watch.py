@@ -108,8 +108,12 @@ def record_episode(
     :param units: draw the frames with the map's units along the path (needs ``model.policy.itpm``)
     :param collect_frames: draw (H, W, 3) frames (False with a window)
     :param on_frame: called with each frame instead of collecting it
-    :return: the collected frames (none with ``on_frame``) and the episode's last info (with its totals)
+    :return: the collected frames (none with ``on_frame``) and the episode's last info (with its totals);
+        each frame is titled with the algorithm, the seed, the step number and the failures so far
+        (``wallfollow.rendering.caption``) above the env's picture with its legend and scale bar
     """
+    from wallfollow.rendering import caption
+
     itpm = getattr(getattr(model, "policy", None), "itpm", None)
     if units and itpm is None:
         raise ValueError(
@@ -135,7 +139,8 @@ def record_episode(
         # The top view with the path so far (the env's draw: what render() shows, plus the trail).
         xy = np.asarray(path)
         points = units_points(xy, np.stack(observations), np.asarray(itpm.positions)) if units else None
-        frame = np.asarray(env.unwrapped.draw(paths=[xy], points=points), dtype=np.uint8)
+        title = f"{type(model).__name__}, seed {seed}: step {step}, {info.get('failures', 0)} failures"
+        frame = caption(np.asarray(env.unwrapped.draw(paths=[xy], points=points), dtype=np.uint8), title)
         if on_frame is not None:
             on_frame(frame)
         else:

@@ -2,6 +2,11 @@
 
 pygame is imported here only, inside functions: ``import wallfollow`` never needs it. Drawing uses an
 offscreen Surface, so ``rgb_array`` needs no display; only ``render_mode="human"`` opens a window.
+
+Every picture carries its key: the side panel holds the robot's local occupancy grid (captioned) and a
+legend of what is drawn (path, lane band, sonar and infrared returns, robot, obstacles, and the map
+units' colours when points are drawn), and a 1 m scale bar sits under the arena. :func:`caption` puts a
+title line (a step number, say) above a picture.
 """
 
 from __future__ import annotations
@@ -31,6 +36,11 @@ HEADING = (250, 250, 250)
 SONAR = (220, 60, 60)
 INFRARED = (240, 160, 0)
 PATH = (60, 60, 200)
+TEXT = (20, 20, 20)
+FONT_PX = 16  # [px] pygame's default font at this size: about 6 px per character
+LINE_PX = 16  # [px] one legend entry
+CAPTION_PX = 22  # [px] the title strip of caption()
+LEGEND_ROWS = 9  # [entries] at most: the panel's height is kept for them
 
 
 def _pygame():
@@ -59,9 +69,10 @@ class TopView:
         x0, y0, x1, y1 = arena.bounds
         self.x0 = x0
         self.y1 = y1
-        # the arena, plus a side panel for the grid inset
+        # the arena, plus a side panel for the grid inset, its caption and the legend
         self.width = math.ceil((x1 - x0) * self.scale) + 3 * MARGIN + INSET_PX
-        self.height = max(math.ceil((y1 - y0) * self.scale) + 2 * MARGIN, INSET_PX + 2 * MARGIN)
+        panel = INSET_PX + 2 * LINE_PX + MARGIN // 2 + LEGEND_ROWS * LINE_PX
+        self.height = max(math.ceil((y1 - y0) * self.scale) + 2 * MARGIN, panel + 2 * MARGIN)
         self._background = self._draw_background(r_minus, r_plus)
 
     def to_px(self, x: float, y: float) -> tuple[int, int]:
@@ -114,7 +125,60 @@ class TopView:
             self._draw_robot(pygame, surf, env)
             if grid_inset and env.sensing == "grid":
                 self._draw_grid(pygame, surf, env)
+        self._draw_legend(pygame, surf, env, with_path=bool(paths), points=points)
+        self._draw_scale_bar(pygame, surf)
         return np.ascontiguousarray(pygame.surfarray.array3d(surf).transpose(1, 0, 2))
+
+    def _panel_x(self) -> int:
+        return self.width - INSET_PX - MARGIN
+
+    def _draw_legend(
+        self,
+        pygame: Any,
+        surf: Any,
+        env: WallFollowingEnv | None,
+        with_path: bool,
+        points: list[tuple[np.ndarray, tuple[int, int, int]]] | None,
+    ) -> None:
+        """The key of the picture, in the side panel under the grid inset: one entry per kind of mark."""
+        font = _font(pygame)
+        x, y = self._panel_x(), MARGIN + INSET_PX + 2 * LINE_PX + MARGIN // 2
+        entries: list[tuple[str, Any]] = []
+        if with_path:
+            entries.append(("path", lambda cx, cy: _dash(pygame, surf, PATH, cx, cy)))
+        entries.append(("lane r- < r < r+", lambda cx, cy: _swatch(pygame, surf, LANE, cx, cy)))
+        if self.arena.obstacles:
+            entries.append(("obstacle", lambda cx, cy: _swatch(pygame, surf, OBSTACLE_FILL, cx, cy)))
+        if env is not None:
+            entries.append(("robot, heading", lambda cx, cy: pygame.draw.circle(surf, ROBOT, (cx, cy), 5)))
+            if env.sensing == "grid":
+                entries.append(("sonar return", lambda cx, cy: _cross(pygame, surf, SONAR, (cx, cy))))
+                entries.append(("infrared return", lambda cx, cy: _cross(pygame, surf, INFRARED, (cx, cy))))
+        if points:
+            colours = [tuple(int(c) for c in colour) for _, colour in points][-3:]
+
+            def units(cx: int, cy: int) -> None:
+                for k, colour in enumerate(colours):
+                    pygame.draw.circle(surf, colour, (cx - 5 + 5 * k, cy), 3)
+
+            entries.append(("map unit in charge", units))
+            if any(len(set(colour)) == 1 for _, colour in points):  # grey sets: the units not highlighted
+                entries.append(("(grey: other units)", None))
+        for row, (label, mark) in enumerate(entries[:LEGEND_ROWS]):
+            cy = y + row * LINE_PX + LINE_PX // 2
+            if mark is not None:
+                mark(x + 8, cy)
+            surf.blit(font.render(label, True, TEXT), (x + 20, cy - 6))
+
+    def _draw_scale_bar(self, pygame: Any, surf: Any) -> None:
+        """A 1 m bar with end ticks, under the arena's south-west corner."""
+        font = _font(pygame)
+        x0, y = MARGIN, self.height - MARGIN // 2 - 2
+        x1 = x0 + round(self.scale)  # 1 m
+        pygame.draw.line(surf, TEXT, (x0, y), (x1, y), 2)
+        for x in (x0, x1):
+            pygame.draw.line(surf, TEXT, (x, y - 4), (x, y + 2), 2)
+        surf.blit(font.render("1 m", True, TEXT), (x1 + 6, y - 7))
 
     def _draw_robot(self, pygame: Any, surf: Any, env: WallFollowingEnv) -> None:
         x, y, h = (float(v) for v in env.pose)
@@ -128,9 +192,8 @@ class TopView:
                     (env.infrared[k], env._sense_params[6], INFRARED),
                 ):
                     if rng < cap:
-                        pygame.draw.circle(
-                            surf, colour, self.to_px(x + rng * math.cos(a), y + rng * math.sin(a)), 3
-                        )
+                        # a cross, so that a return is never taken for a dot of the map's units
+                        _cross(pygame, surf, colour, self.to_px(x + rng * math.cos(a), y + rng * math.sin(a)))
         centre = self.to_px(x, y)
         pygame.draw.circle(surf, ROBOT, centre, max(2, round(env.robot.radius * self.scale)))
         tip = self.to_px(x + env.robot.radius * math.cos(h), y + env.robot.radius * math.sin(h))
@@ -151,6 +214,48 @@ class TopView:
         pygame.draw.rect(surf, WALL, (*pos, w, w), 1)
         c = lv.shape[0] // 2
         pygame.draw.circle(surf, ROBOT, (pos[0] + c * cell_px + 2, pos[1] + c * cell_px + 2), 3)
+        font = _font(pygame)
+        side = lv.shape[0] * env.grid_spec.cell  # [m]
+        for row, line in enumerate((f"robot's grid, {side:.2f} m", "dark = occupied")):
+            surf.blit(font.render(line, True, TEXT), (pos[0], pos[1] + w + 4 + row * LINE_PX))
+
+
+def _cross(pygame: Any, surf: Any, colour: tuple[int, int, int], centre: tuple[int, int]) -> None:
+    cx, cy = centre
+    pygame.draw.line(surf, colour, (cx - 3, cy - 3), (cx + 3, cy + 3), 2)
+    pygame.draw.line(surf, colour, (cx - 3, cy + 3), (cx + 3, cy - 3), 2)
+
+
+def _dash(pygame: Any, surf: Any, colour: tuple[int, int, int], cx: int, cy: int) -> None:
+    pygame.draw.line(surf, colour, (cx - 6, cy), (cx + 6, cy), 2)
+
+
+def _swatch(pygame: Any, surf: Any, colour: tuple[int, int, int], cx: int, cy: int) -> None:
+    pygame.draw.rect(surf, colour, (cx - 6, cy - 5, 12, 10))
+    pygame.draw.rect(surf, OUTSIDE, (cx - 6, cy - 5, 12, 10), 1)
+
+
+def _font(pygame: Any) -> Any:
+    """pygame's default font (it ships with pygame: no system font needed) at :data:`FONT_PX`."""
+    if not pygame.font.get_init():
+        pygame.font.init()
+    return pygame.font.Font(None, FONT_PX)
+
+
+def caption(image: np.ndarray, text: str) -> np.ndarray:
+    """The picture with a title line above it (a white strip of :data:`CAPTION_PX`).
+
+    :param image: an (H, W, 3) uint8 picture
+    :param text: the title, e.g. ``"ContinuousActionQ, seed 0: step 120"``
+    :return: an (H + CAPTION_PX, W, 3) uint8 picture
+    """
+    pygame = _pygame()
+    strip = pygame.Surface((image.shape[1], CAPTION_PX))
+    strip.fill(BACKGROUND)
+    font = _font(pygame)
+    strip.blit(font.render(text, True, TEXT), (MARGIN, (CAPTION_PX - 11) // 2))
+    top = np.ascontiguousarray(pygame.surfarray.array3d(strip).transpose(1, 0, 2))
+    return np.concatenate([top, np.asarray(image, dtype=np.uint8)[..., :3]], axis=0)
 
 
 def show_frame(frame: np.ndarray, window: Any, clock: Any, fps: int) -> tuple[Any, Any]:
