@@ -8,9 +8,10 @@ import numpy as np
 import pytest
 from env_helpers import CORRIDOR, box, write_arena
 from wallfollow import WallFollowingEnv
-from wallfollow.task import reward
+from wallfollow.task import TaskParams, reward
 
-LANE = (0.5, 1.1, 0.1, -3.0, 5.0)  # r−, r+, z_lane, z_out, straight [deg] (paper, section 4)
+# the paper's lane and reward z (section 4)
+LANE = TaskParams(r_minus=0.5, r_plus=1.1, lane_reward=0.1, out_of_lane_reward=-3.0, straight_deg=5.0)
 
 
 @pytest.mark.parametrize(
@@ -30,7 +31,7 @@ LANE = (0.5, 1.1, 0.1, -3.0, 5.0)  # r−, r+, z_lane, z_out, straight [deg] (pa
     ],
 )
 def test_reward_at_the_boundaries(r, steer, z, failure):
-    assert reward(r, steer, *LANE) == (z, failure)
+    assert reward(r, steer, LANE) == (z, failure)
 
 
 @pytest.fixture

@@ -7,7 +7,7 @@ import math
 import numpy as np
 import pytest
 from wallfollow.world.geometry import nearest_distance, ray_cast, wedge_distance
-from wallfollow.world.sensors import N_RING, SONAR_CONE_RAYS, SensorSpec, sense
+from wallfollow.world.sensors import N_RING, SONAR_CONE_RAYS, Readings, SensorSpec, sense
 
 RADIUS = 0.25  # [m]
 # a corridor 20 m long, 1.6 m wide, as segments
@@ -19,12 +19,11 @@ CORRIDOR = np.array(
 
 def read(x, y, heading, spec=None, segs=CORRIDOR, normal=None, uniform=None):
     spec = spec or SensorSpec(noise=False)
-    sonar = np.zeros(N_RING)
-    infrared = np.zeros(N_RING)
+    readings = Readings.zeros()
     normal = np.zeros(2 * N_RING) if normal is None else normal
     uniform = np.ones(N_RING) if uniform is None else uniform
-    sense(x, y, heading, segs, spec.kernel_params(RADIUS), normal, uniform, sonar, infrared)
-    return sonar, infrared
+    sense(x, y, heading, segs, spec.kernel_params(RADIUS), normal, uniform, readings)
+    return readings
 
 
 @pytest.mark.parametrize("angle_deg", [0.0, 30.0, 45.0, 60.0, -20.0])

@@ -18,15 +18,17 @@ from wallfollow.task import (
     R_MINUS,
     R_PLUS,
     STRAIGHT_DEG,
+    RobotState,
+    TaskParams,
     control_step,
     perceive,
-    task_params,
+    typed_once,
 )
 from wallfollow.world.arena import Arena, load_arena
 from wallfollow.world.geometry import nearest_distance
 from wallfollow.world.grid import N_SECTORS, GridSpec
 from wallfollow.world.robot import N_TACTILE, RobotSpec
-from wallfollow.world.sensors import N_RING, SensorSpec
+from wallfollow.world.sensors import N_RING, Readings, SensorSpec
 
 SENSING_MODES = ("grid", "ideal")
 NOISE_BLOCK = 256  # control steps of sensor noise drawn from np_random at once
@@ -295,36 +297,44 @@ class WallFollowingEnv(gym.Env):
             self.action_space = spaces.Discrete(len(ACTIONS_DEG))
         self.observation_space = spaces.Box(0.0, 1.0, shape=(N_SECTORS,), dtype=np.float32)
 
-        # constant arrays for the kernels
+        # what the kernels read: the arena's walls, the lane and reward, and the robot (its arrays are
+        # the env's state, updated in place by the kernels; the attributes below are views of them)
         self._segs = self.arena.segments
-        self._sense_params = self.sensors.kernel_params(self.robot.radius)
-        self._grid_params = self.grid_spec.kernel_params()
-        self._off = self.grid_spec.offsets()
-        self._task = task_params(
+        self._task = TaskParams(
             self.r_minus, self.r_plus, self.lane_reward, self.out_of_lane_reward, self.straight_deg
         )
-        self._ideal_range = self.grid_spec.half_extent
         self._use_grid = sensing == "grid"
+        self._robot = RobotState(
+            pose=np.zeros(3, dtype=np.float64),
+            radius=float(self.robot.radius),
+            step_length=float(self.robot.step_length),
+            touch=np.zeros(N_TACTILE, dtype=np.bool_),
+            sensors=self.sensors.kernel_params(self.robot.radius),
+            readings=Readings.zeros(),
+            use_grid=self._use_grid,
+            ideal_range=float(self.grid_spec.half_extent),
+            grid=self.grid_spec.kernel_arrays(),
+            sectors=np.zeros(N_SECTORS, dtype=np.float64),
+            observation=np.zeros(N_SECTORS, dtype=np.float32),
+        )
         self._start_edges = self._start_edge_table()
         # state
-        n = self.grid_spec.size
-        self.pose = np.zeros(3, dtype=np.float64)  # x [m], y [m], heading [rad]
-        self.grid = np.zeros((n, n), dtype=np.float64)  # log-odds, [i along x, j along y]
-        self.grid_origin = np.zeros(2, dtype=np.int64)  # world index of the centre cell
-        self._scratch = np.zeros((n, n), dtype=np.float64)
-        self.sonar = np.zeros(N_RING, dtype=np.float64)  # [m] from the centre
-        self.infrared = np.zeros(N_RING, dtype=np.float64)  # [m] from the centre
-        self.sector_distances = np.zeros(N_SECTORS, dtype=np.float64)  # dist_i [m]
-        self.tactile = np.zeros(N_TACTILE, dtype=np.bool_)
+        self.pose = self._robot.pose  # x [m], y [m], heading [rad]
+        self.grid = self._robot.grid.log_odds  # log-odds, [i along x, j along y]
+        self.grid_origin = self._robot.grid.origin  # world index of the centre cell
+        self.sonar = self._robot.readings.sonar  # [m] from the centre
+        self.infrared = self._robot.readings.infrared  # [m] from the centre
+        self.sector_distances = self._robot.sectors  # dist_i [m]
+        self.tactile = self._robot.touch
         self._normal = np.zeros((NOISE_BLOCK, 2, 2 * N_RING))
         self._uniform = np.zeros((NOISE_BLOCK, 2, N_RING))
         self._noise_i = NOISE_BLOCK
+        self._control_step = self._typed_control_step()
         self.failures = 0
         self.collisions = 0
         self.steer_total_deg = 0.0
         self._failed = False  # the last step was a failure: the next one is the reflex's (recovery)
         self._recovery_action: np.ndarray | int = 0  # the reflex's action for the last observation
-        self._obs = np.zeros(N_SECTORS, dtype=np.float32)
         self._renderer = None
         self._window = None
         self._clock = None
@@ -389,17 +399,18 @@ class WallFollowingEnv(gym.Env):
         self._noise_i += 1
         return self._normal[i], self._uniform[i]
 
+    def _typed_control_step(self) -> Any:
+        """:func:`control_step` typed once for this env's structures (``wallfollow.task.typed_once``)."""
+        return typed_once(
+            control_step, self._robot, self._segs, self._task, 0.0, self._normal[0], self._uniform[0]
+        )
+
     def _perceive(self) -> None:
         normal, uniform = self._draw_noise() if self._use_grid else (self._normal[0], self._uniform[0])
-        perceive(
-            self.pose[0], self.pose[1], self.pose[2], self._segs, self._use_grid, self.robot.radius,
-            self.grid, self.grid_origin, self._scratch, self._sense_params, self._grid_params, self._off,
-            normal[0], uniform[0], self.sonar, self.infrared, self.sector_distances, self._ideal_range,
-        )  # fmt: skip
+        perceive(self._robot, self._segs, normal[0], uniform[0])
 
     def _observation(self) -> np.ndarray:
-        # d_i = 1 / (1 + dist_i) (paper, section 4)
-        return (1.0 / (1.0 + self.sector_distances)).astype(np.float32)
+        return self._robot.observation.copy()  # d_i, computed by the kernels with dist_i
 
     def _steer_deg(self, action: Any) -> float:
         """The commanded steering [deg] of a valid action; ValueError naming what was expected otherwise."""
@@ -505,23 +516,19 @@ class WallFollowingEnv(gym.Env):
             normal, uniform = self._draw_noise()
         else:
             normal, uniform = self._normal[0], self._uniform[0]
-        z, failure, collided, r, true_d = control_step(
-            self.pose, steer, self._segs, self.robot.step_length, self.robot.radius, self._use_grid,
-            self.grid, self.grid_origin, self._scratch, self._sense_params, self._grid_params, self._off,
-            normal, uniform, self.sonar, self.infrared, self.sector_distances, self.tactile,
-            self._ideal_range, self._task,
-        )  # fmt: skip
-        failure = bool(failure)
-        collided = bool(collided)
+        steer = float(steer)  # [deg] the type control_step was compiled for
+        result = self._control_step(self._robot, self._segs, self._task, steer, normal, uniform)
+        failure = bool(result.failure)
+        collided = bool(result.collided)
         self._failed = failure
         self.failures += failure
         self.collisions += collided
         self.steer_total_deg += abs(steer)
         obs = self._observation()
-        info = self._info(failure, collided, float(steer), float(r), float(true_d), obs, recovery)
+        info = self._info(failure, collided, steer, result.distance, result.true_distance, obs, recovery)
         if self.render_mode == "human":
             self.render()
-        return obs, float(z), False, False, info
+        return obs, float(result.reward), False, False, info
 
     # ---------------------------------------------------------------------------------------------------
     def draw(self, paths: list[np.ndarray] | None = None, points: list | None = None) -> np.ndarray:
@@ -559,4 +566,9 @@ class WallFollowingEnv(gym.Env):
         state["_renderer"] = None
         state["_window"] = None
         state["_clock"] = None
+        del state["_control_step"]  # compiled code: typed again on loading
         return state
+
+    def __setstate__(self, state: dict) -> None:
+        self.__dict__.update(state)
+        self._control_step = self._typed_control_step()

@@ -124,8 +124,8 @@ class TopView:
             for k in range(N_RING):
                 a = h + k * RING_STEP
                 for rng, cap, colour in (
-                    (env.sonar[k], env._sense_params[1], SONAR),
-                    (env.infrared[k], env._sense_params[6], INFRARED),
+                    (env.sonar[k], env._robot.sensors.sonar_max, SONAR),
+                    (env.infrared[k], env._robot.sensors.ir_max, INFRARED),
                 ):
                     if rng < cap:
                         pygame.draw.circle(

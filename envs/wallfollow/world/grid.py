@@ -22,19 +22,40 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
 
 from wallfollow.world.geometry import wedge_distance
-from wallfollow.world.sensors import N_RING, RING_STEP
+from wallfollow.world.sensors import N_RING, RING_STEP, Readings, SensorParams
 
 N_SECTORS = 16
 SECTOR_WIDTH = 2.0 * math.pi / N_SECTORS  # [rad] 22.5°
-#: The slots of ``GridSpec.kernel_params``: cell size [m], log-odds of a free and an occupied reading,
-#: the log-odds clamp, half the grid's extent [m].
-GRID_CELL, GRID_L_FREE, GRID_L_OCCUPIED, GRID_CLAMP, GRID_HALF_EXTENT = range(5)
 NEAR_EXACT = 0.5  # [m] cells closer than this get their bearing from the robot by atan2 (error < 2° beyond)
+
+
+class GridParams(NamedTuple):
+    """The grid's constants as the compiled kernels read them (:meth:`GridSpec.kernel_params`)."""
+
+    cell: float  # [m] side of a cell
+    log_odds_free: float  # added to the cells a reading passes through (< 0)
+    log_odds_occupied: float  # added to the cells at a return (> 0)
+    clamp: float  # log-odds are kept within ±clamp
+    half_extent: float  # [m] from the grid centre to its edge
+
+
+class GridArrays(NamedTuple):
+    """The occupancy grid as the compiled kernels take it, one argument (:meth:`GridSpec.kernel_arrays`).
+
+    The arrays are updated in place: hold on to them, never rebind them.
+    """
+
+    log_odds: np.ndarray  # (n, n) float64 log-odds l, [i along x, j along y]; 0 = unknown
+    origin: np.ndarray  # (2,) int64 world index of the centre cell (the one the robot is in)
+    scratch: np.ndarray  # (n, n) float64 work space of grid_shift
+    offsets: np.ndarray  # (6, n, n) float64 GridSpec.offsets(), constant
+    params: GridParams
 
 
 @dataclass(frozen=True)
@@ -74,10 +95,24 @@ class GridSpec:
         """Distance from the grid centre to its edge [m]."""
         return self.size * self.cell / 2.0
 
-    def kernel_params(self) -> np.ndarray:
-        return np.array(
-            [self.cell, self.log_odds_free, self.log_odds_occupied, self.clamp, self.half_extent],
-            dtype=np.float64,
+    def kernel_params(self) -> GridParams:
+        return GridParams(
+            cell=float(self.cell),
+            log_odds_free=float(self.log_odds_free),
+            log_odds_occupied=float(self.log_odds_occupied),
+            clamp=float(self.clamp),
+            half_extent=float(self.half_extent),
+        )
+
+    def kernel_arrays(self) -> GridArrays:
+        """A fresh grid (every cell unknown, origin at world cell (0, 0)) for the kernels."""
+        n = self.size
+        return GridArrays(
+            log_odds=np.zeros((n, n), dtype=np.float64),
+            origin=np.zeros(2, dtype=np.int64),
+            scratch=np.zeros((n, n), dtype=np.float64),
+            offsets=self.offsets(),
+            params=self.kernel_params(),
         )
 
     def offsets(self) -> np.ndarray:
@@ -120,15 +155,23 @@ def grid_shift(grid: np.ndarray, di: int, dj: int, scratch: np.ndarray) -> None:
 
 
 @njit(cache=True)
-def grid_mark(grid: np.ndarray, cx: float, cy: float, px: float, py: float, params: np.ndarray) -> None:
-    """Mark the cell containing the world point (px, py) as occupied for sure (a bumper contact)."""
-    h = params[GRID_CELL]
-    n = grid.shape[0]
+def grid_centre(grid: GridArrays) -> tuple[float, float]:
+    """The world position [m] of the centre of the grid's centre cell."""
+    h = grid.params.cell
+    return (grid.origin[0] + 0.5) * h, (grid.origin[1] + 0.5) * h
+
+
+@njit(cache=True)
+def grid_mark(grid: GridArrays, px: float, py: float) -> None:
+    """Mark the cell containing the world point (px, py) [m] as occupied for sure (a bumper contact)."""
+    h = grid.params.cell
+    cx, cy = grid_centre(grid)
+    n = grid.log_odds.shape[0]
     c = n // 2
     i = math.floor((px - cx) / h + 0.5) + c
     j = math.floor((py - cy) / h + 0.5) + c
     if 0 <= i < n and 0 <= j < n:
-        grid[i, j] = params[GRID_CLAMP]
+        grid.log_odds[i, j] = grid.params.clamp
 
 
 @njit(cache=True)
@@ -162,31 +205,35 @@ def _inverse_model(
 
 @njit(cache=True)
 def grid_update(
-    grid: np.ndarray,
+    grid: GridArrays,
     x: float,
     y: float,
     heading: float,
-    cx: float,
-    cy: float,
     radius: float,
-    sonar: np.ndarray,
-    infrared: np.ndarray,
-    sonar_max: float,
-    ir_max: float,
-    half_cone: float,
-    params: np.ndarray,
-    off: np.ndarray,
+    readings: Readings,
+    sensors: SensorParams,
     sectors: np.ndarray,
 ) -> None:
-    """Integrate one set of range readings (centre ranges [m]) and write the 16 sector distances [m].
+    """Integrate one reading of both rings (ranges from the centre [m]) into the grid, the inverse sensor
+    model of environment.md note 6, and write the 16 sector distances dist_i [m] (paper, section 4).
 
-    (x, y, heading) is the robot's pose, (cx, cy) the world position of the grid centre cell's centre.
+    (x [m], y [m], heading [rad]) is the robot's pose, ``radius`` [m] its body's; ``sensors`` gives the
+    rings' maximum ranges and the sonar's cone.
     """
-    h = params[GRID_CELL]
-    l_free = params[GRID_L_FREE]
-    l_occ = params[GRID_L_OCCUPIED]
-    l_max = params[GRID_CLAMP]
-    half = params[GRID_HALF_EXTENT]
+    params = grid.params
+    h = params.cell
+    l_free = params.log_odds_free
+    l_occ = params.log_odds_occupied
+    l_max = params.clamp
+    half = params.half_extent
+    log_odds = grid.log_odds
+    off = grid.offsets
+    sonar = readings.sonar
+    infrared = readings.infrared
+    sonar_max = sensors.sonar_max
+    ir_max = sensors.ir_max
+    half_cone = sensors.sonar_half_cone
+    cx, cy = grid_centre(grid)
     band = 0.5 * h  # [m] half-width of the occupied band at a return
     ir_lateral = 0.5 * h  # [m] an infrared ray updates cells whose centre is this close to it
     ox = x - cx
@@ -194,7 +241,7 @@ def grid_update(
     for s in range(N_SECTORS):
         a = heading + s * SECTOR_WIDTH
         sectors[s] = _edge_distance(ox, oy, math.cos(a), math.sin(a), half)
-    n = grid.shape[0]
+    n = log_odds.shape[0]
     inv_step = 1.0 / RING_STEP
     ir_reach = ir_max + band
     for i in range(n):
@@ -203,7 +250,7 @@ def grid_update(
             dy = off[1, i, j] - oy
             rho = math.sqrt(dx * dx + dy * dy)  # [m] cell centre to robot centre
             if rho < radius:
-                grid[i, j] = -l_max  # under the body: free for sure
+                log_odds[i, j] = -l_max  # under the body: free for sure
                 continue
             if off[2, i, j] < NEAR_EXACT:
                 b = math.atan2(dy, dx)
@@ -215,7 +262,7 @@ def grid_update(
             dev = b - heading - kf * RING_STEP  # [rad] off the beam's axis, |dev| <= 11.25°
             # Elfes' sonar model: an echo is most likely from the cone's axis, less so towards its edge
             q = dev / half_cone
-            lv = _inverse_model(grid[i, j], rho, sonar[k], sonar_max, band, l_free, l_occ * (1.0 - q * q))
+            lv = _inverse_model(log_odds[i, j], rho, sonar[k], sonar_max, band, l_free, l_occ * (1.0 - q * q))
             if rho <= ir_reach:
                 if rho * abs(dev) <= ir_lateral:
                     lv = _inverse_model(lv, rho, infrared[k], ir_max, band, l_free, l_occ)
@@ -223,7 +270,7 @@ def grid_update(
                 lv = l_max
             elif lv < -l_max:
                 lv = -l_max
-            grid[i, j] = lv
+            log_odds[i, j] = lv
             if lv > 0.0 and rho < sectors[k]:
                 sectors[k] = rho
 

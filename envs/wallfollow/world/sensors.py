@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -25,18 +26,30 @@ from wallfollow.world.geometry import ray_cast
 N_RING = 16  # sensors per ring (Nomad 200)
 RING_STEP = 2.0 * math.pi / N_RING  # [rad] 22.5° between sensors
 SONAR_CONE_RAYS = 5  # rays cast across one sonar cone
-#: The slots of ``SensorSpec.kernel_params`` (what ``sense`` reads): ranges from the robot's centre [m],
-#: the sonar's half cone [rad], noise levels, cos of the specular angle, specular probability.
-(
-    SONAR_MIN,
-    SONAR_MAX,
-    SONAR_HALF_CONE,
-    SONAR_SIGMA,
-    SONAR_COS_SPECULAR,
-    SONAR_P_SPECULAR,
-    IR_MAX,
-    IR_SIGMA,
-) = range(8)
+
+
+class SensorParams(NamedTuple):
+    """The range-sensor models as the compiled kernels read them (:meth:`SensorSpec.kernel_params`)."""
+
+    sonar_min: float  # [m] closest sonar range, from the robot's centre
+    sonar_max: float  # [m] farthest sonar range (a reading of it: no echo), from the centre
+    sonar_half_cone: float  # [rad] half the sonar cone
+    sonar_sigma: float  # [1] σ of the sonar range noise, relative (0 without noise)
+    sonar_cos_specular: float  # [1] cos of the incidence angle beyond which echoes may be lost
+    sonar_p_specular: float  # [1] probability that such an echo is lost (0 without noise)
+    ir_max: float  # [m] farthest infrared range, from the centre
+    ir_sigma: float  # [m] σ of the infrared range noise (0 without noise)
+
+
+class Readings(NamedTuple):
+    """One reading of both rings, written by :func:`sense`: ranges from the robot's centre [m]."""
+
+    sonar: np.ndarray  # (16,) [m]
+    infrared: np.ndarray  # (16,) [m]
+
+    @classmethod
+    def zeros(cls) -> Readings:
+        return cls(np.zeros(N_RING, dtype=np.float64), np.zeros(N_RING, dtype=np.float64))
 
 
 @dataclass(frozen=True)
@@ -94,20 +107,18 @@ class SensorSpec:
                 f"SensorSpec.sonar_beam_width_deg must be < 90, got {self.sonar_beam_width_deg!r}"
             )
 
-    def kernel_params(self, radius: float) -> np.ndarray:
-        """The parameters as the float64 vector ``sense`` takes (ranges from the centre [m], angles [rad])."""
-        return np.array(
-            [
-                radius + self.sonar_min_range,
-                radius + self.sonar_max_range,
-                math.radians(self.sonar_beam_width_deg) / 2.0,
-                self.sonar_noise if self.noise else 0.0,
-                math.cos(math.radians(self.sonar_specular_angle_deg)),
-                self.sonar_specular_prob if self.noise else 0.0,
-                radius + self.ir_max_range,
-                self.ir_noise if self.noise else 0.0,
-            ],
-            dtype=np.float64,
+    def kernel_params(self, radius: float) -> SensorParams:
+        """The models as ``sense`` takes them: ranges from the centre of a robot of ``radius`` [m], angles
+        [rad], the noise levels (0 without noise)."""
+        return SensorParams(
+            sonar_min=float(radius + self.sonar_min_range),
+            sonar_max=float(radius + self.sonar_max_range),
+            sonar_half_cone=math.radians(self.sonar_beam_width_deg) / 2.0,
+            sonar_sigma=float(self.sonar_noise if self.noise else 0.0),
+            sonar_cos_specular=math.cos(math.radians(self.sonar_specular_angle_deg)),
+            sonar_p_specular=float(self.sonar_specular_prob if self.noise else 0.0),
+            ir_max=float(radius + self.ir_max_range),
+            ir_sigma=float(self.ir_noise if self.noise else 0.0),
         )
 
 
@@ -117,25 +128,26 @@ def sense(
     y: float,
     heading: float,
     segs: np.ndarray,
-    params: np.ndarray,
+    params: SensorParams,
     normal_noise: np.ndarray,
     uniform_noise: np.ndarray,
-    sonar: np.ndarray,
-    infrared: np.ndarray,
+    readings: Readings,
 ) -> None:
-    """Read both rings at pose (x [m], y [m], heading [rad]) into ``sonar`` and ``infrared`` (16 each).
+    """Read both rings at pose (x [m], y [m], heading [rad]) into ``readings`` (16 ranges each [m]).
 
     ``params`` is ``SensorSpec.kernel_params``; ``normal_noise`` (32,) and ``uniform_noise`` (16,) are
     drawn by the caller from the environment's own generator, so rollouts are reproducible.
     """
-    s_min = params[SONAR_MIN]
-    s_max = params[SONAR_MAX]
-    half_cone = params[SONAR_HALF_CONE]
-    s_sigma = params[SONAR_SIGMA]
-    cos_spec = params[SONAR_COS_SPECULAR]
-    p_spec = params[SONAR_P_SPECULAR]
-    ir_max = params[IR_MAX]
-    ir_sigma = params[IR_SIGMA]
+    s_min = params.sonar_min
+    s_max = params.sonar_max
+    half_cone = params.sonar_half_cone
+    s_sigma = params.sonar_sigma
+    cos_spec = params.sonar_cos_specular
+    p_spec = params.sonar_p_specular
+    ir_max = params.ir_max
+    ir_sigma = params.ir_sigma
+    sonar = readings.sonar
+    infrared = readings.infrared
     for k in range(N_RING):
         a = heading + k * RING_STEP
         best = s_max
