@@ -146,15 +146,16 @@ def control_step(
     y0 = pose[1]
     r0 = perceived_distance(robot.sectors)  # the r of the situation the action was chosen in
     was_inside = task.r_minus < r0 < task.r_plus
-    x, y, h, collided, contact = move(
-        x0, y0, pose[2], math.radians(steer_deg), robot.step_length, robot.radius, segs
-    )
-    tactile(contact, h, robot.touch)
+    motion = move(x0, y0, pose[2], math.radians(steer_deg), robot.step_length, robot.radius, segs)
+    x = motion.x
+    y = motion.y
+    tactile(motion.contact_bearing, motion.heading, robot.touch)
     pose[0] = x
     pose[1] = y
-    pose[2] = h
+    pose[2] = motion.heading
     perceive(robot, segs, normal_noise[0], uniform_noise[0])
-    if collided and robot.use_grid:  # the bumper's contact point, on the body's rim
+    if motion.collided and robot.use_grid:  # the bumper's contact point, on the body's rim
+        contact = motion.contact_bearing
         grid_mark(robot.grid, x + robot.radius * math.cos(contact), y + robot.radius * math.sin(contact))
     r = perceived_distance(robot.sectors)
     true_distance = nearest_distance(x, y, segs)
@@ -163,7 +164,7 @@ def control_step(
         pose[0] = x0
         pose[1] = y0
         perceive(robot, segs, normal_noise[1], uniform_noise[1])
-    return StepResult(z, failure, collided, r, true_distance)
+    return StepResult(z, failure, motion.collided, r, true_distance)
 
 
 def typed_once(kernel: Dispatcher, *args: Any) -> Callable[..., Any]:

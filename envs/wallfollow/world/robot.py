@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from typing import NamedTuple
 
 import numpy as np
 from numba import njit
@@ -48,15 +49,22 @@ class RobotSpec:
         return self.speed * self.control_period
 
 
+class Motion(NamedTuple):
+    """What :func:`move` returns: the new pose and the contact, if any."""
+
+    x: float  # [m]
+    y: float  # [m]
+    heading: float  # [rad]
+    collided: bool  # the drive was blocked by an obstacle
+    contact_bearing: float  # [rad] world bearing of the contact point from the centre (nan without contact)
+
+
 @njit(cache=True)
 def move(
     x: float, y: float, heading: float, steer: float, step_length: float, radius: float, segs: np.ndarray
-):
-    """One kinematic step: turn by ``steer`` [rad] (+ = clockwise, a right turn), drive ``step_length`` [m].
-
-    Returns ``(x, y, heading, collided, contact_bearing)``: the new pose, whether the drive was blocked,
-    and the world bearing [rad] of the contact point (nan without contact).
-    """
+) -> Motion:
+    """One kinematic step: turn by ``steer`` [rad] (+ = clockwise, a right turn), drive ``step_length``
+    [m]; stops at contact with an obstacle."""
     h = heading - steer  # + steer is a right (clockwise) turn: the heading angle decreases
     h = math.atan2(math.sin(h), math.cos(h))
     vx = step_length * math.cos(h)
@@ -73,7 +81,7 @@ def move(
     if collided:
         qx, qy, _ = nearest_point(nx, ny, segs)
         contact = math.atan2(qy - ny, qx - nx)
-    return nx, ny, h, collided, contact
+    return Motion(nx, ny, h, collided, contact)
 
 
 @njit(cache=True)
