@@ -29,6 +29,7 @@ import stat
 from dataclasses import dataclass, field
 from importlib import resources
 from pathlib import Path
+from typing import NamedTuple
 
 import numpy as np
 
@@ -55,6 +56,15 @@ CLEARANCE_STEP = 0.05  # [m] the clearance check's lattice
 
 class ArenaError(ValueError):
     """A malformed arena file; the message names the file and the problem."""
+
+
+class Bounds(NamedTuple):
+    """An axis-aligned bounding box [m] (a tuple: it unpacks and compares as one)."""
+
+    x_min: float
+    y_min: float
+    x_max: float
+    y_max: float
 
 
 @dataclass(frozen=True)
@@ -94,9 +104,9 @@ class Arena:
         return [self.walls] + [o.polygon for o in self.obstacles]
 
     @property
-    def bounds(self) -> tuple[float, float, float, float]:
+    def bounds(self) -> Bounds:
         """(x_min, y_min, x_max, y_max) of the walls [m]."""
-        return (
+        return Bounds(
             float(self.walls[:, 0].min()),
             float(self.walls[:, 1].min()),
             float(self.walls[:, 0].max()),
