@@ -24,7 +24,8 @@ class name and plain parameters (:mod:`sb3_cq.serialization`). The continuous re
 the 5-point grid of their action space (ContinuousActionQ's default ``n_actions=5``), so a reflex action
 maps exactly onto one of CAQ's discrete actions.
 
-Only numpy is imported: the environments are not (sb3_cq never imports an environment package).
+Only numpy and :mod:`sb3_cq.reflex_protocol` are imported: the environments are not (sb3_cq never
+imports an environment package).
 """
 
 from __future__ import annotations
@@ -33,6 +34,8 @@ import math
 from typing import Any, ClassVar
 
 import numpy as np
+
+from sb3_cq.reflex_protocol import ReflexParams
 
 __all__ = [
     "REFLEXES",
@@ -58,8 +61,9 @@ def _finite(name: str, value: Any, *, low: float, high: float = math.inf, low_op
     return v
 
 
-class GymReflex:
-    """The shared machinery of the reflexes: parameters, equality, pickling, shape checks, batching.
+class GymReflex(ReflexParams):
+    """The shared machinery of the reflexes: parameters, shape checks, batching (equality, hash, repr and
+    pickling through ``get_params``: :class:`sb3_cq.reflex_protocol.ReflexParams`).
 
     A subclass sets ``env_id``, ``obs_dim``, ``act_dim`` (0 for a Discrete action), ``_params`` (the
     constructor's argument names, stored as attributes of the same names) and implements ``_act(batch)``
@@ -99,22 +103,6 @@ class GymReflex:
             return int(indices[0]) if single else indices
         actions = self._act(batch).astype(np.float32).reshape(-1, self.act_dim)
         return actions[0].copy() if single else actions
-
-    def __eq__(self, other: object) -> bool:
-        return type(other) is type(self) and other.get_params() == self.get_params()  # type: ignore[attr-defined]
-
-    def __hash__(self) -> int:
-        return hash((type(self).__name__, *sorted(self.get_params().items())))
-
-    def __repr__(self) -> str:
-        args = ", ".join(f"{k}={v!r}" for k, v in self.get_params().items())
-        return f"{type(self).__name__}({args})"
-
-    def __getstate__(self) -> dict:
-        return self.get_params()
-
-    def __setstate__(self, state: dict) -> None:
-        self.__init__(**state)  # type: ignore[misc]
 
 
 def _sign(x: np.ndarray) -> np.ndarray:

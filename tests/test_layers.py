@@ -16,6 +16,7 @@ CORE_MODULES = [
     "sb3_cq.learners",
     "sb3_cq.validation",
     "sb3_cq.caq",
+    "sb3_cq.reflex_protocol",
     "sb3_cq.reflexes",
     "sb3_cq.residual",
     "sb3_cq.action_grid",
@@ -46,7 +47,10 @@ def test_core_does_not_import_wallfollow(module):
             {"numpy", "sb3_cq"},
             {"sb3_cq.itpm", "sb3_cq.selection", "sb3_cq.learner_state"},
         ),
-        ("sb3_cq/reflexes.py", {"numpy"}, set()),  # never an environment package (gymnasium envs, Box2D)
+        # the reflexes' value-object protocol, shared with wallfollow.reflex: the standard library only
+        ("sb3_cq/reflex_protocol.py", set(), set()),
+        # never an environment package (gymnasium envs, Box2D)
+        ("sb3_cq/reflexes.py", {"numpy", "sb3_cq"}, {"sb3_cq.reflex_protocol"}),
         # the reflex is passed in, or the numpy-only one sb3_cq.reflexes ships for the id: no wallfollow
         ("sb3_cq/residual.py", {"numpy", "gymnasium", "sb3_cq"}, {"sb3_cq.reflexes"}),
         # the grid wrapper takes the reflex as residual.py does, names its class under the model file's
@@ -85,3 +89,26 @@ def test_only_the_map_touches_its_private_state():
             continue
         text = path.read_text()
         assert "itpm._" not in text, f"{path.relative_to(root)} reaches into the map's private state"
+
+
+def test_the_environment_imports_no_torch_nor_sb3():
+    # wallfollow imports sb3_cq.reflex_protocol: ``import sb3_cq`` must load the algorithm lazily
+    code = (
+        "import sys, wallfollow\n"
+        "raise SystemExit(1 if {'torch', 'stable_baselines3', 'sb3_cq.caq'} & set(sys.modules) else 0)\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], check=False)
+    assert result.returncode == 0, "importing wallfollow imported torch, SB3 or the algorithm"
+
+
+def test_the_reflex_protocol_is_written_once():
+    from wallfollow.reflex import REFLEXES
+
+    from sb3_cq.reflex_protocol import ReflexParams
+    from sb3_cq.reflexes import GymReflex
+
+    protocol = ("__eq__", "__hash__", "__repr__", "__getstate__", "__setstate__")
+    for base in (GymReflex, *REFLEXES.values()):
+        assert issubclass(base, ReflexParams), base
+        for cls in base.__mro__[: base.__mro__.index(ReflexParams)]:
+            assert not set(protocol) & set(vars(cls)), f"{cls.__name__} writes the protocol again"

@@ -40,6 +40,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numba import njit
 
+from sb3_cq.reflex_protocol import ReflexParams
 from wallfollow.world.grid import N_SECTORS
 
 ACTIONS_DEG = (-30.0, -15.0, 0.0, 15.0, 30.0)  # the paper's M = 5 actions, left to right
@@ -181,9 +182,11 @@ def _check_distances(values: dict[str, Any]) -> None:
             raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
 
 
-class _Reflex:
+class _Reflex(ReflexParams):
     """What both reflexes share: a picklable callable from an observation (16,) or a batch (n, 16) to an
-    action of the env's own action space; ``type(reflex)(**reflex.get_params())`` rebuilds an equal one.
+    action of the env's own action space; ``type(reflex)(**reflex.get_params())`` rebuilds an equal one
+    (equality, hash, repr and pickling: :class:`sb3_cq.reflex_protocol.ReflexParams`, shared with the
+    Gymnasium tasks' reflexes).
 
     A subclass names its distances (``_DISTANCES``, in its kernel's argument order) and its compiled
     kernels for one observation and for a batch.
@@ -250,22 +253,6 @@ class _Reflex:
         raise ValueError(
             f"the reflex expects an observation of shape (16,) or a batch (n, 16), got {obs.shape}"
         )
-
-    def __eq__(self, other: object) -> bool:
-        return type(other) is type(self) and other.get_params() == self.get_params()  # type: ignore[attr-defined]
-
-    def __hash__(self) -> int:
-        return hash((type(self).__name__, *sorted(self.get_params().items())))
-
-    def __repr__(self) -> str:
-        args = ", ".join(f"{k}={v!r}" for k, v in self.get_params().items())
-        return f"{type(self).__name__}({args})"
-
-    def __getstate__(self) -> dict:
-        return self.get_params()
-
-    def __setstate__(self, state: dict) -> None:
-        self.__init__(**state)  # type: ignore[misc]
 
 
 class WallFollowingReflex(_Reflex):
