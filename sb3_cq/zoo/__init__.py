@@ -44,6 +44,7 @@ __all__ = [
     "main",
     "register",
     "sample_caq_params",
+    "shipped_configurations",
     "wrap_env",
 ]
 
@@ -141,15 +142,69 @@ def register() -> None:
 
 @cache
 def _env_ids_in(path: Path) -> frozenset[str]:
-    with open(path) as file:
-        return frozenset(yaml.safe_load(file) or {})
+    return frozenset(_read_table(path))
+
+
+def _read_table(path: Path) -> dict[str, Any]:
+    """A shipped YAML file as a dict, read with ``yaml.safe_load``: a tag such as ``!!python/object`` (which
+    the safe loader never constructs) gets a ValueError naming the file instead of a raw ConstructorError."""
+    try:
+        with open(path) as file:
+            table = yaml.safe_load(file) or {}
+    except yaml.YAMLError as error:
+        problem = str(error).splitlines()[0][:200]
+        raise ValueError(
+            f"{path.name} is not a plain rl-zoo YAML file ({problem}); the shipped files hold only plain "
+            "values: no !!python tags"
+        ) from None
+    if not isinstance(table, dict):
+        raise ValueError(f"{path.name} must map env ids to entries, got a {type(table).__name__}")
+    return table
+
+
+@cache
+def shipped_configurations() -> dict[str, tuple[str | None, ...]]:
+    """The configurations shipped in :data:`HYPERPARAMS_DIR`: ``{algo: (None, conf, ...)}``.
+
+    ``<algo>.yml`` is an algorithm's default file (None) and ``<algo>_<conf>.yml`` its named configuration
+    ``conf``. These names are the only ones :func:`config_file`, :func:`entry`, :func:`hyperparameters` and
+    :func:`wrap_env` accept, so no argument of theirs selects a file outside the package.
+    """
+    stems = sorted(path.stem for path in HYPERPARAMS_DIR.glob("*.yml") if path.is_file())
+    algos = [stem for stem in stems if not any(stem.startswith(f"{other}_") for other in stems)]
+    return {
+        algo: (None, *(stem[len(algo) + 1 :] for stem in stems if stem.startswith(f"{algo}_")))
+        for algo in algos
+    }
+
+
+def _check_names(algo: object, conf: object) -> None:
+    """Refuse an ``algo`` or ``conf`` that is not a shipped name, with the valid names."""
+    shipped = shipped_configurations()
+    if not isinstance(algo, str) or algo not in shipped:
+        raise ValueError(f"algo must be one of the shipped algorithms {sorted(shipped)}, got {_short(algo)}")
+    if conf not in shipped[algo] or (conf is not None and not isinstance(conf, str)):
+        names = [name for name in shipped[algo] if name is not None]
+        raise ValueError(
+            f"no shipped configuration {_short(conf)} for {algo!r}: conf must be None ({algo}.yml) or one of "
+            f"{names}"
+        )
+
+
+def _short(value: object, limit: int = 80) -> str:
+    text = repr(value)
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(text)} characters)"
 
 
 def config_file(algo: str, conf: str | None = None) -> Path:
     """The shipped file of a named configuration: ``<algo>.yml`` (None: the paper's / the defaults) or
-    ``<algo>_<conf>.yml`` (e.g. ``conf="tuned"``); it may not exist."""
-    if conf is not None and (not isinstance(conf, str) or not conf.isidentifier()):
-        raise ValueError(f"conf must be None or a configuration name like 'tuned', got {conf!r}")
+    ``<algo>_<conf>.yml`` (e.g. ``conf="tuned"``).
+
+    :param algo: a shipped algorithm name (:func:`shipped_configurations`)
+    :param conf: None or one of that algorithm's shipped configuration names
+    :raises ValueError: when ``algo`` or ``conf`` is not a shipped name (the message lists them)
+    """
+    _check_names(algo, conf)
     return HYPERPARAMS_DIR / (f"{algo}.yml" if conf is None else f"{algo}_{conf}.yml")
 
 
@@ -160,12 +215,13 @@ def config_for(algo: str, env_id: str, conf: str | None = None) -> Path | None:
     :param env_id: a Gymnasium env id
     :param conf: None (``<algo>.yml``: Table 1 for CAQ) or a named configuration (``"tuned"``:
         ``<algo>_tuned.yml``)
-    :return: the path to ``sb3_cq/zoo/hyperparams/<algo>[_<conf>].yml``, or None (the zoo's own files apply)
+    :return: the path to ``sb3_cq/zoo/hyperparams/<algo>[_<conf>].yml``, or None (the zoo's own files apply;
+        also when ``algo`` or ``conf`` is not a shipped name: no other file is ever selected)
     """
+    if not isinstance(algo, str) or conf not in shipped_configurations().get(algo, ()):
+        return None
     path = config_file(algo, conf)
-    if path.is_file() and env_id in _env_ids_in(path):
-        return path
-    return None
+    return path if env_id in _env_ids_in(path) else None
 
 
 #: Keys of a zoo entry that the zoo consumes itself; everything else goes to the algorithm's constructor
@@ -186,10 +242,12 @@ def hyperparameters(algo: str, env_id: str, conf: str | None = None) -> dict[str
     (the zoo's schedule strings such as ``lin_0.1`` become schedules, as the zoo does; the zoo-only keys
     ``n_timesteps``, ``n_envs``, ``monitor_kwargs``, ``callback``... are left out).
 
-    :param algo: ``caq``, ``dqn``, ``ppo``, ``sac``
+    :param algo: a shipped algorithm: ``caq``, ``dqn``, ``ppo``, ``sac``
     :param env_id: an env id with an entry in the file
-    :param conf: None (the shipped defaults: Table 1 for CAQ) or ``"tuned"``
+    :param conf: None (the shipped defaults: Table 1 for CAQ) or a shipped configuration name (``"tuned"``,
+        ``"residual"``...: :func:`shipped_configurations`)
     :return: keyword arguments (``policy`` included)
+    :raises ValueError: when ``algo`` or ``conf`` is not a shipped name (see :func:`entry`)
     """
     kwargs = {k: v for k, v in entry(algo, env_id, conf).items() if k not in ZOO_ONLY_KEYS}
     if not any(isinstance(v, str) and v.startswith("lin_") for v in kwargs.values()):
@@ -203,16 +261,18 @@ def entry(algo: str, env_id: str, conf: str | None = None) -> dict[str, Any]:
     """The YAML entry of ``env_id`` in the shipped file of ``algo`` (and ``conf``), as written: the zoo's own
     keys (``n_timesteps``, ``env_wrapper``, ...) included; a copy.
 
-    :raises ValueError: when there is no such file or it has no entry for ``env_id``
+    :param algo: a shipped algorithm name (:func:`shipped_configurations`)
+    :param env_id: an env id with an entry in the file
+    :param conf: None or one of that algorithm's shipped configuration names
+    :raises ValueError: when ``algo`` or ``conf`` is not a shipped name, the file is not plain YAML, or it has
+        no entry for ``env_id``
     """
     path = config_file(algo, conf)
-    if not path.is_file():
-        known = sorted(p.stem for p in HYPERPARAMS_DIR.glob(f"{algo}*.yml"))
-        raise ValueError(f"no shipped configuration {conf!r} for {algo!r} ({path.name}); shipped: {known}")
-    with open(path) as file:
-        table = yaml.safe_load(file) or {}
-    if env_id not in table:
-        raise ValueError(f"{path.name} has no entry for {env_id!r}; entries: {sorted(table)}")
+    table = _read_table(path)
+    if not isinstance(env_id, str) or env_id not in table:
+        raise ValueError(f"{path.name} has no entry for {_short(env_id)}; entries: {sorted(table)}")
+    if not isinstance(table[env_id], dict):
+        raise ValueError(f"{path.name}: the entry of {env_id!r} must be a mapping of settings")
     return dict(table[env_id])
 
 
@@ -225,8 +285,16 @@ def wrap_env(env: Any, algo: str, env_id: str, conf: str | None = None) -> Any:
     tuned settings learn on ``sb3_cq.ResidualReflexWrapper``). The wrappers are built by the zoo's own
     ``rl_zoo3.utils.get_wrapper_class`` (same format: a class path, or a list of ``{path: kwargs}``).
 
+    Only shipped files are read (``algo`` and ``conf`` must be shipped names, as for :func:`entry`): an
+    entry's ``env_wrapper`` is imported and called, so a file chosen by an argument would run its code.
+
     :param env: a Gymnasium env
+    :param algo: a shipped algorithm name (:func:`shipped_configurations`)
+    :param env_id: an env id with an entry in the file
+    :param conf: None or one of that algorithm's shipped configuration names
     :return: the wrapped env, or ``env`` itself when the entry has no ``env_wrapper``
+    :raises ValueError: when ``algo`` or ``conf`` is not a shipped name, or the file has no entry for
+        ``env_id``
     """
     settings = entry(algo, env_id, conf)
     if settings.get("env_wrapper") is None:
@@ -252,10 +320,12 @@ def _with_default_config(args: list[str]) -> list[str]:
     path = config_for(known.algo, known.env, conf)
     if conf is not None:  # a named configuration of ours (e.g. -conf tuned): replace it by its file
         if path is None:
-            raise SystemExit(
-                f"no shipped configuration {conf!r} for --algo {known.algo} --env {known.env} "
-                f"({config_file(known.algo, conf).name})"
-            )
+            try:
+                reason = f"{config_file(known.algo, conf).name} has no entry for it"
+            except ValueError as error:  # not a shipped name
+                reason = str(error)
+            where = f"--algo {known.algo} --env {known.env}"
+            raise SystemExit(f"no shipped configuration {conf!r} for {where}: {reason}")
         args = _without_conf(args)
     return args if path is None else [*args, "--conf-file", str(path)]
 
