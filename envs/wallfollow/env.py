@@ -11,6 +11,7 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
+from wallfollow.options import RENDER_MODES, build_arena, check_env_kwargs
 from wallfollow.reflex import ACTIONS_DEG, REFLEXES
 from wallfollow.task import (
     LANE_REWARD,
@@ -22,13 +23,12 @@ from wallfollow.task import (
     perceive,
     task_params,
 )
-from wallfollow.world.arena import Arena, load_arena
+from wallfollow.world.arena import Arena
 from wallfollow.world.geometry import nearest_distance
 from wallfollow.world.grid import N_SECTORS, GridSpec
 from wallfollow.world.robot import N_TACTILE, RobotSpec
 from wallfollow.world.sensors import N_RING, SensorSpec
 
-SENSING_MODES = ("grid", "ideal")
 NOISE_BLOCK = 256  # control steps of sensor noise drawn from np_random at once
 
 
@@ -144,35 +144,50 @@ class WallFollowingEnv(gym.Env):
 
     ## Arguments
 
-    :param arena: a shipped arena name (``"room"``, ``"furnished"``) or a path to an arena JSON file
-        (see ``wallfollow.world.arena``)
+    Every argument is checked at construction, before anything is built (``wallfollow.options``, in
+    microseconds): a value out of the bounds given below, not finite or not one of the choices raises a
+    ``ValueError`` naming the argument, the bound and the value; a value of the wrong type (a string for
+    a number, 1 for True, a list for a name) or an unknown argument raises
+    ``wallfollow.options.OptionTypeError`` (a ``TypeError`` and a ``ValueError``). Numbers may be Python
+    or numpy numbers (not bools); True/False arguments must be bools. The bounds keep every array small
+    and every computation finite; the paper's values lie well inside them.
+
+    :param arena: a shipped arena name (``"room"``, ``"furnished"``), a path to an arena JSON file, or a
+        dict in that file's format, checked as a file's content is (``wallfollow.world.arena.parse_arena``;
+        also through ``gym.make(id, arena={...})``)
     :param continuous: Box steering (True) or the paper's 5 discrete actions (False)
     :param sensing: ``"grid"`` (noisy sonar + infrared, occupancy grid; the paper) or ``"ideal"`` (exact
         sector distances by ray casting: for ablations, fast tests, and as an upper bound)
     :param follow_side: ``"left"`` (clockwise around the room, as in the paper) or ``"right"``
-    :param max_steer_deg: the steering of Box action ±1 [deg]; the paper's largest action, 30°
-    :param r_minus: r−, the lane's inner edge [m] (paper: 0.5); the reflex's distances follow the lane
-    :param r_plus: r+, the lane's outer edge [m] (paper: 1.1)
-    :param lane_reward: z inside the lane with a straight action (paper: 0.1)
-    :param out_of_lane_reward: z out of the lane (paper: −3.0)
-    :param straight_deg: |a| up to this counts as straight [deg] (paper: 5)
-    :param robot_radius: body radius [m]; the Nomad 200 is 45–53 cm across
+    :param max_steer_deg: the steering of Box action ±1 [deg]; the paper's largest action, 30°; in (0, 180]
+    :param r_minus: r−, the lane's inner edge [m] (paper: 0.5); the reflex's distances follow the lane;
+        in (0, 50] (``wallfollow.options.MAX_LANE_DISTANCE``, half the largest arena's side) and below r_plus
+    :param r_plus: r+, the lane's outer edge [m] (paper: 1.1); in (0, 50]. A lane wider than the arena's
+        free space is refused by the arena check (no room to start)
+    :param lane_reward: z inside the lane with a straight action (paper: 0.1); finite, in [−1e6, 1e6]
+        (``wallfollow.options.MAX_ABS_REWARD``)
+    :param out_of_lane_reward: z out of the lane (paper: −3.0); finite, in [−1e6, 1e6]
+    :param straight_deg: |a| up to this counts as straight [deg] (paper: 5); in (0, 180]
+    :param robot_radius: body radius [m]; the Nomad 200 is 45–53 cm across; in (0, 2]
     :param speed: forward speed [m/s]; the Nomad 200 reaches 0.5–0.6 m/s, 0.25 m/s keeps one step
-        (12.5 cm) small against the 60 cm lane
-    :param control_period: one control step [s]; the Nomad 200 steers at 60°/s, so 30° needs 0.5 s
+        (12.5 cm) small against the 60 cm lane; in (0, 10]
+    :param control_period: one control step [s]; the Nomad 200 steers at 60°/s, so 30° needs 0.5 s;
+        in (0, 10]
     :param sensor_noise: sonar/infrared noise and specular misses on (True) or exact readings (False)
-    :param sonar_noise: σ of the sonar range noise, relative (1 %)
-    :param sonar_beam_width_deg: the sonar cone [deg] (Polaroid 6500: 25°)
-    :param sonar_max_range: sonar range from the rim [m] (Polaroid: 6.5 m; min 0.15 m)
+    :param sonar_noise: σ of the sonar range noise, relative (1 %); in [0, 1]
+    :param sonar_beam_width_deg: the sonar cone [deg] (Polaroid 6500: 25°); in (0, 90)
+    :param sonar_max_range: sonar range from the rim [m] (Polaroid: 6.5 m; min 0.15 m); in (0.15, 100]
     :param sonar_specular_angle_deg: echoes off surfaces hit beyond this angle from their normal may be
-        lost [deg]
-    :param sonar_specular_prob: the probability that such an echo is lost (a max-range reading)
-    :param ir_max_range: infrared range from the rim [m] (Nomad 200: about 0.6 m)
-    :param ir_noise: σ of the infrared range noise [m]
-    :param grid_size: cells per grid side (paper: 33)
-    :param grid_cell: grid cell side [m] (paper: 0.15)
-    :param warmup_scans: scans integrated standing still at reset, so the first grid is not empty
-    :param start_margin: start at least this far inside the lane's edges [m]
+        lost [deg]; in [0, 90]
+    :param sonar_specular_prob: the probability that such an echo is lost (a max-range reading); in [0, 1]
+    :param ir_max_range: infrared range from the rim [m] (Nomad 200: about 0.6 m); in (0, 100]
+    :param ir_noise: σ of the infrared range noise [m]; in [0, 1]
+    :param grid_size: cells per grid side (paper: 33); an odd int in [3, 501]
+        (``wallfollow.options.MAX_GRID_SIZE``: 2 MiB per grid array)
+    :param grid_cell: grid cell side [m] (paper: 0.15); in [0.001, 1]
+    :param warmup_scans: scans integrated standing still at reset, so the first grid is not empty; an int
+        in [0, 100] (``wallfollow.options.MAX_WARMUP_SCANS``)
+    :param start_margin: start at least this far inside the lane's edges [m]; in [0, (r_plus − r_minus) / 2)
     :param reflex: the built-in reflex (``env.reflex``, which learners start from and recovery uses):
         ``"paper"`` (:class:`wallfollow.reflex.PaperReflex`, four rules calibrated to the paper's
         starting statistics: 7.6 failures and 1,572° per episode in the room over 100 episodes) or ``"safe"``
@@ -181,6 +196,7 @@ class WallFollowingEnv(gym.Env):
         Failures); the paper's robot does
     :param render_mode: None, ``"rgb_array"`` (top view, H × W × 3 uint8) or ``"human"`` (a window);
         both need the ``render`` extra (pygame)
+    :param unknown: no other argument is taken: any other name is refused with the nearest valid one
 
     ## Version History
 
@@ -192,11 +208,11 @@ class WallFollowingEnv(gym.Env):
       date when it is made.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": ["human", "rgb_array"], "render_fps": 8}
+    metadata: ClassVar[dict[str, Any]] = {"render_modes": list(RENDER_MODES), "render_fps": 8}
 
     def __init__(
         self,
-        arena: str | Path = "room",
+        arena: str | Path | dict[str, Any] = "room",
         continuous: bool = True,
         sensing: str = "grid",
         follow_side: str = "left",
@@ -224,69 +240,49 @@ class WallFollowingEnv(gym.Env):
         reflex: str = "paper",
         reflex_recovery: bool = True,
         render_mode: str | None = None,
+        **unknown: Any,
     ) -> None:
-        if reflex not in REFLEXES:
-            raise ValueError(f"reflex must be one of {sorted(REFLEXES)}, got {reflex!r}")
-        if not isinstance(reflex_recovery, bool | np.bool_):
-            raise ValueError(f"reflex_recovery must be True or False, got {reflex_recovery!r}")
-        if sensing not in SENSING_MODES:
-            raise ValueError(f"sensing must be one of {SENSING_MODES}, got {sensing!r}")
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"render_mode must be None or one of {self.metadata['render_modes']}, got {render_mode!r}"
-            )
-        for name, value in (
-            ("max_steer_deg", max_steer_deg),
-            ("r_minus", r_minus),
-            ("r_plus", r_plus),
-            ("straight_deg", straight_deg),
-        ):
-            if (
-                isinstance(value, bool)
-                or not isinstance(value, int | float)
-                or not math.isfinite(value)
-                or value <= 0
-            ):
-                raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
-        if not r_minus < r_plus:
-            raise ValueError(f"the lane needs r_minus < r_plus, got {r_minus} and {r_plus}")
-        if not isinstance(warmup_scans, int) or warmup_scans < 0:
-            raise ValueError(f"warmup_scans must be an int >= 0, got {warmup_scans!r}")
-        if not (math.isfinite(start_margin) and 0 <= start_margin < (r_plus - r_minus) / 2):
-            raise ValueError(f"start_margin must be in [0, (r_plus - r_minus) / 2), got {start_margin!r}")
-        self.robot = RobotSpec(radius=robot_radius, speed=speed, control_period=control_period)
-        self.sensors = SensorSpec(
-            noise=bool(sensor_noise),
-            sonar_noise=sonar_noise,
-            sonar_beam_width_deg=sonar_beam_width_deg,
-            sonar_max_range=sonar_max_range,
-            sonar_specular_angle_deg=sonar_specular_angle_deg,
-            sonar_specular_prob=sonar_specular_prob,
-            ir_max_range=ir_max_range,
-            ir_noise=ir_noise,
+        kw = check_env_kwargs(
+            {name: value for name, value in locals().items() if name not in ("self", "unknown", "__class__")},
+            unknown,
+        )  # wallfollow.options: every argument's type and bounds (Arguments, above), before anything is built
+        self.robot = RobotSpec(
+            radius=kw["robot_radius"], speed=kw["speed"], control_period=kw["control_period"]
         )
-        self.grid_spec = GridSpec(size=grid_size, cell=grid_cell)
+        self.sensors = SensorSpec(
+            noise=kw["sensor_noise"],
+            sonar_noise=kw["sonar_noise"],
+            sonar_beam_width_deg=kw["sonar_beam_width_deg"],
+            sonar_max_range=kw["sonar_max_range"],
+            sonar_specular_angle_deg=kw["sonar_specular_angle_deg"],
+            sonar_specular_prob=kw["sonar_specular_prob"],
+            ir_max_range=kw["ir_max_range"],
+            ir_noise=kw["ir_noise"],
+        )
+        self.grid_spec = GridSpec(size=kw["grid_size"], cell=kw["grid_cell"])
         self.reflex_name = reflex
         self.reflex = REFLEXES[reflex].for_lane(
-            r_minus, r_plus, continuous=continuous, follow_side=follow_side, max_steer_deg=max_steer_deg
-        )
-        self.reflex_recovery = bool(reflex_recovery)
+            kw["r_minus"], kw["r_plus"], continuous=kw["continuous"], follow_side=follow_side,
+            max_steer_deg=kw["max_steer_deg"],
+        )  # fmt: skip
+        self.reflex_recovery = kw["reflex_recovery"]
         self._reflex_kernel = self.reflex._index_kernel
         self._reflex_args = self.reflex.kernel_args()
         self._reflex_box = self.reflex.box_actions()
-        self.arena: Arena = load_arena(arena, robot_radius=robot_radius, clearance=r_minus + start_margin)
-        self.arena_name = str(arena)
-        self.continuous = bool(continuous)
+        clearance = kw["r_minus"] + kw["start_margin"]
+        self.arena: Arena = build_arena(arena, robot_radius=kw["robot_radius"], clearance=clearance)
+        self.arena_name = "arena dict" if isinstance(arena, dict) else str(arena)
+        self.continuous = kw["continuous"]
         self.sensing = sensing
         self.follow_side = follow_side
-        self.max_steer_deg = float(max_steer_deg)
-        self.r_minus = float(r_minus)
-        self.r_plus = float(r_plus)
-        self.straight_deg = float(straight_deg)
-        self.lane_reward = float(lane_reward)
-        self.out_of_lane_reward = float(out_of_lane_reward)
-        self.warmup_scans = int(warmup_scans)
-        self.start_margin = float(start_margin)
+        self.max_steer_deg = kw["max_steer_deg"]
+        self.r_minus = kw["r_minus"]
+        self.r_plus = kw["r_plus"]
+        self.straight_deg = kw["straight_deg"]
+        self.lane_reward = kw["lane_reward"]
+        self.out_of_lane_reward = kw["out_of_lane_reward"]
+        self.warmup_scans = kw["warmup_scans"]
+        self.start_margin = kw["start_margin"]
         self.render_mode = render_mode
 
         if self.continuous:
