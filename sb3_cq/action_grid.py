@@ -66,8 +66,11 @@ def _check_bounds(low: Any, high: Any) -> tuple[np.ndarray, np.ndarray]:
 
 
 def _check_size(n_per_dim: int, n_dims: int) -> int:
-    size = n_per_dim**n_dims
-    if size > MAX_GRID_ACTIONS:
+    if n_dims > MAX_GRID_ACTIONS.bit_length():  # n_per_dim >= 2: too many, and not worth computing (2**60000)
+        size: int | str = f"{n_per_dim}**{n_dims}"
+    else:
+        size = n_per_dim**n_dims
+    if isinstance(size, str) or size > MAX_GRID_ACTIONS:
         raise ValueError(
             f"a grid of {n_per_dim} values in each of {n_dims} action dimensions has {size} actions, more "
             f"than {MAX_GRID_ACTIONS} (sb3_cq.action_grid.MAX_GRID_ACTIONS, CAQ's limit on n_actions): "

@@ -28,6 +28,7 @@ __all__ = [
     "NO_REFLEX",
     "REWARD_MODES",
     "action_values",
+    "brief",
     "check_hyperparameters",
     "check_learn_observation",
     "check_learning_rate",
@@ -44,6 +45,21 @@ MAX_OBS_DIM = 4096  # observation dimension D: every unit's position is D floats
 # observation_scale's per-dimension divisors: the map squares scaled observations, which must stay finite
 MIN_OBSERVATION_SCALE = 1e-12
 MAX_OBSERVATION_SCALE = 1e12
+
+
+def brief(value: Any, limit: int = 200) -> str:
+    """``repr(value)`` for an error message: at most ``limit`` characters (then how long it was), and never
+    an exception of its own (an object whose ``__repr__`` raises, such as an incomplete reflex, is named by
+    its class).
+
+    :param value: anything
+    :param limit: the most characters kept
+    """
+    try:
+        text = repr(value)
+    except Exception as error:  # a message about a broken object must not fail on that object
+        return f"<{type(value).__qualname__} object (its repr raised {type(error).__name__})>"
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(text):,} characters)"
 
 
 def finite_number(name: str, value: Any) -> float:
@@ -133,7 +149,7 @@ def check_hyperparameters(
     if not (reflex is None or reflex == NO_REFLEX or callable(reflex)):
         raise TypeError(
             f"reflex must be None (take the env's `reflex`), {NO_REFLEX!r} (unbiased initialisation) or a "
-            f"callable observation -> action, got {reflex!r}"
+            f"callable observation -> action, got {brief(reflex)}"
         )
 
 
@@ -278,17 +294,19 @@ def reflex_to_index(output: Any, action_space: gym.Space, actions: list[float]) 
     if isinstance(action_space, spaces.Discrete):
         value = np.asarray(output)
         if value.size != 1 or value.dtype.kind not in "iu":
-            raise ValueError(f"the reflex returned {output!r}, expected one integer action of {action_space}")
+            raise ValueError(
+                f"the reflex returned {brief(output)}, expected one integer action of {action_space}"
+            )
         index = int(value.reshape(-1)[0]) - int(action_space.start)
         if not 0 <= index < int(action_space.n):
             raise ValueError(
-                f"the reflex returned action {output!r}, outside the action space {action_space}"
+                f"the reflex returned action {brief(output)}, outside the action space {action_space}"
             )
         return index
     value = np.asarray(output, dtype=np.float64) if np.asarray(output).dtype.kind in "fiu" else None
     if value is None or value.size != 1:
         raise ValueError(
-            f"the reflex returned {output!r}, expected one action of shape (1,) in {action_space}"
+            f"the reflex returned {brief(output)}, expected one action of shape (1,) in {action_space}"
         )
     v = float(value.reshape(-1)[0])
     low, high = float(action_space.low[0]), float(action_space.high[0])
@@ -312,7 +330,8 @@ def check_reflex(
         output = reflex(probe)
     except Exception as error:
         raise ValueError(
-            f"the reflex {reflex!r} raised on the observation {probe.tolist()}: {error!r}"
+            f"the reflex {brief(reflex)} raised on the observation {brief(probe.tolist())}:"
+            f" {brief(error, 500)}"
         ) from error
     reflex_to_index(output, action_space, actions)
 

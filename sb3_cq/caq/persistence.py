@@ -158,10 +158,14 @@ class ModelFileMixin:
             the state it was at saving time (e.g. the same env object, or a copy of it).
         :param allow_pickle: Unpickle pickled entries (files written by SB3's generic ``save``, or attributes
             that had no plain form). Unpickling runs code from the file: only for files you trust.
-        :param kwargs: Attributes to change on the loaded model.
+        :param kwargs: Attributes to change on the loaded model. ``tensorboard_log`` is not read from the
+            file (learn() would create folders at a path the file chose): pass ``tensorboard_log=...`` here
+            to log the loaded model's learning, as RL Zoo does when it continues a trained agent.
         :return: The loaded model.
         """
-        model_file = read_model_file(path, allow_pickle=allow_pickle, custom_objects=custom_objects)
+        model_file = read_model_file(
+            path, allow_pickle=allow_pickle, custom_objects=custom_objects, reserved=cls._reserved_name
+        )
         data, params = model_file.data, model_file.params
         label = str(path) if isinstance(path, (str, pathlib.Path)) else repr(path)
         if print_system_info:
@@ -204,6 +208,8 @@ class ModelFileMixin:
                 raise CorruptModelFileError(f"{label}: a saved hyperparameter is invalid: {error}") from error
             excluded = set(model._excluded_save_params())
             model.__dict__.update({key: value for key, value in data.items() if key not in excluded})
+            # a path from the file is not used: learn() would create folders where the file says
+            model.tensorboard_log = None
             model.__dict__.update(kwargs)
             model.policy_class = policy_class  # the class itself, not a saved alias
             model.env = None
@@ -295,6 +301,7 @@ class ModelFileMixin:
         "sde_sample_freq": (_is_int, "an integer"),
         "action_noise": (lambda v: v is None, "None"),
         "tensorboard_log": (lambda v: v is None or isinstance(v, str), "None or a path"),
+        "reflex": (lambda v: not isinstance(v, type), "a reflex object (or None, 'none'), not a class"),
         "policy_kwargs": (lambda v: isinstance(v, dict) and all(isinstance(k, str) for k in v), "a dict"),
         "_last_original_obs": (lambda v: v is None, "None"),
         "ep_info_buffer": (
@@ -362,6 +369,13 @@ class ModelFileMixin:
             )
 
     @classmethod
+    def _reserved_name(cls, key: str) -> bool:
+        """Whether a file's ``data`` entry ``key`` may not be restored: save() writes instance attributes
+        only, so a name of a method or class attribute (or no identifier at all) is not ours. Checked by
+        ``read_model_file`` before any entry is decoded."""
+        return hasattr(cls, key) or not key.isidentifier()
+
+    @classmethod
     def _check_loaded(cls, data: dict[str, Any], params: dict[str, Any], label: str) -> type[ITPMPolicy]:
         """The checks of a decoded model file that need no model: what it holds, and of which types."""
         missing = [key for key in ("policy_class", "observation_space", "action_space") if key not in data]
@@ -374,10 +388,6 @@ class ModelFileMixin:
             policy_class = cls.policy_aliases.get(policy_class, policy_class)
         if not (isinstance(policy_class, type) and issubclass(policy_class, ITPMPolicy)):
             raise WrongFormatError(f"{label}: the saved policy {policy_class!r} is not an ITPMPolicy")
-        shadowing = sorted(key for key in data if hasattr(cls, key) or not key.isidentifier())
-        if shadowing:
-            # save() writes instance attributes only: a name of a method or class attribute is not ours
-            raise WrongFormatError(f"{label}: entries {shadowing} would replace methods or class attributes")
         for key in ("observation_space", "action_space"):
             if not isinstance(data[key], spaces.Space):
                 raise WrongFormatError(f"{label}: the saved {key} is not a gymnasium space: {data[key]!r}")

@@ -11,6 +11,7 @@ import pathlib
 import re
 import zipfile
 import zlib
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any
 
@@ -243,6 +244,7 @@ def read_model_file(
     allow_pickle: bool = False,
     custom_objects: dict[str, Any] | None = None,
     device: th.device | str = "cpu",
+    reserved: Callable[[str], bool] | None = None,
 ) -> ModelFile:
     """Read and check a model file without running code from it.
 
@@ -250,6 +252,8 @@ def read_model_file(
     :param allow_pickle: unpickle pickled entries (runs code from the file: only for files you trust)
     :param custom_objects: values that replace the entries of the same name, which are then not decoded
     :param device: where tensors are put
+    :param reserved: names ``data`` may not hold (the loading class's methods and class attributes): such
+        entries are refused with a WrongFormatError before any entry is decoded
     :return: the decoded file
     :raises ModelFileError: a subclass saying what is wrong (corrupt, wrong format, version, unsafe entry)
     """
@@ -267,6 +271,9 @@ def read_model_file(
     if not isinstance(raw, dict):
         raise CorruptModelFileError(f"{label}: entry 'data' is not a JSON object")
     _check_nesting(raw, label)
+    shadowing = sorted(key for key in raw if reserved is not None and reserved(key))
+    if shadowing:
+        raise WrongFormatError(f"{label}: entries {shadowing} would replace methods or class attributes")
     ctx = _DecodeContext(allow_pickle=allow_pickle)
     custom_objects = custom_objects or {}
     try:

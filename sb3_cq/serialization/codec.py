@@ -23,12 +23,17 @@ from sb3_cq.serialization.errors import (
     UnsafeEntryError,
     UnsupportedFormatVersionError,
     WrongFormatError,
+    bounded_message,
 )
 from sb3_cq.serialization.trust import _QUALNAME, SCHEDULE_CLASSES, _class_name, _resolve_class
 
 __all__ = ["decode_value", "encode_value"]
 
 TAG = ":sb3_cq:"
+#: The entries that may hold a class without ``get_params()``: SB3's ``policy_class``, which
+#: ``ContinuousActionQ.load`` checks to be an ``ITPMPolicy`` before anything calls it. Elsewhere a class
+#: tag must name a class with ``get_params()`` (the documented rule: load calls no other class).
+CLASS_ENTRIES = frozenset({"data['policy_class']"})
 PICKLE_TAG = ":serialized:"  # SB3's key for a cloudpickled, base64-encoded entry
 
 _ALLOWED_DTYPES = frozenset(
@@ -248,15 +253,33 @@ def _decode_object(obj: dict[str, Any], where: str, ctx: _DecodeContext) -> Any:
         cls = _resolve_class(name, where, need_get_params=False)
         return cls(**{key: decode_value(value, ctx, f"{where}.{key}") for key, value in params.items()})
     cls = _resolve_class(name, where, need_get_params=True)
+    call = f"{name}(**{bounded_message(repr(params), 200)})"
     try:
-        return cls(**params)
+        value = cls(**params)
     except ModelFileError:  # the object names a class itself (GridReflex's base reflex): refused as named
         raise
     except (TypeError, ValueError) as error:
         raise WrongFormatError(
-            f"entry {where}: {name}(**{params}) failed ({error}): the file was probably written with another"
-            f" version of {name.split(':')[0]}; replace the entry with custom_objects={{name: value}}"
+            f"entry {where}: {call} failed ({bounded_message(str(error), 500)}): the file was probably"
+            f" written with another version of {name.split(':')[0]}; replace the entry with"
+            " custom_objects={name: value}"
         ) from error
+    # a value object reports its parameters (it is saved, compared and printed through them): a class
+    # whose get_params() fails on what it built (an abstract base such as GymReflex) is no such object
+    try:
+        rebuilt = value.get_params()
+    except (AttributeError, TypeError, ValueError, KeyError, RuntimeError) as error:
+        raise WrongFormatError(
+            f"entry {where}: {call} built an object whose get_params() raises {type(error).__name__}"
+            f" ({bounded_message(str(error), 200)}): {name} is not a complete value-object class (an abstract"
+            " base?); refused"
+        ) from None
+    if not isinstance(rebuilt, dict):
+        raise WrongFormatError(
+            f"entry {where}: {call} built an object whose get_params() returns {type(rebuilt).__name__},"
+            " not a dict; refused"
+        )
+    return value
 
 
 def _decode_tagged(obj: dict[str, Any], where: str, ctx: _DecodeContext) -> Any:
@@ -288,7 +311,9 @@ def _decode_tagged(obj: dict[str, Any], where: str, ctx: _DecodeContext) -> Any:
         if kind == "space":
             return _decode_space(obj, where, ctx)
         if kind == "class":
-            return _resolve_class(obj.get("cls"), where, need_get_params=False)
+            # a class is called by whatever reads it (a reflex, a schedule): only one with get_params() may
+            # stand anywhere but in the policy class's entry, which load checks is an ITPMPolicy first
+            return _resolve_class(obj.get("cls"), where, need_get_params=where not in CLASS_ENTRIES)
         if kind == "object":
             return _decode_object(obj, where, ctx)
     except (KeyError, TypeError, ValueError, OverflowError) as error:
