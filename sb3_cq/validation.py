@@ -29,11 +29,13 @@ __all__ = [
     "REWARD_MODES",
     "action_values",
     "brief",
+    "check_failure_flag",
     "check_hyperparameters",
     "check_learn_observation",
     "check_learning_rate",
     "check_observation",
     "check_reflex",
+    "check_reward",
     "check_spaces",
     "reflex_to_index",
 ]
@@ -45,6 +47,7 @@ MAX_OBS_DIM = 4096  # observation dimension D: every unit's position is D floats
 # observation_scale's per-dimension divisors: the map squares scaled observations, which must stay finite
 MIN_OBSERVATION_SCALE = 1e-12
 MAX_OBSERVATION_SCALE = 1e12
+FLOAT32_MAX = float(np.finfo(np.float32).max)  # rewards are stored as float32 (as DummyVecEnv stores them)
 
 
 def brief(value: Any, limit: int = 200) -> str:
@@ -401,3 +404,59 @@ def check_other_q_fraction(other_q_fraction: Any) -> None:
             f"other_q_fraction (f) must be in [0, 1) so that a new unit's greedy action is the reflex's "
             f"(its other Q-values are drawn from [0, f k_q]), got {f}"
         )
+
+
+def _one_number(value: Any) -> Any:
+    """A size-1 numeric array or numpy scalar as a Python scalar; anything else unchanged."""
+    if isinstance(value, np.ndarray | np.generic) and np.size(value) == 1 and value.dtype.kind in "biuf":
+        return np.asarray(value).reshape(()).item()
+    return value
+
+
+def check_reward(value: Any, env_index: int, step: int) -> float:
+    """A reward from an env, as the float the learner uses: a finite real number whose float32 cast is
+    finite too (|reward| <= 3.4e38), else a ValueError naming the env, the step and the value.
+
+    :param value: the reward the env returned (a number, a numpy scalar or a size-1 numeric array)
+    :param env_index: the env's index in the VecEnv
+    :param step: the step (``num_timesteps``) it was returned at
+    :return: the reward as a Python float
+    :raises ValueError: None, a string, a complex number, an array of another size, a non-finite value, or
+        one past float32's range (whose cast would be inf)
+    """
+    number = _one_number(value)
+    expected = f"expected a finite real number with |reward| <= {FLOAT32_MAX:.3g} (float32)"
+    where = f"the reward of env {env_index} at step {step}"
+    if isinstance(number, bool) or not isinstance(number, Real):
+        kind = type(value).__name__
+        shape = f" of shape {np.shape(value)}" if isinstance(value, np.ndarray) else ""
+        raise ValueError(f"{where} is {kind}{shape} {brief(value)}: {expected}")
+    try:
+        reward = float(number)
+    except OverflowError:
+        raise ValueError(f"{where} is an integer too large for a float: {expected}") from None
+    if not math.isfinite(reward) or abs(reward) > FLOAT32_MAX:
+        raise ValueError(f"{where} is {reward!r}: {expected}")
+    return reward
+
+
+def check_failure_flag(value: Any, env_index: int, step: int) -> bool:
+    """``info["failure"]`` from an env as a bool: True/False (Python or numpy), 0/1, or a size-1 array of
+    those, else a ValueError naming the env, the step and the value (instead of numpy's "truth value of an
+    array is ambiguous").
+
+    :param value: the info entry (an absent entry is False: pass ``info.get("failure", False)``)
+    :param env_index: the env's index in the VecEnv
+    :param step: the step (``num_timesteps``) it was returned at
+    :return: whether the step was a failure
+    """
+    flag = _one_number(value)
+    if isinstance(flag, bool):
+        return flag
+    if isinstance(flag, Integral) and flag in (0, 1):
+        return bool(flag)
+    shape = f" of shape {np.shape(value)}" if isinstance(value, np.ndarray) else ""
+    raise ValueError(
+        f"info['failure'] of env {env_index} at step {step} is {type(value).__name__}{shape} {brief(value)}:"
+        " expected True or False (or 0/1)"
+    )
