@@ -109,6 +109,26 @@ def table(
     return "\n".join(lines)
 
 
+def summary(
+    uncapped: list[dict[str, float]], capped: list[dict[str, float]], report: list[int], cap: int
+) -> str:
+    """How CPU steps/s changed between the first and the last reported step counts, against the units."""
+    by_step = {row["steps"]: row for row in uncapped}
+    capped_by_step = {row["steps"]: row for row in capped}
+    first, last = by_step[report[0]], by_step[report[-1]]
+    capped_last = capped_by_step[report[-1]]
+    fell = first["cpu_steps_per_s"] / last["cpu_steps_per_s"]
+    kept = capped_last["cpu_steps_per_s"] / last["cpu_steps_per_s"]
+    return (
+        f"\nUncapped: {last['units']:,} units after {last['steps']:,} steps"
+        f" ({last['units'] / last['steps']:.3f} per step); from {first['units']:,} to {last['units']:,} units"
+        f" ({last['units'] / first['units']:.1f}x) CPU steps/s fell {fell:.1f}x (a fixed cost per step plus a"
+        " nearest-unit search linear in the units).\n"
+        f"max_units={cap:,}: {capped_last['units']:,} units and {capped_last['cpu_steps_per_s']:,.0f} CPU"
+        f" steps/s at {report[-1]:,} steps, {kept:.1f}x the uncapped map's."
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=max(DEFAULT_REPORT))
@@ -147,13 +167,7 @@ def main(argv: list[str] | None = None) -> int:
     uncapped = measure(None, args.steps, args.window, args.seed)
     capped = measure(args.max_units, args.steps, args.window, args.seed)
     print(table(uncapped, capped, report, args.max_units))
-    last = uncapped[-1]
-    inserted = last["units"] / last["steps"]
-    print(
-        f"\nUncapped: {last['units']:,} units after {last['steps']:,} steps ({inserted:.3f} per step);"
-        f" steps/s x units at the last report: {last['steps_per_s'] * last['units']:,.0f}"
-        f" (about constant when a step's cost is linear in the units)."
-    )
+    print(summary(uncapped, capped, report, args.max_units))
     return 0
 
 

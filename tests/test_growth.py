@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import pytest
 
-from benchmarks.growth import make_model, measure, table
+from benchmarks.growth import make_model, measure, summary, table
 
 
 def test_every_step_inserts_a_unit_without_max_units():
@@ -29,3 +29,11 @@ def test_the_table_has_a_row_per_reported_step_count():
     assert text[0].startswith("| steps | units (max_units=None) |") and "max_units=120" in text[0]
     assert [line.split("|")[1].strip() for line in text[2:]] == ["100", "200"]
     assert [line.split("|")[5].strip() for line in text[2:]] == ["101", "120"]
+
+
+def test_the_summary_compares_the_first_and_last_reports():
+    uncapped = measure(None, steps=200, window=100, seed=0)
+    capped = measure(120, steps=200, window=100, seed=0)
+    text = summary(uncapped, capped, [100, 200], 120)
+    assert "Uncapped: 201 units after 200 steps (1.005 per step); from 101 to 201 units (2.0x)" in text
+    assert "max_units=120: 120 units and" in text
