@@ -100,7 +100,11 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         it below f k_q: TD then overturns only the reflex actions that do badly (f < 1 keeps the reflex's
         action greedy in a new unit).
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
-        unit is inserted any more and the nearest unit is reused; a warning is issued once.
+        unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
+        every observation outside all receptive fields (and every failure) inserts a unit, and a step's
+        nearest-unit search is linear in the units: on inputs that never fall inside a receptive field the
+        map gains a unit per step and steps/s falls as 1 / units (``benchmarks/growth.py``,
+        docs/reliability.md). A cap bounds the cost of a step and the map's memory.
     :param policy_kwargs: Additional arguments for the policy.
     :param stats_window_size: Window of episodes for the rollout logging averages.
     :param tensorboard_log: The TensorBoard log folder (None: no TensorBoard).
