@@ -29,11 +29,14 @@ __all__ = [
     "NO_REFLEX",
     "REWARD_MODES",
     "action_values",
+    "brief",
+    "check_failure_flag",
     "check_hyperparameters",
     "check_learn_observation",
     "check_learning_rate",
     "check_observation",
     "check_reflex",
+    "check_reward",
     "check_spaces",
     "reflex_to_index",
 ]
@@ -45,6 +48,22 @@ MAX_OBS_DIM = 4096  # observation dimension D: every unit's position is D floats
 # observation_scale's per-dimension divisors: the map squares scaled observations, which must stay finite
 MIN_OBSERVATION_SCALE = 1e-12
 MAX_OBSERVATION_SCALE = 1e12
+FLOAT32_MAX = float(np.finfo(np.float32).max)  # rewards are stored as float32 (as DummyVecEnv stores them)
+
+
+def brief(value: Any, limit: int = 200) -> str:
+    """``repr(value)`` for an error message: at most ``limit`` characters (then how long it was), and never
+    an exception of its own (an object whose ``__repr__`` raises, such as an incomplete reflex, is named by
+    its class).
+
+    :param value: anything
+    :param limit: the most characters kept
+    """
+    try:
+        text = repr(value)
+    except Exception as error:  # a message about a broken object must not fail on that object
+        return f"<{type(value).__qualname__} object (its repr raised {type(error).__name__})>"
+    return text if len(text) <= limit else f"{text[:limit]}... ({len(text):,} characters)"
 
 
 def finite_number(name: str, value: Any) -> float:
@@ -134,7 +153,7 @@ def check_hyperparameters(
     if not (reflex is None or reflex == NO_REFLEX or callable(reflex)):
         raise TypeError(
             f"reflex must be None (take the env's `reflex`), {NO_REFLEX!r} (unbiased initialisation) or a "
-            f"callable observation -> action, got {reflex!r}"
+            f"callable observation -> action, got {brief(reflex)}"
         )
 
 
@@ -286,17 +305,19 @@ def reflex_to_index(output: Any, action_space: gym.Space, actions: list[float]) 
     if isinstance(action_space, spaces.Discrete):
         value = np.asarray(output)
         if value.size != 1 or value.dtype.kind not in "iu":
-            raise ValueError(f"the reflex returned {output!r}, expected one integer action of {action_space}")
+            raise ValueError(
+                f"the reflex returned {brief(output)}, expected one integer action of {action_space}"
+            )
         index = int(value.reshape(-1)[0]) - int(action_space.start)
         if not 0 <= index < int(action_space.n):
             raise ValueError(
-                f"the reflex returned action {output!r}, outside the action space {action_space}"
+                f"the reflex returned action {brief(output)}, outside the action space {action_space}"
             )
         return index
     value = np.asarray(output, dtype=np.float64) if np.asarray(output).dtype.kind in "fiu" else None
     if value is None or value.size != 1:
         raise ValueError(
-            f"the reflex returned {output!r}, expected one action of shape (1,) in {action_space}"
+            f"the reflex returned {brief(output)}, expected one action of shape (1,) in {action_space}"
         )
     v = float(value.reshape(-1)[0])
     low, high = float(action_space.low[0]), float(action_space.high[0])
@@ -320,7 +341,8 @@ def check_reflex(
         output = reflex(probe)
     except Exception as error:
         raise ValueError(
-            f"the reflex {reflex!r} raised on the observation {probe.tolist()}: {error!r}"
+            f"the reflex {brief(reflex)} raised on the observation {brief(probe.tolist())}:"
+            f" {brief(error, 500)}"
         ) from error
     reflex_to_index(output, action_space, actions)
 
@@ -390,3 +412,59 @@ def check_other_q_fraction(other_q_fraction: Any) -> None:
             f"other_q_fraction (f) must be in [0, 1) so that a new unit's greedy action is the reflex's "
             f"(its other Q-values are drawn from [0, f k_q]), got {f}"
         )
+
+
+def _one_number(value: Any) -> Any:
+    """A size-1 numeric array or numpy scalar as a Python scalar; anything else unchanged."""
+    if isinstance(value, np.ndarray | np.generic) and np.size(value) == 1 and value.dtype.kind in "biuf":
+        return np.asarray(value).reshape(()).item()
+    return value
+
+
+def check_reward(value: Any, env_index: int, step: int) -> float:
+    """A reward from an env, as the float the learner uses: a finite real number whose float32 cast is
+    finite too (|reward| <= 3.4e38), else a ValueError naming the env, the step and the value.
+
+    :param value: the reward the env returned (a number, a numpy scalar or a size-1 numeric array)
+    :param env_index: the env's index in the VecEnv
+    :param step: the step (``num_timesteps``) it was returned at
+    :return: the reward as a Python float
+    :raises ValueError: None, a string, a complex number, an array of another size, a non-finite value, or
+        one past float32's range (whose cast would be inf)
+    """
+    number = _one_number(value)
+    expected = f"expected a finite real number with |reward| <= {FLOAT32_MAX:.3g} (float32)"
+    where = f"the reward of env {env_index} at step {step}"
+    if isinstance(number, bool) or not isinstance(number, Real):
+        kind = type(value).__name__
+        shape = f" of shape {np.shape(value)}" if isinstance(value, np.ndarray) else ""
+        raise ValueError(f"{where} is {kind}{shape} {brief(value)}: {expected}")
+    try:
+        reward = float(number)
+    except OverflowError:
+        raise ValueError(f"{where} is an integer too large for a float: {expected}") from None
+    if not math.isfinite(reward) or abs(reward) > FLOAT32_MAX:
+        raise ValueError(f"{where} is {reward!r}: {expected}")
+    return reward
+
+
+def check_failure_flag(value: Any, env_index: int, step: int) -> bool:
+    """``info["failure"]`` from an env as a bool: True/False (Python or numpy), 0/1, or a size-1 array of
+    those, else a ValueError naming the env, the step and the value (instead of numpy's "truth value of an
+    array is ambiguous").
+
+    :param value: the info entry (an absent entry is False: pass ``info.get("failure", False)``)
+    :param env_index: the env's index in the VecEnv
+    :param step: the step (``num_timesteps``) it was returned at
+    :return: whether the step was a failure
+    """
+    flag = _one_number(value)
+    if isinstance(flag, bool):
+        return flag
+    if isinstance(flag, Integral) and flag in (0, 1):
+        return bool(flag)
+    shape = f" of shape {np.shape(value)}" if isinstance(value, np.ndarray) else ""
+    raise ValueError(
+        f"info['failure'] of env {env_index} at step {step} is {type(value).__name__}{shape} {brief(value)}:"
+        " expected True or False (or 0/1)"
+    )
