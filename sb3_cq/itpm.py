@@ -108,6 +108,15 @@ class InvalidMapStateError(ValueError):
     """A map or learner state given to ``set_state`` is inconsistent; the message names the entry."""
 
 
+class MapState(NamedTuple):
+    """A checked map state (``ITPM.check_state``): the arrays of ``get_state``."""
+
+    positions: np.ndarray  # (n, D) float64
+    q_values: np.ndarray  # (n, M) float64
+    traces: np.ndarray  # (n, M) float64
+    edges: np.ndarray  # (E, 2) int64, i < j, in increasing order
+
+
 class InsideStep(NamedTuple):
     """What ``ITPM.step_inside`` did: with status STEP_DONE, the whole learning step; with
     STEP_NEEDS_GENERAL_PATH nothing (x' needs a new unit; ``pair.unit`` is b', -1 when no distance was
@@ -493,7 +502,7 @@ class ITPM:
 
     def check_state(  # noqa: C901  (one check after the other, each with its message)
         self, state: dict[str, Any]
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    ) -> MapState:
         """Check a map state (see ``set_state``) without changing anything.
 
         Checks the dtypes (float64 positions, Q-values and traces; int64 edges), the shapes ((n, D), (n, M),
@@ -502,7 +511,7 @@ class ITPM:
         ``get_state`` writes them: i < j < n, each once, in increasing order, no unit with more than
         MAX_DEGREE neighbours.
 
-        :return: (positions, q_values, traces, edges) as arrays (no copies)
+        :return: the positions, Q-values, traces and edges as arrays (no copies)
         :raises InvalidMapStateError: naming the entry and what was expected
         """
         arrays = []
@@ -575,7 +584,7 @@ class ITPM:
                     f" {MAX_ADJACENCY_FACTOR} times the map's own {own:,} bytes (or MAX_ADJACENCY_BYTES ="
                     f" {MAX_ADJACENCY_BYTES:,})"
                 )
-        return pos, q, e, edges
+        return MapState(pos, q, e, edges)
 
     def set_state(self, state: dict[str, Any]) -> None:
         """Restore a map saved by ``get_state`` (same D and M), after ``check_state``."""

@@ -8,7 +8,7 @@ by ``learn()`` on every observation the env returns, and by ``predict()``.
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from numbers import Integral, Real
 from typing import Any
 
@@ -36,7 +36,6 @@ __all__ = [
     "check_learning_rate",
     "check_observation",
     "check_reflex",
-    "check_reward",
     "check_spaces",
     "reflex_to_index",
 ]
@@ -88,24 +87,23 @@ def _unit_interval(name: str, value: Any, symbol: str) -> None:
         raise ValueError(f"{name} ({symbol}) must be in [0, 1], got {v}")
 
 
-def check_hyperparameters(
-    *,
-    learning_rate: Any,
-    receptive_field: Any,
-    initial_q: Any,
-    nearest_lr: Any,
-    neighbor_lr: Any,
-    exploration_rate: Any,
-    trace_decay: Any,
-    gamma: Any,
-    average_reward_lr: Any,
-    n_actions: Any,
-    action_mode: Any,
-    reward_mode: Any,
-    reflex: Any,
-    max_units: Any,
-) -> None:
-    """Check every hyperparameter of ContinuousActionQ (the paper's Table 1 gives the defaults)."""
+#: The hyperparameters ``check_hyperparameters`` checks (ContinuousActionQ's arguments of these names).
+HYPERPARAMETERS = (
+    "learning_rate", "receptive_field", "initial_q", "nearest_lr", "neighbor_lr", "exploration_rate",
+    "trace_decay", "gamma", "average_reward_lr", "n_actions", "action_mode", "reward_mode", "reflex",
+    "max_units",
+)  # fmt: skip
+
+
+def check_hyperparameters(hyperparameters: Mapping[str, Any]) -> None:
+    """Check every hyperparameter of ContinuousActionQ (the paper's Table 1 gives the defaults).
+
+    :param hyperparameters: ContinuousActionQ's arguments by name, at least those of ``HYPERPARAMETERS``.
+    """
+    (
+        learning_rate, receptive_field, initial_q, nearest_lr, neighbor_lr, exploration_rate, trace_decay,
+        gamma, average_reward_lr, n_actions, action_mode, reward_mode, reflex, max_units,
+    ) = (hyperparameters[name] for name in HYPERPARAMETERS)  # fmt: skip
     if action_mode not in ACTION_MODES:
         raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
     if reward_mode not in REWARD_MODES:
@@ -419,33 +417,6 @@ def _one_number(value: Any) -> Any:
     if isinstance(value, np.ndarray | np.generic) and np.size(value) == 1 and value.dtype.kind in "biuf":
         return np.asarray(value).reshape(()).item()
     return value
-
-
-def check_reward(value: Any, env_index: int, step: int) -> float:
-    """A reward from an env, as the float the learner uses: a finite real number whose float32 cast is
-    finite too (|reward| <= 3.4e38), else a ValueError naming the env, the step and the value.
-
-    :param value: the reward the env returned (a number, a numpy scalar or a size-1 numeric array)
-    :param env_index: the env's index in the VecEnv
-    :param step: the step (``num_timesteps``) it was returned at
-    :return: the reward as a Python float
-    :raises ValueError: None, a string, a complex number, an array of another size, a non-finite value, or
-        one past float32's range (whose cast would be inf)
-    """
-    number = _one_number(value)
-    expected = f"expected a finite real number with |reward| <= {FLOAT32_MAX:.3g} (float32)"
-    where = f"the reward of env {env_index} at step {step}"
-    if isinstance(number, bool) or not isinstance(number, Real):
-        kind = type(value).__name__
-        shape = f" of shape {np.shape(value)}" if isinstance(value, np.ndarray) else ""
-        raise ValueError(f"{where} is {kind}{shape} {brief(value)}: {expected}")
-    try:
-        reward = float(number)
-    except OverflowError:
-        raise ValueError(f"{where} is an integer too large for a float: {expected}") from None
-    if not math.isfinite(reward) or abs(reward) > FLOAT32_MAX:
-        raise ValueError(f"{where} is {reward!r}: {expected}")
-    return reward
 
 
 def check_failure_flag(value: Any, env_index: int, step: int) -> bool:

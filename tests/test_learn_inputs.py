@@ -94,8 +94,8 @@ def test_a_non_finite_reward_is_refused_with_several_envs_and_any_vec_env(vec_en
 
 @pytest.mark.parametrize("failure", [np.array([1, 0]), "yes", 2, None])
 def test_a_malformed_failure_flag_is_refused(failure):
-    error = _learn_until_the_bad_step(Hostile(failure=failure), r"info\['failure'\] at env step 5")
-    assert "expected a bool" in str(error)
+    error = _learn_until_the_bad_step(Hostile(failure=failure), r"info\['failure'\] of env 0 at step 5")
+    assert "expected True or False" in str(error)
 
 
 @pytest.mark.parametrize("failure", [np.bool_(True), 1, 0, True])

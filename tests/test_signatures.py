@@ -1,4 +1,4 @@
-"""The environment's functions take named structures, not long argument lists (issue 19)."""
+"""The library's and the environment's functions take named structures, not long argument lists (issue 19)."""
 
 from __future__ import annotations
 
@@ -10,8 +10,15 @@ import pytest
 ROOT = pathlib.Path(__file__).resolve().parents[1]
 MAX_PARAMETERS = 10  # positional + keyword-only, without self/cls; __init__ is exempt
 MAX_TUPLE = 3  # a function returning more values returns a NamedTuple
-# Gymnasium's API: step() returns (observation, reward, terminated, truncated, info)
-API_TUPLES = {("envs/wallfollow/env.py", "step")}
+# Gymnasium's API: step() returns (observation, reward, terminated, truncated, info); SB3's VecEnv step
+# returns (observations, rewards, dones, infos), which learn()'s env steppers mirror
+API_TUPLES = {
+    ("envs/wallfollow/env.py", "step"),
+    ("sb3_cq/action_repeat.py", "step"),  # Gymnasium wrappers
+    ("sb3_cq/residual.py", "step"),
+    ("sb3_cq/caq/stepping.py", "one_env_step"),
+    ("sb3_cq/caq/stepping.py", "checked_vec_env_step"),
+}
 
 
 def _functions(root: str):
@@ -21,7 +28,7 @@ def _functions(root: str):
                 yield path.relative_to(ROOT).as_posix(), node
 
 
-@pytest.mark.parametrize("root", ["envs"])
+@pytest.mark.parametrize("root", ["envs", "sb3_cq"])
 def test_no_function_takes_more_than_ten_parameters(root):
     long = []
     for path, fn in _functions(root):
@@ -33,7 +40,7 @@ def test_no_function_takes_more_than_ten_parameters(root):
     assert not long, long
 
 
-@pytest.mark.parametrize("root", ["envs"])
+@pytest.mark.parametrize("root", ["envs", "sb3_cq"])
 def test_no_function_returns_a_plain_tuple_of_more_than_three(root):
     wide = [
         f"{path}:{ret.lineno} {fn.name} ({len(ret.value.elts)} values)"

@@ -59,7 +59,7 @@ class KillAt(BaseCallback):
 
 def test_a_killed_worker_gives_a_named_error_the_map_is_intact_and_learning_resumes():
     subproc = _subproc()
-    model = ContinuousActionQ("ITPMPolicy", WorkerGuard(subproc), seed=0)
+    model = ContinuousActionQ("ITPMPolicy", subproc, seed=0)  # a bare SubprocVecEnv: learn() names it
     killer = KillAt(subproc, at=50)
     with pytest.raises(
         DeadWorkerError, match=r"worker\(s\) 1 \(exit code -9\) died during step\(\)"
@@ -70,7 +70,7 @@ def test_a_killed_worker_gives_a_named_error_the_map_is_intact_and_learning_resu
     assert isinstance(error.value.__cause__, (BrokenPipeError, EOFError, ConnectionResetError))
     assert _digest(model) == killer.digest  # the failed step never reached the map
     assert model.num_timesteps == 100  # 50 vector steps of 2
-    model.env.close()  # the guard's close: SubprocVecEnv.close() itself raises a pipe error now
+    close_vec_env(model.env)  # SubprocVecEnv.close() itself raises a pipe error now
     assert subproc.closed and not any(process.is_alive() for process in subproc.processes)
     fresh = _subproc(seed=1)
     model.set_env(WorkerGuard(fresh))

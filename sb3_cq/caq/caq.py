@@ -20,11 +20,12 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sb3_cq.caq.persistence import ModelFileMixin
 from sb3_cq.caq.policies import ITPMPolicy
-from sb3_cq.caq.stepping import StepInputError, check_failure_flag, checked_vec_env_step, one_env_step
+from sb3_cq.caq.stepping import StepInputError, checked_vec_env_step, one_env_step
 from sb3_cq.learners import NonFiniteObservationError
 from sb3_cq.validation import (
     NO_REFLEX,
     action_values,
+    check_failure_flag,
     check_hyperparameters,
     check_learn_observation,
     check_learning_rate,
@@ -148,22 +149,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         device: str = "auto",
         _init_setup_model: bool = True,
     ) -> None:
-        check_hyperparameters(
-            learning_rate=learning_rate,
-            receptive_field=receptive_field,
-            initial_q=initial_q,
-            nearest_lr=nearest_lr,
-            neighbor_lr=neighbor_lr,
-            exploration_rate=exploration_rate,
-            trace_decay=trace_decay,
-            gamma=gamma,
-            average_reward_lr=average_reward_lr,
-            n_actions=n_actions,
-            action_mode=action_mode,
-            reward_mode=reward_mode,
-            reflex=reflex,
-            max_units=max_units,
-        )
+        check_hyperparameters(locals())  # every argument of HYPERPARAMETERS, by name
         check_observation_scale(observation_scale)
         check_other_q_fraction(other_q_fraction)
         super().__init__(

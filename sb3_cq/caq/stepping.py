@@ -16,16 +16,17 @@ from typing import Any
 import numpy as np
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
+from sb3_cq.validation import FLOAT32_MAX  # the largest |z| DummyVecEnv's float32 rewards hold
+from sb3_cq.vec_workers import step_vec_env
+
 __all__ = [
     "FLOAT32_MAX",
     "StepInputError",
-    "check_failure_flag",
     "check_rewards",
     "checked_vec_env_step",
     "one_env_step",
 ]
 
-FLOAT32_MAX = float(np.finfo(np.float32).max)  # the largest |z| DummyVecEnv's float32 rewards hold
 _FLOAT32 = np.dtype(np.float32)
 
 
@@ -82,26 +83,11 @@ def checked_vec_env_step(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
     """``vec_env.step(actions)`` (SB3's VecEnvStepReturn) with the rewards checked (``check_rewards``) and as
     float32, as DummyVecEnv stores them (SubprocVecEnv stacks them as float64): the same run whichever VecEnv
-    steps the envs."""
-    new_obs, rewards, dones, infos = vec_env.step(actions)
+    steps the envs; a dead SubprocVecEnv worker raises ``sb3_cq.vec_workers.DeadWorkerError``, which names it
+    and says that the map is consistent and learning can resume."""
+    new_obs, rewards, dones, infos = step_vec_env(vec_env, actions)  # a dead worker: DeadWorkerError
     check_rewards(rewards)
     return new_obs, np.asarray(rewards, dtype=np.float32), dones, infos
-
-
-def check_failure_flag(value: Any, env_index: int, step: int) -> bool:
-    """An env's ``info["failure"]`` as a bool (a bool, numpy bool, or the integer 0 or 1).
-
-    :raises ValueError: naming the env, the step and the value, for anything else (an array, a string, ...)
-    """
-    if isinstance(value, (bool, np.bool_)):
-        return bool(value)
-    if isinstance(value, (int, np.integer)) and value in (0, 1):
-        return bool(value)
-    raise ValueError(
-        f"env {env_index}'s info['failure'] at env step {step} is {value!r:.100}: expected a bool (True when"
-        " the situation is a failure state, which makes the learner insert a unit from the reflex: the"
-        " paper's section 2.3, step 4)"
-    )
 
 
 def _raised_by_monitor(error: BaseException) -> bool:
