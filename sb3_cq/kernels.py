@@ -101,6 +101,7 @@ class TDRule(NamedTuple):
     average: bool  # R-learning (3.3) instead of discounted Sarsa(λ) (3.1, 3.2)
     continuous: bool  # the section-3.2 blend instead of the greedy discrete action
     actions: np.ndarray  # (M,) float64: a_0 < ... < a_{M−1}
+    blend_scale: float  # κ: the blend weights are κ / (2 + d²) (section 3.2: κ = 1; ContinuousActionQ)
 
 
 @njit(cache=True)
@@ -247,9 +248,12 @@ def trace_td_kernel(
 
 
 @njit(cache=True)
-def select_kernel(q: np.ndarray, unit: int, continuous: bool) -> tuple[tuple[int, int, float, float], float]:
+def select_kernel(
+    q: np.ndarray, unit: int, continuous: bool, blend_scale: float
+) -> tuple[tuple[int, int, float, float], float]:
     # step 5 at a unit: the greedy discrete action l (3.1) or, in continuous mode, l with its blend weights
-    # (3.2); returns the pair (i', a') and Q(i', a')
+    # (3.2), each multiplied by κ = blend_scale (the paper: 1, which changes no bit); returns the pair
+    # (i', a') and Q(i', a')
     n_actions = q.shape[1]
     best = 0  # l
     q_best = q[unit, 0]
@@ -262,10 +266,10 @@ def select_kernel(q: np.ndarray, unit: int, continuous: bool) -> tuple[tuple[int
     if continuous:
         if best > 0:
             d = q_best - q[unit, best - 1]
-            left = 1.0 / (2.0 + d * d)  # left = 1 / (2 + (Q(i,l) − Q(i,l−1))²)
+            left = blend_scale / (2.0 + d * d)  # left = κ / (2 + (Q(i,l) − Q(i,l−1))²)
         if best < n_actions - 1:
             d = q_best - q[unit, best + 1]
-            right = 1.0 / (2.0 + d * d)  # right = 1 / (2 + (Q(i,l) − Q(i,l+1))²)
+            right = blend_scale / (2.0 + d * d)  # right = κ / (2 + (Q(i,l) − Q(i,l+1))²)
     pair = (unit, best, right, left)
     return pair, blend_q_kernel(q, pair)  # Q(i', a')
 
@@ -301,7 +305,7 @@ def inside_step_kernel(
         b2 = b1  # a one-unit map: b' = b'' (section 2.2)
     if add_edge_kernel(arrays, b1, b2) == EDGE_ROW_FULL:  # rule 1D: create the edge b'–b'' if absent
         return STEP_GROW_DEGREE, (b1, 0, 0.0, 0.0), (0.0, 0.0)
-    next_pair, q_next = select_kernel(m.q, b1, t.continuous)
+    next_pair, q_next = select_kernel(m.q, b1, t.continuous, t.blend_scale)
     # TD target: discounted z + γ Q(i', a') (3.1, 3.2); average reward z − ρ + Q(i', a') (3.3)
     target = reward - rho + q_next if t.average else reward + t.gamma * q_next
     delta = trace_td_kernel(arrays, active, n_active, n_active, pair, t.decay, alpha, target)

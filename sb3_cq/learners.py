@@ -143,6 +143,8 @@ class TDLearner(LearnerStateMixin):
     :param observation_scale: Per-dimension scale s (D,): the map works on x / s, so that k_r and the unit
         positions are in units of s (None: raw observation units, as in the paper). The reflex always
         sees the raw observation.
+    :param blend_scale: κ in [0, 1]: the section-3.2 blend weights are κ / (2 + d²) (the paper: κ = 1); the
+        caller may change it before each step (``set_blend_scale``).
     """
 
     def __init__(
@@ -167,6 +169,7 @@ class TDLearner(LearnerStateMixin):
         seed: int | None = None,
         trace_cutoff: float = TRACE_CUTOFF,
         observation_scale: Sequence[float] | None = None,
+        blend_scale: float = 1.0,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -186,10 +189,7 @@ class TDLearner(LearnerStateMixin):
         self.average_reward_lr = float(average_reward_lr)  # β0
         self.trace_cutoff = float(trace_cutoff)
         self.reflex_index = reflex_index
-        self.td_rule = TDRule(
-            self.trace_decay * self.gamma, self.gamma, self.average, self.continuous, self._actions_arr
-        )
-        self._td = tuple(self.td_rule)  # the kernels' plain-tuple form (sb3_cq.kernels: why)
+        self.set_blend_scale(blend_scale)
         self.observation_scale = None if observation_scale is None else [float(v) for v in observation_scale]
         self._inv_scale = None
         if self.observation_scale is not None:
@@ -216,6 +216,19 @@ class TDLearner(LearnerStateMixin):
         # several robots on one map (n_envs > 1): robots[k] is robot k's state; ``robot`` the one stepped
         self.robots = [self._new_robot()]
         self.robot = self.robots[0]
+
+    def set_blend_scale(self, blend_scale: float) -> None:
+        """Make κ = ``blend_scale`` the scale of the section-3.2 blend weights from the next step on."""
+        self.blend_scale = float(blend_scale)  # κ
+        self.td_rule = TDRule(
+            self.trace_decay * self.gamma,
+            self.gamma,
+            self.average,
+            self.continuous,
+            self._actions_arr,
+            self.blend_scale,
+        )
+        self._td = tuple(self.td_rule)  # the kernels' plain-tuple form (sb3_cq.kernels: why)
 
     # ------------------------------------------------------------ the current pair, read-only
     @property
@@ -301,7 +314,7 @@ class TDLearner(LearnerStateMixin):
         # Q(i', a')
         q = self.itpm.q_values[unit].tolist()
         if self.continuous:
-            best, right, left = continuous_selection(q)
+            best, right, left = continuous_selection(q, self.blend_scale)
             value = blended_q(q, best, right, left) if right or left else q[best]
             return Pair(unit, best, right, left), True, value
         best, greedy = discrete_selection(q, self.exploration_rate, self.rng)
@@ -476,7 +489,7 @@ class TDLearner(LearnerStateMixin):
         for k in np.flatnonzero(inside).tolist():
             q = self.itpm.q_values[idx[k]].tolist()
             if self.continuous:
-                bk, right, left = continuous_selection(q)
+                bk, right, left = continuous_selection(q, self.blend_scale)
                 values[k] = blended_action(self._actions_arr, bk, right, left)
             else:
                 bk = greedy_index(q)

@@ -24,20 +24,22 @@ def _row(q: Sequence[float]) -> np.ndarray:
 
 def greedy_index(q: Sequence[float]) -> int:
     """argmax_ϱ Q(i, ϱ), ties to the lowest index (the greedy discrete action)."""
-    return select_kernel(_row(q), 0, False)[0][1]
+    return select_kernel(_row(q), 0, False, 1.0)[0][1]
 
 
-def continuous_selection(q: Sequence[float]) -> tuple[int, float, float]:
+def continuous_selection(q: Sequence[float], blend_scale: float = 1.0) -> tuple[int, float, float]:
     """
     Section 3.2: the best discrete action l and the weights of its two neighbours.
 
-    left = 1 / (2 + (Q(i,l) − Q(i,l−1))²) (0 when l = 0), right = 1 / (2 + (Q(i,l) − Q(i,l+1))²)
-    (0 when l = M−1). Ties in argmax go to the lowest index.
+    left = κ / (2 + (Q(i,l) − Q(i,l−1))²) (0 when l = 0), right = κ / (2 + (Q(i,l) − Q(i,l+1))²)
+    (0 when l = M−1), with κ = 1 in the paper. Ties in argmax go to the lowest index.
 
     :param q: Q(i, ·) of the nearest unit, length M.
+    :param blend_scale: κ in [0, 1]: how far the action may move from a_l toward its neighbours (the paper:
+        1, at most half a step; 0: the discrete action a_l).
     :return: (l, right, left).
     """
-    (_, best, right, left), _ = select_kernel(_row(q), 0, True)
+    (_, best, right, left), _ = select_kernel(_row(q), 0, True, blend_scale)
     return best, right, left
 
 

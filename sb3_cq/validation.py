@@ -29,6 +29,7 @@ __all__ = [
     "NO_REFLEX",
     "REWARD_MODES",
     "action_values",
+    "blend_scale_at",
     "brief",
     "check_failure_flag",
     "check_hyperparameters",
@@ -400,6 +401,30 @@ def resolve_observation_scale(
             f" got {scale if len(scale) <= 8 else [*scale[:8], '...']}"
         )
     return scale
+
+
+def blend_scale_at(blend_scale: Any, progress_remaining: float) -> float:
+    """κ, the scale of the section-3.2 blend weights, at ``progress_remaining``: ``blend_scale`` itself (a
+    number) or its value (an SB3 schedule of the remaining progress), checked to be a finite number in [0, 1].
+
+    :raises ValueError: naming the value (and the progress for a schedule)
+    """
+    if callable(blend_scale):
+        try:
+            value = blend_scale(progress_remaining)
+        except Exception as error:
+            raise ValueError(
+                f"the blend_scale schedule raised when called with {progress_remaining}: {error!r}"
+            ) from error
+        where = f"the blend_scale schedule's value at progress_remaining {progress_remaining}"
+    else:
+        value, where = blend_scale, "blend_scale (κ)"
+    if isinstance(value, bool) or not isinstance(value, Real) or not 0.0 <= value <= 1.0:
+        raise ValueError(
+            f"{where} is {brief(value)}: expected a number in [0, 1] (κ: the blend weights are κ / (2 + d²),"
+            " section 3.2 with κ = 1; 0 gives the discrete action a_l itself)"
+        )
+    return float(value)
 
 
 def check_other_q_fraction(other_q_fraction: Any) -> None:

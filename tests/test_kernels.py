@@ -59,7 +59,7 @@ def test_the_named_structures_keep_their_field_order():
     )  # fmt: skip
     assert Pair._fields == ("unit", "best", "right", "left")
     assert MapRules._fields == ("receptive_field", "nearest_rate", "neighbor_rate")
-    assert TDRule._fields == ("decay", "gamma", "average", "continuous", "actions")
+    assert TDRule._fields == ("decay", "gamma", "average", "continuous", "actions", "blend_scale")
     assert (COUNT_UNITS, COUNT_EDGES) == (0, 1)
 
 
@@ -80,15 +80,27 @@ def test_needs_new_unit_is_step_4(nearest, distance, failure, expected):
 def test_blends_of_section_3_2_on_the_worked_example():
     # docs/algorithm.md: Q = [1, 2, 3, 2.5, 0], l = 2, left = 1/3, right = 1/2.25
     q = np.array([[9.0, 9.0, 9.0, 9.0, 9.0], [1.0, 2.0, 3.0, 2.5, 0.0]])
-    pair, q_value = select_kernel(q, 1, True)
+    pair, q_value = select_kernel(q, 1, True, 1.0)
     unit, best, right, left = pair
     assert (unit, best) == (1, 2)
     assert left == pytest.approx(1 / 3) and right == pytest.approx(1 / 2.25)
     assert q_value == pytest.approx(2.6875) == blend_q_kernel(q, pair)
     assert blend_action_kernel(STEER, pair) == pytest.approx(15 / 2.25 - 5.0)  # 1.6667 [deg]
     # discrete: the greedy action, no blend, Q(i, l) itself
-    assert select_kernel(q, 1, False) == ((1, 2, 0.0, 0.0), 3.0)
+    assert select_kernel(q, 1, False, 1.0) == ((1, 2, 0.0, 0.0), 3.0)
     assert blend_action_kernel(STEER, (1, 2, 0.0, 0.0)) == 0.0
+
+
+@pytest.mark.parametrize("scale", [0.0, 0.25, 1.0])
+def test_the_blend_scale_multiplies_both_weights(scale):
+    # κ / (2 + d²): on the worked example left = κ/3, right = κ/2.25, a = κ (15/2.25 − 5)
+    q = np.array([[1.0, 2.0, 3.0, 2.5, 0.0]])
+    (_, best, right, left), q_value = select_kernel(q, 0, True, scale)
+    assert best == 2 and left == pytest.approx(scale / 3) and right == pytest.approx(scale / 2.25)
+    assert blend_action_kernel(STEER, (0, best, right, left)) == pytest.approx(scale * (15 / 2.25 - 5.0))
+    assert q_value == pytest.approx((3.0 + right * 2.5 + left * 2.0) / (1 + right + left))
+    if scale == 1.0:  # the paper's weights, to the bit
+        assert (right, left) == (1.0 / (2.0 + 0.25), 1.0 / (2.0 + 1.0))
 
 
 def test_add_edge_counts_and_refuses_a_full_row():
@@ -117,7 +129,7 @@ def test_trace_td_update_is_6_1_and_6_2(continuous):
     q0 = [[1.0, 2.0, 3.0, 2.5, 0.0], [0.0, 0.0, 3.0, 0.0, 0.0]]
     m = arrays(np.zeros((2, 1)), q0)
     m.traces[1, 2] = 0.5  # unit 1 was active before this step
-    pair, q_sa = select_kernel(m.q, 0, continuous)
+    pair, q_sa = select_kernel(m.q, 0, continuous, 1.0)
     active = np.array([1, 0], dtype=np.int64)
     decay, alpha, target = 0.7 * 0.95, 0.1, 1.0
     delta = trace_td_kernel(tuple(m), active, 1, 2, pair, decay, alpha, target)
@@ -143,16 +155,16 @@ def test_prune_drops_units_whose_traces_are_under_the_cutoff():
 
 
 def _step(m, pair, x, reward=0.1, continuous=True, average=False):
-    td = (0.7 * 0.95, 0.95, average, continuous, STEER)
+    td = (0.7 * 0.95, 0.95, average, continuous, STEER, 1.0)
     active = np.array([pair[0]], dtype=np.int64)
     return inside_step_kernel(tuple(m), (0.2, 0.05, 0.005), td, pair, x, active, 1, reward, 0.1, 0.0)
 
 
 def test_inside_step_does_the_whole_common_step():
     m = arrays([[0.0, 0.0], [0.5, 0.0]], [[1.0, 2.0, 3.0, 2.5, 0.0], [0.0, 0.0, 3.0, 0.0, 0.0]])
-    pair, q_sa = select_kernel(m.q, 0, True)
+    pair, q_sa = select_kernel(m.q, 0, True, 1.0)
     x = np.array([0.1, 0.0])  # inside unit 0's receptive field
-    expected_next, q_next = select_kernel(m.q.copy(), 0, True)
+    expected_next, q_next = select_kernel(m.q.copy(), 0, True, 1.0)
     status, next_pair, (delta, action) = _step(m, pair, x)
     assert status == STEP_DONE and next_pair == expected_next
     assert delta == pytest.approx(0.1 + 0.95 * q_next - q_sa)  # δ = z + γ Q(i', a') − Q(i, a)

@@ -25,6 +25,7 @@ from sb3_cq.learners import NonFiniteObservationError
 from sb3_cq.validation import (
     NO_REFLEX,
     action_values,
+    blend_scale_at,
     check_failure_flag,
     check_hyperparameters,
     check_learn_observation,
@@ -103,6 +104,15 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         (``benchmarks/regime.py``). A small f keeps the reflex's action until TD errors (failures) push
         it below f k_q: TD then overturns only the reflex actions that do badly (f < 1 keeps the reflex's
         action greedy in a new unit).
+    :param blend_scale: κ, beyond the paper: the section-3.2 blend weights become κ / (2 + d²), so that the
+        continuous action moves at most κ/2 of a step from the best discrete action a_l (the paper: κ = 1, the
+        default, bit for bit; 0 executes a_l, with one trace and one Q-value per step as in discrete mode).
+        A float in [0, 1] or an SB3 schedule of the remaining progress (e.g. a linear decay from 1: the
+        paper's exploration early, straighter actions later), evaluated at every step like ``learning_rate``.
+        Why: the blend explores by up to half a step around a_l all the time, which on WallFollowing moves
+        the executed steering out of the [−5°, +5°] band that earns the lane reward (an exploration cost the
+        paper notes in section 4: the continuous method "steer[s] slightly over 1° more per step"). Only
+        continuous mode reads it.
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
@@ -140,6 +150,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         reflex: Any = None,
         observation_scale: str | float | list[float] | None = None,
         other_q_fraction: float = 0.5,
+        blend_scale: float | Schedule = 1.0,
         max_units: int | None = None,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -152,6 +163,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         check_hyperparameters(locals())  # every argument of HYPERPARAMETERS, by name
         check_observation_scale(observation_scale)
         check_other_q_fraction(other_q_fraction)
+        blend_scale_at(blend_scale, 1.0)
         super().__init__(
             policy,
             env,
@@ -178,6 +190,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         self.max_units = max_units
         self.observation_scale = observation_scale
         self.other_q_fraction = float(other_q_fraction)
+        self.blend_scale = blend_scale
         self.reflex = reflex
         self._n_units_at_dump = 0
         self._td_abs_sum = 0.0
@@ -264,6 +277,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
             "max_units": self.max_units,
             "seed": self.seed,
             "other_q_fraction": self.other_q_fraction,  # f (section 2.1: 1/2)
+            "blend_scale": blend_scale_at(self.blend_scale, self._current_progress_remaining),  # κ (3.2: 1)
             "observation_scale": resolve_observation_scale(self.observation_scale, self.observation_space),
         }
         self.policy = self.policy_class(  # type: ignore[assignment]
@@ -356,6 +370,8 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         learner, obs_shape = self.policy.learner, self.observation_space.shape
         if callable(self.learning_rate):  # α from a schedule of the remaining progress
             learner.learning_rate = check_learning_rate(self.lr_schedule, self._current_progress_remaining)
+        if callable(self.blend_scale):  # κ likewise
+            learner.set_blend_scale(blend_scale_at(self.blend_scale, self._current_progress_remaining))
         actions = read_actions()
         try:
             new_obs, rewards, dones, infos = env_step(actions)  # rewards checked, float32

@@ -86,6 +86,7 @@ class ModelFileMixin:
         ("max_units", "max_units"),
         ("observation_scale", "observation_scale"),
         ("other_q_fraction", "other_q_fraction"),
+        ("blend_scale", "blend_scale"),
     )
 
     def save(
