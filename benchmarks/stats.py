@@ -10,7 +10,13 @@
 - the "learned" criterion shared by every suite: at most ``max_failures`` failures per episode over
   ``window`` consecutive episodes.
 
-Pure numpy/scipy/rliable: no SB3, no environment.
+The tests, the correction and the intervals are the libraries' own (``scipy.stats.ttest_ind``,
+``statsmodels.stats.multitest.multipletests``, ``scipy.stats.t.interval``, ``scipy.stats.linregress``,
+rliable's ``aggregate_iqm`` and ``probability_of_improvement``); what is written here says why beside it:
+the checks of the input (the libraries return NaN where a report must fail), the t-tests of two constant
+samples (NaN from scipy, a certain answer here), and the bootstrap intervals (:func:`iqm_ci`, :func:`poi_ci`).
+
+Pure numpy/scipy/statsmodels/rliable: no SB3, no environment.
 """
 
 from __future__ import annotations
@@ -21,6 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy import stats as sps
+from statsmodels.stats.multitest import multipletests
 
 
 @dataclass(frozen=True)
@@ -42,54 +49,45 @@ def _clean(sample: Sequence[float] | np.ndarray, name: str) -> np.ndarray:
 
 
 def student_t(a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray) -> TTest:
-    """Student's two-sample t-test with pooled variance (the paper's test), two-sided."""
-    x, y = _clean(a, "sample a"), _clean(b, "sample b")
-    nx, ny = x.size, y.size
-    df = nx + ny - 2
-    pooled = ((nx - 1) * x.var(ddof=1) + (ny - 1) * y.var(ddof=1)) / df
-    se = np.sqrt(pooled * (1.0 / nx + 1.0 / ny))
-    return _finish(x.mean() - y.mean(), se, df)
+    """Student's two-sample t-test with pooled variance (the paper's test), two-sided
+    (``scipy.stats.ttest_ind(a, b, equal_var=True)``)."""
+    return _t_test(_clean(a, "sample a"), _clean(b, "sample b"), equal_var=True)
 
 
 def welch_t(a: Sequence[float] | np.ndarray, b: Sequence[float] | np.ndarray) -> TTest:
-    """Welch's unequal-variance two-sample t-test with the Welch–Satterthwaite df, two-sided."""
-    x, y = _clean(a, "sample a"), _clean(b, "sample b")
-    vx, vy = x.var(ddof=1) / x.size, y.var(ddof=1) / y.size
-    se = np.sqrt(vx + vy)
-    if se == 0.0:
-        df = float(x.size + y.size - 2)
-    else:
-        df = (vx + vy) ** 2 / (vx**2 / (x.size - 1) + vy**2 / (y.size - 1))
-    return _finish(x.mean() - y.mean(), se, df)
+    """Welch's unequal-variance two-sample t-test with the Welch–Satterthwaite df, two-sided
+    (``scipy.stats.ttest_ind(a, b, equal_var=False)``)."""
+    return _t_test(_clean(a, "sample a"), _clean(b, "sample b"), equal_var=False)
 
 
-def _finish(diff: float, se: float, df: float) -> TTest:
-    if se == 0.0:
-        # Both samples constant: equal means give no evidence, different means are certain.
+def _t_test(x: np.ndarray, y: np.ndarray, equal_var: bool) -> TTest:
+    if x.var() == 0.0 and y.var() == 0.0:
+        # Both samples constant: scipy's statistic and p-value are NaN (0 / 0). Equal means give no
+        # evidence, different means are certain; the df is then the pooled one in both tests.
+        diff, df = x.mean() - y.mean(), float(x.size + y.size - 2)
         if diff == 0.0:
-            return TTest(0.0, float(df), 1.0)
-        return TTest(float(np.sign(diff) * np.inf), float(df), 0.0)
-    t = diff / se
-    return TTest(float(t), float(df), float(2.0 * sps.t.sf(abs(t), df)))
+            return TTest(0.0, df, 1.0)
+        return TTest(float(np.sign(diff) * np.inf), df, 0.0)
+    res = sps.ttest_ind(x, y, equal_var=equal_var)
+    return TTest(float(res.statistic), float(res.df), float(res.pvalue))
 
 
 def holm(p_values: Sequence[float]) -> np.ndarray:
-    """Holm's step-down adjusted p-values (family-wise error control), in the input order.
+    """Holm's step-down adjusted p-values (family-wise error control), in the input order
+    (``statsmodels.stats.multitest.multipletests(p, method="holm")``).
 
     Sorted ascending, p_(k) is multiplied by (m - k + 1); the running maximum keeps the adjusted
-    values monotone, and they are capped at 1.
+    values monotone, and they are capped at 1. statsmodels does not check its input: a p-value outside
+    [0, 1] (a bug upstream) is refused here.
     """
     p = np.asarray(p_values, dtype=float)
     if p.ndim != 1:
         raise ValueError(f"holm() takes a flat sequence of p-values, got shape {p.shape}")
     if np.any((p < 0) | (p > 1)) or not np.all(np.isfinite(p)):
         raise ValueError(f"p-values must lie in [0, 1], got {p.tolist()}")
-    m = p.size
-    order = np.argsort(p, kind="stable")
-    adjusted_sorted = np.maximum.accumulate(p[order] * (m - np.arange(m)))
-    out = np.empty(m)
-    out[order] = np.minimum(adjusted_sorted, 1.0)
-    return out
+    if p.size == 0:
+        return p
+    return np.asarray(multipletests(p, method="holm")[1], dtype=float)
 
 
 def iqm(scores: Sequence[float] | np.ndarray) -> float:
@@ -202,9 +200,12 @@ def mean_band(curves: np.ndarray, confidence: float = 0.95) -> tuple[np.ndarray,
         warnings.simplefilter("ignore", RuntimeWarning)  # columns with 0 or 1 runs: handled below
         mean = np.nanmean(np.where(n > 0, c, 0.0), axis=0)
         sd = np.nanstd(c, axis=0, ddof=1) if c.shape[0] > 1 else np.zeros(c.shape[1])
-        half = sps.t.ppf(0.5 + confidence / 2.0, np.maximum(n - 1, 1)) * sd / np.sqrt(np.maximum(n, 1))
-    half = np.where(n > 1, half, 0.0)
-    return mean, mean - half, mean + half
+        scale = sd / np.sqrt(np.maximum(n, 1))
+        # one run (or none) at a point, or runs all equal there: no band (scipy wants a positive scale)
+        band = (n > 1) & (scale > 0)
+        df = np.maximum(n - 1, 1)
+        low, high = sps.t.interval(confidence, df, loc=mean, scale=np.where(band, scale, 1.0))
+    return mean, np.where(band, low, mean), np.where(band, high, mean)
 
 
 def steps_to_learned(
@@ -243,8 +244,9 @@ def slope_test(curves: np.ndarray) -> tuple[float, float]:
     if c.ndim != 2 or c.shape[0] < 2 or c.shape[1] < 2:
         raise ValueError(f"slope_test() needs at least 2 runs of at least 2 points, got shape {c.shape}")
     x = np.arange(c.shape[1], dtype=float)
-    slopes = np.array([np.polyfit(x, row, 1)[0] for row in c])
+    slopes = np.array([sps.linregress(x, row).slope for row in c])
     if np.allclose(slopes, slopes[0]):
+        # every run has the same slope: scipy's one-sample test is NaN (0 / 0); the slope is certain
         return float(slopes.mean()), (1.0 if slopes[0] == 0 else 0.0)
     res = sps.ttest_1samp(slopes, 0.0)
     return float(slopes.mean()), float(res.pvalue)
