@@ -309,7 +309,7 @@ def test_the_zoo_entry_wraps_lunar_lander_in_a_5_by_5_grid(lunar):
     assert "env_wrapper" not in kwargs and "n_timesteps" not in kwargs  # the zoo's own keys
     import yaml
 
-    from benchmarks.gym_agents import rl_zoo_entry
+    from benchmarks.runner.zoo import rl_zoo_entry
     from sb3_cq.zoo import config_file
 
     entry = yaml.safe_load(config_file("caq").read_text())[LUNAR]

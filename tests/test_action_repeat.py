@@ -104,9 +104,9 @@ def test_residual_repeat_starts_exactly_from_the_reflex(tmp_path):
 
 
 def test_the_action_gap_benchmark_writes_its_table(tmp_path):
-    """benchmarks.action_gap (the evidence in sb3_cq.action_repeat's docstring): without a correction the
-    return is the reflex's whatever k; a correction changes it; the script writes one row per (γ, k)."""
-    from benchmarks.action_gap import GAMMAS, discounted_return, main, swing_states
+    """benchmarks.scripts.action_gap (the evidence in sb3_cq.action_repeat's docstring): without a correction
+    the return is the reflex's whatever k; a correction changes it; the script writes one row per (γ, k)."""
+    from benchmarks.scripts.action_gap import GAMMAS, discounted_return, main, swing_states
 
     state, torque = swing_states(1)[0]
     assert abs(torque) in (0.0, 1.0)  # the reflex pumps with ±1 N·m or coasts

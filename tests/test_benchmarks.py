@@ -8,7 +8,8 @@ import pytest
 from scipy import stats as sps
 
 from benchmarks import stats as st
-from benchmarks.runs import EpisodeRecorder, Phase, RunSpec
+from benchmarks.runner.recorder import EpisodeRecorder
+from benchmarks.runner.specs import Phase, RunSpec
 
 # ------------------------------------------------------------------------------------------------
 # t-tests
@@ -321,7 +322,7 @@ def _by_id(results):
 @pytest.mark.slow
 def test_tiny_suite_pool_ray_and_report(tmp_path):
     """One test, so that the tiny suite runs once per test session even under pytest-xdist."""
-    from benchmarks.suite import run_local
+    from benchmarks.runner.pool import run_local
 
     pool_results = run_local(_tiny_specs(), workers=2, progress=False)
     _check_records(pool_results)
@@ -350,7 +351,7 @@ def _check_records(pool_results):
 
 
 def _check_same_as_ray(pool_results):
-    from benchmarks.suite import run_ray
+    from benchmarks.runner.pool import run_ray
 
     ray_results = run_ray(
         _tiny_specs(), address="local", workers=1, progress=False
@@ -363,7 +364,8 @@ def _check_same_as_ray(pool_results):
 
 def _check_report(pool_results, tmp_path):
     from benchmarks.report import build_report, load
-    from benchmarks.suite import machine_info, write_results
+    from benchmarks.runner.machine import machine_info
+    from benchmarks.runner.store import write_results
 
     meta = {
         **machine_info(),
@@ -393,7 +395,7 @@ def _check_report(pool_results, tmp_path):
 
 
 def test_readme_rewrites_only_the_results_section_and_the_summary(tmp_path):
-    from benchmarks import readme
+    from benchmarks.report import readme
 
     page, front = tmp_path / "results.md", tmp_path / "README.md"
     page.write_text(
@@ -404,7 +406,7 @@ def test_readme_rewrites_only_the_results_section_and_the_summary(tmp_path):
     readme.rewrite(front, page)
     text, head = page.read_text(), front.read_text()
     assert "zoo text" in text and text.endswith("<!-- section: reliability -->\nkept\n")
-    assert "OLD-CONTENT-42" not in text and "python -m benchmarks.suite paper" in text
+    assert "OLD-CONTENT-42" not in text and "python -m benchmarks.suites paper" in text
     assert "](../benchmarks/results/" in text  # links re-rooted for docs/
     assert "OLD-SUMMARY-7" not in head and head.endswith("<!-- section: docs -->\nlinks\n")
     assert "## Results in short" in head and "docs/results.md" in head
@@ -501,8 +503,10 @@ def test_residual_wrapper_action_formula_and_bounds():
 
 
 def test_baselines_old_groups_keep_their_run_ids_and_new_groups_exist():
-    from benchmarks.runs import zoo_hyperparams
-    from benchmarks.suite import ROOM, SUITES, baseline_specs
+    from benchmarks.runner.zoo import zoo_hyperparams
+    from benchmarks.suites.baselines import baseline_specs
+    from benchmarks.suites.paper import ROOM
+    from benchmarks.suites.run import SUITES
 
     specs = baseline_specs(SUITES["baselines"][1])
     ids = {s.run_id for s in specs}
@@ -541,7 +545,8 @@ def test_baselines_old_groups_keep_their_run_ids_and_new_groups_exist():
 
 
 def test_paper_suite_has_a_safe_reflex_column():
-    from benchmarks.suite import SUITES, paper_specs
+    from benchmarks.suites.paper import paper_specs
+    from benchmarks.suites.run import SUITES
 
     specs = paper_specs(SUITES["paper"][0])
     groups = {}

@@ -1,4 +1,4 @@
-"""The learning check on WallFollowing-v1 (benchmarks/learning_check.py prints the same figures).
+"""The learning check on WallFollowing-v1 (benchmarks/scripts/learning_check.py prints the same figures).
 
 In the paper's regime (the v1 world: the calibrated "paper" reflex, the reflexes acting after a failure)
 CAQ must end better than the reflex-only robot it starts from, within 10,000 steps, on seeds 0-2:
@@ -11,7 +11,7 @@ seeds are in the benchmark suites' reports.
 import numpy as np
 import pytest
 
-from benchmarks.learning_check import check
+from benchmarks.scripts.learning_check import check
 
 SEEDS = (0, 1, 2)
 

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import os
 import subprocess
 import sys
 from pathlib import Path
@@ -12,7 +13,12 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def run(*args: str, cwd: Path) -> str:
-    result = subprocess.run([sys.executable, *args], cwd=cwd, capture_output=True, text=True, timeout=1800)
+    # the benchmark scripts are modules of the repository's benchmarks package (not installed)
+    path = os.pathsep.join(filter(None, (str(ROOT), os.environ.get("PYTHONPATH"))))
+    env = {**os.environ, "PYTHONPATH": path}
+    result = subprocess.run(
+        [sys.executable, *args], cwd=cwd, env=env, capture_output=True, text=True, timeout=1800
+    )
     assert result.returncode == 0, result.stderr[-3000:]
     return result.stdout
 
@@ -32,7 +38,8 @@ def test_reflex_demo_prints_metrics_and_writes_a_picture(tmp_path):
 
 def test_env_speed_benchmark_runs(tmp_path):
     out = run(
-        str(ROOT / "benchmarks" / "env_speed.py"),
+        "-m",
+        "benchmarks.scripts.env_speed",
         "--steps",
         "300",
         "--repeats",
@@ -46,7 +53,7 @@ def test_env_speed_benchmark_runs(tmp_path):
 def test_reflex_baseline_benchmark_runs(tmp_path):
     target = tmp_path / "baseline.md"
     out = run(
-        str(ROOT / "benchmarks" / "reflex_baseline.py"), "--episodes", "2", "--out", str(target), cwd=tmp_path
+        "-m", "benchmarks.scripts.reflex_baseline", "--episodes", "2", "--out", str(target), cwd=tmp_path
     )
     assert target.read_text() == out.rstrip("\n") + "\n"
     assert out.count("| WallFollowing") == 8  # 2 reflexes x 2 rooms x 2 sensing modes

@@ -146,7 +146,7 @@ def test_paper_reflex_rebuilds_pickles_and_batches():
 
 
 def test_paper_reflex_defaults_are_the_recorded_calibration():
-    # benchmarks/reflex_calibration.py chose them; its results file names the same choice
+    # benchmarks/scripts/reflex_calibration.py chose them; its results file names the same choice
     from pathlib import Path
 
     assert (PAPER.avoid_distance, PAPER.near_distance, PAPER.far_distance) == PAPER_DISTANCES
@@ -156,8 +156,8 @@ def test_paper_reflex_defaults_are_the_recorded_calibration():
 
 
 # Reflex-only episodes (seeds 0..29, 250 steps): no collision ever; failures within a range that the
-# 100-episode benchmark (benchmarks/reflex_baseline.py) brackets with room to spare. The v1 ids run the
-# "paper" reflex (7.6 ± 2.8 failures in the room, heavy-tailed 26.6 ± 37 in the furnished room), the
+# 100-episode benchmark (benchmarks/scripts/reflex_baseline.py) brackets with room to spare. The v1 ids run
+# the "paper" reflex (7.6 ± 2.8 failures in the room, heavy-tailed 26.6 ± 37 in the furnished room), the
 # v0 ids the "safe" one.
 EPISODE_RANGES = {
     "WallFollowing-v1": (4.0, 10.0),

@@ -9,10 +9,10 @@ import gymnasium as gym
 import numpy as np
 import pytest
 
-from benchmarks.gym_tasks import BUDGETS, CAQ_UNSUPPORTED, TASKS
-from benchmarks.runs import execute_run
-from benchmarks.safety import SafetyCounter
-from benchmarks.suite import suite_specs
+from benchmarks.runner.execution import execute_run
+from benchmarks.runner.safety import SafetyCounter
+from benchmarks.suites.gym_tasks import BUDGETS, CAQ_UNSUPPORTED, TASKS
+from benchmarks.suites.run import suite_specs
 
 # ------------------------------------------------------------------------------------------------
 # the plan
@@ -77,7 +77,7 @@ def test_caq_on_lunar_lander_runs_its_tuned_entry_on_the_grid(plan):
     pytest.importorskip("Box2D")
     import dataclasses
 
-    from benchmarks.runs import build_agent
+    from benchmarks.runner.execution import build_agent
     from sb3_cq import GridActionWrapper, GridReflex, LunarLanderReflex
 
     spec = dataclasses.replace(caq[0], phases=(dataclasses.replace(caq[0].phases[0], steps=64),))
@@ -117,7 +117,7 @@ def test_baselines_take_rl_zoos_entry_as_it_is(plan, group, n_envs, key, value):
 
 
 def test_schedule_runs_pendulum_and_mountain_car_first_tenth_before_full(plan):
-    from benchmarks.suite import schedule
+    from benchmarks.suites.run import schedule
 
     order = [(s.phases[0].env_id, s.budget) for s in schedule(plan)]
     ranks = [
@@ -255,7 +255,7 @@ def test_counts_per_env_in_a_vec_env():
     """Each of a VecEnv's envs counts its own episodes; the recorder reads them at each episode's end."""
     from stable_baselines3.common.env_util import make_vec_env
 
-    from benchmarks.runs import EpisodeRecorder
+    from benchmarks.runner.recorder import EpisodeRecorder
 
     env = make_vec_env("CartPole-v1", n_envs=2, seed=0, wrapper_class=SafetyCounter)
     recorder = EpisodeRecorder(2, "train", columns=(("safety", "safety", True),), monitor_reward=True)
@@ -314,7 +314,8 @@ def test_normalised_learner_is_evaluated_with_frozen_statistics():
     normalises the observations with the training statistics, which it does not change."""
     import dataclasses
 
-    from benchmarks.runs import build_agent, evaluate, observation_filter
+    from benchmarks.runner.evaluation import evaluate, observation_filter
+    from benchmarks.runner.execution import build_agent
 
     spec = next(s for s in suite_specs("gym-tasks") if s.group == "mountaincar-ppo")
     spec = dataclasses.replace(spec, phases=(dataclasses.replace(spec.phases[0], steps=64),))
@@ -438,8 +439,8 @@ def test_lunar_lander_verdicts_wait_for_its_caq_runs():
 
 
 def test_a_task_without_caq_says_why(monkeypatch):
-    from benchmarks.gym_tasks import CAQ_UNSUPPORTED
     from benchmarks.report.gym import verdicts
+    from benchmarks.suites.gym_tasks import CAQ_UNSUPPORTED
 
     monkeypatch.setitem(CAQ_UNSUPPORTED, "LunarLanderContinuous-v3", "a made-up reason")
     assert all(
@@ -453,7 +454,8 @@ def test_report_from_raw_results(tmp_path):
     import json
 
     from benchmarks.report import build_report
-    from benchmarks.suite import machine_info, write_results
+    from benchmarks.runner.machine import machine_info
+    from benchmarks.runner.store import write_results
 
     fake = []
     for spec in suite_specs("gym-quick"):
@@ -541,7 +543,8 @@ def test_committed_report_rebuilds_from_its_csvs(tmp_path):
 
 def test_envs_and_algos_choose_which_runs_run_now(tmp_path):
     """``--envs`` with ``--algos`` runs only those runs (the others stay planned, not run)."""
-    from benchmarks.suite import load_raw, run_suite, suite_specs
+    from benchmarks.runner.store import load_raw
+    from benchmarks.suites.run import run_suite, suite_specs
 
     run_suite(
         "gym-quick", 1, out=tmp_path, progress=False, report=False, envs=("CartPole-v1",), algos=("reflex",)

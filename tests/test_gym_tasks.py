@@ -199,8 +199,8 @@ def test_gym_make_of_the_spec_rebuilds_every_shipped_wrapper_chain(conf):
 
 
 def test_tune_gym_keeps_the_entries_of_tasks_it_did_not_measure(tmp_path):
-    from benchmarks.tune_caq import GYM_PART, WALLFOLLOW_PART, read_part, write_part
-    from benchmarks.tune_gym import _entry_blocks, _yaml_entry
+    from benchmarks.scripts.tune_caq import GYM_PART, WALLFOLLOW_PART, read_part, write_part
+    from benchmarks.scripts.tune_gym import _entry_blocks, _yaml_entry
 
     path = tmp_path / "caq_tuned.yml"
     entry = {"n_timesteps": 10, "env_wrapper": [{"sb3_cq.residual.ResidualReflexWrapper": {"scale": 0.5}}]}
@@ -244,8 +244,8 @@ def test_tune_gym_writes_its_best_candidate_with_its_verdict_and_budget(tmp_path
 
     import yaml
 
-    import benchmarks.tune_gym as tune_gym
-    from benchmarks.tune_caq import GYM_PART, read_part
+    import benchmarks.scripts.tune_gym as tune_gym
+    from benchmarks.scripts.tune_caq import GYM_PART, read_part
 
     path = tmp_path / "caq_tuned.yml"
     tune_gym_yaml = tune_gym.TUNED_YAML.read_text().replace("gamma: 0.991822", "gamma: 0.5")

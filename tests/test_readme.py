@@ -35,22 +35,29 @@ COVERED = {
     # the full suites are benchmarks (minutes to an hour): their code path runs on tiny specs in
     # tests/test_benchmarks.py (run_local, run_ray, write_results, build_report), their committed
     # outputs are checked by tests/test_results.py
-    "python -m benchmarks.suite": "tests/test_benchmarks.py::test_tiny_suite_pool_ray_and_report",
-    "python -m benchmarks.frozen": "tests/test_results.py::test_frozen_runs_the_suite_from_an_export",
+    # (the longer prefix first: the first match names who runs a command)
+    "python -m benchmarks.suites.frozen": "tests/test_results.py::test_frozen_runs_the_suite_from_an_export",
+    "python -m benchmarks.suites": "tests/test_benchmarks.py::test_tiny_suite_pool_ray_and_report",
     "python -m benchmarks.report": "tests/test_results.py::test_paper_report_rebuilds_from_its_csvs",
-    "python -m benchmarks.readme": (
+    "python -m benchmarks.report.readme": (
         "tests/test_results.py::test_results_page_and_readme_summary_are_the_generated_ones"
     ),
     # benchmark scripts (minutes): their figures are in benchmarks/results/, their code is tested here
-    "python benchmarks/reflex_calibration.py": "tests/test_env_reflex.py (the calibration's recorded choice)",
-    "python benchmarks/reflex_baseline.py": "tests/test_env_commands.py::test_reflex_baseline_benchmark_runs",
-    "python benchmarks/env_speed.py": "tests/test_env_commands.py::test_env_speed_benchmark_runs",
-    "python -m benchmarks.regime": "tests/test_caq_learning.py (learning_check runs regime.run_one)",
-    "python -m benchmarks.learning_check": "tests/test_caq_learning.py (the same check)",
-    "python -m benchmarks.tune_caq": "tests/test_zoo.py (the sampler); output: benchmarks/results/tuning/",
+    "python -m benchmarks.scripts.reflex_calibration": (
+        "tests/test_env_reflex.py (the calibration's recorded choice)"
+    ),
+    "python -m benchmarks.scripts.reflex_baseline": (
+        "tests/test_env_commands.py::test_reflex_baseline_benchmark_runs"
+    ),
+    "python -m benchmarks.scripts.env_speed": "tests/test_env_commands.py::test_env_speed_benchmark_runs",
+    "python -m benchmarks.scripts.regime": "tests/test_caq_learning.py (learning_check runs regime.run_one)",
+    "python -m benchmarks.scripts.learning_check": "tests/test_caq_learning.py (the same check)",
+    "python -m benchmarks.scripts.tune_caq": (
+        "tests/test_zoo.py (the sampler); output: benchmarks/results/tuning/"
+    ),
     "python -m benchmarks.fingerprint": "tests/test_determinism.py (the same seeds give the same run)",
-    "python -m benchmarks.multi_env": "tests/test_multi_env.py (the same learner with n_envs > 1)",
-    "python benchmarks/gym_reflexes.py": (
+    "python -m benchmarks.scripts.multi_env": "tests/test_multi_env.py (the same learner with n_envs > 1)",
+    "python -m benchmarks.scripts.gym_reflexes": (
         "tests/test_gym_reflexes.py::test_benchmark_script_runs_and_the_readme_table_is_its_output"
     ),
 }

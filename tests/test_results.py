@@ -7,7 +7,8 @@ from pathlib import Path
 
 import pytest
 
-from benchmarks import readme, report
+from benchmarks import report
+from benchmarks.report import readme
 
 ROOT = Path(__file__).resolve().parents[1]
 RESULTS = ROOT / "benchmarks" / "results"
@@ -27,7 +28,7 @@ def test_results_page_and_readme_summary_are_the_generated_ones(tmp_path):
     readme.rewrite(tmp_path / "README.md", tmp_path / "docs" / "results.md")
     for name, marker in (("docs/results.md", readme.MARKER), ("README.md", readme.SUMMARY_MARKER)):
         assert _section(ROOT / name, marker) == _section(tmp_path / name, marker), (
-            f"{name} differs from what the committed summaries give: run `python -m benchmarks.readme`"
+            f"{name} differs from what the committed summaries give: run `python -m benchmarks.report.readme`"
         )
     summary = _section(ROOT / "README.md", readme.SUMMARY_MARKER)
     for path, _ in readme.PICTURES:
@@ -79,23 +80,24 @@ def test_paper_report_rebuilds_from_its_csvs(tmp_path):
 
 
 def test_frozen_runs_the_suite_from_an_export():
-    """`python -m benchmarks.frozen SUITE` exports the commit with git archive and runs the suite there."""
+    """`python -m benchmarks.suites.frozen SUITE` exports the commit with git archive and runs the suite
+    there."""
     import subprocess
     import sys
 
     result = subprocess.run(
-        [sys.executable, "-m", "benchmarks.frozen", "no-such-suite"],
+        [sys.executable, "-m", "benchmarks.suites.frozen", "no-such-suite"],
         cwd=ROOT,
         capture_output=True,
         text=True,
         check=False,
         timeout=1800,
     )
-    # the exported copy's benchmarks.suite parsed the arguments (and refused the suite's name)
+    # the exported copy's benchmarks.suites parsed the arguments (and refused the suite's name)
     assert "from an export of" in result.stdout, result.stdout + result.stderr
     assert result.returncode == 2 and "invalid choice: 'no-such-suite'" in result.stderr
     bad = subprocess.run(
-        [sys.executable, "-m", "benchmarks.frozen", "quick", "--commit", "no-such-commit"],
+        [sys.executable, "-m", "benchmarks.suites.frozen", "quick", "--commit", "no-such-commit"],
         cwd=ROOT,
         capture_output=True,
         text=True,

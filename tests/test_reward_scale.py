@@ -96,10 +96,10 @@ def test_the_scaled_form_starts_from_the_reflex_and_learns_on_the_scaled_reward(
 
 
 def test_evaluation_reports_the_env_s_own_return_not_the_learner_s_reward():
-    """benchmarks.runs.evaluate and tune_gym's episode_return under the scaled form's wrappers: a model
-    that runs exactly the reflex scores exactly the reflex's own return on the same seeds."""
-    from benchmarks.runs import evaluate
-    from benchmarks.tune_gym import episode_return, recorded
+    """benchmarks.runner.evaluation.evaluate and tune_gym's episode_return under the scaled form's wrappers: a
+    model that runs exactly the reflex scores exactly the reflex's own return on the same seeds."""
+    from benchmarks.runner.evaluation import evaluate
+    from benchmarks.scripts.tune_gym import episode_return, recorded
 
     env = wrap_env(gym.make(ENV), "caq", ENV, conf="residual_scaled")
     kwargs = hyperparameters("caq", ENV, conf="residual_scaled")
@@ -123,7 +123,7 @@ class _Pool:
 def test_screening_keeps_the_trials_best_on_average_over_the_training_seeds(monkeypatch):
     """The study's best trial on its one seed is not kept when others do better on the screening seeds;
     the defaults always go on; the report lists every screened trial with its study value."""
-    import benchmarks.tune_gym as tune_gym
+    import benchmarks.scripts.tune_gym as tune_gym
 
     score = {"#1": [-100.0, -300.0, -300.0], "#2": [-200.0, -200.0, -190.0], "#3": [-250.0, -150.0, -160.0]}
     seeds = range(1002, 1005)
@@ -144,7 +144,7 @@ def test_screening_keeps_the_trials_best_on_average_over_the_training_seeds(monk
 
 
 def test_tune_gym_refuses_bad_screening_seeds_or_evaluation_episodes(capsys):
-    from benchmarks.tune_gym import main
+    from benchmarks.scripts.tune_gym import main
 
     with pytest.raises(SystemExit):
         main(["--screen", "5", "--screen-first-seed", "2005", "--tasks", ENV, "--forms", "residual_scaled"])
@@ -160,7 +160,7 @@ def test_tune_gym_refuses_bad_screening_seeds_or_evaluation_episodes(capsys):
 def test_tune_gym_measures_the_reflex_once_per_seed_on_the_candidates_evaluation_episodes():
     """Every candidate of a seed meets the same reflex returns: computed once (cached), equal to the
     shipped reflex's own episodes from the seed's evaluation seeds, which are disjoint across seeds."""
-    from benchmarks import tune_gym
+    from benchmarks.scripts import tune_gym
     from sb3_cq import reflex_for
 
     tune_gym.reflex_returns.cache_clear()

@@ -1,8 +1,8 @@
-"""benchmarks/sensitivity.py: the lane in input space, and a tiny k_r sweep end to end."""
+"""benchmarks/scripts/sensitivity.py: the lane in input space, and a tiny k_r sweep end to end."""
 
 import pytest
 
-from benchmarks import sensitivity
+from benchmarks.scripts import sensitivity
 
 
 def test_lane_distance_grows_away_from_the_centre():

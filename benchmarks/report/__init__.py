@@ -2,7 +2,7 @@
 
     python -m benchmarks.report benchmarks/results/paper
 
-Reads only what :mod:`benchmarks.suite` wrote (``runs.csv``, ``episodes/*.csv``, ``evaluation.csv``,
+Reads only what :mod:`benchmarks.suites` wrote (``runs.csv``, ``episodes/*.csv``, ``evaluation.csv``,
 ``trajectories.csv``, ``meta.json``, ``specs.json``), so a report can be rebuilt without re-running.
 
 Definitions used throughout (stated again at the top of every report):
@@ -24,7 +24,6 @@ import argparse
 from collections.abc import Callable
 from pathlib import Path
 
-from benchmarks.groups import SAFE_SUFFIX
 from benchmarks.report.baselines import baselines_findings, baselines_section, moonshot
 from benchmarks.report.comparison import Claim, Comparison, better, compare, per_run
 from benchmarks.report.data import (
@@ -40,9 +39,10 @@ from benchmarks.report.data import (
 )
 from benchmarks.report.gym import DEFINITIONS as GYM_DEFINITIONS
 from benchmarks.report.gym import gym_section
-from benchmarks.report.header import _rel, code_line, command_text, header, partial_line
+from benchmarks.report.header import code_line, command_text, header, partial_line, repo_relative
 from benchmarks.report.paper import PaperReport
 from benchmarks.report.text import fmt, fmt_p, mean_sd, p_text, table, verdict
+from benchmarks.suites.paper import SAFE_SUFFIX
 
 __all__ = [
     "BASELINE_GROUPS",
@@ -93,7 +93,7 @@ def build_report(out: Path, log: Callable[[str], None] | None = None) -> Path:
     base_body, base_summary = baselines_section(d)
     report = "\n\n".join(x for x in (header(d), paper_body, safe_body, base_body) if x) + "\n"
     (d.out / "report.md").write_text(report)
-    rel = _rel(d.out)
+    rel = repo_relative(d.out)
     summary = [
         f"From [{rel}/report.md]({rel}/report.md), written by `{command_text(d.meta)}` "
         f"({d.meta['finished_utc']} UTC, {d.meta['backend']})."
@@ -117,7 +117,7 @@ def _build_gym_report(d: Data, log: Callable[[str], None] | None) -> Path:
     (d.out / "report.md").write_text(
         "\n\n".join(x for x in (header(d, GYM_DEFINITIONS, compact=True), body) if x) + "\n"
     )
-    rel = _rel(d.out)
+    rel = repo_relative(d.out)
     summary = [
         f"From [{rel}/report.md]({rel}/report.md), written by `{command_text(d.meta)}` "
         f"({d.meta['finished_utc']} UTC, {d.meta['backend']}).",
@@ -135,6 +135,6 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("results", type=Path, help="a suite's results folder, e.g. benchmarks/results/paper")
     args = parser.parse_args(argv)
     if not (args.results / "runs.csv").exists():
-        parser.error(f"{args.results} holds no runs.csv: run `python -m benchmarks.suite ...` first")
+        parser.error(f"{args.results} holds no runs.csv: run `python -m benchmarks.suites ...` first")
     print(build_report(args.results))
     return 0

@@ -7,8 +7,8 @@ from collections.abc import Callable
 
 import numpy as np
 
-from benchmarks import plots
 from benchmarks import stats as st
+from benchmarks.report import plots
 from benchmarks.report.data import BASELINE_GROUPS, CAQ_GROUPS, PEER_GROUPS, Data
 from benchmarks.report.text import fmt, fmt_p, table, verdict
 

@@ -17,18 +17,18 @@ from __future__ import annotations
 
 import json
 import re
-from pathlib import Path
 
 import numpy as np
 import pandas as pd
 
-from benchmarks import plots
 from benchmarks import stats as st
-from benchmarks.gym_tasks import BUDGETS, CAQ_UNSUPPORTED, DEFAULTS_LABEL, TASKS, caq_conf
+from benchmarks.paths import RESULTS
+from benchmarks.report import plots
 from benchmarks.report.baselines import iqm_cell, measurable, missing_runs
 from benchmarks.report.data import Data
 from benchmarks.report.text import fmt, fmt_p, table
-from benchmarks.safety import SAFETY
+from benchmarks.runner.safety import SAFETY
+from benchmarks.suites.gym_tasks import BUDGETS, CAQ_UNSUPPORTED, DEFAULTS_LABEL, TASKS, caq_conf
 
 #: The groups of a task, in the report's order (the name after the task's short name).
 NAMES = ("caq", "reflex", "sac", "td3", "ppo", "dqn", "residual-sac")
@@ -50,7 +50,7 @@ DEFINITIONS = (
     "training; a `VecNormalize` learner's observations normalised with its frozen statistics); *return "
     "while learning* = the mean return of a run's training episodes (the env's reward, from `Monitor`); "
     "*safety events while learning* = the task's safety count summed over a run's training episodes "
-    "(chosen before measuring, `benchmarks/safety.py`): "
+    "(chosen before measuring, `benchmarks/runner/safety.py`): "
     + "; ".join(f"{k}: {v}" for k, v in SAFETY.items())
     + ". *steps per run* = environment steps; a group's budgets are RL Zoo's `n_timesteps` for its "
     "algorithm on the task and a tenth of it (residual SAC: SAC's), CAQ's and the reflex's those of the "
@@ -266,7 +266,8 @@ CLAIMS = (
 
 def _same_episodes(d: Data, env_id: str, budget: str) -> str:
     """CAQ against its reflex seed by seed: a run's evaluation episodes follow from its seed
-    (``benchmarks.runs.eval_seeds``), so on a seed both groups ran, both met the same starting states."""
+    (``benchmarks.runner.specs.eval_seeds``), so on a seed both groups ran, both met the same starting
+    states."""
     caq, reflex = (
         d.summary(_group(env_id, n), budget).set_index("seed")["eval/reward"] for n in ("caq", "reflex")
     )
@@ -390,14 +391,16 @@ def _task_section(d: Data, env_id: str) -> tuple[str, list[dict], dict[str, str]
     return "\n\n".join(parts), rows_all, claims
 
 
-#: Written by ``python -m benchmarks.multi_env`` (several robots, one map); quoted at the report's end.
-MULTI_ENV = Path(__file__).resolve().parents[1] / "results" / "multi_env.md"
+#: Written by ``python -m benchmarks.scripts.multi_env`` (several robots, one map); quoted at the
+#: report's end.
+MULTI_ENV = RESULTS / "multi_env.md"
 
 
 def _scaling_section() -> str:
-    """The scaling figures of ``benchmarks.multi_env`` (n_envs = 1, 2, 4, 8), as that script wrote them."""
+    """The scaling figures of ``benchmarks.scripts.multi_env`` (n_envs = 1, 2, 4, 8), as that script
+    wrote them."""
     if not MULTI_ENV.is_file():
-        return "## Several robots, one map\n\nNot measured yet: run `python -m benchmarks.multi_env`."
+        return "## Several robots, one map\n\nNot measured yet: run `python -m benchmarks.scripts.multi_env`."
     text = MULTI_ENV.read_text(encoding="utf-8").strip()
     return "## Several robots, one map\n\n" + "\n".join(
         "#" + line if line.startswith("# ") else line for line in text.splitlines()[1:]

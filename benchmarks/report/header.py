@@ -6,6 +6,7 @@ import shlex
 from pathlib import Path
 from typing import Any
 
+from benchmarks.paths import ROOT
 from benchmarks.report.data import Data
 from benchmarks.report.text import fmt, table
 
@@ -45,7 +46,7 @@ def header(d: Data, definitions: str = WALLFOLLOW_DEFINITIONS, compact: bool = F
             code_line(d),
             *[f"- note: {n}" for n in d.meta.get("notes") or []],
             partial_line(d, compact),
-            "- rebuild this report from the CSVs: `python -m benchmarks.report " + _rel(d.out) + "`",
+            "- rebuild this report from the CSVs: `python -m benchmarks.report " + repo_relative(d.out) + "`",
             "",
             "Seeds (training; evaluation uses seeds 1,000,003 + 1,000 × seed + k, never used in training):",
             "",
@@ -59,18 +60,31 @@ def header(d: Data, definitions: str = WALLFOLLOW_DEFINITIONS, compact: bool = F
     )
 
 
+#: The suite module of a recorded command -> the command that runs it from an exported commit
+#: (:mod:`benchmarks.suites.frozen`); ``benchmarks.suite``: the commits before benchmarks/ was split by
+#: role, whose reports record that module (and were run by ``benchmarks.frozen``).
+FROZEN = {
+    "benchmarks.suites": "python -m benchmarks.suites.frozen",
+    "benchmarks.suite": "python -m benchmarks.frozen",
+}
+
+
 def command_text(meta: dict[str, Any]) -> str:
-    """The command as the user typed it: a run through ``benchmarks.frozen`` records the inner
-    ``benchmarks.suite`` command (with ``--out`` back into the tree), so write the outer one."""
+    """The command as the user typed it: a run through :mod:`benchmarks.suites.frozen` records the inner
+    ``benchmarks.suites`` command (with ``--out`` back into the tree), so write the outer one."""
     command = str(meta.get("command") or "")
     if "--note" in command:  # the note has its own line in the header
         words = shlex.split(command)
         i = words.index("--note")
         command = " ".join(map(shlex.quote, [*words[:i], "--note", "…", *words[i + 2 :]]))
     sha = (meta.get("environment") or {}).get("BENCH_CODE_COMMIT")
-    if not sha or "benchmarks.suite" not in command:
+    if not sha:
         return command
-    args = shlex.split(command.split("benchmarks.suite", 1)[1])
+    words = shlex.split(command)
+    module = next((w for w in words if w in FROZEN), None)
+    if module is None:
+        return command
+    args = words[words.index(module) + 1 :]
     if "--out" in args:
         i = args.index("--out")
         # frozen's default --out: <its tree>/benchmarks/results/<suite> (whichever checkout rebuilds this)
@@ -78,7 +92,7 @@ def command_text(meta: dict[str, Any]) -> str:
         if i + 1 < len(args) and default and Path(args[i + 1]).as_posix().endswith("/" + default):
             del args[i : i + 2]
     suite, rest = args[0], args[1:]
-    return " ".join(["python -m benchmarks.frozen", suite, "--commit", sha[:12], *map(shlex.quote, rest)])
+    return " ".join([FROZEN[module], suite, "--commit", sha[:12], *map(shlex.quote, rest)])
 
 
 def code_line(d: Data) -> str:
@@ -150,8 +164,9 @@ def _ranges(v: list[int]) -> str:
     return ", ".join(map(str, v))
 
 
-def _rel(p: Path) -> str:
+def repo_relative(p: Path) -> str:
+    """``p`` relative to the repository's root (as the reports and the README link it), else as given."""
     try:
-        return str(Path(p).resolve().relative_to(Path(__file__).resolve().parents[2]))
+        return str(Path(p).resolve().relative_to(ROOT))
     except ValueError:
         return str(p)

@@ -7,10 +7,10 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from benchmarks import stats as st
-from benchmarks.groups import VARIANTS, variant_group
 from benchmarks.report.comparison import Claim, Comparison, better, compare
 from benchmarks.report.data import METRICS
 from benchmarks.report.text import fmt, fmt_p, verdict
+from benchmarks.suites.paper import VARIANTS, variant_group
 
 if TYPE_CHECKING:
     from benchmarks.report.paper.core import PaperReport

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import numpy as np
 
-from benchmarks.groups import VARIANTS, variant_group
 from benchmarks.report.comparison import Claim
 from benchmarks.report.data import METRICS, WINDOW, Data
 from benchmarks.report.paper.discussion import discussion_section
@@ -14,6 +13,7 @@ from benchmarks.report.paper.reflex_claims import claims_vs_reflex
 from benchmarks.report.paper.retraining import retraining
 from benchmarks.report.paper.safety import evaluation, safety_and_map
 from benchmarks.report.text import table
+from benchmarks.suites.paper import VARIANTS, variant_group
 
 
 class PaperReport:

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING, Any
 
-from benchmarks import plots
+from benchmarks.report import plots
 from benchmarks.report.comparison import Claim, compare, per_run
 from benchmarks.report.data import METRICS
 from benchmarks.report.paper.claims import claims_fig3, claims_fig4, claims_fig5, claims_fig7

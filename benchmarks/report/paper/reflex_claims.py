@@ -7,10 +7,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from benchmarks.groups import VARIANTS
 from benchmarks.report.comparison import Claim, better, compare, per_run
 from benchmarks.report.data import METRICS
 from benchmarks.report.text import fmt, fmt_p, verdict
+from benchmarks.suites.paper import VARIANTS
 
 if TYPE_CHECKING:
     from benchmarks.report.paper.core import PaperReport

@@ -7,7 +7,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from benchmarks import plots
+from benchmarks.report import plots
 from benchmarks.report.comparison import Claim, better, compare, per_run
 from benchmarks.report.text import fmt, fmt_p, mean_sd, table, verdict
 

@@ -6,10 +6,10 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from benchmarks.groups import VARIANTS
 from benchmarks.report.comparison import Claim
 from benchmarks.report.data import METRICS
 from benchmarks.report.text import fmt, fmt_p, mean_sd, p_text, table, verdict
+from benchmarks.suites.paper import VARIANTS
 
 if TYPE_CHECKING:
     from benchmarks.report.paper.core import PaperReport

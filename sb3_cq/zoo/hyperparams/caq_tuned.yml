@@ -1,5 +1,5 @@
-# --- wallfollow (benchmarks.tune_caq) ---
-# ContinuousActionQ's `tuned` settings (rl-zoo format), written by `python -m benchmarks.tune_caq`:
+# --- wallfollow (benchmarks.scripts.tune_caq) ---
+# ContinuousActionQ's `tuned` settings (rl-zoo format), written by `python -m benchmarks.scripts.tune_caq`:
 # trial caq-furnished-v1-f#57 of RL Zoo's optimizer, chosen on held-out seeds in both rooms
 # (benchmarks/results/tuning/report.md). Everything not named here is Table 1's.
 #   python -m sb3_cq.zoo train --algo caq --env WallFollowing-v1 -conf tuned
@@ -36,8 +36,8 @@ WallFollowingFurnishedDiscrete-v1:
   <<: *caq-tuned
   action_mode: discrete
 
-# --- Gymnasium tasks (benchmarks.tune_gym) ---
-# CAQ's tuned settings on Gymnasium tasks, written by `python -m benchmarks.tune_gym`
+# --- Gymnasium tasks (benchmarks.scripts.tune_gym) ---
+# CAQ's tuned settings on Gymnasium tasks, written by `python -m benchmarks.scripts.tune_gym`
 # (each entry names the report of its choice); the rest of each entry is its form's shipped entry
 # (caq.yml, or caq_<form>.yml for the residual forms).
 

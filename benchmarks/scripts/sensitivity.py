@@ -1,7 +1,7 @@
 """Why Table 1's receptive field does not carry over to our world: a k_r sweep, and the lane in input space.
 
 The paper (section 4) tuned Table 1 "in an initial exploratory phase" on its own simulator. In ours the
-learner with k_r = 0.2 does not beat the reflex it starts from (benchmarks/learning_check.py,
+learner with k_r = 0.2 does not beat the reflex it starts from (benchmarks/scripts/learning_check.py,
 benchmarks/results/paper/). This script measures two things that explain it, without changing the
 world or the paper's settings anywhere else:
 
@@ -13,7 +13,7 @@ world or the paper's settings anywhere else:
    action, serves both edges of the lane.
 2. **A sweep of k_r** (everything else Table 1, continuous-action discounted CAQ, WallFollowing-v1,
    10,000 steps = 40 episodes, ``--seeds`` runs per value, through the same run code as the suites,
-   :func:`benchmarks.runs.execute_run`): failures, reward and steer per episode over the first and
+   :func:`benchmarks.runner.execution.execute_run`): failures, reward and steer per episode over the first and
    last 5 training episodes, the units created, and the *reflex agreement* of the final map: the share
    of steps of its deterministic evaluation episodes where the map's action, rounded to the nearest of
    the M = 5 actions, is the action the reflex would take in the same situation.
@@ -23,7 +23,7 @@ report the paper's settings.
 
 Usage::
 
-    python -m benchmarks.sensitivity [--seeds 5] [--steps 10000] [--workers 2] [--out DIR]
+    python -m benchmarks.scripts.sensitivity [--seeds 5] [--steps 10000] [--workers 2] [--out DIR]
 
 It writes ``DIR/report.md`` (default ``benchmarks/results/sensitivity/``) and prints it.
 """
@@ -43,13 +43,16 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.runs import EpisodeRecorder, Phase, RunSpec, _make_callback_class, eval_seeds, execute_run
+from benchmarks.paths import RESULTS
+from benchmarks.runner.execution import execute_run
+from benchmarks.runner.recorder import EpisodeRecorder, episode_metrics_callback
+from benchmarks.runner.specs import Phase, RunSpec, eval_seeds
 
 ENV_ID = "WallFollowing-v1"
 TABLE1_RECEPTIVE_FIELD = 0.2  # k_r, Table 1
 RECEPTIVE_FIELDS = (0.05, 0.1, 0.2, 0.4)
 LANE_CENTRE = 0.8  # [m] halfway between r− = 0.5 m and r+ = 1.1 m
-DEFAULT_OUT = Path(__file__).resolve().parent / "results" / "sensitivity"
+DEFAULT_OUT = RESULTS / "sensitivity"
 
 
 def lane_in_input_space(distances: tuple[float, ...] = (0.55, 0.65, 0.8, 0.95, 1.05)) -> list[tuple]:
@@ -97,7 +100,7 @@ def reflex_agreement(model: Any, seeds: list[int]) -> float:
 
 def run_with_agreement(spec: RunSpec) -> dict[str, Any]:
     """One sweep run: learn with the suites' per-episode recorder, then measure the reflex agreement
-    of the final map on the run's evaluation seeds (:func:`benchmarks.runs.eval_seeds`)."""
+    of the final map on the run's evaluation seeds (:func:`benchmarks.runner.specs.eval_seeds`)."""
     import gymnasium as gym
     import wallfollow  # noqa: F401
 
@@ -107,7 +110,7 @@ def run_with_agreement(spec: RunSpec) -> dict[str, Any]:
     recorder = EpisodeRecorder(1, phase.name)
     model = ContinuousActionQ("ITPMPolicy", gym.make(phase.env_id), seed=spec.seed, **spec.kwargs())
     recorder.n_units = lambda: model.policy.itpm.n_units
-    model.learn(phase.steps, callback=_make_callback_class()(recorder, phase, 0, 0))
+    model.learn(phase.steps, callback=episode_metrics_callback()(recorder, phase, 0, 0))
     summary = {
         "group": spec.group,
         "seed": spec.seed,
@@ -159,7 +162,7 @@ def report(results: list[dict[str, Any]], lane: list[tuple], args: argparse.Name
     lines = [
         "# Receptive-field sensitivity (a diagnosis of the paper's k_r in our world)",
         "",
-        f"Written by `python -m benchmarks.sensitivity --seeds {args.seeds} --steps {args.steps}` in "
+        f"Written by `python -m benchmarks.scripts.sensitivity --seeds {args.seeds} --steps {args.steps}` in "
         f"{seconds:.0f} s on {platform.machine()}, {os.cpu_count()} cores, "
         f"Python {platform.python_version()}.",
         f"Continuous-action discounted CAQ on {ENV_ID}, Table 1 except k_r; seeds 0..{args.seeds - 1}; "
@@ -213,7 +216,7 @@ def _run(spec: RunSpec) -> dict[str, Any]:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(
-        prog="python -m benchmarks.sensitivity", description=__doc__.split("\n")[0]
+        prog="python -m benchmarks.scripts.sensitivity", description=__doc__.split("\n")[0]
     )
     parser.add_argument("--seeds", type=int, default=5)
     parser.add_argument("--steps", type=int, default=10_000)

@@ -1,6 +1,6 @@
 """Choose CAQ's ``tuned`` settings on held-out seeds from RL Zoo's own optimizer studies, and write them.
 
-    python -m benchmarks.tune_caq [--top 3] [--seeds 10] [--first-seed 2000] [--workers 2]
+    python -m benchmarks.scripts.tune_caq [--top 3] [--seeds 10] [--first-seed 2000] [--workers 2]
 
 The studies come from the zoo's optimizer on training seed 1000 in the room (one seed per trial, as the
 zoo does), stored in ``benchmarks/results/tuning/caq_room_v1.db``:
@@ -13,7 +13,7 @@ zoo does), stored in ``benchmarks/results/tuning/caq_room_v1.db``:
 ``caq-furnished-v1-f`` is the same with ``--env WallFollowingFurnished-v1``.) One seed per trial
 over-fits that seed, so the ``--top`` best trials of each study are re-measured here, with the
 paper's Table 1 beside them, on held-out seeds (2000.., never used by the optimizer nor by the suites'
-0..14) in **both** rooms, through ``benchmarks.regime`` (10,000 steps, then 10 evaluation episodes per
+0..14) in **both** rooms, through ``benchmarks.scripts.regime`` (10,000 steps, then 10 evaluation episodes per
 seed through the stock predict loop). The rule: among the candidates whose mean evaluation failures
 are below the reflex's in both rooms **and that collided nowhere** (learning and evaluation, both rooms),
 the one with the largest smaller-of-the-two reward gain over the reflex (so a setting must work in the
@@ -38,10 +38,10 @@ from typing import Any
 
 import numpy as np
 
-from benchmarks.regime import EVAL_SEEDS as EVAL_EPISODES
-from benchmarks.regime import run_one, summarize
+from benchmarks.paths import ROOT
+from benchmarks.scripts.regime import EVAL_SEEDS as EVAL_EPISODES
+from benchmarks.scripts.regime import run_one, summarize
 
-ROOT = Path(__file__).resolve().parent.parent
 DB = ROOT / "benchmarks" / "results" / "tuning" / "caq_room_v1.db"
 STUDIES = ("caq-room-v1", "caq-room-v1-f", "caq-furnished-v1-f")
 ROOMS = ("WallFollowing-v1", "WallFollowingFurnished-v1")
@@ -84,7 +84,8 @@ def gains(results: list[dict[str, Any]], name: str) -> dict[str, dict[str, float
 
 def write_yaml(name: str, params: dict[str, Any]) -> None:
     lines = [
-        "# ContinuousActionQ's `tuned` settings (rl-zoo format), written by `python -m benchmarks.tune_caq`:",
+        "# ContinuousActionQ's `tuned` settings (rl-zoo format), written by "
+        "`python -m benchmarks.scripts.tune_caq`:",
         f"# trial {name} of RL Zoo's optimizer, chosen on held-out seeds in both rooms",
         "# (benchmarks/results/tuning/report.md). Everything not named here is Table 1's.",
         "#   python -m sb3_cq.zoo train --algo caq --env WallFollowing-v1 -conf tuned",
@@ -118,8 +119,8 @@ def write_yaml(name: str, params: dict[str, Any]) -> None:
     write_part(TUNED_YAML, WALLFOLLOW_PART, "\n".join(lines))
 
 
-WALLFOLLOW_PART = "# --- wallfollow (benchmarks.tune_caq) ---"
-GYM_PART = "# --- Gymnasium tasks (benchmarks.tune_gym) ---"
+WALLFOLLOW_PART = "# --- wallfollow (benchmarks.scripts.tune_caq) ---"
+GYM_PART = "# --- Gymnasium tasks (benchmarks.scripts.tune_gym) ---"
 
 
 def read_part(path: Path, marker: str) -> str:
@@ -138,7 +139,8 @@ def read_part(path: Path, marker: str) -> str:
 
 def write_part(path: Path, marker: str, text: str) -> None:
     """Write ``text`` as the part of ``path`` that starts at ``marker`` (up to the next part's marker), so
-    that benchmarks.tune_caq and benchmarks.tune_gym each rewrite only their own entries of one file."""
+    that benchmarks.scripts.tune_caq and benchmarks.scripts.tune_gym each rewrite only their own entries
+    of one file."""
     parts = {WALLFOLLOW_PART: "", GYM_PART: ""}
     if path.exists():
         current = None
@@ -186,9 +188,9 @@ def main(argv: list[str] | None = None) -> int:
     lines = [
         "# CAQ tuned settings: held-out choice",
         "",
-        f"Written by `python -m benchmarks.tune_caq --top {args.top} --seeds {args.seeds} --first-seed "
-        f"{args.first_seed} --steps {args.steps}` ({time.perf_counter() - t0:.0f} s). Candidates: Table 1 "
-        f"and the {args.top} best trials of each zoo study ({', '.join(STUDIES)}); seeds "
+        f"Written by `python -m benchmarks.scripts.tune_caq --top {args.top} --seeds {args.seeds} "
+        f"--first-seed {args.first_seed} --steps {args.steps}` ({time.perf_counter() - t0:.0f} s). "
+        f"Candidates: Table 1 and the {args.top} best trials of each zoo study ({', '.join(STUDIES)}); seeds "
         f"{seeds.start}..{seeds.stop - 1} in both rooms. Rule (the script's docstring): failures below the "
         "reflex's in both rooms and no collision anywhere, then the largest smaller-of-the-two reward gain. "
         "The first selection, without the furnished-room study and the collision condition, is in "

@@ -1,6 +1,6 @@
 """Choose CAQ's ``tuned`` settings for standard Gymnasium tasks on held-out seeds, from RL Zoo's studies.
 
-    python -m benchmarks.tune_gym [--top 3] [--seeds 10] [--first-seed 2000] [--workers 2]
+    python -m benchmarks.scripts.tune_gym [--top 3] [--seeds 10] [--first-seed 2000] [--workers 2]
                                   [--forms paper,residual] [--tasks ID,...] [--report FILE]
                                   [--screen K [--screen-seeds 5] [--screen-first-seed 1002]]
                                   [--n-timesteps N] [--no-write] [--only NAMES] [--eval-episodes 10]
@@ -68,15 +68,15 @@ means), and the two shipped entries that the issue's claim is about were confirm
 seeds 4000-4009, a protocol fixed before it ran (the claim holds for a task if the entry's mean is above
 the reflex's with Welch's p < 0.05):
 
-    python -m benchmarks.tune_gym --top 1 --seeds 10 --first-seed 4000 --forms residual_scaled \
+    python -m benchmarks.scripts.tune_gym --top 1 --seeds 10 --first-seed 4000 --forms residual_scaled \
         --tasks Pendulum-v1 --only '#89' --no-write --eval-episodes 100 \
         --report benchmarks/results/tuning/gym_tasks-pendulum-confirm100.md
-    python -m benchmarks.tune_gym --top 1 --seeds 10 --first-seed 4000 --forms residual \
+    python -m benchmarks.scripts.tune_gym --top 1 --seeds 10 --first-seed 4000 --forms residual \
         --tasks MountainCarContinuous-v0 --only '#28' --no-write --eval-episodes 100 \
         --report benchmarks/results/tuning/gym_tasks-mountaincar-confirm100.md
 
 Both held (Pendulum-v1: -201.88 vs -235.37, p 0.0002; MountainCarContinuous-v0: 92.73 vs 89.35, p 3.6e-7;
-above the reflex on all 10 seeds each); ``benchmarks.readme`` puts the two verdicts in the README.
+above the reflex on all 10 seeds each); ``benchmarks.report.readme`` puts the two verdicts in the README.
 A form is measured on a task only where its file has an entry (the residual form needs a Box action:
 not CartPole-v1). A run limited with ``--tasks`` rewrites only those tasks' entries of the YAML (the
 others are kept as they are) and writes its own report (``--report``).
@@ -94,11 +94,11 @@ from typing import Any
 import numpy as np
 from scipy import stats
 
-from benchmarks.runs import ENV_EPISODE
-from benchmarks.tune_caq import GYM_PART, TUNED_YAML, read_part, write_part
+from benchmarks.paths import ROOT
+from benchmarks.runner.evaluation import ENV_EPISODE
+from benchmarks.scripts.tune_caq import GYM_PART, TUNED_YAML, read_part, write_part
 from sb3_cq.zoo import config_file, config_for, entry
 
-ROOT = Path(__file__).resolve().parent.parent
 DB = ROOT / "benchmarks" / "results" / "tuning" / "caq_gym_tasks.db"
 REPORT = ROOT / "benchmarks" / "results" / "tuning" / "gym_tasks.md"
 TASKS = ("MountainCarContinuous-v0", "Pendulum-v1", "CartPole-v1", "LunarLanderContinuous-v3")
@@ -355,8 +355,8 @@ def main(argv: list[str] | None = None) -> int:
     lines = [
         "# CAQ on Gymnasium tasks: tuned settings chosen on held-out seeds",
         "",
-        f"Written by `python -m benchmarks.tune_gym --top {args.top} --seeds {args.seeds} --first-seed "
-        f"{args.first_seed} --forms {args.forms} --tasks {args.tasks}"
+        f"Written by `python -m benchmarks.scripts.tune_gym --top {args.top} --seeds {args.seeds} "
+        f"--first-seed {args.first_seed} --forms {args.forms} --tasks {args.tasks}"
         + (
             f" --screen {args.screen} --screen-seeds {args.screen_seeds} --screen-first-seed "
             f"{args.screen_first_seed}"
@@ -396,7 +396,7 @@ def main(argv: list[str] | None = None) -> int:
         "|---|---|---|---|---|---|---|---|",
     ]
     yaml_lines = [
-        "# CAQ's tuned settings on Gymnasium tasks, written by `python -m benchmarks.tune_gym`",
+        "# CAQ's tuned settings on Gymnasium tasks, written by `python -m benchmarks.scripts.tune_gym`",
         "# (each entry names the report of its choice); the rest of each entry is its form's shipped entry",
         "# (caq.yml, or caq_<form>.yml for the residual forms).",
     ]

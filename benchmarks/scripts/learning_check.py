@@ -2,13 +2,13 @@
 
 For each seed, ContinuousActionQ (continuous, discounted) learns for ``--steps`` steps (40 episodes of
 250 steps for the default 10,000) with Table 1's settings and with the ``tuned`` ones
-(``sb3_cq/zoo/hyperparams/caq_tuned.yml``), through :func:`benchmarks.regime.run_one`; it prints, per
+(``sb3_cq/zoo/hyperparams/caq_tuned.yml``), through :func:`benchmarks.scripts.regime.run_one`; it prints, per
 seed, the failures and reward per episode over the last 5 training episodes ("learning") and over 10
 episodes of the stock deployment loop ``model.predict`` → ``env.step`` on seeds never used in training
 ("deployed"), beside the reflex-only robot on the same deployment seeds.
 
-    .venv/bin/python -m benchmarks.learning_check                 # seeds 0 1 2, 10,000 steps
-    .venv/bin/python -m benchmarks.learning_check --seeds 0 1 2 3 4 --steps 50000
+    .venv/bin/python -m benchmarks.scripts.learning_check                 # seeds 0 1 2, 10,000 steps
+    .venv/bin/python -m benchmarks.scripts.learning_check --seeds 0 1 2 3 4 --steps 50000
 """
 
 from __future__ import annotations
@@ -16,7 +16,7 @@ from __future__ import annotations
 import argparse
 from typing import Any
 
-from benchmarks.regime import run_one
+from benchmarks.scripts.regime import run_one
 
 ENV_ID = "WallFollowing-v1"
 

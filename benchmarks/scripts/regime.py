@@ -1,7 +1,7 @@
 """CAQ against its reflex in the paper's regime (the v1 world): settings side by side, learned and deployed.
 
-    python -m benchmarks.regime [--seeds 10] [--first-seed 1000] [--steps 10000] [--env WallFollowing-v1]
-                                [--settings paper,...] [--out FILE]
+    python -m benchmarks.scripts.regime [--seeds 10] [--first-seed 1000] [--steps 10000]
+                                        [--env WallFollowing-v1] [--settings paper,...] [--out FILE]
 
 For each named setting (``SETTINGS``: the paper's Table 1, and single changes of it, the ablation), runs
 ``--seeds`` seeds of ContinuousActionQ for ``--steps`` steps on ``--env``, and reports, against the
@@ -184,8 +184,9 @@ def main(argv: list[str] | None = None) -> int:
     with mp.get_context("spawn").Pool(args.workers) as pool:
         results = pool.map(run_one, jobs, chunksize=1)
     header = (
-        f"`python -m benchmarks.regime --env {args.env} --seeds {args.seeds} --first-seed {args.first_seed} "
-        f"--steps {args.steps} --settings {args.settings}` ({time.perf_counter() - t0:.0f} s). Learning: "
+        f"`python -m benchmarks.scripts.regime --env {args.env} --seeds {args.seeds} "
+        f"--first-seed {args.first_seed} --steps {args.steps} --settings {args.settings}` "
+        f"({time.perf_counter() - t0:.0f} s). Learning: "
         "mean of the last 5 training episodes per seed, then over seeds; evaluation: 10 episodes per seed "
         "through the stock predict loop; p: Welch's t-test of per-seed evaluation means against the reflex "
         "on the same evaluation seeds."

@@ -1,6 +1,6 @@
 """Several robots, one map: CAQ with n_envs = 1, 2, 4, 8 (DummyVecEnv and SubprocVecEnv).
 
-    python -m benchmarks.multi_env [--steps 20000] [--seed 0] [--out benchmarks/results/multi_env.md]
+    python -m benchmarks.scripts.multi_env [--steps 20000] [--seed 0] [--out benchmarks/results/multi_env.md]
 
 For WallFollowing-v1 and MountainCarContinuous-v0, each with CAQ's shipped tuned settings (``-conf tuned``:
 on MountainCar the residual form, CAQ on ``sb3_cq.ResidualReflexWrapper``, through ``sb3_cq.zoo.wrap_env``;
@@ -22,6 +22,8 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+
+from benchmarks.paths import RESULTS
 
 TASKS = ("wallfollow:WallFollowing-v1", "MountainCarContinuous-v0")
 N_ENVS = (1, 2, 4, 8)
@@ -91,14 +93,14 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--steps", type=int, default=20_000)
     parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--out", type=Path, default=Path(__file__).parent / "results" / "multi_env.md")
+    parser.add_argument("--out", type=Path, default=RESULTS / "multi_env.md")
     args = parser.parse_args(argv)
     lines = [
         "# Several robots, one map",
         "",
-        f"Written by `python -m benchmarks.multi_env --steps {args.steps} --seed {args.seed}`; load average "
-        f"at the start {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores (wall-clock figures are only "
-        "comparable as ratios within this table).",
+        f"Written by `python -m benchmarks.scripts.multi_env --steps {args.steps} --seed {args.seed}`; load "
+        f"average at the start {os.getloadavg()[0]:.1f} on {os.cpu_count()} cores (wall-clock figures are "
+        "only comparable as ratios within this table).",
         "",
         "| task | n_envs | VecEnv | env steps / s | final return (last 5 per env) | units | env steps to the "
         "1-env final | wall-clock [s] to it |",

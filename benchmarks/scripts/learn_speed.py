@@ -13,8 +13,8 @@ on wall time). Every figure is also given in the process's CPU time, which other
 machine disturb less. The figures depend on the machine and on its load: compare the ratios, which are
 measured in one run.
 
-    .venv/bin/python benchmarks/learn_speed.py                  # the full run (about two minutes)
-    .venv/bin/python benchmarks/learn_speed.py --steps 2000 --baseline-steps 300 --json out.json
+    .venv/bin/python -m benchmarks.scripts.learn_speed                  # the full run (about two minutes)
+    .venv/bin/python -m benchmarks.scripts.learn_speed --steps 2000 --baseline-steps 300 --json out.json
 """
 
 from __future__ import annotations
@@ -188,7 +188,7 @@ def main() -> None:
     results = run(args.steps, args.baseline_steps, args.seed)
     results["command"] = " ".join(
         [
-            "benchmarks/learn_speed.py",
+            "python -m benchmarks.scripts.learn_speed",
             *[f"--{k.replace('_', '-')}={v}" for k, v in vars(args).items() if v is not None],
         ]
     )

@@ -5,7 +5,7 @@ memory (RSS), the steps per second over the last interval, and whether every Q-v
 it says whether the unit count saturated (it grew by less than ``--saturation`` over the last quarter of
 the run), how much the RSS grew over the second half, and whether any NaN/inf appeared.
 
-    nice -n 10 .venv/bin/python benchmarks/long_run.py | tee benchmarks/results/long_run.txt
+    nice -n 10 .venv/bin/python -m benchmarks.scripts.long_run | tee benchmarks/results/long_run.txt
 
 Options: ``--steps``, ``--report-every``, ``--env``, ``--seed``, ``--max-units`` (cap the map; default
 none, so the run shows whether the map saturates by itself), ``--action-mode``, ``--reward-mode``.
@@ -23,6 +23,8 @@ import warnings
 import numpy as np
 import psutil
 
+from benchmarks.paths import ROOT
+
 
 def _rss_mib() -> float:
     return psutil.Process(os.getpid()).memory_info().rss / 2**20
@@ -31,13 +33,12 @@ def _rss_mib() -> float:
 def _git_revision() -> str:
     import subprocess
 
-    root = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
     try:
         head = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"], cwd=root, capture_output=True, text=True, check=True
+            ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=True
         ).stdout.strip()
         dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"], cwd=root, capture_output=True, text=True
+            ["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT, capture_output=True, text=True
         ).stdout.split()
     except (OSError, subprocess.CalledProcessError):
         return "unknown"

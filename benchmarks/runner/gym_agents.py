@@ -5,13 +5,13 @@
   entry as it is), its preprocessing (schedules, ``policy_kwargs`` strings, ``normalize``, action noise,
   ``env_wrapper``) and its ``create_envs`` (``n_envs``, ``VecNormalize`` with the algorithm's γ), so
   nothing of the zoo is re-implemented here; the model is built as ``ExperimentManager.setup_experiment``
-  builds it.
+  builds it. The settings are read by :mod:`benchmarks.runner.zoo`.
 - CAQ is ``ContinuousActionQ(env=..., seed=s, **sb3_cq.zoo.hyperparameters("caq", id, conf))`` on the env
   wrapped by ``sb3_cq.zoo.wrap_env(env, "caq", id, conf)`` (the entry's RL-Zoo ``env_wrapper``).
 - The reflex alone drives the env with ``sb3_cq.reflex_for(id)``.
 
 Every env of a run (each of a VecEnv's, and the evaluation env) carries a
-:class:`benchmarks.safety.SafetyCounter` under the agent's own wrappers; episode returns are the
+:class:`benchmarks.runner.safety.SafetyCounter` under the agent's own wrappers; episode returns are the
 ``Monitor``'s (the env's reward, also when the learner sees a normalised one).
 """
 
@@ -23,82 +23,16 @@ import functools
 import io
 import tempfile
 from collections.abc import Callable
-from pathlib import Path
 from typing import Any
 
 import gymnasium as gym
 
-from benchmarks.runs import Agent, Phase, RunSpec, _ReflexModel, _wrapper_of
-from benchmarks.safety import SafetyCounter, episode_columns
+from benchmarks.runner.agents import Agent, ReflexModel, wrapper_of
+from benchmarks.runner.safety import SafetyCounter, episode_columns
+from benchmarks.runner.specs import Phase, RunSpec
+from benchmarks.runner.zoo import ZOO_ALGOS, rl_zoo_file, wrap_caq
 
-__all__ = [
-    "ZOO_ALGOS", "caq_conf", "caq_entry", "decision_interval", "gym_agent", "rl_zoo_entry", "rl_zoo_file",
-]  # fmt: skip
-
-#: The RL-Zoo algorithm whose settings a run uses (residual SAC: SAC's).
-ZOO_ALGOS = {"sac": "sac", "td3": "td3", "ppo": "ppo", "dqn": "dqn", "residual_sac": "sac"}
-
-
-def rl_zoo_file(algo: str) -> Path:
-    """The installed rl_zoo3's own hyperparameter file for ``algo`` (``rl_zoo3/hyperparams/<algo>.yml``),
-    found without importing the package (which imports much)."""
-    import importlib.util
-
-    spec = importlib.util.find_spec("rl_zoo3")
-    if spec is None or spec.origin is None:
-        raise ModuleNotFoundError("rl_zoo3 is not installed (the `zoo` extra)")
-    return Path(spec.origin).resolve().parent / "hyperparams" / f"{ZOO_ALGOS[algo]}.yml"
-
-
-@functools.cache
-def _zoo_table(path: Path) -> dict[str, Any]:
-    import yaml
-
-    return yaml.safe_load(path.read_text())
-
-
-def rl_zoo_entry(algo: str, env_id: str) -> dict[str, Any]:
-    """RL Zoo's tuned entry for ``algo`` on ``env_id``, as its YAML writes it (``n_timesteps``,
-    ``n_envs``, ``normalize``... included); a copy."""
-    table = _zoo_table(rl_zoo_file(algo))
-    if env_id not in table:
-        raise KeyError(f"{rl_zoo_file(algo)} has no entry for {env_id!r}")
-    return dict(table[env_id])
-
-
-def caq_conf(env_id: str) -> str | None:
-    """``"tuned"`` when ``caq_tuned.yml`` has an entry for ``env_id``, else None (the defaults)."""
-    from sb3_cq.zoo import config_for
-
-    return "tuned" if config_for("caq", env_id, conf="tuned") is not None else None
-
-
-def caq_entry(env_id: str) -> dict[str, Any]:
-    """The zoo entry CAQ's group runs on ``env_id``: ``caq_tuned.yml``'s, else ``caq.yml``'s (a copy)."""
-    from sb3_cq.zoo import entry
-
-    return entry("caq", env_id, caq_conf(env_id))
-
-
-def decision_interval(env_id: str) -> int:
-    """Environment steps per decision of CAQ's group on ``env_id``: the product of the ``repeat`` of every
-    ``sb3_cq.ActionRepeat`` in the env its entry builds (``sb3_cq.zoo.wrap_env``), 1 without one."""
-    from sb3_cq.action_repeat import ActionRepeat
-
-    env = _wrap_caq(gym.make(env_id), env_id, caq_conf(env_id))
-    interval, layer = 1, env
-    while isinstance(layer, gym.Wrapper):
-        interval *= layer.repeat if isinstance(layer, ActionRepeat) else 1
-        layer = layer.env
-    env.close()
-    return interval
-
-
-def _wrap_caq(env: gym.Env, env_id: str, conf: str | None) -> gym.Env:
-    """CAQ's env as RL Zoo wraps it for the entry (its ``env_wrapper``; ``env`` when it has none)."""
-    from sb3_cq.zoo import wrap_env
-
-    return wrap_env(env, "caq", env_id, conf=conf)
+__all__ = ["gym_agent"]
 
 
 def _compose(*wrappers: Callable | None) -> Callable[[gym.Env], gym.Env]:
@@ -166,9 +100,9 @@ def gym_agent(spec: RunSpec) -> Agent:
         raise ValueError(f"run {spec.run_id}: a Gymnasium task's run has one phase, got {len(spec.phases)}")
     env_id = spec.phases[0].env_id
     own: Callable | None = (
-        functools.partial(_wrap_caq, env_id=env_id, conf=dict(spec.extra).get("conf"))
+        functools.partial(wrap_caq, env_id=env_id, conf=dict(spec.extra).get("conf"))
         if spec.algo == "caq"
-        else _wrapper_of(spec)  # residual SAC's correction of the reflex, else None
+        else wrapper_of(spec)  # residual SAC's correction of the reflex, else None
     )
     wrapper = _compose(SafetyCounter, own)
     if spec.algo in ZOO_ALGOS:
@@ -177,7 +111,7 @@ def gym_agent(spec: RunSpec) -> Agent:
         model, env = _caq_model(spec, wrapper)
     else:  # the reflex alone
         env = make_vec_env(env_id, n_envs=spec.n_envs, seed=spec.seed, wrapper_class=wrapper)
-        model = _ReflexModel(env)
+        model = ReflexModel(env)
 
     def no_later_phase(phase: Phase, index: int) -> Any:
         raise ValueError(f"run {spec.run_id}: a Gymnasium task's run has one phase")

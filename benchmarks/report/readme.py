@@ -1,6 +1,6 @@
 """Write the results page (docs/results.md) and the README's short summary from the committed summaries.
 
-    python -m benchmarks.readme
+    python -m benchmarks.report.readme
 
 In ``docs/results.md`` it replaces what lies between the ``<!-- section: results -->`` marker and the
 next section marker with a fixed introduction followed by ``benchmarks/results/paper/summary.md`` and
@@ -9,7 +9,7 @@ next section marker with a fixed introduction followed by ``benchmarks/results/p
 the docs/ folder). In ``README.md`` it replaces the ``<!-- section: summary -->`` section with the
 headline lines of those summaries, the tuned settings' held-out choice
 (``benchmarks/results/tuning/report.md``), the fresh-seed confirmations of CAQ against its reflex on
-Gymnasium tasks (:data:`CONFIRMATIONS`, ``benchmarks.tune_gym --no-write`` reports) and the
+Gymnasium tasks (:data:`CONFIRMATIONS`, ``benchmarks.scripts.tune_gym --no-write`` reports) and the
 learning-curve pictures. No number in either is typed by hand.
 """
 
@@ -18,7 +18,8 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+from benchmarks.paths import ROOT
+
 MARKER = "<!-- section: results -->"
 SUMMARY_MARKER = "<!-- section: summary -->"
 HEADLINE = re.compile(r"^(\d+ of \d+ tested claims|complete|partial)")  # a paper summary's headline lines
@@ -28,8 +29,8 @@ PICTURES = (
     ("benchmarks/results/baselines/baselines-10k-failures.png", "failures per episode while learning, 10k"),
 )
 
-#: The fresh-seed confirmations of claim (1) on Gymnasium tasks (benchmarks.tune_gym's docstring: fixed
-#: before they ran, 100 evaluation episodes per seed): (env id, report).
+#: The fresh-seed confirmations of claim (1) on Gymnasium tasks (benchmarks.scripts.tune_gym's docstring:
+#: fixed before they ran, 100 evaluation episodes per seed): (env id, report).
 CONFIRMATIONS = (
     ("Pendulum-v1", "benchmarks/results/tuning/gym_tasks-pendulum-confirm100.md"),
     ("MountainCarContinuous-v0", "benchmarks/results/tuning/gym_tasks-mountaincar-confirm100.md"),
@@ -64,13 +65,13 @@ report with the machine, the package versions, the seeds and the exact command l
 `benchmarks/results/<suite>/`:
 
 ```bash
-.venv/bin/python -m benchmarks.suite quick       # a few minutes: every experiment in miniature, same code
-.venv/bin/python -m benchmarks.suite paper       # section 4, 15 runs each, Table 1; paper and safe reflex
-.venv/bin/python -m benchmarks.suite baselines   # CAQ (Table 1, tuned) vs DQN, PPO, SAC, residual SAC
-.venv/bin/python -m benchmarks.suite gym-tasks   # Gymnasium tasks: CAQ, reflex, RL Zoo's SAC/TD3/PPO/DQN
-.venv/bin/python -m benchmarks.frozen paper      # the same, run from a `git archive` copy of HEAD
+.venv/bin/python -m benchmarks.suites quick       # a few minutes: every experiment in miniature, same code
+.venv/bin/python -m benchmarks.suites paper       # section 4, 15 runs each, Table 1; paper and safe reflex
+.venv/bin/python -m benchmarks.suites baselines   # CAQ (Table 1, tuned) vs DQN, PPO, SAC, residual SAC
+.venv/bin/python -m benchmarks.suites gym-tasks   # Gymnasium tasks: CAQ, reflex, RL Zoo's SAC/TD3/PPO/DQN
+.venv/bin/python -m benchmarks.suites.frozen paper # the same, run from a `git archive` copy of HEAD
 .venv/bin/python -m benchmarks.report benchmarks/results/paper   # rebuild plots and report from the CSVs
-.venv/bin/python -m benchmarks.readme            # rewrite this page's section and the README summary
+.venv/bin/python -m benchmarks.report.readme     # rewrite this page's section and the README summary
 ```
 
 Runs go over a local process pool (`--workers N`, default: the number of cores) or a Ray cluster
@@ -82,7 +83,7 @@ episode over 5 consecutive episodes; p-values are two-sided Welch t-tests (Stude
 is in the reports beside them); IQM and probability of improvement follow rliable (Agarwal et al., 2021).
 
 The tables below are copied verbatim from `benchmarks/results/paper/summary.md` and
-`benchmarks/results/baselines/summary.md` by `.venv/bin/python -m benchmarks.readme`.
+`benchmarks/results/baselines/summary.md` by `.venv/bin/python -m benchmarks.report.readme`.
 """
 
 
@@ -97,7 +98,7 @@ def section_text() -> str:
         if path.exists():
             parts.append(f"### {title}\n\n" + path.read_text().strip() + "\n")
         else:
-            parts.append(f"### {title}\n\nNot run yet: `python -m benchmarks.suite {suite}`.\n")
+            parts.append(f"### {title}\n\nNot run yet: `python -m benchmarks.suites {suite}`.\n")
     return "\n".join(parts)
 
 
@@ -159,7 +160,7 @@ def summary_text() -> str:
         lines += [
             "Claim (1) at the tuned entries' own budget (the suite's full one), checked again on fresh seeds "
             "with as many evaluation episodes as the spread of the starting states needs "
-            "(`benchmarks.tune_gym --no-write --eval-episodes 100`, a protocol fixed before it ran; "
+            "(`benchmarks.scripts.tune_gym --no-write --eval-episodes 100`, a protocol fixed before it ran; "
             "[docs/gym-tasks.md](docs/gym-tasks.md) says why):",
             "",
             *confirmations,

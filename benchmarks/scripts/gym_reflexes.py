@@ -1,6 +1,6 @@
 """Measure the crude reflexes of :mod:`sb3_cq.reflexes` on their Gymnasium tasks.
 
-    python benchmarks/gym_reflexes.py            # 100 episodes per policy, seeds 1000..1099
+    python -m benchmarks.scripts.gym_reflexes            # 100 episodes per policy, seeds 1000..1099
 
 For each task: the reflex (and the other settings of it that its docstring discusses, marked "variant"),
 a uniformly random policy (a lower reference) and, for LunarLander, Gymnasium's own ``heuristic`` (an
@@ -10,7 +10,7 @@ table and writes it, with the command and the versions, to ``benchmarks/results/
 (``--out``).
 
 The safety count of each task, fixed before measuring (counted by
-:class:`benchmarks.safety.SafetyCounter`, which the gym-tasks suite uses too):
+:class:`benchmarks.runner.safety.SafetyCounter`, which the gym-tasks suite uses too):
 
 - Pendulum-v1: steps with |θ| > 90° after the first step within 30° of upright (falls after a catch);
 - MountainCarContinuous-v0: steps at the left wall (position at its minimum, -1.2, where the car stops);
@@ -33,13 +33,13 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
-from benchmarks.safety import SAFETY as COUNTS
-from benchmarks.safety import SPLITS, SafetyCounter, episode_columns
+from benchmarks.paths import ROOT
+from benchmarks.runner.safety import SAFETY as COUNTS
+from benchmarks.runner.safety import SPLITS, SafetyCounter, episode_columns
 from sb3_cq.reflexes import REFLEXES, CartPoleReflex, GymReflex, PendulumReflex
 
-ROOT = Path(__file__).resolve().parent.parent
 OUT = ROOT / "benchmarks" / "results" / "gym_reflexes.md"
-#: The safety counts' names here (benchmarks.safety's, LunarLander's with its split).
+#: The safety counts' names here (benchmarks.runner.safety's, LunarLander's with its split).
 SAFETY = {**COUNTS, "LunarLanderContinuous-v3": "crashes (landed / time-outs)"}
 
 #: Other settings of a default reflex, measured for the "why this setting" of its docstring.
@@ -174,7 +174,7 @@ def main(argv: list[str] | None = None) -> str:
     parser.add_argument("--out", type=Path, default=OUT)
     args = parser.parse_args(argv)
     seeds = list(range(args.first_seed, args.first_seed + args.episodes))
-    words = ["python", "benchmarks/gym_reflexes.py", *(sys.argv[1:] if argv is None else argv)]
+    words = ["python", "-m", "benchmarks.scripts.gym_reflexes", *(sys.argv[1:] if argv is None else argv)]
     rows, skipped = measure(args.envs, seeds)
     text = report(rows, skipped, seeds, " ".join(words))
     args.out.parent.mkdir(parents=True, exist_ok=True)

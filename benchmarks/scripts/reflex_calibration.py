@@ -1,6 +1,6 @@
 """The calibration of the "paper" reflex (``wallfollow.PaperReflex``) to the paper's starting point.
 
-    python benchmarks/reflex_calibration.py [--episodes 100]
+    python -m benchmarks.scripts.reflex_calibration [--episodes 100]
 
 The paper's reflex-only robot scored 7 failures and 1,220° of steering per 250-step episode (section 4).
 Issue "The paper's regime in our world" asks for a reflex in the paper's sense (avoid-obstacle +
@@ -35,7 +35,9 @@ import wallfollow
 from wallfollow import PaperReflex, run_reflex_episode
 from wallfollow.reflex import PAPER_DISTANCES
 
-RESULTS = Path(__file__).resolve().parent / "results" / "reflex_calibration.md"
+from benchmarks.paths import RESULTS
+
+OUT = RESULTS / "reflex_calibration.md"
 PAPER = {"failures": 7.0, "steer": 1220.0}  # the paper's reflex-only robot, per episode (section 4)
 FAILURES_RANGE = (4.0, 10.0)
 STEER_RANGE = (800.0, 1700.0)  # [deg] per episode
@@ -87,7 +89,7 @@ def admissible(r: dict[str, np.ndarray]) -> bool:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=100)
-    parser.add_argument("--out", type=Path, default=RESULTS)
+    parser.add_argument("--out", type=Path, default=OUT)
     args = parser.parse_args()
     t0 = time.perf_counter()
     rows, results = [], []
@@ -121,7 +123,7 @@ def main() -> None:
     lines = [
         '# Calibration of the "paper" reflex (`wallfollow.PaperReflex`)',
         "",
-        f"Written by `python benchmarks/reflex_calibration.py --episodes {args.episodes}` "
+        f"Written by `python -m benchmarks.scripts.reflex_calibration --episodes {args.episodes}` "
         f"(wallfollow {wallfollow.__version__}, Python {platform.python_version()}, "
         f"{time.perf_counter() - t0:.0f} s). Room (`WallFollowing-v1`, grid sensing), seeds "
         f"0..{args.episodes - 1}, 250 steps per episode, actions from the candidate reflex only; mean ± "

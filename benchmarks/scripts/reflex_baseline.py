@@ -1,6 +1,6 @@
 """The reflex-only robot over 100 episodes in each room: the baseline the paper reports (section 4).
 
-    python benchmarks/reflex_baseline.py [--episodes 100]
+    python -m benchmarks.scripts.reflex_baseline [--episodes 100]
 
 For each room (``WallFollowing-v1``, ``WallFollowingFurnished-v1``), each reflex (``reflex="paper"``, the
 v1 default, and ``reflex="safe"``, the v0 one) and each sensing mode (the default occupancy grid; exact
@@ -27,7 +27,9 @@ import numpy as np
 import wallfollow
 from wallfollow import run_reflex_episode
 
-RESULTS = Path(__file__).resolve().parent / "results" / "reflex_baseline.md"
+from benchmarks.paths import RESULTS
+
+OUT = RESULTS / "reflex_baseline.md"
 PAPER = {"failures": 7.0, "reward": -11.5, "steer": 1220.0}  # per 250-step episode (paper, section 4)
 ROOMS = ("WallFollowing-v1", "WallFollowingFurnished-v1")
 REFLEX_NAMES = ("paper", "safe")
@@ -49,7 +51,7 @@ def fmt(x: np.ndarray, digits: int = 1) -> str:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--episodes", type=int, default=100)
-    parser.add_argument("--out", type=Path, default=RESULTS)
+    parser.add_argument("--out", type=Path, default=OUT)
     args = parser.parse_args()
     t0 = time.perf_counter()
     rows = []
@@ -65,7 +67,7 @@ def main() -> None:
     lines = [
         "# Reflex-only robot: 100-episode baseline",
         "",
-        f"Written by `python benchmarks/reflex_baseline.py --episodes {args.episodes}` "
+        f"Written by `python -m benchmarks.scripts.reflex_baseline --episodes {args.episodes}` "
         f"(wallfollow {wallfollow.__version__}, Python {platform.python_version()}, "
         f"{time.perf_counter() - t0:.0f} s). Seeds 0..{args.episodes - 1}, 250 steps per episode, actions "
         "from `env.unwrapped.reflex` only; mean ± standard deviation over episodes.",

@@ -1,6 +1,6 @@
 """Raw env.step() throughput of the wall-following environment, default (grid) vs ideal sensing.
 
-    python benchmarks/env_speed.py [--steps 50000] [--env WallFollowing-v1]
+    python -m benchmarks.scripts.env_speed [--steps 50000] [--env WallFollowing-v1]
 
 Steps the env made by ``gym.make`` (with its TimeLimit, OrderEnforcing and PassiveEnvChecker wrappers)
 driven by its own reflex (the action each step is the ``reflex_action`` of the previous info, so the

@@ -1,12 +1,13 @@
 """Run a suite from a frozen copy of a commit, so that nothing edited in the work tree during a long
 run reaches it (the runs of one suite then all use the same code).
 
-    python -m benchmarks.frozen paper [--commit HEAD] [suite options ...]
+    python -m benchmarks.suites.frozen paper [--commit HEAD] [suite options ...]
 
 Exports the commit with ``git archive`` into a temporary folder, puts that copy first on ``PYTHONPATH``
 (ahead of the editable install of ``sb3_cq`` and ``wallfollow``), names the commit in
-``BENCH_CODE_COMMIT`` (written into the report's header), and runs ``python -m benchmarks.suite`` there
-with ``--out`` pointing back into this tree's ``benchmarks/results/<suite>/``.
+``BENCH_CODE_COMMIT`` (written into the report's header), and runs ``python -m benchmarks.suites`` there
+with ``--out`` pointing back into this tree's ``benchmarks/results/<suite>/`` (``python -m
+benchmarks.suite`` in a commit from before benchmarks/ was split by role, which had that module).
 """
 
 from __future__ import annotations
@@ -18,11 +19,20 @@ import sys
 import tempfile
 from pathlib import Path
 
-ROOT = Path(__file__).resolve().parent.parent
+from benchmarks.paths import ROOT
+
+
+def suite_module(tree: Path) -> str:
+    """The module that runs a suite in the exported ``tree``: ``benchmarks.suites``, or ``benchmarks.suite``
+    in a commit from before benchmarks/ was split by role."""
+    split = (tree / "benchmarks" / "suites" / "__main__.py").exists()
+    return "benchmarks.suites" if split else "benchmarks.suite"
 
 
 def main(argv: list[str] | None = None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m benchmarks.frozen", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(
+        prog="python -m benchmarks.suites.frozen", description=__doc__.split("\n\n")[0]
+    )
     parser.add_argument("suite")
     parser.add_argument("--commit", default="HEAD", help="the commit to export (default: HEAD)")
     args, rest = parser.parse_known_args(argv)
@@ -48,7 +58,7 @@ def main(argv: list[str] | None = None) -> int:
         env["BENCH_CODE_COMMIT"] = sha
         print(f"running suite {args.suite!r} from an export of {sha[:12]} in {tmp}", flush=True)
         return subprocess.run(
-            [sys.executable, "-m", "benchmarks.suite", args.suite, *rest], cwd=tmp, env=env, check=False
+            [sys.executable, "-m", suite_module(Path(tmp)), args.suite, *rest], cwd=tmp, env=env, check=False
         ).returncode
 
 

@@ -1,6 +1,6 @@
 """How much one decision of a correction matters on Pendulum-v1: the evidence for ``sb3_cq.ActionRepeat``.
 
-    python -m benchmarks.action_gap [--episodes 20] [--out benchmarks/results/action_gap.md]
+    python -m benchmarks.scripts.action_gap [--episodes 20] [--out benchmarks/results/action_gap.md]
 
 From states along the shipped ``PendulumReflex``'s own episodes (every 10th step of ``--episodes``
 episodes, seeds 0.., outside its ±30° balancing zone), the reflex's discounted return is compared with
@@ -20,9 +20,10 @@ from pathlib import Path
 import gymnasium as gym
 import numpy as np
 
+from benchmarks.paths import RESULTS
 from sb3_cq.reflexes import reflex_for
 
-OUT = Path(__file__).resolve().parent / "results" / "action_gap.md"
+OUT = RESULTS / "action_gap.md"
 HORIZON = 400  # steps of each rollout: γ^400 is below 0.02 for every γ here
 GAMMAS = (0.92, 0.95, 0.98, 0.99)
 CATCH_DEG = 30.0  # the reflex's balancing zone (PendulumReflex's catch_angle_deg)
@@ -64,9 +65,9 @@ def main(argv: list[str] | None = None) -> int:
     lines = [
         "# Pendulum-v1: the gain of one decision of a correction",
         "",
-        f"Written by `python -m benchmarks.action_gap --episodes {args.episodes}`: {len(states)} states of "
-        "the reflex's swing-up (every 10th step outside its balancing zone); the gain of adding +1 N·m "
-        "along the reflex's pump for one decision of k steps, against the reflex alone (discounted "
+        f"Written by `python -m benchmarks.scripts.action_gap --episodes {args.episodes}`: {len(states)} "
+        "states of the reflex's swing-up (every 10th step outside its balancing zone); the gain of adding "
+        "+1 N·m along the reflex's pump for one decision of k steps, against the reflex alone (discounted "
         "returns; γ per decision).",
         "",
         "| γ (per decision) | k (steps per decision) | mean gain | mean abs(return) | gain / abs(return) |",

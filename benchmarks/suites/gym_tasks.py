@@ -4,20 +4,20 @@ Per task, each group at two budgets: ``full`` = RL Zoo's own ``n_timesteps`` for
 (the installed rl_zoo3's YAML files), ``tenth`` = a tenth of it.
 
 - RL Zoo's tuned SAC, TD3 and PPO on the three continuous tasks, PPO and DQN on CartPole-v1, their
-  settings as the zoo ships them (:mod:`benchmarks.gym_agents` builds them through the zoo's own
+  settings as the zoo ships them (:mod:`benchmarks.runner.gym_agents` builds them through the zoo's own
   ``ExperimentManager``); 5 seeds.
 - Residual SAC (continuous tasks): SAC's zoo settings on ``sb3_cq.ResidualReflexWrapper(env,
   sb3_cq.reflex_for(id), scale=0.5)``, the wrapper part of the agent; 5 seeds.
 - The reflex alone, ``sb3_cq.reflex_for(id)``: no learning, its "learning" episodes reflex episodes for
   CAQ's number of steps (so that the safety counts while learning compare); CAQ's 10 seeds, so that
   CAQ and the reflex it starts from are evaluated on the same episodes (a run's evaluation seeds follow
-  from its seed, ``benchmarks.runs.eval_seeds``): on Pendulum-v1 the reflex's return depends on the
+  from its seed, ``benchmarks.runner.specs.eval_seeds``): on Pendulum-v1 the reflex's return depends on the
   starting state more than any learner's gain (-307 to -172 over the first 5 seeds' episodes).
 - Evaluation: 10 deterministic episodes per run, 100 for CAQ and the reflex (``caq_eval_episodes``; a
   run's first 10 are the same episodes whatever its group). Claim (1) compares those two groups, and on
   Pendulum-v1 the reflex's return has a standard deviation of 188 per episode over the starting states
   (``benchmarks/results/gym_reflexes.md``): a 10-episode mean is ±60, more than the gains CAQ was
-  measured with (24.5-39.9, ``benchmarks.tune_gym``'s docstring), which made Welch's test on 10 seeds
+  measured with (24.5-39.9, ``benchmarks.scripts.tune_gym``'s docstring), which made Welch's test on 10 seeds
   pass on some seed sets and not on others; 100 episodes make it ±19. The change was made after the
   suite had run with 10 (Pendulum's full budget then: -202.93 vs -242.86, p 0.035; commit 1e0173c's
   report), fixed before the CAQ and reflex groups were run again with 100. The baselines keep 10: their
@@ -30,7 +30,7 @@ Per task, each group at two budgets: ``full`` = RL Zoo's own ``n_timesteps`` for
   baseline's on the task (SAC's on the continuous tasks, DQN's on CartPole-v1) except on Pendulum-v1,
   where the tuned entry learns for 200,000 environment steps (ten times SAC's; its YAML says why): there
   CAQ's tenth budget is SAC's full one; and on LunarLanderContinuous-v3, whose tuned entry was studied
-  and chosen at 50,000 steps, a tenth of SAC's (``benchmarks.tune_gym``'s docstring says why). The
+  and chosen at 50,000 steps, a tenth of SAC's (``benchmarks.scripts.tune_gym``'s docstring says why). The
   reflex alone gets CAQ's budget. On LunarLanderContinuous-v3 (Box(2,) actions) CAQ learns on the 5 x 5
   grid of discrete actions of its entry (``sb3_cq.action_grid.GridActionWrapper``, applied by
   ``sb3_cq.zoo.wrap_env`` as the entry's ``env_wrapper``).
@@ -41,8 +41,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from benchmarks.gym_agents import caq_conf, caq_entry, decision_interval, rl_zoo_entry, rl_zoo_file
-from benchmarks.runs import Phase, RunSpec
+from benchmarks.runner.specs import Phase, RunSpec
+from benchmarks.runner.zoo import caq_conf, caq_entry, decision_interval, rl_zoo_entry, rl_zoo_file
 
 __all__ = [
     "BUDGETS",

@@ -1,6 +1,6 @@
 """The safety count of each standard Gymnasium task, as a wrapper that every algorithm's env can carry.
 
-The counts were fixed before measuring (:mod:`benchmarks.gym_reflexes`'s docstring):
+The counts were fixed before measuring (:mod:`benchmarks.scripts.gym_reflexes`'s docstring):
 
 - Pendulum-v1: steps with |θ| > 90° after the first step within 30° of upright (falls after a catch);
 - MountainCarContinuous-v0: steps at the left wall (position at its minimum, -1.2, where the car stops);

@@ -1,0 +1,122 @@
+"""The ``baselines`` suite: CAQ (continuous, discounted; Table 1 and tuned) against SB3's DQN, PPO, SAC and
+residual SAC with the shipped RL-Zoo settings, in the room, at two budgets.
+
+DQN runs on WallFollowingDiscrete-v1, PPO and SAC on the Box one; residual SAC is SAC learning a
+correction of the reflex (``sb3_cq.ResidualReflexWrapper``); the reflex alone is the reference line.
+The groups are :func:`baseline_groups`' list, in the order they were added: a new group is one more
+:class:`Group` at its end, so that the groups before it keep their run ids and a ``--resume`` adds it
+without touching them.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from benchmarks.runner.specs import Phase, RunSpec
+from benchmarks.runner.zoo import zoo_hyperparams
+from benchmarks.suites.paper import ROOM
+
+__all__ = ["BASELINE_ENVS", "RESIDUAL_SCALE", "BaselineSizes", "Group", "baseline_groups", "baseline_specs"]
+
+ROOM_DISCRETE = "WallFollowingDiscrete-v1"
+
+#: Baselines: algorithm -> env id (the issue: DQN on the discrete-action room, PPO and SAC on the Box one).
+BASELINE_ENVS = {"dqn": ROOM_DISCRETE, "ppo": ROOM, "sac": ROOM}
+
+#: Residual SAC's correction range (a fraction of the action range: sb3_cq.residual's default).
+RESIDUAL_SCALE = 0.5
+
+
+@dataclass(frozen=True)
+class BaselineSizes:
+    caq_seeds: int
+    baseline_seeds: int
+    budgets: tuple[tuple[str, int], ...]
+    eval_episodes: int
+
+
+@dataclass(frozen=True)
+class Group:
+    """One group of the suite: the same runs at every budget, seeds 0 .. ``seeds`` - 1.
+
+    :param algo: the algorithm (:data:`benchmarks.runner.specs.ALGORITHMS`)
+    :param name: the group's name (its runs' ids start with it)
+    :param seeds: how many seeds
+    :param env_id: the env it learns on (the room)
+    :param hyperparams: its settings, sorted (name, value) pairs
+    :param n_envs: its training envs
+    :param source: where the settings come from (the report's settings table)
+    :param extra: what else the run needs, sorted (name, value) pairs
+    """
+
+    algo: str
+    name: str
+    seeds: int
+    env_id: str = ROOM
+    hyperparams: tuple[tuple[str, Any], ...] = ()
+    n_envs: int = 1
+    source: str = ""
+    extra: tuple[tuple[str, Any], ...] = ()
+
+
+def baseline_groups(sizes: BaselineSizes) -> list[Group]:
+    """The suite's groups, in the order they were added (module docstring)."""
+    tuned, _, tuned_source = zoo_hyperparams("caq", ROOM, conf="tuned")
+    sac, sac_envs, sac_source = zoo_hyperparams("sac", ROOM)
+    table1 = (("action_mode", "continuous"), ("reward_mode", "discounted"))
+    groups = [
+        Group("caq", "caq", sizes.caq_seeds, hyperparams=table1, source="Table 1 (constructor defaults)"),
+        # the reflex-only robot CAQ starts from, as a reference line (it does not learn)
+        Group("reflex", "reflex", sizes.baseline_seeds, source="the env's reflex"),
+    ]
+    for algo, env_id in BASELINE_ENVS.items():
+        kwargs, n_envs, source = baseline_settings(algo, env_id)
+        settings = tuple(sorted(kwargs.items()))
+        groups.append(Group(algo, algo, sizes.baseline_seeds, env_id, settings, n_envs, source))
+    # Added after the first baselines runs: new groups only (module docstring).
+    groups += [
+        Group(
+            "caq", "caq-tuned", sizes.caq_seeds, hyperparams=tuple(sorted(tuned.items())), source=tuned_source
+        ),
+        Group(
+            "residual_sac",
+            "residual-sac",
+            sizes.baseline_seeds,
+            hyperparams=tuple(sorted(sac.items())),
+            n_envs=sac_envs,
+            source=f"{sac_source} (SAC's), on ResidualReflexWrapper(scale={RESIDUAL_SCALE})",
+            extra=(("residual_scale", RESIDUAL_SCALE),),
+        ),
+    ]
+    return groups
+
+
+def baseline_specs(sizes: BaselineSizes) -> list[RunSpec]:
+    """Every run of the suite: each group at each budget (the short one first)."""
+    groups = baseline_groups(sizes)
+    return [
+        RunSpec(
+            g.algo,
+            g.name,
+            s,
+            (Phase(g.env_id, steps, name="room"),),
+            hyperparams=g.hyperparams,
+            n_envs=g.n_envs,
+            eval_episodes=sizes.eval_episodes,
+            budget=budget,
+            hyperparams_source=g.source,
+            extra=g.extra,
+        )
+        for budget, steps in sizes.budgets
+        for g in groups
+        for s in range(g.seeds)
+    ]
+
+
+def baseline_settings(algo: str, env_id: str) -> tuple[dict[str, Any], int, str]:
+    """The shipped RL-Zoo YAML entry, or SB3's own defaults (labelled so) when there is none."""
+    try:
+        return zoo_hyperparams(algo, env_id)
+    except (FileNotFoundError, KeyError):
+        return {"policy": "MlpPolicy"}, 1, "SB3 defaults (no shipped YAML entry)"
