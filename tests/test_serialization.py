@@ -2,10 +2,8 @@
 
 from __future__ import annotations
 
-import base64
 import collections
 import errno
-import hashlib
 import io
 import json
 import os
@@ -20,6 +18,16 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import torch as th
+from model_files import (
+    MarkerPayload,
+    StepReflex,
+    UnregisteredReflex,
+    example,
+    fail_on_second_entry,
+    pickled_entry,
+    rewrite,
+    rng_after_draws,
+)
 from stable_baselines3.common.save_util import load_from_zip_file, save_to_zip_file
 from stable_baselines3.common.utils import ConstantSchedule, FloatSchedule, LinearSchedule
 
@@ -38,43 +46,6 @@ from sb3_cq.serialization import (
     register_safe_class,
     write_model_file,
 )
-
-
-class StepReflex:
-    """A reflex-like class with get_params(), registered as safe (a user's own reflex)."""
-
-    def __init__(self, threshold: float = 0.5, actions: tuple[int, int] = (0, 4)) -> None:
-        self.threshold = threshold
-        self.actions = tuple(actions)
-
-    def get_params(self) -> dict:
-        return {"threshold": self.threshold, "actions": list(self.actions)}
-
-    def __call__(self, obs: np.ndarray) -> int:
-        return self.actions[int(np.max(obs) > self.threshold)]
-
-
-class UnregisteredReflex(StepReflex):
-    """Same, but never registered: load must refuse it."""
-
-
-register_safe_class(StepReflex)
-
-
-class MarkerPayload:
-    """Unpickling this creates a marker file: proof that code from the file ran."""
-
-    def __init__(self, path: str) -> None:
-        self.path = path
-
-    def __reduce__(self):
-        return (open, (self.path, "w"))
-
-
-def _rng_after_draws(kind: str):
-    rng = np.random.default_rng(3) if kind == "generator" else np.random.RandomState(3)
-    rng.random(7)
-    return rng
 
 
 def _spaces():
@@ -152,7 +123,7 @@ def test_spaces_round_trip(space):
 
 @pytest.mark.parametrize("kind", ["generator", "random_state"])
 def test_random_generators_continue_identically(kind):
-    rng = _rng_after_draws(kind)
+    rng = rng_after_draws(kind)
     decoded = _through_json(rng)
     assert type(decoded) is type(rng)
     np.testing.assert_array_equal(decoded.random(100), rng.random(100))
@@ -228,38 +199,8 @@ def test_a_refused_module_is_never_imported():
 
 
 # ------------------------------------------------------------------------------------------- files
-def _example(tmp_path, name="model.zip"):
-    data = {
-        "observation_space": gym.spaces.Box(0.0, 1.0, (16,), np.float32),
-        "action_space": gym.spaces.Box(-1.0, 1.0, (1,), np.float32),
-        "learning_rate": 0.1,
-        "lr_schedule": FloatSchedule(0.1),
-        "_last_obs": np.full((1, 16), 0.5, np.float32),
-        "rng": _rng_after_draws("generator"),
-        "reflex": StepReflex(),
-        "num_timesteps": 500,
-    }
-    params = {"policy": {"positions": th.rand(9, 16, dtype=th.float64), "n": th.tensor(9)}}
-    path = tmp_path / name
-    write_model_file(path, data, params, {"rho": th.tensor(0.25)})
-    return path, data, params
-
-
-def _rewrite(path, mutate):
-    """Rewrite a model file with mutate(entries) applied and a consistent manifest (a hand-built file)."""
-    with zipfile.ZipFile(path) as archive:
-        entries = {name: archive.read(name) for name in archive.namelist()}
-    mutate(entries)
-    manifest = json.loads(entries[FORMAT_ENTRY])
-    manifest["sha256"] = {n: hashlib.sha256(b).hexdigest() for n, b in entries.items() if n != FORMAT_ENTRY}
-    entries[FORMAT_ENTRY] = json.dumps(manifest).encode()
-    with zipfile.ZipFile(path, "w") as archive:
-        for name, blob in entries.items():
-            archive.writestr(name, blob)
-
-
 def test_file_round_trip(tmp_path):
-    path, data, params = _example(tmp_path)
+    path, data, params = example(tmp_path)
     loaded = read_model_file(path)
     assert loaded.version == ser.FORMAT_VERSION
     assert loaded.data["observation_space"] == data["observation_space"]
@@ -271,7 +212,7 @@ def test_file_round_trip(tmp_path):
 
 
 def test_file_has_sb3_layout_and_sb3_reads_it_without_unpickling(tmp_path):
-    path, _, params = _example(tmp_path)
+    path, _, params = example(tmp_path)
     with zipfile.ZipFile(path) as archive:
         names = set(archive.namelist())
         raw = archive.read("data").decode()
@@ -304,20 +245,6 @@ def test_file_objects_work(tmp_path):
 
 
 # -------------------------------------------------------------------------------------- atomic save
-def _fail_on_second_entry(monkeypatch):
-    original = zipfile.ZipFile.writestr
-    calls = {"n": 0}
-
-    def writestr(self, name, blob, *args, **kwargs):
-        calls["n"] += 1
-        if calls["n"] == 2:
-            original(self, name, blob[: len(blob) // 2], *args, **kwargs)
-            raise OSError(errno.ENOSPC, "No space left on device")
-        return original(self, name, blob, *args, **kwargs)
-
-    monkeypatch.setattr(zipfile.ZipFile, "writestr", writestr)
-
-
 def _fail_fsync(monkeypatch):
     def fsync(fd):
         raise OSError(errno.EIO, "Input/output error")
@@ -332,9 +259,9 @@ def _fail_rename(monkeypatch):
     monkeypatch.setattr(os, "replace", replace)
 
 
-@pytest.mark.parametrize("fault", [_fail_on_second_entry, _fail_fsync, _fail_rename])
+@pytest.mark.parametrize("fault", [fail_on_second_entry, _fail_fsync, _fail_rename])
 def test_save_failing_half_way_leaves_the_previous_file_intact(tmp_path, monkeypatch, fault):
-    path, _, _ = _example(tmp_path)
+    path, _, _ = example(tmp_path)
     before = path.read_bytes()
     fault(monkeypatch)
     with pytest.raises(OSError):
@@ -346,7 +273,7 @@ def test_save_failing_half_way_leaves_the_previous_file_intact(tmp_path, monkeyp
 
 
 def test_save_keeps_the_file_mode_and_leaves_no_temporary(tmp_path):
-    path, _, _ = _example(tmp_path)
+    path, _, _ = example(tmp_path)
     os.chmod(path, 0o640)
     write_model_file(path, {"a": 1}, {})
     assert (path.stat().st_mode & 0o777) == 0o640
@@ -354,7 +281,7 @@ def test_save_keeps_the_file_mode_and_leaves_no_temporary(tmp_path):
 
 
 def test_a_save_removes_the_stale_temporaries_of_killed_saves_of_the_same_file_only(tmp_path):
-    path, _, _ = _example(tmp_path)
+    path, _, _ = example(tmp_path)
     old = time.time() - 3600
     stale = [tmp_path / ".model.zip.0123456789ab.tmp", tmp_path / ".model.zip.ffffffffffff.tmp"]
     fresh = tmp_path / ".model.zip.aaaaaaaaaaaa.tmp"  # a save in progress elsewhere: too young to touch
@@ -409,7 +336,7 @@ write_model_file({str(path)!r}, {{"a": 1}}, {{"policy": {{"x": th.zeros(1000)}}}
 # -------------------------------------------------------------------------------- bad files refused
 @pytest.mark.parametrize("fraction", [0.02, 0.3, 0.7, 0.99])
 def test_truncated_file_is_refused_as_corrupt(tmp_path, fraction):
-    path, _, _ = _example(tmp_path)
+    path, _, _ = example(tmp_path)
     blob = path.read_bytes()
     path.write_bytes(blob[: int(len(blob) * fraction)])
     with pytest.raises(CorruptModelFileError, match="truncated"):
@@ -419,7 +346,7 @@ def test_truncated_file_is_refused_as_corrupt(tmp_path, fraction):
 @pytest.mark.parametrize("entry", ["data", "policy.pth", "pytorch_variables.pth", FORMAT_ENTRY])
 @pytest.mark.parametrize("where", [0.0, 0.5, 0.99])
 def test_flipped_byte_in_any_entry_is_refused_as_corrupt(tmp_path, entry, where):
-    path, _, _ = _example(tmp_path)
+    path, _, _ = example(tmp_path)
     with zipfile.ZipFile(path) as archive:
         info = archive.getinfo(entry)
     blob = bytearray(path.read_bytes())
@@ -446,27 +373,27 @@ def test_empty_and_foreign_files_are_refused_as_wrong_format(tmp_path):
 
 
 def test_other_format_name_is_refused(tmp_path):
-    path, _, _ = _example(tmp_path)
+    path, _, _ = example(tmp_path)
 
     def rename(entries):
         manifest = json.loads(entries[FORMAT_ENTRY])
         manifest["format"] = "someone-else"
         entries[FORMAT_ENTRY] = json.dumps(manifest).encode()
 
-    _rewrite(path, rename)
+    rewrite(path, rename)
     with pytest.raises(WrongFormatError, match="someone-else"):
         read_model_file(path)
 
 
 def test_newer_format_version_is_refused_with_upgrade_advice(tmp_path):
-    path, _, _ = _example(tmp_path)
+    path, _, _ = example(tmp_path)
 
     def bump(entries):
         manifest = json.loads(entries[FORMAT_ENTRY])
         manifest["version"] = ser.FORMAT_VERSION + 1
         entries[FORMAT_ENTRY] = json.dumps(manifest).encode()
 
-    _rewrite(path, bump)
+    rewrite(path, bump)
     with pytest.raises(UnsupportedFormatVersionError, match="upgrade sb3-cq"):
         read_model_file(path)
 
@@ -481,7 +408,7 @@ def test_sb3_generic_file_is_version_0_refused_with_conversion_advice(tmp_path):
 
 
 def test_reading_changes_nothing_on_disk(tmp_path):
-    path, _, _ = _example(tmp_path)
+    path, _, _ = example(tmp_path)
     before = (path.read_bytes(), path.stat().st_mtime_ns)
     read_model_file(path)
     blob = bytearray(path.read_bytes())
@@ -495,21 +422,17 @@ def test_reading_changes_nothing_on_disk(tmp_path):
 
 
 # ------------------------------------------------------------------------------------ pickled entries
-def _pickled(obj) -> dict:
-    return {":type:": str(type(obj)), ":serialized:": base64.b64encode(cloudpickle.dumps(obj)).decode()}
-
-
 @pytest.mark.parametrize("entry", ["learning_rate", "reflex"])
 def test_pickled_data_entry_is_refused_by_name_and_never_runs(tmp_path, entry):
-    path, _, _ = _example(tmp_path)
+    path, _, _ = example(tmp_path)
     marker = tmp_path / "pwned"
 
     def inject(entries):
         data = json.loads(entries["data"])
-        data[entry] = _pickled(MarkerPayload(str(marker)))
+        data[entry] = pickled_entry(MarkerPayload(str(marker)))
         entries["data"] = json.dumps(data).encode()
 
-    _rewrite(path, inject)
+    rewrite(path, inject)
     with pytest.raises(UnsafeEntryError, match=rf"data\['{entry}'\] is a pickled object"):
         read_model_file(path)
     assert not marker.exists()
@@ -519,22 +442,22 @@ def test_pickled_data_entry_is_refused_by_name_and_never_runs(tmp_path, entry):
 
 
 def test_pickle_nested_deep_inside_an_entry_is_refused(tmp_path):
-    path, _, _ = _example(tmp_path)
+    path, _, _ = example(tmp_path)
     marker = tmp_path / "pwned"
 
     def inject(entries):
         data = json.loads(entries["data"])
-        data["policy_kwargs"] = {"net": [1, {"act": _pickled(MarkerPayload(str(marker)))}]}
+        data["policy_kwargs"] = {"net": [1, {"act": pickled_entry(MarkerPayload(str(marker)))}]}
         entries["data"] = json.dumps(data).encode()
 
-    _rewrite(path, inject)
+    rewrite(path, inject)
     with pytest.raises(UnsafeEntryError, match=r"data\['policy_kwargs'\]\['net'\]\[1\]\['act'\]"):
         read_model_file(path)
     assert not marker.exists()
 
 
 def test_pickle_inside_a_pth_entry_is_refused(tmp_path):
-    path, _, _ = _example(tmp_path)
+    path, _, _ = example(tmp_path)
     marker = tmp_path / "pwned"
 
     def inject(entries):
@@ -542,21 +465,21 @@ def test_pickle_inside_a_pth_entry_is_refused(tmp_path):
         th.save({"positions": th.zeros(2), "evil": MarkerPayload(str(marker))}, buffer)
         entries["policy.pth"] = buffer.getvalue()
 
-    _rewrite(path, inject)
+    rewrite(path, inject)
     with pytest.raises(UnsafeEntryError, match=r"policy\.pth"):
         read_model_file(path)
     assert not marker.exists()
 
 
 def test_custom_objects_replace_a_pickled_entry(tmp_path):
-    path, _, _ = _example(tmp_path)
+    path, _, _ = example(tmp_path)
 
     def inject(entries):
         data = json.loads(entries["data"])
-        data["learning_rate"] = _pickled(MarkerPayload(str(tmp_path / "pwned")))
+        data["learning_rate"] = pickled_entry(MarkerPayload(str(tmp_path / "pwned")))
         entries["data"] = json.dumps(data).encode()
 
-    _rewrite(path, inject)
+    rewrite(path, inject)
     loaded = read_model_file(path, custom_objects={"learning_rate": 0.05})
     assert loaded.data["learning_rate"] == 0.05
     assert not (tmp_path / "pwned").exists()
@@ -572,7 +495,7 @@ def test_value_without_plain_form_is_pickled_with_a_warning_and_refused_on_load(
 
 
 def test_pickle_module_is_not_needed_to_read_our_files(tmp_path, monkeypatch):
-    path, _, _ = _example(tmp_path)
+    path, _, _ = example(tmp_path)
 
     def refuse(*args, **kwargs):
         raise AssertionError("pickle.loads was called")
@@ -605,225 +528,3 @@ def test_space_mismatch_names_the_space(obs_space, act_space, which):
 def test_register_safe_class_rejects_non_classes():
     with pytest.raises(TypeError, match="takes a class"):
         register_safe_class(StepReflex())  # type: ignore[arg-type]
-
-
-# ------------------------------------------------------------------------ ContinuousActionQ files
-@pytest.fixture(scope="module")
-def model_file(tmp_path_factory):
-    import wallfollow  # noqa: F401  (registers the env ids)
-
-    from sb3_cq import ContinuousActionQ
-
-    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", seed=0).learn(300)
-    path = tmp_path_factory.mktemp("model") / "caq.zip"
-    model.save(path)
-    return model, path
-
-
-def _global_rng_states():
-    import random
-
-    return random.getstate(), np.random.get_state()[1].tolist(), th.get_rng_state().tolist()
-
-
-def _fresh_env(env_id="WallFollowing-v1"):
-    env = gym.make(env_id)
-    env.reset(seed=11)
-    return env, json.dumps(env.unwrapped.np_random.bit_generator.state)
-
-
-def test_model_file_is_plain_data_and_round_trips(model_file, tmp_path):
-    from sb3_cq import ContinuousActionQ
-
-    model, path = model_file
-    with zipfile.ZipFile(path) as archive:
-        raw = archive.read("data").decode()
-    assert ":serialized:" not in raw
-    assert '"cls": "wallfollow.reflex:PaperReflex"' in raw
-    loaded = ContinuousActionQ.load(path)
-    obs = np.random.default_rng(2).random((16, 16)).astype(np.float32)
-    np.testing.assert_array_equal(loaded.predict(obs)[0], model.predict(obs)[0])
-    assert (
-        type(loaded.reflex) is type(model.reflex) and loaded.reflex.get_params() == model.reflex.get_params()
-    )
-    assert loaded.lr_schedule(0.3) == model.lr_schedule(0.3)
-    assert "Stable-Baselines3" in read_model_file(path).system_info
-    # SB3's own generic tools read it without unpickling anything
-    fresh = ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", seed=1)
-    fresh.set_parameters(str(path))
-    np.testing.assert_array_equal(fresh.predict(obs)[0], model.predict(obs)[0])
-
-
-def _damaged_copies(path, tmp_path):
-    blob = path.read_bytes()
-    truncated = tmp_path / "truncated.zip"
-    truncated.write_bytes(blob[: len(blob) // 2])
-    marker = tmp_path / "pwned"
-    pickled = tmp_path / "pickled.zip"
-    pickled.write_bytes(blob)
-
-    def inject(entries):
-        data = json.loads(entries["data"])
-        data["reflex"] = _pickled(MarkerPayload(str(marker)))
-        entries["data"] = json.dumps(data).encode()
-
-    _rewrite(pickled, inject)
-    misfit = tmp_path / "misfit.zip"
-    misfit.write_bytes(blob)
-
-    def shrink_map(entries):
-        state = th.load(io.BytesIO(entries["policy.pth"]), weights_only=True)
-        state["_extra_state"]["positions"] = state["_extra_state"]["positions"][:, :15]
-        buffer = io.BytesIO()
-        th.save(state, buffer)
-        entries["policy.pth"] = buffer.getvalue()
-
-    _rewrite(misfit, shrink_map)
-    shadow = tmp_path / "shadow.zip"
-    shadow.write_bytes(blob)
-
-    def shadow_predict(entries):
-        data = json.loads(entries["data"])
-        data["predict"] = {":sb3_cq:": "class", "cls": "sb3_cq.caq.caq:ContinuousActionQ"}
-        entries["data"] = json.dumps(data).encode()
-
-    _rewrite(shadow, shadow_predict)
-    return {
-        "shadows a method": (shadow, WrongFormatError, r"\['predict'\] would replace methods"),
-        "truncated": (truncated, CorruptModelFileError, "truncated"),
-        "pickled": (pickled, UnsafeEntryError, r"data\['reflex'\] is a pickled object"),
-        "map does not fit": (misfit, CorruptModelFileError, "does not fit"),
-        "wrong env": (path, SpaceMismatchError, "model's action space"),
-    }, marker
-
-
-@pytest.mark.parametrize(
-    "case", ["truncated", "pickled", "map does not fit", "shadows a method", "wrong env"]
-)
-def test_bad_model_file_raises_and_changes_nothing(model_file, tmp_path, case):
-    from sb3_cq import ContinuousActionQ
-
-    _, path = model_file
-    cases, marker = _damaged_copies(path, tmp_path)
-    bad, error, message = cases[case]
-    env, env_rng = _fresh_env("WallFollowingDiscrete-v1" if case == "wrong env" else "WallFollowing-v1")
-    before = (bad.read_bytes(), _global_rng_states())
-    with pytest.raises(error, match=message):
-        ContinuousActionQ.load(bad, env=env)
-    assert not marker.exists()
-    assert (bad.read_bytes(), _global_rng_states()) == before, "load changed the file or the global RNGs"
-    assert json.dumps(env.unwrapped.np_random.bit_generator.state) == env_rng, "load touched the env"
-
-
-def test_sb3_generic_file_is_refused_then_converted_with_the_opt_in(model_file, tmp_path):
-    from stable_baselines3.common.base_class import BaseAlgorithm
-
-    from sb3_cq import ContinuousActionQ
-
-    model, _ = model_file
-    generic = tmp_path / "generic.zip"
-    BaseAlgorithm.save(model, generic)  # SB3's own save: cloudpickled attributes
-    with pytest.raises(UnsupportedFormatVersionError, match="version 0"):
-        ContinuousActionQ.load(generic)
-    converted = tmp_path / "converted.zip"
-    ContinuousActionQ.load(generic, allow_pickle=True).save(converted)
-    obs = np.random.default_rng(4).random((8, 16)).astype(np.float32)
-    np.testing.assert_array_equal(ContinuousActionQ.load(converted).predict(obs)[0], model.predict(obs)[0])
-
-
-def test_model_with_a_lambda_schedule_needs_the_opt_in_or_custom_objects(tmp_path):
-    import wallfollow  # noqa: F401
-
-    from sb3_cq import ContinuousActionQ
-
-    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", learning_rate=lambda p: 0.1 * p, seed=0)
-    model.learn(50)
-    with pytest.warns(UserWarning, match="pickled entry"):
-        model.save(tmp_path / "lambda")
-    with pytest.raises(UnsafeEntryError, match=r"data\['learning_rate'\]"):
-        ContinuousActionQ.load(tmp_path / "lambda")
-    loaded = ContinuousActionQ.load(
-        tmp_path / "lambda", custom_objects={"learning_rate": 0.05, "lr_schedule": FloatSchedule(0.05)}
-    )
-    assert loaded.lr_schedule(1.0) == 0.05
-    assert ContinuousActionQ.load(tmp_path / "lambda", allow_pickle=True).lr_schedule(0.5) == pytest.approx(
-        0.05
-    )
-
-
-def test_failing_model_save_keeps_the_previous_model(model_file, tmp_path, monkeypatch):
-    from sb3_cq import ContinuousActionQ
-
-    model, path = model_file
-    target = tmp_path / "caq.zip"
-    target.write_bytes(path.read_bytes())
-    _fail_on_second_entry(monkeypatch)
-    with pytest.raises(OSError, match="No space left"):
-        model.learn(10, reset_num_timesteps=False).save(target)
-    monkeypatch.undo()
-    assert target.read_bytes() == path.read_bytes()
-    assert ContinuousActionQ.load(target).num_timesteps == 300
-
-
-def test_checkpoint_callback_writes_safe_files(tmp_path):
-    import wallfollow  # noqa: F401
-    from stable_baselines3.common.callbacks import CheckpointCallback
-
-    from sb3_cq import ContinuousActionQ
-
-    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", seed=0)
-    model.learn(200, callback=CheckpointCallback(100, str(tmp_path), name_prefix="caq"))
-    files = sorted(tmp_path.glob("caq_*_steps.zip"))
-    assert [f.name for f in files] == ["caq_100_steps.zip", "caq_200_steps.zip"]
-    assert read_model_file(files[0]).data["num_timesteps"] == 100
-
-
-def test_file_inflating_past_the_limit_is_refused_before_inflating(tmp_path, monkeypatch):
-    path, _, _ = _example(tmp_path)
-    monkeypatch.setattr(ser, "MAX_UNCOMPRESSED_BYTES", 1_000)
-    with pytest.raises(CorruptModelFileError, match=r"^\S+ declares [0-9,]+ bytes.*zip bomb"):
-        read_model_file(path)
-
-
-def test_loaded_model_saves_again_identically(model_file, tmp_path):
-    from sb3_cq import ContinuousActionQ
-
-    _, path = model_file
-    again = tmp_path / "again.zip"
-    ContinuousActionQ.load(path).save(again)  # env=None: a predict-only model saves too
-    first, second = read_model_file(path), read_model_file(again)
-    assert first.data.keys() == second.data.keys()
-    extra_a, extra_b = first.params["policy"]["_extra_state"], second.params["policy"]["_extra_state"]
-    assert extra_a.keys() == extra_b.keys()
-    for key, value in extra_a.items():
-        assert th.equal(value, extra_b[key]) if isinstance(value, th.Tensor) else value == extra_b[key], key
-
-
-def test_resuming_exactly_with_another_number_of_envs_is_refused(model_file):
-    import wallfollow  # noqa: F401
-    from stable_baselines3.common.env_util import make_vec_env
-
-    from sb3_cq import ContinuousActionQ
-
-    _, path = model_file
-    with pytest.raises(ValueError, match="saved with n_envs=1 and the env has n_envs=2"):
-        ContinuousActionQ.load(path, env=make_vec_env("WallFollowing-v1", n_envs=2), force_reset=False)
-    model = ContinuousActionQ.load(path, env=make_vec_env("WallFollowing-v1", n_envs=2))  # fresh episodes
-    assert model.n_envs == 2 and model.policy.learner.n_slots == 2
-
-
-def test_object_whose_class_changed_its_parameters_is_refused_with_advice():
-    entry = encode_value(StepReflex())
-    entry["params"]["renamed_in_a_later_version"] = 1
-    with pytest.raises(WrongFormatError, match=r"another version of .*custom_objects"):
-        decode_value(entry, where="data['reflex']")
-
-
-@pytest.mark.parametrize("umask", [0o022, 0o077])
-def test_new_file_gets_the_umask_mode_like_any_file(tmp_path, umask):
-    old = os.umask(umask)
-    try:
-        write_model_file(tmp_path / "new.zip", {"a": 1}, {})
-    finally:
-        os.umask(old)
-    assert ((tmp_path / "new.zip").stat().st_mode & 0o777) == 0o666 & ~umask
