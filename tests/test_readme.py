@@ -33,11 +33,11 @@ COVERED = {
     "make test": ".ci/run runs exactly `make test` (the whole suite, this file included)",
     "tensorboard --logdir": "tests/test_tensorboard.py reads the event files; here: the executable exists",
     # the full suites are benchmarks (minutes to an hour): their code path runs on tiny specs in
-    # tests/test_benchmarks.py (run_local, run_ray, write_results, build_report), their committed
+    # tests/test_runner.py (run_local, run_ray, write_results, build_report), their committed
     # outputs are checked by tests/test_results.py
     # (the longer prefix first: the first match names who runs a command)
     "python -m benchmarks.suites.frozen": "tests/test_results.py::test_frozen_runs_the_suite_from_an_export",
-    "python -m benchmarks.suites": "tests/test_benchmarks.py::test_tiny_suite_pool_ray_and_report",
+    "python -m benchmarks.suites": "tests/test_runner.py::test_tiny_suite_pool_ray_and_report",
     "python -m benchmarks.report": "tests/test_results.py::test_paper_report_rebuilds_from_its_csvs",
     "python -m benchmarks.report.readme": (
         "tests/test_results.py::test_results_page_and_readme_summary_are_the_generated_ones"

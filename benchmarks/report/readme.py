@@ -76,7 +76,7 @@ report with the machine, the package versions, the seeds and the exact command l
 
 Runs go over a local process pool (`--workers N`, default: the number of cores) or a Ray cluster
 (`--ray-address auto|ray://host:port|local`, with the `ray` extra); each run is seeded by its spec, so
-both give the same per-seed results (tested in `tests/test_benchmarks.py`). `--resume` keeps the runs
+both give the same per-seed results (tested in `tests/test_runner.py`). `--resume` keeps the runs
 already saved in `<out>/raw/` and runs only the missing ones. Definitions used throughout: *final
 performance* is a run's mean over its last 5 training episodes; *learned* means at most 1 failure per
 episode over 5 consecutive episodes; p-values are two-sided Welch t-tests (Student's, the paper's test,

@@ -1,0 +1,141 @@
+"""benchmarks/report/: the README and results page rewrite, the moonshot line, the safe reflex column."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+
+def test_readme_rewrites_only_the_results_section_and_the_summary(tmp_path):
+    from benchmarks.report import readme
+
+    page, front = tmp_path / "results.md", tmp_path / "README.md"
+    page.write_text(
+        "# x\n\n<!-- section: zoo -->\nzoo text\n\n<!-- section: results -->\nOLD-CONTENT-42\n\n"
+        "<!-- section: reliability -->\nkept\n"
+    )
+    front.write_text("# y\n\n<!-- section: summary -->\nOLD-SUMMARY-7\n\n<!-- section: docs -->\nlinks\n")
+    readme.rewrite(front, page)
+    text, head = page.read_text(), front.read_text()
+    assert "zoo text" in text and text.endswith("<!-- section: reliability -->\nkept\n")
+    assert "OLD-CONTENT-42" not in text and "python -m benchmarks.suites paper" in text
+    assert "](../benchmarks/results/" in text  # links re-rooted for docs/
+    assert "OLD-SUMMARY-7" not in head and head.endswith("<!-- section: docs -->\nlinks\n")
+    assert "## Results in short" in head and "docs/results.md" in head
+    readme.rewrite(front, page)  # idempotent
+    assert page.read_text() == text and front.read_text() == head
+    page.write_text("no marker")
+    with pytest.raises(ValueError, match="section: results"):
+        readme.rewrite(front, page)
+
+
+# ------------------------------------------------------------------------------------------------
+# the moonshot line, on made-up summaries
+# ------------------------------------------------------------------------------------------------
+
+
+def _moonshot_data(tuned_reward=20.0, tuned_failures=10.0, missing=(), budgets=("10k", "100k")):
+    import pandas as pd
+
+    from benchmarks.report import Data
+
+    rows, specs = [], []
+    values = {  # group -> (evaluation reward, failures while learning) at the long budget
+        "dqn": (2.0, 17_000.0),
+        "ppo": (-10.0, 5_000.0),
+        "sac": (18.0, 3_000.0),
+        "residual-sac": (12.0, 400.0),
+    }
+    for budget in budgets:
+        steps = int(budget[:-1]) * 1000
+        for group, algo, n in (("caq-tuned", "caq", 3), *((g, g.replace("-", "_"), 2) for g in values)):
+            reward, failures = (tuned_reward, tuned_failures) if group == "caq-tuned" else values[group]
+            for seed in range(n):
+                run_id = f"{group}-{budget}-s{seed}"
+                if run_id in missing:
+                    continue
+                rows.append(
+                    {
+                        "run_id": run_id, "group": group, "algo": algo, "budget": budget, "seed": seed,
+                        "eval/failures": 0.0, "eval/reward": reward + 0.1 * seed,
+                        "room/cum_failures": failures + seed, "room/cum_collisions": 0.0,
+                        "room/steps_to_learned": np.nan, "room/wall_to_learned": np.nan,
+                        "room/steps_per_second": 100.0, "room/steps": float(steps),
+                    }
+                )  # fmt: skip
+                specs.append({"group": group, "budget": budget, "phases": [{"steps": steps}]})
+    empty = pd.DataFrame()
+    return Data(None, pd.DataFrame(rows), empty, empty, empty, {"missing_runs": list(missing)}, specs)
+
+
+def test_moonshot_holds_does_not_hold_and_not_measurable():
+    from benchmarks.report import moonshot
+
+    line = moonshot(_moonshot_data())
+    assert "tuned CAQ at 10,000 steps reaches the evaluation reward of the best baseline" in line
+    assert "100,000 steps" in line and "**holds**" in line
+    # IQMs of the made-up runs: tuned CAQ 20.1 and 11 (3 runs), SAC 18.05 and 3,000.5 (2 runs)
+    assert "tuned CAQ 20.10 [" in line and "vs sac 18.05 [" in line and "11.00 vs sac's 3,000" in line
+    # the reward is not reached
+    assert "**does not hold**" in moonshot(_moonshot_data(tuned_reward=17.0))
+    # more than a tenth of the best baseline's failures (IQM 300.2 against sac's 3,000.5 is just over)
+    assert "**does not hold**" in moonshot(_moonshot_data(tuned_failures=299.2))
+    assert "**holds**" in moonshot(_moonshot_data(tuned_failures=299.0))
+    # a partial suite: the long budget's SAC runs are not there yet
+    partial = moonshot(_moonshot_data(missing=("sac-100k-s0", "sac-100k-s1")))
+    assert "**not measurable**" in partial and "sac (100k)" in partial
+    assert "**not measurable**" in moonshot(_moonshot_data(budgets=("10k",)))
+
+
+@pytest.mark.slow
+def test_report_safe_reflex_column(tmp_path):
+    """The committed paper results copied as a made-up safe-reflex column (each group again with the
+    "-safe" suffix): the paper reflex's claims table comes first and is unchanged, the safe reflex's
+    follows with the paper reflex's verdicts beside its own, and its figures have their own files."""
+    import json
+    import shutil
+    from pathlib import Path
+
+    import pandas as pd
+
+    from benchmarks.report import build_report
+
+    committed = Path(__file__).resolve().parents[1] / "benchmarks" / "results" / "paper"
+    out = tmp_path / "paper"
+    shutil.copytree(committed, out, ignore=shutil.ignore_patterns("*.png"))
+    runs = pd.read_csv(out / "runs.csv")
+    safe_id = {
+        r: f"{g}-safe-s{s}" for r, g, s in zip(runs["run_id"], runs["group"], runs["seed"], strict=True)
+    }
+    assert all(r == f"{g}-s{s}" for r, g, s in zip(runs["run_id"], runs["group"], runs["seed"], strict=True))
+    safe = runs.assign(run_id=runs["run_id"].map(safe_id), group=runs["group"] + "-safe")
+    pd.concat([runs, safe]).to_csv(out / "runs.csv", index=False)
+    for name in ("evaluation.csv", "trajectories.csv"):
+        t = pd.read_csv(out / name)
+        pd.concat([t, t.assign(run_id=t["run_id"].map(safe_id))]).to_csv(out / name, index=False)
+    for path in list((out / "episodes").glob("*.csv")):
+        t = pd.read_csv(path)
+        t.assign(run_id=t["run_id"].map(safe_id)).to_csv(
+            out / "episodes" / f"{safe_id[path.stem]}.csv", index=False
+        )
+    specs = json.loads((out / "specs.json").read_text())
+    specs += [{**sp, "group": sp["group"] + "-safe", "run_id": safe_id[sp["run_id"]]} for sp in specs]
+    (out / "specs.json").write_text(json.dumps(specs))
+    text = build_report(out).read_text()
+    first = text.index("## Claims of section 4 and the conclusions\n")
+    second = text.index("## Claims of section 4 and the conclusions, with the safe reflex")
+    assert first < second
+    old = (committed / "report.md").read_text()
+    table = old[old.index("## Claims") : old.index("\n## ", old.index("## Claims") + 1)]
+    assert text[first : first + len(table)] == table
+    safe_table = text[second : text.index("\n## ", second + 1)]
+    assert "| verdict | verdict, paper reflex |" in safe_table
+    # the same data in both columns: every row's two verdicts agree
+    rows = [r.split(" | ") for r in safe_table.splitlines() if r.startswith("| §")]
+    assert rows and all(r[4].strip("*") == r[5] for r in rows)
+    for name in ("figure3", "figure9", "figure6a"):
+        assert (out / f"{name}-safe.png").stat().st_size > 10_000 and (out / f"{name}.png").exists()
+    summary = (out / "summary.md").read_text()
+    assert summary.index("claims of the paper hold.") < summary.index(
+        "claims of the paper hold, with the safe"
+    )

@@ -1,0 +1,80 @@
+"""benchmarks/suites/: the suites' spec lists."""
+
+from __future__ import annotations
+
+# ------------------------------------------------------------------------------------------------
+# the suites' spec lists
+# ------------------------------------------------------------------------------------------------
+
+
+def test_baselines_old_groups_keep_their_run_ids_and_new_groups_exist():
+    from benchmarks.runner.zoo import zoo_hyperparams
+    from benchmarks.suites.baselines import baseline_specs
+    from benchmarks.suites.paper import ROOM
+    from benchmarks.suites.run import SUITES
+
+    specs = baseline_specs(SUITES["baselines"][1])
+    ids = {s.run_id for s in specs}
+    old = {
+        f"{g}-{b}-s{s}"
+        for b in ("10k", "100k")
+        for g, n in (("caq", 15), ("reflex", 5), ("dqn", 5), ("ppo", 5), ("sac", 5))
+        for s in range(n)
+    }
+    assert old <= ids
+    by_group = {}
+    for s in specs:
+        by_group.setdefault((s.group, s.budget), []).append(s)
+    assert set(by_group) == {
+        (g, b)
+        for g in ("caq", "reflex", "dqn", "ppo", "sac", "caq-tuned", "residual-sac")
+        for b in ("10k", "100k")
+    }
+    tuned, _, tuned_source = zoo_hyperparams("caq", ROOM, conf="tuned")
+    sac, sac_envs, _ = zoo_hyperparams("sac", ROOM)
+    for budget, steps in (("10k", 10_000), ("100k", 100_000)):
+        t, r = by_group[("caq-tuned", budget)], by_group[("residual-sac", budget)]
+        assert [s.seed for s in t] == list(range(15)) and [s.seed for s in r] == list(range(5))
+        for s in t:
+            assert s.algo == "caq" and dict(s.hyperparams) == tuned and s.total_steps == steps
+            assert s.hyperparams_source == tuned_source == "sb3_cq/zoo/hyperparams/caq_tuned.yml"
+            assert s.phases[0].env_id == ROOM and s.eval_episodes == 10
+        for s in r:
+            assert s.algo == "residual_sac" and dict(s.hyperparams) == sac and s.n_envs == sac_envs
+            assert s.total_steps == steps and s.phases[0].env_id == ROOM and s.eval_episodes == 10
+        # the Table-1 CAQ group is unchanged
+        caq = by_group[("caq", budget)]
+        assert all(
+            dict(s.hyperparams) == {"action_mode": "continuous", "reward_mode": "discounted"} for s in caq
+        )
+
+
+def test_paper_suite_has_a_safe_reflex_column():
+    from benchmarks.suites.paper import paper_specs
+    from benchmarks.suites.run import SUITES
+
+    specs = paper_specs(SUITES["paper"][0])
+    groups = {}
+    for s in specs:
+        groups.setdefault(s.group, []).append(s)
+    paper_groups = [
+        "reflex-room",
+        "reflex-furnished",
+        "caq-discrete-discounted",
+        "caq-continuous-discounted",
+        "caq-discrete-average",
+        "caq-continuous-average",
+        "retrain-furnished",
+        "scratch-furnished",
+    ]
+    assert set(groups) == {*paper_groups, *(g + "-safe" for g in paper_groups)}
+    for g in paper_groups:
+        paper, safe = groups[g], groups[g + "-safe"]
+        assert [s.run_id for s in paper] == [f"{g}-s{k}" for k in range(15)]
+        assert [s.seed for s in safe] == list(range(15))
+        for a, b in zip(paper, safe, strict=True):
+            assert all(p.env_kwargs == () for p in a.phases)
+            assert all(p.env_kwargs == (("reflex", "safe"),) for p in b.phases)
+            # the same experiment otherwise
+            assert [p.env_id for p in a.phases] == [p.env_id for p in b.phases]
+            assert (a.algo, a.hyperparams, a.total_steps) == (b.algo, b.hyperparams, b.total_steps)
