@@ -171,58 +171,87 @@ def _zoo_runs(sizes: GymSizes, env_id: str, budget: str, algo: str, name: str, *
     )
 
 
+def _zoo_groups(sizes: GymSizes, env_id: str, budget: str) -> list[RunSpec]:
+    """RL Zoo's tuned baselines on the task (:data:`ZOO_BASELINES`)."""
+    return [
+        spec
+        for algo in ZOO_BASELINES[env_id]
+        for spec in _zoo_runs(
+            sizes, env_id, budget, algo, algo, hyperparams_source=f"RL Zoo's {_zoo_path(algo)}"
+        )
+    ]
+
+
+def _residual_group(sizes: GymSizes, env_id: str, budget: str) -> list[RunSpec]:
+    """Residual SAC (SAC's zoo settings on the reflex's correction), on the continuous tasks."""
+    if env_id == CART_POLE:
+        return []
+    return _zoo_runs(
+        sizes,
+        env_id,
+        budget,
+        "sac",
+        "residual-sac",
+        hyperparams_source=f"RL Zoo's {_zoo_path('sac')} (SAC's), on "
+        f"ResidualReflexWrapper(env, reflex_for(id), scale={RESIDUAL_SCALE})",
+        extra=(("residual_scale", RESIDUAL_SCALE),),
+    )
+
+
+def _reflex_group(sizes: GymSizes, env_id: str, budget: str) -> list[RunSpec]:
+    """The reflex alone, on CAQ's seeds: the same evaluation episodes as CAQ's (module docstring)."""
+    return _runs(
+        sizes,
+        env_id,
+        budget,
+        "reflex",
+        "reflex",
+        sizes.caq_seeds,
+        sizes.caq_eval_episodes,  # claim (1)'s two groups: CAQ and its reflex
+        hyperparams_source="sb3_cq.reflex_for(id)",
+    )
+
+
+def _caq_group(sizes: GymSizes, env_id: str, budget: str) -> list[RunSpec]:
+    """CAQ with its tuned entry for the task (``caq.yml``'s defaults without one)."""
+    if env_id in CAQ_UNSUPPORTED:
+        return []
+    conf = caq_conf(env_id)
+    interval = decision_interval(env_id)
+    source = (
+        "sb3_cq/zoo/hyperparams/caq_tuned.yml"
+        if conf
+        else f"sb3_cq/zoo/hyperparams/caq.yml ({DEFAULTS_LABEL})"
+    )
+    return _runs(
+        sizes,
+        env_id,
+        budget,
+        "caq",
+        "caq",
+        sizes.caq_seeds,
+        sizes.caq_eval_episodes,
+        hyperparams_source=source,
+        # the decision interval only where it is not 1, so that the other runs keep their ids
+        extra=(("conf", conf), *((("decision_interval", interval),) if interval > 1 else ())),
+    )
+
+
+#: The groups of each task at each budget, in the suite's order: each is a function of (sizes, env id,
+#: budget) giving its runs (none where it does not run on the task). A new group is one more function
+#: here; its runs' ids start with its own name, so the other groups' runs keep theirs.
+GROUPS = (_zoo_groups, _residual_group, _reflex_group, _caq_group)
+
+
 def gym_specs(sizes: GymSizes) -> list[RunSpec]:
-    """Every run of the suite (module docstring)."""
-    specs: list[RunSpec] = []
-    claim_episodes = sizes.caq_eval_episodes  # claim (1)'s two groups: CAQ and its reflex
-    for env_id in sizes.tasks:
-        for budget in BUDGETS:
-            for algo in ZOO_BASELINES[env_id]:
-                specs += _zoo_runs(
-                    sizes, env_id, budget, algo, algo, hyperparams_source=f"RL Zoo's {_zoo_path(algo)}"
-                )
-            if env_id != CART_POLE:
-                specs += _zoo_runs(
-                    sizes,
-                    env_id,
-                    budget,
-                    "sac",
-                    "residual-sac",
-                    hyperparams_source=f"RL Zoo's {_zoo_path('sac')} (SAC's), on "
-                    f"ResidualReflexWrapper(env, reflex_for(id), scale={RESIDUAL_SCALE})",
-                    extra=(("residual_scale", RESIDUAL_SCALE),),
-                )
-            specs += _runs(
-                sizes,
-                env_id,
-                budget,
-                "reflex",
-                "reflex",
-                sizes.caq_seeds,  # CAQ's seeds: the same evaluation episodes as CAQ's (docstring)
-                claim_episodes,
-                hyperparams_source="sb3_cq.reflex_for(id)",
-            )
-            if env_id not in CAQ_UNSUPPORTED:
-                conf = caq_conf(env_id)
-                interval = decision_interval(env_id)
-                source = (
-                    "sb3_cq/zoo/hyperparams/caq_tuned.yml"
-                    if conf
-                    else f"sb3_cq/zoo/hyperparams/caq.yml ({DEFAULTS_LABEL})"
-                )
-                specs += _runs(
-                    sizes,
-                    env_id,
-                    budget,
-                    "caq",
-                    "caq",
-                    sizes.caq_seeds,
-                    claim_episodes,
-                    hyperparams_source=source,
-                    # the decision interval only where it is not 1, so that the other runs keep their ids
-                    extra=(("conf", conf), *((("decision_interval", interval),) if interval > 1 else ())),
-                )
-    return specs
+    """Every run of the suite (module docstring): each task, each budget, each of :data:`GROUPS`."""
+    return [
+        spec
+        for env_id in sizes.tasks
+        for budget in BUDGETS
+        for group in GROUPS
+        for spec in group(sizes, env_id, budget)
+    ]
 
 
 def _zoo_path(algo: str) -> str:
