@@ -1,11 +1,11 @@
 """The growth benchmark's situation (issue 21, item 7): inputs outside every receptive field insert a unit
-at every step, and max_units stops it. Only counts are checked here; benchmarks/growth.py measures steps/s."""
+at every step, and max_units stops it. Only counts are checked here; benchmarks/scripts/growth.py measures steps/s."""
 
 from __future__ import annotations
 
 import pytest
 
-from benchmarks.growth import make_model, measure, summary, table
+from benchmarks.scripts.growth import make_model, measure, summary, table
 
 
 def test_every_step_inserts_a_unit_without_max_units():

@@ -101,7 +101,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         pay (V ≤ 0.1 / (1 − γ) = 2 on WallFollowing), the reflex's action decays below the best of four
         draws from [0, 1.5] (expected 1.2) after a few visits even where it never fails, and the unit
         switches to a random action: most of the map's extra steering in the v1 world comes from there
-        (``benchmarks/regime.py``). A small f keeps the reflex's action until TD errors (failures) push
+        (``benchmarks/scripts/regime.py``). A small f keeps the reflex's action until TD errors (failures) push
         it below f k_q: TD then overturns only the reflex actions that do badly (f < 1 keeps the reflex's
         action greedy in a new unit).
     :param blend_scale: κ, beyond the paper: the section-3.2 blend weights become κ / (2 + d²), so that the
@@ -117,7 +117,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
         nearest-unit search is linear in the units: on inputs that never fall inside a receptive field the
-        map gains a unit per step and steps/s falls as 1 / units (``benchmarks/growth.py``,
+        map gains a unit per step and steps/s falls as 1 / units (``benchmarks/scripts/growth.py``,
         docs/reliability.md). A cap bounds the cost of a step and the map's memory.
     :param policy_kwargs: Additional arguments for the policy.
     :param stats_window_size: Window of episodes for the rollout logging averages.

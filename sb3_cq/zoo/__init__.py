@@ -86,7 +86,7 @@ def sample_caq_params(
     authors found "in an initial exploratory phase" without searching exhaustively. The observation is
     d_i = 1/(1 + dist_i) in about [0.29, 1] over 16 dimensions, so receptive fields from 0.05 (very many
     units) to 0.5 (a handful) cover the useful range. δ goes down to 1e-4 (units that hardly move
-    once created: freezing them helped in the v1 world, ``benchmarks/regime.py``), λ up to 0.98, and
+    once created: freezing them helped in the v1 world, ``benchmarks/scripts/regime.py``), λ up to 0.98, and
     ``other_q_fraction`` (f, where a new unit's other Q-values are drawn: [0, f k_q]) from 0 to the
     paper's 1/2.
     Not sampled: ``n_actions`` (M = 5 is the task's action set), ``exploration_rate`` (Table 1: ε = 0 was
