@@ -2,14 +2,14 @@
 
 Not in the paper. Millán, Posenato & Dedieu (2002) let the robot choose a new command at every control
 cycle of the Nomad 200, where one command changes the robot's situation measurably. On a task sampled
-much finer than that, such as ``Pendulum-v1`` (dt = 0.05 s), the advantage of one step's action over
-another is a tiny fraction of the Q-values a map of units must tell apart: from the swing-up states of
-the shipped ``PendulumReflex``, one step of CAQ's largest correction changes the discounted return by
-1-3 % of its size on average (``python -m benchmarks.scripts.action_gap``, ``benchmarks/results/action_gap.md``:
-0.81 in 57 at γ = 0.92, 3.40 in 119 at γ = 0.98). Repeating each decision for ``repeat`` steps, as
-DQN's frame skip does (Mnih et al., "Human-level control through deep reinforcement learning", Nature
-2015: k = 4), makes each decision's effect larger (4.03 and 5.78 for k = 4, γ per decision, in the same
-table) and the horizon ``repeat`` times shorter in decisions, at the cost of a coarser control.
+much finer than that, such as ``Pendulum-v1`` (dt = 0.05 s), the advantage of one step's action over another
+is a tiny fraction of the Q-values a map of units must tell apart: from the swing-up states of the shipped
+``PendulumReflex``, one step of CAQ's largest correction changes the discounted return by 1-3 % of its size on
+average (``python -m benchmarks.scripts.action_gap``, ``benchmarks/results/action_gap.md``: 0.81 in 57 at γ =
+0.92, 3.40 in 119 at γ = 0.98). Repeating each decision for ``repeat`` steps, as DQN's frame skip does (Mnih
+et al., "Human-level control through deep reinforcement learning", Nature 2015: k = 4), makes each decision's
+effect larger (4.03 and 5.78 for k = 4, γ per decision, in the same table) and the horizon ``repeat`` times
+shorter in decisions, at the cost of a coarser control.
 
 Used with :class:`sb3_cq.ResidualReflexWrapper` inside it (``ActionRepeat(ResidualReflexWrapper(env))``,
 the order of a zoo YAML's ``env_wrapper`` list), the reflex still acts at every environment step, on the

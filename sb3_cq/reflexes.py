@@ -14,7 +14,7 @@ class here is such a reflex for one Gymnasium task, a few lines of bang-bang con
   pole but drifts off the track).
 
 Their measured scores (100 episodes, seeds 1000..1099) are in each class's docstring and in
-``benchmarks/results/gym_reflexes.md``, written by ``python benchmarks/scripts/gym_reflexes.py``.
+``benchmarks/results/gym_reflexes.md``, written by ``python -m benchmarks.scripts.gym_reflexes``.
 
 Every reflex is a picklable callable from one observation (the env's observation shape) or a batch
 ``(n, obs_dim)`` to an action of the env's own action space: for a Box space a float32 array

@@ -1,5 +1,6 @@
 """The growth benchmark's situation (issue 21, item 7): inputs outside every receptive field insert a unit
-at every step, and max_units stops it. Only counts are checked here; benchmarks/scripts/growth.py measures steps/s."""
+at every step, and max_units stops it. Only counts are checked here; benchmarks/scripts/growth.py measures
+steps/s."""
 
 from __future__ import annotations
 

@@ -3,9 +3,9 @@
 Two reflexes ship, both avoid-obstacle + track-boundary as a pure function of the 16 inputs
 d_i = 1 / (1 + dist_i), both returning one of the paper's 5 actions:
 
-- :class:`PaperReflex` (``reflex="paper"``, the default of the ``-v1`` ids): four rules, calibrated once
-  to the paper's *starting* statistics (its reflex-only robot: 7 failures and 1,220° of steering per
-  250-step episode) before any learner was measured on it; see ``benchmarks/scripts/reflex_calibration.py`` and
+- :class:`PaperReflex` (``reflex="paper"``, the default of the ``-v1`` ids): four rules, calibrated once to
+  the paper's *starting* statistics (its reflex-only robot: 7 failures and 1,220° of steering per 250-step
+  episode) before any learner was measured on it; see ``benchmarks/scripts/reflex_calibration.py`` and
   ``benchmarks/results/reflex_calibration.md``. Safe (no collision) but inefficient: it leaves the lane
   several times an episode and zig-zags, which leaves the learner room to improve, as in the paper.
 - :class:`WallFollowingReflex` (``reflex="safe"``, the ``-v0`` ids), described below: many more rules,
@@ -46,8 +46,9 @@ from wallfollow.world.grid import N_SECTORS
 ACTIONS_DEG = (-30.0, -15.0, 0.0, 15.0, 30.0)  # the paper's M = 5 actions, left to right
 FOLLOW_SIDES = {"left": 1, "right": -1}
 R_MINUS_PAPER, R_PLUS_PAPER = 0.5, 1.1  # [m] the paper's lane (Table 1), where the defaults sit
-#: PaperReflex's (avoid, near, far) distances [m] in the paper's lane, from benchmarks/scripts/reflex_calibration.py
-#: (benchmarks/results/reflex_calibration.md); fixed before any learner was measured on this reflex.
+#: PaperReflex's (avoid, near, far) distances [m] in the paper's lane, from
+#: benchmarks/scripts/reflex_calibration.py (benchmarks/results/reflex_calibration.md); fixed before any
+#: learner was measured on this reflex.
 PAPER_DISTANCES = (0.85, 0.58, 1.0)
 
 
@@ -331,11 +332,11 @@ class PaperReflex(_Reflex):
     - track-boundary, too far: r > ``far_distance`` → 15° towards the followed side;
     - otherwise straight on.
 
-    Its three distances were chosen once, by ``benchmarks/scripts/reflex_calibration.py`` (every candidate tried,
-    in order, with its score: ``benchmarks/results/reflex_calibration.md``), as the candidate closest to
-    the paper's reflex-only robot (7 failures, 1,220° of steering per 250-step episode) among those with
-    no collision, 4-10 failures and 800-1,700° in the room over 100 episodes. That was decided before any
-    learner was measured on it, and is never revisited after (environment.md, note 13): the reward
+    Its three distances were chosen once, by ``benchmarks/scripts/reflex_calibration.py`` (every candidate
+    tried, in order, with its score: ``benchmarks/results/reflex_calibration.md``), as the candidate closest
+    to the paper's reflex-only robot (7 failures, 1,220° of steering per 250-step episode) among those with no
+    collision, 4-10 failures and 800-1,700° in the room over 100 episodes. That was decided before any learner
+    was measured on it, and is never revisited after (environment.md, note 13): the reward
     (about −5 per episode here; the paper's −11.5 cannot hold with 7 failures and 1,220° and 5 actions)
     follows from the world.
 

@@ -101,8 +101,8 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         pay (V ≤ 0.1 / (1 − γ) = 2 on WallFollowing), the reflex's action decays below the best of four
         draws from [0, 1.5] (expected 1.2) after a few visits even where it never fails, and the unit
         switches to a random action: most of the map's extra steering in the v1 world comes from there
-        (``benchmarks/scripts/regime.py``). A small f keeps the reflex's action until TD errors (failures) push
-        it below f k_q: TD then overturns only the reflex actions that do badly (f < 1 keeps the reflex's
+        (``benchmarks/scripts/regime.py``). A small f keeps the reflex's action until TD errors (failures)
+        push it below f k_q: TD then overturns only the reflex actions that do badly (f < 1 keeps the reflex's
         action greedy in a new unit).
     :param blend_scale: κ, beyond the paper: the section-3.2 blend weights become κ / (2 + d²), so that the
         continuous action moves at most κ/2 of a step from the best discrete action a_l (the paper: κ = 1, the

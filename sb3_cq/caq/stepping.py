@@ -4,8 +4,8 @@
 robot and what SB3 builds for a plain Gymnasium env, is stepped by ``one_env_step`` instead: the same
 semantics as ``DummyVecEnv.step_wait`` (``TimeLimit.truncated``, ``terminal_observation``, auto-reset,
 float32 rewards) without its deepcopy of the infos, the largest per-step cost of the VecEnv layer
-(``benchmarks/scripts/learn_speed.py`` measures the two). Each check raises a ``ValueError`` naming the env, what
-was wrong and what was expected, before anything is learnt from the step; ``learn()`` adds the step.
+(``benchmarks/scripts/learn_speed.py`` measures the two). Each check raises a ``ValueError`` naming the env,
+what was wrong and what was expected, before anything is learnt from the step; ``learn()`` adds the step.
 """
 
 from __future__ import annotations
