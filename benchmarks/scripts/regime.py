@@ -104,9 +104,9 @@ def run_one(job: tuple[str, dict[str, Any], str, int, int]) -> dict[str, Any]:
 
     env = Monitor(gym.make(env_id))
     model = ContinuousActionQ("ITPMPolicy", env, seed=seed, **kwargs)
-    t0 = time.perf_counter()
+    t0, cpu0 = time.perf_counter(), time.process_time()
     model.learn(steps, callback=Record())
-    learn_s = time.perf_counter() - t0
+    learn_s, learn_cpu_s = time.perf_counter() - t0, time.process_time() - cpu0
     eval_seeds = [seed * 100 + EVAL_SEED_OFFSET + k for k in range(EVAL_SEEDS)]
     caq_eval = evaluate(lambda o: model.predict(o, deterministic=True)[0], env_id, eval_seeds)
     reflex_eval = evaluate(None, env_id, eval_seeds)
@@ -116,10 +116,12 @@ def run_one(job: tuple[str, dict[str, Any], str, int, int]) -> dict[str, Any]:
         "seed": seed,
         "learn": {k: float(np.mean([e[k] for e in tail])) for k in ("failures", "reward", "steer")},
         "learn_collisions": float(sum(e["collisions"] for e in episodes)),
+        "learn_failures_total": float(sum(e["failures"] for e in episodes)),
         "eval": {k: float(np.mean([e[k] for e in caq_eval])) for k in CRITERIA},
         "reflex": {k: float(np.mean([e[k] for e in reflex_eval])) for k in CRITERIA},
         "units": int(model.policy.itpm.n_units),
         "learn_seconds": learn_s,
+        "learn_cpu_seconds": learn_cpu_s,
     }
 
 

@@ -1,0 +1,185 @@
+"""The learner options beyond the paper, ablated on the wall-following robot (issue 20).
+
+    python -m benchmarks.scripts.learner_options screen  [--workers 2]
+    python -m benchmarks.scripts.learner_options confirm --choice NAME [--workers 2]
+
+Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
+WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
+budget) through ``benchmarks.scripts.regime.run_one``: failures and collisions over all of learning, and
+10 evaluation episodes of the stock deployment loop ``model.predict(obs, deterministic=True)`` on seeds
+never used in training (``seed * 100 + 500000 + k``), with the reflex alone on the same episodes; learn()'s
+CPU steps/s of each run is its cost.
+
+The protocol, fixed before anything was measured (this docstring's commit precedes the reports):
+
+- ``screen``: every setting of ``SETTINGS`` on the training seeds 1000-1004 (the tuning seeds; the suites
+  use 0-14 and the confirmations 2000+). The choice is the setting with the highest mean evaluation reward
+  among those whose mean failures while learning are at most the tuned entry's on the same seeds and that
+  collide nowhere (learning and evaluation); ties go to the setting nearer the paper (larger κ). Written to
+  ``benchmarks/results/learner/screen.md``.
+- ``confirm --choice NAME``: the choice and the tuned entry on the held-out seeds 2000-2009; the choice
+  replaces the shipped setting only if its evaluation reward is higher at Welch's p < 0.05, its failures
+  while learning are not higher and it collides nowhere. Written to ``benchmarks/results/learner/confirm.md``.
+
+``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
+and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import sys
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+from scipy import stats
+
+from benchmarks.paths import ROOT
+from benchmarks.scripts.regime import run_one
+
+ENV_ID = "WallFollowing-v1"
+STEPS = 10_000
+SCREEN_SEEDS = range(1000, 1005)
+CONFIRM_SEEDS = range(2000, 2010)
+OUT = ROOT / "benchmarks" / "results" / "learner"
+BASELINE = "tuned (κ=1)"
+
+
+def _linear_decay() -> Any:
+    from stable_baselines3.common.utils import LinearSchedule
+
+    return LinearSchedule(1.0, 0.0, 1.0)  # κ from 1 at the start to 0 at the end of learning
+
+
+#: name -> the ContinuousActionQ arguments changed from the tuned entry
+SETTINGS: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "κ=0.5": {"blend_scale": 0.5},
+    "κ=0.25": {"blend_scale": 0.25},
+    "κ=0": {"blend_scale": 0.0},
+    "κ 1→0": {"blend_scale": "linear"},
+}
+
+
+def _kwargs(name: str) -> dict[str, Any]:
+    from sb3_cq.zoo import hyperparameters
+
+    kwargs = hyperparameters("caq", ENV_ID, conf="tuned")
+    kwargs.pop("policy", None)
+    for key, value in SETTINGS[name].items():
+        kwargs[key] = _linear_decay() if value == "linear" else value
+    return kwargs
+
+
+def _job(job: tuple[str, int]) -> dict[str, Any]:
+    name, seed = job
+    return run_one((name, _kwargs(name), ENV_ID, seed, STEPS))
+
+
+def measure(names: list[str], seeds: range, workers: int) -> list[dict[str, Any]]:
+    jobs = [(name, seed) for name in names for seed in seeds]
+    if workers <= 1:
+        return [_job(job) for job in jobs]
+    with mp.get_context("spawn").Pool(workers) as pool:
+        return pool.map(_job, jobs)
+
+
+def _column(rows: list[dict[str, Any]], key: str) -> np.ndarray:
+    part, _, field = key.partition(".")
+    return np.array([r[part][field] if field else r[part] for r in rows], dtype=float)
+
+
+def table(results: list[dict[str, Any]], names: list[str]) -> list[str]:
+    """One row per setting: per-seed means ± std, Welch's p against the baseline, and the cost."""
+    lines = [
+        "| setting | eval reward | p reward | eval failures | eval steer [deg] | failures while learning "
+        "| p failures | collisions (learn + eval) | units | learn() CPU steps/s |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    base = [r for r in results if r["setting"] == BASELINE]
+
+    def p(key: str, rows: list[dict[str, Any]]) -> str:
+        if rows is base or len(rows) < 2:
+            return ""
+        return f"{stats.ttest_ind(_column(rows, key), _column(base, key), equal_var=False).pvalue:.3g}"
+
+    reflex = _column(base, "reflex.reward")
+    lines.insert(0, "")
+    for name in names:
+        rows = [r for r in results if r["setting"] == name]
+        if not rows:
+            continue
+
+        def cell(key: str, rows: list[dict[str, Any]] = rows) -> str:
+            v = _column(rows, key)
+            return f"{v.mean():.2f} ± {v.std(ddof=1) if len(v) > 1 else 0.0:.2f}"
+
+        collisions = sum(r["learn_collisions"] + r["eval"]["collisions"] for r in rows)
+        speed = np.mean([STEPS / r["learn_cpu_seconds"] for r in rows])
+        lines.append(
+            f"| {name} | {cell('eval.reward')} | {p('eval.reward', rows)} | {cell('eval.failures')} "
+            f"| {cell('eval.steer')} | {cell('learn_failures_total')} | {p('learn_failures_total', rows)} "
+            f"| {collisions:.0f} | {np.mean([r['units'] for r in rows]):.0f} | {speed:,.0f} |"
+        )
+    lines.insert(
+        0,
+        f"The reflex alone on the same evaluation episodes: reward {reflex.mean():.2f} ± "
+        f"{reflex.std(ddof=1):.2f}, failures {_column(base, 'reflex.failures').mean():.2f}, steering "
+        f"{_column(base, 'reflex.steer').mean():.0f} deg per episode.",
+    )
+    return lines
+
+
+def choose(results: list[dict[str, Any]], names: list[str]) -> str:
+    """The protocol's rule of choice (the module docstring)."""
+    base = [r for r in results if r["setting"] == BASELINE]
+    limit = _column(base, "learn_failures_total").mean()
+    best, best_reward = BASELINE, -np.inf
+    for name in names:  # in SETTINGS order: the paper's κ first, so a tie keeps the larger κ
+        rows = [r for r in results if r["setting"] == name]
+        collisions = sum(r["learn_collisions"] + r["eval"]["collisions"] for r in rows)
+        reward = _column(rows, "eval.reward").mean()
+        if collisions == 0 and _column(rows, "learn_failures_total").mean() <= limit and reward > best_reward:
+            best, best_reward = name, reward
+    return best
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("phase", choices=("screen", "confirm"))
+    parser.add_argument("--choice", help="confirm: the setting chosen by screen")
+    parser.add_argument("--workers", type=int, default=2)
+    command = sys.argv[1:] if argv is None else argv
+    args = parser.parse_args(command)
+    t0 = time.perf_counter()
+    if args.phase == "screen":
+        names, seeds = list(SETTINGS), SCREEN_SEEDS
+    else:
+        if args.choice not in SETTINGS:
+            parser.error(f"--choice must be one of {list(SETTINGS)}")
+        names, seeds = [BASELINE, args.choice], CONFIRM_SEEDS
+    results = measure(names, seeds, args.workers)
+    lines = [
+        f"# Learner options on {ENV_ID}: {args.phase}",
+        "",
+        f"Written by `python -m benchmarks.scripts.learner_options {' '.join(command)}`"
+        f" ({time.perf_counter() - t0:.0f} s): {STEPS:,} learning steps,"
+        f" seeds {seeds.start}-{seeds.stop - 1},"
+        " 10 evaluation episodes a seed; means ± std over seeds; p: Welch's t-test against the tuned entry;"
+        " failures while learning: the total of a run. The protocol is the script's docstring.",
+        *table(results, names),
+    ]
+    if args.phase == "screen":
+        lines += ["", f"Choice by the protocol's rule: **{choose(results, names)}**."]
+    OUT.mkdir(parents=True, exist_ok=True)
+    path = Path(OUT / f"{args.phase}.md")
+    path.write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
