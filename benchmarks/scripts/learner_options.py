@@ -102,7 +102,7 @@ def table(results: list[dict[str, Any]], names: list[str]) -> list[str]:
     base = [r for r in results if r["setting"] == BASELINE]
 
     def p(key: str, rows: list[dict[str, Any]]) -> str:
-        if rows is base or len(rows) < 2:
+        if rows[0]["setting"] == BASELINE or len(rows) < 2:
             return ""
         return f"{stats.ttest_ind(_column(rows, key), _column(base, key), equal_var=False).pvalue:.3g}"
 
