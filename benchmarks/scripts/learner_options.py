@@ -2,6 +2,7 @@
 
     python -m benchmarks.scripts.learner_options screen  [--workers 2]
     python -m benchmarks.scripts.learner_options confirm --choice NAME [--workers 2]
+    python -m benchmarks.scripts.learner_options diagnose [--workers 2]
 
 Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
 WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
@@ -20,6 +21,12 @@ The protocol, fixed before anything was measured (this docstring's commit preced
 - ``confirm --choice NAME``: the choice and the tuned entry on the held-out seeds 2000-2009; the choice
   replaces the shipped setting only if its evaluation reward is higher at Welch's p < 0.05, its failures
   while learning are not higher and it collides nowhere. Written to ``benchmarks/results/learner/confirm.md``.
+
+``diagnose`` (a measurement, no choice): for the tuned entry and κ = 0 on the training seeds, where the
+deployed robot's steering comes from: the share of evaluation steps whose action is straight (|a| <= 5°, the
+only ones that earn the lane reward), the share whose discrete action l is the one the reflex would take
+in the same situation, the reflex's own straight share in those situations, and the share of units whose
+greedy action is still the reflex's choice at the unit's centre. Written to ``benchmarks/results/learner/diagnose.md``.
 
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
@@ -79,12 +86,76 @@ def _job(job: tuple[str, int]) -> dict[str, Any]:
     return run_one((name, _kwargs(name), ENV_ID, seed, STEPS))
 
 
-def measure(names: list[str], seeds: range, workers: int) -> list[dict[str, Any]]:
+def _diagnosis(job: tuple[str, int]) -> dict[str, Any]:
+    # one run learnt as run_one learns it, then its evaluation episodes stepped with the reflex consulted
+    name, seed = job
+    import gymnasium as gym
+    import wallfollow  # noqa: F401
+
+    from benchmarks.scripts.regime import EVAL_SEED_OFFSET, EVAL_SEEDS
+    from sb3_cq import ContinuousActionQ
+
+    model = ContinuousActionQ("ITPMPolicy", gym.make(ENV_ID), seed=seed, **_kwargs(name)).learn(STEPS)
+    learner = model.policy.learner
+    env = gym.make(ENV_ID)
+    reflex = env.unwrapped.reflex
+    actions = np.asarray(learner.actions)
+    steps = straight = agree = reflex_straight = 0
+    for k in range(EVAL_SEEDS):
+        obs, _ = env.reset(seed=seed * 100 + EVAL_SEED_OFFSET + k)
+        done = False
+        while not done:
+            action, _ = model.predict(obs, deterministic=True)
+            _, best, inside = learner.greedy_actions(obs[None].astype(np.float64))
+            chosen = int(best[0]) if inside[0] else int(np.argmin(np.abs(actions - float(action[0]))))
+            by_reflex = int(np.argmin(np.abs(actions - float(np.asarray(reflex(obs)).reshape(-1)[0]))))
+            steps += 1
+            straight += abs(float(action[0])) <= 5.0 / 30.0
+            agree += chosen == by_reflex
+            reflex_straight += abs(float(actions[by_reflex])) <= 5.0 / 30.0
+            obs, _, terminated, truncated, _ = env.step(action)
+            done = terminated or truncated
+    centres = learner.itpm.positions.astype(np.float32)
+    greedy = learner.itpm.q_values.argmax(axis=1)
+    at_centre = [
+        int(np.argmin(np.abs(actions - float(np.asarray(reflex(c)).reshape(-1)[0])))) for c in centres
+    ]
+    return {
+        "setting": name,
+        "seed": seed,
+        "straight": straight / steps,
+        "agree": agree / steps,
+        "reflex_straight": reflex_straight / steps,
+        "units_reflex": float(np.mean(greedy == np.array(at_centre))),
+        "units": len(centres),
+    }
+
+
+def measure(names: list[str], seeds: range, workers: int, job: Any = _job) -> list[dict[str, Any]]:
     jobs = [(name, seed) for name in names for seed in seeds]
     if workers <= 1:
-        return [_job(job) for job in jobs]
+        return [job(one) for one in jobs]
     with mp.get_context("spawn").Pool(workers) as pool:
-        return pool.map(_job, jobs)
+        return pool.map(job, jobs)
+
+
+def diagnosis_table(results: list[dict[str, Any]], names: list[str]) -> list[str]:
+    lines = [
+        "",
+        "| setting | straight steps (|a| <= 5°) | steps where l is the reflex's action"
+        " | the reflex's straight share in the same situations"
+        " | units whose greedy action is the reflex's at their centre | units |",
+        "|---|---|---|---|---|---|",
+    ]
+    for name in names:
+        rows = [r for r in results if r["setting"] == name]
+        mean = {key: np.mean([r[key] for r in rows]) for key in rows[0] if key not in ("setting", "seed")}
+        lines.append(
+            f"| {name} | {100 * mean['straight']:.1f}% | {100 * mean['agree']:.1f}% "
+            f"| {100 * mean['reflex_straight']:.1f}% | {100 * mean['units_reflex']:.1f}%"
+            f" | {mean['units']:.0f} |"
+        )
+    return lines
 
 
 def _column(rows: list[dict[str, Any]], key: str) -> np.ndarray:
@@ -149,19 +220,22 @@ def choose(results: list[dict[str, Any]], names: list[str]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("phase", choices=("screen", "confirm"))
+    parser.add_argument("phase", choices=("screen", "confirm", "diagnose"))
     parser.add_argument("--choice", help="confirm: the setting chosen by screen")
     parser.add_argument("--workers", type=int, default=2)
     command = sys.argv[1:] if argv is None else argv
     args = parser.parse_args(command)
     t0 = time.perf_counter()
-    if args.phase == "screen":
+    if args.phase == "diagnose":
+        names, seeds = [BASELINE, "κ=0"], SCREEN_SEEDS
+    elif args.phase == "screen":
         names, seeds = list(SETTINGS), SCREEN_SEEDS
     else:
         if args.choice not in SETTINGS:
             parser.error(f"--choice must be one of {list(SETTINGS)}")
         names, seeds = [BASELINE, args.choice], CONFIRM_SEEDS
-    results = measure(names, seeds, args.workers)
+    job = _diagnosis if args.phase == "diagnose" else _job
+    results = measure(names, seeds, args.workers, job)
     lines = [
         f"# Learner options on {ENV_ID}: {args.phase}",
         "",
@@ -170,7 +244,7 @@ def main(argv: list[str] | None = None) -> int:
         f" seeds {seeds.start}-{seeds.stop - 1},"
         " 10 evaluation episodes a seed; means ± std over seeds; p: Welch's t-test against the tuned entry;"
         " failures while learning: the total of a run. The protocol is the script's docstring.",
-        *table(results, names),
+        *(diagnosis_table if args.phase == "diagnose" else table)(results, names),
     ]
     if args.phase == "screen":
         lines += ["", f"Choice by the protocol's rule: **{choose(results, names)}**."]
