@@ -26,7 +26,8 @@ The protocol, fixed before anything was measured (this docstring's commit preced
 deployed robot's steering comes from: the share of evaluation steps whose action is straight (|a| <= 5°, the
 only ones that earn the lane reward), the share whose discrete action l is the one the reflex would take
 in the same situation, the reflex's own straight share in those situations, and the share of units whose
-greedy action is still the reflex's choice at the unit's centre. Written to ``benchmarks/results/learner/diagnose.md``.
+greedy action is still the reflex's choice at the unit's centre. Written to
+``benchmarks/results/learner/diagnose.md``.
 
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
