@@ -143,7 +143,7 @@ def measure(names: list[str], seeds: range, workers: int, job: Any = _job) -> li
 def diagnosis_table(results: list[dict[str, Any]], names: list[str]) -> list[str]:
     lines = [
         "",
-        "| setting | straight steps (|a| <= 5°) | steps where l is the reflex's action"
+        "| setting | straight steps (a within ±5°) | steps where l is the reflex's action"
         " | the reflex's straight share in the same situations"
         " | units whose greedy action is the reflex's at their centre | units |",
         "|---|---|---|---|---|---|",
