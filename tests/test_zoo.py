@@ -6,7 +6,6 @@ folder; they write the zoo's usual logs folder, which is checked file by file.
 
 from __future__ import annotations
 
-import contextlib
 import csv
 import inspect
 import re
@@ -319,20 +318,9 @@ def test_train_writes_the_zoo_logs_folder_and_enjoy_loads_it(tmp_path, monkeypat
     monkeypatch.setenv("MPLBACKEND", "Agg")
     import matplotlib.pyplot as plt
 
-    with pytest.warns(UserWarning) if _rliable_broken() else contextlib.nullcontext():
-        main(["plot_train", "-a", algo, "-e", env_id, "-f", str(tmp_path / "logs"), "-w", "1"])
+    main(["plot_train", "-a", algo, "-e", env_id, "-f", str(tmp_path / "logs"), "-w", "1"])
     assert plt.get_fignums(), "plot_train drew no figure"
     plt.close("all")
-
-
-def _rliable_broken() -> bool:
-    try:
-        import rliable.library  # noqa: F401
-    except ImportError:
-        return False
-    except Exception:
-        return True
-    return False
 
 
 @pytest.mark.parametrize("action_mode", ["continuous", "discrete"])

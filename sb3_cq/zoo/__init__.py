@@ -25,7 +25,6 @@ from __future__ import annotations
 
 import argparse
 import sys
-import warnings
 from collections.abc import Callable, Sequence
 from functools import cache
 from pathlib import Path
@@ -309,26 +308,9 @@ def _script(name: str) -> Callable[[], None]:
         from rl_zoo3.enjoy import enjoy
 
         return enjoy
-    _guard_rliable()
     from rl_zoo3 import plots
 
     return getattr(plots, name)
-
-
-def _guard_rliable() -> None:
-    """Let the zoo's plots run when rliable is installed but cannot be imported.
-
-    ``rl_zoo3.plots`` imports rliable if it is there and only catches ImportError. rliable 1.2 pins
-    ``arch<8``, and arch 7 fails on import under pandas 3 (a TypeError): the plots would not start at all.
-    Then rliable is marked absent for this process, so the zoo takes its own no-rliable path.
-    """
-    try:
-        import rliable.library  # noqa: F401
-    except ImportError:
-        pass
-    except Exception as error:  # an installed but broken rliable: see the docstring
-        warnings.warn(f"rliable cannot be imported ({error!r}); the zoo's plots run without it", stacklevel=2)
-        sys.modules["rliable"] = None  # type: ignore[assignment]  (makes `from rliable import ...` an ImportError)
 
 
 _USAGE = f"""usage: python -m sb3_cq.zoo {{{",".join(SCRIPTS)}}} [zoo arguments ...]
@@ -420,5 +402,3 @@ def _plot_to_file(script: Callable[[], None], output: Path) -> None:
         plt.show = original  # type: ignore[assignment]
     for path in saved:
         print(f"wrote {path}")
-        if "rliable" in sys.modules and sys.modules["rliable"] is None:
-            del sys.modules["rliable"]  # undo _guard_rliable for whatever else runs in this process
