@@ -1,5 +1,7 @@
 """sb3-cq: continuous-action Q-learning (Millán, Posenato & Dedieu, 2002) for Stable-Baselines3."""
 
+from importlib.metadata import PackageNotFoundError, version
+
 from sb3_cq.action_grid import GridActionWrapper, GridReflex
 from sb3_cq.action_repeat import ActionRepeat
 from sb3_cq.caq import ContinuousActionQ, ITPMPolicy
@@ -14,7 +16,10 @@ from sb3_cq.reflexes import (
 from sb3_cq.residual import ResidualReflexWrapper
 from sb3_cq.reward_scale import AffineReward
 
-__version__ = "0.1.0"
+try:  # one source: pyproject.toml's version, read back from the installed distribution's metadata
+    __version__ = version("sb3-cq")
+except PackageNotFoundError:  # a source tree put on sys.path without installing it
+    __version__ = "0+unknown"
 
 __all__ = [
     "REFLEXES",

@@ -11,6 +11,8 @@ four ``-v0`` ids of the first release (the "safe" reflex, no recovery) stay regi
 reproducing the first round's results (``LEGACY_ENV_IDS``); see the env's Version History.
 """
 
+from importlib.metadata import PackageNotFoundError, version
+
 from gymnasium.envs.registration import register, registry
 
 from wallfollow.env import WallFollowingEnv
@@ -18,7 +20,11 @@ from wallfollow.episodes import run_reflex_episode
 from wallfollow.reflex import REFLEXES, PaperReflex, WallFollowingReflex
 from wallfollow.world.arena import Arena, ArenaError, load_arena, shipped_arenas
 
-__version__ = "0.1.0"
+try:  # one source: pyproject.toml's version, read back from the installed distribution's metadata
+    __version__ = version("sb3-cq")
+except PackageNotFoundError:  # a source tree put on sys.path without installing it
+    __version__ = "0+unknown"
+
 __all__ = [
     "ENV_IDS",
     "LEGACY_ENV_IDS",
