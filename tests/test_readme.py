@@ -54,6 +54,11 @@ COVERED = {
         "tests/test_gym_reflexes.py::test_benchmark_script_runs_and_the_readme_table_is_its_output"
     ),
 }
+#: Our commands that reach the Hugging Face Hub: run offline, against a mocked Hub, by another test.
+HUB_SCRIPTS = {
+    "push_to_hub": "tests/test_zoo_share.py::test_push_to_hub_then_load_from_hub_round_trip",
+    "load_from_hub": "tests/test_zoo_share.py::test_push_to_hub_then_load_from_hub_round_trip",
+}
 #: Budget flags appended to our own commands so that they run in seconds (argparse: the last one wins).
 SMALL_BUDGET = {
     ("sb3_cq.zoo", "train"): ["-n", "300", "--eval-freq", "-1"],
@@ -68,6 +73,7 @@ SMALL_BUDGET = {
         "1",
     ],
     ("sb3_cq.zoo", "enjoy"): ["-n", "260", "--no-render"],
+    ("sb3_cq.zoo", "record_video"): ["-n", "10"],
     ("sb3_cq.watch", ""): ["--steps", "20"],
     ("sb3_cq.demo", ""): ["--steps", "500", "--no-progress"],
 }
@@ -112,6 +118,10 @@ def commands() -> list[tuple[str, str]]:
 def _ours(command: str) -> tuple[str, list[str]] | None:
     """``(module, args)`` for ``python -m sb3_cq.<module> ...``, else None."""
     words = shlex.split(command)
+    while words and re.fullmatch(r"[A-Z_]+=\S*", words[0]):  # VAR=value before the command
+        words = words[1:]
+    if words and words[0].startswith(VENV_BIN):
+        words[0] = words[0][len(VENV_BIN) :]
     if (
         len(words) >= 3
         and words[0] in ("python", "python3")
@@ -194,6 +204,8 @@ def test_our_commands_run_as_written(tmp_path, monkeypatch):
     ours = [(_ours(command), command) for command, _ in commands() if _ours(command)]
     assert ours
     for (module, args), command in ours:
+        if module == "sb3_cq.zoo" and args[0] in HUB_SCRIPTS:
+            continue  # HUB_SCRIPTS says which test runs it
         if module == "sb3_cq.watch":
             _model_for_watch(tmp_path, args)
         try:

@@ -65,6 +65,21 @@ def _is_finite(value: Any) -> bool:
         return False
 
 
+def _without_zoo_placeholders(custom_objects: dict[str, Any] | None) -> dict[str, Any] | None:
+    """``custom_objects`` without RL Zoo's placeholders for the pickled schedules of old SB3 files.
+
+    The zoo's enjoy and record_video load every model with ``{"learning_rate": 0.0, "lr_schedule":
+    lambda _: 0.0, "clip_range": lambda _: 0.0}`` (rl_zoo3/enjoy.py, rl_zoo3/record_video.py). A CAQ file
+    keeps its schedule as plain data, and α = 0 is not a CAQ learning rate, so that exact set (recognised
+    by ``clip_range``, a PPO setting CAQ has no use for, beside ``learning_rate == 0.0``) is dropped;
+    anything else a caller passes is kept and checked as usual.
+    """
+    if not custom_objects or "clip_range" not in custom_objects or custom_objects.get("learning_rate") != 0.0:
+        return custom_objects
+    placeholders = ("learning_rate", "lr_schedule", "clip_range")
+    return {key: value for key, value in custom_objects.items() if key not in placeholders} or None
+
+
 class ModelFileMixin:
     """save / load / set_parameters of ContinuousActionQ (listed before ``BaseAlgorithm`` in its bases)."""
 
@@ -150,7 +165,8 @@ class ModelFileMixin:
             ones.
         :param device: Kept for SB3's signature (everything runs in numpy).
         :param custom_objects: Values replacing the saved attributes of the same names, which are then not
-            read (e.g. ``{"learning_rate": 0.05}`` for a file whose schedule was pickled).
+            read (e.g. ``{"learning_rate": 0.05}`` for a file whose schedule was pickled). RL Zoo's
+            placeholders (``learning_rate=0.0`` with ``lr_schedule`` and ``clip_range``) are ignored.
         :param print_system_info: Print the saving and the current system's information.
         :param force_reset: Reset ``env`` before learning (SB3's default; the env is seeded with the model's
             seed, as SB3 does). ``force_reset=False`` resumes exactly where the file left off: the saved last
@@ -161,6 +177,7 @@ class ModelFileMixin:
         :param kwargs: Attributes to change on the loaded model.
         :return: The loaded model.
         """
+        custom_objects = _without_zoo_placeholders(custom_objects)
         model_file = read_model_file(path, allow_pickle=allow_pickle, custom_objects=custom_objects)
         data, params = model_file.data, model_file.params
         label = str(path) if isinstance(path, (str, pathlib.Path)) else repr(path)

@@ -7,15 +7,16 @@ sampler to ``rl_zoo3.hyperparams_opt.HYPERPARAMS_SAMPLER`` (and its converter to
 ``HYPERPARAMS_CONVERTER``) so that ``-optimize`` works, and imports :mod:`wallfollow` so that our env
 ids are registered without ``--gym-packages wallfollow``.
 
-:func:`main` (``python -m sb3_cq.zoo train|enjoy|plot_train|all_plots|plot_from_file ...``) registers,
-then hands every argument to the zoo's own script, so every zoo flag works. Two defaults differ from
-the bare zoo, and only when the user did not set them:
+:func:`main` (``python -m sb3_cq.zoo SCRIPT ...``, a script of :data:`SCRIPTS`: the zoo's
+train, enjoy, plots, record_video, push_to_hub and load_from_hub, the last two through
+:mod:`sb3_cq.zoo.hub`) registers, then hands every argument to the zoo's own script, so every zoo flag
+works. Two defaults differ from the bare zoo, and only when the user did not set them:
 
 - ``train``: without ``-conf``, the hyperparameters come from the files shipped in
   ``sb3_cq/zoo/hyperparams/<algo>.yml`` when that file has an entry for the env id (our ids); for any
   other env id the zoo's own files are used, as usual.
-- ``enjoy``: without ``-f``, the folder is ``logs`` (where ``train`` writes), not the zoo's
-  ``rl-trained-agents``, which would try to download from the Hugging Face hub.
+- ``enjoy`` and ``record_video``: without ``-f``, the folder is ``logs`` (where ``train`` writes), not the
+  zoo's ``rl-trained-agents``, which would try to download from the Hugging Face hub.
 
 This module is top glue (docs/architecture.md): it is the only layer, with the demo and watch, that
 imports :mod:`wallfollow`, and it does so lazily, inside :func:`register`.
@@ -50,7 +51,10 @@ __all__ = [
 HYPERPARAMS_DIR = Path(__file__).parent / "hyperparams"
 
 #: The zoo scripts that ``python -m sb3_cq.zoo`` hands over to (as rl_zoo3's own ``cli.py`` does).
-SCRIPTS = ("train", "enjoy", "plot_train", "plot_from_file", "all_plots")
+SCRIPTS = (
+    "train", "enjoy", "plot_train", "plot_from_file", "all_plots",
+    "record_video", "push_to_hub", "load_from_hub",
+)  # fmt: skip
 
 
 def convert_caq_params(sampled_params: dict[str, Any]) -> dict[str, Any]:
@@ -282,24 +286,12 @@ def _with_default_folder(args: list[str]) -> list[str]:
     return args if known.folder is not None else [*args, "--folder", "logs"]
 
 
-# rl_zoo3's enjoy always loads with these custom_objects: placeholders for the cloudpickled learning-rate and
-# clip-range schedules of old SB3 files (rl_zoo3/enjoy.py). A CAQ file stores its schedule as plain data
-# (sb3_cq.serialization), and α = 0.0 is not a valid CAQ learning rate, so they are dropped for CAQ.
-_ZOO_ENJOY_PLACEHOLDERS = ("learning_rate", "lr_schedule", "clip_range")
-
-
-class _EnjoyLoader:
-    """What enjoy finds in ``ALGOS["caq"]``: ``ContinuousActionQ.load`` without the zoo's placeholders."""
-
-    def __init__(self, algorithm: type) -> None:
-        self.algorithm = algorithm
-
-    def load(self, path: Any, *args: Any, custom_objects: dict[str, Any] | None = None, **kwargs: Any) -> Any:
-        kept = {k: v for k, v in (custom_objects or {}).items() if k not in _ZOO_ENJOY_PLACEHOLDERS}
-        return self.algorithm.load(path, *args, custom_objects=kept or None, **kwargs)
-
-
 def _script(name: str) -> Callable[[], None]:
+    if name in ("record_video", "push_to_hub", "load_from_hub"):  # rl_zoo3's `python -m` scripts
+        from sb3_cq.zoo import hub, video
+
+        return {"record_video": video.record_video, "push_to_hub": hub.push_to_hub,
+                "load_from_hub": hub.load_from_hub}[name]  # fmt: skip
     if name == "train":
         from rl_zoo3.train import train
 
@@ -319,7 +311,8 @@ Runs RL Zoo's own script with ContinuousActionQ registered as --algo caq and the
 Every rl_zoo3 argument works; see `python -m sb3_cq.zoo train --help`.
 Without -conf, `train` reads sb3_cq/zoo/hyperparams/<algo>.yml for our env ids (CAQ: Table 1);
 `-conf tuned` reads <algo>_tuned.yml (CAQ's settings tuned with the zoo's optimizer).
-Without -f, `enjoy` loads from ./logs (where train writes).
+Without -f, `enjoy` and `record_video` load from ./logs (where train writes).
+`push_to_hub` and `load_from_hub` share a run on the Hugging Face Hub (rl_zoo3's scripts and flags).
 The plot scripts take `--output FILE` to write the figure instead of showing it (headless machines).
 
 example:
@@ -343,20 +336,15 @@ def main(argv: Sequence[str] | None = None) -> None:
     register()
     if name == "train":
         rest = _with_default_config(rest)
-    elif name == "enjoy":
+    elif name in ("enjoy", "record_video"):
         rest = _with_default_folder(rest)
     output = None
     if name in ("plot_train", "plot_from_file", "all_plots"):
         rest, output = _without_output(rest)
     script = _script(name)
-    import rl_zoo3
-
-    algorithm = rl_zoo3.ALGOS["caq"]
     saved_argv = sys.argv
     # The zoo's scripts parse sys.argv themselves.
     sys.argv = [f"python -m sb3_cq.zoo {name}", *rest]
-    if name == "enjoy":
-        rl_zoo3.ALGOS["caq"] = _EnjoyLoader(algorithm)  # type: ignore[assignment]
     try:
         if output is None:
             script()
@@ -364,7 +352,6 @@ def main(argv: Sequence[str] | None = None) -> None:
             _plot_to_file(script, output)
     finally:
         sys.argv = saved_argv
-        rl_zoo3.ALGOS["caq"] = algorithm
 
 
 def _without_output(args: list[str]) -> tuple[list[str], Path | None]:

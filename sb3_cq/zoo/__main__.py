@@ -1,4 +1,4 @@
-"""``python -m sb3_cq.zoo train|enjoy|plot_train|plot_from_file|all_plots [zoo arguments]``."""
+"""``python -m sb3_cq.zoo SCRIPT [zoo arguments]``: the zoo's scripts with CAQ registered (``SCRIPTS``)."""
 
 from sb3_cq.zoo import main
 
