@@ -1,30 +1,40 @@
 # Two commands do everything on a fresh clone with Python 3.11 and pip:
-#   make demo   set up .venv, train the learner on the wall-following robot and show what it did
-#   make test   set up .venv, then run ruff and the whole test suite
+#   make demo   set up .venv with what the demo needs, train the learner on the wall-following robot and
+#               show what it did
+#   make test   set up .venv with everything the tests need, then run ruff and the whole test suite
+# `make PYTHON=python3.12 ...` picks the interpreter the venv is made from, `make VENV=dir ...` its folder;
+# `make setup-demo` / `make setup-test` only set up.
 PYTHON ?= python3
 VENV ?= .venv
 BIN := $(VENV)/bin
 # torch is installed first so that the CPU build is used where one is available;
 # override with `make TORCH=torch` to take whatever pip picks.
 TORCH ?= torch==2.13.0
-STAMP := $(VENV)/.installed
+# The extras each command installs (pyproject.toml): the base dependencies plus these.
+DEMO_EXTRAS ?= render
+TEST_EXTRAS ?= test
 
-.PHONY: demo test lint bench clean
+.PHONY: demo test lint setup-demo setup-test clean
 
-$(STAMP): pyproject.toml
-	$(PYTHON) -m venv $(VENV)
+# One stamp per set of extras, redone when pyproject.toml changes: $(VENV)/.installed-render, -test, ...
+$(VENV)/.installed-%: pyproject.toml
+	test -x $(BIN)/python || $(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet "$(TORCH)"
-	$(BIN)/python -m pip install --quiet -e ".[test]"
-	touch $(STAMP)
+	$(BIN)/python -m pip install --quiet -e ".[$*]"
+	touch $@
 
-demo: $(STAMP)
+setup-demo: $(VENV)/.installed-$(DEMO_EXTRAS)
+
+setup-test: $(VENV)/.installed-$(TEST_EXTRAS)
+
+demo: setup-demo
 	$(BIN)/python -m sb3_cq.demo
 
-test: $(STAMP)
+test: setup-test
 	$(BIN)/ruff check .
 	$(BIN)/python -m pytest -n 2 -q
 
-lint: $(STAMP)
+lint: setup-test
 	$(BIN)/ruff check .
 
 clean:

@@ -164,7 +164,10 @@ def main(argv: Sequence[str] | None = None) -> dict[str, Path]:
     :return: the files written: ``model``, ``trajectory``, ``map_units`` (when drawn), ``tensorboard``
     """
     args = _parse(argv)
-    import imageio.v3 as iio
+    try:
+        import imageio.v3 as iio
+    except ImportError as error:
+        raise SystemExit("the demo writes PNG files: install the 'render' extra (make demo does)") from error
     import wallfollow  # noqa: F401  (registers the env ids; only the top glue imports it)
 
     from sb3_cq import ContinuousActionQ

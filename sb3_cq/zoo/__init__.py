@@ -130,7 +130,12 @@ def register() -> None:
     global _registered
     if _registered:
         return
-    import rl_zoo3
+    try:
+        import rl_zoo3
+    except ImportError as error:
+        from sb3_cq.zoo.extras import install_hint
+
+        raise ImportError(f"sb3_cq.zoo runs RL Zoo: {install_hint('zoo')}") from error
     import rl_zoo3.hyperparams_opt as zoo_opt
     import wallfollow  # noqa: F401  (registers WallFollowing-v1 and friends in gymnasium's registry)
 
@@ -334,6 +339,9 @@ def main(argv: Sequence[str] | None = None) -> None:
     if name not in SCRIPTS:
         raise SystemExit(f"unknown script {name!r}: expected one of {', '.join(SCRIPTS)}\n\n{_USAGE}")
     register()
+    from sb3_cq.zoo.extras import check_box2d
+
+    check_box2d(rest)
     if name == "train":
         rest = _with_default_config(rest)
     elif name in ("enjoy", "record_video"):

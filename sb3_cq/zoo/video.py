@@ -18,13 +18,12 @@ __all__ = ["record_video"]
 def require_moviepy() -> None:
     """Fail with the extra to install when moviepy (the zoo's and SB3's video encoder) is missing.
 
-    :raises ImportError: naming ``sb3-cq[zoo]``, which brings moviepy through rl-zoo3
+    :raises ImportError: naming the ``zoo`` extra, which brings moviepy through rl-zoo3
     """
     if importlib.util.find_spec("moviepy") is None:
-        raise ImportError(
-            "recording a video needs moviepy (SB3's VecVideoRecorder encodes with it): "
-            "install the 'zoo' extra, e.g. pip install -e '.[zoo]' in the sb3-cq checkout"
-        )
+        from sb3_cq.zoo.extras import install_hint
+
+        raise ImportError(f"recording a video needs moviepy (SB3's video encoder): {install_hint('zoo')}")
 
 
 def record_video() -> None:
