@@ -1,25 +1,53 @@
-"""sb3-cq: continuous-action Q-learning (Millán, Posenato & Dedieu, 2002) for Stable-Baselines3."""
+"""sb3-cq: continuous-action Q-learning (Millán, Posenato & Dedieu, 2002) for Stable-Baselines3.
 
+The public names are imported when first used (PEP 562), not by ``import sb3_cq``: the algorithm brings
+torch, Stable-Baselines3 and numba (nearly all of the import's time, ``python -X importtime``), which a
+script that only wraps an env, reads a zoo entry or asks for ``--help`` does not need. ``from sb3_cq import
+ContinuousActionQ`` imports exactly what it did before.
+"""
+
+from __future__ import annotations
+
+import importlib
 from importlib.metadata import PackageNotFoundError, version
+from typing import TYPE_CHECKING, Any
 
-from sb3_cq.action_grid import GridActionWrapper, GridReflex
-from sb3_cq.action_repeat import ActionRepeat
-from sb3_cq.caq import ContinuousActionQ, ITPMPolicy
-from sb3_cq.reflexes import (
-    REFLEXES,
-    CartPoleReflex,
-    LunarLanderReflex,
-    MountainCarReflex,
-    PendulumReflex,
-    reflex_for,
-)
-from sb3_cq.residual import ResidualReflexWrapper
-from sb3_cq.reward_scale import AffineReward
+if TYPE_CHECKING:
+    from sb3_cq.action_grid import GridActionWrapper, GridReflex
+    from sb3_cq.action_repeat import ActionRepeat
+    from sb3_cq.caq import ContinuousActionQ, ITPMPolicy
+    from sb3_cq.reflexes import (
+        REFLEXES,
+        CartPoleReflex,
+        LunarLanderReflex,
+        MountainCarReflex,
+        PendulumReflex,
+        reflex_for,
+    )
+    from sb3_cq.residual import ResidualReflexWrapper
+    from sb3_cq.reward_scale import AffineReward
 
 try:  # one source: pyproject.toml's version, read back from the installed distribution's metadata
     __version__ = version("sb3-cq")
 except PackageNotFoundError:  # a source tree put on sys.path without installing it
     __version__ = "0+unknown"
+
+#: Each public name -> the module that defines it (imported on first use).
+_EXPORTS = {
+    "ActionRepeat": "sb3_cq.action_repeat",
+    "AffineReward": "sb3_cq.reward_scale",
+    "CartPoleReflex": "sb3_cq.reflexes",
+    "ContinuousActionQ": "sb3_cq.caq",
+    "GridActionWrapper": "sb3_cq.action_grid",
+    "GridReflex": "sb3_cq.action_grid",
+    "ITPMPolicy": "sb3_cq.caq",
+    "LunarLanderReflex": "sb3_cq.reflexes",
+    "MountainCarReflex": "sb3_cq.reflexes",
+    "PendulumReflex": "sb3_cq.reflexes",
+    "REFLEXES": "sb3_cq.reflexes",
+    "ResidualReflexWrapper": "sb3_cq.residual",
+    "reflex_for": "sb3_cq.reflexes",
+}
 
 __all__ = [
     "REFLEXES",
@@ -37,3 +65,16 @@ __all__ = [
     "__version__",
     "reflex_for",
 ]
+
+
+def __getattr__(name: str) -> Any:
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'sb3_cq' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value  # later look-ups skip this function
+    return value
+
+
+def __dir__() -> list[str]:
+    return sorted(set(globals()) | set(_EXPORTS))
