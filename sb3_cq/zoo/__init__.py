@@ -260,12 +260,25 @@ def _with_default_config(args: list[str]) -> list[str]:
     path = config_for(known.algo, known.env, conf)
     if conf is not None:  # a named configuration of ours (e.g. -conf tuned): replace it by its file
         if path is None:
+            _check_registered(known.env)
             raise SystemExit(
                 f"no shipped configuration {conf!r} for --algo {known.algo} --env {known.env} "
                 f"({config_file(known.algo, conf).name})"
             )
         args = _without_conf(args)
     return args if path is None else [*args, "--conf-file", str(path)]
+
+
+def _check_registered(env_id: str) -> None:
+    """Stop with the closest registered ids when ``env_id`` is not a Gymnasium id at all."""
+    import difflib
+
+    from gymnasium.envs.registration import registry
+
+    if env_id not in registry:
+        close = difflib.get_close_matches(env_id, list(registry), n=3)
+        hint = f", did you mean {' or '.join(close)}?" if close else ""
+        raise SystemExit(f"--env {env_id} is not a registered Gymnasium id{hint}")
 
 
 def _without_conf(args: list[str]) -> list[str]:
@@ -316,6 +329,8 @@ Runs RL Zoo's own script with ContinuousActionQ registered as --algo caq and the
 Every rl_zoo3 argument works; see `python -m sb3_cq.zoo train --help`.
 Without -conf, `train` reads sb3_cq/zoo/hyperparams/<algo>.yml for our env ids (CAQ: Table 1);
 `-conf tuned` reads <algo>_tuned.yml (CAQ's settings tuned with the zoo's optimizer).
+`-n` counts the algorithm's steps: on an entry with ActionRepeat (CAQ's -conf residual_repeat and
+residual_scaled, and -conf tuned on Pendulum-v1) each step is one decision held for several env steps.
 Without -f, `enjoy` and `record_video` load from ./logs (where train writes).
 `push_to_hub` and `load_from_hub` share a run on the Hugging Face Hub (rl_zoo3's scripts and flags).
 The plot scripts take `--output FILE` to write the figure instead of showing it (headless machines).
