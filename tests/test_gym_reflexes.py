@@ -67,7 +67,8 @@ def test_picklable_and_rebuilt_equal_from_params(env_id):
     assert all(type(v) in (int, float, str, bool) for v in params.values())
     rebuilt = type(reflex)(**params)
     assert rebuilt == reflex and hash(rebuilt) == hash(reflex) and repr(rebuilt) == repr(reflex)
-    assert eval(repr(reflex), vars(sb3_cq)) == reflex  # the repr is the constructor call
+    public = {name: getattr(sb3_cq, name) for name in sb3_cq.__all__}  # imported on first use (PEP 562)
+    assert eval(repr(reflex), public) == reflex  # the repr is the constructor call
     copy = pickle.loads(pickle.dumps(reflex))
     assert copy == reflex and copy.get_params() == params
     other = type(reflex)(**{next(iter(params)): next(iter(params.values())) / 2})
