@@ -23,7 +23,6 @@ import ast
 import contextlib
 import importlib
 import inspect
-import runpy
 import sys
 from collections.abc import Callable, Iterator
 from pprint import pformat
@@ -230,5 +229,8 @@ def load_from_hub() -> None:
     import huggingface_sb3
 
     wrapped = _download_raising_requests_errors(huggingface_sb3.load_from_hub)
-    with _attributes((huggingface_sb3, "load_from_hub", wrapped)):
-        runpy.run_module("rl_zoo3.load_from_hub", run_name="__main__")
+    # the module itself, not runpy: rl_zoo3.enjoy imports it, so it may already be loaded in this process
+    import rl_zoo3.load_from_hub as script
+
+    with _attributes((huggingface_sb3, "load_from_hub", wrapped), (script, "load_from_hub", wrapped)):
+        exec(_main_block(script), vars(script))
