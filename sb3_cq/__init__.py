@@ -1,12 +1,15 @@
 """sb3-cq: continuous-action Q-learning (Millán, Posenato & Dedieu, 2002) for Stable-Baselines3.
 
-The names below are imported on first use (PEP 562), so that ``wallfollow`` can import
-:mod:`sb3_cq.reflex_protocol` without loading torch and SB3.
+The public names are imported when first used (PEP 562), not by ``import sb3_cq``: the algorithm brings
+torch, Stable-Baselines3 and numba (nearly all of the import's time, ``python -X importtime``), which a
+script that only wraps an env, reads a zoo entry or asks for ``--help`` does not need. ``from sb3_cq import
+ContinuousActionQ`` imports exactly what it did before.
 """
 
 from __future__ import annotations
 
 import importlib
+from importlib.metadata import PackageNotFoundError, version
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
@@ -24,23 +27,26 @@ if TYPE_CHECKING:
     from sb3_cq.residual import ResidualReflexWrapper
     from sb3_cq.reward_scale import AffineReward
 
-__version__ = "0.1.0"
+try:  # one source: pyproject.toml's version, read back from the installed distribution's metadata
+    __version__ = version("sb3-cq")
+except PackageNotFoundError:  # a source tree put on sys.path without installing it
+    __version__ = "0+unknown"
 
-#: Each public name -> the module that defines it.
+#: Each public name -> the module that defines it (imported on first use).
 _EXPORTS = {
+    "ActionRepeat": "sb3_cq.action_repeat",
+    "AffineReward": "sb3_cq.reward_scale",
+    "CartPoleReflex": "sb3_cq.reflexes",
+    "ContinuousActionQ": "sb3_cq.caq",
     "GridActionWrapper": "sb3_cq.action_grid",
     "GridReflex": "sb3_cq.action_grid",
-    "ActionRepeat": "sb3_cq.action_repeat",
-    "ContinuousActionQ": "sb3_cq.caq",
     "ITPMPolicy": "sb3_cq.caq",
-    "REFLEXES": "sb3_cq.reflexes",
-    "CartPoleReflex": "sb3_cq.reflexes",
     "LunarLanderReflex": "sb3_cq.reflexes",
     "MountainCarReflex": "sb3_cq.reflexes",
     "PendulumReflex": "sb3_cq.reflexes",
-    "reflex_for": "sb3_cq.reflexes",
+    "REFLEXES": "sb3_cq.reflexes",
     "ResidualReflexWrapper": "sb3_cq.residual",
-    "AffineReward": "sb3_cq.reward_scale",
+    "reflex_for": "sb3_cq.reflexes",
 }
 
 __all__ = [
@@ -62,17 +68,13 @@ __all__ = [
 
 
 def __getattr__(name: str) -> Any:
-    if name in _EXPORTS:
-        value = getattr(importlib.import_module(_EXPORTS[name]), name)
-        globals()[name] = value  # once: later look-ups do not come here
-        return value
-    try:  # a submodule not imported yet (``import sb3_cq; sb3_cq.caq``), as when __init__ imported it
-        return importlib.import_module(f"{__name__}.{name}")
-    except ModuleNotFoundError as error:
-        if error.name != f"{__name__}.{name}":
-            raise
-        raise AttributeError(f"module {__name__!r} has no attribute {name!r}") from None
+    module = _EXPORTS.get(name)
+    if module is None:
+        raise AttributeError(f"module 'sb3_cq' has no attribute {name!r}")
+    value = getattr(importlib.import_module(module), name)
+    globals()[name] = value  # later look-ups skip this function
+    return value
 
 
 def __dir__() -> list[str]:
-    return sorted({*globals(), *_EXPORTS})
+    return sorted(set(globals()) | set(_EXPORTS))

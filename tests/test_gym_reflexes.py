@@ -67,7 +67,7 @@ def test_picklable_and_rebuilt_equal_from_params(env_id):
     assert all(type(v) in (int, float, str, bool) for v in params.values())
     rebuilt = type(reflex)(**params)
     assert rebuilt == reflex and hash(rebuilt) == hash(reflex) and repr(rebuilt) == repr(reflex)
-    public = {name: getattr(sb3_cq, name) for name in sb3_cq.__all__}  # sb3_cq imports them lazily
+    public = {name: getattr(sb3_cq, name) for name in sb3_cq.__all__}  # imported on first use (PEP 562)
     assert eval(repr(reflex), public) == reflex  # the repr is the constructor call
     copy = pickle.loads(pickle.dumps(reflex))
     assert copy == reflex and copy.get_params() == params
@@ -206,7 +206,7 @@ def test_caq_learns_with_the_reflex(env_id, receptive_field, tmp_path):
 
 
 def test_benchmark_script_runs_and_the_readme_table_is_its_output(tmp_path):
-    from benchmarks.scripts import gym_reflexes
+    from benchmarks import gym_reflexes
 
     text = gym_reflexes.main(["--episodes", "2", "--envs", "CartPole-v1", "--out", str(tmp_path / "r.md")])
     assert (tmp_path / "r.md").read_text() == text
