@@ -1,4 +1,5 @@
-"""Hand-computed cases for every formula of sections 2.3 and 3 (see sb3_cq/learners.py for the readings)."""
+"""Hand-computed cases for the learner of sections 2.3 and 3 (see sb3_cq/learners.py for the readings); the
+selection formulas of 3.1 and 3.2 alone: tests/test_selection.py."""
 
 import warnings
 
@@ -6,58 +7,10 @@ import numpy as np
 import pytest
 from table1 import learner_kwargs
 
-from sb3_cq.learners import (
-    NonFiniteObservationError,
-    TDLearner,
-    blended_action,
-    blended_q,
-    continuous_selection,
-    discrete_selection,
-)
+from sb3_cq.learners import NonFiniteObservationError, TDLearner
+from sb3_cq.selection import blended_q, continuous_selection
 
-STEER = [-30.0, -15.0, 0.0, 15.0, 30.0]  # [deg] the paper's M = 5 actions
 LG = 0.7 * 0.95  # λγ
-
-
-# ---------------------------------------------------------------- section 3.2
-def test_continuous_action_worked_example():
-    q = [1.0, 2.0, 3.0, 2.5, 0.0]
-    best, right, left = continuous_selection(q)
-    assert best == 2
-    assert left == pytest.approx(1 / 3) and right == pytest.approx(1 / 2.25)
-    assert blended_action(STEER, best, right, left) == pytest.approx(15 / 2.25 - 5.0)  # 1.6667 [deg]
-    assert blended_q(q, best, right, left) == pytest.approx(2.6875)
-
-
-@pytest.mark.parametrize(
-    ("q", "best", "action"),
-    [([3.0, 1.0, 0.0, 0.0, 0.0], 0, -30.0 + 15.0 / 6.0), ([0.0, 0.0, 0.0, 1.0, 3.0], 4, 30.0 - 15.0 / 6.0)],
-)
-def test_continuous_action_at_both_ends_of_the_range(q, best, action):
-    b, right, left = continuous_selection(q)
-    assert b == best
-    assert (right, left) == ((1 / 6, 0.0) if best == 0 else (0.0, 1 / 6))  # the missing neighbour: 0
-    assert blended_action(STEER, b, right, left) == pytest.approx(action)
-    assert blended_q(q, b, right, left) == pytest.approx((3 + 1 / 6) / (1 + 1 / 6))
-
-
-def test_continuous_action_stays_within_half_a_step_and_ties_go_low():
-    rng = np.random.default_rng(0)
-    for q in rng.normal(size=(200, 5)).tolist():
-        b, right, left = continuous_selection(q)
-        assert abs(blended_action(STEER, b, right, left) - STEER[b]) <= 7.5 + 1e-12
-    assert continuous_selection([2.0, 2.0, 1.0])[0] == 0
-
-
-# ---------------------------------------------------------------- section 3.1
-def test_discrete_selection_greedy_and_exploring():
-    rng = np.random.default_rng(0)
-    state = rng.bit_generator.state
-    assert discrete_selection([0.0, 5.0, 1.0], 0.0, rng) == (1, True)
-    assert rng.bit_generator.state == state  # ε = 0 draws nothing
-    picks = [discrete_selection([0.0, 5.0, 1.0], 1.0, rng) for _ in range(300)]
-    assert {a for a, _ in picks} == {0, 1, 2}
-    assert all(greedy == (a == 1) for a, greedy in picks)
 
 
 # ------------------------------------------------------- the learner, by hand
