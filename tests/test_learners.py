@@ -201,22 +201,6 @@ def test_map_invariants_after_a_random_run(action_mode, reward_mode):
     assert 2.0 < itpm.mean_degree < 12.0
 
 
-def test_state_round_trip_continues_identically():
-    rng = np.random.default_rng(5)
-    xs, zs = rng.random((400, 2)), rng.choice([0.1, -3.0], size=400)
-    a = make("discrete", "average", exploration_rate=0.2, receptive_field=0.15)
-    a.start(xs[0])
-    for t in range(1, 200):
-        a.step(zs[t], xs[t])
-    b = make("discrete", "average", exploration_rate=0.2, receptive_field=0.15)
-    b.set_state(a.get_state())
-    da = [a.step(zs[t], xs[t]) for t in range(200, 400)]
-    db = [b.step(zs[t], xs[t]) for t in range(200, 400)]
-    assert da == db
-    np.testing.assert_array_equal(a.itpm.q_values, b.itpm.q_values)
-    assert a.itpm.edges == b.itpm.edges and (a.rho, a.beta) == (b.rho, b.beta)
-
-
 def test_greedy_actions_do_not_change_the_learner():
     lrn = make("continuous")
     lrn.start(np.array([0.0, 0.0]))

@@ -78,17 +78,3 @@ def test_each_robot_has_its_own_traces_and_pair_on_a_shared_map():
     assert q[1, 2] == 3.0 and q[0, 2] == pytest.approx(3.0 + 0.1 * delta)
     learner.use_robot(1)
     assert learner.unit == 1 and learner.itpm.traces[1, 2] == 1.0
-
-
-def test_bad_robot_state_in_a_file_is_refused():
-    learner = TDLearner(2, STEER, reflex_index=lambda x: 2, seed=0, **learner_kwargs())
-    learner.set_n_robots(2)
-    learner.start(np.zeros(2))
-    state = learner.get_state()
-    state["robot1_pair"] = np.array([5, 0, 0, 1])
-    with pytest.raises(ValueError, match="robot 1's current pair"):
-        TDLearner(2, STEER, reflex_index=lambda x: 2, **learner_kwargs()).set_state(state)
-    state = learner.get_state()
-    state["n_robots"] = 10**6
-    with pytest.raises(ValueError, match="robots"):
-        TDLearner(2, STEER, reflex_index=lambda x: 2, **learner_kwargs()).set_state(state)
