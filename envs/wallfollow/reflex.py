@@ -123,25 +123,6 @@ def reflex_index(
 
 
 @njit(cache=True)
-def reflex_indices(
-    d: np.ndarray,
-    side: int,
-    avoid_distance: float,
-    hard_near_distance: float,
-    near_distance: float,
-    far_distance: float,
-    hard_far_distance: float,
-) -> np.ndarray:
-    """``reflex_index`` for every row of a batch (n, 16)."""
-    out = np.empty(d.shape[0], dtype=np.int64)
-    for i in range(d.shape[0]):
-        out[i] = reflex_index(
-            d[i], side, avoid_distance, hard_near_distance, near_distance, far_distance, hard_far_distance
-        )
-    return out
-
-
-@njit(cache=True)
 def paper_reflex_index(
     d: np.ndarray, side: int, avoid_distance: float, near_distance: float, far_distance: float
 ) -> int:
@@ -165,17 +146,6 @@ def paper_reflex_index(
     return idx
 
 
-@njit(cache=True)
-def paper_reflex_indices(
-    d: np.ndarray, side: int, avoid_distance: float, near_distance: float, far_distance: float
-) -> np.ndarray:
-    """``paper_reflex_index`` for every row of a batch (n, 16)."""
-    out = np.empty(d.shape[0], dtype=np.int64)
-    for i in range(d.shape[0]):
-        out[i] = paper_reflex_index(d[i], side, avoid_distance, near_distance, far_distance)
-    return out
-
-
 def _check_distances(values: dict[str, Any]) -> None:
     for name, value in values.items():
         number = isinstance(value, int | float) and not isinstance(value, bool)
@@ -190,7 +160,7 @@ class _Reflex(ReflexParams):
     Gymnasium tasks' reflexes).
 
     A subclass names its distances (``_DISTANCES``, in its kernel's argument order) and its compiled
-    kernels for one observation and for a batch.
+    kernel for one observation (a batch is that kernel row by row).
     """
 
     _DISTANCES: ClassVar[tuple[str, ...]] = ()
@@ -210,10 +180,6 @@ class _Reflex(ReflexParams):
 
     @staticmethod
     def _index_kernel(d: np.ndarray, side: int, *distances: float) -> int:
-        raise NotImplementedError
-
-    @staticmethod
-    def _batch_kernel(d: np.ndarray, side: int, *distances: float) -> np.ndarray:
         raise NotImplementedError
 
     def get_params(self) -> dict:
@@ -247,7 +213,8 @@ class _Reflex(ReflexParams):
                 return self._box_actions[idx : idx + 1].copy()
             return int(idx)
         if obs.ndim == 2 and obs.shape[1] == N_SECTORS:
-            idxs = self._batch_kernel(obs, *self.kernel_args())
+            args = self.kernel_args()
+            idxs = np.array([self._index_kernel(row, *args) for row in obs], dtype=np.int64)
             if self.continuous:
                 return self._box_actions[idxs].reshape(-1, 1)
             return idxs
@@ -277,7 +244,6 @@ class WallFollowingReflex(_Reflex):
         "avoid_distance", "hard_near_distance", "near_distance", "far_distance", "hard_far_distance",
     )  # fmt: skip
     _index_kernel = staticmethod(reflex_index)
-    _batch_kernel = staticmethod(reflex_indices)
 
     def __init__(
         self,
@@ -350,7 +316,6 @@ class PaperReflex(_Reflex):
 
     _DISTANCES = ("avoid_distance", "near_distance", "far_distance")
     _index_kernel = staticmethod(paper_reflex_index)
-    _batch_kernel = staticmethod(paper_reflex_indices)
 
     def __init__(
         self,
