@@ -231,32 +231,19 @@ class LearnerStateMixin:
         return rng, active.tolist(), checked
 
     def _restore_robots(self, state: dict[str, Any]) -> None:
-        # the robots 1..n-1 of get_state (robot 0 is restored by set_state)
+        # the robots 1..n-1 of get_state (robot 0 is restored by set_state), from entries that check_state
+        # (_check_robot) has checked: their dtypes, shapes and ranges hold here
         n_robots = int(state.get("n_robots", 1))
-        if not 1 <= n_robots <= MAX_ROBOTS:
-            raise ValueError(f"learner state names {n_robots} robots; expected 1..{MAX_ROBOTS}")
         self.robots = [self._new_robot() for _ in range(n_robots)]
         self.robot = self.robots[0]
-        n, m = self.itpm.n_units, self.n_actions
+        n = self.itpm.n_units
         for k in range(1, n_robots):
-            traces = np.asarray(state[f"robot{k}_traces"], dtype=np.float64)
-            active = np.asarray(state[f"robot{k}_active"], dtype=np.int64).reshape(-1)
-            unit, best, since_prune, greedy = (int(v) for v in np.asarray(state[f"robot{k}_pair"]).reshape(4))
-            weights = np.asarray(state[f"robot{k}_weights"], dtype=np.float64).reshape(2)
-            right, left = (float(v) for v in weights)
-            if traces.shape != (n, m) or not np.all(np.isfinite(traces)):
-                raise ValueError(f"robot {k}'s traces must be finite, of shape ({n}, {m}): {traces.shape}")
-            distinct = len(set(active.tolist())) == len(active)
-            if len(active) and (active.min() < 0 or active.max() >= n or not distinct):
-                raise ValueError(f"robot {k}'s active units must be distinct units of the map (0..{n - 1})")
-            if not (-1 <= unit < n and 0 <= best < m and 0 <= since_prune <= PRUNE_EVERY):
-                raise ValueError(f"robot {k}'s current pair ({unit}, {best}) is outside the map")
-            if not (0.0 <= right <= 0.5 and 0.0 <= left <= 0.5):
-                raise ValueError(f"robot {k}'s blend weights must lie in [0, 1/2], got {right}, {left}")
+            unit, best, since_prune, greedy = state[f"robot{k}_pair"].tolist()
+            right, left = state[f"robot{k}_weights"].tolist()
             robot = self.robots[k]
             robot.traces = self.itpm.new_traces()
-            robot.traces[:n] = traces
-            robot.set_active(active.tolist())
+            robot.traces[:n] = state[f"robot{k}_traces"]
+            robot.set_active(state[f"robot{k}_active"].tolist())
             robot.since_prune = since_prune
             robot.pair, robot.greedy = Pair(unit, best, right, left), bool(greedy)
             robot.action_value = self._action_of(robot.pair)
