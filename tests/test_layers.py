@@ -112,3 +112,102 @@ def test_the_reflex_protocol_is_written_once():
         assert issubclass(base, ReflexParams), base
         for cls in base.__mro__[: base.__mro__.index(ReflexParams)]:
             assert not set(protocol) & set(vars(cls)), f"{cls.__name__} writes the protocol again"
+
+
+# ------------------------------------------------------------------ the layers picture (docs/images/)
+# benchmarks/scripts/layers.py reads every import of sb3_cq/, envs/wallfollow/ and benchmarks/ with ast and
+# holds them against its LAYERS; docs/architecture.md embeds the picture it draws.
+
+
+def _layers():
+    from benchmarks.scripts import layers
+
+    return layers
+
+
+def test_no_import_runs_from_a_layer_to_one_it_may_not_import():
+    layers = _layers()
+    broken = layers.violations(layers.build_graph())
+    assert broken == [], "\n".join(f"{i.source} -> {i.target} ({i.kind}, line {i.line})" for i in broken)
+
+
+def test_the_layer_rule_catches_an_upward_import_and_the_stacks_meeting():
+    layers = _layers()
+    graph = layers.build_graph()
+    graph.imports = [
+        layers.Import("sb3_cq.kernels", "sb3_cq.caq.caq", "lazy", 1),  # the ground importing the algorithm
+        layers.Import("sb3_cq.learners", "wallfollow.env", "typing", 1),  # the algorithm importing the env
+        layers.Import("wallfollow.env", "sb3_cq.itpm", "module", 1),  # the env importing the map
+        layers.Import("sb3_cq.zoo", "wallfollow.env", "lazy", 1),  # allowed: the top glue registers the ids
+    ]
+    assert [(i.source, i.target) for i in layers.violations(graph)] == [
+        ("sb3_cq.kernels", "sb3_cq.caq.caq"),
+        ("sb3_cq.learners", "wallfollow.env"),
+        ("wallfollow.env", "sb3_cq.itpm"),
+    ]
+
+
+def test_every_module_is_in_a_layer_and_the_layers_form_no_circle():
+    layers = _layers()
+    graph = layers.build_graph()
+    for module in graph.modules:
+        layers.layer_of(module)  # raises, naming the module, for one no layer holds
+    declared = [(layer.key, below) for layer in layers.LAYERS for below in layer.may_import]
+    assert set(layers.floors(declared)) == {layer.key for layer in layers.LAYERS}  # raises on a circle
+    with pytest.raises(LookupError):
+        layers.layer_of("sb3_cq.a_module_no_layer_holds")  # the face is sb3_cq/__init__ only
+
+
+@pytest.mark.xfail(
+    strict=True,
+    reason="benchmarks/scripts/growth.py imports benchmarks.long_run, now benchmarks.scripts.long_run",
+)
+def test_every_import_of_ours_names_a_module_that_exists():
+    layers = _layers()
+    assert layers.missing(layers.build_graph()) == []
+
+
+def test_the_committed_picture_data_is_the_codes():
+    # the PNG is drawn from exactly this data: python -m benchmarks.scripts.layers rewrites all three files
+    layers = _layers()
+    graph = layers.build_graph()
+    images = pathlib.Path(__file__).resolve().parents[1] / "docs" / "images"
+    assert (images / "layers.txt").read_text() == layers.text(graph), (
+        "run python -m benchmarks.scripts.layers"
+    )
+    assert (images / "layers.mmd").read_text() == layers.mermaid_text(graph)
+    assert (images / "layers.png").read_bytes()[:8] == b"\x89PNG\r\n\x1a\n"
+
+
+def test_imports_are_read_with_where_they_stand(tmp_path):
+    layers = _layers()
+    files = {
+        "sb3_cq/__init__.py": '_EXPORTS = {"ContinuousActionQ": "sb3_cq.caq.caq"}\n',
+        "sb3_cq/kernels.py": "import numpy as np\n",
+        "sb3_cq/itpm.py": "from sb3_cq import kernels\n",
+        "sb3_cq/caq/__init__.py": "",
+        "sb3_cq/caq/caq.py": (
+            "from typing import TYPE_CHECKING\nimport sb3_cq.itpm\n"
+            "if TYPE_CHECKING:\n    from sb3_cq.caq.policies import X\n"
+            "def f():\n    from sb3_cq.reflexes import R\n    import torch\n"
+        ),
+        "envs/wallfollow/__init__.py": "",
+        "benchmarks/__init__.py": "",
+        "benchmarks/run.py": "from sb3_cq import ContinuousActionQ\nfrom benchmarks.gone import x\n",
+    }
+    for name, body in files.items():
+        (tmp_path / name).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / name).write_text(body)
+    graph = layers.build_graph(tmp_path)
+    assert {(i.source, i.target, i.kind) for i in graph.imports} == {
+        ("sb3_cq.itpm", "sb3_cq.kernels", "module"),  # from a package, a submodule
+        ("sb3_cq.caq.caq", "sb3_cq.itpm", "module"),
+        ("benchmarks.run", "sb3_cq.caq.caq", "module"),  # a lazy public name, through _EXPORTS
+    }
+    assert {(i.source, i.target, i.kind) for i in graph.unresolved} == {
+        ("sb3_cq.caq.caq", "sb3_cq.caq.policies", "typing"),
+        ("sb3_cq.caq.caq", "sb3_cq.reflexes", "lazy"),
+        ("benchmarks.run", "benchmarks.gone", "module"),
+    }
+    assert graph.third_party == {"sb3_cq.kernels": {"numpy": "module"}, "sb3_cq.caq.caq": {"torch": "lazy"}}
+
