@@ -211,3 +211,24 @@ def test_imports_are_read_with_where_they_stand(tmp_path):
     }
     assert graph.third_party == {"sb3_cq.kernels": {"numpy": "module"}, "sb3_cq.caq.caq": {"torch": "lazy"}}
 
+
+def test_the_architecture_page_shows_the_picture_and_names_every_layer():
+    layers = _layers()
+    page = (pathlib.Path(__file__).resolve().parents[1] / "docs" / "architecture.md").read_text()
+    assert "images/layers.png" in page
+    for layer in layers.LAYERS:
+        assert layer.title in page, f"docs/architecture.md does not name the layer {layer.title!r}"
+
+
+def test_the_architecture_page_gives_the_constructors_signature():
+    # every argument of ContinuousActionQ.__init__, in order, with its default, as the code has it (ast)
+    root = pathlib.Path(__file__).resolve().parents[1]
+    tree = ast.parse((root / "sb3_cq" / "caq" / "caq.py").read_text())
+    cls = next(n for n in tree.body if isinstance(n, ast.ClassDef) and n.name == "ContinuousActionQ")
+    init = next(n for n in cls.body if isinstance(n, ast.FunctionDef) and n.name == "__init__")
+    names = [a.arg for a in init.args.args[1:]]
+    defaults = [ast.unparse(d).replace("'", '"') for d in init.args.defaults]
+    code = ", ".join(f"{name}={default}" for name, default in zip(names, defaults, strict=True))
+    page = (root / "docs" / "architecture.md").read_text()
+    written = page.split("- `ContinuousActionQ(", 1)[1].split(")`.", 1)[0]
+    assert " ".join(written.split()) == code
