@@ -233,28 +233,14 @@ class TDLearner(LearnerStateMixin):
     # ------------------------------------------------------------ the current pair, read-only
     @property
     def pair(self) -> Pair:
-        """The current robot's pair (i, a)."""
+        """The current robot's pair (i, a): ``pair.best`` is the discrete action l (the reflex's in a new
+        unit), ``pair.right`` / ``pair.left`` the section-3.2 blend weights (0 in discrete mode)."""
         return self.robot.pair
 
     @property
     def unit(self) -> int:
         """i, the unit of the current pair (-1: no current situation)."""
         return self.robot.pair.unit
-
-    @property
-    def action_index(self) -> int:
-        """The discrete action l of the current pair (the reflex's action in a new unit)."""
-        return self.robot.pair.best
-
-    @property
-    def right(self) -> float:
-        """The section-3.2 blend weight toward l+1 (0 in discrete mode)."""
-        return self.robot.pair.right
-
-    @property
-    def left(self) -> float:
-        """The section-3.2 blend weight toward l−1 (0 in discrete mode)."""
-        return self.robot.pair.left
 
     @property
     def greedy(self) -> bool:

@@ -158,10 +158,6 @@ def test_every_module_is_in_a_layer_and_the_layers_form_no_circle():
         layers.layer_of("sb3_cq.a_module_no_layer_holds")  # the face is sb3_cq/__init__ only
 
 
-@pytest.mark.xfail(
-    strict=True,
-    reason="benchmarks/scripts/growth.py imports benchmarks.long_run, now benchmarks.scripts.long_run",
-)
 def test_every_import_of_ours_names_a_module_that_exists():
     layers = _layers()
     assert layers.missing(layers.build_graph()) == []

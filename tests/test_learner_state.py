@@ -204,7 +204,7 @@ def test_a_blend_weight_toward_a_missing_neighbour_is_refused(best, right, left)
     assert_same_state(target.get_state(), before)
     state.update(right=0.0, left=0.0)  # the same pair without the weights is fine
     target.set_state(state)
-    assert target.action_index == best
+    assert target.pair.best == best
 
 
 def test_missing_and_unknown_entries_are_named():

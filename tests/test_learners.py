@@ -37,7 +37,7 @@ def test_new_unit_is_initialised_from_the_reflex():
     assert q[4] == 3.0  # Q(u, a') = k_q
     assert np.all((q[:4] >= 0.0) & (q[:4] <= 1.5))  # the others uniform in [0, k_q/2]
     np.testing.assert_array_equal(lrn.itpm.traces[0], [0, 0, 0, 0, 1])  # e(u, a') = 1, others 0
-    assert lrn.action_index == 4 and lrn.action_value == 1.0 and lrn.unit == 0
+    assert lrn.pair.best == 4 and lrn.action_value == 1.0 and lrn.unit == 0
 
 
 def test_discrete_discounted_sarsa_lambda_three_steps_by_hand():
@@ -59,7 +59,7 @@ def test_discrete_discounted_sarsa_lambda_three_steps_by_hand():
     assert lrn.itpm.q_values[1, 4] == pytest.approx(3.0 + 0.1 * delta2)
     w0 = np.array([0.0025, 0.0])
     np.testing.assert_allclose(lrn.itpm.positions[0], w0 + 0.005 * (np.array([1.0, 1.0]) - w0))  # δ_r
-    assert (lrn.unit, lrn.action_index) == (1, 4)
+    assert (lrn.unit, lrn.pair.best) == (1, 4)
     q_before = lrn.itpm.q_values.copy()
     # step 3: a failure state inside unit 1's field still inserts a unit (step 4 of 2.3)
     x3 = np.array([1.01, 1.0])
@@ -82,7 +82,7 @@ def test_continuous_traces_split_by_the_blend_and_td_uses_blended_q():
     lrn.step(0.0, np.array([0.01, 0.0]))  # selects the blend at unit 0 for the next step
     right, left = 1 / 2.25, 1 / 3
     norm = 1 + right + left
-    assert (lrn.action_index, lrn.right, lrn.left) == (2, pytest.approx(right), pytest.approx(left))
+    assert (lrn.pair.best, lrn.pair.right, lrn.pair.left) == (2, pytest.approx(right), pytest.approx(left))
     assert lrn.action_value == pytest.approx(0.0 + right * 0.5 - left * 0.5)
     q = lrn.itpm.q_values[0].copy()
     q_sa = (q[2] + right * q[3] + left * q[1]) / norm
@@ -108,7 +108,7 @@ def test_average_reward_td_error_rho_and_beta(action_mode):
     assert lrn.rho == pytest.approx(0.1 * delta)  # ρ ← ρ + β0 δ (Q-values before this step's update)
     assert lrn.beta == pytest.approx(0.1 / 1.1)  # β ← β / (1 + β)
     rho, beta = lrn.rho, lrn.beta
-    q_sa = blended_q(lrn.itpm.q_values[0].tolist(), lrn.action_index, lrn.right, lrn.left)
+    q_sa = blended_q(lrn.itpm.q_values[0].tolist(), *lrn.pair[1:])
     delta2 = lrn.step(0.0, np.array([0.02, 0.0]))
     q2 = lrn.itpm.q_values[0] - 0.1 * delta2 * lrn.itpm.traces[0]  # the Q-values before step 2
     b2, r2, le2 = continuous_selection(q2.tolist()) if action_mode == "continuous" else (2, 0.0, 0.0)

@@ -150,7 +150,7 @@ def main(argv: list[str] | None = None) -> int:
     import stable_baselines3
 
     import sb3_cq
-    from benchmarks.long_run import _git_revision
+    from benchmarks.paths import git_revision
 
     print(f"# {' '.join([os.path.basename(sys.executable), *sys.argv])}")
     print(
@@ -162,7 +162,7 @@ def main(argv: list[str] | None = None) -> int:
         f"# FarApartEnv (uniform in [0, 1]^{OBS_DIM}), Table 1 settings, reflex='none', seed={args.seed},"
         f" steps/s over the last {args.window:,} steps, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}"
     )
-    print(f"# git {_git_revision()}")
+    print(f"# git {git_revision()}")
     measure(None, args.window, args.window, args.seed)  # warm-up: the compiled kernels, outside the figures
     uncapped = measure(None, args.steps, args.window, args.seed)
     capped = measure(args.max_units, args.steps, args.window, args.seed)

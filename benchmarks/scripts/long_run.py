@@ -23,27 +23,11 @@ import warnings
 import numpy as np
 import psutil
 
-from benchmarks.paths import ROOT
+from benchmarks.paths import git_revision
 
 
 def _rss_mib() -> float:
     return psutil.Process(os.getpid()).memory_info().rss / 2**20
-
-
-def _git_revision() -> str:
-    import subprocess
-
-    try:
-        head = subprocess.run(
-            ["git", "rev-parse", "--short", "HEAD"], cwd=ROOT, capture_output=True, text=True, check=True
-        ).stdout.strip()
-        dirty = subprocess.run(
-            ["git", "status", "--porcelain", "--untracked-files=no"], cwd=ROOT, capture_output=True, text=True
-        ).stdout.split()
-    except (OSError, subprocess.CalledProcessError):
-        return "unknown"
-    changed = [path for path in dirty[1::2] if path.endswith(".py")]
-    return head + (f" with uncommitted changes to {', '.join(changed)}" if changed else "")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -81,7 +65,7 @@ def main(argv: list[str] | None = None) -> int:
         f"# {args.env}, action_mode={args.action_mode}, reward_mode={args.reward_mode}, seed={args.seed},"
         f" max_units={args.max_units}, {time.strftime('%Y-%m-%d %H:%M UTC', time.gmtime())}"
     )
-    print(f"# git {_git_revision()}")
+    print(f"# git {git_revision()}")
     model = ContinuousActionQ(
         "ITPMPolicy",
         args.env,
