@@ -402,10 +402,10 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         callback.update_locals(locals())
         if not callback.on_step():
             return False, []
-        self._update_info_buffer(infos, dones)
         self._update_current_progress_remaining(self.num_timesteps, self._total_timesteps)
-        if True not in ended:
+        if True not in ended:  # SB3's Monitor writes info["episode"] at an episode's last step only
             return True, []
+        self._update_info_buffer(infos, dones)
         return True, [info for info, done in zip(infos, ended, strict=True) if done]
 
     def _env_step(self) -> Any:

@@ -118,8 +118,8 @@ def one_env_step(
             f"env 0 returned a reward that SB3's Monitor (which learn() puts around an env) could not read as"
             f" one number ({error}): expected one real number z with |z| <= {FLOAT32_MAX:.4g}"
         ) from None
-    if _reward_problem(reward) is not None:
-        raise reward_error(reward, 0)
+    if not (type(reward) is float and abs(reward) <= FLOAT32_MAX) and _reward_problem(reward) is not None:
+        raise reward_error(reward, 0)  # (abs(nan) <= FLOAT32_MAX is False: NaN and inf take the check)
     done = terminated or truncated
     info["TimeLimit.truncated"] = truncated and not terminated
     if done:
