@@ -206,7 +206,7 @@ def test_caq_learns_with_the_reflex(env_id, receptive_field, tmp_path):
 
 
 def test_benchmark_script_runs_and_the_readme_table_is_its_output(tmp_path):
-    from benchmarks import gym_reflexes
+    from benchmarks.scripts import gym_reflexes
 
     text = gym_reflexes.main(["--episodes", "2", "--envs", "CartPole-v1", "--out", str(tmp_path / "r.md")])
     assert (tmp_path / "r.md").read_text() == text
