@@ -145,6 +145,9 @@ class TDLearner(LearnerStateMixin):
         sees the raw observation.
     :param blend_scale: κ in [0, 1]: the section-3.2 blend weights are κ / (2 + d²) (the paper: κ = 1); the
         caller may change it before each step (``set_blend_scale``).
+    :param reflex_refinement: τ in [0, 1) (0: the paper): also insert a unit at x' when x' lies in b''s
+        field farther than τ k_r from its centre and the reflex acts otherwise at x' than at the centre
+        (``_reflex_disagrees``). Needs a reflex; every step then takes the Python path.
     """
 
     def __init__(
@@ -170,6 +173,7 @@ class TDLearner(LearnerStateMixin):
         trace_cutoff: float = TRACE_CUTOFF,
         observation_scale: Sequence[float] | None = None,
         blend_scale: float = 1.0,
+        reflex_refinement: float = 0.0,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -189,6 +193,7 @@ class TDLearner(LearnerStateMixin):
         self.average_reward_lr = float(average_reward_lr)  # β0
         self.trace_cutoff = float(trace_cutoff)
         self.reflex_index = reflex_index
+        self.reflex_refinement = float(reflex_refinement)  # τ
         self.set_blend_scale(blend_scale)
         self.observation_scale = None if observation_scale is None else [float(v) for v in observation_scale]
         self._inv_scale = None
@@ -328,7 +333,7 @@ class TDLearner(LearnerStateMixin):
         b1, dist, b2 = itpm.nearest_two(x)
         if b1 < 0 and (itpm.n_units or not np.isfinite(x).all()):
             raise NonFiniteObservationError(f"the observation contains NaN or inf: {x!r}")
-        if needs_new_unit(b1, dist, itpm.receptive_field, failure):
+        if needs_new_unit(b1, dist, itpm.receptive_field, failure) or self._reflex_disagrees(b1, dist, x_env):
             full = itpm.full_reason
             if full is not None:
                 if not self.max_units_warned:
@@ -346,6 +351,21 @@ class TDLearner(LearnerStateMixin):
                 return Perception(Pair(new, favoured, 0.0, 0.0), True, self.initial_q, b1, b2, new)
         pair, greedy, q_value = self._select(b1)
         return Perception(pair, greedy, q_value, b1, b2, -1)
+
+    def _reflex_disagrees(self, nearest: int, distance: float, x_env: np.ndarray) -> bool:
+        # reflex_refinement τ > 0 (beyond the paper): x' lies in the receptive field of its nearest unit b'
+        # but farther than τ k_r from its centre, and the reflex's action at x' is not its action at the
+        # centre: the map then gets a unit where the reflex's choice changes inside a field (section 2.2:
+        # the ITPM "adjusts dynamically the necessary resolution"), as step 4 inserts one outside every field
+        tau = self.reflex_refinement
+        if tau <= 0.0 or self.reflex_index is None or nearest < 0:
+            return False
+        if not distance > tau * self.itpm.receptive_field:
+            return False
+        centre = self.itpm.positions[nearest]
+        if self.observation_scale is not None:
+            centre = centre * np.asarray(self.observation_scale)  # the reflex sees raw observations
+        return self.reflex_index(x_env) != self.reflex_index(centre.astype(np.asarray(x_env).dtype))
 
     def _action_of(self, pair: Pair) -> float:
         # a, in the units of the actions: the section-3.2 blend, or the discrete action itself
@@ -393,7 +413,8 @@ class TDLearner(LearnerStateMixin):
         if pair.unit not in robot.active_set:
             robot.activate(pair.unit)
         n_decay = len(robot.active)  # the units whose traces decay: all but a unit inserted at x'
-        if not terminated and not failure and (self.continuous or self.exploration_rate == 0.0):
+        common = self.continuous or self.exploration_rate == 0.0
+        if not terminated and not failure and common and self.reflex_refinement == 0.0:
             xk = self._map_input(x_next)
             # the common case: x' needs no new unit, no failure, greedy selection. The same operations as
             # the general path below (bit-identical results) in one compiled call: the nearest two units,

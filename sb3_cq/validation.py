@@ -37,6 +37,7 @@ __all__ = [
     "check_learning_rate",
     "check_observation",
     "check_reflex",
+    "check_reflex_refinement",
     "check_spaces",
     "reflex_to_index",
 ]
@@ -425,6 +426,16 @@ def blend_scale_at(blend_scale: Any, progress_remaining: float) -> float:
             " section 3.2 with κ = 1; 0 gives the discrete action a_l itself)"
         )
     return float(value)
+
+
+def check_reflex_refinement(reflex_refinement: Any) -> None:
+    """τ of ``reflex_refinement``: a finite number in [0, 1) (0: the paper's map)."""
+    tau = finite_number("reflex_refinement", reflex_refinement)
+    if not 0.0 <= tau < 1.0:
+        raise ValueError(
+            "reflex_refinement (τ) must be in [0, 1): a fraction of the receptive field's radius k_r"
+            f" (0: off), got {tau}"
+        )
 
 
 def check_other_q_fraction(other_q_fraction: Any) -> None:

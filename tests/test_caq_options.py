@@ -1,7 +1,8 @@
 """The opt-in options of ContinuousActionQ beyond the paper (defaults = the paper): hand-computed checks.
 
 ``observation_scale`` (the map measures x / s), ``other_q_fraction`` (a new unit's other Q-values in
-[0, f k_q]; the paper's f = 1/2), and the warning when a map stays tiny.
+[0, f k_q]; the paper's f = 1/2), ``blend_scale`` and ``reflex_refinement`` (their checks, saving and the
+schedule; their formulas are in test_kernels.py and test_learners.py), and the warning when a map stays tiny.
 """
 
 from __future__ import annotations
@@ -127,3 +128,38 @@ def test_a_map_that_stays_tiny_warns_once():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         model.learn(100, reset_num_timesteps=False)  # once only
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "words"),
+    [
+        ({"blend_scale": -0.1}, r"blend_scale \(κ\) is -0.1: expected a number in \[0, 1\]"),
+        ({"blend_scale": 1.5}, r"blend_scale \(κ\) is 1.5"),
+        ({"blend_scale": float("nan")}, r"blend_scale \(κ\) is nan"),
+        ({"blend_scale": lambda progress: 2.0}, "schedule's value at progress_remaining 1.0 is 2.0"),
+        ({"reflex_refinement": 1.0}, r"reflex_refinement \(τ\) must be in \[0, 1\)"),
+        ({"reflex_refinement": -0.5}, r"reflex_refinement \(τ\) must be in \[0, 1\)"),
+    ],
+)
+def test_the_new_options_refuse_bad_values(kwargs, words):
+    with pytest.raises(ValueError, match=words):
+        ContinuousActionQ("ITPMPolicy", "MountainCarContinuous-v0", **kwargs)
+
+
+def test_the_new_options_are_saved_and_a_schedule_drives_the_blend(tmp_path):
+    from stable_baselines3.common.utils import LinearSchedule
+
+    env = gym.make("MountainCarContinuous-v0")
+    model = ContinuousActionQ(
+        "ITPMPolicy", env, seed=0, blend_scale=LinearSchedule(1.0, 0.0, 1.0), reflex_refinement=0.5,
+        observation_scale="bounds",
+    )  # fmt: skip
+    assert model.policy.learner.blend_scale == 1.0  # at progress 1
+    model.learn(400)
+    assert model.policy.learner.blend_scale == 0.0  # κ where learning stopped (progress 0), as saved
+    model.save(tmp_path / "m.zip")
+    loaded = ContinuousActionQ.load(tmp_path / "m.zip")
+    assert loaded.reflex_refinement == 0.5 and loaded.policy.learner.reflex_refinement == 0.5
+    assert loaded.blend_scale(0.25) == pytest.approx(0.25)
+    obs = np.array([[-0.5, 0.01]], dtype=np.float32)
+    np.testing.assert_array_equal(loaded.predict(obs)[0], model.predict(obs)[0])

@@ -230,3 +230,30 @@ def test_non_finite_observation_is_refused_before_any_change(bad, action_mode):
     for key, value in before.items():
         if key != "active":
             np.testing.assert_array_equal(np.asarray(after[key]), np.asarray(value))
+
+
+@pytest.mark.parametrize(
+    ("tau", "x_next", "inserted"),
+    [
+        (0.0, 0.55, False),  # off (the paper): inside the field, no unit
+        (0.5, 0.55, True),  # 0.15 from the centre > τ k_r = 0.1, and the reflex turns there: a unit
+        (0.5, 0.45, False),  # the reflex acts there as at the centre (both below 0.5)
+        (0.9, 0.55, False),  # 0.15 < τ k_r = 0.18: too near the centre
+    ],
+)
+def test_reflex_refinement_inserts_where_the_reflex_changes_inside_a_field(tau, x_next, inserted):
+    # 1-D, k_r = 0.2, a reflex that takes action 0 below 0.5 and action 4 from 0.5 on; the first unit at 0.4
+    def threshold(x):
+        return 0 if float(np.asarray(x).reshape(-1)[0]) < 0.5 else 4
+
+    lrn = TDLearner(
+        1, [-1.0, -0.5, 0.0, 0.5, 1.0], "discrete", reflex_index=threshold, seed=0,
+        **learner_kwargs(nearest_lr=0.0, neighbor_lr=0.0), reflex_refinement=tau,
+    )  # fmt: skip
+    lrn.start(np.array([0.4]))
+    delta = lrn.step(0.0, np.array([x_next]))
+    assert lrn.itpm.n_units == (2 if inserted else 1)
+    if inserted:  # the new unit takes the reflex's action at x' (section 2.1), its trace e(u, a') = 1
+        assert lrn.unit == 1 and lrn.pair.best == 4
+        assert delta == pytest.approx(0.95 * 3.0 - 3.0)  # z + γ Q(u, a') − Q(i, a) with Q = k_q both
+        assert lrn.itpm.q_values[1, 4] == pytest.approx(3.0 + 0.1 * delta)

@@ -33,6 +33,7 @@ from sb3_cq.validation import (
     check_observation_scale,
     check_other_q_fraction,
     check_reflex,
+    check_reflex_refinement,
     check_spaces,
     resolve_observation_scale,
 )
@@ -113,6 +114,17 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         the executed steering out of the [−5°, +5°] band that earns the lane reward (an exploration cost the
         paper notes in section 4: the continuous method "steer[s] slightly over 1° more per step"). Only
         continuous mode reads it.
+    :param reflex_refinement: τ in [0, 1), beyond the paper (0, the default, is the paper's map): a unit is
+        also inserted from the reflex at x' when x' lies inside its nearest unit's receptive field but
+        farther than τ k_r from the unit's centre, and the reflex's action at x' differs from its action at
+        the centre. Why: in the paper's regime most units keep the reflex's action at their own centre,
+        yet the deployed robot's action matches the reflex's in the situations it visits only about half
+        the time, and is straight far less often than the reflex there
+        (``benchmarks/results/learner/diagnose.md``): a unit made where the reflex turns covers situations
+        where it goes straight. Section 2.2 gives the ITPM adaptive resolution through insertion; this
+        inserts where the reflex's choice changes inside a field. Each step then calls the reflex twice
+        more and takes the learner's Python path (``benchmarks/scripts/learner_options.py`` reports the
+        cost).
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
@@ -151,6 +163,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         observation_scale: str | float | list[float] | None = None,
         other_q_fraction: float = 0.5,
         blend_scale: float | Schedule = 1.0,
+        reflex_refinement: float = 0.0,
         max_units: int | None = None,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -164,6 +177,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         check_observation_scale(observation_scale)
         check_other_q_fraction(other_q_fraction)
         blend_scale_at(blend_scale, 1.0)
+        check_reflex_refinement(reflex_refinement)
         super().__init__(
             policy,
             env,
@@ -191,6 +205,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         self.observation_scale = observation_scale
         self.other_q_fraction = float(other_q_fraction)
         self.blend_scale = blend_scale
+        self.reflex_refinement = float(reflex_refinement)
         self.reflex = reflex
         self._n_units_at_dump = 0
         self._td_abs_sum = 0.0
@@ -278,6 +293,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
             "seed": self.seed,
             "other_q_fraction": self.other_q_fraction,  # f (section 2.1: 1/2)
             "blend_scale": blend_scale_at(self.blend_scale, self._current_progress_remaining),  # κ (3.2: 1)
+            "reflex_refinement": self.reflex_refinement,  # τ (the paper: 0)
             "observation_scale": resolve_observation_scale(self.observation_scale, self.observation_space),
         }
         self.policy = self.policy_class(  # type: ignore[assignment]
@@ -472,6 +488,8 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         if log_interval is not None and log_interval > 0 and self.num_timesteps > dumped_at:
             self.dump_logs()
         callback.on_training_end()
+        if callable(self.blend_scale):  # κ where learning stopped: as a model loaded from a file of it has
+            learner.set_blend_scale(blend_scale_at(self.blend_scale, self._current_progress_remaining))
         learner.use_robot(0)
         self._warn_if_tiny_map()
         return self

@@ -102,6 +102,7 @@ class ModelFileMixin:
         ("observation_scale", "observation_scale"),
         ("other_q_fraction", "other_q_fraction"),
         ("blend_scale", "blend_scale"),
+        ("reflex_refinement", "reflex_refinement"),
     )
 
     def save(
