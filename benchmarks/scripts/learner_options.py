@@ -29,6 +29,11 @@ in the same situation, the reflex's own straight share in those situations, and 
 greedy action is still the reflex's choice at the unit's centre. Written to
 ``benchmarks/results/learner/diagnose.md``.
 
+Round 2 (``--round 2``), fixed before it ran, after round 1's confirmation failed and ``diagnose`` pointed at
+resolution: ``SETTINGS_2``, ``reflex_refinement`` τ in {0.25, 0.5, 0.75} on top of the tuned entry, with the
+same seeds, the same rule of choice and the same confirmation rule; written to ``screen-2.md`` and
+``confirm-2.md``.
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """
@@ -72,12 +77,22 @@ SETTINGS: dict[str, dict[str, Any]] = {
 }
 
 
+#: round 2: name -> the ContinuousActionQ arguments changed from the tuned entry
+SETTINGS_2: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "τ=0.25": {"reflex_refinement": 0.25},
+    "τ=0.5": {"reflex_refinement": 0.5},
+    "τ=0.75": {"reflex_refinement": 0.75},
+}
+ROUNDS = {1: SETTINGS, 2: SETTINGS_2}
+
+
 def _kwargs(name: str) -> dict[str, Any]:
     from sb3_cq.zoo import hyperparameters
 
     kwargs = hyperparameters("caq", ENV_ID, conf="tuned")
     kwargs.pop("policy", None)
-    for key, value in SETTINGS[name].items():
+    for key, value in {**SETTINGS, **SETTINGS_2}[name].items():
         kwargs[key] = _linear_decay() if value == "linear" else value
     return kwargs
 
@@ -224,16 +239,17 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("phase", choices=("screen", "confirm", "diagnose"))
     parser.add_argument("--choice", help="confirm: the setting chosen by screen")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--round", type=int, choices=sorted(ROUNDS), default=1, help="the settings' round")
     command = sys.argv[1:] if argv is None else argv
     args = parser.parse_args(command)
     t0 = time.perf_counter()
     if args.phase == "diagnose":
         names, seeds = [BASELINE, "κ=0"], SCREEN_SEEDS
     elif args.phase == "screen":
-        names, seeds = list(SETTINGS), SCREEN_SEEDS
+        names, seeds = list(ROUNDS[args.round]), SCREEN_SEEDS
     else:
-        if args.choice not in SETTINGS:
-            parser.error(f"--choice must be one of {list(SETTINGS)}")
+        if args.choice not in ROUNDS[args.round]:
+            parser.error(f"--choice must be one of {list(ROUNDS[args.round])}")
         names, seeds = [BASELINE, args.choice], CONFIRM_SEEDS
     job = _diagnosis if args.phase == "diagnose" else _job
     results = measure(names, seeds, args.workers, job)
@@ -250,7 +266,7 @@ def main(argv: list[str] | None = None) -> int:
     if args.phase == "screen":
         lines += ["", f"Choice by the protocol's rule: **{choose(results, names)}**."]
     OUT.mkdir(parents=True, exist_ok=True)
-    path = Path(OUT / f"{args.phase}.md")
+    path = Path(OUT / (f"{args.phase}.md" if args.round == 1 else f"{args.phase}-{args.round}.md"))
     path.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
