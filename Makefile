@@ -1,7 +1,7 @@
 # Two commands do everything on a fresh clone with Python 3.11 and pip:
 #   make demo   set up .venv with what the demo needs, train the learner on the wall-following robot and
 #               show what it did
-#   make test   set up .venv with everything the tests need, then run ruff and the whole test suite
+#   make test   set up .venv with everything the tests need, then run ruff, mypy and the whole test suite
 # `make docs` builds the docs site into build/docs/html (index.html).
 # `make PYTHON=python3.12 ...` picks the interpreter the venv is made from, `make VENV=dir ...` its folder;
 # `make setup-demo` / `make setup-test` only set up.
@@ -15,7 +15,7 @@ TORCH ?= torch==2.13.0
 DEMO_EXTRAS ?= render
 TEST_EXTRAS ?= test
 
-.PHONY: demo test lint docs setup-demo setup-test clean
+.PHONY: demo test lint type docs setup-demo setup-test clean
 
 # One stamp per set of extras, redone when pyproject.toml changes: $(VENV)/.installed-render, -test, ...
 $(VENV)/.installed-%: pyproject.toml
@@ -33,10 +33,15 @@ demo: setup-demo
 
 test: setup-test
 	$(BIN)/ruff check .
+	$(BIN)/python -m mypy
 	$(BIN)/python -m pytest -n 2 -q
 
 lint: setup-test
 	$(BIN)/ruff check .
+
+# The type check of sb3_cq/ and envs/wallfollow/ ([tool.mypy] in pyproject.toml).
+type: setup-test
+	$(BIN)/python -m mypy
 
 # The API reference and the guide pages as a site (docs/conf.py), warnings as errors: build/docs/html.
 docs: setup-test

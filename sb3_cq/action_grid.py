@@ -24,7 +24,7 @@ from __future__ import annotations
 import json
 from collections.abc import Callable
 from numbers import Integral
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -302,6 +302,6 @@ class GridActionWrapper(gym.ActionWrapper, gym.utils.RecordConstructorArgs):
 
     def index_of(self, continuous_action: Any) -> int:
         """The discrete action whose grid point is nearest to ``continuous_action`` (an action of the Box)."""
-        space = self.env.action_space
+        space = cast(gym.spaces.Box, self.env.action_space)  # __init__ checked it is a Box
         batch = np.asarray(continuous_action, dtype=np.float64).reshape(1, -1)
         return int(grid_index(batch, space.low, space.high, self.n_per_dim)[0])

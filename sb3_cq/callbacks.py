@@ -37,6 +37,7 @@ import colorsys
 import inspect
 import os
 import warnings
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any
 
@@ -89,7 +90,7 @@ def _takes(output: KVWriter, exclude: tuple[str, ...]) -> bool:
     return not any(name in exclude for name in names)
 
 
-def _write_now(logger: Logger, records: dict[str, tuple[Any, tuple[str, ...]]], step: int) -> None:
+def _write_now(logger: Logger, records: Mapping[str, tuple[Any, tuple[str, ...]]], step: int) -> None:
     """``logger.record`` each ``key: (value, exclude)`` and dump them at ``step``, alone.
 
     What the algorithm has recorded since its last dump (its ``train/...`` values, say) is set aside

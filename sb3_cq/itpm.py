@@ -478,10 +478,10 @@ class ITPM:
         :return: an ``InsideStep``; with status STEP_NEEDS_GENERAL_PATH nothing was changed.
         """
         reward, alpha, rho = step
-        pair = tuple(pair)
+        plain_pair = tuple(pair)  # the kernel takes a plain tuple
         while True:
             status, next_pair, values = inside_step_kernel(
-                self._raw, self._rules, td, pair, x, active, n_active, reward, alpha, rho
+                self._raw, self._rules, td, plain_pair, x, active, n_active, reward, alpha, rho
             )
             if status != STEP_GROW_DEGREE:
                 return InsideStep(status, Pair(*next_pair), *values)
@@ -563,8 +563,8 @@ class ITPM:
                     f"entry 'edges': expected pairs (i, j) with 0 <= i < j < {n} (the number of units):"
                     " an edge names a missing unit, is a self-loop or is reversed"
                 )
-            key = edges[:, 0] * n + edges[:, 1]
-            if len(edges) > 1 and not (key[1:] > key[:-1]).all():
+            codes = edges[:, 0] * n + edges[:, 1]
+            if len(edges) > 1 and not (codes[1:] > codes[:-1]).all():
                 raise InvalidMapStateError(
                     "entry 'edges': expected each edge once, in increasing order (as get_state writes them)"
                 )

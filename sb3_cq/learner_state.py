@@ -19,6 +19,7 @@ from sb3_cq.itpm import MAX_ABS_VALUE, InvalidMapStateError, Pair
 
 if TYPE_CHECKING:
     from sb3_cq.itpm import ITPM
+    from sb3_cq.learners import Robot
 
 __all__ = ["BIT_GENERATORS", "MAX_ROBOTS", "PRUNE_EVERY", "STATE_KEYS", "LearnerStateMixin"]
 
@@ -100,6 +101,16 @@ class LearnerStateMixin:
     """``get_state`` / ``set_state`` of ``sb3_cq.learners.TDLearner``."""
 
     itpm: ITPM
+
+    if TYPE_CHECKING:  # defined by TDLearner, which this mixin is part of
+        n_actions: int
+
+        @property
+        def n_robots(self) -> int: ...
+        def use_robot(self, k: int) -> None: ...
+        def _new_robot(self) -> Robot: ...
+        def _action_of(self, pair: Pair) -> float: ...
+        def _commit(self, pair: Pair, greedy: bool) -> None: ...
 
     def get_state(self) -> dict[str, Any]:
         """All learning state: the map, ρ, β, the current pair, the active traces and the RNG (and, when

@@ -16,18 +16,21 @@ from sb3_cq.kernels import blend_action_kernel, blend_q_kernel, select_kernel
 
 __all__ = ["blended_action", "blended_q", "continuous_selection", "discrete_selection", "greedy_index"]
 
+# what the entry points accept: a sequence of floats or a 1-D numpy array
+FloatRow = Sequence[float] | np.ndarray
 
-def _row(q: Sequence[float]) -> np.ndarray:
+
+def _row(q: FloatRow) -> np.ndarray:
     # Q(i, ·) as the (1, M) float64 array the kernels read (no copy for a float64 row)
     return np.asarray(q, dtype=np.float64).reshape(1, -1)
 
 
-def greedy_index(q: Sequence[float]) -> int:
+def greedy_index(q: FloatRow) -> int:
     """argmax_ϱ Q(i, ϱ), ties to the lowest index (the greedy discrete action)."""
     return select_kernel(_row(q), 0, False, 1.0)[0][1]
 
 
-def continuous_selection(q: Sequence[float], blend_scale: float = 1.0) -> tuple[int, float, float]:
+def continuous_selection(q: FloatRow, blend_scale: float = 1.0) -> tuple[int, float, float]:
     """
     Section 3.2: the best discrete action l and the weights of its two neighbours.
 
@@ -43,18 +46,18 @@ def continuous_selection(q: Sequence[float], blend_scale: float = 1.0) -> tuple[
     return best, right, left
 
 
-def blended_action(actions: Sequence[float], best: int, right: float, left: float) -> float:
+def blended_action(actions: FloatRow, best: int, right: float, left: float) -> float:
     """Section 3.2: a = a_l + right (a_{l+1} − a_l) + left (a_{l−1} − a_l)."""
     return blend_action_kernel(np.asarray(actions, dtype=np.float64), (0, best, right, left))
 
 
-def blended_q(q: Sequence[float], best: int, right: float, left: float) -> float:
+def blended_q(q: FloatRow, best: int, right: float, left: float) -> float:
     """Section 3.2: Q(i, a) = (Q(i,l) + right Q(i,l+1) + left Q(i,l−1)) / (1 + right + left)."""
     return blend_q_kernel(_row(q), (0, best, right, left))
 
 
 def discrete_selection(
-    q: Sequence[float], exploration_rate: float, rng: np.random.Generator
+    q: FloatRow, exploration_rate: float, rng: np.random.Generator
 ) -> tuple[int, bool]:
     """
     Section 3.1: ε-greedy over Q(i, ·); ties in argmax go to the lowest index.

@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from collections.abc import Callable, Mapping
 from numbers import Integral, Real
-from typing import Any
+from typing import Any, cast
 
 import gymnasium as gym
 import numpy as np
@@ -136,7 +136,7 @@ def check_hyperparameters(hyperparameters: Mapping[str, Any]) -> None:
         raise ValueError(f"gamma (γ) must be in [0, 1), got {g}")
     if isinstance(n_actions, bool) or not isinstance(n_actions, Integral):
         raise TypeError(f"n_actions (M) must be an integer, got {n_actions!r}")
-    if not 2 <= n_actions <= MAX_ACTIONS:
+    if not 2 <= int(n_actions) <= MAX_ACTIONS:  # int(): exact for an Integral
         raise ValueError(
             f"n_actions (M) must be at least 2 and at most {MAX_ACTIONS} (sb3_cq.validation.MAX_ACTIONS),"
             f" got {n_actions}"
@@ -172,7 +172,8 @@ def check_learning_rate(schedule: Callable[[float], Any], progress_remaining: fl
         raise ValueError(
             f"the learning_rate schedule raised when called with {progress_remaining}: {error!r}"
         ) from error
-    if isinstance(value, bool) or not isinstance(value, Real) or not 0.0 < value <= 1.0:
+    # typeshed's numbers.Real lacks the reflected comparisons (__gt__, __ge__) float's need
+    if isinstance(value, bool) or not isinstance(value, Real) or not 0.0 < value <= 1.0:  # type: ignore[operator]
         raise ValueError(
             f"the learning_rate schedule's value at progress_remaining {progress_remaining} is {value!r}:"
             " expected a finite number in (0, 1] (α)"
@@ -239,7 +240,8 @@ def action_values(action_space: gym.Space, n_actions: int) -> list[float]:
     """The M discrete action values for an action space already checked by ``check_spaces``."""
     if isinstance(action_space, spaces.Discrete):
         return [float(a) for a in range(int(action_space.n))]
-    return np.linspace(float(action_space.low[0]), float(action_space.high[0]), n_actions).tolist()
+    box = cast(spaces.Box, action_space)  # check_spaces: a Box of shape (1,) when not Discrete
+    return np.linspace(float(box.low[0]), float(box.high[0]), n_actions).tolist()
 
 
 def check_observation(observation: Any, space: spaces.Box) -> tuple[np.ndarray, bool]:
@@ -314,13 +316,14 @@ def reflex_to_index(output: Any, action_space: gym.Space, actions: list[float]) 
                 f"the reflex returned action {brief(output)}, outside the action space {action_space}"
             )
         return index
-    value = np.asarray(output, dtype=np.float64) if np.asarray(output).dtype.kind in "fiu" else None
-    if value is None or value.size != 1:
+    action = np.asarray(output, dtype=np.float64) if np.asarray(output).dtype.kind in "fiu" else None
+    if action is None or action.size != 1:
         raise ValueError(
             f"the reflex returned {brief(output)}, expected one action of shape (1,) in {action_space}"
         )
-    v = float(value.reshape(-1)[0])
-    low, high = float(action_space.low[0]), float(action_space.high[0])
+    v = float(action.reshape(-1)[0])
+    box = cast(spaces.Box, action_space)  # check_spaces: a Box of shape (1,) when not Discrete
+    low, high = float(box.low[0]), float(box.high[0])
     tol = 1e-6 * max(1.0, high - low)
     if not (math.isfinite(v) and low - tol <= v <= high + tol):
         raise ValueError(f"the reflex returned action {v}, outside the action space [{low}, {high}]")
@@ -420,7 +423,8 @@ def blend_scale_at(blend_scale: Any, progress_remaining: float) -> float:
         where = f"the blend_scale schedule's value at progress_remaining {progress_remaining}"
     else:
         value, where = blend_scale, "blend_scale (κ)"
-    if isinstance(value, bool) or not isinstance(value, Real) or not 0.0 <= value <= 1.0:
+    # typeshed's numbers.Real lacks the reflected comparisons (__gt__, __ge__) float's need
+    if isinstance(value, bool) or not isinstance(value, Real) or not 0.0 <= value <= 1.0:  # type: ignore[operator]
         raise ValueError(
             f"{where} is {brief(value)}: expected a number in [0, 1] (κ: the blend weights are κ / (2 + d²),"
             " section 3.2 with κ = 1; 0 gives the discrete action a_l itself)"

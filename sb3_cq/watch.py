@@ -138,7 +138,9 @@ def record_episode(
             continue
         # The top view with the path so far (the env's draw: what render() shows, plus the trail).
         xy = np.asarray(path)
-        points = units_points(xy, np.stack(observations), np.asarray(itpm.positions)) if units else None
+        points = None
+        if units and itpm is not None:  # units: the model has a map (checked above)
+            points = units_points(xy, np.stack(observations), np.asarray(itpm.positions))
         title = f"{type(model).__name__}, seed {seed}: step {step}, {info.get('failures', 0)} failures"
         frame = caption(np.asarray(env.unwrapped.draw(paths=[xy], points=points), dtype=np.uint8), title)
         if on_frame is not None:

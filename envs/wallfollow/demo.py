@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import argparse
 from pathlib import Path
+from typing import cast
 
 import gymnasium as gym
 import numpy as np
@@ -64,7 +65,7 @@ def main(argv: list[str] | None = None) -> None:
             f"{m['collisions']:>10} {m['min_true_distance']:>9.3f}"
         )
     points = [(f, (220, 0, 0)) for f in fails if len(f)]
-    image = env.unwrapped.draw(paths=paths, points=points)
+    image = cast(wallfollow.WallFollowingEnv, env.unwrapped).draw(paths=paths, points=points)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     iio.imwrite(args.out, image)
     print(f"top view (trajectories, failures as red dots, final pose and grid): {args.out.resolve()}")

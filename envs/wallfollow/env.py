@@ -5,7 +5,7 @@ from __future__ import annotations
 import itertools
 import math
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import gymnasium as gym
 import numpy as np
@@ -30,6 +30,9 @@ from wallfollow.world.geometry import nearest_distance
 from wallfollow.world.grid import N_SECTORS, GridSpec
 from wallfollow.world.robot import N_TACTILE, RobotSpec
 from wallfollow.world.sensors import N_RING, Readings, SensorSpec
+
+if TYPE_CHECKING:
+    from wallfollow.rendering import TopView
 
 NOISE_BLOCK = 256  # control steps of sensor noise drawn from np_random at once
 
@@ -210,7 +213,11 @@ class WallFollowingEnv(gym.Env):
       date when it is made.
     """
 
-    metadata: ClassVar[dict[str, Any]] = {"render_modes": list(RENDER_MODES), "render_fps": 8}
+    # gymnasium.Env annotates metadata without ClassVar, though it is a class attribute there too
+    metadata: ClassVar[dict[str, Any]] = {  # type: ignore[misc]
+        "render_modes": list(RENDER_MODES),
+        "render_fps": 8,
+    }
 
     def __init__(
         self,
@@ -331,7 +338,7 @@ class WallFollowingEnv(gym.Env):
         self.steer_total_deg = 0.0
         self._failed = False  # the last step was a failure: the next one is the reflex's (recovery)
         self._recovery_action: np.ndarray | int = 0  # the reflex's action for the last observation
-        self._renderer = None
+        self._renderer: TopView | None = None
         self._window = None
         self._clock = None
 
@@ -467,7 +474,11 @@ class WallFollowingEnv(gym.Env):
             "steer_deg": steer,
             "distance": r,
             "true_distance": true_d,
-            "reflex_action": self._recovery_action.copy() if self.continuous else self._recovery_action,
+            "reflex_action": (
+                self._recovery_action.copy()  # continuous: a Box action (an int otherwise)
+                if isinstance(self._recovery_action, np.ndarray)
+                else self._recovery_action
+            ),
             "failures": self.failures,
             "collisions": self.collisions,
             "steer_total_deg": self.steer_total_deg,

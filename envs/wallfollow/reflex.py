@@ -35,6 +35,7 @@ Discrete env the action index 0..4 (an int, or an int64 array (n,) for a batch).
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import Any, ClassVar
 
 import numpy as np
@@ -153,6 +154,10 @@ def _check_distances(values: dict[str, Any]) -> None:
             raise ValueError(f"{name} must be a finite number > 0, got {value!r}")
 
 
+def _no_index_kernel(d: np.ndarray, side: int, *distances: float) -> int:
+    raise NotImplementedError
+
+
 class _Reflex(ReflexParams):
     """What both reflexes share: a picklable callable from an observation (16,) or a batch (n, 16) to an
     action of the env's own action space; ``type(reflex)(**reflex.get_params())`` rebuilds an equal one
@@ -178,9 +183,8 @@ class _Reflex(ReflexParams):
             np.float32
         )
 
-    @staticmethod
-    def _index_kernel(d: np.ndarray, side: int, *distances: float) -> int:
-        raise NotImplementedError
+    # the subclass's compiled kernel: (observation, side, *distances in _DISTANCES' order) -> action index
+    _index_kernel: ClassVar[Callable[..., int]] = staticmethod(_no_index_kernel)
 
     def get_params(self) -> dict:
         """The constructor arguments as plain JSON values."""
@@ -359,4 +363,7 @@ def _lane_width(r_minus: float, r_plus: float) -> float:
 
 
 #: The env's ``reflex`` argument: name -> class (each with ``for_lane``).
-REFLEXES: dict[str, type[_Reflex]] = {"paper": PaperReflex, "safe": WallFollowingReflex}
+REFLEXES: dict[str, type[PaperReflex] | type[WallFollowingReflex]] = {
+    "paper": PaperReflex,
+    "safe": WallFollowingReflex,
+}

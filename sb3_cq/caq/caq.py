@@ -7,9 +7,10 @@ import sys
 import time
 import warnings
 from collections import deque
-from typing import Any, ClassVar, TypeVar
+from typing import Any, ClassVar, TypeVar, cast
 
 import numpy as np
+import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
@@ -170,7 +171,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         tensorboard_log: str | None = None,
         verbose: int = 0,
         seed: int | None = None,
-        device: str = "auto",
+        device: th.device | str = "auto",
         _init_setup_model: bool = True,
     ) -> None:
         check_hyperparameters(locals())  # every argument of HYPERPARAMETERS, by name
@@ -338,8 +339,8 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         if info.get("TimeLimit.truncated", False) and terminal is not None:
             check_learn_observation(terminal, obs_space, "terminal")  # type: ignore[arg-type]
             delta = learner.step(reward, terminal, failure)
-        else:
-            delta = learner.step(reward, terminal, failure, terminated=True)
+        else:  # terminated: the learner does not read x' (here possibly None), the target is z alone
+            delta = learner.step(reward, cast(np.ndarray, terminal), failure, terminated=True)
         learner.end_episode()
         check_learn_observation(x, obs_space, "reset")  # type: ignore[arg-type]
         learner.start(x)
@@ -432,7 +433,8 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         assert env is not None
         if type(env) is not DummyVecEnv or env.num_envs != 1:
             return functools.partial(checked_vec_env_step, env)
-        return functools.partial(one_env_step, env, self.observation_space.dtype)
+        obs_space = cast(spaces.Box, self.observation_space)  # check_spaces: a 1-D Box
+        return functools.partial(one_env_step, env, obs_space.dtype)
 
     def learn(
         self: SelfContinuousActionQ,

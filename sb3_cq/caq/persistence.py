@@ -14,7 +14,7 @@ import pathlib
 import random
 from collections import deque
 from collections.abc import Iterable
-from typing import TYPE_CHECKING, Any, ClassVar, TypeVar
+from typing import TYPE_CHECKING, Any, ClassVar, TypeVar, cast
 
 import numpy as np
 import torch as th
@@ -36,11 +36,18 @@ from sb3_cq.serialization import (
 from sb3_cq.validation import NO_REFLEX, action_values, check_reflex, check_spaces
 
 if TYPE_CHECKING:
+    from stable_baselines3.common.base_class import BaseAlgorithm
+
     from sb3_cq.caq.caq import ContinuousActionQ
+
+    # for the type checker the mixin is the BaseAlgorithm it is mixed into (ContinuousActionQ's bases)
+    _MixinBase = BaseAlgorithm
+else:
+    _MixinBase = object
 
 __all__ = ["ModelFileMixin"]
 
-SelfContinuousActionQ = TypeVar("SelfContinuousActionQ", bound="ContinuousActionQ")
+SelfModelFile = TypeVar("SelfModelFile", bound="ModelFileMixin")
 
 
 def _is_int(value: Any) -> bool:
@@ -80,7 +87,7 @@ def _without_zoo_placeholders(custom_objects: dict[str, Any] | None) -> dict[str
     return {key: value for key, value in custom_objects.items() if key not in placeholders} or None
 
 
-class ModelFileMixin:
+class ModelFileMixin(_MixinBase):
     """save / load / set_parameters of ContinuousActionQ (listed before ``BaseAlgorithm`` in its bases)."""
 
     # The constructor arguments restored from a model file: (argument, attribute in the file).
@@ -140,8 +147,8 @@ class ModelFileMixin:
         write_model_file(path, data, self.get_parameters(), variables)
 
     @classmethod
-    def load(  # type: ignore[override]
-        cls: type[SelfContinuousActionQ],
+    def load(
+        cls: type[SelfModelFile],
         path: str | pathlib.Path | io.BufferedIOBase,
         env: GymEnv | None = None,
         device: th.device | str = "auto",
@@ -150,7 +157,7 @@ class ModelFileMixin:
         force_reset: bool = True,
         allow_pickle: bool = False,
         **kwargs: Any,
-    ) -> SelfContinuousActionQ:
+    ) -> SelfModelFile:
         """
         Load a model saved by :meth:`save`, without running any code from the file.
 
@@ -220,7 +227,7 @@ class ModelFileMixin:
             # built without the env: the env is only attached once everything has loaded; the constructor
             # checks the saved hyperparameters as it checks any (check_hyperparameters)
             try:
-                model = cls(
+                model = cast("type[ContinuousActionQ]", cls)(  # the class this mixin is part of
                     policy=policy_class, env=None, device=device, _init_setup_model=False, **arguments
                 )
             except (ValueError, TypeError) as error:
@@ -236,7 +243,8 @@ class ModelFileMixin:
                 check_spaces(model.observation_space, model.action_space, model.action_mode, model.n_actions)
                 if model.reflex is not None and model.reflex != NO_REFLEX:
                     actions = action_values(model.action_space, model.n_actions)
-                    check_reflex(model.reflex, model.observation_space, model.action_space, actions)
+                    obs_space = cast(spaces.Box, model.observation_space)  # check_spaces: a 1-D Box
+                    check_reflex(model.reflex, obs_space, model.action_space, actions)
             except ValueError as error:
                 raise WrongFormatError(f"{label}: the saved model is inconsistent: {error}") from error
             try:
@@ -262,7 +270,7 @@ class ModelFileMixin:
             model.set_env(vec_env, force_reset=force_reset)
             if force_reset and model.seed is not None:
                 vec_env.seed(model.seed)  # as SB3's load: the env's next reset uses the model's seed
-        return model
+        return cast(SelfModelFile, model)
 
     def set_parameters(
         self,

@@ -3,7 +3,7 @@
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
 import torch as th
@@ -14,6 +14,9 @@ from sb3_cq.itpm import ITPM
 from sb3_cq.learners import InvalidMapStateError, TDLearner
 from sb3_cq.serialization import CorruptModelFileError, check_tensor_storage
 from sb3_cq.validation import NO_REFLEX, check_observation, reflex_to_index
+
+if TYPE_CHECKING:
+    from stable_baselines3.common.type_aliases import PyTorchObs
 
 __all__ = ["ITPMPolicy"]
 
@@ -39,7 +42,7 @@ class ITPMPolicy(BasePolicy):
 
     def __init__(
         self,
-        observation_space: spaces.Space,
+        observation_space: spaces.Box,
         action_space: spaces.Space,
         lr_schedule: Callable[[float], float] | None = None,
         actions: list[float] | None = None,
@@ -122,8 +125,9 @@ class ITPMPolicy(BasePolicy):
             actions = actions[0]
         return actions, state
 
-    def _predict(self, observation: th.Tensor, deterministic: bool = False) -> th.Tensor:
-        actions, _ = self.predict(observation.cpu().numpy(), deterministic=deterministic)
+    def _predict(self, observation: PyTorchObs, deterministic: bool = False) -> th.Tensor:
+        obs = cast(th.Tensor, observation)  # a 1-D Box observation space: a tensor, never a dict
+        actions, _ = self.predict(obs.cpu().numpy(), deterministic=deterministic)
         return th.as_tensor(actions)
 
     def forward(self, obs: th.Tensor, deterministic: bool = False) -> th.Tensor:

@@ -11,7 +11,7 @@ what was wrong and what was expected, before anything is learnt from the step; `
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, cast
 
 import numpy as np
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
@@ -87,7 +87,8 @@ def checked_vec_env_step(
     and says that the map is consistent and learning can resume."""
     new_obs, rewards, dones, infos = step_vec_env(vec_env, actions)  # a dead worker: DeadWorkerError
     check_rewards(rewards)
-    return new_obs, np.asarray(rewards, dtype=np.float32), dones, infos
+    # the learner's observation space is a 1-D Box (check_spaces): its VecEnv observations are one array
+    return cast(np.ndarray, new_obs), np.asarray(rewards, dtype=np.float32), dones, infos
 
 
 def _raised_by_monitor(error: BaseException) -> bool:

@@ -33,7 +33,7 @@ def _remove_stale_temporaries(target: pathlib.Path) -> list[str]:
     """
     pattern = _temporary_pattern(target)
     now = time.time()
-    removed = []
+    removed: list[str] = []
     try:
         with os.scandir(target.parent) as scan:
             candidates = [entry for entry in scan if pattern.fullmatch(entry.name)]

@@ -64,7 +64,7 @@ def _encode_rng(rng: np.random.Generator | np.random.RandomState) -> dict[str, A
     return _tagged(kind, rng, state=encode_value(bit_generator.state))
 
 
-def _array_fields(space: gym.spaces.Space, *names: str) -> dict[str, Any]:
+def _array_fields(space: gym.spaces.Box | gym.spaces.MultiDiscrete, *names: str) -> dict[str, Any]:
     """A Box's or MultiDiscrete's arrays (in this order, then its dtype), as the file stores them."""
     return {**{name: _encode_array(getattr(space, name)) for name in names}, "dtype": space.dtype.name}
 
@@ -261,7 +261,7 @@ def _decode_object(obj: dict[str, Any], where: str, ctx: _DecodeContext) -> Any:
     except (TypeError, ValueError) as error:
         raise WrongFormatError(
             f"entry {where}: {call} failed ({bounded_message(str(error), 500)}): the file was probably"
-            f" written with another version of {name.split(':')[0]}; replace the entry with"
+            f" written with another version of {str(name).split(':')[0]}; replace the entry with"
             " custom_objects={name: value}"
         ) from error
     # a value object reports its parameters (it is saved, compared and printed through them): a class

@@ -465,7 +465,7 @@ def _plot_to_file(script: Callable[[], None], output: Path) -> None:
     matplotlib.use("Agg", force=True)
     import matplotlib.pyplot as plt
 
-    saved = []
+    saved: list[Path] = []
 
     def show(*_args: Any, **_kwargs: Any) -> None:
         for number in plt.get_fignums():

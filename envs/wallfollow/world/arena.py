@@ -113,7 +113,7 @@ class Arena:
             float(self.walls[:, 1].max()),
         )
 
-    def is_free(self, x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    def is_free(self, x: np.ndarray | float, y: np.ndarray | float) -> np.ndarray:
         """Whether points lie inside the walls and outside every obstacle (vectorised)."""
         free = points_in_polygon(np.asarray(x, float), np.asarray(y, float), self.walls)
         for o in self.obstacles:
@@ -226,8 +226,8 @@ def _polygon(raw, scale: float, what: str, where: str) -> np.ndarray:
 
 def _check_keys(
     data: object, allowed: frozenset[str] | set[str], required: str, head: str, not_object: str, missing: str
-) -> None:
-    """Refuse what is not a JSON object, holds keys outside ``allowed`` or lacks ``required``."""
+) -> dict[str, object]:
+    """Refuse what is not a JSON object, holds keys outside ``allowed`` or lacks ``required``; return it."""
     if not isinstance(data, dict):
         raise ArenaError(f"{not_object}, got {type(data).__name__}")
     unknown = sorted(set(data) - set(allowed))
@@ -235,11 +235,12 @@ def _check_keys(
         raise ArenaError(f"{head}: unknown keys {unknown}; allowed keys are {sorted(allowed)}")
     if required not in data:
         raise ArenaError(f"{head}: {missing}")
+    return data
 
 
 def _obstacle(k: int, ob: object, walls: np.ndarray, scale: float, where: str) -> Obstacle:
     label = f"obstacle {k}"
-    _check_keys(
+    ob = _check_keys(
         ob,
         OBSTACLE_KEYS,
         "polygon",
@@ -269,7 +270,7 @@ def parse_arena(data: object, where: str, robot_radius: float = 0.25, clearance:
     :param clearance: some free point must be at least this far from every wall and obstacle [m]
         (the environment asks for room to start inside its lane)
     """
-    _check_keys(
+    data = _check_keys(
         data,
         TOP_KEYS,
         "walls",
