@@ -35,6 +35,15 @@ def test_core_does_not_import_wallfollow(module):
     assert result.returncode == 0, f"importing {module} imported wallfollow or Box2D"
 
 
+def _runtime_nodes(tree: ast.AST):
+    # every node but those under ``if TYPE_CHECKING:`` (imports for the type checker, never run)
+    for node in ast.iter_child_nodes(tree):
+        if isinstance(node, ast.If) and isinstance(node.test, ast.Name) and node.test.id == "TYPE_CHECKING":
+            continue
+        yield node
+        yield from _runtime_nodes(node)
+
+
 @pytest.mark.parametrize(
     ("path", "allowed", "own"),
     [
@@ -66,7 +75,7 @@ def test_map_and_learners_use_only_numpy_and_numba(path, allowed, own):
     root = pathlib.Path(__file__).resolve().parents[1]
     tree = ast.parse((root / path).read_text())
     imported = set()
-    for node in ast.walk(tree):
+    for node in _runtime_nodes(tree):
         if isinstance(node, ast.Import):
             imported.update(alias.name.split(".")[0] for alias in node.names)
         elif isinstance(node, ast.ImportFrom) and node.module:
@@ -75,7 +84,7 @@ def test_map_and_learners_use_only_numpy_and_numba(path, allowed, own):
     assert third_party <= allowed, f"{path} imports {sorted(third_party - allowed)}"
     ours = {
         node.module
-        for node in ast.walk(tree)
+        for node in _runtime_nodes(tree)
         if isinstance(node, ast.ImportFrom) and node.module and node.module.startswith("sb3_cq")
     }
     assert ours <= own, f"{path} imports {sorted(ours - own)} (only {sorted(own)} lie below it)"
