@@ -29,7 +29,7 @@ setup-demo: $(VENV)/.installed-$(DEMO_EXTRAS)
 setup-test: $(VENV)/.installed-$(TEST_EXTRAS)
 
 demo: setup-demo
-	$(BIN)/python -m sb3_cq.demo
+	$(BIN)/python -m sb3_cq.tools.demo
 
 test: setup-test
 	$(BIN)/ruff check .

@@ -13,10 +13,8 @@ from importlib.metadata import PackageNotFoundError, version
 from typing import TYPE_CHECKING, Any
 
 if TYPE_CHECKING:
-    from sb3_cq.action_grid import GridActionWrapper, GridReflex
-    from sb3_cq.action_repeat import ActionRepeat
     from sb3_cq.caq import ContinuousActionQ, ITPMPolicy
-    from sb3_cq.reflexes import (
+    from sb3_cq.reflexes.gym_tasks import (
         REFLEXES,
         CartPoleReflex,
         LunarLanderReflex,
@@ -24,8 +22,10 @@ if TYPE_CHECKING:
         PendulumReflex,
         reflex_for,
     )
-    from sb3_cq.residual import ResidualReflexWrapper
-    from sb3_cq.reward_scale import AffineReward
+    from sb3_cq.wrappers.action_grid import GridActionWrapper, GridReflex
+    from sb3_cq.wrappers.action_repeat import ActionRepeat
+    from sb3_cq.wrappers.residual import ResidualReflexWrapper
+    from sb3_cq.wrappers.reward_scale import AffineReward
 
 try:  # one source: pyproject.toml's version, read back from the installed distribution's metadata
     __version__ = version("sb3-cq")
@@ -34,19 +34,19 @@ except PackageNotFoundError:  # a source tree put on sys.path without installing
 
 #: Each public name -> the module that defines it (imported on first use).
 _EXPORTS = {
-    "ActionRepeat": "sb3_cq.action_repeat",
-    "AffineReward": "sb3_cq.reward_scale",
-    "CartPoleReflex": "sb3_cq.reflexes",
+    "ActionRepeat": "sb3_cq.wrappers.action_repeat",
+    "AffineReward": "sb3_cq.wrappers.reward_scale",
+    "CartPoleReflex": "sb3_cq.reflexes.gym_tasks",
     "ContinuousActionQ": "sb3_cq.caq",
-    "GridActionWrapper": "sb3_cq.action_grid",
-    "GridReflex": "sb3_cq.action_grid",
+    "GridActionWrapper": "sb3_cq.wrappers.action_grid",
+    "GridReflex": "sb3_cq.wrappers.action_grid",
     "ITPMPolicy": "sb3_cq.caq",
-    "LunarLanderReflex": "sb3_cq.reflexes",
-    "MountainCarReflex": "sb3_cq.reflexes",
-    "PendulumReflex": "sb3_cq.reflexes",
-    "REFLEXES": "sb3_cq.reflexes",
-    "ResidualReflexWrapper": "sb3_cq.residual",
-    "reflex_for": "sb3_cq.reflexes",
+    "LunarLanderReflex": "sb3_cq.reflexes.gym_tasks",
+    "MountainCarReflex": "sb3_cq.reflexes.gym_tasks",
+    "PendulumReflex": "sb3_cq.reflexes.gym_tasks",
+    "REFLEXES": "sb3_cq.reflexes.gym_tasks",
+    "ResidualReflexWrapper": "sb3_cq.wrappers.residual",
+    "reflex_for": "sb3_cq.reflexes.gym_tasks",
 }
 
 __all__ = [

@@ -1,5 +1,6 @@
-"""GridActionWrapper and GridReflex (sb3_cq.action_grid): a Box(n) action space as a Discrete grid, so
-that CAQ's discrete mode learns on several commands (LunarLanderContinuous-v3's main and lateral engine)."""
+"""GridActionWrapper and GridReflex (sb3_cq.wrappers.action_grid): a Box(n) action space as a Discrete grid,
+so that CAQ's discrete mode learns on several commands (LunarLanderContinuous-v3's main and lateral
+engine)."""
 
 from __future__ import annotations
 
@@ -12,8 +13,14 @@ import numpy as np
 import pytest
 
 from sb3_cq import ContinuousActionQ
-from sb3_cq.action_grid import MAX_GRID_ACTIONS, GridActionWrapper, GridReflex, grid_index, grid_points
-from sb3_cq.reflexes import LunarLanderReflex
+from sb3_cq.reflexes.gym_tasks import LunarLanderReflex
+from sb3_cq.wrappers.action_grid import (
+    MAX_GRID_ACTIONS,
+    GridActionWrapper,
+    GridReflex,
+    grid_index,
+    grid_points,
+)
 
 LUNAR = "LunarLanderContinuous-v3"
 LOWS = [-2.0, 0.0, -1.0, 3.0]
@@ -141,7 +148,7 @@ def test_grid_reflex_is_a_plain_data_value_object():
     reflex = GridReflex.from_reflex(LunarLanderReflex(spin_gain=0.5), [-1.0, -1.0], [1.0, 1.0], 5)
     params = reflex.get_params()
     assert json.loads(json.dumps(params)) == params
-    assert params["base_class"] == "sb3_cq.reflexes:LunarLanderReflex"
+    assert params["base_class"] == "sb3_cq.reflexes.gym_tasks:LunarLanderReflex"
     assert params["base_params"] == LunarLanderReflex(spin_gain=0.5).get_params()
     rebuilt = type(reflex)(**params)
     assert rebuilt == reflex and hash(rebuilt) == hash(reflex) and rebuilt.base == reflex.base
@@ -261,9 +268,9 @@ def test_refuses_actions_outside_the_grid_and_reflex_actions_outside_the_box():
 
 def test_grid_reflex_refuses_bad_parameters():
     with pytest.raises(TypeError, match="base_params must be a dict"):
-        GridReflex("sb3_cq.reflexes:LunarLanderReflex", [0.1], [-1.0], [1.0], 5)
+        GridReflex("sb3_cq.reflexes.gym_tasks:LunarLanderReflex", [0.1], [-1.0], [1.0], 5)
     with pytest.raises(ValueError, match="two vectors of one length"):
-        GridReflex("sb3_cq.reflexes:LunarLanderReflex", {}, [-1.0, -1.0], [1.0], 5)
+        GridReflex("sb3_cq.reflexes.gym_tasks:LunarLanderReflex", {}, [-1.0, -1.0], [1.0], 5)
     with pytest.raises(ValueError, match="is not of the form 'module:Class'"):
         GridReflex("LunarLanderReflex", {}, [-1.0, -1.0], [1.0, 1.0], 5)
 

@@ -79,7 +79,7 @@ def test_residual_repeat_starts_exactly_from_the_reflex(tmp_path):
     """The entry's wrappers in order (the reflex acts at every environment step, the correction is
     held), every unit favours the zero correction: before any TD update the executed actions are the
     reflex's; the model file keeps the reflex; learning counts decisions."""
-    from sb3_cq.residual import ZeroCorrection
+    from sb3_cq.wrappers.residual import ZeroCorrection
 
     env = wrap_env(gym.make("Pendulum-v1"), "caq", "Pendulum-v1", conf="residual_repeat")
     assert isinstance(env, ActionRepeat) and env.repeat == 4
@@ -104,8 +104,9 @@ def test_residual_repeat_starts_exactly_from_the_reflex(tmp_path):
 
 
 def test_the_action_gap_benchmark_writes_its_table(tmp_path):
-    """benchmarks.scripts.action_gap (the evidence in sb3_cq.action_repeat's docstring): without a correction
-    the return is the reflex's whatever k; a correction changes it; the script writes one row per (γ, k)."""
+    """benchmarks.scripts.action_gap (the evidence in sb3_cq.wrappers.action_repeat's docstring): without a
+    correction the return is the reflex's whatever k; a correction changes it; the script writes one row per
+    (γ, k)."""
     from benchmarks.scripts.action_gap import GAMMAS, discounted_return, main, swing_states
 
     state, torque = swing_states(1)[0]

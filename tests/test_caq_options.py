@@ -16,9 +16,9 @@ from gymnasium import spaces
 from table1 import learner_kwargs
 
 from sb3_cq import ContinuousActionQ
-from sb3_cq.learners import TDLearner
-from sb3_cq.reflexes import MountainCarReflex
-from sb3_cq.validation import resolve_observation_scale
+from sb3_cq.common.validation import resolve_observation_scale
+from sb3_cq.learners.td import TDLearner
+from sb3_cq.reflexes.gym_tasks import MountainCarReflex
 
 STEER = [-30.0, -15.0, 0.0, 15.0, 30.0]
 

@@ -1,4 +1,4 @@
-"""The main job (``make demo`` = ``python -m sb3_cq.demo``), end to end, and its pieces."""
+"""The main job (``make demo`` = ``python -m sb3_cq.tools.demo``), end to end, and its pieces."""
 
 from __future__ import annotations
 
@@ -12,8 +12,8 @@ import imageio.v3 as iio
 import numpy as np
 import pytest
 
-from sb3_cq.demo import EpisodeSeeds, run_reflex
-from sb3_cq.demo import main as demo_main
+from sb3_cq.tools.demo import EpisodeSeeds, run_reflex
+from sb3_cq.tools.demo import main as demo_main
 
 # Subprocess time-outs only guard against a hang; they are never a speed check (a loaded CI machine
 # can be several times slower than a developer's).
@@ -22,7 +22,7 @@ HANG_GUARD_S = 1800.0
 
 def _demo(tmp_path: Path, *args: str, timeout: float = HANG_GUARD_S) -> subprocess.CompletedProcess[str]:
     return subprocess.run(
-        [sys.executable, "-m", "sb3_cq.demo", *args],
+        [sys.executable, "-m", "sb3_cq.tools.demo", *args],
         cwd=tmp_path,
         capture_output=True,
         text=True,
@@ -33,7 +33,7 @@ def _demo(tmp_path: Path, *args: str, timeout: float = HANG_GUARD_S) -> subproce
 
 @pytest.fixture(scope="module")
 def demo_run(tmp_path_factory):
-    """Exactly what ``make demo`` runs (``python -m sb3_cq.demo``, defaults), in a fresh folder."""
+    """Exactly what ``make demo`` runs (``python -m sb3_cq.tools.demo``, defaults), in a fresh folder."""
     tmp = tmp_path_factory.mktemp("demo")
     result = _demo(tmp)
     assert result.returncode == 0, result.stderr[-3000:]
@@ -65,7 +65,7 @@ def test_demo_says_plainly_which_is_better(demo_run):
 
 
 def test_deploy_is_the_stock_loop_and_the_reflex_reference():
-    from sb3_cq.demo import deploy
+    from sb3_cq.tools.demo import deploy
 
     rows = deploy(None, [7])
     env = gym.make("WallFollowing-v1")

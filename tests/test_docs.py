@@ -80,7 +80,7 @@ def test_the_api_reference_is_built_from_the_docstrings(site):
     assert "sector centre (from heading, counter-clockwise)</p></th>" in env
     assert "## Action Space" not in env and "|-------|" not in env
     callbacks = (site / "api" / "callbacks.html").read_text()
-    assert 'id="sb3_cq.callbacks.TrajectoryImageCallback"' in callbacks
+    assert 'id="sb3_cq.tools.callbacks.TrajectoryImageCallback"' in callbacks
 
 
 @needs_docs_extra

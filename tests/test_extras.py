@@ -7,7 +7,7 @@ import sys
 import pytest
 
 import sb3_cq.zoo
-from sb3_cq import demo
+from sb3_cq.tools import demo
 from sb3_cq.zoo import extras, main, video
 
 

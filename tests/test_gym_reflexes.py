@@ -1,4 +1,4 @@
-"""The crude reflexes for standard Gymnasium tasks (sb3_cq.reflexes) and their benchmark script."""
+"""The crude reflexes for standard Gymnasium tasks (sb3_cq.reflexes.gym_tasks) and their benchmark script."""
 
 from __future__ import annotations
 
@@ -13,7 +13,8 @@ import pytest
 
 import sb3_cq
 from sb3_cq import ContinuousActionQ
-from sb3_cq.reflexes import (
+from sb3_cq.common.validation import action_values, check_reflex, check_spaces, reflex_to_index
+from sb3_cq.reflexes.gym_tasks import (
     REFLEXES,
     CartPoleReflex,
     LunarLanderReflex,
@@ -21,7 +22,6 @@ from sb3_cq.reflexes import (
     PendulumReflex,
     reflex_for,
 )
-from sb3_cq.validation import action_values, check_reflex, check_spaces, reflex_to_index
 
 ROOT = Path(__file__).resolve().parents[1]
 ENV_IDS = list(REFLEXES)
@@ -148,7 +148,7 @@ def test_passes_check_reflex_for_the_env_spaces(env_id):
             out = reflex(o)
             index = reflex_to_index(out, env.action_space, actions)
             assert np.isclose(float(np.asarray(out).reshape(-1)[0]), actions[index])
-    else:  # LunarLander's Box(2): CAQ takes it as a 5 x 5 grid of discrete actions (sb3_cq.action_grid)
+    else:  # LunarLander's Box(2): CAQ takes it as a 5 x 5 grid of discrete actions (wrappers.action_grid)
         with pytest.raises(ValueError, match=r"shape \(1,\).*GridActionWrapper"):
             check_spaces(env.observation_space, env.action_space, "continuous", 5)
         assert env.action_space.contains(reflex((env.observation_space.low + env.observation_space.high) / 2))

@@ -6,7 +6,7 @@ import gymnasium as gym
 import pytest
 
 from sb3_cq import ContinuousActionQ
-from sb3_cq.reflexes import CartPoleReflex, MountainCarReflex, PendulumReflex
+from sb3_cq.reflexes.gym_tasks import CartPoleReflex, MountainCarReflex, PendulumReflex
 from sb3_cq.zoo import hyperparameters, main
 
 TASKS = {
@@ -42,7 +42,7 @@ def test_the_zoo_trains_caq_on_pendulum(tmp_path, monkeypatch):
 
 
 # ---------------------------------------------------------------------------------------------------------
-# The residual form: CAQ learns corrections of the reflex (sb3_cq.residual, -conf residual)
+# The residual form: CAQ learns corrections of the reflex (sb3_cq.wrappers.residual, -conf residual)
 
 RESIDUAL_IDS = ("Pendulum-v1", "MountainCarContinuous-v0")
 
@@ -52,7 +52,7 @@ def test_zero_correction_is_a_value_object():
 
     import numpy as np
 
-    from sb3_cq.residual import ZeroCorrection
+    from sb3_cq.wrappers.residual import ZeroCorrection
 
     z = ZeroCorrection(2)
     np.testing.assert_array_equal(z(np.ones(3)), np.zeros(2, np.float32))
@@ -69,7 +69,7 @@ def test_the_residual_wrapper_takes_the_shipped_reflex_and_offers_the_zero_corre
     import numpy as np
 
     from sb3_cq import ResidualReflexWrapper, reflex_for
-    from sb3_cq.residual import ZeroCorrection
+    from sb3_cq.wrappers.residual import ZeroCorrection
 
     env = ResidualReflexWrapper(gym.make(env_id))
     assert env.base_reflex == reflex_for(env_id)
@@ -94,7 +94,7 @@ def test_caq_on_the_residual_form_starts_exactly_from_the_reflex(env_id, tmp_pat
     import numpy as np
 
     from sb3_cq import ResidualReflexWrapper, reflex_for
-    from sb3_cq.residual import ZeroCorrection
+    from sb3_cq.wrappers.residual import ZeroCorrection
     from sb3_cq.zoo import wrap_env
 
     env = wrap_env(gym.make(env_id), "caq", env_id, conf="residual")
@@ -160,8 +160,8 @@ def test_every_gymnasium_entry_of_a_named_configuration_builds_its_model(conf):
         env = wrap_env(gym.make(env_id), "caq", env_id, conf)
         model = ContinuousActionQ(env=env, seed=0, **hyperparameters("caq", env_id, conf))
         wrappers = [next(iter(w)) for w in table[env_id].get("env_wrapper", [])]
-        if "sb3_cq.residual.ResidualReflexWrapper" in wrappers:
-            from sb3_cq.residual import ZeroCorrection
+        if "sb3_cq.wrappers.residual.ResidualReflexWrapper" in wrappers:
+            from sb3_cq.wrappers.residual import ZeroCorrection
 
             assert model.reflex == ZeroCorrection(1)
         elif wrappers:  # a grid of discrete actions: the reflex's action as its grid index
@@ -203,7 +203,10 @@ def test_tune_gym_keeps_the_entries_of_tasks_it_did_not_measure(tmp_path):
     from benchmarks.scripts.tune_gym import _entry_blocks, _yaml_entry
 
     path = tmp_path / "caq_tuned.yml"
-    entry = {"n_timesteps": 10, "env_wrapper": [{"sb3_cq.residual.ResidualReflexWrapper": {"scale": 0.5}}]}
+    entry = {
+        "n_timesteps": 10,
+        "env_wrapper": [{"sb3_cq.wrappers.residual.ResidualReflexWrapper": {"scale": 0.5}}],
+    }
     part = "\n".join(["# header", "", "# residual form, candidate #1", *_yaml_entry("Pendulum-v1", entry)])
     part += "\n\n" + "\n".join(["# paper form, candidate #2", *_yaml_entry("CartPole-v1", {"gamma": 0.9})])
     write_part(path, WALLFOLLOW_PART, "WallFollowing-v1:\n  gamma: 0.5")

@@ -15,7 +15,7 @@ def test_import_sb3_cq_loads_neither_torch_nor_sb3_nor_numba():
     code = (
         "import sys, sb3_cq, wallfollow\n"
         "heavy = {'torch', 'stable_baselines3', 'rl_zoo3'} & set(sys.modules)\n"
-        "numba = 'numba' in sys.modules and 'sb3_cq.kernels' in sys.modules\n"
+        "numba = 'numba' in sys.modules and 'sb3_cq.map.kernels' in sys.modules\n"
         "raise SystemExit(f'{sorted(heavy)} {numba}' if heavy or numba else 0)\n"
     )
     done = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, timeout=1800)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from table1 import map_kwargs
 
-from sb3_cq.itpm import ITPM
+from sb3_cq.map.itpm import ITPM
 
 
 def make_map(points, **kwargs):

@@ -17,8 +17,8 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 from table1 import learner_kwargs
 
-from sb3_cq.itpm import ITPM
-from sb3_cq.learners import TDLearner
+from sb3_cq.learners.td import TDLearner
+from sb3_cq.map.itpm import ITPM
 
 OBS_DIM = 3
 N_ACTIONS = 5

@@ -1,11 +1,11 @@
-"""The compiled kernels of sb3_cq.kernels on hand-built map arrays, each against a hand computation."""
+"""The compiled kernels of sb3_cq.map.kernels on hand-built map arrays, each against a hand computation."""
 
 import math
 
 import numpy as np
 import pytest
 
-from sb3_cq.kernels import (
+from sb3_cq.map.kernels import (
     COUNT_EDGES,
     COUNT_UNITS,
     EDGE_ADDED,

@@ -9,17 +9,17 @@ import pytest
 
 CORE_MODULES = [
     "sb3_cq",
-    "sb3_cq.kernels",
-    "sb3_cq.itpm",
-    "sb3_cq.selection",
-    "sb3_cq.learner_state",
-    "sb3_cq.learners",
-    "sb3_cq.validation",
+    "sb3_cq.map.kernels",
+    "sb3_cq.map.itpm",
+    "sb3_cq.learners.selection",
+    "sb3_cq.learners.state",
+    "sb3_cq.learners.td",
+    "sb3_cq.common.validation",
     "sb3_cq.caq",
-    "sb3_cq.reflex_protocol",
-    "sb3_cq.reflexes",
-    "sb3_cq.residual",
-    "sb3_cq.action_grid",
+    "sb3_cq.reflexes.protocol",
+    "sb3_cq.reflexes.gym_tasks",
+    "sb3_cq.wrappers.residual",
+    "sb3_cq.wrappers.action_grid",
 ]
 
 
@@ -47,27 +47,43 @@ def _runtime_nodes(tree: ast.AST):
 @pytest.mark.parametrize(
     ("path", "allowed", "own"),
     [
-        ("sb3_cq/kernels.py", {"numpy", "numba"}, set()),  # the compiled kernels: arrays in, numbers out
-        ("sb3_cq/itpm.py", {"numpy", "sb3_cq"}, {"sb3_cq.kernels"}),  # the map runs its kernels
-        ("sb3_cq/selection.py", {"numpy", "sb3_cq"}, {"sb3_cq.kernels"}),  # the 3.1/3.2 formulas, once
-        ("sb3_cq/learner_state.py", {"numpy", "sb3_cq"}, {"sb3_cq.itpm"}),
-        (  # the named structures (Pair, TDRule) and step 4's rule (needs_new_unit) come from the kernels
-            "sb3_cq/learners.py",
+        ("sb3_cq/map/kernels.py", {"numpy", "numba"}, set()),  # the compiled kernels: arrays in, numbers out
+        # the map runs its kernels within its limits (``from sb3_cq.map import limits``: the package, then it)
+        (
+            "sb3_cq/map/itpm.py",
             {"numpy", "sb3_cq"},
-            {"sb3_cq.itpm", "sb3_cq.kernels", "sb3_cq.selection", "sb3_cq.learner_state"},
+            {"sb3_cq.map", "sb3_cq.map.kernels", "sb3_cq.map.limits"},
+        ),
+        ("sb3_cq/map/limits.py", {"numpy", "sb3_cq"}, {"sb3_cq.map.kernels"}),  # the arrays it checks
+        (
+            "sb3_cq/learners/selection.py",
+            {"numpy", "sb3_cq"},
+            {"sb3_cq.map.kernels"},
+        ),  # the 3.1/3.2 formulas, once
+        ("sb3_cq/learners/state.py", {"numpy", "sb3_cq"}, {"sb3_cq.map.kernels", "sb3_cq.map.limits"}),
+        (  # the named structures (Pair, TDRule) and step 4's rule (needs_new_unit) come from the kernels
+            "sb3_cq/learners/td.py",
+            {"numpy", "sb3_cq"},
+            {
+                "sb3_cq.map.itpm",
+                "sb3_cq.map.kernels",
+                "sb3_cq.map.limits",
+                "sb3_cq.learners.selection",
+                "sb3_cq.learners.state",
+            },
         ),
         # the reflexes' value-object protocol, shared with wallfollow.reflex: the standard library only
-        ("sb3_cq/reflex_protocol.py", set(), set()),
+        ("sb3_cq/reflexes/protocol.py", set(), set()),
         # never an environment package (gymnasium envs, Box2D)
-        ("sb3_cq/reflexes.py", {"numpy", "sb3_cq"}, {"sb3_cq.reflex_protocol"}),
-        # the reflex is passed in, or the numpy-only one sb3_cq.reflexes ships for the id: no wallfollow
-        ("sb3_cq/residual.py", {"numpy", "gymnasium", "sb3_cq"}, {"sb3_cq.reflexes"}),
+        ("sb3_cq/reflexes/gym_tasks.py", {"numpy", "sb3_cq"}, {"sb3_cq.reflexes.protocol"}),
+        # the reflex is passed in, or the numpy-only one reflexes.gym_tasks ships for the id: no wallfollow
+        ("sb3_cq/wrappers/residual.py", {"numpy", "gymnasium", "sb3_cq"}, {"sb3_cq.reflexes.gym_tasks"}),
         # the grid wrapper takes the reflex as residual.py does, names its class under the model file's
         # import policy, and caps the grid at CAQ's limit on M
         (
-            "sb3_cq/action_grid.py",
+            "sb3_cq/wrappers/action_grid.py",
             {"numpy", "gymnasium", "sb3_cq"},
-            {"sb3_cq.residual", "sb3_cq.serialization.trust", "sb3_cq.validation"},
+            {"sb3_cq.wrappers.residual", "sb3_cq.serialization.trust", "sb3_cq.common.validation"},
         ),
     ],
 )
@@ -101,7 +117,7 @@ def test_only_the_map_touches_its_private_state():
 
 
 def test_the_environment_imports_no_torch_nor_sb3():
-    # wallfollow imports sb3_cq.reflex_protocol: ``import sb3_cq`` must load the algorithm lazily
+    # wallfollow imports sb3_cq.reflexes.protocol: ``import sb3_cq`` must load the algorithm lazily
     code = (
         "import sys, wallfollow\n"
         "raise SystemExit(1 if {'torch', 'stable_baselines3', 'sb3_cq.caq'} & set(sys.modules) else 0)\n"
@@ -113,8 +129,8 @@ def test_the_environment_imports_no_torch_nor_sb3():
 def test_the_reflex_protocol_is_written_once():
     from wallfollow.reflex import REFLEXES
 
-    from sb3_cq.reflex_protocol import ReflexParams
-    from sb3_cq.reflexes import GymReflex
+    from sb3_cq.reflexes.gym_tasks import GymReflex
+    from sb3_cq.reflexes.protocol import ReflexParams
 
     protocol = ("__eq__", "__hash__", "__repr__", "__getstate__", "__setstate__")
     for base in (GymReflex, *REFLEXES.values()):
@@ -144,15 +160,17 @@ def test_the_layer_rule_catches_an_upward_import_and_the_stacks_meeting():
     layers = _layers()
     graph = layers.build_graph()
     graph.imports = [
-        layers.Import("sb3_cq.kernels", "sb3_cq.caq.caq", "lazy", 1),  # the ground importing the algorithm
-        layers.Import("sb3_cq.learners", "wallfollow.env", "typing", 1),  # the algorithm importing the env
-        layers.Import("wallfollow.env", "sb3_cq.itpm", "module", 1),  # the env importing the map
+        layers.Import(
+            "sb3_cq.map.kernels", "sb3_cq.caq.caq", "lazy", 1
+        ),  # the ground importing the algorithm
+        layers.Import("sb3_cq.learners.td", "wallfollow.env", "typing", 1),  # the algorithm importing the env
+        layers.Import("wallfollow.env", "sb3_cq.map.itpm", "module", 1),  # the env importing the map
         layers.Import("sb3_cq.zoo", "wallfollow.env", "lazy", 1),  # allowed: the top glue registers the ids
     ]
     assert [(i.source, i.target) for i in layers.violations(graph)] == [
-        ("sb3_cq.kernels", "sb3_cq.caq.caq"),
-        ("sb3_cq.learners", "wallfollow.env"),
-        ("wallfollow.env", "sb3_cq.itpm"),
+        ("sb3_cq.map.kernels", "sb3_cq.caq.caq"),
+        ("sb3_cq.learners.td", "wallfollow.env"),
+        ("wallfollow.env", "sb3_cq.map.itpm"),
     ]
 
 
@@ -188,13 +206,14 @@ def test_imports_are_read_with_where_they_stand(tmp_path):
     layers = _layers()
     files = {
         "sb3_cq/__init__.py": '_EXPORTS = {"ContinuousActionQ": "sb3_cq.caq.caq"}\n',
-        "sb3_cq/kernels.py": "import numpy as np\n",
-        "sb3_cq/itpm.py": "from sb3_cq import kernels\n",
+        "sb3_cq/map/kernels.py": "import numpy as np\n",
+        "sb3_cq/map/__init__.py": "",
+        "sb3_cq/map/itpm.py": "from sb3_cq.map import kernels\n",
         "sb3_cq/caq/__init__.py": "",
         "sb3_cq/caq/caq.py": (
-            "from typing import TYPE_CHECKING\nimport sb3_cq.itpm\n"
+            "from typing import TYPE_CHECKING\nimport sb3_cq.map.itpm\n"
             "if TYPE_CHECKING:\n    from sb3_cq.caq.policies import X\n"
-            "def f():\n    from sb3_cq.reflexes import R\n    import torch\n"
+            "def f():\n    from sb3_cq.reflexes.gym_tasks import R\n    import torch\n"
         ),
         "envs/wallfollow/__init__.py": "",
         "benchmarks/__init__.py": "",
@@ -205,16 +224,19 @@ def test_imports_are_read_with_where_they_stand(tmp_path):
         (tmp_path / name).write_text(body)
     graph = layers.build_graph(tmp_path)
     assert {(i.source, i.target, i.kind) for i in graph.imports} == {
-        ("sb3_cq.itpm", "sb3_cq.kernels", "module"),  # from a package, a submodule
-        ("sb3_cq.caq.caq", "sb3_cq.itpm", "module"),
+        ("sb3_cq.map.itpm", "sb3_cq.map.kernels", "module"),  # from a package, a submodule
+        ("sb3_cq.caq.caq", "sb3_cq.map.itpm", "module"),
         ("benchmarks.run", "sb3_cq.caq.caq", "module"),  # a lazy public name, through _EXPORTS
     }
     assert {(i.source, i.target, i.kind) for i in graph.unresolved} == {
         ("sb3_cq.caq.caq", "sb3_cq.caq.policies", "typing"),
-        ("sb3_cq.caq.caq", "sb3_cq.reflexes", "lazy"),
+        ("sb3_cq.caq.caq", "sb3_cq.reflexes.gym_tasks", "lazy"),
         ("benchmarks.run", "benchmarks.gone", "module"),
     }
-    assert graph.third_party == {"sb3_cq.kernels": {"numpy": "module"}, "sb3_cq.caq.caq": {"torch": "lazy"}}
+    assert graph.third_party == {
+        "sb3_cq.map.kernels": {"numpy": "module"},
+        "sb3_cq.caq.caq": {"torch": "lazy"},
+    }
 
 
 def test_the_architecture_page_shows_the_picture_and_names_every_layer():

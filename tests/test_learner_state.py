@@ -1,4 +1,4 @@
-"""A TDLearner's whole state (sb3_cq.learner_state): get_state / set_state round trips, one robot or several
+"""A TDLearner's whole state (sb3_cq.learners.state): get_state / set_state round trips, one robot or several
 sharing the map, and check_state refusing every malformed entry by name before anything changes."""
 
 import json
@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from table1 import learner_kwargs
 
-from sb3_cq.itpm import InvalidMapStateError
-from sb3_cq.learner_state import PRUNE_EVERY, STATE_KEYS
-from sb3_cq.learners import TDLearner
+from sb3_cq.learners.state import PRUNE_EVERY, STATE_KEYS
+from sb3_cq.learners.td import TDLearner
+from sb3_cq.map.limits import InvalidMapStateError
 
 STEER = [-30.0, -15.0, 0.0, 15.0, 30.0]
 ACTIONS = [-1.0, -0.5, 0.0, 0.5, 1.0]

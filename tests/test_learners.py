@@ -1,4 +1,4 @@
-"""Hand-computed cases for the learner of sections 2.3 and 3 (see sb3_cq/learners.py for the readings); the
+"""Hand-computed cases for the learner of sections 2.3 and 3 (see sb3_cq/learners/td.py for the readings); the
 selection formulas of 3.1 and 3.2 alone: tests/test_selection.py."""
 
 import warnings
@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 from table1 import learner_kwargs
 
-from sb3_cq.learners import NonFiniteObservationError, TDLearner
-from sb3_cq.selection import blended_q, continuous_selection
+from sb3_cq.learners.selection import blended_q, continuous_selection
+from sb3_cq.learners.td import NonFiniteObservationError, TDLearner
 
 LG = 0.7 * 0.95  # λγ
 

@@ -10,9 +10,10 @@ import numpy as np
 import pytest
 from gymnasium import spaces
 
-import sb3_cq.itpm
+import sb3_cq.map.limits
 from sb3_cq import ContinuousActionQ
-from sb3_cq.itpm import ITPM, adjacency_fits
+from sb3_cq.map.itpm import ITPM
+from sb3_cq.map.limits import adjacency_fits
 
 
 class Hub(gym.Env):
@@ -54,16 +55,18 @@ def _saved_and_loaded(model: ContinuousActionQ, tmp_path) -> ContinuousActionQ:
 
 
 def test_learning_stops_inserting_at_max_units_and_the_file_loads(tmp_path, monkeypatch):
-    monkeypatch.setattr(sb3_cq.itpm, "MAX_UNITS", 20)
+    monkeypatch.setattr(sb3_cq.map.limits, "MAX_UNITS", 20)
     model = ContinuousActionQ("ITPMPolicy", Hub(dim=8), seed=0)
-    with pytest.warns(RuntimeWarning, match=r"sb3_cq.itpm.MAX_UNITS = 20, the most units a model file may"):
+    with pytest.warns(
+        RuntimeWarning, match=r"sb3_cq.map.limits.MAX_UNITS = 20, the most units a model file may"
+    ):
         model.learn(200)
     assert model.policy.itpm.n_units == 20
     _saved_and_loaded(model, tmp_path)
 
 
 def test_a_hub_stops_at_max_degree_and_the_file_loads(tmp_path, monkeypatch):
-    monkeypatch.setattr(sb3_cq.itpm, "MAX_DEGREE", 32)
+    monkeypatch.setattr(sb3_cq.map.limits, "MAX_DEGREE", 32)
     model = ContinuousActionQ("ITPMPolicy", Hub(dim=64), seed=0, receptive_field=0.5)
     with pytest.warns(RuntimeWarning, match=r"has 32 neighbours.*MAX_DEGREE = 32"):
         model.learn(300)
@@ -71,15 +74,17 @@ def test_a_hub_stops_at_max_degree_and_the_file_loads(tmp_path, monkeypatch):
     degree = max(len(itpm.neighbors(i)) for i in range(itpm.n_units))
     assert degree == 32 and itpm.n_units > 40  # the hub is full; units are still inserted
     _saved_and_loaded(model, tmp_path)
-    monkeypatch.setattr(sb3_cq.itpm, "MAX_DEGREE", 64)  # the limit is the loader's: a wider one loads too
+    monkeypatch.setattr(
+        sb3_cq.map.limits, "MAX_DEGREE", 64
+    )  # the limit is the loader's: a wider one loads too
     _saved_and_loaded(model, tmp_path)
 
 
 def test_the_adjacency_array_never_outgrows_what_a_file_may_hold(tmp_path, monkeypatch):
     # an allowance of 12,000 bytes: 64 units x 16 columns (8,192 bytes) fit, 32 columns or 128 units do not,
     # so the hub's row is not widened and the map stops at 64 units, as a file of it must load
-    monkeypatch.setattr(sb3_cq.itpm, "MAX_ADJACENCY_BYTES", 12_000)
-    monkeypatch.setattr(sb3_cq.itpm, "MAX_ADJACENCY_FACTOR", 0)
+    monkeypatch.setattr(sb3_cq.map.limits, "MAX_ADJACENCY_BYTES", 12_000)
+    monkeypatch.setattr(sb3_cq.map.limits, "MAX_ADJACENCY_FACTOR", 0)
     model = ContinuousActionQ("ITPMPolicy", Hub(dim=64), seed=0, receptive_field=0.5)
     with warnings.catch_warnings(record=True) as record:
         warnings.simplefilter("always")

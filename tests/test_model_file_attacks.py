@@ -18,8 +18,9 @@ import pytest
 import torch as th
 from corridor import make_corridor
 
-from sb3_cq import ContinuousActionQ, itpm
+from sb3_cq import ContinuousActionQ
 from sb3_cq import serialization as ser
+from sb3_cq.map import limits
 from sb3_cq.serialization import FORMAT_ENTRY, CorruptModelFileError, ModelFileError, WrongFormatError
 
 
@@ -217,8 +218,8 @@ def test_stride_zero_and_overlapping_tensors_are_refused_before_any_copy(valid_f
 
 
 def test_more_units_than_the_stated_limit_are_refused(valid_file, monkeypatch):
-    monkeypatch.setattr(itpm, "MAX_UNITS", 10)
-    assert_refused(valid_file, CorruptModelFileError, r"more than sb3_cq.itpm.MAX_UNITS = 10")
+    monkeypatch.setattr(limits, "MAX_UNITS", 10)
+    assert_refused(valid_file, CorruptModelFileError, r"more than sb3_cq.map.limits.MAX_UNITS = 10")
 
 
 def test_a_unit_with_more_neighbours_than_the_stated_limit_is_refused(valid_file):
@@ -234,7 +235,7 @@ def test_a_unit_with_more_neighbours_than_the_stated_limit_is_refused(valid_file
 
     bad = with_extra_state(valid_file, star)
     assert_refused(
-        bad, CorruptModelFileError, r"a unit has 1099 neighbours, more than sb3_cq.itpm.MAX_DEGREE"
+        bad, CorruptModelFileError, r"a unit has 1099 neighbours, more than sb3_cq.map.limits.MAX_DEGREE"
     )
 
 
@@ -479,7 +480,7 @@ def test_a_hub_whose_adjacency_array_dwarfs_the_map_is_refused(valid_file):
 
     bad = with_extra_state(valid_file, change)
     assert_refused(
-        bad, CorruptModelFileError, r"-byte adjacency array, more than sb3_cq.itpm.MAX_ADJACENCY_FACTOR"
+        bad, CorruptModelFileError, r"-byte adjacency array, more than sb3_cq.map.limits.MAX_ADJACENCY_FACTOR"
     )
 
 

@@ -13,14 +13,14 @@ from test_model_file_attacks import with_data
 
 from sb3_cq import ContinuousActionQ
 from sb3_cq import serialization as ser
+from sb3_cq.common.validation import brief
 from sb3_cq.serialization import ModelFileError, UnsafeEntryError, WrongFormatError
 from sb3_cq.serialization.errors import MAX_MESSAGE_CHARS
-from sb3_cq.validation import brief
 
 NO_GET_PARAMS = {
     "wallfollow.env:WallFollowingEnv": ("wallfollow.env", "WallFollowingEnv"),
     "sb3_cq.caq.caq:ContinuousActionQ": ("sb3_cq.caq.caq", "ContinuousActionQ"),
-    "sb3_cq.watch:FrameStream": ("sb3_cq.watch", "FrameStream"),
+    "sb3_cq.tools.watch:FrameStream": ("sb3_cq.tools.watch", "FrameStream"),
 }
 
 
@@ -88,13 +88,13 @@ def test_a_policy_class_that_is_not_an_itpm_policy_is_refused_before_it_is_calle
 
 
 def test_a_reflex_class_in_place_of_a_reflex_object_is_refused(valid_file):
-    bad = with_data(valid_file, _set("reflex", _class_tag("sb3_cq.reflexes:PendulumReflex")))
+    bad = with_data(valid_file, _set("reflex", _class_tag("sb3_cq.reflexes.gym_tasks:PendulumReflex")))
     with pytest.raises(ModelFileError, match=r"'reflex' is .*expected a reflex object"):
         ContinuousActionQ.load(bad)
 
 
 def test_an_abstract_reflex_base_gets_a_named_error_not_an_attribute_error(valid_file):
-    bad = with_data(valid_file, _set("reflex", _object_tag("sb3_cq.reflexes:GymReflex", {})))
+    bad = with_data(valid_file, _set("reflex", _object_tag("sb3_cq.reflexes.gym_tasks:GymReflex", {})))
     with pytest.raises(
         WrongFormatError, match=r"GymReflex\(\*\*\{\}\) built an object whose get_params\(\) raises"
     ):
@@ -103,13 +103,13 @@ def test_an_abstract_reflex_base_gets_a_named_error_not_an_attribute_error(valid
 
 def test_a_60000_dimension_grid_reflex_gets_a_bounded_message(valid_file):
     params = {
-        "base_class": "sb3_cq.reflexes:PendulumReflex",
+        "base_class": "sb3_cq.reflexes.gym_tasks:PendulumReflex",
         "base_params": {},
         "low": [-1.0] * 60_000,
         "high": [1.0] * 60_000,
         "n_per_dim": 2,
     }
-    bad = with_data(valid_file, _set("reflex", _object_tag("sb3_cq.action_grid:GridReflex", params)))
+    bad = with_data(valid_file, _set("reflex", _object_tag("sb3_cq.wrappers.action_grid:GridReflex", params)))
     with pytest.raises(WrongFormatError, match="GridReflex") as error:
         ContinuousActionQ.load(bad)
     assert len(str(error.value)) < 1_000  # the parameters are quoted in 200 characters, the cause in 500
@@ -148,3 +148,24 @@ def test_the_files_tensorboard_log_is_not_used_unless_passed_again(valid_file, t
     model.learn(50, reset_num_timesteps=False)
     assert mine.is_dir() and any(mine.iterdir())
     assert not chosen_by_file.exists()
+
+
+@pytest.mark.parametrize(
+    ("old", "new"),
+    [
+        ("sb3_cq.reflexes:PendulumReflex", "sb3_cq.reflexes.gym_tasks"),
+        ("sb3_cq.reflexes:CartPoleReflex", "sb3_cq.reflexes.gym_tasks"),
+    ],
+)
+def test_a_file_written_before_the_folders_reads_its_reflex_from_the_new_module(valid_file, old, new):
+    # 0.2.0 and earlier wrote sb3_cq.reflexes:PendulumReflex (a module then, a package now): MOVED_MODULES
+    old_file = with_data(valid_file, _set("reflex", _object_tag(old, {})))
+    reflex = ser.read_model_file(old_file).data["reflex"]
+    assert type(reflex).__module__ == new and type(reflex).__name__ == old.split(":")[1]
+
+
+def test_only_the_moved_modules_are_translated(valid_file):
+    # a name that never existed under the old layout is not guessed at: refused as any unknown module is
+    bad = with_data(valid_file, _set("reflex", _object_tag("sb3_cq.gym_tasks:PendulumReflex", {})))
+    with pytest.raises(WrongFormatError, match="cannot import module 'sb3_cq.gym_tasks'"):
+        ser.read_model_file(bad)

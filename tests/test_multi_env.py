@@ -13,7 +13,7 @@ from stable_baselines3.common.vec_env import SubprocVecEnv
 from table1 import learner_kwargs
 
 from sb3_cq import ContinuousActionQ
-from sb3_cq.learners import TDLearner
+from sb3_cq.learners.td import TDLearner
 
 ENV = "wallfollow:WallFollowing-v1"  # imports wallfollow in SubprocVecEnv's workers too
 STEER = [-30.0, -15.0, 0.0, 15.0, 30.0]

@@ -29,7 +29,7 @@ VENV_BIN = ".venv/bin/"
 
 #: Commands run elsewhere (prefix -> who runs it, checked by test_covered_commands_are_real).
 COVERED = {
-    "make demo": "tests/test_demo.py runs `python -m sb3_cq.demo`, the Makefile's demo recipe",
+    "make demo": "tests/test_demo.py runs `python -m sb3_cq.tools.demo`, the Makefile's demo recipe",
     "make test": ".ci/run runs exactly `make test` (the whole suite, this file included)",
     "tensorboard --logdir": "tests/test_tensorboard.py reads the event files; here: the executable exists",
     # the full suites are benchmarks (minutes to an hour): their code path runs on tiny specs in
@@ -81,8 +81,8 @@ SMALL_BUDGET = {
     ],
     ("sb3_cq.zoo", "enjoy"): ["-n", "260", "--no-render"],
     ("sb3_cq.zoo", "record_video"): ["-n", "10"],
-    ("sb3_cq.watch", ""): ["--steps", "20"],
-    ("sb3_cq.demo", ""): ["--steps", "500", "--no-progress"],
+    ("sb3_cq.tools.watch", ""): ["--steps", "20"],
+    ("sb3_cq.tools.demo", ""): ["--steps", "500", "--no-progress"],
 }
 
 
@@ -167,7 +167,7 @@ def test_covered_commands_are_real():
     make = shutil.which("make")
     if make is not None:
         demo = subprocess.run([make, "-n", "demo"], cwd=ROOT, capture_output=True, text=True, check=False)
-        assert "-m sb3_cq.demo" in demo.stdout, demo.stdout + demo.stderr
+        assert "-m sb3_cq.tools.demo" in demo.stdout, demo.stdout + demo.stderr
         test = subprocess.run([make, "-n", "test"], cwd=ROOT, capture_output=True, text=True, check=False)
         assert "pytest" in test.stdout and "ruff check" in test.stdout, test.stdout + test.stderr
     assert "make test" in (ROOT / ".ci" / "run").read_text()
@@ -183,7 +183,7 @@ def _run_ours(module: str, args: list[str]) -> None:
         if script == "train" and "ppo" in args and "-params" not in args:
             budget = [*budget, "-params", "n_steps:32", "n_epochs:1"]  # PPO collects n_envs * n_steps
         main([*args, *budget])
-    elif module in ("sb3_cq.watch", "sb3_cq.demo"):
+    elif module in ("sb3_cq.tools.watch", "sb3_cq.tools.demo"):
         main = importlib.import_module(module).main
         main([*args, *SMALL_BUDGET[(module, "")]])
     else:
@@ -213,7 +213,7 @@ def test_our_commands_run_as_written(tmp_path, monkeypatch):
     for (module, args), command in ours:
         if module == "sb3_cq.zoo" and args[0] in HUB_SCRIPTS:
             continue  # HUB_SCRIPTS says which test runs it
-        if module == "sb3_cq.watch":
+        if module == "sb3_cq.tools.watch":
             _model_for_watch(tmp_path, args)
         try:
             _run_ours(module, args)

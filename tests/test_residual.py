@@ -50,7 +50,7 @@ def test_residual_wrapper_action_formula_and_bounds():
     import gymnasium as gym
 
     from sb3_cq import ResidualReflexWrapper
-    from sb3_cq.residual import DEFAULT_SCALE
+    from sb3_cq.wrappers.residual import DEFAULT_SCALE
 
     class Inner(gym.Env):
         observation_space = gym.spaces.Box(-1.0, 1.0, (1,), np.float32)

@@ -52,11 +52,13 @@ def test_the_scaled_form_s_constants_follow_from_the_reward_definition_and_the_r
 
     wrappers = [next(iter(w)) for w in entry("caq", ENV, "residual_scaled")["env_wrapper"]]
     assert wrappers == [
-        "sb3_cq.residual.ResidualReflexWrapper",
-        "sb3_cq.reward_scale.AffineReward",
-        "sb3_cq.action_repeat.ActionRepeat",
+        "sb3_cq.wrappers.residual.ResidualReflexWrapper",
+        "sb3_cq.wrappers.reward_scale.AffineReward",
+        "sb3_cq.wrappers.action_repeat.ActionRepeat",
     ]
-    affine = entry("caq", ENV, "residual_scaled")["env_wrapper"][1]["sb3_cq.reward_scale.AffineReward"]
+    affine = entry("caq", ENV, "residual_scaled")["env_wrapper"][1][
+        "sb3_cq.wrappers.reward_scale.AffineReward"
+    ]
     table = (Path(__file__).resolve().parent.parent / "benchmarks/results/gym_reflexes.md").read_text()
     shipped = f"| {ENV} | `PendulumReflex(pump_torque=1.0"
     row = next(line for line in table.splitlines() if line.startswith(shipped))
@@ -69,7 +71,7 @@ def test_the_scaled_form_s_constants_follow_from_the_reward_definition_and_the_r
 def test_the_scaled_form_starts_from_the_reflex_and_learns_on_the_scaled_reward(tmp_path):
     """Before any TD update the executed actions are the reflex's (every unit favours the zero
     correction); the rewards the learner sees are the affine ones, summed over a decision's 4 steps."""
-    from sb3_cq.residual import ZeroCorrection
+    from sb3_cq.wrappers.residual import ZeroCorrection
 
     env = wrap_env(gym.make(ENV), "caq", ENV, conf="residual_scaled")
     assert isinstance(env, ActionRepeat) and isinstance(env.env, AffineReward)

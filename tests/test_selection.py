@@ -1,9 +1,10 @@
-"""Action selection (sb3_cq.selection): sections 3.1 (ε-greedy) and 3.2 (the continuous blend), by hand."""
+"""Action selection (sb3_cq.learners.selection): sections 3.1 (ε-greedy) and 3.2 (the continuous blend), by
+hand."""
 
 import numpy as np
 import pytest
 
-from sb3_cq.selection import (
+from sb3_cq.learners.selection import (
     blended_action,
     blended_q,
     continuous_selection,

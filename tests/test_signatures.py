@@ -14,8 +14,8 @@ MAX_TUPLE = 3  # a function returning more values returns a NamedTuple
 # returns (observations, rewards, dones, infos), which learn()'s env steppers mirror
 API_TUPLES = {
     ("envs/wallfollow/env.py", "step"),
-    ("sb3_cq/action_repeat.py", "step"),  # Gymnasium wrappers
-    ("sb3_cq/residual.py", "step"),
+    ("sb3_cq/wrappers/action_repeat.py", "step"),  # Gymnasium wrappers
+    ("sb3_cq/wrappers/residual.py", "step"),
     ("sb3_cq/caq/stepping.py", "one_env_step"),
     ("sb3_cq/caq/stepping.py", "checked_vec_env_step"),
 }

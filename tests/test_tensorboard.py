@@ -17,7 +17,7 @@ from stable_baselines3.common.monitor import Monitor
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
 from sb3_cq import ContinuousActionQ
-from sb3_cq.callbacks import (
+from sb3_cq.tools.callbacks import (
     HIGHLIGHT_COLORS,
     OTHER_UNITS_COLOR,
     EpisodeMetricsCallback,
@@ -205,7 +205,7 @@ def test_without_tensorboard_the_callbacks_warn_and_keep_records():
 def test_hyperparameters_are_plain_values():
     import wallfollow  # noqa: F401
 
-    from sb3_cq.callbacks import hyperparameters
+    from sb3_cq.tools.callbacks import hyperparameters
 
     model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", learning_rate=lambda p: 0.05 * p)
     params = hyperparameters(model)

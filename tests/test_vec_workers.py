@@ -13,7 +13,7 @@ from stable_baselines3.common.env_util import make_vec_env
 from stable_baselines3.common.vec_env import DummyVecEnv, SubprocVecEnv
 
 from sb3_cq import ContinuousActionQ
-from sb3_cq.vec_workers import DeadWorkerError, WorkerGuard, close_vec_env, dead_workers, step_vec_env
+from sb3_cq.caq.vec_workers import DeadWorkerError, WorkerGuard, close_vec_env, dead_workers, step_vec_env
 
 ENV = "wallfollow:WallFollowing-v1"  # imports wallfollow in SubprocVecEnv's workers too
 

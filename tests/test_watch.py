@@ -1,4 +1,4 @@
-"""``python -m sb3_cq.watch``: one episode of a saved model, to a window or to a GIF/MP4/PNG file."""
+"""``python -m sb3_cq.tools.watch``: one episode of a saved model, to a window or to a GIF/MP4/PNG file."""
 
 from __future__ import annotations
 
@@ -8,7 +8,7 @@ import pytest
 from stable_baselines3 import DQN
 
 from sb3_cq import ContinuousActionQ
-from sb3_cq.watch import algorithm_of, main
+from sb3_cq.tools.watch import algorithm_of, main
 
 
 @pytest.fixture(scope="module")
@@ -52,7 +52,7 @@ def test_the_algorithms_are_rl_zoos_table(models, tmp_path, capsys):
     import rl_zoo3
     from sb3_contrib import QRDQN
 
-    from sb3_cq.watch import algorithms
+    from sb3_cq.tools.watch import algorithms
 
     assert algorithms() is rl_zoo3.ALGOS and algorithms()["caq"] is ContinuousActionQ
     qrdqn = QRDQN("MlpPolicy", "WallFollowingDiscrete-v1", seed=0, learning_starts=1000)

@@ -37,7 +37,7 @@ OUR_IDS = (
     "WallFollowingFurnished-v1",
     "WallFollowingFurnishedDiscrete-v1",
 )
-GYM_IDS = (  # started from sb3_cq.reflexes (LunarLander on sb3_cq.action_grid's grid)
+GYM_IDS = (  # started from sb3_cq.reflexes.gym_tasks (LunarLander on sb3_cq.wrappers.action_grid's grid)
     "Pendulum-v1",
     "MountainCarContinuous-v0",
     "CartPole-v1",
@@ -85,7 +85,7 @@ def test_yaml_keys_are_zoo_keys_or_constructor_arguments(algo):
         assert monitor_kwargs == {"info_keywords": ("failures", "collisions", "steer_total_deg")}
         names = [next(iter(entry)) if isinstance(entry, dict) else entry for entry in hyperparams["callback"]]
         ours = ("EpisodeMetricsCallback", "TrajectoryImageCallback")
-        assert names == [f"sb3_cq.callbacks.{name}" for name in ours]
+        assert names == [f"sb3_cq.tools.callbacks.{name}" for name in ours]
 
 
 @pytest.mark.parametrize("algo", sorted(SHIPPED))
@@ -395,7 +395,7 @@ def test_the_glue_imports_wallfollow_only_when_it_runs():
     import subprocess
     import sys
 
-    modules = ("sb3_cq.callbacks", "sb3_cq.zoo", "sb3_cq.demo", "sb3_cq.watch")
+    modules = ("sb3_cq.tools.callbacks", "sb3_cq.zoo", "sb3_cq.tools.demo", "sb3_cq.tools.watch")
     code = f"import sys, {', '.join(modules)}\nraise SystemExit(1 if 'wallfollow' in sys.modules else 0)\n"
     assert subprocess.run([sys.executable, "-c", code], check=False).returncode == 0
 

@@ -9,8 +9,11 @@ from sb3_cq import zoo
 
 def test_an_unregistered_id_with_a_named_configuration_suggests_the_registered_one():
     zoo.register()  # the wallfollow ids
-    with pytest.raises(SystemExit, match=r"WallFollowing-v2 is not a registered Gymnasium id, did you mean "
-                       r"WallFollowing-v1"):
+    with pytest.raises(
+        SystemExit,
+        match=r"WallFollowing-v2 is not a registered Gymnasium id, did you mean "
+        r"WallFollowing-v1",
+    ):
         zoo._with_default_config(["--algo", "caq", "--env", "WallFollowing-v2", "-conf", "tuned"])
 
 

@@ -53,14 +53,14 @@ def reflex_of(env):
 
 
 def _residual_scale(spec: RunSpec) -> float:
-    from sb3_cq.residual import DEFAULT_SCALE
+    from sb3_cq.wrappers.residual import DEFAULT_SCALE
 
     return float(dict(spec.extra).get("residual_scale", DEFAULT_SCALE))
 
 
 def _wrap_residual(env, scale: float):
     """Residual SAC's env: SAC's action is a correction of the reflex (residual learning)."""
-    from sb3_cq.residual import ResidualReflexWrapper
+    from sb3_cq.wrappers.residual import ResidualReflexWrapper
 
     return ResidualReflexWrapper(env, reflex_of(env), scale=scale)
 

@@ -118,7 +118,7 @@ def caq_entry(env_id: str) -> dict[str, Any]:
 def decision_interval(env_id: str) -> int:
     """Environment steps per decision of CAQ's group on ``env_id``: the product of the ``repeat`` of every
     ``sb3_cq.ActionRepeat`` in the env its entry builds (``sb3_cq.zoo.wrap_env``), 1 without one."""
-    from sb3_cq.action_repeat import ActionRepeat
+    from sb3_cq.wrappers.action_repeat import ActionRepeat
 
     env = wrap_caq(gym.make(env_id), env_id, caq_conf(env_id))
     interval, layer = 1, env

@@ -21,7 +21,7 @@ import gymnasium as gym
 import numpy as np
 
 from benchmarks.paths import RESULTS
-from sb3_cq.reflexes import reflex_for
+from sb3_cq.reflexes.gym_tasks import reflex_for
 
 OUT = RESULTS / "action_gap.md"
 HORIZON = 400  # steps of each rollout: γ^400 is below 0.02 for every γ here

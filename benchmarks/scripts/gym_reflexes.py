@@ -1,4 +1,4 @@
-"""Measure the crude reflexes of :mod:`sb3_cq.reflexes` on their Gymnasium tasks.
+"""Measure the crude reflexes of :mod:`sb3_cq.reflexes.gym_tasks` on their Gymnasium tasks.
 
     python -m benchmarks.scripts.gym_reflexes            # 100 episodes per policy, seeds 1000..1099
 
@@ -36,7 +36,7 @@ import numpy as np
 from benchmarks.paths import ROOT
 from benchmarks.runner.safety import SAFETY as COUNTS
 from benchmarks.runner.safety import SPLITS, SafetyCounter, episode_columns
-from sb3_cq.reflexes import REFLEXES, CartPoleReflex, GymReflex, PendulumReflex
+from sb3_cq.reflexes.gym_tasks import REFLEXES, CartPoleReflex, GymReflex, PendulumReflex
 
 OUT = ROOT / "benchmarks" / "results" / "gym_reflexes.md"
 #: The safety counts' names here (benchmarks.runner.safety's, LunarLander's with its split).

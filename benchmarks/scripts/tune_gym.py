@@ -17,7 +17,8 @@ one study per task and form of the learner:
   counts decisions), study ``caq-residual-repeat-ENV_ID``;
 - the same with the reward in the paper's units (``caq_residual_scaled.yml``, Pendulum-v1 only:
   ``sb3_cq.AffineReward`` between the two wrappers, its constants set from the task's reward definition
-  and the reflex's score, ``sb3_cq.reward_scale``'s docstring), study ``caq-residual-scaled-ENV_ID``, run
+  and the reflex's score, ``sb3_cq.wrappers.reward_scale``'s docstring),
+  study ``caq-residual-scaled-ENV_ID``, run
   as two processes of 50 trials each on training seeds 1000 and 1001:
 
     python -m sb3_cq.zoo train --algo caq --env ENV_ID [-conf residual|residual_repeat] -optimize \\
@@ -26,10 +27,10 @@ one study per task and form of the learner:
         --study-name caq-[residual-|residual-repeat-]ENV_ID
 
 The residual form was added after the paper's form, every candidate of which ended below the reflex on
-held-out seeds (the measured reason, in ``sb3_cq.residual``'s docstring: a map copies a continuous
+held-out seeds (the measured reason, in ``sb3_cq.wrappers.residual``'s docstring: a map copies a continuous
 reflex only piecewise-constantly). The residual form with a decision interval was added after the
 residual form's best Pendulum candidate did not beat the reflex significantly (p 0.72, then 0.52 in the
-gym-tasks suite; the measured reason in ``sb3_cq.action_repeat``'s docstring).
+gym-tasks suite; the measured reason in ``sb3_cq.wrappers.action_repeat``'s docstring).
 On Pendulum-v1 the studies with 5 evaluation episodes per trial could not tell candidates apart: the
 zoo's evaluation env starts its 5 episodes from the same states in every trial, near enough upright
 that 58 of the residual form's 100 trials and 28 of the decision-interval form's 80 scored within 1 of
@@ -265,25 +266,38 @@ def _arguments(argv: list[str] | None) -> tuple[argparse.ArgumentParser, argpars
     parser.add_argument("--tasks", default=",".join(TASKS), help="the env ids to measure (comma-separated)")
     parser.add_argument("--report", type=Path, default=REPORT, help=f"the report to write (default {REPORT})")
     parser.add_argument(
-        "--screen", type=int, default=0, help="re-measure the study's SCREEN best trials on training seeds "
+        "--screen",
+        type=int,
+        default=0,
+        help="re-measure the study's SCREEN best trials on training seeds "
         "first and keep the --top best of them by their mean (0: no screening, the study's --top best)",
     )
     parser.add_argument("--screen-seeds", type=int, default=5, help="training seeds of the screening")
     parser.add_argument("--screen-first-seed", type=int, default=1002, help="the first of them")
     parser.add_argument(
-        "--n-timesteps", type=int, default=None, help="every candidate's budget (the defaults' too), "
+        "--n-timesteps",
+        type=int,
+        default=None,
+        help="every candidate's budget (the defaults' too), "
         "written into the chosen entry; the study must have run with the zoo's -n N (default: the YAML's)",
     )
     parser.add_argument(
-        "--no-write", action="store_true", help="measure and report only: caq_tuned.yml is left as it is "
+        "--no-write",
+        action="store_true",
+        help="measure and report only: caq_tuned.yml is left as it is "
         "(a confirmation of a choice on yet other seeds)",
     )
     parser.add_argument(
-        "--only", default="", help="measure only these candidates (comma-separated: defaults, #N), "
+        "--only",
+        default="",
+        help="measure only these candidates (comma-separated: defaults, #N), "
         "not the study's best (a confirmation of a choice)",
     )
     parser.add_argument(
-        "--eval-episodes", type=int, default=EVAL_EPISODES, help="evaluation episodes per seed, CAQ's and "
+        "--eval-episodes",
+        type=int,
+        default=EVAL_EPISODES,
+        help="evaluation episodes per seed, CAQ's and "
         f"the reflex's from the same starting states (default {EVAL_EPISODES}, at most {MAX_EVAL_EPISODES})",
     )
     args = parser.parse_args(argv)

@@ -24,7 +24,7 @@ ROOM_DISCRETE = "WallFollowingDiscrete-v1"
 #: Baselines: algorithm -> env id (the issue: DQN on the discrete-action room, PPO and SAC on the Box one).
 BASELINE_ENVS = {"dqn": ROOM_DISCRETE, "ppo": ROOM, "sac": ROOM}
 
-#: Residual SAC's correction range (a fraction of the action range: sb3_cq.residual's default).
+#: Residual SAC's correction range (a fraction of the action range: sb3_cq.wrappers.residual's default).
 RESIDUAL_SCALE = 0.5
 
 

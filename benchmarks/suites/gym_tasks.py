@@ -32,7 +32,7 @@ Per task, each group at two budgets: ``full`` = RL Zoo's own ``n_timesteps`` for
   CAQ's tenth budget is SAC's full one; and on LunarLanderContinuous-v3, whose tuned entry was studied
   and chosen at 50,000 steps, a tenth of SAC's (``benchmarks.scripts.tune_gym``'s docstring says why). The
   reflex alone gets CAQ's budget. On LunarLanderContinuous-v3 (Box(2,) actions) CAQ learns on the 5 x 5
-  grid of discrete actions of its entry (``sb3_cq.action_grid.GridActionWrapper``, applied by
+  grid of discrete actions of its entry (``sb3_cq.wrappers.action_grid.GridActionWrapper``, applied by
   ``sb3_cq.zoo.wrap_env`` as the entry's ``env_wrapper``).
 """
 
@@ -72,11 +72,11 @@ ZOO_BASELINES = {
     CART_POLE: ("ppo", "dqn"),
 }
 #: Tasks CAQ cannot run on, and why (none: a Box of several commands is learnt as a grid of discrete
-#: actions, sb3_cq.action_grid); the report says why a task listed here has no CAQ group.
+#: actions, sb3_cq.wrappers.action_grid); the report says why a task listed here has no CAQ group.
 CAQ_UNSUPPORTED: dict[str, str] = {}
 #: The budgets, in the order they run: a tenth of the zoo's, then the zoo's.
 BUDGETS = ("tenth", "full")
-#: Residual SAC's correction range (a fraction of the action range: sb3_cq.residual's default).
+#: Residual SAC's correction range (a fraction of the action range: sb3_cq.wrappers.residual's default).
 RESIDUAL_SCALE = 0.5
 #: How the report labels a CAQ group that runs caq.yml's defaults (no tuned entry for the task).
 DEFAULTS_LABEL = "defaults: no tuned entry"

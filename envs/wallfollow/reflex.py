@@ -41,7 +41,7 @@ from typing import Any, ClassVar
 import numpy as np
 from numba import njit
 
-from sb3_cq.reflex_protocol import ReflexParams
+from sb3_cq.reflexes.protocol import ReflexParams
 from wallfollow.world.grid import N_SECTORS
 
 ACTIONS_DEG = (-30.0, -15.0, 0.0, 15.0, 30.0)  # the paper's M = 5 actions, left to right
@@ -161,7 +161,7 @@ def _no_index_kernel(d: np.ndarray, side: int, *distances: float) -> int:
 class _Reflex(ReflexParams):
     """What both reflexes share: a picklable callable from an observation (16,) or a batch (n, 16) to an
     action of the env's own action space; ``type(reflex)(**reflex.get_params())`` rebuilds an equal one
-    (equality, hash, repr and pickling: :class:`sb3_cq.reflex_protocol.ReflexParams`, shared with the
+    (equality, hash, repr and pickling: :class:`sb3_cq.reflexes.protocol.ReflexParams`, shared with the
     Gymnasium tasks' reflexes).
 
     A subclass names its distances (``_DISTANCES``, in its kernel's argument order) and its compiled

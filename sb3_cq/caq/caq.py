@@ -22,8 +22,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from sb3_cq.caq.persistence import ModelFileMixin
 from sb3_cq.caq.policies import ITPMPolicy
 from sb3_cq.caq.stepping import StepInputError, checked_vec_env_step, one_env_step
-from sb3_cq.learners import NonFiniteObservationError
-from sb3_cq.validation import (
+from sb3_cq.common.validation import (
     NO_REFLEX,
     action_values,
     blend_scale_at,
@@ -38,6 +37,7 @@ from sb3_cq.validation import (
     check_spaces,
     resolve_observation_scale,
 )
+from sb3_cq.learners.td import NonFiniteObservationError
 
 __all__ = ["ContinuousActionQ"]
 
@@ -87,7 +87,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
     :param action_mode: "continuous" (section 3.2) or "discrete" (section 3.1).
     :param reward_mode: "discounted" (Sarsa(λ)) or "average" (R-learning, section 3.3).
     :param reflex: The built-in reflex, a callable observation -> env action; None takes the env's
-        ``reflex`` attribute, or for an env without one the reflex ``sb3_cq.reflexes`` ships for its
+        ``reflex`` attribute, or for an env without one the reflex ``sb3_cq.reflexes.gym_tasks`` ships for its
         Gymnasium id (Pendulum-v1, MountainCarContinuous-v0, LunarLanderContinuous-v3, CartPole-v1);
         "none" asks for unbiased initialisation (no reflex: a new unit's favoured
         action is drawn uniformly at random).
@@ -261,7 +261,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
 
     def _shipped_reflex(self) -> Any:
         # an env without a `reflex` attribute: the crude reflex sb3_cq ships for its Gymnasium id, if any
-        from sb3_cq.reflexes import shipped_reflex
+        from sb3_cq.reflexes.gym_tasks import shipped_reflex
 
         assert self.env is not None
         try:

@@ -24,7 +24,8 @@ from stable_baselines3.common.type_aliases import GymEnv
 from stable_baselines3.common.utils import get_system_info
 
 from sb3_cq.caq.policies import ITPMPolicy
-from sb3_cq.learners import BIT_GENERATORS, MAX_ROBOTS
+from sb3_cq.common.validation import NO_REFLEX, action_values, check_reflex, check_spaces
+from sb3_cq.learners.td import BIT_GENERATORS, MAX_ROBOTS
 from sb3_cq.serialization import (
     CorruptModelFileError,
     ModelFileError,
@@ -33,7 +34,6 @@ from sb3_cq.serialization import (
     read_model_file,
     write_model_file,
 )
-from sb3_cq.validation import NO_REFLEX, action_values, check_reflex, check_spaces
 
 if TYPE_CHECKING:
     from stable_baselines3.common.base_class import BaseAlgorithm

@@ -10,10 +10,10 @@ import torch as th
 from gymnasium import spaces
 from stable_baselines3.common.policies import BasePolicy
 
-from sb3_cq.itpm import ITPM
-from sb3_cq.learners import InvalidMapStateError, TDLearner
+from sb3_cq.common.validation import NO_REFLEX, check_observation, reflex_to_index
+from sb3_cq.learners.td import InvalidMapStateError, TDLearner
+from sb3_cq.map.itpm import ITPM
 from sb3_cq.serialization import CorruptModelFileError, check_tensor_storage
-from sb3_cq.validation import NO_REFLEX, check_observation, reflex_to_index
 
 if TYPE_CHECKING:
     from stable_baselines3.common.type_aliases import PyTorchObs
@@ -37,7 +37,7 @@ class ITPMPolicy(BasePolicy):
     :param action_space: A Box of shape (1,) or a Discrete space.
     :param lr_schedule: Unused (kept for SB3's policy signature); the algorithm sets the TD rate α.
     :param actions: The values of the M discrete actions, ordered.
-    :param learner_kwargs: Keyword arguments of ``sb3_cq.learners.TDLearner`` (the hyperparameters).
+    :param learner_kwargs: Keyword arguments of ``sb3_cq.learners.td.TDLearner`` (the hyperparameters).
     """
 
     def __init__(

@@ -16,8 +16,8 @@ from typing import Any, cast
 import numpy as np
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
-from sb3_cq.validation import FLOAT32_MAX  # the largest |z| DummyVecEnv's float32 rewards hold
-from sb3_cq.vec_workers import step_vec_env
+from sb3_cq.caq.vec_workers import step_vec_env
+from sb3_cq.common.validation import FLOAT32_MAX  # the largest |z| DummyVecEnv's float32 rewards hold
 
 __all__ = [
     "FLOAT32_MAX",
@@ -83,8 +83,8 @@ def checked_vec_env_step(
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
     """``vec_env.step(actions)`` (SB3's VecEnvStepReturn) with the rewards checked (``check_rewards``) and as
     float32, as DummyVecEnv stores them (SubprocVecEnv stacks them as float64): the same run whichever VecEnv
-    steps the envs; a dead SubprocVecEnv worker raises ``sb3_cq.vec_workers.DeadWorkerError``, which names it
-    and says that the map is consistent and learning can resume."""
+    steps the envs; a dead SubprocVecEnv worker raises ``sb3_cq.caq.vec_workers.DeadWorkerError``, which
+    names it and says that the map is consistent and learning can resume."""
     new_obs, rewards, dones, infos = step_vec_env(vec_env, actions)  # a dead worker: DeadWorkerError
     check_rewards(rewards)
     # the learner's observation space is a 1-D Box (check_spaces): its VecEnv observations are one array
@@ -130,7 +130,6 @@ def one_env_step(
         batch = np.array(obs, dtype=obs_dtype)[None]
     except (TypeError, ValueError, OverflowError) as error:
         raise StepInputError(
-            f"env 0 returned the observation {obs!r:.100}: expected numbers of dtype"
-            f" {obs_dtype} ({error})"
+            f"env 0 returned the observation {obs!r:.100}: expected numbers of dtype {obs_dtype} ({error})"
         ) from None
     return batch, np.array([reward], dtype=np.float32), np.array([done]), [info]

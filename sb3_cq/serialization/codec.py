@@ -16,7 +16,7 @@ import numpy as np
 import torch as th
 
 # the bit generators a random state may name: written once, with the learner's state checks
-from sb3_cq.learners import BIT_GENERATORS as _ALLOWED_BIT_GENERATORS
+from sb3_cq.learners.td import BIT_GENERATORS as _ALLOWED_BIT_GENERATORS
 from sb3_cq.serialization.errors import (
     CorruptModelFileError,
     ModelFileError,

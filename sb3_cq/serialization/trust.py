@@ -25,6 +25,19 @@ _QUALNAME = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
 _registered_classes: dict[str, type] = {}
 
+#: Modules of sb3-cq 0.1.0 that moved when sb3_cq/ was grouped into folders (0.2.0): a model
+#: file names its classes ``module:Class`` (the reflex, a wrapper's reflex), and one written before the move
+#: names the old module. Only these exact names are translated; the class must then be defined in the new
+#: module, as for any other entry.
+MOVED_MODULES = {
+    "sb3_cq.action_grid": "sb3_cq.wrappers.action_grid",
+    "sb3_cq.action_repeat": "sb3_cq.wrappers.action_repeat",
+    "sb3_cq.callbacks": "sb3_cq.tools.callbacks",
+    "sb3_cq.reflexes": "sb3_cq.reflexes.gym_tasks",
+    "sb3_cq.residual": "sb3_cq.wrappers.residual",
+    "sb3_cq.reward_scale": "sb3_cq.wrappers.reward_scale",
+}
+
 
 def _class_name(cls: type) -> str:
     return f"{cls.__module__}:{cls.__qualname__}"
@@ -68,6 +81,7 @@ def _resolve_class(name: Any, where: str, *, need_get_params: bool) -> type:
     if name in _registered_classes:
         return _registered_classes[name]
     module_name, qualname = name.split(":")
+    module_name = MOVED_MODULES.get(module_name, module_name)
     dunder = any(part.startswith("__") for part in (*module_name.split("."), qualname))
     if not _MODULE_NAME.match(module_name) or not _QUALNAME.match(qualname) or dunder:
         raise UnsafeEntryError(f"entry {where}: {name!r} is not a plain module-level class name; refused")

@@ -181,23 +181,17 @@ def _repo_name(argv: list[str], algo: str, env_id: str) -> str:
 def _card_maker(original: Callable[..., tuple[str, Any]]) -> Callable[..., tuple[str, Any]]:
     """The zoo's ``generate_model_card`` with :func:`model_card` as the text of CAQ runs."""
 
-    def generate_model_card(
-        algo_name: str,
-        algo_class_name: str,
-        organization: str,
-        env_id: str,
-        mean_reward: float,
-        std_reward: float,
-        hyperparams: dict[str, Any],
-        env_kwargs: dict[str, Any],
-    ) -> tuple[str, Any]:
-        text, metadata = original(
-            algo_name, algo_class_name, organization, env_id, mean_reward, std_reward, hyperparams, env_kwargs
-        )
-        if algo_name != CAQ:
+    def generate_model_card(*args: Any, **kwargs: Any) -> tuple[str, Any]:
+        # the zoo's own signature (algo_name, algo_class_name, organization, env_id, mean_reward, std_reward,
+        # hyperparams, env_kwargs), bound by name so that the zoo may pass its arguments as it likes
+        text, metadata = original(*args, **kwargs)
+        run = inspect.signature(original).bind(*args, **kwargs).arguments
+        if run["algo_name"] != CAQ:
             return text, metadata
-        repo_name = _repo_name(sys.argv, algo_name, env_id)
-        return model_card(algo_name, organization, repo_name, env_id, hyperparams, env_kwargs), metadata
+        algo, env_id = run["algo_name"], run["env_id"]
+        repo_name = _repo_name(sys.argv, algo, env_id)
+        card = model_card(algo, run["organization"], repo_name, env_id, run["hyperparams"], run["env_kwargs"])
+        return card, metadata
 
     return generate_model_card
 

@@ -35,9 +35,9 @@ WallFollowing-v1: &caq-room
   # TensorBoard (with -tb): per-episode metrics and the hyperparameters, and every 10 episodes the last
   # trajectory in the arena and the map's units where they are active (like the paper's figure 1).
   callback:
-    - sb3_cq.callbacks.EpisodeMetricsCallback:
+    - sb3_cq.tools.callbacks.EpisodeMetricsCallback:
         verbose: 0                # no warning when run without -tb
-    - sb3_cq.callbacks.TrajectoryImageCallback:
+    - sb3_cq.tools.callbacks.TrajectoryImageCallback:
         picture_freq: 10          # episodes between two pictures (and after the first)
         verbose: 0
 
@@ -56,7 +56,7 @@ WallFollowingFurnishedDiscrete-v1:
   n_timesteps: 25000         # section 4: ~25,000 steps to learn this room from scratch
   action_mode: discrete       # section 3.1: the Discrete(5) actions themselves
 
-# Standard Gymnasium tasks, each started from the crude reflex sb3_cq ships for it (sb3_cq/reflexes.py;
+# Standard Gymnasium tasks, each started from the crude reflex sb3_cq ships for it (sb3_cq/reflexes/gym_tasks.py;
 # ContinuousActionQ takes it by itself for these ids). Table 1 for everything the paper fixes; the
 # receptive field is measured in shares of each observation dimension's range (observation_scale),
 # because Table 1's raw k_r = 0.2 means nothing on these spaces (on MountainCar it spans every velocity).
@@ -87,7 +87,7 @@ CartPole-v1:
   receptive_field: 0.1        # k_r in shares of each scale
 
 # Two commands (main and lateral engine, Box(2,)): the paper has one continuous command, so CAQ learns
-# here in its discrete mode over a product grid of 5 values per command (sb3_cq.action_grid, our
+# here in its discrete mode over a product grid of 5 values per command (sb3_cq.wrappers.action_grid, our
 # extension: 25 discrete actions, no continuous blend across the two dimensions). The wrapper's own
 # reflex is the shipped LunarLanderReflex's action as its grid index (every action of that reflex lies on
 # the grid). The env's declared observation bounds (±2.5 m, ±10 velocity units, ±2π) are far wider than
@@ -103,5 +103,5 @@ LunarLanderContinuous-v3:
   observation_scale: [1.0, 1.5, 1.0, 0.3, 0.5, 0.5, 1.0, 1.0]   # x, y, ẋ, ẏ, θ [rad], θ̇, left leg, right leg
   receptive_field: 0.1        # k_r in shares of each scale
   env_wrapper:
-    - sb3_cq.action_grid.GridActionWrapper:
+    - sb3_cq.wrappers.action_grid.GridActionWrapper:
         n_per_dim: 5

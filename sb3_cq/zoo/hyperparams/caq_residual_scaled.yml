@@ -1,9 +1,9 @@
 # ContinuousActionQ on Pendulum-v1 in the residual form with a decision interval and the reward in the
-# paper's units (`-conf residual_scaled`): caq_residual_repeat.yml's entry (sb3_cq.residual's wrapper, the
+# paper's units (`-conf residual_scaled`): caq_residual_repeat.yml's entry (sb3_cq.wrappers.residual's wrapper, the
 # shipped PendulumReflex acting at every step, CAQ learning corrections of it held for 4 environment steps
-# by sb3_cq.action_repeat.ActionRepeat), with sb3_cq.reward_scale.AffineReward between them, so that the
+# by sb3_cq.wrappers.action_repeat.ActionRepeat), with sb3_cq.wrappers.reward_scale.AffineReward between them, so that the
 # learner's reward is scale * (z + offset) (the env's own returns are what every evaluation reports).
-# Why (sb3_cq.reward_scale's docstring): section 2.1's bias (k_q for the reflex's action, [0, k_q/2] for
+# Why (sb3_cq.wrappers.reward_scale's docstring): section 2.1's bias (k_q for the reflex's action, [0, k_q/2] for
 # the others) and section 3.2's blend (weights 1 / (2 + ΔQ²)) are written in the paper's reward units,
 # 0.1 in the lane / -3.0 outside it, a reflex earning about 0 per step; Pendulum's reward is <= 0
 # everywhere, with returns in the hundreds. The two constants were set from the task's reward definition
@@ -23,10 +23,10 @@ Pendulum-v1:
   observation_scale: bounds   # cos θ, sin θ in [-1, 1], θ̇ in [-8, 8]
   receptive_field: 0.1        # k_r in shares of each dimension's range
   env_wrapper:
-    - sb3_cq.residual.ResidualReflexWrapper:
+    - sb3_cq.wrappers.residual.ResidualReflexWrapper:
         scale: 0.5
-    - sb3_cq.reward_scale.AffineReward:
+    - sb3_cq.wrappers.reward_scale.AffineReward:
         offset: 1.313
         scale: 0.047623
-    - sb3_cq.action_repeat.ActionRepeat:
+    - sb3_cq.wrappers.action_repeat.ActionRepeat:
         repeat: 4

@@ -19,9 +19,9 @@ WallFollowing-v1: &caq-tuned
   trace_decay: 0.939531
   monitor_kwargs: "dict(info_keywords=('failures', 'collisions', 'steer_total_deg'))"
   callback:
-    - sb3_cq.callbacks.EpisodeMetricsCallback:
+    - sb3_cq.tools.callbacks.EpisodeMetricsCallback:
         verbose: 0
-    - sb3_cq.callbacks.TrajectoryImageCallback:
+    - sb3_cq.tools.callbacks.TrajectoryImageCallback:
         picture_freq: 10
         verbose: 0
 
@@ -50,7 +50,7 @@ MountainCarContinuous-v0:
   observation_scale: bounds
   receptive_field: 0.158388
   env_wrapper:
-  - sb3_cq.residual.ResidualReflexWrapper:
+  - sb3_cq.wrappers.residual.ResidualReflexWrapper:
       scale: 0.5
   initial_q: 4.999954
   nearest_lr: 0.000349
@@ -78,7 +78,7 @@ LunarLanderContinuous-v3:
   - 1.0
   receptive_field: 0.150036
   env_wrapper:
-  - sb3_cq.action_grid.GridActionWrapper:
+  - sb3_cq.wrappers.action_grid.GridActionWrapper:
       n_per_dim: 5
   initial_q: 5.395318
   nearest_lr: 0.000127
@@ -118,12 +118,12 @@ Pendulum-v1:
   observation_scale: bounds
   receptive_field: 0.170022
   env_wrapper:
-  - sb3_cq.residual.ResidualReflexWrapper:
+  - sb3_cq.wrappers.residual.ResidualReflexWrapper:
       scale: 0.5
-  - sb3_cq.reward_scale.AffineReward:
+  - sb3_cq.wrappers.reward_scale.AffineReward:
       offset: 1.313
       scale: 0.047623
-  - sb3_cq.action_repeat.ActionRepeat:
+  - sb3_cq.wrappers.action_repeat.ActionRepeat:
       repeat: 4
   initial_q: 1.33012
   nearest_lr: 0.119045

@@ -24,9 +24,9 @@ WallFollowing-v1: &ppo-room
   # which YAML cannot write: the zoo evaluates this string (as it does policy_kwargs).
   monitor_kwargs: "dict(info_keywords=('failures', 'collisions', 'steer_total_deg'))"
   callback:                  # per-episode metrics, hyperparameters and pictures in TensorBoard (-tb)
-    - sb3_cq.callbacks.EpisodeMetricsCallback:
+    - sb3_cq.tools.callbacks.EpisodeMetricsCallback:
         verbose: 0                # no warning when run without -tb
-    - sb3_cq.callbacks.TrajectoryImageCallback:
+    - sb3_cq.tools.callbacks.TrajectoryImageCallback:
         picture_freq: 10          # episodes between two pictures (and after the first)
         verbose: 0
 

@@ -1,6 +1,6 @@
 """Action selection of Millán, Posenato & Dedieu (2002): ε-greedy (section 3.1), the continuous blend (3.2).
 
-Thin Python entry points to the compiled formulas of ``sb3_cq.kernels`` (``select_kernel``,
+Thin Python entry points to the compiled formulas of ``sb3_cq.map.kernels`` (``select_kernel``,
 ``blend_q_kernel``, ``blend_action_kernel``), so that each formula is written once and the learner's Python
 path computes exactly what its compiled step computes. They accept any sequence of floats (a list, a numpy
 row) and return Python numbers.
@@ -12,7 +12,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from sb3_cq.kernels import blend_action_kernel, blend_q_kernel, select_kernel
+from sb3_cq.map.kernels import blend_action_kernel, blend_q_kernel, select_kernel
 
 __all__ = ["blended_action", "blended_q", "continuous_selection", "discrete_selection", "greedy_index"]
 
@@ -56,9 +56,7 @@ def blended_q(q: FloatRow, best: int, right: float, left: float) -> float:
     return blend_q_kernel(_row(q), (0, best, right, left))
 
 
-def discrete_selection(
-    q: FloatRow, exploration_rate: float, rng: np.random.Generator
-) -> tuple[int, bool]:
+def discrete_selection(q: FloatRow, exploration_rate: float, rng: np.random.Generator) -> tuple[int, bool]:
     """
     Section 3.1: ε-greedy over Q(i, ·); ties in argmax go to the lowest index.
 

@@ -1,6 +1,6 @@
 """The main job (``make demo``): continuous-action discounted Q-learning learns to follow walls.
 
-``python -m sb3_cq.demo [--steps 10000] [--seed 0] [--conf tuned|paper] [--output demo_output]
+``python -m sb3_cq.tools.demo [--steps 10000] [--seed 0] [--conf tuned|paper] [--output demo_output]
 [--tensorboard-log runs]``
 
 Trains :class:`sb3_cq.ContinuousActionQ` (continuous actions, discounted reward: section 3.2 of
@@ -11,7 +11,7 @@ Every 5 episodes (of 250 steps) it prints the means of the paper's per-episode m
 failures, reward, steering, units created, plus collisions) beside those of the reflex-only robot on
 the same episode seeds: episode k of both starts from the same seed, so both robots start from the same
 pose with the same sensor-noise stream. Then it saves the model, the TensorBoard logs (per-episode
-scalars, hyperparameters, pictures: :mod:`sb3_cq.callbacks`) and PNGs of the last drawn trajectory and
+scalars, hyperparameters, pictures: :mod:`sb3_cq.tools.callbacks`) and PNGs of the last drawn trajectory and
 of the map's units along it, and prints where each one is and the command to open TensorBoard.
 Last, it deploys the learned policy through the stock loop (``model.predict`` then ``env.step``) for a
 few episodes on fresh seeds beside the reflex-only robot on the same seeds, and says which is better on
@@ -31,7 +31,7 @@ import numpy as np
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.monitor import Monitor
 
-from sb3_cq.callbacks import EpisodeMetricsCallback, TrajectoryImageCallback
+from sb3_cq.tools.callbacks import EpisodeMetricsCallback, TrajectoryImageCallback
 
 __all__ = ["EpisodeSeeds", "main", "run_reflex"]
 
@@ -138,7 +138,7 @@ class _TableCallback(BaseCallback):
 
 def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
-        prog="python -m sb3_cq.demo",
+        prog="python -m sb3_cq.tools.demo",
         description="Train continuous-action discounted CAQ on WallFollowing-v1 and compare it with the "
         "reflex-only robot on the same seeds.",
     )

@@ -32,7 +32,7 @@ from typing import Any
 
 import gymnasium as gym
 
-from sb3_cq.validation import finite_number
+from sb3_cq.common.validation import finite_number
 
 __all__ = ["AffineReward"]
 

@@ -1,7 +1,7 @@
 """The compiled per-step kernels of the map and the learner (numba ``@njit(cache=True)``, numpy arrays only).
 
-Each kernel works on arrays the map (``sb3_cq.itpm.ITPM``) owns and passes in itself: no other module calls
-these with the map's arrays. The section-3.2 blend is written once here (``blend_q_kernel``,
+Each kernel works on arrays the map (``sb3_cq.map.itpm.ITPM``) owns and passes in itself: no other module
+calls these with the map's arrays. The section-3.2 blend is written once here (``blend_q_kernel``,
 ``blend_action_kernel``), and so is the rule that inserts a unit (``needs_new_unit``, step 4 of section
 2.3); every kernel and the learner's Python path call them, so the compiled and the Python paths give
 bit-identical results.
@@ -13,7 +13,7 @@ self-organising rates as ``MapRules`` and the TD constants of a learner as ``TDR
 learner state is one field, not one more positional argument in four signatures. At the Python boundary a
 kernel takes each structure as a *plain tuple* (``tuple(arrays)``, in the field order) and names it again
 inside (``MapArrays(*arrays)``, which numba compiles away), and returns plain tuples of at most three
-values, which the map wraps in named results (``sb3_cq.itpm.InsideStep``). The reason is measured: numba's
+values, which the map wraps in named results (``sb3_cq.map.itpm.InsideStep``). The reason is measured: numba's
 dispatcher types a plain tuple of arrays in C (about 0.4 µs over the same arrays passed one by one) but a
 namedtuple in Python (about 4 µs a call), and boxing a returned namedtuple costs another 3 µs; the common
 learning step (``inside_step_kernel``) runs 20,000+ times a second.
@@ -59,7 +59,7 @@ COUNT_EDGES = 1  # undirected edges
 
 class MapArrays(NamedTuple):
     """The map's arrays (section 2: a unit is b_i = (w_i, {Q(i, ϱ)}, {e(i, ϱ)}), plus the edges), each with
-    room for ``capacity`` units. Kernels take them as one argument; ``sb3_cq.itpm.ITPM`` owns them."""
+    room for ``capacity`` units. Kernels take them as one argument; ``sb3_cq.map.itpm.ITPM`` owns them."""
 
     positions_t: np.ndarray  # (D, capacity) float64: w_i, transposed for the nearest-unit search
     scratch: np.ndarray  # (capacity,) float64: the search's squared distances

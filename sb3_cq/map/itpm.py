@@ -3,12 +3,12 @@
 numpy and numba only: no SB3, no torch. The map holds units (a position in observation space, M Q-values and M
 eligibility traces each) and undirected edges between them. It knows how to find the nearest units,
 insert a unit and apply the self-organising rules 1A-1D and 2 of section 2.2. Which units are inserted
-and what their Q-values are is decided by the learner (`sb3_cq.learners`), which owns the TD rules.
+and what their Q-values are is decided by the learner (`sb3_cq.learners.td`), which owns the TD rules.
 
 Units are never removed (section 2.2). Arrays grow by doubling, so inserting is amortised O(1). The edges
 are held as a padded adjacency array (row i: the neighbours of unit i, in no particular order, then
 padding; ``_deg[i]`` of them), whose width doubles when a unit's degree reaches it. The map owns its arrays:
-it runs the compiled kernels of ``sb3_cq.kernels`` on them (the nearest-unit search, rule 2's moves, and
+it runs the compiled kernels of ``sb3_cq.map.kernels`` on them (the nearest-unit search, rule 2's moves, and
 for the learner the TD update, the trace pruning and ``step_inside``, one whole common learning step in
 one compiled call), and no other module touches them. Everything else is numpy and Python.
 """
@@ -21,7 +21,8 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from sb3_cq.kernels import (
+from sb3_cq.map import limits
+from sb3_cq.map.kernels import (
     COUNT_EDGES,
     COUNT_UNITS,
     EDGE_ROW_FULL,
@@ -39,82 +40,19 @@ from sb3_cq.kernels import (
     prune_kernel,
     trace_td_kernel,
 )
+from sb3_cq.map.limits import MAX_ABS_VALUE, InvalidMapStateError, MapState, check_map_state
 
 __all__ = [
     "ITPM",
     "MAX_ABS_VALUE",
-    "MAX_DEGREE",
-    "MAX_UNITS",
     "STEP_DONE",
     "STEP_NEEDS_GENERAL_PATH",
     "InsideStep",
     "InvalidMapStateError",
     "MapArrays",
+    "MapState",
     "Pair",
 ]
-
-_INITIAL_DEGREE_CAPACITY = 16  # columns of the adjacency array (doubled when a unit's degree reaches it)
-# Limits on a map, so that a model file cannot make loading allocate far more than it holds (the adjacency
-# array is units x largest degree): ``set_state`` refuses a map beyond them, and learning never builds one
-# (``ITPM.is_full``, ``ITPM.add_edge``), so that whatever learn() builds, save() writes and load() reads.
-MAX_UNITS = 2**22  # units in a map (the paper's maps hold hundreds)
-MAX_DEGREE = 1024  # neighbours of one unit (the paper reports about 5 on average)
-# [bytes] a restored map's adjacency array (capacity x widest row, int64) may take at most the larger of
-# this and MAX_ADJACENCY_FACTOR times the bytes of the map's own arrays (positions, Q-values, traces, edges)
-MAX_ADJACENCY_BYTES = 64 * 2**20
-MAX_ADJACENCY_FACTOR = 8
-# the largest |value| of a restored position or Q-value (and ρ): far beyond any learnt value, and far enough
-# from overflow that squares of differences (distances, the continuous blend) stay finite
-MAX_ABS_VALUE = 1e100
-
-
-def _capacity(n: int) -> int:
-    # the arrays' capacity for a restored map of n units (a power of two, at least 64)
-    return max(64, 1 << max(0, (n - 1).bit_length()))
-
-
-def _width(degree: int) -> int:
-    # the adjacency array's width for a largest degree: the initial width doubled until it holds it
-    width = _INITIAL_DEGREE_CAPACITY
-    while width < degree:
-        width *= 2
-    return width
-
-
-def adjacency_fits(n_units: int, width: int, own_bytes: int) -> bool:
-    """Whether a map of ``n_units`` units whose adjacency array is ``width`` wide may be restored: the array
-    (capacity x width, int64) takes at most the larger of MAX_ADJACENCY_BYTES and MAX_ADJACENCY_FACTOR times
-    ``own_bytes`` (the map's positions, Q-values, traces and edges). ``set_state`` refuses a map that does not
-    fit, and learning never builds one (``ITPM.is_full``, ``ITPM.add_edge``): what learns, saves and loads.
-    """
-    return _capacity(n_units) * width * 8 <= max(MAX_ADJACENCY_BYTES, MAX_ADJACENCY_FACTOR * own_bytes)
-
-
-def _empty_arrays(obs_dim: int, n_actions: int, capacity: int, width: int) -> MapArrays:
-    # all-zero arrays for ``capacity`` units of ``width`` neighbours each, no unit, no edge
-    return MapArrays(
-        positions_t=np.zeros((obs_dim, capacity), dtype=np.float64),
-        scratch=np.zeros(capacity, dtype=np.float64),
-        sqnorm=np.zeros(capacity, dtype=np.float64),
-        neighbors=np.zeros((capacity, width), dtype=np.int64),
-        degree=np.zeros(capacity, dtype=np.int64),
-        q=np.zeros((capacity, n_actions), dtype=np.float64),
-        traces=np.zeros((capacity, n_actions), dtype=np.float64),
-        counts=np.zeros(2, dtype=np.int64),
-    )
-
-
-class InvalidMapStateError(ValueError):
-    """A map or learner state given to ``set_state`` is inconsistent; the message names the entry."""
-
-
-class MapState(NamedTuple):
-    """A checked map state (``ITPM.check_state``): the arrays of ``get_state``."""
-
-    positions: np.ndarray  # (n, D) float64
-    q_values: np.ndarray  # (n, M) float64
-    traces: np.ndarray  # (n, M) float64
-    edges: np.ndarray  # (E, 2) int64, i < j, in increasing order
 
 
 class InsideStep(NamedTuple):
@@ -135,7 +73,7 @@ class ITPM:
     A unit i holds a position w_i (the centre of its receptive field), Q-values Q(i, ϱ) and eligibility
     traces e(i, ϱ) for the M discrete actions ϱ = 0 ... M-1. Every receptive field has the same radius
     k_r (the paper's note 2); distances are Euclidean (note 1). Edges are undirected and never join a
-    unit to itself. The arrays are one ``sb3_cq.kernels.MapArrays``, which the map passes to its kernels.
+    unit to itself. The arrays are one ``sb3_cq.map.kernels.MapArrays``, which the map passes to its kernels.
 
     :param obs_dim: Dimension D of the observation space (the paper: 16 sensor values).
     :param n_actions: Number M of discrete actions (the paper: 5).
@@ -169,11 +107,11 @@ class ITPM:
         self.nearest_lr = float(nearest_lr)  # δ
         self.neighbor_lr = float(neighbor_lr)  # δ_r
         self.rules = MapRules(self.receptive_field, self.nearest_lr, self.neighbor_lr)
-        self._rules = tuple(self.rules)  # the kernels' plain-tuple form (sb3_cq.kernels: why)
+        self._rules = tuple(self.rules)  # the kernels' plain-tuple form (sb3_cq.map.kernels: why)
         self.max_units = None if max_units is None else int(max_units)
         self.degree_limit_warned = False
         capacity = max(1, int(initial_capacity))
-        self._use(_empty_arrays(self.obs_dim, self.n_actions, capacity, _INITIAL_DEGREE_CAPACITY))
+        self._use(limits.empty_arrays(self.obs_dim, self.n_actions, capacity, limits.INITIAL_DEGREE_CAPACITY))
 
     def _use(self, arrays: MapArrays) -> None:
         # make ``arrays`` the map's arrays (and keep the plain tuple the kernels take in step with them)
@@ -254,13 +192,14 @@ class ITPM:
         n = self._n
         if self.max_units is not None and n >= self.max_units:
             return f"max_units={self.max_units}"
-        if n >= MAX_UNITS:
-            return f"sb3_cq.itpm.MAX_UNITS = {MAX_UNITS:,}, the most units a model file may hold"
+        if n >= limits.MAX_UNITS:
+            return f"sb3_cq.map.limits.MAX_UNITS = {limits.MAX_UNITS:,}, the most units a model file may hold"
         width = self.arrays.neighbors.shape[1]
-        if not adjacency_fits(n + 1, width, self._own_bytes(n + 1)):
+        if not limits.adjacency_fits(n + 1, width, self._own_bytes(n + 1)):
             return (
                 f"its adjacency array ({width} neighbours wide) would take more than a model file may hold"
-                f" (sb3_cq.itpm.MAX_ADJACENCY_FACTOR = {MAX_ADJACENCY_FACTOR} times the map's own bytes)"
+                f" (sb3_cq.map.limits.MAX_ADJACENCY_FACTOR = {limits.MAX_ADJACENCY_FACTOR} times the map's"
+                " own bytes)"
             )
         return None
 
@@ -315,7 +254,7 @@ class ITPM:
     def _grow(self) -> None:
         # double the number of units the arrays hold (the first n rows copied)
         old, n = self.arrays, self._n
-        new = _empty_arrays(self.obs_dim, self.n_actions, 2 * len(old.sqnorm), old.neighbors.shape[1])
+        new = limits.empty_arrays(self.obs_dim, self.n_actions, 2 * len(old.sqnorm), old.neighbors.shape[1])
         new.positions_t[:, :n] = old.positions_t[:, :n]
         for name in ("sqnorm", "neighbors", "degree", "q", "traces"):
             getattr(new, name)[:n] = getattr(old, name)[:n]
@@ -328,14 +267,14 @@ class ITPM:
         # and the edge that needed the room is not made (warned once)
         old = self.arrays.neighbors
         width = 2 * old.shape[1]
-        if width > MAX_DEGREE or not adjacency_fits(self._n, width, self._own_bytes(self._n)):
+        if width > limits.MAX_DEGREE or not limits.adjacency_fits(self._n, width, self._own_bytes(self._n)):
             if not self.degree_limit_warned:
                 self.degree_limit_warned = True
                 warnings.warn(
                     f"a unit of the map has {old.shape[1]} neighbours, the most a model file may hold here"
-                    f" (sb3_cq.itpm.MAX_DEGREE = {MAX_DEGREE}, and MAX_ADJACENCY_FACTOR ="
-                    f" {MAX_ADJACENCY_FACTOR} times the map's own bytes for its adjacency array): rule 1"
-                    " makes no more edges to it",
+                    f" (sb3_cq.map.limits.MAX_DEGREE = {limits.MAX_DEGREE}, and MAX_ADJACENCY_FACTOR ="
+                    f" {limits.MAX_ADJACENCY_FACTOR} times the map's own bytes for its adjacency array):"
+                    " rule 1 makes no more edges to it",
                     RuntimeWarning,
                     stacklevel=4,
                 )
@@ -453,9 +392,9 @@ class ITPM:
         alpha: float,
         target: float,
     ) -> float:
-        """Step 6 of section 2.3 on the map's Q-values and traces (``sb3_cq.kernels.trace_td_kernel``): δ =
-        target − Q(i, a) for the pair (i, a); the traces of ``active[:n_decay]`` × λγ (``rule.decay``), the
-        pair's replacing traces; ΔQ = α δ e on ``active[:n_update]``. Returns δ."""
+        """Step 6 of section 2.3 on the map's Q-values and traces (``sb3_cq.map.kernels.trace_td_kernel``):
+        δ = target − Q(i, a) for the pair (i, a); the traces of ``active[:n_decay]`` × λγ (``rule.decay``),
+        the pair's replacing traces; ΔQ = α δ e on ``active[:n_update]``. Returns δ."""
         return trace_td_kernel(self._raw, active, n_decay, n_update, tuple(pair), rule.decay, alpha, target)
 
     def prune_traces(self, active: np.ndarray, n: int, cutoff: float) -> int:
@@ -468,11 +407,11 @@ class ITPM:
     ) -> InsideStep:
         """
         One whole learning step when x' (float64, shape (D,)) needs no new unit and the next action is greedy,
-        in one compiled call (``sb3_cq.kernels.inside_step_kernel``): b', b'' (steps 3-4), rule 1D, the
+        in one compiled call (``sb3_cq.map.kernels.inside_step_kernel``): b', b'' (steps 3-4), rule 1D, the
         selection at b' (step 5), the TD update of the pair (i, a) with target z + γ Q(i', a') or, with
         R-learning, z − ρ + Q(i', a') (step 6, traces of ``active[:n_active]``) and rule 2's moves.
 
-        :param td: The learner's ``TDRule`` as a plain tuple (``sb3_cq.kernels``: why).
+        :param td: The learner's ``TDRule`` as a plain tuple (``sb3_cq.map.kernels``: why).
         :param pair: The current pair (i, a).
         :param step: (z, α, ρ) of this step.
         :return: an ``InsideStep``; with status STEP_NEEDS_GENERAL_PATH nothing was changed.
@@ -500,105 +439,28 @@ class ITPM:
             "edges": edges,
         }
 
-    def check_state(  # noqa: C901  (one check after the other, each with its message)
-        self, state: dict[str, Any]
-    ) -> MapState:
-        """Check a map state (see ``set_state``) without changing anything.
-
-        Checks the dtypes (float64 positions, Q-values and traces; int64 edges), the shapes ((n, D), (n, M),
-        (n, M), (E, 2)), n <= MAX_UNITS, that every value is finite (|positions|, |Q-values| <= MAX_ABS_VALUE,
-        traces in [0, 1]), and that the edges are as
-        ``get_state`` writes them: i < j < n, each once, in increasing order, no unit with more than
-        MAX_DEGREE neighbours.
+    def check_state(self, state: dict[str, Any]) -> MapState:
+        """Check a map state (see ``set_state``) without changing anything:
+        ``sb3_cq.map.limits.check_map_state`` for this map's D and M.
 
         :return: the positions, Q-values, traces and edges as arrays (no copies)
         :raises InvalidMapStateError: naming the entry and what was expected
         """
-        arrays = []
-        for key, dtype, width in (
-            ("positions", np.float64, self.obs_dim),
-            ("q_values", np.float64, self.n_actions),
-            ("traces", np.float64, self.n_actions),
-            ("edges", np.int64, 2),
-        ):
-            value = state.get(key)
-            if not isinstance(value, np.ndarray) or value.dtype != dtype or value.ndim != 2:
-                got = (
-                    f"{value.dtype} array of shape {value.shape}"
-                    if isinstance(value, np.ndarray)
-                    else (type(value).__name__)
-                )
-                raise InvalidMapStateError(
-                    f"entry {key!r}: expected a 2-D {np.dtype(dtype)} array, got {got}"
-                )
-            if value.shape[1] != width:
-                raise InvalidMapStateError(
-                    f"entry {key!r}: expected shape (n, {width}), got {value.shape}: the state does not fit"
-                    f" this map (D = {self.obs_dim}, M = {self.n_actions})"
-                )
-            arrays.append(value)
-        pos, q, e, edges = arrays
-        n = len(pos)
-        if n > MAX_UNITS:
-            raise InvalidMapStateError(
-                f"entry 'positions': {n:,} units, more than sb3_cq.itpm.MAX_UNITS = {MAX_UNITS:,}"
-            )
-        for key, value in (("q_values", q), ("traces", e)):
-            if len(value) != n:
-                raise InvalidMapStateError(f"entry {key!r}: {len(value)} rows, expected one per unit ({n})")
-        for key, value in (("positions", pos), ("q_values", q), ("traces", e)):
-            if not np.isfinite(value).all():
-                raise InvalidMapStateError(f"entry {key!r} holds NaN or inf: expected finite values")
-        for key, value in (("positions", pos), ("q_values", q)):
-            if len(value) and np.abs(value).max() > MAX_ABS_VALUE:
-                raise InvalidMapStateError(
-                    f"entry {key!r} holds values beyond ±{MAX_ABS_VALUE:g} (sb3_cq.itpm.MAX_ABS_VALUE):"
-                    " expected values whose squares stay finite"
-                )
-        if len(e) and not ((e >= 0.0) & (e <= 1.0)).all():
-            raise InvalidMapStateError("entry 'traces': expected replacing traces in [0, 1]")
-        if len(edges):
-            if edges.min() < 0 or edges.max() >= n or not (edges[:, 0] < edges[:, 1]).all():
-                raise InvalidMapStateError(
-                    f"entry 'edges': expected pairs (i, j) with 0 <= i < j < {n} (the number of units):"
-                    " an edge names a missing unit, is a self-loop or is reversed"
-                )
-            codes = edges[:, 0] * n + edges[:, 1]
-            if len(edges) > 1 and not (codes[1:] > codes[:-1]).all():
-                raise InvalidMapStateError(
-                    "entry 'edges': expected each edge once, in increasing order (as get_state writes them)"
-                )
-            degree = int(np.bincount(edges.ravel(), minlength=n).max())
-            if degree > MAX_DEGREE:
-                raise InvalidMapStateError(
-                    f"entry 'edges': a unit has {degree} neighbours, more than"
-                    f" sb3_cq.itpm.MAX_DEGREE = {MAX_DEGREE}"
-                )
-            width = _width(degree)
-            adjacency = _capacity(n) * width * 8
-            own = pos.nbytes + q.nbytes + e.nbytes + edges.nbytes
-            if not adjacency_fits(n, width, own):
-                raise InvalidMapStateError(
-                    f"entry 'edges': a unit with {degree} neighbours among {n:,} units needs a"
-                    f" {adjacency:,}-byte adjacency array, more than sb3_cq.itpm.MAX_ADJACENCY_FACTOR ="
-                    f" {MAX_ADJACENCY_FACTOR} times the map's own {own:,} bytes (or MAX_ADJACENCY_BYTES ="
-                    f" {MAX_ADJACENCY_BYTES:,})"
-                )
-        return MapState(pos, q, e, edges)
+        return check_map_state(state, self.obs_dim, self.n_actions)
 
     def set_state(self, state: dict[str, Any]) -> None:
         """Restore a map saved by ``get_state`` (same D and M), after ``check_state``."""
         pos, q, e, edges = self.check_state(state)
         n = len(pos)
-        cap = _capacity(n)
+        cap = limits.capacity_for(n)
         # the adjacency rows exactly as add_edge() would build them edge after edge (each edge is new, as
         # check_state verified): row i lists i's neighbours in the order of the edges, the width is the
         # smallest power-of-two multiple of the initial one that holds the largest degree
         owners = edges.ravel()  # edge k's ends, in order: (i_k, j_k)
         others = edges[:, ::-1].ravel()
         deg = np.bincount(owners, minlength=cap).astype(np.int64)
-        width = _width(int(deg.max()) if len(deg) else 0)
-        m = _empty_arrays(self.obs_dim, self.n_actions, cap, width)
+        width = limits.width_for(int(deg.max()) if len(deg) else 0)
+        m = limits.empty_arrays(self.obs_dim, self.n_actions, cap, width)
         m.positions_t.T[:n], m.q[:n], m.traces[:n] = pos, q, e
         m.sqnorm[:n] = np.einsum("ij,ij->i", pos, pos)
         if len(owners):

@@ -16,8 +16,8 @@ import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 
-from sb3_cq.itpm import MAX_ABS_VALUE
-from sb3_cq.learners import ACTION_MODES, REWARD_MODES
+from sb3_cq.learners.td import ACTION_MODES, REWARD_MODES
+from sb3_cq.map.limits import MAX_ABS_VALUE
 
 __all__ = [
     "ACTION_MODES",
@@ -123,7 +123,7 @@ def check_hyperparameters(hyperparameters: Mapping[str, Any]) -> None:
         )
     if float(initial_q) > MAX_INITIAL_Q:
         raise ValueError(
-            f"initial_q (k_q) must be at most {MAX_INITIAL_Q:g} (sb3_cq.validation.MAX_INITIAL_Q: the"
+            f"initial_q (k_q) must be at most {MAX_INITIAL_Q:g} (sb3_cq.common.validation.MAX_INITIAL_Q: the"
             f" continuous blend squares differences of Q-values, which would overflow), got {initial_q}"
         )
     _unit_interval("nearest_lr", nearest_lr, "δ")  # 0: units stay where they were created
@@ -138,7 +138,8 @@ def check_hyperparameters(hyperparameters: Mapping[str, Any]) -> None:
         raise TypeError(f"n_actions (M) must be an integer, got {n_actions!r}")
     if not 2 <= int(n_actions) <= MAX_ACTIONS:  # int(): exact for an Integral
         raise ValueError(
-            f"n_actions (M) must be at least 2 and at most {MAX_ACTIONS} (sb3_cq.validation.MAX_ACTIONS),"
+            f"n_actions (M) must be at least 2 and at most {MAX_ACTIONS}"
+            " (sb3_cq.common.validation.MAX_ACTIONS),"
             f" got {n_actions}"
         )
     if action_mode == "continuous" and n_actions < 3:
@@ -190,7 +191,7 @@ def check_spaces(
     Observations must be a 1-D Box (the map's units live in it). Actions: a Box of shape (1,) (M values
     evenly spaced over its bounds, ordered) in either mode, or Discrete(M) (its M actions, in order) in
     discrete mode only. A Box of several commands is learnt as a Discrete grid of its values
-    (``sb3_cq.action_grid.GridActionWrapper``), which the message for such a Box names.
+    (``sb3_cq.wrappers.action_grid.GridActionWrapper``), which the message for such a Box names.
     """
     if not isinstance(observation_space, spaces.Box):
         raise ValueError(
@@ -205,7 +206,7 @@ def check_spaces(
     if not 1 <= observation_space.shape[0] <= MAX_OBS_DIM:
         raise ValueError(
             f"ContinuousActionQ needs 1 to {MAX_OBS_DIM} observation dimensions"
-            f" (sb3_cq.validation.MAX_OBS_DIM), got {observation_space.shape[0]}"
+            f" (sb3_cq.common.validation.MAX_OBS_DIM), got {observation_space.shape[0]}"
         )
     if isinstance(action_space, spaces.Discrete):
         if action_mode == "continuous":
@@ -224,7 +225,7 @@ def check_spaces(
             raise ValueError(
                 f"ContinuousActionQ needs a Box action space of shape (1,) (one command, e.g. the steering "
                 f"angle), got shape {action_space.shape}: for several commands wrap the env in "
-                "sb3_cq.action_grid.GridActionWrapper (a grid of discrete actions) and use "
+                "sb3_cq.wrappers.action_grid.GridActionWrapper (a grid of discrete actions) and use "
                 "action_mode='discrete'"
             )
         low, high = float(action_space.low[0]), float(action_space.high[0])
@@ -291,7 +292,8 @@ def check_learn_observation(obs: np.ndarray, space: spaces.Box, where: str) -> N
         problem = "contains NaN or inf"
     elif obs.size and float(np.abs(obs).max()) > MAX_ABS_VALUE:
         problem = (
-            f"holds values beyond ±{MAX_ABS_VALUE:g} (sb3_cq.itpm.MAX_ABS_VALUE), whose squared distances"
+            f"holds values beyond ±{MAX_ABS_VALUE:g} (sb3_cq.map.limits.MAX_ABS_VALUE), whose squared"
+            " distances"
             " overflow: expected finite values within it (scale the observations, or pass observation_scale)"
         )
     if problem is not None:
@@ -401,7 +403,8 @@ def resolve_observation_scale(
     if not all(MIN_OBSERVATION_SCALE <= v <= MAX_OBSERVATION_SCALE for v in scale):
         raise ValueError(
             f"observation_scale must lie in [{MIN_OBSERVATION_SCALE:g}, {MAX_OBSERVATION_SCALE:g}] in every"
-            " dimension (sb3_cq.validation.MIN_/MAX_OBSERVATION_SCALE: the map squares scaled observations),"
+            " dimension (sb3_cq.common.validation.MIN_/MAX_OBSERVATION_SCALE: the map squares scaled"
+            " observations),"
             f" got {scale if len(scale) <= 8 else [*scale[:8], '...']}"
         )
     return scale

@@ -29,13 +29,13 @@ from typing import Any, cast
 import gymnasium as gym
 import numpy as np
 
-from sb3_cq.residual import env_reflex
+from sb3_cq.common.validation import MAX_ACTIONS
 from sb3_cq.serialization.trust import _QUALNAME, _class_name, _resolve_class
-from sb3_cq.validation import MAX_ACTIONS
+from sb3_cq.wrappers.residual import env_reflex
 
 __all__ = ["MAX_GRID_ACTIONS", "GridActionWrapper", "GridReflex", "grid_index", "grid_points"]
 
-#: The most grid points a wrapper builds: CAQ's limit on M (``sb3_cq.validation.MAX_ACTIONS``), since
+#: The most grid points a wrapper builds: CAQ's limit on M (``sb3_cq.common.validation.MAX_ACTIONS``), since
 #: every unit holds 2 M floats and the grid is CAQ's action set.
 MAX_GRID_ACTIONS = MAX_ACTIONS
 
@@ -73,7 +73,8 @@ def _check_size(n_per_dim: int, n_dims: int) -> int:
     if isinstance(size, str) or size > MAX_GRID_ACTIONS:
         raise ValueError(
             f"a grid of {n_per_dim} values in each of {n_dims} action dimensions has {size} actions, more "
-            f"than {MAX_GRID_ACTIONS} (sb3_cq.action_grid.MAX_GRID_ACTIONS, CAQ's limit on n_actions): "
+            f"than {MAX_GRID_ACTIONS} (sb3_cq.wrappers.action_grid.MAX_GRID_ACTIONS, CAQ's limit on"
+            " n_actions): "
             "use a smaller n_per_dim"
         )
     return size
@@ -132,12 +133,12 @@ class GridReflex:
     """The reflex of a :class:`GridActionWrapper`'s env: the base reflex's action as the nearest grid index.
 
     Called on one observation it returns an ``int``, on a batch ``(m, obs_dim)`` an int64 array ``(m,)``,
-    like the Discrete reflexes of :mod:`sb3_cq.reflexes`.
+    like the Discrete reflexes of :mod:`sb3_cq.reflexes.gym_tasks`.
 
     A picklable value object: ``type(r)(**r.get_params())`` rebuilds an equal one, so a model file stores
     it as plain data. A model file rebuilds an object as ``cls(**params)`` with the params as they are
     (``sb3_cq.serialization.codec``: no object nested inside another's params), so the base reflex is
-    stored flat, as its class's qualified name (``"sb3_cq.reflexes:LunarLanderReflex"``) and its own
+    stored flat, as its class's qualified name (``"sb3_cq.reflexes.gym_tasks:LunarLanderReflex"``) and its own
     ``get_params()``. That keeps any value-object reflex (the wall-following robot's, a user's own), which
     rebuilding a shipped reflex from the env id would not. The name is resolved through the model file's
     import policy (``sb3_cq.serialization.describe_import_policy()``), so a GridReflex in a file can name
@@ -182,7 +183,8 @@ class GridReflex:
         if not callable(base) or not callable(get_params) or not _QUALNAME.match(type(base).__qualname__):
             raise TypeError(
                 f"the base reflex must be a callable value object of a module-level class with get_params() "
-                f"(like the reflexes of sb3_cq.reflexes), so that a model file stores it as plain data; got "
+                f"(like the reflexes of sb3_cq.reflexes.gym_tasks), so that a model file stores it as plain"
+                " data; got "
                 f"{base!r}"
             )
         params = get_params()
@@ -263,7 +265,8 @@ class GridActionWrapper(gym.ActionWrapper, gym.utils.RecordConstructorArgs):
     :param reflex: the reflex the wrapped env offers as a grid index: a callable value object (with
         ``get_params()``, see :class:`GridReflex`) from an observation to an action of ``env``'s Box. None
         (the default, usable from a zoo YAML's ``env_wrapper``) takes the env's ``reflex`` attribute, or
-        the reflex ``sb3_cq.reflexes`` ships for its id. It is kept as ``base_reflex``; the wrapper's own
+        the reflex ``sb3_cq.reflexes.gym_tasks`` ships for its id. It is kept as ``base_reflex``; the
+        wrapper's own
         ``reflex`` is the :class:`GridReflex` of it.
     """
 

@@ -4,8 +4,8 @@
 and pickling derive from it, so ``type(r)(**r.get_params())`` rebuilds an equal reflex and a model file
 stores a reflex as its class name and parameters (:mod:`sb3_cq.serialization`).
 
-Written once, for the Gymnasium tasks' reflexes (:mod:`sb3_cq.reflexes`) and the wall-following robot's
-(``wallfollow.reflex``, which imports it: the environment may use this layer, the algorithm never
+Written once, for the Gymnasium tasks' reflexes (:mod:`sb3_cq.reflexes.gym_tasks`) and the wall-following
+robot's (``wallfollow.reflex``, which imports it: the environment may use this layer, the algorithm never
 imports the environment). It imports only the standard library, and ``import sb3_cq`` loads the SB3
 algorithm lazily, so importing the environment does not import torch.
 """

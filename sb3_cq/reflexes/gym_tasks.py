@@ -24,7 +24,7 @@ class name and plain parameters (:mod:`sb3_cq.serialization`). The continuous re
 the 5-point grid of their action space (ContinuousActionQ's default ``n_actions=5``), so a reflex action
 maps exactly onto one of CAQ's discrete actions.
 
-Only numpy and :mod:`sb3_cq.reflex_protocol` are imported: the environments are not (sb3_cq never
+Only numpy and :mod:`sb3_cq.reflexes.protocol` are imported: the environments are not (sb3_cq never
 imports an environment package).
 """
 
@@ -35,7 +35,7 @@ from typing import Any, ClassVar
 
 import numpy as np
 
-from sb3_cq.reflex_protocol import ReflexParams
+from sb3_cq.reflexes.protocol import ReflexParams
 
 __all__ = [
     "REFLEXES",
@@ -63,7 +63,7 @@ def _finite(name: str, value: Any, *, low: float, high: float = math.inf, low_op
 
 class GymReflex(ReflexParams):
     """The shared machinery of the reflexes: parameters, shape checks, batching (equality, hash, repr and
-    pickling through ``get_params``: :class:`sb3_cq.reflex_protocol.ReflexParams`).
+    pickling through ``get_params``: :class:`sb3_cq.reflexes.protocol.ReflexParams`).
 
     A subclass sets ``env_id``, ``obs_dim``, ``act_dim`` (0 for a Discrete action), ``_params`` (the
     constructor's argument names, stored as attributes of the same names) and implements ``_act(batch)``
@@ -205,9 +205,9 @@ class LunarLanderReflex(GymReflex):
     Gymnasium's own ``heuristic`` (which steers to the pad) scores 279.5 ± 41.3 (1 crash), a random policy
     -224.6 ± 123.2 (100 crashes). ``SCORE_RANGE``: the mean over 10 episodes lies in [110, 250].
 
-    ContinuousActionQ's actions are one command (``sb3_cq.validation.check_spaces``): it learns from this
-    2-D reflex on ``sb3_cq.action_grid.GridActionWrapper``, a 5 x 5 grid of discrete actions on which
-    every action of the reflex lies.
+    ContinuousActionQ's actions are one command (``sb3_cq.common.validation.check_spaces``): it learns from
+    this 2-D reflex on ``sb3_cq.wrappers.action_grid.GridActionWrapper``, a 5 x 5 grid of discrete actions on
+    which every action of the reflex lies.
 
     :param descent_speed: the falling speed above which the main engine fires (observation units), > 0
     :param drift_gain: the weight of ẋ in the attitude switch, >= 0

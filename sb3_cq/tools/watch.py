@@ -1,4 +1,4 @@
-"""Watch a trained robot: ``python -m sb3_cq.watch MODEL.zip [options]``.
+"""Watch a trained robot: ``python -m sb3_cq.tools.watch MODEL.zip [options]``.
 
 With a display it shows one episode in a window (``--render human``). On a headless machine (or with
 ``--output``) it writes the episode to a file instead, chosen by the extension: an animated ``.gif``,
@@ -26,7 +26,7 @@ from typing import Any
 
 import numpy as np
 
-from sb3_cq.callbacks import units_points
+from sb3_cq.tools.callbacks import units_points
 
 __all__ = ["algorithm_of", "algorithms", "main", "record_episode"]
 
@@ -45,7 +45,8 @@ def algorithms() -> dict[str, Any]:
         from sb3_cq.zoo import register
     except ImportError as error:
         raise ImportError(
-            "python -m sb3_cq.watch takes its algorithms from RL Zoo's table (rl_zoo3.ALGOS): install the "
+            "python -m sb3_cq.tools.watch takes its algorithms from RL Zoo's table (rl_zoo3.ALGOS):"
+            " install the "
             "'zoo' extra, e.g. pip install 'sb3-cq[zoo]'"
         ) from error
     register()
@@ -226,7 +227,7 @@ def _has_display() -> bool:
 
 def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
     parser = argparse.ArgumentParser(
-        prog="python -m sb3_cq.watch",
+        prog="python -m sb3_cq.tools.watch",
         description="Show one episode of a trained wall-following robot in a window, or write it to a "
         "GIF/MP4/PNG file on a headless machine.",
     )
@@ -264,7 +265,7 @@ def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
 
 
 def main(argv: Sequence[str] | None = None) -> Path | None:
-    """Run ``python -m sb3_cq.watch``.
+    """Run ``python -m sb3_cq.tools.watch``.
 
     :param argv: command-line arguments (default: ``sys.argv[1:]``)
     :return: the file written, or None when shown in a window

@@ -1,6 +1,6 @@
 """Saving, checking and restoring a TDLearner's whole state (``get_state`` / ``set_state``).
 
-A state is a dict of numpy arrays and Python scalars: the map's (``sb3_cq.itpm.ITPM.get_state``), ρ, β,
+A state is a dict of numpy arrays and Python scalars: the map's (``sb3_cq.map.itpm.ITPM.get_state``), ρ, β,
 the current pair, the active traces and the learner's RNG, and, when several robots share the map, each
 other robot's pair and traces (``robot<k>_*``). ``set_state`` checks every entry (types, shapes, finite
 values, indices in range) before anything changes, so a damaged or hostile state (a model file) never
@@ -15,11 +15,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from sb3_cq.itpm import MAX_ABS_VALUE, InvalidMapStateError, Pair
+from sb3_cq.map.kernels import Pair
+from sb3_cq.map.limits import MAX_ABS_VALUE, InvalidMapStateError
 
 if TYPE_CHECKING:
-    from sb3_cq.itpm import ITPM
-    from sb3_cq.learners import Robot
+    from sb3_cq.learners.td import Robot
+    from sb3_cq.map.itpm import ITPM
 
 __all__ = ["BIT_GENERATORS", "MAX_ROBOTS", "PRUNE_EVERY", "STATE_KEYS", "LearnerStateMixin"]
 
@@ -98,7 +99,7 @@ def _check_robot(state: dict[str, Any], k: int, n: int, m: int) -> None:
 
 
 class LearnerStateMixin:
-    """``get_state`` / ``set_state`` of ``sb3_cq.learners.TDLearner``."""
+    """``get_state`` / ``set_state`` of ``sb3_cq.learners.td.TDLearner``."""
 
     itpm: ITPM
 
@@ -161,7 +162,7 @@ class LearnerStateMixin:
             or not 1 <= n_robots <= MAX_ROBOTS
         ):
             raise InvalidMapStateError(
-                f"entry 'n_robots': expected an integer in [1, {MAX_ROBOTS}] (sb3_cq.learners.MAX_ROBOTS),"
+                f"entry 'n_robots': expected an integer in [1, {MAX_ROBOTS}] (sb3_cq.learners.td.MAX_ROBOTS),"
                 f" got {n_robots!r:.50}"
             )
         robot_keys = {f"robot{k}_{part}" for k in range(1, int(n_robots)) for part in _ROBOT_PARTS}

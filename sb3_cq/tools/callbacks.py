@@ -14,7 +14,7 @@ created; figure 1 shows, for units of the map, the area of the arena where each 
   that was active there (the nearest unit, section 2), like figure 1.
 
 Both work from Python (``model.learn(..., callback=[EpisodeMetricsCallback(), TrajectoryImageCallback()])``)
-and from an RL Zoo YAML (``callback: [sb3_cq.callbacks.EpisodeMetricsCallback, ...]``), for CAQ and for
+and from an RL Zoo YAML (``callback: [sb3_cq.tools.callbacks.EpisodeMetricsCallback, ...]``), for CAQ and for
 the SB3 baselines, so all runs compare in one TensorBoard view. They read what the env puts in ``info``
 (``failures``, ``collisions``, ``steer_total_deg``, ``pose``: docs/architecture.md) and draw through
 the env's ``draw(paths, points, title=...)``; they do not import :mod:`wallfollow`. Metrics an env

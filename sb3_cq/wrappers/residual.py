@@ -68,7 +68,8 @@ class ZeroCorrection:
 
 
 def env_reflex(env: gym.Env, wrapper: str = "ResidualReflexWrapper") -> Callable[[Any], Any]:
-    """The reflex of ``env``: its ``reflex`` attribute, else the one ``sb3_cq.reflexes`` ships for its id.
+    """The reflex of ``env``: its ``reflex`` attribute, else the one ``sb3_cq.reflexes.gym_tasks`` ships
+    for its id.
 
     :param env: the env a wrapper is built on
     :param wrapper: the wrapper's name, for the error message ("pass the reflex to <wrapper>")
@@ -77,7 +78,7 @@ def env_reflex(env: gym.Env, wrapper: str = "ResidualReflexWrapper") -> Callable
     reflex = getattr(env.unwrapped, "reflex", None)
     if reflex is not None:
         return reflex
-    from sb3_cq.reflexes import shipped_reflex
+    from sb3_cq.reflexes.gym_tasks import shipped_reflex
 
     env_id = env.spec.id if env.spec is not None else None
     return shipped_reflex(env_id, f"pass the reflex to {wrapper}")
@@ -96,8 +97,8 @@ class ResidualReflexWrapper(gym.Wrapper, gym.utils.RecordConstructorArgs):
     :param reflex: a callable from one observation to an action of ``env.action_space`` (array-like of
         its shape); it must not change state between calls that matter to the env (it is called once
         per step, on the current observation). None (the default, usable from a zoo YAML's
-        ``env_wrapper``) takes the env's ``reflex`` attribute, or the reflex ``sb3_cq.reflexes`` ships
-        for its id. It is kept as ``base_reflex``; the wrapper's own ``reflex`` is
+        ``env_wrapper``) takes the env's ``reflex`` attribute, or the reflex ``sb3_cq.reflexes.gym_tasks``
+        ships for its id. It is kept as ``base_reflex``; the wrapper's own ``reflex`` is
         :class:`ZeroCorrection` (the reflex's action, in the wrapper's action space).
     :param scale: the largest correction, as a fraction of the action's range (> 0). Default 0.5: the
         correction can reach half the action range (±0.5 of a [-1, 1] Box, ±15° of the wall-following

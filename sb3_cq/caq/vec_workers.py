@@ -41,7 +41,8 @@ class DeadWorkerError(RuntimeError):
         named = ", ".join(f"{index} (exit code {code})" for index, code in workers) or "unknown"
         super().__init__(
             f"SubprocVecEnv worker(s) {named} died during step() ({type(cause).__name__}: {cause}). The"
-            " VecEnv cannot be used any more: close it with sb3_cq.vec_workers.close_vec_env(env) (its own"
+            " VecEnv cannot be used any more: close it with sb3_cq.caq.vec_workers.close_vec_env(env)"
+            " (its own"
             " close() raises a pipe error too) and make a new one. The model is consistent (the"
             " failed step never reached it): model.set_env(new_env) then model.learn(n,"
             " reset_num_timesteps=False) continues learning, each env starting a new episode."

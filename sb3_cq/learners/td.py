@@ -11,8 +11,9 @@ The readings of the passages the paper leaves open (trace replacement, when ρ i
 step of an episode, truncation, ``max_units``, unbiased initialisation, the trace cutoff) are listed in
 docs/algorithm.md, "Readings of the paper's ambiguous passages"; each is tested in ``tests/test_learners.py``.
 
-The compiled kernels live in ``sb3_cq.kernels`` and are run by the map (``ITPM.step_inside`` for the common
-step); selection in ``sb3_cq.selection``; saving and restoring a learner in ``sb3_cq.learner_state``.
+The compiled kernels live in ``sb3_cq.map.kernels`` and are run by the map (``ITPM.step_inside`` for the
+common step); selection in ``sb3_cq.learners.selection``; saving and restoring a learner in
+``sb3_cq.learners.state``.
 """
 
 from __future__ import annotations
@@ -24,16 +25,23 @@ from typing import NamedTuple
 
 import numpy as np
 
-from sb3_cq.itpm import ITPM, STEP_NEEDS_GENERAL_PATH, InvalidMapStateError
-from sb3_cq.kernels import NO_PAIR, Pair, TDRule, needs_new_unit
-from sb3_cq.learner_state import (
+from sb3_cq.learners.selection import (
+    blended_action,
+    blended_q,
+    continuous_selection,
+    discrete_selection,
+    greedy_index,
+)
+from sb3_cq.learners.state import (
     BIT_GENERATORS,
     MAX_ROBOTS,
     PRUNE_EVERY,
     STATE_KEYS,
     LearnerStateMixin,
 )
-from sb3_cq.selection import blended_action, blended_q, continuous_selection, discrete_selection, greedy_index
+from sb3_cq.map.itpm import ITPM, STEP_NEEDS_GENERAL_PATH
+from sb3_cq.map.kernels import NO_PAIR, Pair, TDRule, needs_new_unit
+from sb3_cq.map.limits import InvalidMapStateError
 
 __all__ = [
     "ACTION_MODES",
@@ -233,7 +241,7 @@ class TDLearner(LearnerStateMixin):
             self._actions_arr,
             self.blend_scale,
         )
-        self._td = tuple(self.td_rule)  # the kernels' plain-tuple form (sb3_cq.kernels: why)
+        self._td = tuple(self.td_rule)  # the kernels' plain-tuple form (sb3_cq.map.kernels: why)
 
     # ------------------------------------------------------------ the current pair, read-only
     @property
