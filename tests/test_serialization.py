@@ -320,9 +320,14 @@ def writestr(self, name, blob, *args, **kwargs):
 zipfile.ZipFile.writestr = writestr
 write_model_file({str(path)!r}, {{"a": 1}}, {{"policy": {{"x": th.zeros(1000)}}}})
 """
+    future = time.time() + 3600
     for _ in range(3):
         result = subprocess.run([sys.executable, "-c", code], capture_output=True, timeout=1800)
         assert result.returncode == -9
+        # fresh for the saves that follow however slowly they start (a loaded machine takes a minute to
+        # import torch, and STALE_TEMPORARY_SECONDS is 60): the test, not the clock, ages them below
+        for file in tmp_path.glob(".big.zip.*.tmp"):
+            os.utime(file, (future, future))
     left = sorted(tmp_path.glob(".big.zip.*.tmp"))
     assert len(left) == 3 and not path.exists()
     old = time.time() - 120
