@@ -167,5 +167,5 @@ def test_a_file_written_before_the_folders_reads_its_reflex_from_the_new_module(
 def test_only_the_moved_modules_are_translated(valid_file):
     # a name that never existed under the old layout is not guessed at: refused as any unknown module is
     bad = with_data(valid_file, _set("reflex", _object_tag("sb3_cq.gym_tasks:PendulumReflex", {})))
-    with pytest.raises(WrongFormatError, match="cannot import module 'sb3_cq.gym_tasks'"):
+    with pytest.raises(WrongFormatError, match=r"cannot import module 'sb3_cq\.gym_tasks'"):
         ser.read_model_file(bad)

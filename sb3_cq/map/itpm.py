@@ -16,9 +16,10 @@ one compiled call), and no other module touches them. Everything else is numpy a
 from __future__ import annotations
 
 import warnings
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from typing import Any, NamedTuple
 
+import numba
 import numpy as np
 
 from sb3_cq.map import limits
@@ -53,6 +54,38 @@ __all__ = [
     "MapState",
     "Pair",
 ]
+
+
+#: ``inside_step_kernel`` compiled once per dtype of x' ('f' float32, 'd' float64; see ``_typed_inside_step``)
+_INSIDE_STEP_ENTRIES: dict[str, Callable[..., Any]] = {}
+_PAIR_TYPE = numba.typeof((0, 0, 0.0, 0.0))  # Pair as the kernel takes it: unit, best (int64), right, left
+_NUMBERS = (numba.int64, numba.float64, numba.float64, numba.float64)  # n_active, z, α, ρ
+
+
+def _typed_inside_step(args: tuple) -> Callable[..., Any]:
+    """``inside_step_kernel`` for the arguments ``args`` of ``ITPM.step_inside``, typed once, not per call.
+
+    numba's dispatcher types every argument at each call, and a tuple of arrays (the map's ``MapArrays``,
+    the ``TDRule``) field by field in Python: about a third of the compiled step's cost (25 µs a call through
+    the dispatcher against 17 µs through the typed entry point, on a learnt room map). Every argument but x'
+    has one type whatever the map and the robot: the map's own float64/int64 C arrays, its rules and the
+    learner's ``TDRule`` (floats and bools, made so by ``float()``/``bool()`` where they are set), the
+    active-unit buffer (int64), the pair (two ints, two floats) and numbers, which the entry point converts as
+    the dispatcher would (a float32 reward to float64, exactly). So the kernel is compiled once for each dtype
+    of x' that the learner passes as it is (float32 or float64, ``TDLearner._map_input``), from the types of
+    the first such call. Any other x' (not a C-contiguous, aligned, writeable 1-D float32/float64 array) goes
+    through the dispatcher. The results are the dispatcher's, bit for bit
+    (``python -m benchmarks.fingerprint``).
+    """
+    x = args[4]
+    if x.ndim != 1 or not x.flags.carray or x.dtype.char not in "fd":
+        return inside_step_kernel
+    entry = _INSIDE_STEP_ENTRIES.get(x.dtype.char)
+    if entry is None:
+        arrays, rules, td, _, _, active = (numba.typeof(value) for value in args[:6])
+        signature = (arrays, rules, td, _PAIR_TYPE, numba.typeof(x), active, *_NUMBERS)
+        entry = _INSIDE_STEP_ENTRIES[x.dtype.char] = inside_step_kernel.compile(signature)
+    return entry
 
 
 class InsideStep(NamedTuple):
@@ -419,9 +452,8 @@ class ITPM:
         reward, alpha, rho = step
         plain_pair = tuple(pair)  # the kernel takes a plain tuple
         while True:
-            status, next_pair, values = inside_step_kernel(
-                self._raw, self._rules, td, plain_pair, x, active, n_active, reward, alpha, rho
-            )
+            args = (self._raw, self._rules, td, plain_pair, x, active, n_active, reward, alpha, rho)
+            status, next_pair, values = _typed_inside_step(args)(*args)
             if status != STEP_GROW_DEGREE:
                 return InsideStep(status, Pair(*next_pair), *values)
             if not self._grow_degree():  # a unit's adjacency row is full (rare): widen it and redo the step
