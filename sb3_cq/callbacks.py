@@ -9,26 +9,29 @@ created; figure 1 shows, for units of the map, the area of the arena where each 
   hyperparameters as a text table and as TensorBoard hparams at the start of training. The rows are
   also kept in :attr:`EpisodeMetricsCallback.episodes` for Python use.
 - :class:`TrajectoryImageCallback` logs, after the first episode and then every ``picture_freq``
-  episodes, two images: the robot's trajectory over that episode drawn in the arena with the lane band,
-  and (for a model with a map, ``model.policy.itpm``) the same trajectory's points coloured by the unit
-  that was active there (the nearest unit, section 2), like figure 1.
+  episodes, two images: the robot's trajectory over that episode drawn in the arena with the lane band
+  and its failure points, and (for a model with a map, ``model.policy.itpm``) the same trajectory's
+  points coloured by the unit that was active there (the nearest unit, section 2), like figure 1. Each
+  is titled with the env id, the algorithm, the episode and the timestep, and carries the env's legend
+  and 1 m scale bar.
 
 Both work from Python (``model.learn(..., callback=[EpisodeMetricsCallback(), TrajectoryImageCallback()])``)
 and from an RL Zoo YAML (``callback: [sb3_cq.callbacks.EpisodeMetricsCallback, ...]``), for CAQ and for
 the SB3 baselines, so all runs compare in one TensorBoard view. They read what the env puts in ``info``
-(``failures``, ``collisions``, ``steer_total_deg``, ``pose``: docs/architecture.md) and draw through
-the env's ``draw(paths, points, title=...)``; they do not import :mod:`wallfollow`. Metrics an env
-does not report are simply not logged.
+(``failures``, ``collisions``, ``steer_total_deg``, ``failure``, ``pose``: docs/architecture.md) and
+draw through the env's ``draw(paths=, points=, failures=, title=)``; they do not import
+:mod:`wallfollow`. Metrics an env does not report are simply not logged.
 
 Everything goes through SB3's logger (``self.logger.record``), so each of its output formats gets what
 fits it: the per-episode scalars go to TensorBoard, CSV and JSON (not to stdout, where the algorithm's
 own table shows the rollout means); the hyperparameters' text table, the :class:`~stable_baselines3.
 common.logger.HParam` record and the :class:`~stable_baselines3.common.logger.Image` pictures go to
-TensorBoard only (SB3's CSV, JSON and stdout formats take no images). A callback's records are written
-at once, at the step of the episode end, without flushing what the algorithm has recorded for its own
-next dump. With no output that takes them (no ``tensorboard_log=`` / zoo ``-tb``, no CSV or JSON
-format) they warn once and only keep their Python records (and the picture files when ``save_dir`` is
-given).
+TensorBoard only (SB3's CSV, JSON and stdout formats take no images); an output format SB3 does not
+ship (a custom :class:`~stable_baselines3.common.logger.KVWriter`) gets every record. A callback's
+records are written at once, at the step of the episode end, without flushing what the algorithm has
+recorded for its own next dump. With no output that takes them (no ``tensorboard_log=`` / zoo ``-tb``,
+no CSV or JSON format) they warn once and only keep their Python records (and the picture files when
+``save_dir`` is given).
 """
 
 from __future__ import annotations
@@ -80,8 +83,9 @@ _FORMAT_NAMES: tuple[tuple[type[KVWriter], tuple[str, ...]], ...] = (
 )
 
 
-def _has_output(logger: Logger, formats: tuple[type, ...]) -> bool:
-    return any(isinstance(output, formats) for output in logger.output_formats)
+def _has_output(logger: Logger, exclude: tuple[str, ...]) -> bool:
+    """Whether some output format of the logger takes a record with this ``exclude``."""
+    return any(_takes(output, exclude) for output in logger.output_formats)
 
 
 def _takes(output: KVWriter, exclude: tuple[str, ...]) -> bool:
@@ -187,7 +191,7 @@ class EpisodeMetricsCallback(BaseCallback):
         self._units_seen = 0
 
     def _on_training_start(self) -> None:
-        self._logs = _has_output(self.logger, (TensorBoardOutputFormat, CSVOutputFormat, JSONOutputFormat))
+        self._logs = _has_output(self.logger, NOT_STDOUT)
         if not self._logs and self.verbose > 0:
             warnings.warn(
                 "EpisodeMetricsCallback: the model has no TensorBoard output (pass tensorboard_log= or the "
@@ -201,7 +205,7 @@ class EpisodeMetricsCallback(BaseCallback):
         # On a fresh start the unit made for the first observation (at the first reset) is episode 1's.
         fresh = self.model.num_timesteps == 0
         self._units_seen = 0 if itpm is None or fresh else int(itpm.n_units)
-        if self.log_hparams and _has_output(self.logger, (TensorBoardOutputFormat,)):
+        if self.log_hparams and _has_output(self.logger, TENSORBOARD_ONLY):
             self._write_hyperparameters()
 
     def _write_hyperparameters(self) -> None:
@@ -341,10 +345,14 @@ class TrajectoryImageCallback(BaseCallback):
 
     After the first episode and every ``picture_freq``-th one (episodes 1, N, 2N, ... of env
     ``env_index``) it logs ``pictures/trajectory``: the episode's path drawn in the arena with the lane
-    band (the env's ``draw``), and, for a model with a map, ``pictures/map_units``: the same path's
-    points coloured by the unit active at each, like figure 1 (units live in sensor space; this shows
-    where in the arena each one is in charge). The map is the one at the end of the episode. The pictures
-    are drawn after the VecEnv's automatic reset, so the robot itself appears at the next episode's start.
+    band and the episode's failure points (``info["pose"]`` on the steps with ``info["failure"]``: where
+    the robot backed off to), as rings (the env's ``draw``), and, for a model with a map,
+    ``pictures/map_units``: the same path's points coloured by the unit active at each, like figure 1
+    (units live in sensor space; this shows where in the arena each one is in charge). The map is the
+    one at the end of the episode. Each picture is titled (:attr:`last_titles`) with the env id, the
+    algorithm, the episode and the timestep it ended at (the record's step), and the trajectory's with
+    the episode's failures; the env's legend and 1 m scale bar are in it. The pictures are drawn after
+    the VecEnv's automatic reset, so the robot itself appears at the next episode's start.
 
     :param picture_freq: log pictures every this many episodes (and after the first one)
     :param env_index: which env of the VecEnv to follow
@@ -376,6 +384,8 @@ class TrajectoryImageCallback(BaseCallback):
         self.highlight_units = highlight_units
         #: The last pictures drawn, as (H, W, 3) uint8 arrays ("trajectory", "map_units").
         self.last_images: dict[str, np.ndarray] = {}
+        #: Their titles, the line drawn above each picture.
+        self.last_titles: dict[str, str] = {}
         #: The episode (1-based, of env ``env_index``) the last pictures show; 0 before the first.
         self.last_episode_drawn = 0
         #: Files written, in order.
@@ -383,15 +393,17 @@ class TrajectoryImageCallback(BaseCallback):
         self._logs = False
         self._episode = 0
         self._path: list[tuple[float, float]] = []
+        self._failures: list[tuple[float, float]] = []
         self._observations: list[np.ndarray] = []
         self._warned_no_pose = False
+        self._env_id = "env"
 
     def _on_training_start(self) -> None:
         if self.env_index >= self.training_env.num_envs:
             raise ValueError(
                 f"env_index={self.env_index} but the training VecEnv has {self.training_env.num_envs} env(s)"
             )
-        self._logs = _has_output(self.logger, (TensorBoardOutputFormat,))
+        self._logs = _has_output(self.logger, TENSORBOARD_ONLY)
         if not self._logs and self.save_dir is None and self.verbose > 0:
             warnings.warn(
                 "TrajectoryImageCallback: no TensorBoard output (pass tensorboard_log= or the zoo's -tb) and "
@@ -400,6 +412,8 @@ class TrajectoryImageCallback(BaseCallback):
             )
         if self.save_dir is not None:
             self.save_dir.mkdir(parents=True, exist_ok=True)
+        spec = self.training_env.get_attr("spec", indices=[self.env_index])[0]
+        self._env_id = getattr(spec, "id", None) or "env"
 
     def _on_step(self) -> bool:
         info = self.locals["infos"][self.env_index]
@@ -413,6 +427,8 @@ class TrajectoryImageCallback(BaseCallback):
             self._warned_no_pose = True
             return True
         self._path.append((float(pose[0]), float(pose[1])))
+        if info.get("failure"):
+            self._failures.append(self._path[-1])
         if _itpm(self.model) is not None:
             # The observation sensed at this pose: on the last step the VecEnv has already reset, and the
             # true last observation is in info["terminal_observation"].
@@ -422,22 +438,36 @@ class TrajectoryImageCallback(BaseCallback):
             self._episode += 1
             if self._episode == 1 or self._episode % self.picture_freq == 0:
                 self._log_pictures()
-            self._path, self._observations = [], []
+            self._path, self._failures, self._observations = [], [], []
         return True
 
-    def _draw(self, paths: list[np.ndarray], points: list[Any] | None) -> np.ndarray:
-        image = self.training_env.env_method("draw", paths=paths, points=points, indices=[self.env_index])[0]
+    def _draw(
+        self, paths: list[np.ndarray], points: list[Any] | None, failures: np.ndarray, title: str
+    ) -> Any:
+        """The picture through the env's ``draw``, with its title, as (H, W, 3) uint8."""
+        image = self.training_env.env_method(
+            "draw", paths=paths, points=points, failures=failures, title=title, indices=[self.env_index]
+        )[0]
         return np.asarray(image, dtype=np.uint8)
 
     def _log_pictures(self) -> None:
         path = np.asarray(self._path, dtype=np.float64)
+        failures = np.asarray(self._failures, dtype=np.float64).reshape(-1, 2)
         self.last_episode_drawn = self._episode
-        self.last_images = {"trajectory": self._draw([path], None)}
+        when = (
+            f"{self._env_id}, {type(self.model).__name__}: episode {self._episode} "
+            f"(timestep {self.num_timesteps:,})"
+        )
+        title = f"{when}: the path, {len(failures)} failure(s)"
+        self.last_titles = {"trajectory": title}
+        self.last_images = {"trajectory": self._draw([path], None, failures, title)}
         itpm = _itpm(self.model)
         if itpm is not None and self._observations:
             positions = np.asarray(itpm.positions)
             points = units_points(path, np.stack(self._observations), positions, self.highlight_units)
-            self.last_images["map_units"] = self._draw([path], points)
+            title = f"{when}: each point coloured by the map unit in charge (figure 1)"
+            self.last_titles["map_units"] = title
+            self.last_images["map_units"] = self._draw([path], points, failures, title)
         if self._logs:
             records = {
                 f"pictures/{name}": (Image(image, "HWC"), TENSORBOARD_ONLY)

@@ -203,16 +203,9 @@ def main(argv: Sequence[str] | None = None) -> dict[str, Path]:
     args.output.mkdir(parents=True, exist_ok=True)
     files = {"model": args.output / "caq_wallfollowing.zip"}
     model.save(files["model"])
-    from wallfollow.rendering import caption
-
-    titles = {
-        "trajectory": "CAQ's path over episode {episode} of learning ({steps} steps in all)",
-        "map_units": "episode {episode}: each point coloured by the map unit in charge there (figure 1)",
-    }
-    for name, image in pictures.last_images.items():
+    for name, image in pictures.last_images.items():  # titled by the callback (env, episode, timestep)
         files[name] = args.output / f"last_{name}.png"
-        title = titles.get(name, name).format(episode=pictures.last_episode_drawn, steps=args.steps)
-        iio.imwrite(files[name], caption(image, title))
+        iio.imwrite(files[name], image)
     files["tensorboard"] = Path(model.logger.get_dir() or args.tensorboard_log)
     env.close()
     seconds = time.perf_counter() - started

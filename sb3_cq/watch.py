@@ -110,10 +110,9 @@ def record_episode(
     :param on_frame: called with each frame instead of collecting it
     :return: the collected frames (none with ``on_frame``) and the episode's last info (with its totals);
         each frame is titled with the algorithm, the seed, the step number and the failures so far
-        (``wallfollow.rendering.caption``) above the env's picture with its legend and scale bar
+        above the env's picture (its ``draw(title=...)``) with the failure points so far as rings, its
+        legend and scale bar
     """
-    from wallfollow.rendering import caption
-
     itpm = getattr(getattr(model, "policy", None), "itpm", None)
     if units and itpm is None:
         raise ValueError(
@@ -121,6 +120,7 @@ def record_episode(
         )
     obs, info = env.reset(seed=seed)
     path: list[tuple[float, float]] = []
+    failures: list[tuple[float, float]] = []
     observations: list[np.ndarray] = []
     frames: list[np.ndarray] = []
     total, step, done = 0.0, 0, False
@@ -131,6 +131,8 @@ def record_episode(
         step += 1
         done = terminated or truncated
         path.append((float(info["pose"][0]), float(info["pose"][1])))
+        if info.get("failure"):  # where the robot backed off to
+            failures.append(path[-1])
         observations.append(np.asarray(obs, dtype=np.float64))
         if env.render_mode == "human":
             env.render()  # the env draws its window on render() (gymnasium's human mode)
@@ -142,7 +144,10 @@ def record_episode(
         if units and itpm is not None:  # units: the model has a map (checked above)
             points = units_points(xy, np.stack(observations), np.asarray(itpm.positions))
         title = f"{type(model).__name__}, seed {seed}: step {step}, {info.get('failures', 0)} failures"
-        frame = caption(np.asarray(env.unwrapped.draw(paths=[xy], points=points), dtype=np.uint8), title)
+        failed = np.asarray(failures, dtype=np.float64).reshape(-1, 2)
+        frame = np.asarray(
+            env.unwrapped.draw(paths=[xy], points=points, failures=failed, title=title), dtype=np.uint8
+        )
         if on_frame is not None:
             on_frame(frame)
         else:

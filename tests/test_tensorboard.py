@@ -13,6 +13,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 from stable_baselines3 import DQN
+from stable_baselines3.common.logger import Image, KVWriter, Logger
 from stable_baselines3.common.monitor import Monitor
 from tensorboard.backend.event_processing.event_accumulator import EventAccumulator
 
@@ -261,3 +262,49 @@ def test_the_algorithms_own_records_wait_for_its_own_dump(tmp_path):
     events = _events(run)
     assert [point.step for point in events.Scalars("episode/failures")] == [250, 500, 750, 1000]
     assert [point.step for point in events.Scalars("rollout/exploration_rate")] == [1000]
+
+
+class _RecordingWriter(KVWriter):
+    """A test logger output (a format SB3 does not ship: it gets every record): keeps what is written."""
+
+    def __init__(self) -> None:
+        self.written: list[tuple[int, dict]] = []
+
+    def write(self, key_values, key_excluded, step=0) -> None:
+        self.written.append((step, dict(key_values)))
+
+    def close(self) -> None:
+        pass
+
+
+def test_the_pictures_are_logged_titled_with_the_env_episode_and_timestep():
+    import wallfollow  # noqa: F401
+    from wallfollow.rendering import CAPTION_PX, FAILURE, caption
+
+    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", seed=0)
+    writer = _RecordingWriter()
+    model.set_logger(Logger(folder=None, output_formats=[writer]))
+    metrics, pictures = EpisodeMetricsCallback(), TrajectoryImageCallback(picture_freq=2)
+    model.learn(500, callback=[metrics, pictures])
+    logged = {
+        (step, key): value.image
+        for step, values in writer.written
+        for key, value in values.items()
+        if isinstance(value, Image)
+    }
+    assert set(logged) == {
+        (step, f"pictures/{name}") for step in (250, 500) for name in ("trajectory", "map_units")
+    }
+    failures = metrics.episodes[1]["failures"]
+    when = "WallFollowing-v1, ContinuousActionQ: episode 2 (timestep 500)"
+    assert pictures.last_titles == {
+        "trajectory": f"{when}: the path, {failures} failure(s)",
+        "map_units": f"{when}: each point coloured by the map unit in charge (figure 1)",
+    }
+    for name, title in pictures.last_titles.items():
+        image = logged[(500, f"pictures/{name}")]
+        np.testing.assert_array_equal(image, pictures.last_images[name])
+        # The title strip is the one caption() draws for that text, above the env's picture.
+        np.testing.assert_array_equal(image[:CAPTION_PX], caption(image[CAPTION_PX:], title)[:CAPTION_PX])
+        # The episode's failures are drawn as rings (and keyed in the legend).
+        assert failures > 0 and np.all(image == FAILURE, axis=-1).sum() > 20

@@ -64,11 +64,15 @@ def main(argv: list[str] | None = None) -> None:
             f"{m['seed']:>5} {m['failures']:>8} {m['reward']:>8.1f} {m['steer_total_deg']:>11.1f} "
             f"{m['collisions']:>10} {m['min_true_distance']:>9.3f}"
         )
-    points = [(f, (220, 0, 0)) for f in fails if len(f)]
-    image = cast(wallfollow.WallFollowingEnv, env.unwrapped).draw(paths=paths, points=points)
+    failures = np.concatenate(fails).reshape(-1, 2)
+    title = (
+        f"{args.env}: the reflexes' paths over {args.episodes} episode(s) (seeds {args.seed}.."
+        f"{args.seed + args.episodes - 1}), {len(failures)} failure(s)"
+    )
+    image = cast(wallfollow.WallFollowingEnv, env.unwrapped).draw(paths=paths, failures=failures, title=title)
     args.out.parent.mkdir(parents=True, exist_ok=True)
     iio.imwrite(args.out, image)
-    print(f"top view (trajectories, failures as red dots, final pose and grid): {args.out.resolve()}")
+    print(f"top view (trajectories, failures as rings, final pose and grid): {args.out.resolve()}")
 
 
 if __name__ == "__main__":

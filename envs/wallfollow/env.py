@@ -538,15 +538,27 @@ class WallFollowingEnv(gym.Env):
         return obs, float(result.reward), False, False, info
 
     # ---------------------------------------------------------------------------------------------------
-    def draw(self, paths: list[np.ndarray] | None = None, points: list | None = None) -> np.ndarray:
-        """The top view (walls, obstacles, lane band, robot, sonar returns, grid inset) as (H, W, 3) uint8,
-        with extra polylines ``paths`` ((N, 2) arrays [m]) and coloured point sets ``points``
-        (list of ((N, 2) array [m], (r, g, b))). Needs the ``render`` extra (pygame)."""
+    def draw(
+        self,
+        paths: list[np.ndarray] | None = None,
+        points: list | None = None,
+        failures: np.ndarray | None = None,
+        title: str | None = None,
+    ) -> np.ndarray:
+        """The top view (walls, obstacles, lane band, robot, sonar and infrared returns, grid inset, legend,
+        1 m scale bar) as (H, W, 3) uint8. Needs the ``render`` extra (pygame).
+
+        :param paths: extra polylines, (N, 2) arrays [m]
+        :param points: coloured point sets, list of ((N, 2) array [m], (r, g, b)) (the map's units)
+        :param failures: (K, 2) failure points [m] (``info["pose"][:2]`` of the failure steps: where the
+            robot backed off to), drawn as rings with their own legend entry
+        :param title: a title line above the picture (what it shows, when); None: none
+        """
         from wallfollow.rendering import TopView
 
         if self._renderer is None:
             self._renderer = TopView(self.arena, r_minus=self.r_minus, r_plus=self.r_plus)
-        return self._renderer.draw(self, paths=paths, points=points)
+        return self._renderer.draw(self, paths=paths, points=points, failures=failures, title=title)
 
     def render(self):
         if self.render_mode is None:

@@ -4,9 +4,10 @@ pygame is imported here only, inside functions: ``import wallfollow`` never need
 offscreen Surface, so ``rgb_array`` needs no display; only ``render_mode="human"`` opens a window.
 
 Every picture carries its key: the side panel holds the robot's local occupancy grid (captioned) and a
-legend of what is drawn (path, lane band, sonar and infrared returns, robot, obstacles, and the map
-units' colours when points are drawn), and a 1 m scale bar sits under the arena. :func:`caption` puts a
-title line (a step number, say) above a picture.
+legend of what is drawn (path, lane band, sonar and infrared returns as crosses, failure points as
+rings, robot, obstacles, and the map units' colours when points are drawn), and a 1 m scale bar sits
+under the arena. A ``title`` (or :func:`caption`) puts a title line (what the picture shows, a step
+number) above a picture.
 """
 
 from __future__ import annotations
@@ -36,6 +37,8 @@ HEADING = (250, 250, 250)
 SONAR = (220, 60, 60)
 INFRARED = (240, 160, 0)
 PATH = (60, 60, 200)
+FAILURE = (200, 0, 200)  # a ring: never taken for a sonar cross or a map unit's dot
+FAILURE_RING_PX = 6  # [px] the ring's radius
 TEXT = (20, 20, 20)
 FONT_PX = 16  # [px] pygame's default font at this size: about 6 px per character
 LINE_PX = 16  # [px] one legend entry
@@ -107,9 +110,23 @@ class TopView:
         paths: list[np.ndarray] | None = None,
         points: list[tuple[np.ndarray, tuple[int, int, int]]] | None = None,
         grid_inset: bool = True,
+        failures: np.ndarray | None = None,
+        title: str | None = None,
     ) -> np.ndarray:
-        """The picture: background, ``paths`` (polylines [m]), ``points`` ((N, 2) [m], colour), and, with
-        ``env``, the robot, its heading, its sonar and infrared returns and its local grid as an inset."""
+        """The picture: background, ``paths`` (polylines [m]), ``points`` ((N, 2) [m], colour),
+        ``failures`` (rings), and, with ``env``, the robot, its heading, its sonar and infrared returns
+        and its local grid as an inset; the legend and the scale bar; ``title`` above it all.
+
+        :param env: the env whose robot, sensor returns and grid to draw (None: the arena only)
+        :param paths: polylines, (N, 2) arrays [m]
+        :param points: coloured point sets, ``[((N, 2) array [m], (r, g, b)), ...]`` (the map's units)
+        :param grid_inset: draw the robot's local grid in the side panel (``sensing="grid"`` only)
+        :param failures: (K, 2) failure points [m], each drawn as a ring (:data:`FAILURE`), with a legend
+            entry when there is at least one; the env's ``info["pose"]`` on a failure step, the point the
+            robot backed off to
+        :param title: a title line above the picture (:func:`caption`); None: no title strip
+        :return: an (H, W, 3) uint8 picture, H larger by :data:`CAPTION_PX` with a title
+        """
         pygame = _pygame()
         surf = pygame.surfarray.make_surface(np.ascontiguousarray(self._background.transpose(1, 0, 2)))
         for poly in self.arena.polygons:
@@ -121,13 +138,19 @@ class TopView:
         for pts, colour in points or []:
             for x, y in np.asarray(pts, dtype=float).reshape(-1, 2):
                 pygame.draw.circle(surf, tuple(int(c) for c in colour), self.to_px(x, y), 3)
+        failures = np.zeros((0, 2)) if failures is None else np.asarray(failures, dtype=float).reshape(-1, 2)
+        for x, y in failures:
+            pygame.draw.circle(surf, FAILURE, self.to_px(x, y), FAILURE_RING_PX, 2)
         if env is not None:
             self._draw_robot(pygame, surf, env)
             if grid_inset and env.sensing == "grid":
                 self._draw_grid(pygame, surf, env)
-        self._draw_legend(pygame, surf, env, with_path=bool(paths), points=points)
+        self._draw_legend(
+            pygame, surf, env, with_path=bool(paths), points=points, with_failures=len(failures) > 0
+        )
         self._draw_scale_bar(pygame, surf)
-        return np.ascontiguousarray(pygame.surfarray.array3d(surf).transpose(1, 0, 2))
+        image = np.ascontiguousarray(pygame.surfarray.array3d(surf).transpose(1, 0, 2))
+        return image if title is None else caption(image, title)
 
     def _panel_x(self) -> int:
         return self.width - INSET_PX - MARGIN
@@ -139,6 +162,7 @@ class TopView:
         env: WallFollowingEnv | None,
         with_path: bool,
         points: list[tuple[np.ndarray, tuple[int, int, int]]] | None,
+        with_failures: bool = False,
     ) -> None:
         """The key of the picture, in the side panel under the grid inset: one entry per kind of mark."""
         font = _font(pygame)
@@ -154,6 +178,9 @@ class TopView:
             if env.sensing == "grid":
                 entries.append(("sonar return", lambda cx, cy: _cross(pygame, surf, SONAR, (cx, cy))))
                 entries.append(("infrared return", lambda cx, cy: _cross(pygame, surf, INFRARED, (cx, cy))))
+        if with_failures:
+            ring = lambda cx, cy: pygame.draw.circle(surf, FAILURE, (cx, cy), FAILURE_RING_PX, 2)  # noqa: E731
+            entries.append(("failure (backed off)", ring))
         if points:
             colours = [tuple(int(c) for c in colour) for _, colour in points][-3:]
 
