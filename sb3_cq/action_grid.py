@@ -226,7 +226,7 @@ class GridReflex:
         return int(indices[0]) if single else indices
 
     def __eq__(self, other: object) -> bool:
-        return type(other) is type(self) and other.get_params() == self.get_params()  # type: ignore[attr-defined]
+        return type(other) is type(self) and other.get_params() == self.get_params()
 
     def __hash__(self) -> int:
         return hash((type(self).__name__, json.dumps(self.get_params(), sort_keys=True)))

@@ -23,7 +23,7 @@ class ReflexParams:
         raise NotImplementedError
 
     def __eq__(self, other: object) -> bool:
-        return type(other) is type(self) and other.get_params() == self.get_params()  # type: ignore[attr-defined]
+        return type(other) is type(self) and other.get_params() == self.get_params()
 
     def __hash__(self) -> int:
         return hash((type(self).__name__, *sorted(self.get_params().items())))

@@ -58,7 +58,7 @@ class ZeroCorrection:
         return np.zeros(self.size, dtype=np.float32)
 
     def __eq__(self, other: object) -> bool:
-        return type(other) is type(self) and other.size == self.size  # type: ignore[attr-defined]
+        return type(other) is type(self) and other.size == self.size
 
     def __hash__(self) -> int:
         return hash((type(self).__name__, self.size))

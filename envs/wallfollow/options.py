@@ -139,7 +139,7 @@ def _number(name: str, value: object, bound: Bound) -> float | int:
             f"{_OWNER}: {name} must be {kind} in {bound.describe()}, got {got} {_short(value)}"
         )
     if bound.integer:
-        number: float | int = int(value)  # type: ignore[call-overload]
+        number: float | int = int(value)
         if not bound.contains(number):
             raise ValueError(f"{_OWNER}: {name} must be an int in {bound.describe()}, got {_short(number)}")
         return number
@@ -147,7 +147,7 @@ def _number(name: str, value: object, bound: Bound) -> float | int:
         raise ValueError(
             f"{_OWNER}: {name} must be a finite number in {bound.describe()}, got {_short(value)}"
         )
-    number = float(value)  # type: ignore[arg-type]
+    number = float(value)
     if not math.isfinite(number):
         raise ValueError(f"{_OWNER}: {name} must be a finite number in {bound.describe()}, got {number!r}")
     if not bound.contains(number):

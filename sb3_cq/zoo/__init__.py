@@ -475,10 +475,10 @@ def _plot_to_file(script: Callable[[], None], output: Path) -> None:
             saved.append(target)
         plt.close("all")
 
-    original, plt.show = plt.show, show  # type: ignore[assignment]
+    original, plt.show = plt.show, show
     try:
         script()
     finally:
-        plt.show = original  # type: ignore[assignment]
+        plt.show = original
     for path in saved:
         print(f"wrote {path}")
