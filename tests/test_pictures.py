@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from wallfollow.rendering import CAPTION_PX, FAILURE, INFRARED, MARGIN, PIXELS_PER_M, SONAR, TEXT, caption
 
-from sb3_cq.callbacks import HIGHLIGHT_COLORS, OTHER_UNITS_COLOR
+from sb3_cq.tools.callbacks import HIGHLIGHT_COLORS, OTHER_UNITS_COLOR
 
 
 @pytest.fixture(scope="module")

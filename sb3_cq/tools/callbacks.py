@@ -16,7 +16,7 @@ created; figure 1 shows, for units of the map, the area of the arena where each 
   and 1 m scale bar.
 
 Both work from Python (``model.learn(..., callback=[EpisodeMetricsCallback(), TrajectoryImageCallback()])``)
-and from an RL Zoo YAML (``callback: [sb3_cq.callbacks.EpisodeMetricsCallback, ...]``), for CAQ and for
+and from an RL Zoo YAML (``callback: [sb3_cq.tools.callbacks.EpisodeMetricsCallback, ...]``), for CAQ and for
 the SB3 baselines, so all runs compare in one TensorBoard view. They read what the env puts in ``info``
 (``failures``, ``collisions``, ``steer_total_deg``, ``failure``, ``pose``: docs/architecture.md) and
 draw through the env's ``draw(paths=, points=, failures=, title=)``; they do not import
