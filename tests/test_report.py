@@ -1,4 +1,5 @@
-"""benchmarks/report/: the README and results page rewrite, the moonshot line, the safe reflex column."""
+"""benchmarks/report/: the README and results page rewrite, the moonshot line, the safe reflex column,
+the trajectory figures' failure points."""
 
 from __future__ import annotations
 
@@ -139,3 +140,20 @@ def test_report_safe_reflex_column(tmp_path):
     assert summary.index("claims of the paper hold.") < summary.index(
         "claims of the paper hold, with the safe"
     )
+
+
+def _magenta(png) -> int:
+    import imageio.v3 as iio
+
+    image = iio.imread(png)[..., :3].astype(int)
+    return int(((image[..., 0] > 150) & (image[..., 1] < 90) & (image[..., 2] > 150)).sum())
+
+
+def test_trajectory_figures_draw_the_failure_points(tmp_path):
+    from benchmarks.report import plots
+
+    xy = np.array([[1.0, 1.0], [2.0, 1.0], [3.0, 1.5], [4.0, 1.5]])
+    plain = plots.trajectory("WallFollowing-v1", [xy], tmp_path / "plain.png", "no failures")
+    failed = plots.trajectory("WallFollowing-v1", [xy], tmp_path / "failed.png", "two", failures=xy[1:3])
+    # the rings (and their legend entry) are magenta; nothing else in the figure is
+    assert _magenta(plain) == 0 and _magenta(failed) > 50

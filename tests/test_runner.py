@@ -38,6 +38,19 @@ def test_recorder_two_envs_and_units():
     assert (second["env_index"], second["failures"], second["reward"]) == (0, 1, pytest.approx(-2.8))
     assert second["units_created"] == 5  # 15 - 10: env 0's episode started with 10 units
     assert len(rec.last_trajectory) == 3 and rec.last_trajectory[1] == (1.0, 2.0, 0.5)
+    assert rec.last_failures == [False, False, False]  # no info["failure"]: none
+
+
+def test_recorder_flags_the_failure_steps_of_the_trajectory():
+    rec = EpisodeRecorder(1, "room", keep_trajectory=True)
+    rec.start()
+    for t, failed in enumerate([False, True, False, True]):
+        info = {**_info(0, 0, 0.0, (float(t), 0.0, 0.0)), "failure": failed}
+        rec.step(np.array([0.0]), np.array([t == 3]), [info], t + 1)
+    assert rec.last_failures == [False, True, False, True]
+    assert [
+        pose[0] for pose, failed in zip(rec.last_trajectory, rec.last_failures, strict=True) if failed
+    ] == [1, 3]
 
 
 def test_recorder_learned_needs_min_steps():
@@ -161,6 +174,9 @@ def _check_records(pool_results):
     assert two_phase["summary"]["room/steps"] == 500 and two_phase["summary"]["furnished/steps"] == 500
     assert two_phase["summary"]["n_units"] > 0 and np.isfinite(two_phase["summary"]["mean_degree"])
     assert len(two_phase["trajectory"]) == 250  # the last training episode's poses
+    # each pose flags its failure step: as many as the episode's failures
+    failures = sum(row["failure"] for row in two_phase["trajectory"])
+    assert failures == two_phase["episodes"][-1]["failures"]
     assert sum(e["units_created"] for e in two_phase["episodes"]) == two_phase["summary"]["n_units"]
     assert len(by_id["dqn-tiny-s0"]["evaluation"]) == 1
     assert np.isnan(by_id["reflex-furnished-s0"]["episodes"][0]["units_created"])

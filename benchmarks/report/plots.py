@@ -163,17 +163,22 @@ def return_curves(
     return path
 
 
-def trajectory(env_id: str, paths: Sequence[np.ndarray], path: Path, title: str) -> Path:
-    """Draw trajectories ((N, 2) arrays [m]) on the env's top view (``env.unwrapped.draw``, which needs
-    the ``render`` extra); without it, draw the arena's polygons and the paths with matplotlib."""
+def trajectory(
+    env_id: str, paths: Sequence[np.ndarray], path: Path, title: str, failures: np.ndarray | None = None
+) -> Path:
+    """Draw trajectories ((N, 2) arrays [m]) and failure points ((K, 2) [m], rings with a legend entry)
+    on the env's top view (``env.unwrapped.draw``, which needs the ``render`` extra, with its legend and
+    1 m scale bar); without it, draw the arena's polygons, the paths and the failures with matplotlib, on
+    axes in metres."""
     import gymnasium as gym
     import wallfollow  # noqa: F401
 
     env = gym.make(env_id)
     env.reset(seed=0)
     paths = [np.asarray(p, dtype=float) for p in paths]
+    failed = np.zeros((0, 2)) if failures is None else np.asarray(failures, dtype=float).reshape(-1, 2)
     try:
-        image = env.unwrapped.draw(paths=paths)
+        image = env.unwrapped.draw(paths=paths, failures=failed)
     except ImportError:
         image = None
     fig, ax = plt.subplots(figsize=(8, 6.5))
@@ -184,13 +189,18 @@ def trajectory(env_id: str, paths: Sequence[np.ndarray], path: Path, title: str)
         for poly in env.unwrapped.arena.polygons:
             ax.fill(poly[:, 0], poly[:, 1], facecolor="none", edgecolor="black", lw=1.5)
         for color, p in zip(COLORS, paths, strict=False):
-            ax.plot(p[:, 0], p[:, 1], color=color, lw=1.2)
-            ax.plot(p[:1, 0], p[:1, 1], "o", color=color, ms=5)
+            ax.plot(p[:, 0], p[:, 1], color=color, lw=1.2, label="path")
+            ax.plot(p[:1, 0], p[:1, 1], "o", color=color, ms=5, label="start of the episode")
+        if len(failed):
+            ax.plot(
+                *failed.T, "o", mfc="none", mec="#c800c8", mew=1.5, ms=8, ls="", label="failure (backed off)"
+            )
         ax.set_aspect("equal")
         ax.set_xlabel("x [m]")
         ax.set_ylabel("y [m]")
         ax.grid(alpha=0.2)
-        title += "\n(arena polygons; dot: start of the episode)"
+        ax.legend(fontsize=8, loc="upper right")
+        title += "\n(arena polygons)"
     env.close()
     ax.set_title(title, fontsize=10)
     fig.tight_layout()

@@ -71,9 +71,9 @@ def execute_run(spec: RunSpec) -> dict[str, Any]:
     """Run one spec end to end and return plain data:
 
     ``summary`` (one dict), ``episodes`` (one dict per training episode, all phases), ``evaluation``
-    (one dict per evaluation episode), ``trajectory`` (list of (x, y, heading) of the last training
-    episode, when asked).
-    """
+    (one dict per evaluation episode), ``trajectory`` (one dict per step of the last training episode,
+    when asked: ``t``, the pose ``x``, ``y`` [m], ``heading`` [rad] and ``failure`` (1 on a failure step,
+    whose pose is where the robot backed off to))."""
     import torch
 
     torch.set_num_threads(1)
@@ -85,6 +85,7 @@ def execute_run(spec: RunSpec) -> dict[str, Any]:
     episodes: list[dict[str, Any]] = []
     phase_rows: dict[str, Any] = {}
     trajectory: list[tuple[float, float, float]] = []
+    failed: list[bool] = []  # per pose of the trajectory: a failure step
     steps_before = 0
     learn_seconds_total = 0.0
     for index, phase in enumerate(spec.phases):
@@ -107,6 +108,7 @@ def execute_run(spec: RunSpec) -> dict[str, Any]:
         episodes.extend(recorder.episodes)
         if spec.record_trajectory:
             trajectory = recorder.last_trajectory
+            failed = recorder.last_failures
     last = spec.phases[-1]
     evaluation = (
         evaluate(model, last.env_id, eval_seeds(spec), last.env_kwargs, agent.wrapper, agent.columns)
@@ -141,8 +143,8 @@ def execute_run(spec: RunSpec) -> dict[str, Any]:
         "episodes": [{"run_id": spec.run_id, **e} for e in episodes],
         "evaluation": [{"run_id": spec.run_id, **e} for e in evaluation],
         "trajectory": [
-            {"run_id": spec.run_id, "t": t, "x": p[0], "y": p[1], "heading": p[2]}
-            for t, p in enumerate(trajectory)
+            {"run_id": spec.run_id, "t": t, "x": p[0], "y": p[1], "heading": p[2], "failure": int(f)}
+            for t, (p, f) in enumerate(zip(trajectory, failed, strict=True))
         ],
         "spec": spec_to_dict(spec),
     }

@@ -66,8 +66,11 @@ class EpisodeRecorder:
         self.monitor_reward = monitor_reward
         self.episodes: list[dict[str, Any]] = []
         self.last_trajectory: list[tuple[float, float, float]] = []
+        #: For each pose of :attr:`last_trajectory`: whether its step was a failure (``info["failure"]``).
+        self.last_failures: list[bool] = []
         self._reward = np.zeros(n_envs)
         self._traj: list[list[tuple[float, float, float]]] = [[] for _ in range(n_envs)]
+        self._failed: list[list[bool]] = [[] for _ in range(n_envs)]
         self._t0 = time.perf_counter()
         self._units_at_start: list[int | None] = [None] * n_envs
         self.n_units: Callable[[], int | None] = lambda: None
@@ -90,6 +93,7 @@ class EpisodeRecorder:
             if self.keep_trajectory and "pose" in info:
                 x, y, heading = info["pose"]
                 self._traj[i].append((float(x), float(y), float(heading)))
+                self._failed[i].append(bool(info.get("failure", False)))
             if not dones[i]:
                 continue
             units = self.n_units()
@@ -115,8 +119,8 @@ class EpisodeRecorder:
             self._reward[i] = 0.0
             self._units_at_start[i] = units
             if self.keep_trajectory:
-                self.last_trajectory = self._traj[i]
-                self._traj[i] = []
+                self.last_trajectory, self.last_failures = self._traj[i], self._failed[i]
+                self._traj[i], self._failed[i] = [], []
 
     def learned(self, min_steps: int, phase_steps: int) -> bool:
         if not any(c == "failures" for c, _, _ in self.columns):

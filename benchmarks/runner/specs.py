@@ -52,7 +52,8 @@ class RunSpec:
     :param hyperparams: constructor keyword arguments (flat), on top of the YAML settings for baselines
     :param n_envs: number of parallel training envs (baselines' YAML ``n_envs``)
     :param eval_episodes: deterministic evaluation episodes after learning (0: none)
-    :param record_trajectory: keep the robot's poses during the last training episode
+    :param record_trajectory: keep the robot's poses during the last training episode, and which
+        steps were failures
     :param hyperparams_source: where the settings came from (a file path, or "Table 1")
     """
 

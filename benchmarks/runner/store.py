@@ -30,11 +30,11 @@ def write_results(out: Path, results: list[dict[str, Any]], meta: dict[str, Any]
         ["run_id", "eval_episode", "eval_seed", "failures", "reward", "steer", "collisions"],
         from_rows=True,
     )
-    # poses to 0.1 mm and 1e-4 rad: plenty for drawing, half the file
+    # poses to 0.1 mm and 1e-4 rad: plenty for drawing, half the file; failure: 1 on a failure step
     _concat_csv(
         out / "trajectories.csv",
         (r["trajectory"] for r in results),
-        ["run_id", "t", "x", "y", "heading"],
+        ["run_id", "t", "x", "y", "heading", "failure"],
         float_format="%.4f",
     )
     with (out / "specs.json").open("w") as fh:

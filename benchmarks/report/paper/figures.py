@@ -138,18 +138,22 @@ def trajectories(rep: PaperReport) -> None:
         if run.empty:
             continue
         run_id = run.iloc[0]["run_id"]  # the lowest seed: not picked by its result
-        xy = tr[tr["run_id"] == run_id][["x", "y"]].to_numpy(float)
+        rows = tr[tr["run_id"] == run_id]
+        xy = rows[["x", "y"]].to_numpy(float)
         if xy.size == 0:
             continue
+        # the failure steps' poses (where the robot backed off to); results saved before the column: none
+        failed = rows["failure"].fillna(0).to_numpy(bool) if "failure" in rows else None
         png = rep.d.out / f"figure{number}{panel}{rep.suffix}.png"
         ep = rep.d.episodes[rep.d.episodes["run_id"] == run_id]
         last = ep.iloc[-1]
         title = (
-            f"Figure {number}{panel}: {caption}\n{run_id}: {int(last['failures'])} failures, "
+            f"Figure {number}{panel}: {caption}\n{run_id}: {int(last['failures'])} failures"
+            f"{'' if failed is not None else ' (their points not recorded)'}, "
             f"reward {fmt(last['reward'])}, steer {fmt(last['steer'])}°"
         )
         try:
-            plots.trajectory(env_id, [xy], png, title)
+            plots.trajectory(env_id, [xy], png, title, None if failed is None else xy[failed])
         except Exception as exc:  # the drawing needs the render extra; say so instead of failing
             lines.append(f"(figure {number}{panel} not drawn: {type(exc).__name__}: {exc})")
             continue
