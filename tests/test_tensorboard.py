@@ -296,6 +296,10 @@ def test_the_pictures_are_logged_titled_with_the_env_episode_and_timestep():
         (step, f"pictures/{name}") for step in (250, 500) for name in ("trajectory", "map_units")
     }
     failures = metrics.episodes[1]["failures"]
+    # the per-episode scalars reach that output too
+    assert [values["episode/failures"] for _, values in writer.written if "episode/failures" in values] == [
+        row["failures"] for row in metrics.episodes
+    ]
     when = "WallFollowing-v1, ContinuousActionQ: episode 2 (timestep 500)"
     assert pictures.last_titles == {
         "trajectory": f"{when}: the path, {failures} failure(s)",
