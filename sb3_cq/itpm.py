@@ -101,6 +101,7 @@ def _empty_arrays(obs_dim: int, n_actions: int, capacity: int, width: int) -> Ma
         q=np.zeros((capacity, n_actions), dtype=np.float64),
         traces=np.zeros((capacity, n_actions), dtype=np.float64),
         counts=np.zeros(2, dtype=np.int64),
+        visits=np.zeros((capacity, n_actions), dtype=np.float64),
     )
 
 
@@ -204,6 +205,12 @@ class ITPM:
     def q_values(self) -> np.ndarray:
         """Q(i, ϱ), shape (n_units, M) (a view)."""
         return self.arrays.q[: self._n]
+
+    @property
+    def visits(self) -> np.ndarray:
+        """N(i, ϱ), how often each action was selected in each unit, shape (n_units, M) (a view; counted by
+        the learner while its exploration bonus is on, else 0; saved with the learner's state)."""
+        return self.arrays.visits[: self._n]
 
     @property
     def traces(self) -> np.ndarray:
@@ -317,7 +324,7 @@ class ITPM:
         old, n = self.arrays, self._n
         new = _empty_arrays(self.obs_dim, self.n_actions, 2 * len(old.sqnorm), old.neighbors.shape[1])
         new.positions_t[:, :n] = old.positions_t[:, :n]
-        for name in ("sqnorm", "neighbors", "degree", "q", "traces"):
+        for name in ("sqnorm", "neighbors", "degree", "q", "traces", "visits"):
             getattr(new, name)[:n] = getattr(old, name)[:n]
         new.counts[:] = old.counts
         self._use(new)
@@ -368,6 +375,7 @@ class ITPM:
         m.sqnorm[u] = float(w @ w)
         m.q[u] = q_row
         m.traces[u] = trace_row
+        m.visits[u] = 0.0
         m.degree[u] = 0
         m.counts[COUNT_UNITS] = u + 1
         return u

@@ -34,6 +34,7 @@ __all__ = [
     "EDGE_ROW_FULL",
     "EDGE_UNCHANGED",
     "STEP_DONE",
+    "STEP_EXPLORED",
     "STEP_GROW_DEGREE",
     "STEP_NEEDS_GENERAL_PATH",
     "MapArrays",
@@ -51,6 +52,7 @@ EDGE_ROW_FULL = 2  # a unit's adjacency row is full: nothing changed, the caller
 STEP_NEEDS_GENERAL_PATH = 0  # x' needs a new unit (outside every receptive field) or the map is empty
 STEP_DONE = 1  # the whole step was done
 STEP_GROW_DEGREE = 2  # a unit's adjacency row is full: nothing changed, widen it and call again
+STEP_EXPLORED = 3  # the whole step was done, and the exploration bonus chose an a' that is not greedy in Q
 
 # the slots of MapArrays.counts
 COUNT_UNITS = 0  # units in the map
@@ -69,6 +71,7 @@ class MapArrays(NamedTuple):
     q: np.ndarray  # (capacity, M) float64: Q(i, ϱ)
     traces: np.ndarray  # (capacity, M) float64: e(i, ϱ) (the robot being stepped; ITPM.use_traces)
     counts: np.ndarray  # (2,) int64: [units, edges] (slots COUNT_UNITS, COUNT_EDGES)
+    visits: np.ndarray  # (capacity, M) float64: N(i, ϱ), the selections of ϱ in unit i (exploration_bonus)
 
 
 class MapRules(NamedTuple):
@@ -102,6 +105,7 @@ class TDRule(NamedTuple):
     continuous: bool  # the section-3.2 blend instead of the greedy discrete action
     actions: np.ndarray  # (M,) float64: a_0 < ... < a_{M−1}
     blend_scale: float  # κ: the blend weights are κ / (2 + d²) (section 3.2: κ = 1; ContinuousActionQ)
+    exploration_bonus: float  # c: selection by Q(i, ϱ) + c / √(1 + N(i, ϱ)) (the paper: 0; ContinuousActionQ)
 
 
 @njit(cache=True)
@@ -275,6 +279,41 @@ def select_kernel(
 
 
 @njit(cache=True)
+def optimistic_select_kernel(
+    q: np.ndarray, visits: np.ndarray, unit: int, continuous: bool, blend_scale: float, bonus: float
+) -> tuple[tuple[int, int, float, float], float, bool]:
+    # step 5 with a count-based exploration bonus (beyond the paper; ContinuousActionQ's exploration_bonus):
+    # the selection of select_kernel applied to the optimistic scores u(i, ϱ) = Q(i, ϱ) + c / √(1 + N(i, ϱ))
+    # in place of Q(i, ϱ): l = argmax u (the first maximum) and, in continuous mode, the section-3.2 weights
+    # κ / (2 + (u(i,l) − u(i,l±1))²). The bonus is MBIE-EB's β / √n(s, a) (Strehl & Littman 2008), with
+    # 1 + N so that an untried action gets c. It enters the selection only: Q(i', a'), returned for the TD
+    # target, is the section-3.2 blend of Q itself with those weights. Also returns whether l is greedy in Q
+    # (Q(i, l) = max Q(i, ·); R-learning updates ρ after greedy steps only, 3.3)
+    n_actions = q.shape[1]
+    best = 0
+    u_best = q[unit, 0] + bonus / math.sqrt(1.0 + visits[unit, 0])
+    q_max = q[unit, 0]
+    for k in range(1, n_actions):
+        u = q[unit, k] + bonus / math.sqrt(1.0 + visits[unit, k])
+        if u > u_best:
+            best = k
+            u_best = u
+        if q[unit, k] > q_max:
+            q_max = q[unit, k]
+    right = 0.0
+    left = 0.0
+    if continuous:
+        if best > 0:
+            d = u_best - (q[unit, best - 1] + bonus / math.sqrt(1.0 + visits[unit, best - 1]))
+            left = blend_scale / (2.0 + d * d)
+        if best < n_actions - 1:
+            d = u_best - (q[unit, best + 1] + bonus / math.sqrt(1.0 + visits[unit, best + 1]))
+            right = blend_scale / (2.0 + d * d)
+    pair = (unit, best, right, left)
+    return pair, blend_q_kernel(q, pair), q[unit, best] == q_max
+
+
+@njit(cache=True)
 def inside_step_kernel(
     arrays: tuple,
     rules: tuple,
@@ -290,8 +329,9 @@ def inside_step_kernel(
     # One step when x' needs no new unit and the selection is greedy, in the general path's order: steps 3-4
     # (b', ‖x' − w_b'‖ and b''), rule 1D (edges do not touch Q), step 5 (the greedy or continuous selection
     # at b'), step 6 (trace_td_kernel on the pair (i, a) with the traces of active[:n_active]) and rule 2's
-    # moves. Returns (status, the next pair (i', a'), (δ, a')); a status other than STEP_DONE changes nothing
-    # (see their definitions).
+    # moves. Returns (status, the next pair (i', a'), (δ, a')); a status other than STEP_DONE or
+    # STEP_EXPLORED changes nothing (see their definitions). With an exploration bonus c > 0 the selection
+    # is optimistic_select_kernel's and the visit N(b', l') is counted.
     m = MapArrays(*arrays)
     rule = MapRules(*rules)
     t = TDRule(*td)
@@ -305,13 +345,21 @@ def inside_step_kernel(
         b2 = b1  # a one-unit map: b' = b'' (section 2.2)
     if add_edge_kernel(arrays, b1, b2) == EDGE_ROW_FULL:  # rule 1D: create the edge b'–b'' if absent
         return STEP_GROW_DEGREE, (b1, 0, 0.0, 0.0), (0.0, 0.0)
-    next_pair, q_next = select_kernel(m.q, b1, t.continuous, t.blend_scale)
+    greedy = True
+    if t.exploration_bonus > 0.0:  # beyond the paper: the count bonus, and the visit counted
+        next_pair, q_next, greedy = optimistic_select_kernel(
+            m.q, m.visits, b1, t.continuous, t.blend_scale, t.exploration_bonus
+        )
+        m.visits[b1, next_pair[1]] += 1.0
+    else:
+        next_pair, q_next = select_kernel(m.q, b1, t.continuous, t.blend_scale)
     # TD target: discounted z + γ Q(i', a') (3.1, 3.2); average reward z − ρ + Q(i', a') (3.3)
     target = reward - rho + q_next if t.average else reward + t.gamma * q_next
     delta = trace_td_kernel(arrays, active, n_active, n_active, pair, t.decay, alpha, target)
     move_kernel(arrays, rules, b1, x)  # rule 2 (section 2.2)
     # step 8's action a' (section 3.2's blend; the discrete action itself when right = left = 0)
-    return STEP_DONE, next_pair, (delta, blend_action_kernel(t.actions, next_pair))
+    status = STEP_DONE if greedy else STEP_EXPLORED
+    return status, next_pair, (delta, blend_action_kernel(t.actions, next_pair))
 
 
 @njit(cache=True)

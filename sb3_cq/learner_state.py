@@ -2,7 +2,8 @@
 
 A state is a dict of numpy arrays and Python scalars: the map's (``sb3_cq.itpm.ITPM.get_state``), ρ, β,
 the current pair, the active traces and the learner's RNG, and, when several robots share the map, each
-other robot's pair and traces (``robot<k>_*``). ``set_state`` checks every entry (types, shapes, finite
+other robot's pair and traces (``robot<k>_*``); with the exploration bonus (counts kept), the visit counts
+N(i, ϱ) (``visits``). ``set_state`` checks every entry (types, shapes, finite
 values, indices in range) before anything changes, so a damaged or hostile state (a model file) never
 reaches a compiled kernel.
 """
@@ -52,6 +53,28 @@ _MAX_RNG_STATE_CHARS = 2**16  # a bit generator's JSON state is under 100 charac
 
 
 _ROBOT_PARTS = ("traces", "active", "pair", "weights")  # the entries of robot k >= 1 in a state
+_MAX_VISITS = 2.0**53  # a visit count is an integer-valued float64: exact up to 2**53
+OPTIONAL_KEYS = frozenset(("n_robots", "visits"))  # entries a state may leave out
+
+
+def _check_visits(state: dict[str, Any], n: int, m: int) -> None:
+    # the visit counts N(i, ϱ) of the exploration bonus (an optional entry): (n, M) float64 whole numbers
+    value = state.get("visits")
+    if value is None:
+        return
+    if not isinstance(value, np.ndarray) or value.dtype != np.float64 or value.shape != (n, m):
+        got = (
+            f"{value.dtype} array of shape {value.shape}"
+            if isinstance(value, np.ndarray)
+            else type(value).__name__
+        )
+        raise InvalidMapStateError(f"entry 'visits': expected a float64 array of shape {(n, m)}, got {got}")
+    if len(value) and not (
+        ((value >= 0.0) & (value <= _MAX_VISITS)).all() and (value == np.floor(value)).all()
+    ):
+        raise InvalidMapStateError(
+            "entry 'visits': expected visit counts, whole numbers in [0, 2**53] (NaN and inf refused)"
+        )
 
 
 def _check_robot(state: dict[str, Any], k: int, n: int, m: int) -> None:
@@ -104,6 +127,7 @@ class LearnerStateMixin:
 
     if TYPE_CHECKING:  # defined by TDLearner, which this mixin is part of
         n_actions: int
+        counts_visits: bool
 
         @property
         def n_robots(self) -> int: ...
@@ -132,6 +156,8 @@ class LearnerStateMixin:
             active=np.array(robot.active, dtype=np.int64),
             rng_state=json.dumps(self.rng.bit_generator.state),
         )
+        if self.counts_visits:  # the exploration bonus's counts N(i, ϱ)
+            state["visits"] = self.itpm.visits.copy()
         if self.n_robots > 1:
             state["n_robots"] = self.n_robots
             n = self.itpm.n_units
@@ -167,7 +193,7 @@ class LearnerStateMixin:
         robot_keys = {f"robot{k}_{part}" for k in range(1, int(n_robots)) for part in _ROBOT_PARTS}
         required = STATE_KEYS | robot_keys
         missing = sorted(required - set(state))
-        unknown = sorted(set(state) - required - {"n_robots"}, key=str)
+        unknown = sorted(set(state) - required - OPTIONAL_KEYS, key=str)
         if missing or unknown:
             raise InvalidMapStateError(
                 f"expected the entries {sorted(STATE_KEYS)}: missing {missing}, unknown {unknown}"
@@ -225,6 +251,7 @@ class LearnerStateMixin:
             )
         for k in range(1, int(n_robots)):
             _check_robot(state, k, n, m)
+        _check_visits(state, n, m)
         raw_rng = state["rng_state"]
         try:
             if not isinstance(raw_rng, str) or len(raw_rng) > _MAX_RNG_STATE_CHARS:
@@ -267,6 +294,9 @@ class LearnerStateMixin:
         """
         rng, active, checked = self.check_state(state)
         self.itpm.set_state(state)
+        if "visits" in state:  # checked: (n, M) whole numbers
+            self.itpm.visits[:] = state["visits"]
+            self.counts_visits = True
         self._restore_robots(state)  # the robots' entries were checked with the rest
         self.rho, self.beta = checked["rho"], checked["beta"]
         self.max_units_warned = bool(state["max_units_warned"])

@@ -25,7 +25,7 @@ from typing import NamedTuple
 import numpy as np
 
 from sb3_cq.itpm import ITPM, STEP_NEEDS_GENERAL_PATH, InvalidMapStateError
-from sb3_cq.kernels import NO_PAIR, Pair, TDRule, needs_new_unit
+from sb3_cq.kernels import NO_PAIR, STEP_EXPLORED, Pair, TDRule, needs_new_unit, optimistic_select_kernel
 from sb3_cq.learner_state import (
     BIT_GENERATORS,
     MAX_ROBOTS,
@@ -148,6 +148,10 @@ class TDLearner(LearnerStateMixin):
     :param reflex_refinement: τ in [0, 1) (0: the paper): also insert a unit at x' when x' lies in b''s
         field farther than τ k_r from its centre and the reflex acts otherwise at x' than at the centre
         (``_reflex_disagrees``). Needs a reflex; every step then takes the Python path.
+    :param exploration_bonus: c >= 0 (0: the paper): step 5 selects by the optimistic scores
+        Q(i, ϱ) + c / √(1 + N(i, ϱ)) in place of Q(i, ϱ), N(i, ϱ) counting how often ϱ was selected in unit i
+        (``sb3_cq.kernels.optimistic_select_kernel``; the counts are kept while c > 0, in ``itpm.visits``,
+        and saved with the state); the caller may change it before each step (``set_exploration_bonus``).
     """
 
     def __init__(
@@ -174,6 +178,7 @@ class TDLearner(LearnerStateMixin):
         observation_scale: Sequence[float] | None = None,
         blend_scale: float = 1.0,
         reflex_refinement: float = 0.0,
+        exploration_bonus: float = 0.0,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -194,6 +199,8 @@ class TDLearner(LearnerStateMixin):
         self.trace_cutoff = float(trace_cutoff)
         self.reflex_index = reflex_index
         self.reflex_refinement = float(reflex_refinement)  # τ
+        self.exploration_bonus = float(exploration_bonus)  # c
+        self.counts_visits = self.exploration_bonus > 0.0  # N(i, ϱ) kept (and saved) once c > 0
         self.set_blend_scale(blend_scale)
         self.observation_scale = None if observation_scale is None else [float(v) for v in observation_scale]
         self._inv_scale = None
@@ -232,8 +239,16 @@ class TDLearner(LearnerStateMixin):
             self.continuous,
             self._actions_arr,
             self.blend_scale,
+            self.exploration_bonus,
         )
         self._td = tuple(self.td_rule)  # the kernels' plain-tuple form (sb3_cq.kernels: why)
+
+    def set_exploration_bonus(self, exploration_bonus: float) -> None:
+        """Make c = ``exploration_bonus`` the coefficient of the count bonus c / √(1 + N(i, ϱ)) of step 5's
+        selection from the next step on (0: the paper's selection; the counts stop while c = 0)."""
+        self.exploration_bonus = float(exploration_bonus)  # c
+        self.counts_visits = self.counts_visits or self.exploration_bonus > 0.0
+        self.set_blend_scale(self.blend_scale)
 
     # ------------------------------------------------------------ the current pair, read-only
     @property
@@ -303,6 +318,8 @@ class TDLearner(LearnerStateMixin):
     def _select(self, unit: int) -> tuple[Pair, bool, float]:
         # step 5: the next pair from the Q-values of the unit that classifies x', whether it is greedy, and
         # Q(i', a')
+        if self.exploration_bonus > 0.0:
+            return self._select_optimistic(unit)
         q = self.itpm.q_values[unit].tolist()
         if self.continuous:
             best, right, left = continuous_selection(q, self.blend_scale)
@@ -310,6 +327,26 @@ class TDLearner(LearnerStateMixin):
             return Pair(unit, best, right, left), True, value
         best, greedy = discrete_selection(q, self.exploration_rate, self.rng)
         return Pair(unit, best, 0.0, 0.0), greedy, q[best]
+
+    def _select_optimistic(self, unit: int) -> tuple[Pair, bool, float]:
+        # _select with the count bonus c > 0 (beyond the paper): the selection by Q + c / √(1 + N) (the
+        # compiled step's formula), then, in discrete mode, ε-greedy around it as discrete_selection draws;
+        # the visit N(i', l') is counted
+        arrays = self.itpm.arrays
+        plain, value, greedy = optimistic_select_kernel(
+            arrays.q, arrays.visits, unit, self.continuous, self.blend_scale, self.exploration_bonus
+        )
+        pair = Pair(*plain)
+        if not self.continuous and self.exploration_rate > 0.0 and self.rng.random() < self.exploration_rate:
+            a = int(self.rng.integers(self.n_actions))
+            q = arrays.q[unit]
+            pair, greedy, value = (
+                Pair(unit, a, 0.0, 0.0),
+                bool(q[a] == q[: self.n_actions].max()),
+                float(q[a]),
+            )
+        arrays.visits[unit, pair.best] += 1.0
+        return pair, bool(greedy), float(value)
 
     def _new_unit(self, x: np.ndarray, x_env: np.ndarray) -> tuple[int, int]:
         # step 4 / section 2.1: a unit at x' whose greedy action is the reflex's a' (the reflex sees the
@@ -347,6 +384,8 @@ class TDLearner(LearnerStateMixin):
             else:
                 new, favoured = self._new_unit(x, x_env)
                 self.robot.activate(new)
+                if self.exploration_bonus > 0.0:
+                    self.itpm.arrays.visits[new, favoured] = 1.0  # the reflex's action, selected once
                 # Q(u, a') = k_q
                 return Perception(Pair(new, favoured, 0.0, 0.0), True, self.initial_q, b1, b2, new)
         pair, greedy, q_value = self._select(b1)
@@ -423,7 +462,12 @@ class TDLearner(LearnerStateMixin):
                 self._td, pair, xk, robot.active_buf, n_decay, (reward, self.learning_rate, self.rho)
             )
             if done.status != STEP_NEEDS_GENERAL_PATH:
-                robot.pair, robot.greedy, robot.action_value = done.pair, True, done.action  # step 8
+                # step 8 (a' is greedy unless the exploration bonus chose it)
+                robot.pair, robot.greedy, robot.action_value = (
+                    done.pair,
+                    done.status != STEP_EXPLORED,
+                    done.action,
+                )
                 delta = done.delta
             elif done.pair.unit < 0 and self.itpm.n_units:  # every distance is NaN/inf: so is x'
                 raise NonFiniteObservationError(f"the observation contains NaN or inf: {x_next!r}")

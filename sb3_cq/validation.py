@@ -39,6 +39,7 @@ __all__ = [
     "check_reflex",
     "check_reflex_refinement",
     "check_spaces",
+    "exploration_bonus_at",
     "reflex_to_index",
 ]
 
@@ -428,6 +429,32 @@ def blend_scale_at(blend_scale: Any, progress_remaining: float) -> float:
         raise ValueError(
             f"{where} is {brief(value)}: expected a number in [0, 1] (κ: the blend weights are κ / (2 + d²),"
             " section 3.2 with κ = 1; 0 gives the discrete action a_l itself)"
+        )
+    return float(value)
+
+
+def exploration_bonus_at(exploration_bonus: Any, progress_remaining: float) -> float:
+    """c, the coefficient of the count bonus c / √(1 + N(i, ϱ)) of the selection, at ``progress_remaining``:
+    ``exploration_bonus`` itself (a number) or its value (an SB3 schedule of the remaining progress), checked
+    to be a finite number >= 0.
+
+    :raises ValueError: naming the value (and the progress for a schedule)
+    """
+    if callable(exploration_bonus):
+        try:
+            value = exploration_bonus(progress_remaining)
+        except Exception as error:
+            raise ValueError(
+                f"the exploration_bonus schedule raised when called with {progress_remaining}: {error!r}"
+            ) from error
+        where = f"the exploration_bonus schedule's value at progress_remaining {progress_remaining}"
+    else:
+        value, where = exploration_bonus, "exploration_bonus (c)"
+    # typeshed's numbers.Real lacks the reflected comparisons (__gt__, __ge__) float's need
+    if isinstance(value, bool) or not isinstance(value, Real) or not 0.0 <= value < math.inf:  # type: ignore[operator]
+        raise ValueError(
+            f"{where} is {brief(value)}: expected a finite number >= 0 (c: the selection's scores are"
+            " Q(i, ϱ) + c / √(1 + N(i, ϱ)); 0 is the paper's selection)"
         )
     return float(value)
 

@@ -45,6 +45,7 @@ def arrays(positions, q, width=4) -> MapArrays:
         q=np.zeros((capacity, q.shape[1])),
         traces=np.zeros((capacity, q.shape[1])),
         counts=np.array([n, 0], dtype=np.int64),
+        visits=np.zeros((capacity, q.shape[1])),
     )
     m.positions_t[:, :n] = positions.T
     m.sqnorm[:n] = (positions**2).sum(axis=1)
@@ -55,11 +56,13 @@ def arrays(positions, q, width=4) -> MapArrays:
 def test_the_named_structures_keep_their_field_order():
     # the kernels rename plain tuples by position (MapArrays(*arrays)): the field order is the contract
     assert MapArrays._fields == (
-        "positions_t", "scratch", "sqnorm", "neighbors", "degree", "q", "traces", "counts",
+        "positions_t", "scratch", "sqnorm", "neighbors", "degree", "q", "traces", "counts", "visits",
     )  # fmt: skip
     assert Pair._fields == ("unit", "best", "right", "left")
     assert MapRules._fields == ("receptive_field", "nearest_rate", "neighbor_rate")
-    assert TDRule._fields == ("decay", "gamma", "average", "continuous", "actions", "blend_scale")
+    assert TDRule._fields == (
+        "decay", "gamma", "average", "continuous", "actions", "blend_scale", "exploration_bonus",
+    )  # fmt: skip
     assert (COUNT_UNITS, COUNT_EDGES) == (0, 1)
 
 
@@ -154,8 +157,8 @@ def test_prune_drops_units_whose_traces_are_under_the_cutoff():
     assert not e[0].any() and not e[3].any()
 
 
-def _step(m, pair, x, reward=0.1, continuous=True, average=False):
-    td = (0.7 * 0.95, 0.95, average, continuous, STEER, 1.0)
+def _step(m, pair, x, reward=0.1, continuous=True, average=False, bonus=0.0):
+    td = (0.7 * 0.95, 0.95, average, continuous, STEER, 1.0, bonus)
     active = np.array([pair[0]], dtype=np.int64)
     return inside_step_kernel(tuple(m), (0.2, 0.05, 0.005), td, pair, x, active, 1, reward, 0.1, 0.0)
 

@@ -36,6 +36,7 @@ from sb3_cq.validation import (
     check_reflex,
     check_reflex_refinement,
     check_spaces,
+    exploration_bonus_at,
     resolve_observation_scale,
 )
 
@@ -126,6 +127,18 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         inserts where the reflex's choice changes inside a field. Each step then calls the reflex twice
         more and takes the learner's Python path (``benchmarks/scripts/learner_options.py`` reports the
         cost).
+    :param exploration_bonus: c >= 0, beyond the paper (0, the default, is the paper's selection bit for
+        bit): step 5 selects the best discrete action l, and in continuous mode the section-3.2 blend weights,
+        from the optimistic scores Q(i, ϱ) + c / √(1 + N(i, ϱ)) in place of Q(i, ϱ), where N(i, ϱ) counts how
+        often ϱ was selected in unit i (the reflex's action once at the unit's creation). A count-based bonus
+        (MBIE-EB's β / √n(s, a), Strehl & Littman 2008; UCB1's optimism under uncertainty, Auer et al. 2002)
+        that decays per unit and action as the action is tried. It enters the selection only, not the TD
+        target (Q(i', a') is the blend of Q itself) nor deployment (``predict`` is greedy in Q). Why: a new
+        unit's other actions start at [0, f k_q], below the reflex's k_q, so TD only ever learns about the
+        actions the reflex chose; the bonus makes the learner try each action until its Q-value has been
+        measured. A float or an SB3 schedule of the remaining progress (a decay to 0 ends exploration),
+        evaluated at every step like ``learning_rate``; the counts are kept while c > 0 and saved with the
+        model. ``benchmarks/scripts/learner_options.py`` round 3 ablates it.
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
@@ -165,6 +178,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         other_q_fraction: float = 0.5,
         blend_scale: float | Schedule = 1.0,
         reflex_refinement: float = 0.0,
+        exploration_bonus: float | Schedule = 0.0,
         max_units: int | None = None,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -179,6 +193,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         check_other_q_fraction(other_q_fraction)
         blend_scale_at(blend_scale, 1.0)
         check_reflex_refinement(reflex_refinement)
+        exploration_bonus_at(exploration_bonus, 1.0)
         super().__init__(
             policy,
             env,
@@ -207,6 +222,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         self.other_q_fraction = float(other_q_fraction)
         self.blend_scale = blend_scale
         self.reflex_refinement = float(reflex_refinement)
+        self.exploration_bonus = exploration_bonus
         self.reflex = reflex
         self._n_units_at_dump = 0
         self._td_abs_sum = 0.0
@@ -295,6 +311,9 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
             "other_q_fraction": self.other_q_fraction,  # f (section 2.1: 1/2)
             "blend_scale": blend_scale_at(self.blend_scale, self._current_progress_remaining),  # κ (3.2: 1)
             "reflex_refinement": self.reflex_refinement,  # τ (the paper: 0)
+            "exploration_bonus": exploration_bonus_at(  # c (the paper: 0)
+                self.exploration_bonus, self._current_progress_remaining
+            ),
             "observation_scale": resolve_observation_scale(self.observation_scale, self.observation_space),
         }
         self.policy = self.policy_class(  # type: ignore[assignment]
@@ -389,6 +408,9 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
             learner.learning_rate = check_learning_rate(self.lr_schedule, self._current_progress_remaining)
         if callable(self.blend_scale):  # κ likewise
             learner.set_blend_scale(blend_scale_at(self.blend_scale, self._current_progress_remaining))
+        if callable(self.exploration_bonus):  # c likewise
+            c = exploration_bonus_at(self.exploration_bonus, self._current_progress_remaining)
+            learner.set_exploration_bonus(c)
         actions = read_actions()
         try:
             new_obs, rewards, dones, infos = env_step(actions)  # rewards checked, float32
@@ -492,6 +514,9 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         callback.on_training_end()
         if callable(self.blend_scale):  # κ where learning stopped: as a model loaded from a file of it has
             learner.set_blend_scale(blend_scale_at(self.blend_scale, self._current_progress_remaining))
+        if callable(self.exploration_bonus):  # c likewise
+            c = exploration_bonus_at(self.exploration_bonus, self._current_progress_remaining)
+            learner.set_exploration_bonus(c)
         learner.use_robot(0)
         self._warn_if_tiny_map()
         return self

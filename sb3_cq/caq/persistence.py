@@ -110,6 +110,7 @@ class ModelFileMixin(_MixinBase):
         ("other_q_fraction", "other_q_fraction"),
         ("blend_scale", "blend_scale"),
         ("reflex_refinement", "reflex_refinement"),
+        ("exploration_bonus", "exploration_bonus"),
     )
 
     def save(
