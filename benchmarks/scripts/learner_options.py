@@ -34,6 +34,23 @@ resolution: ``SETTINGS_2``, ``reflex_refinement`` τ in {0.25, 0.5, 0.75} on top
 same seeds, the same rule of choice and the same confirmation rule; written to ``screen-2.md`` and
 ``confirm-2.md``.
 
+Round 3 (``--round 3``), fixed before it ran, after round 2 and the diagnosis that the learner never finds
+out that an action the reflex never chose is better (a new unit's other actions start in [0, f k_q]):
+``SETTINGS_3``, the count-based ``exploration_bonus`` c (selection by Q + c / √(1 + N)) on top of the tuned
+entry. The grid is chosen from the reward scale of the tuned entry, not from any measurement: the lane
+reward is 0.1 a step, so Q-values lie below 0.1 / (1 − γ) ≈ 5.7 (γ = 0.982), the reflex's action starts at
+k_q = 4.33 and the others in [0, f k_q] = [0, 0.65]. An untried action (bonus c) outscores a well-tried
+reflex action (bonus near 0) where the reflex's Q-value is below about its own + c: c = 0.5 tries the other
+actions only where the reflex's Q-value has fallen near theirs (after failures), c = 1.5 where it is below
+about 2 (a third of the value range), c = 4.5 nearly everywhere; and c decayed linearly from 4.5 to 0 over
+learning (SB3's ``LinearSchedule``: broad exploration first, the greedy policy at the end). The same seeds
+(screen 1000-1004, confirm 2000-2009), the same rule of choice (ties to the smaller c, nearer the paper)
+and the same confirmation rule; written to ``screen-3.md`` and ``confirm-3.md``. ``diagnose --round 3``
+measures the diagnosis's shares for the tuned entry and every round-3 setting on the training seeds, with
+the share of (unit, action) pairs ever selected (``diagnose-3.md``). If the confirmation passes, the choice
+and the tuned entry are also compared on WallFollowingFurnished-v1 with the same seeds and rule
+(``confirm --round 3 --env WallFollowingFurnished-v1``, ``confirm-3-furnished.md``).
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """
@@ -61,10 +78,10 @@ OUT = ROOT / "benchmarks" / "results" / "learner"
 BASELINE = "tuned (κ=1)"
 
 
-def _linear_decay() -> Any:
+def _linear_decay(start: float = 1.0) -> Any:
     from stable_baselines3.common.utils import LinearSchedule
 
-    return LinearSchedule(1.0, 0.0, 1.0)  # κ from 1 at the start to 0 at the end of learning
+    return LinearSchedule(start, 0.0, 1.0)  # from start at the beginning to 0 at the end of learning
 
 
 #: name -> the ContinuousActionQ arguments changed from the tuned entry
@@ -84,27 +101,40 @@ SETTINGS_2: dict[str, dict[str, Any]] = {
     "τ=0.5": {"reflex_refinement": 0.5},
     "τ=0.75": {"reflex_refinement": 0.75},
 }
-ROUNDS = {1: SETTINGS, 2: SETTINGS_2}
+
+#: round 3: name -> the ContinuousActionQ arguments changed from the tuned entry
+SETTINGS_3: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "c=0.5": {"exploration_bonus": 0.5},
+    "c=1.5": {"exploration_bonus": 1.5},
+    "c=4.5": {"exploration_bonus": 4.5},
+    "c 4.5→0": {"exploration_bonus": ("linear", 4.5)},
+}
+ROUNDS = {1: SETTINGS, 2: SETTINGS_2, 3: SETTINGS_3}
 
 
-def _kwargs(name: str) -> dict[str, Any]:
+def _kwargs(name: str, env_id: str = ENV_ID) -> dict[str, Any]:
     from sb3_cq.zoo import hyperparameters
 
-    kwargs = hyperparameters("caq", ENV_ID, conf="tuned")
+    kwargs = hyperparameters("caq", env_id, conf="tuned")
     kwargs.pop("policy", None)
-    for key, value in {**SETTINGS, **SETTINGS_2}[name].items():
-        kwargs[key] = _linear_decay() if value == "linear" else value
+    for key, value in {**SETTINGS, **SETTINGS_2, **SETTINGS_3}[name].items():
+        if value == "linear":
+            value = _linear_decay()
+        elif isinstance(value, tuple):  # ("linear", start)
+            value = _linear_decay(value[1])
+        kwargs[key] = value
     return kwargs
 
 
-def _job(job: tuple[str, int]) -> dict[str, Any]:
-    name, seed = job
-    return run_one((name, _kwargs(name), ENV_ID, seed, STEPS))
+def _job(job: tuple[str, int, str]) -> dict[str, Any]:
+    name, seed, env_id = job
+    return run_one((name, _kwargs(name, env_id), env_id, seed, STEPS))
 
 
-def _diagnosis(job: tuple[str, int]) -> dict[str, Any]:
+def _diagnosis(job: tuple[str, int, str]) -> dict[str, Any]:
     # one run learnt as run_one learns it, then its evaluation episodes stepped with the reflex consulted
-    name, seed = job
+    name, seed, _ = job
     import gymnasium as gym
     import wallfollow  # noqa: F401
 
@@ -144,11 +174,15 @@ def _diagnosis(job: tuple[str, int]) -> dict[str, Any]:
         "reflex_straight": reflex_straight / steps,
         "units_reflex": float(np.mean(greedy == np.array(at_centre))),
         "units": len(centres),
+        # the share of (unit, action) pairs ever selected (counted with the exploration bonus only)
+        "tried": float(np.mean(learner.itpm.visits > 0)) if learner.counts_visits else float("nan"),
     }
 
 
-def measure(names: list[str], seeds: range, workers: int, job: Any = _job) -> list[dict[str, Any]]:
-    jobs = [(name, seed) for name in names for seed in seeds]
+def measure(
+    names: list[str], seeds: range, workers: int, job: Any = _job, env_id: str = ENV_ID
+) -> list[dict[str, Any]]:
+    jobs = [(name, seed, env_id) for name in names for seed in seeds]
     if workers <= 1:
         return [job(one) for one in jobs]
     with mp.get_context("spawn").Pool(workers) as pool:
@@ -160,16 +194,18 @@ def diagnosis_table(results: list[dict[str, Any]], names: list[str]) -> list[str
         "",
         "| setting | straight steps (a within ±5°) | steps where l is the reflex's action"
         " | the reflex's straight share in the same situations"
-        " | units whose greedy action is the reflex's at their centre | units |",
-        "|---|---|---|---|---|---|",
+        " | units whose greedy action is the reflex's at their centre | units"
+        " | (unit, action) pairs ever selected (counted with the bonus only) |",
+        "|---|---|---|---|---|---|---|",
     ]
     for name in names:
         rows = [r for r in results if r["setting"] == name]
         mean = {key: np.mean([r[key] for r in rows]) for key in rows[0] if key not in ("setting", "seed")}
+        tried = "" if np.isnan(mean["tried"]) else f"{100 * mean['tried']:.1f}%"
         lines.append(
             f"| {name} | {100 * mean['straight']:.1f}% | {100 * mean['agree']:.1f}% "
             f"| {100 * mean['reflex_straight']:.1f}% | {100 * mean['units_reflex']:.1f}%"
-            f" | {mean['units']:.0f} |"
+            f" | {mean['units']:.0f} | {tried} |"
         )
     return lines
 
@@ -234,17 +270,41 @@ def choose(results: list[dict[str, Any]], names: list[str]) -> str:
     return best
 
 
+def confirmed(results: list[dict[str, Any]], choice: str) -> str:
+    """The protocol's confirmation rule (the module docstring), as a sentence."""
+    base = [r for r in results if r["setting"] == BASELINE]
+    rows = [r for r in results if r["setting"] == choice]
+    reward, base_reward = _column(rows, "eval.reward"), _column(base, "eval.reward")
+    p = stats.ttest_ind(reward, base_reward, equal_var=False).pvalue
+    higher = reward.mean() > base_reward.mean() and p < 0.05
+    failures = _column(rows, "learn_failures_total").mean() <= _column(base, "learn_failures_total").mean()
+    collisions = sum(r["learn_collisions"] + r["eval"]["collisions"] for r in rows)
+    verdict = "confirmed" if higher and failures and collisions == 0 else "not confirmed"
+    return (
+        "Confirmation rule: evaluation reward higher at Welch's p < 0.05:"
+        f" {'yes' if higher else 'no'} (p {p:.3g});"
+        f" failures while learning not higher: {'yes' if failures else 'no'}; collisions: {collisions:.0f}."
+        f" **{choice}: {verdict}.**"
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("phase", choices=("screen", "confirm", "diagnose"))
     parser.add_argument("--choice", help="confirm: the setting chosen by screen")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--round", type=int, choices=sorted(ROUNDS), default=1, help="the settings' round")
+    parser.add_argument(
+        "--env", default=ENV_ID, help="confirm: the env (round 3's follow-up in the furnished room)"
+    )
     command = sys.argv[1:] if argv is None else argv
     args = parser.parse_args(command)
     t0 = time.perf_counter()
+    if args.env != ENV_ID and args.phase != "confirm":
+        parser.error("--env is for confirm only")
     if args.phase == "diagnose":
-        names, seeds = [BASELINE, "κ=0"], SCREEN_SEEDS
+        names = [BASELINE, "κ=0"] if args.round == 1 else list(ROUNDS[args.round])
+        seeds = SCREEN_SEEDS
     elif args.phase == "screen":
         names, seeds = list(ROUNDS[args.round]), SCREEN_SEEDS
     else:
@@ -252,9 +312,9 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(f"--choice must be one of {list(ROUNDS[args.round])}")
         names, seeds = [BASELINE, args.choice], CONFIRM_SEEDS
     job = _diagnosis if args.phase == "diagnose" else _job
-    results = measure(names, seeds, args.workers, job)
+    results = measure(names, seeds, args.workers, job, args.env)
     lines = [
-        f"# Learner options on {ENV_ID}: {args.phase}",
+        f"# Learner options on {args.env}: {args.phase}",
         "",
         f"Written by `python -m benchmarks.scripts.learner_options {' '.join(command)}`"
         f" ({time.perf_counter() - t0:.0f} s): {STEPS:,} learning steps,"
@@ -265,8 +325,13 @@ def main(argv: list[str] | None = None) -> int:
     ]
     if args.phase == "screen":
         lines += ["", f"Choice by the protocol's rule: **{choose(results, names)}**."]
+    if args.phase == "confirm" and args.round >= 3:
+        lines += ["", confirmed(results, args.choice)]
     OUT.mkdir(parents=True, exist_ok=True)
-    path = Path(OUT / (f"{args.phase}.md" if args.round == 1 else f"{args.phase}-{args.round}.md"))
+    stem = args.phase if args.round == 1 else f"{args.phase}-{args.round}"
+    if args.env != ENV_ID:  # e.g. confirm-3-furnished.md
+        stem += "-" + args.env.removeprefix("WallFollowing").split("-")[0].lower()
+    path = Path(OUT / f"{stem}.md")
     path.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
