@@ -16,10 +16,10 @@ from stable_baselines3.common.utils import LinearSchedule
 from table1 import learner_kwargs
 
 from sb3_cq import ContinuousActionQ
-from sb3_cq.itpm import InvalidMapStateError
-from sb3_cq.kernels import optimistic_select_kernel, select_kernel
-from sb3_cq.learner_state import STATE_KEYS
-from sb3_cq.learners import TDLearner
+from sb3_cq.learners.state import STATE_KEYS
+from sb3_cq.learners.td import TDLearner
+from sb3_cq.map.kernels import optimistic_select_kernel, select_kernel
+from sb3_cq.map.limits import InvalidMapStateError
 
 STEER = [-30.0, -15.0, 0.0, 15.0, 30.0]
 Q_ROW = [[1.0, 2.0, 3.0, 2.5, 0.0]]

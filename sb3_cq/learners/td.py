@@ -11,8 +11,9 @@ The readings of the passages the paper leaves open (trace replacement, when ρ i
 step of an episode, truncation, ``max_units``, unbiased initialisation, the trace cutoff) are listed in
 docs/algorithm.md, "Readings of the paper's ambiguous passages"; each is tested in ``tests/test_learners.py``.
 
-The compiled kernels live in ``sb3_cq.kernels`` and are run by the map (``ITPM.step_inside`` for the common
-step); selection in ``sb3_cq.selection``; saving and restoring a learner in ``sb3_cq.learner_state``.
+The compiled kernels live in ``sb3_cq.map.kernels`` and are run by the map (``ITPM.step_inside`` for the
+common step); selection in ``sb3_cq.learners.selection``; saving and restoring a learner in
+``sb3_cq.learners.state``.
 """
 
 from __future__ import annotations
@@ -24,16 +25,23 @@ from typing import NamedTuple
 
 import numpy as np
 
-from sb3_cq.itpm import ITPM, STEP_NEEDS_GENERAL_PATH, InvalidMapStateError
-from sb3_cq.kernels import NO_PAIR, STEP_EXPLORED, Pair, TDRule, needs_new_unit, optimistic_select_kernel
-from sb3_cq.learner_state import (
+from sb3_cq.learners.selection import (
+    blended_action,
+    blended_q,
+    continuous_selection,
+    discrete_selection,
+    greedy_index,
+)
+from sb3_cq.learners.state import (
     BIT_GENERATORS,
     MAX_ROBOTS,
     PRUNE_EVERY,
     STATE_KEYS,
     LearnerStateMixin,
 )
-from sb3_cq.selection import blended_action, blended_q, continuous_selection, discrete_selection, greedy_index
+from sb3_cq.map.itpm import ITPM, STEP_NEEDS_GENERAL_PATH
+from sb3_cq.map.kernels import NO_PAIR, STEP_EXPLORED, Pair, TDRule, needs_new_unit, optimistic_select_kernel
+from sb3_cq.map.limits import InvalidMapStateError
 
 __all__ = [
     "ACTION_MODES",
@@ -150,7 +158,7 @@ class TDLearner(LearnerStateMixin):
         (``_reflex_disagrees``). Needs a reflex; every step then takes the Python path.
     :param exploration_bonus: c >= 0 (0: the paper): step 5 selects by the optimistic scores
         Q(i, ϱ) + c / √(1 + N(i, ϱ)) in place of Q(i, ϱ), N(i, ϱ) counting how often ϱ was selected in unit i
-        (``sb3_cq.kernels.optimistic_select_kernel``; the counts are kept while c > 0, in ``itpm.visits``,
+        (``sb3_cq.map.kernels.optimistic_select_kernel``; the counts are kept while c > 0, in ``itpm.visits``,
         and saved with the state); the caller may change it before each step (``set_exploration_bonus``).
     """
 
@@ -241,7 +249,7 @@ class TDLearner(LearnerStateMixin):
             self.blend_scale,
             self.exploration_bonus,
         )
-        self._td = tuple(self.td_rule)  # the kernels' plain-tuple form (sb3_cq.kernels: why)
+        self._td = tuple(self.td_rule)  # the kernels' plain-tuple form (sb3_cq.map.kernels: why)
 
     def set_exploration_bonus(self, exploration_bonus: float) -> None:
         """Make c = ``exploration_bonus`` the coefficient of the count bonus c / √(1 + N(i, ϱ)) of step 5's
