@@ -15,6 +15,7 @@ measured in one run.
 
     .venv/bin/python -m benchmarks.scripts.learn_speed                  # the full run (about two minutes)
     .venv/bin/python -m benchmarks.scripts.learn_speed --steps 2000 --baseline-steps 300 --json out.json
+    .venv/bin/python -m benchmarks.scripts.learn_speed --exploration-bonus 0.5   # CAQ with an option
 """
 
 from __future__ import annotations
@@ -101,7 +102,7 @@ def warm_up(env_id: str) -> None:
     ContinuousActionQ("ITPMPolicy", env, action_mode=mode, seed=0).learn(300)
 
 
-def run(steps: int, baseline_steps: int, seed: int) -> dict[str, Any]:
+def run(steps: int, baseline_steps: int, seed: int, options: dict[str, Any] | None = None) -> dict[str, Any]:
     th.set_num_threads(1)
     for env_id in ("WallFollowing-v1", "WallFollowingDiscrete-v1"):
         warm_up(env_id)
@@ -109,7 +110,12 @@ def run(steps: int, baseline_steps: int, seed: int) -> dict[str, Any]:
     for action_mode, reward_mode, env_id in VARIANTS:
         timer = EnvTimer(Monitor(gym.make(env_id)))  # Monitor (SB3's episode wrapper) counts as env time
         model = ContinuousActionQ(
-            "ITPMPolicy", timer, action_mode=action_mode, reward_mode=reward_mode, seed=seed
+            "ITPMPolicy",
+            timer,
+            action_mode=action_mode,
+            reward_mode=reward_mode,
+            seed=seed,
+            **(options or {}),
         )
         row = timed_learn(model, timer, steps)
         row["n_units"] = model.policy.itpm.n_units
@@ -184,8 +190,15 @@ def main() -> None:
     )
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", default=None, help="also write the figures to this JSON file")
+    parser.add_argument(
+        "--exploration-bonus",
+        type=float,
+        default=None,
+        help="CAQ's exploration_bonus c (an option beyond the paper; default: the paper's selection)",
+    )
     args = parser.parse_args()
-    results = run(args.steps, args.baseline_steps, args.seed)
+    options = {} if args.exploration_bonus is None else {"exploration_bonus": args.exploration_bonus}
+    results = run(args.steps, args.baseline_steps, args.seed, options)
     results["command"] = " ".join(
         [
             "python -m benchmarks.scripts.learn_speed",
