@@ -138,7 +138,8 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         actions the reflex chose; the bonus makes the learner try each action until its Q-value has been
         measured. A float or an SB3 schedule of the remaining progress (a decay to 0 ends exploration),
         evaluated at every step like ``learning_rate``; the counts are kept while c > 0 and saved with the
-        model. ``benchmarks/scripts/learner_options.py`` round 3 ablates it.
+        model. ``benchmarks/scripts/learner_options.py`` round 3 ablates it (not confirmed on held-out seeds:
+        ``benchmarks/results/learner/confirm-3.md``).
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
