@@ -177,6 +177,12 @@ class ITPM:
         return self.arrays.q[: self._n]
 
     @property
+    def visits(self) -> np.ndarray:
+        """N(i, ϱ), how often each action was selected in each unit, shape (n_units, M) (a view; counted by
+        the learner while its exploration bonus is on, else 0; saved with the learner's state)."""
+        return self.arrays.visits[: self._n]
+
+    @property
     def traces(self) -> np.ndarray:
         """Eligibility traces e(i, ϱ), shape (n_units, M) (a view)."""
         return self.arrays.traces[: self._n]
@@ -289,7 +295,7 @@ class ITPM:
         old, n = self.arrays, self._n
         new = limits.empty_arrays(self.obs_dim, self.n_actions, 2 * len(old.sqnorm), old.neighbors.shape[1])
         new.positions_t[:, :n] = old.positions_t[:, :n]
-        for name in ("sqnorm", "neighbors", "degree", "q", "traces"):
+        for name in ("sqnorm", "neighbors", "degree", "q", "traces", "visits"):
             getattr(new, name)[:n] = getattr(old, name)[:n]
         new.counts[:] = old.counts
         self._use(new)
@@ -340,6 +346,7 @@ class ITPM:
         m.sqnorm[u] = float(w @ w)
         m.q[u] = q_row
         m.traces[u] = trace_row
+        m.visits[u] = 0.0
         m.degree[u] = 0
         m.counts[COUNT_UNITS] = u + 1
         return u
