@@ -16,6 +16,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from sb3_cq.itpm import MAX_ABS_VALUE, InvalidMapStateError, Pair
+from sb3_cq.replay import buffer_keys, buffer_state, check_buffer_state, restore_buffer
 
 if TYPE_CHECKING:
     from sb3_cq.itpm import ITPM
@@ -104,6 +105,7 @@ class LearnerStateMixin:
 
     if TYPE_CHECKING:  # defined by TDLearner, which this mixin is part of
         n_actions: int
+        replay_size: int
 
         @property
         def n_robots(self) -> int: ...
@@ -144,7 +146,17 @@ class LearnerStateMixin:
                     [other.pair.unit, other.pair.best, other.since_prune, int(other.greedy)], dtype=np.int64
                 )
                 state[f"robot{k}_weights"] = np.array([other.pair.right, other.pair.left], dtype=np.float64)
+        for k, prefix in self._replay_prefixes(self.n_robots):  # replay_size > 0: each robot's buffer
+            buffer = self.robots[k].replay
+            assert buffer is not None
+            state.update(buffer_state(buffer, prefix))
         return state
+
+    def _replay_prefixes(self, n_robots: int) -> list[tuple[int, str]]:
+        # (robot, prefix of its replay buffer's state entries); none without replay (the paper's state)
+        if not self.replay_size:
+            return []
+        return [(k, "replay_" if k == 0 else f"robot{k}_replay_") for k in range(n_robots)]
 
     def check_state(self, state: dict[str, Any]) -> tuple[Any, list[int], dict[str, Any]]:  # noqa: C901
         """Check every entry of a state without changing anything (``set_state`` calls it first).
@@ -165,7 +177,8 @@ class LearnerStateMixin:
                 f" got {n_robots!r:.50}"
             )
         robot_keys = {f"robot{k}_{part}" for k in range(1, int(n_robots)) for part in _ROBOT_PARTS}
-        required = STATE_KEYS | robot_keys
+        prefixes = self._replay_prefixes(int(n_robots))
+        required = STATE_KEYS | robot_keys | {key for _, prefix in prefixes for key in buffer_keys(prefix)}
         missing = sorted(required - set(state))
         unknown = sorted(set(state) - required - {"n_robots"}, key=str)
         if missing or unknown:
@@ -225,6 +238,11 @@ class LearnerStateMixin:
             )
         for k in range(1, int(n_robots)):
             _check_robot(state, k, n, m)
+        for _, prefix in prefixes:
+            try:
+                check_buffer_state(state, prefix, (self.replay_size, self.itpm.obs_dim, m), MAX_ABS_VALUE)
+            except ValueError as error:
+                raise InvalidMapStateError(str(error)) from None
         raw_rng = state["rng_state"]
         try:
             if not isinstance(raw_rng, str) or len(raw_rng) > _MAX_RNG_STATE_CHARS:
@@ -268,6 +286,10 @@ class LearnerStateMixin:
         rng, active, checked = self.check_state(state)
         self.itpm.set_state(state)
         self._restore_robots(state)  # the robots' entries were checked with the rest
+        for k, prefix in self._replay_prefixes(self.n_robots):
+            buffer = self.robots[k].replay
+            assert buffer is not None
+            restore_buffer(buffer, state, prefix)
         self.rho, self.beta = checked["rho"], checked["beta"]
         self.max_units_warned = bool(state["max_units_warned"])
         robot = self.robot

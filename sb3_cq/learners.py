@@ -33,6 +33,7 @@ from sb3_cq.learner_state import (
     STATE_KEYS,
     LearnerStateMixin,
 )
+from sb3_cq.replay import ReplayBuffer, replay_kernel
 from sb3_cq.selection import blended_action, blended_q, continuous_selection, discrete_selection, greedy_index
 
 __all__ = [
@@ -77,6 +78,7 @@ class Robot:
     active_buf: np.ndarray = field(default_factory=lambda: np.zeros(64, dtype=np.int64))  # the same, first
     since_prune: int = 0  # steps since the traces under the cutoff were last dropped
     traces: np.ndarray | None = None  # e(i, ϱ) while another robot is stepped (else the map holds them)
+    replay: ReplayBuffer | None = None  # its last transitions (replay_size > 0, sb3_cq.replay)
 
     def activate(self, unit: int) -> None:
         """Add ``unit`` to the active units (it now has a non-zero trace)."""
@@ -148,6 +150,9 @@ class TDLearner(LearnerStateMixin):
     :param reflex_refinement: τ in [0, 1) (0: the paper): also insert a unit at x' when x' lies in b''s
         field farther than τ k_r from its centre and the reflex acts otherwise at x' than at the centre
         (``_reflex_disagrees``). Needs a reflex; every step then takes the Python path.
+    :param replay_size: K (0: the paper): each robot keeps its last K transitions (sb3_cq.replay, Lin 1992).
+    :param replay_updates: n (0: the paper): after each step, n stored transitions drawn with the learner's
+        RNG are replayed as one-step updates of Q at their nearest units (no move, unit, edge, trace or ρ).
     """
 
     def __init__(
@@ -174,6 +179,8 @@ class TDLearner(LearnerStateMixin):
         observation_scale: Sequence[float] | None = None,
         blend_scale: float = 1.0,
         reflex_refinement: float = 0.0,
+        replay_size: int = 0,
+        replay_updates: int = 0,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -194,6 +201,8 @@ class TDLearner(LearnerStateMixin):
         self.trace_cutoff = float(trace_cutoff)
         self.reflex_index = reflex_index
         self.reflex_refinement = float(reflex_refinement)  # τ
+        self.replay_size = int(replay_size)  # K (sb3_cq.replay; the paper: 0)
+        self.replay_updates = int(replay_updates)  # n
         self.set_blend_scale(blend_scale)
         self.observation_scale = None if observation_scale is None else [float(v) for v in observation_scale]
         self._inv_scale = None
@@ -264,7 +273,8 @@ class TDLearner(LearnerStateMixin):
         return len(self.robots)
 
     def _new_robot(self) -> Robot:
-        return Robot(action_value=self.actions[0])
+        replay = ReplayBuffer(self.replay_size, self.itpm.obs_dim) if self.replay_size else None
+        return Robot(action_value=self.actions[0], replay=replay)
 
     def set_n_robots(self, n: int) -> None:
         """Share the map between ``n`` robots. Each robot has its own current pair (unit, action, blend
@@ -385,6 +395,8 @@ class TDLearner(LearnerStateMixin):
         seen = self._perceive(x64, False, x)
         self.itpm.self_organize(x64, seen.nearest, seen.second, seen.new_unit)
         self._commit(seen.pair, seen.greedy)
+        if self.robot.replay is not None:
+            self.robot.replay.begin(x64)
 
     def end_episode(self) -> None:
         """Clear every trace (the robot is placed anew, section 4); the next call must be ``start``."""
@@ -393,6 +405,8 @@ class TDLearner(LearnerStateMixin):
             self.itpm.clear_traces(robot.active_buf[: len(robot.active)])
         robot.set_active([])
         robot.pair = NO_PAIR
+        if robot.replay is not None:
+            robot.replay.has_last = False
 
     def step(
         self, reward: float, x_next: np.ndarray, failure: bool = False, terminated: bool = False
@@ -438,7 +452,23 @@ class TDLearner(LearnerStateMixin):
         robot.since_prune += 1
         if robot.since_prune >= PRUNE_EVERY:
             self._prune()  # traces and the active set only: the order among steps 7-8 does not matter
+        if robot.replay is not None:
+            self._replay(robot.replay, pair, reward, None if terminated else x_next)
         return delta
+
+    def _replay(self, buffer: ReplayBuffer, pair: Pair, reward: float, x_next: np.ndarray | None) -> None:
+        # replay_size > 0 (beyond the paper, Lin 1992; sb3_cq.replay): store (x, a, z, x', terminal), then
+        # replay n stored transitions drawn uniformly with replacement by the learner's RNG, on Q only
+        buffer.record(
+            pair.best, (pair.right, pair.left), reward, None if x_next is None else self._map_input(x_next)
+        )
+        if buffer.size:
+            picks = self.rng.integers(buffer.size, size=self.replay_updates)
+            itpm = self.itpm
+            replay_kernel(
+                tuple(itpm.arrays), self._td, itpm.receptive_field, buffer.floats, buffer.ints, picks,
+                self.learning_rate, self.rho,
+            )  # fmt: skip
 
     def _general_step(
         self, reward: float, x_next: np.ndarray, failure: bool, terminated: bool, n_decay: int

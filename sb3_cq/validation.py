@@ -18,6 +18,7 @@ from gymnasium import spaces
 
 from sb3_cq.itpm import MAX_ABS_VALUE
 from sb3_cq.learners import ACTION_MODES, REWARD_MODES
+from sb3_cq.replay import MAX_REPLAY_SIZE, MAX_REPLAY_UPDATES
 
 __all__ = [
     "ACTION_MODES",
@@ -38,6 +39,7 @@ __all__ = [
     "check_observation",
     "check_reflex",
     "check_reflex_refinement",
+    "check_replay",
     "check_spaces",
     "reflex_to_index",
 ]
@@ -439,6 +441,23 @@ def check_reflex_refinement(reflex_refinement: Any) -> None:
         raise ValueError(
             "reflex_refinement (τ) must be in [0, 1): a fraction of the receptive field's radius k_r"
             f" (0: off), got {tau}"
+        )
+
+
+def check_replay(replay_size: Any, replay_updates: Any) -> None:
+    """K = ``replay_size`` and n = ``replay_updates`` (sb3_cq.replay, Lin 1992): integers, both 0 (the
+    paper: no replay) or both > 0, K at most ``MAX_REPLAY_SIZE`` and n at most ``MAX_REPLAY_UPDATES``."""
+    for name, value, high in (
+        ("replay_size", replay_size, MAX_REPLAY_SIZE),
+        ("replay_updates", replay_updates, MAX_REPLAY_UPDATES),
+    ):
+        if isinstance(value, bool) or not isinstance(value, Integral) or not 0 <= int(value) <= high:
+            raise ValueError(f"{name} must be an integer in [0, {high:,}], got {brief(value)}")
+    if (replay_size == 0) != (replay_updates == 0):
+        raise ValueError(
+            f"replay_size (K, the transitions kept) and replay_updates (n, replays after each step) must both"
+            f" be 0 (no replay, the paper) or both > 0, got replay_size={replay_size},"
+            f" replay_updates={replay_updates}"
         )
 
 

@@ -12,6 +12,7 @@ CORE_MODULES = [
     "sb3_cq.kernels",
     "sb3_cq.itpm",
     "sb3_cq.selection",
+    "sb3_cq.replay",
     "sb3_cq.learner_state",
     "sb3_cq.learners",
     "sb3_cq.validation",
@@ -50,11 +51,12 @@ def _runtime_nodes(tree: ast.AST):
         ("sb3_cq/kernels.py", {"numpy", "numba"}, set()),  # the compiled kernels: arrays in, numbers out
         ("sb3_cq/itpm.py", {"numpy", "sb3_cq"}, {"sb3_cq.kernels"}),  # the map runs its kernels
         ("sb3_cq/selection.py", {"numpy", "sb3_cq"}, {"sb3_cq.kernels"}),  # the 3.1/3.2 formulas, once
-        ("sb3_cq/learner_state.py", {"numpy", "sb3_cq"}, {"sb3_cq.itpm"}),
+        ("sb3_cq/replay.py", {"numpy", "numba", "sb3_cq"}, {"sb3_cq.kernels"}),  # replay: a kernel of its own
+        ("sb3_cq/learner_state.py", {"numpy", "sb3_cq"}, {"sb3_cq.itpm", "sb3_cq.replay"}),
         (  # the named structures (Pair, TDRule) and step 4's rule (needs_new_unit) come from the kernels
             "sb3_cq/learners.py",
             {"numpy", "sb3_cq"},
-            {"sb3_cq.itpm", "sb3_cq.kernels", "sb3_cq.selection", "sb3_cq.learner_state"},
+            {"sb3_cq.itpm", "sb3_cq.kernels", "sb3_cq.selection", "sb3_cq.replay", "sb3_cq.learner_state"},
         ),
         # the reflexes' value-object protocol, shared with wallfollow.reflex: the standard library only
         ("sb3_cq/reflex_protocol.py", set(), set()),

@@ -73,7 +73,12 @@ LAYERS = (
     Layer("protocol", "reflex protocol", ("sb3_cq.reflex_protocol",)),
     Layer("kernels", "compiled kernels", ("sb3_cq.kernels",)),
     Layer("map", "map (ITPM)", ("sb3_cq.itpm",), ("kernels",)),
-    Layer("learners", "learners", ("sb3_cq.selection", "sb3_cq.learner_state", "sb3_cq.learners"), ("map",)),
+    Layer(
+        "learners",
+        "learners",
+        ("sb3_cq.selection", "sb3_cq.replay", "sb3_cq.learner_state", "sb3_cq.learners"),
+        ("map",),
+    ),
     Layer("checks", "input checks", ("sb3_cq.validation",), ("learners",)),
     Layer("serialization", "model files", ("sb3_cq.serialization",), ("learners",)),
     Layer("reflexes", "Gymnasium reflexes", ("sb3_cq.reflexes",), ("protocol",)),

@@ -35,6 +35,7 @@ from sb3_cq.validation import (
     check_other_q_fraction,
     check_reflex,
     check_reflex_refinement,
+    check_replay,
     check_spaces,
     resolve_observation_scale,
 )
@@ -126,6 +127,16 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         inserts where the reflex's choice changes inside a field. Each step then calls the reflex twice
         more and takes the learner's Python path (``benchmarks/scripts/learner_options.py`` reports the
         cost).
+    :param replay_size: K, beyond the paper (0, the default, with ``replay_updates`` 0: the paper's learner
+        bit for bit): each robot (env) keeps its last K transitions (x, a, z, x', terminal) in a ring buffer,
+        saved with the model. Why: the paper's learner uses each transition once (Lin 1992, "Self-improving
+        reactive agents based on reinforcement learning, planning and teaching": experience replay).
+    :param replay_updates: n, beyond the paper (0: off; > 0 needs ``replay_size`` > 0): after every real
+        learning step, n transitions drawn uniformly from the robot's buffer (the learner's RNG) are
+        replayed, each as a one-step update of Q at the unit nearest the stored x in the current map,
+        toward z + γ Q(b', a*) (or z − ρ + Q(b', a*) with R-learning) with a* the greedy selection at the
+        unit b' nearest x'. Replays move no unit, insert no unit, touch no edge, no eligibility trace, and
+        neither ρ nor β (``sb3_cq.replay``: what and why). Cost: at most 2n nearest-unit searches per step.
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
@@ -165,6 +176,8 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         other_q_fraction: float = 0.5,
         blend_scale: float | Schedule = 1.0,
         reflex_refinement: float = 0.0,
+        replay_size: int = 0,
+        replay_updates: int = 0,
         max_units: int | None = None,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -179,6 +192,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         check_other_q_fraction(other_q_fraction)
         blend_scale_at(blend_scale, 1.0)
         check_reflex_refinement(reflex_refinement)
+        check_replay(replay_size, replay_updates)
         super().__init__(
             policy,
             env,
@@ -207,6 +221,8 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         self.other_q_fraction = float(other_q_fraction)
         self.blend_scale = blend_scale
         self.reflex_refinement = float(reflex_refinement)
+        self.replay_size = int(replay_size)
+        self.replay_updates = int(replay_updates)
         self.reflex = reflex
         self._n_units_at_dump = 0
         self._td_abs_sum = 0.0
@@ -295,6 +311,8 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
             "other_q_fraction": self.other_q_fraction,  # f (section 2.1: 1/2)
             "blend_scale": blend_scale_at(self.blend_scale, self._current_progress_remaining),  # κ (3.2: 1)
             "reflex_refinement": self.reflex_refinement,  # τ (the paper: 0)
+            "replay_size": self.replay_size,  # K (the paper: 0)
+            "replay_updates": self.replay_updates,  # n (the paper: 0)
             "observation_scale": resolve_observation_scale(self.observation_scale, self.observation_space),
         }
         self.policy = self.policy_class(  # type: ignore[assignment]

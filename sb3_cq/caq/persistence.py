@@ -110,6 +110,8 @@ class ModelFileMixin(_MixinBase):
         ("other_q_fraction", "other_q_fraction"),
         ("blend_scale", "blend_scale"),
         ("reflex_refinement", "reflex_refinement"),
+        ("replay_size", "replay_size"),
+        ("replay_updates", "replay_updates"),
     )
 
     def save(
