@@ -15,11 +15,15 @@ measured in one run.
 
     .venv/bin/python -m benchmarks.scripts.learn_speed                  # the full run (about two minutes)
     .venv/bin/python -m benchmarks.scripts.learn_speed --steps 2000 --baseline-steps 300 --json out.json
+    .venv/bin/python -m benchmarks.scripts.learn_speed --caq replay_size=10000 --caq replay_updates=16
+
+``--caq NAME=VALUE`` (repeatable) passes an argument to every CAQ variant (an option's cost beside SB3's).
 """
 
 from __future__ import annotations
 
 import argparse
+import ast
 import json
 import os
 import platform
@@ -101,7 +105,7 @@ def warm_up(env_id: str) -> None:
     ContinuousActionQ("ITPMPolicy", env, action_mode=mode, seed=0).learn(300)
 
 
-def run(steps: int, baseline_steps: int, seed: int) -> dict[str, Any]:
+def run(steps: int, baseline_steps: int, seed: int, caq: dict[str, Any] | None = None) -> dict[str, Any]:
     th.set_num_threads(1)
     for env_id in ("WallFollowing-v1", "WallFollowingDiscrete-v1"):
         warm_up(env_id)
@@ -109,7 +113,7 @@ def run(steps: int, baseline_steps: int, seed: int) -> dict[str, Any]:
     for action_mode, reward_mode, env_id in VARIANTS:
         timer = EnvTimer(Monitor(gym.make(env_id)))  # Monitor (SB3's episode wrapper) counts as env time
         model = ContinuousActionQ(
-            "ITPMPolicy", timer, action_mode=action_mode, reward_mode=reward_mode, seed=seed
+            "ITPMPolicy", timer, action_mode=action_mode, reward_mode=reward_mode, seed=seed, **(caq or {})
         )
         row = timed_learn(model, timer, steps)
         row["n_units"] = model.policy.itpm.n_units
@@ -184,8 +188,12 @@ def main() -> None:
     )
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--json", default=None, help="also write the figures to this JSON file")
+    parser.add_argument(
+        "--caq", action="append", default=[], metavar="NAME=VALUE", help="a CAQ argument (Python literal)"
+    )
     args = parser.parse_args()
-    results = run(args.steps, args.baseline_steps, args.seed)
+    caq = {name: ast.literal_eval(value) for name, _, value in (item.partition("=") for item in args.caq)}
+    results = run(args.steps, args.baseline_steps, args.seed, caq)
     results["command"] = " ".join(
         [
             "python -m benchmarks.scripts.learn_speed",

@@ -3,6 +3,9 @@
     python -m benchmarks.scripts.learner_options screen  [--workers 2]
     python -m benchmarks.scripts.learner_options confirm --choice NAME [--workers 2]
     python -m benchmarks.scripts.learner_options diagnose [--workers 2]
+    python -m benchmarks.scripts.learner_options screen --round 3 [--workers 2]
+    python -m benchmarks.scripts.learner_options confirm --round 3 --choice NAME [--env ID] [--workers 2]
+    python -m benchmarks.scripts.learner_options diagnose --round 3 --choice NAME [--workers 2]
 
 Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
 WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
@@ -33,6 +36,20 @@ Round 2 (``--round 2``), fixed before it ran, after round 1's confirmation faile
 resolution: ``SETTINGS_2``, ``reflex_refinement`` τ in {0.25, 0.5, 0.75} on top of the tuned entry, with the
 same seeds, the same rule of choice and the same confirmation rule; written to ``screen-2.md`` and
 ``confirm-2.md``.
+
+Round 3 (``--round 3``), fixed before it ran (this docstring's commit precedes its reports), after rounds 1
+and 2 found no setting that beats the tuned entry and the diagnosis added that the learner uses each
+transition once: ``SETTINGS_3``, experience replay (``replay_size`` K, ``replay_updates`` n; sb3_cq/replay.py,
+Lin 1992) on top of the tuned entry, n in {1, 4, 16} x K in {1000, 10000} (K = 10,000 keeps all of a
+10,000-step run; K = 1,000 the last 25 episodes or so), listed cheapest first (n, then K) so that a tie goes
+to fewer replays, the setting nearer the paper. The same seeds (screen 1000-1004, confirm 2000-2009), the
+same rule of choice and the same confirmation rule as round 1; reports ``screen-3.md``, ``confirm-3.md``.
+Then, whatever the outcome: ``diagnose --round 3 --choice NAME`` for the tuned entry and NAME, the screen's
+choice or, when the rule keeps the tuned entry, the replay setting with the highest mean screen reward
+(``diagnose-3.md``: straight share and agreement with the reflex, beside each setting's evaluation steering in
+the screen). Only if the confirmation passes: ``confirm --round 3 --choice NAME --env
+WallFollowingFurnished-v1`` on the same held-out seeds (``confirm-3-WallFollowingFurnished-v1.md``, a check in
+the other room, no choice), then Pendulum-v1 as time allows.
 
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
@@ -84,7 +101,13 @@ SETTINGS_2: dict[str, dict[str, Any]] = {
     "τ=0.5": {"reflex_refinement": 0.5},
     "τ=0.75": {"reflex_refinement": 0.75},
 }
-ROUNDS = {1: SETTINGS, 2: SETTINGS_2}
+
+#: round 3: name -> the ContinuousActionQ arguments changed from the tuned entry (cheapest first)
+SETTINGS_3: dict[str, dict[str, Any]] = {BASELINE: {}}
+for _n in (1, 4, 16):
+    for _k in (1000, 10000):
+        SETTINGS_3[f"replay K={_k} n={_n}"] = {"replay_size": _k, "replay_updates": _n}
+ROUNDS = {1: SETTINGS, 2: SETTINGS_2, 3: SETTINGS_3}
 
 
 def _kwargs(name: str) -> dict[str, Any]:
@@ -92,28 +115,28 @@ def _kwargs(name: str) -> dict[str, Any]:
 
     kwargs = hyperparameters("caq", ENV_ID, conf="tuned")
     kwargs.pop("policy", None)
-    for key, value in {**SETTINGS, **SETTINGS_2}[name].items():
+    for key, value in {**SETTINGS, **SETTINGS_2, **SETTINGS_3}[name].items():
         kwargs[key] = _linear_decay() if value == "linear" else value
     return kwargs
 
 
-def _job(job: tuple[str, int]) -> dict[str, Any]:
-    name, seed = job
-    return run_one((name, _kwargs(name), ENV_ID, seed, STEPS))
+def _job(job: tuple[str, int, str]) -> dict[str, Any]:
+    name, seed, env_id = job
+    return run_one((name, _kwargs(name), env_id, seed, STEPS))
 
 
-def _diagnosis(job: tuple[str, int]) -> dict[str, Any]:
+def _diagnosis(job: tuple[str, int, str]) -> dict[str, Any]:
     # one run learnt as run_one learns it, then its evaluation episodes stepped with the reflex consulted
-    name, seed = job
+    name, seed, env_id = job
     import gymnasium as gym
     import wallfollow  # noqa: F401
 
     from benchmarks.scripts.regime import EVAL_SEED_OFFSET, EVAL_SEEDS
     from sb3_cq import ContinuousActionQ
 
-    model = ContinuousActionQ("ITPMPolicy", gym.make(ENV_ID), seed=seed, **_kwargs(name)).learn(STEPS)
+    model = ContinuousActionQ("ITPMPolicy", gym.make(env_id), seed=seed, **_kwargs(name)).learn(STEPS)
     learner = model.policy.learner
-    env = gym.make(ENV_ID)
+    env = gym.make(env_id)
     reflex = env.unwrapped.reflex
     actions = np.asarray(learner.actions)
     steps = straight = agree = reflex_straight = 0
@@ -147,8 +170,10 @@ def _diagnosis(job: tuple[str, int]) -> dict[str, Any]:
     }
 
 
-def measure(names: list[str], seeds: range, workers: int, job: Any = _job) -> list[dict[str, Any]]:
-    jobs = [(name, seed) for name in names for seed in seeds]
+def measure(
+    names: list[str], seeds: range, workers: int, job: Any = _job, env_id: str = ENV_ID
+) -> list[dict[str, Any]]:
+    jobs = [(name, seed, env_id) for name in names for seed in seeds]
     if workers <= 1:
         return [job(one) for one in jobs]
     with mp.get_context("spawn").Pool(workers) as pool:
@@ -240,11 +265,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--choice", help="confirm: the setting chosen by screen")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--round", type=int, choices=sorted(ROUNDS), default=1, help="the settings' round")
+    parser.add_argument("--env", default=ENV_ID, help=f"the env id (default {ENV_ID})")
     command = sys.argv[1:] if argv is None else argv
     args = parser.parse_args(command)
     t0 = time.perf_counter()
-    if args.phase == "diagnose":
+    if args.phase == "diagnose" and args.round == 1:
         names, seeds = [BASELINE, "κ=0"], SCREEN_SEEDS
+    elif args.phase == "diagnose":
+        if args.choice not in ROUNDS[args.round]:
+            parser.error(f"--choice must be one of {list(ROUNDS[args.round])}")
+        names, seeds = [BASELINE, args.choice], SCREEN_SEEDS
     elif args.phase == "screen":
         names, seeds = list(ROUNDS[args.round]), SCREEN_SEEDS
     else:
@@ -252,9 +282,9 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(f"--choice must be one of {list(ROUNDS[args.round])}")
         names, seeds = [BASELINE, args.choice], CONFIRM_SEEDS
     job = _diagnosis if args.phase == "diagnose" else _job
-    results = measure(names, seeds, args.workers, job)
+    results = measure(names, seeds, args.workers, job, args.env)
     lines = [
-        f"# Learner options on {ENV_ID}: {args.phase}",
+        f"# Learner options on {args.env}: {args.phase}",
         "",
         f"Written by `python -m benchmarks.scripts.learner_options {' '.join(command)}`"
         f" ({time.perf_counter() - t0:.0f} s): {STEPS:,} learning steps,"
@@ -266,7 +296,8 @@ def main(argv: list[str] | None = None) -> int:
     if args.phase == "screen":
         lines += ["", f"Choice by the protocol's rule: **{choose(results, names)}**."]
     OUT.mkdir(parents=True, exist_ok=True)
-    path = Path(OUT / (f"{args.phase}.md" if args.round == 1 else f"{args.phase}-{args.round}.md"))
+    stem = args.phase if args.round == 1 else f"{args.phase}-{args.round}"
+    path = Path(OUT / (f"{stem}.md" if args.env == ENV_ID else f"{stem}-{args.env}.md"))
     path.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
