@@ -1,6 +1,6 @@
-"""Experience replay (``replay_size`` K, ``replay_updates`` n; sb3_cq.replay, Lin 1992): hand-computed replay
-updates on a two-unit map, what a replay leaves alone, the bounded ring buffer, the default's bit identity,
-the checks of bad arguments and bad saved buffers, and save -> load -> continue."""
+"""Experience replay (``replay_size`` K, ``replay_updates`` n; sb3_cq.learners.replay, Lin 1992):
+hand-computed replay updates on a two-unit map, what a replay leaves alone, the bounded ring buffer, the
+default's bit identity, the checks of bad arguments and bad saved buffers, and save -> load -> continue."""
 
 from __future__ import annotations
 
@@ -10,11 +10,12 @@ from table1 import learner_kwargs
 from test_learner_state import assert_same_state
 
 from sb3_cq import ContinuousActionQ
-from sb3_cq.itpm import ITPM, InvalidMapStateError
-from sb3_cq.kernels import TDRule
-from sb3_cq.learner_state import STATE_KEYS
-from sb3_cq.learners import TDLearner
-from sb3_cq.replay import MAX_REPLAY_SIZE, MAX_REPLAY_UPDATES, ReplayBuffer, replay_kernel
+from sb3_cq.learners.replay import MAX_REPLAY_SIZE, MAX_REPLAY_UPDATES, ReplayBuffer, replay_kernel
+from sb3_cq.learners.state import STATE_KEYS
+from sb3_cq.learners.td import TDLearner
+from sb3_cq.map.itpm import ITPM
+from sb3_cq.map.kernels import TDRule
+from sb3_cq.map.limits import InvalidMapStateError
 
 ACTIONS = np.array([-1.0, 0.0, 1.0])
 

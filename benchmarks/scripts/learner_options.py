@@ -39,11 +39,12 @@ same seeds, the same rule of choice and the same confirmation rule; written to `
 
 Round 3 (``--round 3``), fixed before it ran (this docstring's commit precedes its reports), after rounds 1
 and 2 found no setting that beats the tuned entry and the diagnosis added that the learner uses each
-transition once: ``SETTINGS_3``, experience replay (``replay_size`` K, ``replay_updates`` n; sb3_cq/replay.py,
-Lin 1992) on top of the tuned entry, n in {1, 4, 16} x K in {1000, 10000} (K = 10,000 keeps all of a
-10,000-step run; K = 1,000 the last 25 episodes or so), listed cheapest first (n, then K) so that a tie goes
-to fewer replays, the setting nearer the paper. The same seeds (screen 1000-1004, confirm 2000-2009), the
-same rule of choice and the same confirmation rule as round 1; reports ``screen-3.md``, ``confirm-3.md``.
+transition once: ``SETTINGS_3``, experience replay (``replay_size`` K, ``replay_updates`` n;
+sb3_cq/learners/replay.py, Lin 1992) on top of the tuned entry, n in {1, 4, 16} x K in {1000, 10000}
+(K = 10,000 keeps all of a 10,000-step run; K = 1,000 the last 25 episodes or so), listed cheapest first
+(n, then K) so that a tie goes to fewer replays, the setting nearer the paper. The same seeds (screen
+1000-1004, confirm 2000-2009), the same rule of choice and the same confirmation rule as round 1; reports
+``screen-3.md``, ``confirm-3.md``.
 Then, whatever the outcome: ``diagnose --round 3 --choice NAME`` for the tuned entry and NAME, the screen's
 choice or, when the rule keeps the tuned entry, the replay setting with the highest mean screen reward
 (``diagnose-3.md``: straight share and agreement with the reflex, beside each setting's evaluation steering in

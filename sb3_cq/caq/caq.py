@@ -22,8 +22,7 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 from sb3_cq.caq.persistence import ModelFileMixin
 from sb3_cq.caq.policies import ITPMPolicy
 from sb3_cq.caq.stepping import StepInputError, checked_vec_env_step, one_env_step
-from sb3_cq.learners import NonFiniteObservationError
-from sb3_cq.validation import (
+from sb3_cq.common.validation import (
     NO_REFLEX,
     action_values,
     blend_scale_at,
@@ -39,6 +38,7 @@ from sb3_cq.validation import (
     check_spaces,
     resolve_observation_scale,
 )
+from sb3_cq.learners.td import NonFiniteObservationError
 
 __all__ = ["ContinuousActionQ"]
 
@@ -88,7 +88,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
     :param action_mode: "continuous" (section 3.2) or "discrete" (section 3.1).
     :param reward_mode: "discounted" (Sarsa(λ)) or "average" (R-learning, section 3.3).
     :param reflex: The built-in reflex, a callable observation -> env action; None takes the env's
-        ``reflex`` attribute, or for an env without one the reflex ``sb3_cq.reflexes`` ships for its
+        ``reflex`` attribute, or for an env without one the reflex ``sb3_cq.reflexes.gym_tasks`` ships for its
         Gymnasium id (Pendulum-v1, MountainCarContinuous-v0, LunarLanderContinuous-v3, CartPole-v1);
         "none" asks for unbiased initialisation (no reflex: a new unit's favoured
         action is drawn uniformly at random).
@@ -136,7 +136,8 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         replayed, each as a one-step update of Q at the unit nearest the stored x in the current map,
         toward z + γ Q(b', a*) (or z − ρ + Q(b', a*) with R-learning) with a* the greedy selection at the
         unit b' nearest x'. Replays move no unit, insert no unit, touch no edge, no eligibility trace, and
-        neither ρ nor β (``sb3_cq.replay``: what and why). Cost: at most 2n nearest-unit searches per step.
+        neither ρ nor β (``sb3_cq.learners.replay``: what and why). Cost: at most 2n nearest-unit searches
+        per step.
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
@@ -277,7 +278,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
 
     def _shipped_reflex(self) -> Any:
         # an env without a `reflex` attribute: the crude reflex sb3_cq ships for its Gymnasium id, if any
-        from sb3_cq.reflexes import shipped_reflex
+        from sb3_cq.reflexes.gym_tasks import shipped_reflex
 
         assert self.env is not None
         try:

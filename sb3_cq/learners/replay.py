@@ -38,7 +38,14 @@ from typing import Any
 import numpy as np
 from numba import njit
 
-from sb3_cq.kernels import COUNT_UNITS, MapArrays, TDRule, blend_q_kernel, nearest_two_kernel, select_kernel
+from sb3_cq.map.kernels import (
+    COUNT_UNITS,
+    MapArrays,
+    TDRule,
+    blend_q_kernel,
+    nearest_two_kernel,
+    select_kernel,
+)
 
 __all__ = [
     "MAX_REPLAY_SIZE",

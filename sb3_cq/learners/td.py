@@ -11,8 +11,9 @@ The readings of the passages the paper leaves open (trace replacement, when ρ i
 step of an episode, truncation, ``max_units``, unbiased initialisation, the trace cutoff) are listed in
 docs/algorithm.md, "Readings of the paper's ambiguous passages"; each is tested in ``tests/test_learners.py``.
 
-The compiled kernels live in ``sb3_cq.kernels`` and are run by the map (``ITPM.step_inside`` for the common
-step); selection in ``sb3_cq.selection``; saving and restoring a learner in ``sb3_cq.learner_state``.
+The compiled kernels live in ``sb3_cq.map.kernels`` and are run by the map (``ITPM.step_inside`` for the
+common step); selection in ``sb3_cq.learners.selection``; saving and restoring a learner in
+``sb3_cq.learners.state``.
 """
 
 from __future__ import annotations
@@ -24,17 +25,24 @@ from typing import NamedTuple
 
 import numpy as np
 
-from sb3_cq.itpm import ITPM, STEP_NEEDS_GENERAL_PATH, InvalidMapStateError
-from sb3_cq.kernels import NO_PAIR, Pair, TDRule, needs_new_unit
-from sb3_cq.learner_state import (
+from sb3_cq.learners.replay import ReplayBuffer, replay_kernel
+from sb3_cq.learners.selection import (
+    blended_action,
+    blended_q,
+    continuous_selection,
+    discrete_selection,
+    greedy_index,
+)
+from sb3_cq.learners.state import (
     BIT_GENERATORS,
     MAX_ROBOTS,
     PRUNE_EVERY,
     STATE_KEYS,
     LearnerStateMixin,
 )
-from sb3_cq.replay import ReplayBuffer, replay_kernel
-from sb3_cq.selection import blended_action, blended_q, continuous_selection, discrete_selection, greedy_index
+from sb3_cq.map.itpm import ITPM, STEP_NEEDS_GENERAL_PATH
+from sb3_cq.map.kernels import NO_PAIR, Pair, TDRule, needs_new_unit
+from sb3_cq.map.limits import InvalidMapStateError
 
 __all__ = [
     "ACTION_MODES",
@@ -78,7 +86,7 @@ class Robot:
     active_buf: np.ndarray = field(default_factory=lambda: np.zeros(64, dtype=np.int64))  # the same, first
     since_prune: int = 0  # steps since the traces under the cutoff were last dropped
     traces: np.ndarray | None = None  # e(i, ϱ) while another robot is stepped (else the map holds them)
-    replay: ReplayBuffer | None = None  # its last transitions (replay_size > 0, sb3_cq.replay)
+    replay: ReplayBuffer | None = None  # its last transitions (replay_size > 0, sb3_cq.learners.replay)
 
     def activate(self, unit: int) -> None:
         """Add ``unit`` to the active units (it now has a non-zero trace)."""
@@ -150,7 +158,8 @@ class TDLearner(LearnerStateMixin):
     :param reflex_refinement: τ in [0, 1) (0: the paper): also insert a unit at x' when x' lies in b''s
         field farther than τ k_r from its centre and the reflex acts otherwise at x' than at the centre
         (``_reflex_disagrees``). Needs a reflex; every step then takes the Python path.
-    :param replay_size: K (0: the paper): each robot keeps its last K transitions (sb3_cq.replay, Lin 1992).
+    :param replay_size: K (0: the paper): each robot keeps its last K transitions (sb3_cq.learners.replay,
+        Lin 1992).
     :param replay_updates: n (0: the paper): after each step, n stored transitions drawn with the learner's
         RNG are replayed as one-step updates of Q at their nearest units (no move, unit, edge, trace or ρ).
     """
@@ -201,7 +210,7 @@ class TDLearner(LearnerStateMixin):
         self.trace_cutoff = float(trace_cutoff)
         self.reflex_index = reflex_index
         self.reflex_refinement = float(reflex_refinement)  # τ
-        self.replay_size = int(replay_size)  # K (sb3_cq.replay; the paper: 0)
+        self.replay_size = int(replay_size)  # K (sb3_cq.learners.replay; the paper: 0)
         self.replay_updates = int(replay_updates)  # n
         self.set_blend_scale(blend_scale)
         self.observation_scale = None if observation_scale is None else [float(v) for v in observation_scale]
@@ -242,7 +251,7 @@ class TDLearner(LearnerStateMixin):
             self._actions_arr,
             self.blend_scale,
         )
-        self._td = tuple(self.td_rule)  # the kernels' plain-tuple form (sb3_cq.kernels: why)
+        self._td = tuple(self.td_rule)  # the kernels' plain-tuple form (sb3_cq.map.kernels: why)
 
     # ------------------------------------------------------------ the current pair, read-only
     @property
@@ -457,8 +466,9 @@ class TDLearner(LearnerStateMixin):
         return delta
 
     def _replay(self, buffer: ReplayBuffer, pair: Pair, reward: float, x_next: np.ndarray | None) -> None:
-        # replay_size > 0 (beyond the paper, Lin 1992; sb3_cq.replay): store (x, a, z, x', terminal), then
-        # replay n stored transitions drawn uniformly with replacement by the learner's RNG, on Q only
+        # replay_size > 0 (beyond the paper, Lin 1992; sb3_cq.learners.replay): store (x, a, z, x',
+        # terminal), then replay n stored transitions drawn uniformly with replacement by the learner's
+        # RNG, on Q only
         buffer.record(
             pair.best, (pair.right, pair.left), reward, None if x_next is None else self._map_input(x_next)
         )
