@@ -52,7 +52,7 @@ def _runtime_nodes(tree: ast.AST):
         # the map runs its kernels within its limits (``from sb3_cq.map import limits``: the package, then it)
         (
             "sb3_cq/map/itpm.py",
-            {"numpy", "sb3_cq"},
+            {"numpy", "numba", "sb3_cq"},  # numba: the compiled step typed once (numba.typeof)
             {"sb3_cq.map", "sb3_cq.map.kernels", "sb3_cq.map.limits"},
         ),
         ("sb3_cq/map/limits.py", {"numpy", "sb3_cq"}, {"sb3_cq.map.kernels"}),  # the arrays it checks
