@@ -3,9 +3,9 @@
     python -m benchmarks.scripts.learner_options screen  [--workers 2]
     python -m benchmarks.scripts.learner_options confirm --choice NAME [--workers 2]
     python -m benchmarks.scripts.learner_options diagnose [--workers 2]
-    python -m benchmarks.scripts.learner_options screen --round 3 [--workers 2]
-    python -m benchmarks.scripts.learner_options confirm --round 3 --choice NAME [--env ID] [--workers 2]
-    python -m benchmarks.scripts.learner_options diagnose --round 3 --choice NAME [--workers 2]
+    python -m benchmarks.scripts.learner_options screen --round 4 [--workers 2]
+    python -m benchmarks.scripts.learner_options confirm --round 4 --choice NAME [--env ID] [--workers 2]
+    python -m benchmarks.scripts.learner_options diagnose --round 4 --choice NAME [--workers 2]
 
 Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
 WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
@@ -37,19 +37,20 @@ resolution: ``SETTINGS_2``, ``reflex_refinement`` τ in {0.25, 0.5, 0.75} on top
 same seeds, the same rule of choice and the same confirmation rule; written to ``screen-2.md`` and
 ``confirm-2.md``.
 
-Round 3 (``--round 3``), fixed before it ran (this docstring's commit precedes its reports), after rounds 1
+Round 4 (``--round 4``; first written as round 3 in b5f7c9e, renumbered because the exploration bonus
+branch took round 3), fixed before it ran (this docstring's commit precedes its reports), after rounds 1
 and 2 found no setting that beats the tuned entry and the diagnosis added that the learner uses each
-transition once: ``SETTINGS_3``, experience replay (``replay_size`` K, ``replay_updates`` n;
+transition once: ``SETTINGS_4``, experience replay (``replay_size`` K, ``replay_updates`` n;
 sb3_cq/learners/replay.py, Lin 1992) on top of the tuned entry, n in {1, 4, 16} x K in {1000, 10000}
 (K = 10,000 keeps all of a 10,000-step run; K = 1,000 the last 25 episodes or so), listed cheapest first
 (n, then K) so that a tie goes to fewer replays, the setting nearer the paper. The same seeds (screen
 1000-1004, confirm 2000-2009), the same rule of choice and the same confirmation rule as round 1; reports
-``screen-3.md``, ``confirm-3.md``.
-Then, whatever the outcome: ``diagnose --round 3 --choice NAME`` for the tuned entry and NAME, the screen's
+``screen-4.md``, ``confirm-4.md``.
+Then, whatever the outcome: ``diagnose --round 4 --choice NAME`` for the tuned entry and NAME, the screen's
 choice or, when the rule keeps the tuned entry, the replay setting with the highest mean screen reward
-(``diagnose-3.md``: straight share and agreement with the reflex, beside each setting's evaluation steering in
-the screen). Only if the confirmation passes: ``confirm --round 3 --choice NAME --env
-WallFollowingFurnished-v1`` on the same held-out seeds (``confirm-3-WallFollowingFurnished-v1.md``, a check in
+(``diagnose-4.md``: straight share and agreement with the reflex, beside each setting's evaluation steering in
+the screen). Only if the confirmation passes: ``confirm --round 4 --choice NAME --env
+WallFollowingFurnished-v1`` on the same held-out seeds (``confirm-4-WallFollowingFurnished-v1.md``, a check in
 the other room, no choice), then Pendulum-v1 as time allows.
 
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
@@ -103,12 +104,12 @@ SETTINGS_2: dict[str, dict[str, Any]] = {
     "τ=0.75": {"reflex_refinement": 0.75},
 }
 
-#: round 3: name -> the ContinuousActionQ arguments changed from the tuned entry (cheapest first)
-SETTINGS_3: dict[str, dict[str, Any]] = {BASELINE: {}}
+#: round 4: name -> the ContinuousActionQ arguments changed from the tuned entry (cheapest first)
+SETTINGS_4: dict[str, dict[str, Any]] = {BASELINE: {}}
 for _n in (1, 4, 16):
     for _k in (1000, 10000):
-        SETTINGS_3[f"replay K={_k} n={_n}"] = {"replay_size": _k, "replay_updates": _n}
-ROUNDS = {1: SETTINGS, 2: SETTINGS_2, 3: SETTINGS_3}
+        SETTINGS_4[f"replay K={_k} n={_n}"] = {"replay_size": _k, "replay_updates": _n}
+ROUNDS = {1: SETTINGS, 2: SETTINGS_2, 4: SETTINGS_4}
 
 
 def _kwargs(name: str) -> dict[str, Any]:
@@ -116,7 +117,7 @@ def _kwargs(name: str) -> dict[str, Any]:
 
     kwargs = hyperparameters("caq", ENV_ID, conf="tuned")
     kwargs.pop("policy", None)
-    for key, value in {**SETTINGS, **SETTINGS_2, **SETTINGS_3}[name].items():
+    for key, value in {**SETTINGS, **SETTINGS_2, **SETTINGS_4}[name].items():
         kwargs[key] = _linear_decay() if value == "linear" else value
     return kwargs
 
