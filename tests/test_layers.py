@@ -12,6 +12,7 @@ CORE_MODULES = [
     "sb3_cq.map.kernels",
     "sb3_cq.map.itpm",
     "sb3_cq.learners.selection",
+    "sb3_cq.learners.replay",
     "sb3_cq.learners.state",
     "sb3_cq.learners.td",
     "sb3_cq.common.validation",
@@ -60,7 +61,13 @@ def _runtime_nodes(tree: ast.AST):
             {"numpy", "sb3_cq"},
             {"sb3_cq.map.kernels"},
         ),  # the 3.1/3.2 formulas, once
-        ("sb3_cq/learners/state.py", {"numpy", "sb3_cq"}, {"sb3_cq.map.kernels", "sb3_cq.map.limits"}),
+        # replay (Lin 1992): a kernel of its own on the map's arrays
+        ("sb3_cq/learners/replay.py", {"numpy", "numba", "sb3_cq"}, {"sb3_cq.map.kernels"}),
+        (
+            "sb3_cq/learners/state.py",
+            {"numpy", "sb3_cq"},
+            {"sb3_cq.map.kernels", "sb3_cq.map.limits", "sb3_cq.learners.replay"},
+        ),
         (  # the named structures (Pair, TDRule) and step 4's rule (needs_new_unit) come from the kernels
             "sb3_cq/learners/td.py",
             {"numpy", "sb3_cq"},
@@ -68,6 +75,7 @@ def _runtime_nodes(tree: ast.AST):
                 "sb3_cq.map.itpm",
                 "sb3_cq.map.kernels",
                 "sb3_cq.map.limits",
+                "sb3_cq.learners.replay",
                 "sb3_cq.learners.selection",
                 "sb3_cq.learners.state",
             },

@@ -16,11 +16,16 @@ measured in one run.
     .venv/bin/python -m benchmarks.scripts.learn_speed                  # the full run (about two minutes)
     .venv/bin/python -m benchmarks.scripts.learn_speed --steps 2000 --baseline-steps 300 --json out.json
     .venv/bin/python -m benchmarks.scripts.learn_speed --exploration-bonus 0.5   # CAQ with an option
+    .venv/bin/python -m benchmarks.scripts.learn_speed --caq replay_size=10000 --caq replay_updates=16
+
+``--caq NAME=VALUE`` (repeatable) passes an argument to every CAQ variant (an option's cost beside SB3's);
+``--exploration-bonus C`` is ``--caq exploration_bonus=C``.
 """
 
 from __future__ import annotations
 
 import argparse
+import ast
 import json
 import os
 import platform
@@ -196,8 +201,13 @@ def main() -> None:
         default=None,
         help="CAQ's exploration_bonus c (an option beyond the paper; default: the paper's selection)",
     )
+    parser.add_argument(
+        "--caq", action="append", default=[], metavar="NAME=VALUE", help="a CAQ argument (Python literal)"
+    )
     args = parser.parse_args()
-    options = {} if args.exploration_bonus is None else {"exploration_bonus": args.exploration_bonus}
+    options = {name: ast.literal_eval(value) for name, _, value in (item.partition("=") for item in args.caq)}
+    if args.exploration_bonus is not None:
+        options["exploration_bonus"] = args.exploration_bonus
     results = run(args.steps, args.baseline_steps, args.seed, options)
     results["command"] = " ".join(
         [

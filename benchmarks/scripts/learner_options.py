@@ -3,6 +3,9 @@
     python -m benchmarks.scripts.learner_options screen  [--workers 2]
     python -m benchmarks.scripts.learner_options confirm --choice NAME [--workers 2]
     python -m benchmarks.scripts.learner_options diagnose [--workers 2]
+    python -m benchmarks.scripts.learner_options screen --round 4 [--workers 2]
+    python -m benchmarks.scripts.learner_options confirm --round 4 --choice NAME [--env ID] [--workers 2]
+    python -m benchmarks.scripts.learner_options diagnose --round 4 --choice NAME [--workers 2]
 
 Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
 WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
@@ -49,7 +52,22 @@ and the same confirmation rule; written to ``screen-3.md`` and ``confirm-3.md``.
 measures the diagnosis's shares for the tuned entry and every round-3 setting on the training seeds, with
 the share of (unit, action) pairs ever selected (``diagnose-3.md``). If the confirmation passes, the choice
 and the tuned entry are also compared on WallFollowingFurnished-v1 with the same seeds and rule
-(``confirm --round 3 --env WallFollowingFurnished-v1``, ``confirm-3-furnished.md``).
+(``confirm --round 3 --env WallFollowingFurnished-v1``, ``confirm-3-WallFollowingFurnished-v1.md``).
+Round 4 (``--round 4``; first written as round 3 in b5f7c9e, renumbered because the exploration bonus
+branch took round 3), fixed before it ran (this docstring's commit precedes its reports), after rounds 1
+and 2 found no setting that beats the tuned entry and the diagnosis added that the learner uses each
+transition once: ``SETTINGS_4``, experience replay (``replay_size`` K, ``replay_updates`` n;
+sb3_cq/learners/replay.py, Lin 1992) on top of the tuned entry, n in {1, 4, 16} x K in {1000, 10000}
+(K = 10,000 keeps all of a 10,000-step run; K = 1,000 the last 25 episodes or so), listed cheapest first
+(n, then K) so that a tie goes to fewer replays, the setting nearer the paper. The same seeds (screen
+1000-1004, confirm 2000-2009), the same rule of choice and the same confirmation rule as round 1; reports
+``screen-4.md``, ``confirm-4.md``.
+Then, whatever the outcome: ``diagnose --round 4 --choice NAME`` for the tuned entry and NAME, the screen's
+choice or, when the rule keeps the tuned entry, the replay setting with the highest mean screen reward
+(``diagnose-4.md``: straight share and agreement with the reflex, beside each setting's evaluation steering in
+the screen). Only if the confirmation passes: ``confirm --round 4 --choice NAME --env
+WallFollowingFurnished-v1`` on the same held-out seeds (``confirm-4-WallFollowingFurnished-v1.md``, a check in
+the other room, no choice), then Pendulum-v1 as time allows.
 
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
@@ -110,7 +128,13 @@ SETTINGS_3: dict[str, dict[str, Any]] = {
     "c=4.5": {"exploration_bonus": 4.5},
     "c 4.5→0": {"exploration_bonus": ("linear", 4.5)},
 }
-ROUNDS = {1: SETTINGS, 2: SETTINGS_2, 3: SETTINGS_3}
+
+#: round 4: name -> the ContinuousActionQ arguments changed from the tuned entry (cheapest first)
+SETTINGS_4: dict[str, dict[str, Any]] = {BASELINE: {}}
+for _n in (1, 4, 16):
+    for _k in (1000, 10000):
+        SETTINGS_4[f"replay K={_k} n={_n}"] = {"replay_size": _k, "replay_updates": _n}
+ROUNDS = {1: SETTINGS, 2: SETTINGS_2, 3: SETTINGS_3, 4: SETTINGS_4}
 
 
 def _kwargs(name: str, env_id: str = ENV_ID) -> dict[str, Any]:
@@ -118,7 +142,7 @@ def _kwargs(name: str, env_id: str = ENV_ID) -> dict[str, Any]:
 
     kwargs = hyperparameters("caq", env_id, conf="tuned")
     kwargs.pop("policy", None)
-    for key, value in {**SETTINGS, **SETTINGS_2, **SETTINGS_3}[name].items():
+    for key, value in {**SETTINGS, **SETTINGS_2, **SETTINGS_3, **SETTINGS_4}[name].items():
         if value == "linear":
             value = _linear_decay()
         elif isinstance(value, tuple):  # ("linear", start)
@@ -134,16 +158,16 @@ def _job(job: tuple[str, int, str]) -> dict[str, Any]:
 
 def _diagnosis(job: tuple[str, int, str]) -> dict[str, Any]:
     # one run learnt as run_one learns it, then its evaluation episodes stepped with the reflex consulted
-    name, seed, _ = job
+    name, seed, env_id = job
     import gymnasium as gym
     import wallfollow  # noqa: F401
 
     from benchmarks.scripts.regime import EVAL_SEED_OFFSET, EVAL_SEEDS
     from sb3_cq import ContinuousActionQ
 
-    model = ContinuousActionQ("ITPMPolicy", gym.make(ENV_ID), seed=seed, **_kwargs(name)).learn(STEPS)
+    model = ContinuousActionQ("ITPMPolicy", gym.make(env_id), seed=seed, **_kwargs(name, env_id)).learn(STEPS)
     learner = model.policy.learner
-    env = gym.make(ENV_ID)
+    env = gym.make(env_id)
     reflex = env.unwrapped.reflex
     actions = np.asarray(learner.actions)
     steps = straight = agree = reflex_straight = 0
@@ -294,17 +318,18 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--choice", help="confirm: the setting chosen by screen")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--round", type=int, choices=sorted(ROUNDS), default=1, help="the settings' round")
-    parser.add_argument(
-        "--env", default=ENV_ID, help="confirm: the env (round 3's follow-up in the furnished room)"
-    )
+    parser.add_argument("--env", default=ENV_ID, help=f"the env id (default {ENV_ID})")
     command = sys.argv[1:] if argv is None else argv
     args = parser.parse_args(command)
     t0 = time.perf_counter()
-    if args.env != ENV_ID and args.phase != "confirm":
-        parser.error("--env is for confirm only")
-    if args.phase == "diagnose":
-        names = [BASELINE, "κ=0"] if args.round == 1 else list(ROUNDS[args.round])
-        seeds = SCREEN_SEEDS
+    if args.phase == "diagnose" and args.round == 1:
+        names, seeds = [BASELINE, "κ=0"], SCREEN_SEEDS
+    elif args.phase == "diagnose" and args.choice is None:  # every setting of the round (round 3)
+        names, seeds = list(ROUNDS[args.round]), SCREEN_SEEDS
+    elif args.phase == "diagnose":  # the tuned entry and one setting (round 4)
+        if args.choice not in ROUNDS[args.round]:
+            parser.error(f"--choice must be one of {list(ROUNDS[args.round])}")
+        names, seeds = [BASELINE, args.choice], SCREEN_SEEDS
     elif args.phase == "screen":
         names, seeds = list(ROUNDS[args.round]), SCREEN_SEEDS
     else:
@@ -329,9 +354,7 @@ def main(argv: list[str] | None = None) -> int:
         lines += ["", confirmed(results, args.choice)]
     OUT.mkdir(parents=True, exist_ok=True)
     stem = args.phase if args.round == 1 else f"{args.phase}-{args.round}"
-    if args.env != ENV_ID:  # e.g. confirm-3-furnished.md
-        stem += "-" + args.env.removeprefix("WallFollowing").split("-")[0].lower()
-    path = Path(OUT / f"{stem}.md")
+    path = Path(OUT / (f"{stem}.md" if args.env == ENV_ID else f"{stem}-{args.env}.md"))
     path.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0

@@ -34,6 +34,7 @@ from sb3_cq.common.validation import (
     check_other_q_fraction,
     check_reflex,
     check_reflex_refinement,
+    check_replay,
     check_spaces,
     exploration_bonus_at,
     resolve_observation_scale,
@@ -140,6 +141,17 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         evaluated at every step like ``learning_rate``; the counts are kept while c > 0 and saved with the
         model. ``benchmarks/scripts/learner_options.py`` round 3 ablates it (not confirmed on held-out seeds:
         ``benchmarks/results/learner/confirm-3.md``).
+    :param replay_size: K, beyond the paper (0, the default, with ``replay_updates`` 0: the paper's learner
+        bit for bit): each robot (env) keeps its last K transitions (x, a, z, x', terminal) in a ring buffer,
+        saved with the model. Why: the paper's learner uses each transition once (Lin 1992, "Self-improving
+        reactive agents based on reinforcement learning, planning and teaching": experience replay).
+    :param replay_updates: n, beyond the paper (0: off; > 0 needs ``replay_size`` > 0): after every real
+        learning step, n transitions drawn uniformly from the robot's buffer (the learner's RNG) are
+        replayed, each as a one-step update of Q at the unit nearest the stored x in the current map,
+        toward z + γ Q(b', a*) (or z − ρ + Q(b', a*) with R-learning) with a* the greedy selection at the
+        unit b' nearest x'. Replays move no unit, insert no unit, touch no edge, no eligibility trace, and
+        neither ρ nor β (``sb3_cq.learners.replay``: what and why). Cost: at most 2n nearest-unit searches
+        per step.
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
@@ -180,6 +192,8 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         blend_scale: float | Schedule = 1.0,
         reflex_refinement: float = 0.0,
         exploration_bonus: float | Schedule = 0.0,
+        replay_size: int = 0,
+        replay_updates: int = 0,
         max_units: int | None = None,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -195,6 +209,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         blend_scale_at(blend_scale, 1.0)
         check_reflex_refinement(reflex_refinement)
         exploration_bonus_at(exploration_bonus, 1.0)
+        check_replay(replay_size, replay_updates)
         super().__init__(
             policy,
             env,
@@ -224,6 +239,8 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         self.blend_scale = blend_scale
         self.reflex_refinement = float(reflex_refinement)
         self.exploration_bonus = exploration_bonus
+        self.replay_size = int(replay_size)
+        self.replay_updates = int(replay_updates)
         self.reflex = reflex
         self._n_units_at_dump = 0
         self._td_abs_sum = 0.0
@@ -315,6 +332,8 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
             "exploration_bonus": exploration_bonus_at(  # c (the paper: 0)
                 self.exploration_bonus, self._current_progress_remaining
             ),
+            "replay_size": self.replay_size,  # K (the paper: 0)
+            "replay_updates": self.replay_updates,  # n (the paper: 0)
             "observation_scale": resolve_observation_scale(self.observation_scale, self.observation_space),
         }
         self.policy = self.policy_class(  # type: ignore[assignment]

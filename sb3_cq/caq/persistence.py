@@ -111,6 +111,8 @@ class ModelFileMixin(_MixinBase):
         ("blend_scale", "blend_scale"),
         ("reflex_refinement", "reflex_refinement"),
         ("exploration_bonus", "exploration_bonus"),
+        ("replay_size", "replay_size"),
+        ("replay_updates", "replay_updates"),
     )
 
     def save(

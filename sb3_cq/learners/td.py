@@ -25,6 +25,7 @@ from typing import NamedTuple
 
 import numpy as np
 
+from sb3_cq.learners.replay import ReplayBuffer, replay_kernel
 from sb3_cq.learners.selection import (
     blended_action,
     blended_q,
@@ -85,6 +86,7 @@ class Robot:
     active_buf: np.ndarray = field(default_factory=lambda: np.zeros(64, dtype=np.int64))  # the same, first
     since_prune: int = 0  # steps since the traces under the cutoff were last dropped
     traces: np.ndarray | None = None  # e(i, ϱ) while another robot is stepped (else the map holds them)
+    replay: ReplayBuffer | None = None  # its last transitions (replay_size > 0, sb3_cq.learners.replay)
 
     def activate(self, unit: int) -> None:
         """Add ``unit`` to the active units (it now has a non-zero trace)."""
@@ -160,6 +162,10 @@ class TDLearner(LearnerStateMixin):
         Q(i, ϱ) + c / √(1 + N(i, ϱ)) in place of Q(i, ϱ), N(i, ϱ) counting how often ϱ was selected in unit i
         (``sb3_cq.map.kernels.optimistic_select_kernel``; the counts are kept while c > 0, in ``itpm.visits``,
         and saved with the state); the caller may change it before each step (``set_exploration_bonus``).
+    :param replay_size: K (0: the paper): each robot keeps its last K transitions (sb3_cq.learners.replay,
+        Lin 1992).
+    :param replay_updates: n (0: the paper): after each step, n stored transitions drawn with the learner's
+        RNG are replayed as one-step updates of Q at their nearest units (no move, unit, edge, trace or ρ).
     """
 
     def __init__(
@@ -187,6 +193,8 @@ class TDLearner(LearnerStateMixin):
         blend_scale: float = 1.0,
         reflex_refinement: float = 0.0,
         exploration_bonus: float = 0.0,
+        replay_size: int = 0,
+        replay_updates: int = 0,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -209,6 +217,8 @@ class TDLearner(LearnerStateMixin):
         self.reflex_refinement = float(reflex_refinement)  # τ
         self.exploration_bonus = float(exploration_bonus)  # c
         self.counts_visits = self.exploration_bonus > 0.0  # N(i, ϱ) kept (and saved) once c > 0
+        self.replay_size = int(replay_size)  # K (sb3_cq.learners.replay; the paper: 0)
+        self.replay_updates = int(replay_updates)  # n
         self.set_blend_scale(blend_scale)
         self.observation_scale = None if observation_scale is None else [float(v) for v in observation_scale]
         self._inv_scale = None
@@ -287,7 +297,8 @@ class TDLearner(LearnerStateMixin):
         return len(self.robots)
 
     def _new_robot(self) -> Robot:
-        return Robot(action_value=self.actions[0])
+        replay = ReplayBuffer(self.replay_size, self.itpm.obs_dim) if self.replay_size else None
+        return Robot(action_value=self.actions[0], replay=replay)
 
     def set_n_robots(self, n: int) -> None:
         """Share the map between ``n`` robots. Each robot has its own current pair (unit, action, blend
@@ -432,6 +443,8 @@ class TDLearner(LearnerStateMixin):
         seen = self._perceive(x64, False, x)
         self.itpm.self_organize(x64, seen.nearest, seen.second, seen.new_unit)
         self._commit(seen.pair, seen.greedy)
+        if self.robot.replay is not None:
+            self.robot.replay.begin(x64)
 
     def end_episode(self) -> None:
         """Clear every trace (the robot is placed anew, section 4); the next call must be ``start``."""
@@ -440,6 +453,8 @@ class TDLearner(LearnerStateMixin):
             self.itpm.clear_traces(robot.active_buf[: len(robot.active)])
         robot.set_active([])
         robot.pair = NO_PAIR
+        if robot.replay is not None:
+            robot.replay.has_last = False
 
     def step(
         self, reward: float, x_next: np.ndarray, failure: bool = False, terminated: bool = False
@@ -490,7 +505,24 @@ class TDLearner(LearnerStateMixin):
         robot.since_prune += 1
         if robot.since_prune >= PRUNE_EVERY:
             self._prune()  # traces and the active set only: the order among steps 7-8 does not matter
+        if robot.replay is not None:
+            self._replay(robot.replay, pair, reward, None if terminated else x_next)
         return delta
+
+    def _replay(self, buffer: ReplayBuffer, pair: Pair, reward: float, x_next: np.ndarray | None) -> None:
+        # replay_size > 0 (beyond the paper, Lin 1992; sb3_cq.learners.replay): store (x, a, z, x',
+        # terminal), then replay n stored transitions drawn uniformly with replacement by the learner's
+        # RNG, on Q only
+        buffer.record(
+            pair.best, (pair.right, pair.left), reward, None if x_next is None else self._map_input(x_next)
+        )
+        if buffer.size:
+            picks = self.rng.integers(buffer.size, size=self.replay_updates)
+            itpm = self.itpm
+            replay_kernel(
+                tuple(itpm.arrays), self._td, itpm.receptive_field, buffer.floats, buffer.ints, picks,
+                self.learning_rate, self.rho,
+            )  # fmt: skip
 
     def _general_step(
         self, reward: float, x_next: np.ndarray, failure: bool, terminated: bool, n_decay: int
