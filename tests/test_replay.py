@@ -30,7 +30,7 @@ def two_unit_map() -> ITPM:
 
 
 def replay(itpm, buffer, *, average=False, continuous=False, rho=0.0, alpha=0.1) -> int:
-    td = tuple(TDRule(0.7 * 0.95, 0.95, average, continuous, ACTIONS, 1.0))
+    td = tuple(TDRule(0.7 * 0.95, 0.95, average, continuous, ACTIONS, 1.0, 0.0))
     picks = np.arange(buffer.size, dtype=np.int64)
     return replay_kernel(tuple(itpm.arrays), td, 0.2, buffer.floats, buffer.ints, picks, alpha, rho)
 
