@@ -1,5 +1,7 @@
 """A suite's results on disk: each run saved as it finishes (``raw/<run_id>.json``, for ``--resume``), then
-the raw CSVs and JSON that :mod:`benchmarks.report` reads."""
+the raw CSVs and JSON that :mod:`benchmarks.report` reads. The per-run JSON is not committed (the CSVs
+are): :func:`restore_raw` rebuilds it from the CSVs, so that ``--resume`` on a fresh checkout keeps the
+committed runs."""
 
 from __future__ import annotations
 
@@ -8,7 +10,7 @@ from collections.abc import Iterable
 from pathlib import Path
 from typing import Any
 
-__all__ = ["load_raw", "raw_dir", "save_raw", "write_results"]
+__all__ = ["load_raw", "raw_dir", "restore_raw", "save_raw", "write_results"]
 
 
 def write_results(out: Path, results: list[dict[str, Any]], meta: dict[str, Any]) -> None:
@@ -76,3 +78,49 @@ def save_raw(out: Path, result: dict[str, Any]) -> None:
 def load_raw(out: Path) -> dict[str, dict[str, Any]]:
     raw = raw_dir(out)
     return {p.stem: json.loads(p.read_text()) for p in sorted(raw.glob("*.json"))} if raw.exists() else {}
+
+
+def _plain(row: dict[str, Any]) -> dict[str, Any]:
+    """A CSV row with Python numbers (numpy's ``.item()``: exact) and ``None`` for its empty cells."""
+    out = {}
+    for key, value in row.items():
+        value = value.item() if hasattr(value, "item") else value
+        out[key] = None if isinstance(value, float) and value != value else value  # NaN: an empty cell
+    return out
+
+
+def restore_raw(out: Path) -> int:
+    """Write ``raw/<run_id>.json`` for every run in ``out``'s CSVs that has none (a suite committed without
+    its per-run JSON), from ``runs.csv``, ``episodes/``, ``evaluation.csv``, ``trajectories.csv`` and
+    ``specs.json``, so that :func:`write_results` of the restored runs writes the same CSVs again (empty
+    cells come back as ``None``). Returns the number of runs restored."""
+    import pandas as pd
+
+    if not (out / "runs.csv").exists():
+        return 0
+    saved = set(load_raw(out))
+    runs = pd.read_csv(out / "runs.csv", dtype={"budget": str}, float_precision="round_trip")
+    todo = [r for r in runs.to_dict("records") if r["run_id"] not in saved]
+    if not todo:
+        return 0
+    specs = {s["run_id"]: s for s in json.loads((out / "specs.json").read_text())}
+    evaluation = pd.read_csv(out / "evaluation.csv", float_precision="round_trip")
+    trajectories = pd.read_csv(out / "trajectories.csv", float_precision="round_trip")
+    for row in todo:
+        run_id = row["run_id"]
+        episodes = out / "episodes" / f"{run_id}.csv"
+        result = {
+            "summary": _plain(row),
+            "episodes": [
+                _plain(e) for e in pd.read_csv(episodes, float_precision="round_trip").to_dict("records")
+            ]
+            if episodes.exists()
+            else [],
+            "evaluation": [_plain(e) for e in evaluation[evaluation["run_id"] == run_id].to_dict("records")],
+            "trajectory": [
+                _plain(t) for t in trajectories[trajectories["run_id"] == run_id].to_dict("records")
+            ],
+            "spec": specs[run_id],
+        }
+        save_raw(out, result)
+    return len(todo)

@@ -43,7 +43,7 @@ from benchmarks.paths import RESULTS
 from benchmarks.runner.machine import machine_info
 from benchmarks.runner.pool import cost, run_local, run_ray
 from benchmarks.runner.specs import ALGORITHMS, RunSpec
-from benchmarks.runner.store import load_raw, raw_dir, save_raw, write_results
+from benchmarks.runner.store import load_raw, raw_dir, restore_raw, save_raw, write_results
 from benchmarks.suites.baselines import BaselineSizes, baseline_specs
 from benchmarks.suites.gym_tasks import CART_POLE, PENDULUM, GymSizes, gym_specs, priority
 from benchmarks.suites.paper import PaperSizes, paper_specs
@@ -154,7 +154,8 @@ def run_suite(
     """Run the suite ``name`` (or the given ``specs``) and write everything under ``out``.
 
     With ``resume``, runs already saved under ``out/raw/`` are not run again (their saved results are
-    used); ``algos`` restricts which runs are executed now (the others are not run; with ``resume``
+    used; the runs of ``out``'s CSVs are first restored there, :func:`restore_raw`, as raw/ is not
+    committed); ``algos`` restricts which runs are executed now (the others are not run; with ``resume``
     their saved results still count); ``max_steps`` leaves out, this time, every run of more steps
     (the longest runs, for a session without the time for them); ``envs`` runs now only the runs whose
     first phase is on one of these env ids (e.g. one Gymnasium task while another session runs the rest).
@@ -167,6 +168,8 @@ def run_suite(
     if not resume and raw_dir(out).exists():
         for stale in raw_dir(out).glob("*.json"):
             stale.unlink()
+    if resume and (restored := restore_raw(out)) and progress:
+        print(f"--resume: {restored} saved runs restored from the CSVs in {out} (raw/ is not committed)")
     saved = load_raw(out) if resume else {}
     todo = [
         s
