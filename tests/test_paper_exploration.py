@@ -15,6 +15,15 @@ from benchmarks.scripts.paper_explore import (
 )
 
 
+def test_the_search_covers_the_paper_suites_room_and_learners() -> None:
+    from benchmarks.scripts import paper_explore
+    from benchmarks.suites import paper
+
+    assert (paper_explore.ROOM, paper_explore.VARIANTS) == (paper.ROOM, paper.VARIANTS)
+    groups = {s.group for s in paper_explore.specs()}
+    assert len(groups) == 4 * 17 and all(s.seed in SEEDS for s in paper_explore.specs())
+
+
 def test_trial_zero_is_table_1_and_the_rest_are_distinct_and_in_range() -> None:
     all_trials = trials()
     assert all_trials[0] == TABLE_1

@@ -62,22 +62,32 @@ import numpy as np
 
 from benchmarks.paths import RESULTS, ROOT
 from benchmarks.runner.specs import Phase, RunSpec
-from benchmarks.suites.paper import ROOM, VARIANTS, variant_group
 
 __all__ = [
     "CHOSEN_YAML",
     "OUT",
     "PARAMETERS",
+    "ROOM",
     "SEEDS",
     "SOBOL_SEED",
     "STEPS",
     "TABLE_1",
+    "VARIANTS",
     "TrialResult",
     "choose",
     "trial_settings",
     "trials",
 ]
 
+#: The paper suite's room and four learners (benchmarks.suites.paper's, which a script may not import:
+#: benchmarks/scripts/layers.py; tests/test_paper_exploration.py checks that they are the same).
+ROOM = "WallFollowing-v1"
+VARIANTS = (
+    ("discrete", "discounted"),
+    ("continuous", "discounted"),
+    ("discrete", "average"),
+    ("continuous", "average"),
+)
 OUT = RESULTS / "paper-explore"
 CHOSEN_YAML = ROOT / "benchmarks" / "suites" / "paper_explored.yml"
 SEEDS = range(1000, 1003)
@@ -167,7 +177,7 @@ def trial_settings(action_mode: str, reward_mode: str, values: dict[str, float])
 
 
 def _group(action_mode: str, reward_mode: str, trial: int) -> str:
-    return f"explore-{variant_group(action_mode, reward_mode)[4:]}-t{trial}"
+    return f"explore-{action_mode}-{reward_mode}-t{trial}"
 
 
 def specs() -> list[RunSpec]:
