@@ -88,10 +88,12 @@ def test_moonshot_holds_does_not_hold_and_not_measurable():
 
 
 @pytest.mark.slow
-def test_report_safe_reflex_column(tmp_path):
-    """The committed paper results copied as a made-up safe-reflex column (each group again with the
-    "-safe" suffix): the paper reflex's claims table comes first and is unchanged, the safe reflex's
-    follows with the paper reflex's verdicts beside its own, and its figures have their own files."""
+def test_report_safe_reflex_and_explored_columns(tmp_path):
+    """The committed paper results' Table 1 column copied as a made-up safe-reflex column (each group
+    again with the "-safe" suffix) and a made-up explored column ("-explored"): the paper reflex's claims
+    table comes first and is unchanged, the safe reflex's follows with the paper reflex's verdicts beside
+    its own, the explored column's last with both others' verdicts beside its own and its settings; each
+    column's figures have their own files."""
     import json
     import shutil
     from pathlib import Path
@@ -104,38 +106,58 @@ def test_report_safe_reflex_column(tmp_path):
     out = tmp_path / "paper"
     shutil.copytree(committed, out, ignore=shutil.ignore_patterns("*.png"))
     runs = pd.read_csv(out / "runs.csv")
-    safe_id = {
-        r: f"{g}-safe-s{s}" for r, g, s in zip(runs["run_id"], runs["group"], runs["seed"], strict=True)
-    }
+    suffixed = ("-safe", "-explored")
+    runs = runs[~runs["group"].str.endswith(suffixed)]  # the Table 1 column only
+    for path in (out / "episodes").glob("*.csv"):
+        if path.stem not in set(runs["run_id"]):
+            path.unlink()
     assert all(r == f"{g}-s{s}" for r, g, s in zip(runs["run_id"], runs["group"], runs["seed"], strict=True))
-    safe = runs.assign(run_id=runs["run_id"].map(safe_id), group=runs["group"] + "-safe")
-    pd.concat([runs, safe]).to_csv(out / "runs.csv", index=False)
-    for name in ("evaluation.csv", "trajectories.csv"):
-        t = pd.read_csv(out / name)
-        pd.concat([t, t.assign(run_id=t["run_id"].map(safe_id))]).to_csv(out / name, index=False)
-    for path in list((out / "episodes").glob("*.csv")):
-        t = pd.read_csv(path)
-        t.assign(run_id=t["run_id"].map(safe_id)).to_csv(
-            out / "episodes" / f"{safe_id[path.stem]}.csv", index=False
-        )
-    specs = json.loads((out / "specs.json").read_text())
-    specs += [{**sp, "group": sp["group"] + "-safe", "run_id": safe_id[sp["run_id"]]} for sp in specs]
-    (out / "specs.json").write_text(json.dumps(specs))
+    copies = {
+        sfx: {
+            r: f"{g}{sfx}-s{s}" for r, g, s in zip(runs["run_id"], runs["group"], runs["seed"], strict=True)
+        }
+        for sfx in suffixed
+    }
+    tables = {name: pd.read_csv(out / name) for name in ("evaluation.csv", "trajectories.csv")}
+    tables = {name: t[t["run_id"].isin(runs["run_id"])] for name, t in tables.items()}
+    specs = [sp for sp in json.loads((out / "specs.json").read_text()) if sp["run_id"] in set(runs["run_id"])]
+    all_runs, all_specs = [runs], list(specs)
+    for sfx, ids in copies.items():
+        all_runs.append(runs.assign(run_id=runs["run_id"].map(ids), group=runs["group"] + sfx))
+        all_specs += [{**sp, "group": sp["group"] + sfx, "run_id": ids[sp["run_id"]]} for sp in specs]
+        for path in [p for p in (out / "episodes").glob("*.csv") if p.stem in ids]:
+            t = pd.read_csv(path)
+            t.assign(run_id=t["run_id"].map(ids)).to_csv(
+                out / "episodes" / f"{ids[path.stem]}.csv", index=False
+            )
+    pd.concat(all_runs).to_csv(out / "runs.csv", index=False)
+    for name, t in tables.items():
+        parts = [t, *(t.assign(run_id=t["run_id"].map(ids)) for ids in copies.values())]
+        pd.concat(parts).to_csv(out / name, index=False)
+    (out / "specs.json").write_text(json.dumps(all_specs))
     text = build_report(out).read_text()
     first = text.index("## Claims of section 4 and the conclusions\n")
     second = text.index("## Claims of section 4 and the conclusions, with the safe reflex")
-    assert first < second
+    third = text.index("## Claims of section 4 and the conclusions, with the explored settings")
+    assert first < second < third
     old = (committed / "report.md").read_text()
     table = old[old.index("## Claims") : old.index("\n## ", old.index("## Claims") + 1)]
     assert text[first : first + len(table)] == table
     safe_table = text[second : text.index("\n## ", second + 1)]
-    assert "| verdict | verdict, paper reflex |" in safe_table
-    # the same data in both columns: every row's two verdicts agree
+    assert "| verdict | verdict, paper reflex | criterion |" in safe_table
+    explored_table = text[third : text.index("\n## ", third + 1)]
+    assert "| verdict | verdict, Table 1 | verdict, safe reflex | criterion |" in explored_table
+    # the same data in every column: every row's verdicts agree
     rows = [r.split(" | ") for r in safe_table.splitlines() if r.startswith("| §")]
     assert rows and all(r[4].strip("*") == r[5] for r in rows)
+    rows = [r.split(" | ") for r in explored_table.splitlines() if r.startswith("| §")]
+    assert rows and all(r[4].strip("*") == r[5] == r[6] for r in rows)
+    assert "## The settings (with the explored settings)" in text
     for name in ("figure3", "figure9", "figure6a"):
         assert (out / f"{name}-safe.png").stat().st_size > 10_000 and (out / f"{name}.png").exists()
+        assert (out / f"{name}-explored.png").stat().st_size > 10_000
     summary = (out / "summary.md").read_text()
     assert summary.index("claims of the paper hold.") < summary.index(
         "claims of the paper hold, with the safe"
     )
+    assert summary.index("hold, with the safe") < summary.index("hold, with the explored settings")

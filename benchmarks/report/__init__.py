@@ -42,7 +42,7 @@ from benchmarks.report.gym import gym_section
 from benchmarks.report.header import code_line, command_text, header, partial_line, repo_relative
 from benchmarks.report.paper import PaperReport
 from benchmarks.report.text import fmt, fmt_p, mean_sd, p_text, table, verdict
-from benchmarks.suites.paper import SAFE_SUFFIX
+from benchmarks.suites.paper import EXPLORED_SUFFIX, SAFE_SUFFIX
 
 __all__ = [
     "BASELINE_GROUPS",
@@ -89,9 +89,15 @@ def build_report(out: Path, log: Callable[[str], None] | None = None) -> Path:
     # the paper suite's second column: the same experiments with the safe reflex (groups "-safe"),
     # its claims table showing the paper reflex's verdicts beside its own
     safe = PaperReport(d, suffix=SAFE_SUFFIX, label="with the safe reflex")
-    safe_body, safe_claims = safe.build(other=paper, other_name="paper reflex")
+    safe_body, safe_claims = safe.build(others=[(paper, "paper reflex")])
+    # the third column: the paper reflex, each learner with its settings from the exploratory phase
+    # (groups "-explored"), with the two other columns' verdicts beside its own
+    explored = PaperReport(d, suffix=EXPLORED_SUFFIX, label="with the explored settings")
+    explored_body, explored_claims = explored.build(
+        others=[(paper, "Table 1"), (safe, "safe reflex")], settings=True
+    )
     base_body, base_summary = baselines_section(d)
-    report = "\n\n".join(x for x in (header(d), paper_body, safe_body, base_body) if x) + "\n"
+    report = "\n\n".join(x for x in (header(d), paper_body, safe_body, explored_body, base_body) if x) + "\n"
     (d.out / "report.md").write_text(report)
     rel = repo_relative(d.out)
     summary = [
@@ -103,6 +109,8 @@ def build_report(out: Path, log: Callable[[str], None] | None = None) -> Path:
         summary.append(paper_claims)
     if safe_claims:
         summary.append(safe_claims)
+    if explored_claims:
+        summary.append(explored_claims)
     if base_summary:
         summary.append(base_summary)
     (d.out / "summary.md").write_text("\n\n".join(summary) + "\n")

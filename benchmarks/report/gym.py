@@ -402,9 +402,11 @@ def _scaling_section() -> str:
     if not MULTI_ENV.is_file():
         return "## Several robots, one map\n\nNot measured yet: run `python -m benchmarks.scripts.multi_env`."
     text = MULTI_ENV.read_text(encoding="utf-8").strip()
-    return "## Several robots, one map\n\n" + "\n".join(
-        "#" + line if line.startswith("# ") else line for line in text.splitlines()[1:]
-    ).strip() + "\n\n(copied from [multi_env.md](../multi_env.md))"
+    return (
+        "## Several robots, one map\n\n"
+        + "\n".join("#" + line if line.startswith("# ") else line for line in text.splitlines()[1:]).strip()
+        + "\n\n(copied from [multi_env.md](../multi_env.md))"
+    )
 
 
 def gym_section(d: Data) -> tuple[str, str]:

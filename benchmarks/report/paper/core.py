@@ -3,6 +3,8 @@ groups it reads, the claims and sections its builders add, and the assembled tex
 
 from __future__ import annotations
 
+from collections.abc import Sequence
+
 import numpy as np
 
 from benchmarks.report.comparison import Claim
@@ -12,6 +14,7 @@ from benchmarks.report.paper.figures import figures, reflex_table, trajectories
 from benchmarks.report.paper.reflex_claims import claims_vs_reflex
 from benchmarks.report.paper.retraining import retraining
 from benchmarks.report.paper.safety import evaluation, safety_and_map
+from benchmarks.report.paper.settings import settings_section
 from benchmarks.report.text import table
 from benchmarks.suites.paper import VARIANTS, variant_group
 
@@ -57,11 +60,11 @@ class PaperReport:
         group = self.g("reflex-room") if phase == "room" else self.g("reflex-furnished")
         return {m: float(np.nanmean(self.d.curves(group, m, phase=phase))) for m in METRICS}
 
-    def claims_table(self, other: dict[tuple[str, str], str] | None = None, other_name: str = "") -> str:
-        """The claims table; with ``other`` (claim -> verdict of another column), that verdict beside."""
-        if other is None:
-            rows = [[c.source, c.claim, c.measured, c.p, f"**{c.holds}**", c.criterion] for c in self.claims]
-            return table(["where", "claim", "measured", "p", "verdict", "criterion"], rows)
+    def claims_table(self, others: Sequence[tuple[str, dict[tuple[str, str], str]]] = ()) -> str:
+        """The claims table; with ``others`` ((column name, claim -> verdict) of other columns), their
+        verdicts beside this one's."""
+        head = ["where", "claim", "measured", "p", "verdict"]
+        head += [f"verdict, {name}" for name, _ in others] + ["criterion"]
         rows = [
             [
                 c.source,
@@ -69,25 +72,28 @@ class PaperReport:
                 c.measured,
                 c.p,
                 f"**{c.holds}**",
-                other.get((c.source, c.claim), "n/a"),
+                *(verdicts.get((c.source, c.claim), "n/a") for _, verdicts in others),
                 c.criterion,
             ]
             for c in self.claims
         ]
-        return table(
-            ["where", "claim", "measured", "p", "verdict", f"verdict, {other_name}", "criterion"], rows
-        )
+        return table(head, rows)
 
-    def build(self, other: PaperReport | None = None, other_name: str = "") -> tuple[str, str]:
-        """(report body, README summary). ``other``: a report built before whose verdicts are shown
-        beside this one's (the safe reflex's table shows the paper reflex's verdicts)."""
-        beside = (
-            {(c.source, c.claim): c.holds for c in other.claims}
-            if other is not None and other.claims
-            else None
-        )
+    def verdicts(self) -> dict[tuple[str, str], str]:
+        """claim -> verdict, once :meth:`build` has run."""
+        return {(c.source, c.claim): c.holds for c in self.claims}
+
+    def build(
+        self, others: Sequence[tuple[PaperReport, str]] = (), settings: bool = False
+    ) -> tuple[str, str]:
+        """(report body, README summary). ``others``: reports built before, each with its column's name,
+        whose verdicts are shown beside this one's (the safe reflex's table shows the paper reflex's);
+        ``settings``: a section with each experiment's settings and where they came from."""
+        beside = [(name, other.verdicts()) for other, name in others if other.claims]
         if self.n_ep == 0:
             return "", ""
+        if settings:
+            settings_section(self)
         reflex_table(self)
         figures(self)
         trajectories(self)
@@ -103,7 +109,7 @@ class PaperReport:
             f"## Claims of section 4 and the conclusions{tag}\n\n{held} of {tested} tested claims hold. "
             "p: two-sided Welch t-test unless the criterion names another test; each criterion was written "
             "from the wording of the claim before any full-size result existed, and not changed after.\n\n"
-            + self.claims_table(beside, other_name)
+            + self.claims_table(beside)
         )
         discussion = discussion_section(self)
         sections = self.sections
@@ -112,17 +118,17 @@ class PaperReport:
             sections = [sec.replace("\n", f" ({self.label})\n", 1) for sec in sections]
         title = f"# The same experiments{tag}" if self.label else "# Reproduction of the paper (section 4)"
         body = title + "\n\n" + claims + "\n\n" + discussion + "\n\n" + "\n\n".join(sections)
-        if beside is None:
-            short = f"{held} of {tested} tested claims of the paper hold{tag}.\n\n" + table(
-                ["where", "claim", "measured", "verdict"],
-                [[c.source, c.claim, c.measured, c.holds] for c in self.claims],
-            )
-        else:
-            short = f"{held} of {tested} tested claims of the paper hold{tag}.\n\n" + table(
-                ["where", "claim", "measured", "verdict", f"verdict, {other_name}"],
+        short = f"{held} of {tested} tested claims of the paper hold{tag}.\n\n" + table(
+            ["where", "claim", "measured", "verdict", *(f"verdict, {name}" for name, _ in beside)],
+            [
                 [
-                    [c.source, c.claim, c.measured, c.holds, beside.get((c.source, c.claim), "n/a")]
-                    for c in self.claims
-                ],
-            )
+                    c.source,
+                    c.claim,
+                    c.measured,
+                    c.holds,
+                    *(v.get((c.source, c.claim), "n/a") for _, v in beside),
+                ]
+                for c in self.claims
+            ],
+        )
         return body, short
