@@ -87,13 +87,14 @@ def _rows() -> list[dict[str, object]]:
 
 
 def test_report_marks_the_choice_and_the_yaml_holds_its_settings() -> None:
-    meta = {"command": "cmd", "n_runs": 9, "git_commit": "abc", "workers": 1, "wall_seconds": 60.0}
-    meta["finished_utc"] = "now"
+    session = {"command": "cmd", "git_commit": "abc", "workers": 1, "runs_executed": 9, "wall_seconds": 60.0}
+    meta = {"n_runs": 9, "code_versions": ["h"], "sessions": [session | {"finished_utc": "now"}]}
     rows = _rows()
     text, chosen_yaml = report(rows, meta)
     assert trial_results(rows)[2].mean_reward > trial_results(rows)[0].mean_reward
     assert "| 2 **(chosen)** |" in text
     assert "| continuous-discounted | 2 |" in text
+    assert "run by `cmd` (git abc, 1 worker(s), 9 runs, 1.0 min, finished now UTC)." in text
     import yaml
 
     table = yaml.safe_load(chosen_yaml)

@@ -285,10 +285,15 @@ def report(rows: list[dict[str, Any]], meta: dict[str, Any]) -> tuple[str, str]:
     lines = [
         "# The paper's exploratory phase, per learner",
         "",
-        f"Written by `{meta['command']}` from `trials.csv` ({meta['n_runs']} runs of {STEPS:,} steps in "
-        f"{ROOM}, seeds {SEEDS.start}-{SEEDS.stop - 1}; git {meta['git_commit'][:12]}, "
-        f"{meta['workers']} worker(s), {meta['wall_seconds'] / 60:.1f} min, finished {meta['finished_utc']} "
-        "UTC). The protocol is the docstring of `benchmarks/scripts/paper_explore.py`, committed before "
+        f"Written by `python -m benchmarks.scripts.paper_explore --report-only` from `trials.csv` "
+        f"({meta['n_runs']} runs of {STEPS:,} steps in {ROOM}, seeds {SEEDS.start}-{SEEDS.stop - 1}; "
+        f"sb3_cq + wallfollow source hash {', '.join(meta['code_versions'])}), run by "
+        + "; ".join(
+            f"`{x['command']}` (git {x['git_commit']}, {x['workers']} worker(s), {x['runs_executed']} runs, "
+            f"{x['wall_seconds'] / 60:.1f} min, finished {x['finished_utc']} UTC)"
+            for x in meta["sessions"]
+        )
+        + ". The protocol is the docstring of `benchmarks/scripts/paper_explore.py`, committed before "
         "these runs: trial 0 is Table 1, trials 1-16 a scrambled Sobol sequence over Table 1's parameters; "
         "objective: mean reward per training episode over all 40 episodes (mean over the seeds); a trial "
         "that collided in any run is not admissible; ties: fewer failures, then the lower trial.",
@@ -416,6 +421,7 @@ def main(argv: list[str] | None = None) -> int:
         todo = [s for s in planned if s.run_id not in saved]
         t0 = time.perf_counter()
         started = time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime())
+        code = git_revision()  # the code that runs this session's trials (read before they run)
         if todo:
             run_local(
                 todo, workers=args.workers, progress=not args.no_progress, sink=lambda r: save_raw(OUT, r)
@@ -424,15 +430,24 @@ def main(argv: list[str] | None = None) -> int:
         rows = [run_row(raw[s.run_id]) for s in planned if s.run_id in raw]
         previous = _read()[1] if (OUT / "meta.json").exists() and saved else {}
         argv_text = " ".join(shlex.quote(a) for a in (sys.argv[1:] if argv is None else argv))
-        meta = {
+        session = {
             "command": f"python -m benchmarks.scripts.paper_explore {argv_text}".strip(),
-            "git_commit": git_revision(),
+            "git_commit": code,
             "workers": args.workers,
+            "runs_executed": len(todo),
+            "started_utc": started,
+            "finished_utc": time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime()),
+            "wall_seconds": time.perf_counter() - t0,
+        }
+        sessions = [*previous.get("sessions", []), session] if todo or not previous else previous["sessions"]
+        meta = {
             "n_runs": len(rows),
             "n_planned": len(planned),
-            "started_utc": previous.get("started_utc", started),
-            "finished_utc": time.strftime("%Y-%m-%d %H:%M:%S", time.gmtime()),
-            "wall_seconds": previous.get("wall_seconds", 0.0) + time.perf_counter() - t0,
+            # the hash of sb3_cq's and wallfollow's sources that each run recorded
+            "code_versions": sorted(
+                {str(raw[s.run_id]["summary"]["code_version"]) for s in planned if s.run_id in raw}
+            ),
+            "sessions": sessions,
         }
         _write(rows, meta)
     rows, meta = _read()
