@@ -49,7 +49,7 @@ def test_baselines_old_groups_keep_their_run_ids_and_new_groups_exist():
         )
 
 
-def test_paper_suite_has_a_safe_reflex_column():
+def test_paper_suite_has_a_safe_reflex_column_and_an_explored_column():
     from benchmarks.suites.paper import paper_specs
     from benchmarks.suites.run import SUITES
 
@@ -67,7 +67,7 @@ def test_paper_suite_has_a_safe_reflex_column():
         "retrain-furnished",
         "scratch-furnished",
     ]
-    assert set(groups) == {*paper_groups, *(g + "-safe" for g in paper_groups)}
+    assert set(groups) == {*paper_groups, *(g + sfx for g in paper_groups for sfx in ("-safe", "-explored"))}
     for g in paper_groups:
         paper, safe = groups[g], groups[g + "-safe"]
         assert [s.run_id for s in paper] == [f"{g}-s{k}" for k in range(15)]
@@ -78,3 +78,32 @@ def test_paper_suite_has_a_safe_reflex_column():
             # the same experiment otherwise
             assert [p.env_id for p in a.phases] == [p.env_id for p in b.phases]
             assert (a.algo, a.hyperparams, a.total_steps) == (b.algo, b.hyperparams, b.total_steps)
+
+    # the third column: the paper reflex, each learner with its explored settings (from the YAML)
+    from benchmarks.suites.paper import VARIANTS, explored_settings, variant_group
+
+    settings = explored_settings()
+    for am, rm in VARIANTS:
+        extra, source = settings[(am, rm)]
+        assert extra and {k for k, _ in extra} <= set(table1_names())
+        assert source.startswith("the exploratory phase, trial ") and "paper_explored.yml" in source
+        g = variant_group(am, rm)
+        for a, b in zip(groups[g], groups[g + "-explored"], strict=True):
+            assert (a.seed, a.total_steps, a.eval_episodes) == (b.seed, b.total_steps, b.eval_episodes)
+            assert all(p.env_kwargs == () for p in b.phases)
+            assert dict(b.hyperparams) == {"action_mode": am, "reward_mode": rm, **dict(extra)}
+            assert b.hyperparams_source == source
+    best = dict(settings[("continuous", "discounted")][0])
+    for g in ("retrain-furnished", "scratch-furnished"):
+        for a, b in zip(groups[g], groups[g + "-explored"], strict=True):
+            assert [p.env_id for p in a.phases] == [p.env_id for p in b.phases]
+            assert dict(b.hyperparams) == {"action_mode": "continuous", "reward_mode": "discounted", **best}
+    for g in ("reflex-room", "reflex-furnished"):
+        assert [s.algo for s in groups[g + "-explored"]] == ["reflex"] * 15
+
+
+def table1_names() -> tuple[str, ...]:
+    """Table 1's learner parameters, as ContinuousActionQ names them (the only ones the search may set)."""
+    from benchmarks.scripts.paper_explore import TABLE_1
+
+    return tuple(TABLE_1)
