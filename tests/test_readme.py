@@ -56,6 +56,9 @@ COVERED = {
         "tests/test_zoo.py (the sampler); output: benchmarks/results/tuning/"
     ),
     "python -m benchmarks.fingerprint": "tests/test_determinism.py (the same seeds give the same run)",
+    "python -m benchmarks.scripts.paper_explore": (
+        "tests/test_paper_exploration.py (its trials, rule of choice and report on hand-made tables)"
+    ),
     "python -m benchmarks.scripts.multi_env": "tests/test_multi_env.py (the same learner with n_envs > 1)",
     "python -m benchmarks.scripts.gym_reflexes": (
         "tests/test_gym_reflexes.py::test_benchmark_script_runs_and_the_readme_table_is_its_output"
