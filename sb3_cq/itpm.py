@@ -25,6 +25,7 @@ from sb3_cq.kernels import (
     COUNT_EDGES,
     COUNT_UNITS,
     EDGE_ROW_FULL,
+    MAX_BLEND,
     STEP_DONE,
     STEP_GROW_DEGREE,
     STEP_NEEDS_GENERAL_PATH,
@@ -36,13 +37,18 @@ from sb3_cq.kernels import (
     inside_step_kernel,
     move_kernel,
     nearest_two_kernel,
+    neighborhood_kernel,
     prune_kernel,
+    smooth_step_kernel,
+    smoothed_select_kernel,
+    smoothed_td_kernel,
     trace_td_kernel,
 )
 
 __all__ = [
     "ITPM",
     "MAX_ABS_VALUE",
+    "MAX_BLEND",
     "MAX_DEGREE",
     "MAX_UNITS",
     "STEP_DONE",
@@ -463,8 +469,42 @@ class ITPM:
         keep the others, in order, first in ``active``; returns how many are kept."""
         return prune_kernel(self.arrays.traces, active, n, cutoff)
 
+    def neighborhood(self, unit: int, x: np.ndarray, scale: float, blend: tuple) -> None:
+        """``neighbor_smoothing`` (beyond the paper): write into ``blend`` (a ``sb3_cq.kernels.Blend`` as a
+        plain tuple) the unit b' = ``unit`` nearest to x and its neighbours with their normalised Gaussian
+        weights, σ = ``scale`` times b''s distance to its nearest neighbour
+        (``sb3_cq.kernels.neighborhood_kernel``)."""
+        neighborhood_kernel(self._raw, unit, np.asarray(x, dtype=np.float64), scale, blend)
+
+    def smoothed_select(self, blend: tuple, continuous: bool, blend_scale: float) -> tuple[Pair, float]:
+        """Step 5 on Q̃(x, ·) = Σ_j w_j Q(j, ·) over ``blend``: the pair (b', l, right, left) and Q̃(x, a)
+        (``sb3_cq.kernels.smoothed_select_kernel``; Q̃(x, ·) is left in the blend's ``row``)."""
+        pair, value = smoothed_select_kernel(self.arrays.q, blend, continuous, blend_scale)
+        return Pair(*pair), value
+
+    def td_update_smoothed(
+        self,
+        active: np.ndarray,
+        counts: tuple[int, int],
+        pair: Pair,
+        blend: tuple,
+        rates: tuple[float, float],
+        target: float,
+    ) -> float:
+        """``td_update`` with the pair's Q read through its blend (``sb3_cq.kernels.smoothed_td_kernel``):
+        ``counts`` = (n_decay, n_update), ``rates`` = (λγ, α). Returns δ."""
+        n_decay, n_update = counts
+        return smoothed_td_kernel(self._raw, active, n_decay, n_update, tuple(pair), blend, rates, target)
+
     def step_inside(
-        self, td: tuple, pair: Pair, x: np.ndarray, active: np.ndarray, n_active: int, step: tuple
+        self,
+        td: tuple,
+        pair: Pair,
+        x: np.ndarray,
+        active: np.ndarray,
+        n_active: int,
+        step: tuple,
+        blends: tuple | None = None,
     ) -> InsideStep:
         """
         One whole learning step when x' (float64, shape (D,)) needs no new unit and the next action is greedy,
@@ -474,15 +514,22 @@ class ITPM:
 
         :param td: The learner's ``TDRule`` as a plain tuple (``sb3_cq.kernels``: why).
         :param pair: The current pair (i, a).
-        :param step: (z, α, ρ) of this step.
+        :param step: (z, α, ρ) of this step, and ς with ``blends``.
+        :param blends: ``neighbor_smoothing`` (beyond the paper): the ``Blend`` of the pair (i, a) and the one
+            to write for (i', a'), as plain tuples; then ``sb3_cq.kernels.smooth_step_kernel`` runs instead.
         :return: an ``InsideStep``; with status STEP_NEEDS_GENERAL_PATH nothing was changed.
         """
-        reward, alpha, rho = step
         plain_pair = tuple(pair)  # the kernel takes a plain tuple
         while True:
-            status, next_pair, values = inside_step_kernel(
-                self._raw, self._rules, td, plain_pair, x, active, n_active, reward, alpha, rho
-            )
+            if blends is None:
+                reward, alpha, rho = step
+                status, next_pair, values = inside_step_kernel(
+                    self._raw, self._rules, td, plain_pair, x, active, n_active, reward, alpha, rho
+                )
+            else:
+                status, next_pair, values = smooth_step_kernel(
+                    self._raw, self._rules, td, plain_pair, x, active, n_active, step, blends
+                )
             if status != STEP_GROW_DEGREE:
                 return InsideStep(status, Pair(*next_pair), *values)
             if not self._grow_degree():  # a unit's adjacency row is full (rare): widen it and redo the step

@@ -33,13 +33,16 @@ __all__ = [
     "EDGE_ADDED",
     "EDGE_ROW_FULL",
     "EDGE_UNCHANGED",
+    "MAX_BLEND",
     "STEP_DONE",
     "STEP_GROW_DEGREE",
     "STEP_NEEDS_GENERAL_PATH",
+    "Blend",
     "MapArrays",
     "MapRules",
     "Pair",
     "TDRule",
+    "new_blend",
 ]
 
 # results of add_edge_kernel
@@ -337,3 +340,193 @@ def prune_kernel(e: np.ndarray, active: np.ndarray, n: int, cutoff: float) -> in
             active[k] = i
             k += 1
     return k
+
+
+# ---------------------------------------------------------------- neighbor_smoothing (beyond the paper)
+#: The most units one smoothed reading may blend: a unit and its neighbours (``sb3_cq.itpm.MAX_DEGREE``).
+MAX_BLEND = 1 + 1024  # = 1 + sb3_cq.itpm.MAX_DEGREE (tests/test_smoothing.py checks it)
+
+
+class Blend(NamedTuple):
+    """``neighbor_smoothing`` (beyond the paper): the units whose Q-values a situation x is read from, the
+    winner b' first and then its ITPM neighbours, with their normalised Gaussian weights; and the blended
+    Q̃(x, ·). Each robot holds one for its current pair (i, a) and one for the next (i', a')."""
+
+    units: np.ndarray  # (MAX_BLEND,) int64: b', then the neighbours of b' in increasing order
+    weights: np.ndarray  # (MAX_BLEND,) float64: w_j, summing to 1
+    size: np.ndarray  # (1,) int64: how many entries of units / weights are used
+    row: np.ndarray  # (1, M) float64: Q̃(x, ϱ) = Σ_j w_j Q(j, ϱ), read at the last selection or TD update
+
+
+def new_blend(n_actions: int) -> Blend:
+    """An empty ``Blend`` for M = ``n_actions`` actions (no unit)."""
+    return Blend(
+        np.zeros(MAX_BLEND, dtype=np.int64),
+        np.zeros(MAX_BLEND, dtype=np.float64),
+        np.zeros(1, dtype=np.int64),
+        np.zeros((1, n_actions), dtype=np.float64),
+    )
+
+
+@njit(cache=True)
+def neighborhood_kernel(arrays: tuple, unit: int, x: np.ndarray, scale: float, blend: tuple) -> None:
+    # neighbor_smoothing ς (beyond the paper; fuzzy Q-learning, Glorennec & Jouffe 1997; normalised RBF
+    # networks, Moody & Darken 1989): the units j in {b'} ∪ N(b') with w_j = g_j / Σ_k g_k,
+    # g_j = exp(−‖x − w_j‖² / (2σ²)) and σ = ς · min_{r ∈ N(b')} ‖w_r − w_b'‖ (Moody & Darken's width from
+    # the nearest centre). Each g_j is divided by g_b' (the same factor for all: the normalised weights do
+    # not change) so that the winner's is exactly 1 and none underflows to 0/0. With no neighbour, ς = 0 or
+    # a neighbour on b' itself, b' alone with w = 1: the paper's reading.
+    m = MapArrays(*arrays)
+    b = Blend(*blend)
+    pos = m.positions_t.T
+    b.units[0] = unit
+    b.weights[0] = 1.0
+    b.size[0] = 1
+    degree = m.degree[unit]
+    if degree == 0 or not scale > 0.0:
+        return
+    # the neighbours in increasing order (insertion sort of a few): the sums below then do not depend on the
+    # order of b''s adjacency row, which a restored map (ITPM.set_state) builds otherwise than learning did
+    for k in range(degree):
+        r = m.neighbors[unit, k]
+        c = k + 1
+        while c > 1 and b.units[c - 1] > r:
+            b.units[c] = b.units[c - 1]
+            c -= 1
+        b.units[c] = r
+    nearest = np.inf  # min ‖w_r − w_b'‖² over the neighbours r
+    for k in range(degree):
+        r = b.units[k + 1]
+        s = 0.0
+        for j in range(x.shape[0]):
+            t = pos[r, j] - pos[unit, j]
+            s += t * t
+        nearest = min(nearest, s)
+    if not nearest > 0.0:
+        return
+    own = 0.0  # ‖x − w_b'‖²
+    for j in range(x.shape[0]):
+        t = x[j] - pos[unit, j]
+        own += t * t
+    two_sigma2 = 2.0 * scale * scale * nearest  # 2σ²
+    total = 1.0
+    for k in range(degree):
+        r = b.units[k + 1]
+        s = 0.0
+        for j in range(x.shape[0]):
+            t = x[j] - pos[r, j]
+            s += t * t
+        g = math.exp(-(s - own) / two_sigma2)  # g_r / g_b'
+        b.weights[k + 1] = g
+        total += g
+    for k in range(degree + 1):
+        b.weights[k] /= total
+    b.size[0] = degree + 1
+
+
+@njit(cache=True)
+def smoothed_row_kernel(q: np.ndarray, blend: tuple) -> None:
+    # Q̃(x, ϱ) = Σ_j w_j Q(j, ϱ) for every action ϱ, into blend.row (with b' alone, w = 1: Q(b', ϱ) exactly)
+    b = Blend(*blend)
+    for c in range(q.shape[1]):
+        v = 0.0
+        for k in range(b.size[0]):
+            v += b.weights[k] * q[b.units[k], c]
+        b.row[0, c] = v
+
+
+@njit(cache=True)
+def smoothed_select_kernel(
+    q: np.ndarray, blend: tuple, continuous: bool, blend_scale: float
+) -> tuple[tuple[int, int, float, float], float]:
+    # step 5 on the blended Q̃(x', ·) of the winner b' = blend.units[0]: the greedy l, or l with its
+    # section-3.2 weights computed from Q̃; returns the pair (b', l, right, left) and Q̃(x', a')
+    b = Blend(*blend)
+    smoothed_row_kernel(q, blend)
+    (_, best, right, left), value = select_kernel(b.row, 0, continuous, blend_scale)
+    return (b.units[0], best, right, left), value
+
+
+@njit(cache=True)
+def smoothed_td_kernel(
+    arrays: tuple,
+    active: np.ndarray,
+    n_decay: int,
+    n_update: int,
+    pair: tuple,
+    blend: tuple,
+    rates: tuple,  # (λγ, α)
+    target: float,
+) -> float:
+    # trace_td_kernel with the pair's Q read through its blend: δ = target − Q̃(x, a), Q̃(x, a) the
+    # section-3.2 blend of Q̃(x, ·) (Q̃(x, l) in discrete mode); 6.1 the traces of active[:n_decay] × λγ, then
+    # the pair's replacing traces, each unit's share of Q̃(x, a): e(j, ϱ) = w_j c_ϱ with c_l = 1 / (1 + right
+    # + left), c_{l±1} = right or left / (1 + right + left) (1 for a discrete action): the gradient of
+    # Q̃(x, a) in Q(j, ϱ), so that 6.2's ΔQ(j, ϱ) = α δ e(j, ϱ) credits δ to each unit in proportion to w_j
+    # (gradient TD on the normalised features, Sutton & Barto 2018, 12.2). Returns δ.
+    m = MapArrays(*arrays)
+    p = Pair(*pair)
+    b = Blend(*blend)
+    decay, alpha = rates
+    q, e = m.q, m.traces
+    smoothed_row_kernel(q, blend)
+    delta = target - blend_q_kernel(b.row, (0, p.best, p.right, p.left))
+    for a in range(n_decay):
+        i = active[a]
+        for k in range(e.shape[1]):
+            e[i, k] *= decay
+    norm = 1.0 + p.right + p.left
+    for k in range(b.size[0]):
+        j, w = b.units[k], b.weights[k]
+        if p.right != 0.0 or p.left != 0.0:
+            e[j, p.best] = w * (1.0 / norm)
+            if p.right != 0.0:
+                e[j, p.best + 1] = w * (p.right / norm)
+            if p.left != 0.0:
+                e[j, p.best - 1] = w * (p.left / norm)
+        else:
+            e[j, p.best] = w
+    step = alpha * delta
+    for a in range(n_update):
+        i = active[a]
+        for k in range(q.shape[1]):
+            q[i, k] += step * e[i, k]
+    return delta
+
+
+@njit(cache=True)
+def smooth_step_kernel(
+    arrays: tuple,
+    rules: tuple,
+    td: tuple,
+    pair: tuple,
+    x: np.ndarray,
+    active: np.ndarray,
+    n_active: int,
+    step: tuple,  # (z, α, ρ, ς)
+    blends: tuple,  # (the Blend of the pair (i, a), the Blend written for (i', a'))
+) -> tuple[int, tuple[int, int, float, float], tuple[float, float]]:
+    # inside_step_kernel with neighbor_smoothing: the same steps in the same order, with step 5's selection
+    # on Q̃(x', ·) over b' and its neighbours (neighborhood_kernel, into blends[1]) and step 6 through the
+    # pair's blend (smoothed_td_kernel); the units of blends[0] must be among active[:n_active]
+    m = MapArrays(*arrays)
+    rule = MapRules(*rules)
+    t = TDRule(*td)
+    reward, alpha, rho, scale = step
+    current, following = blends
+    n_units = m.counts[COUNT_UNITS]
+    if n_units == 0:
+        return STEP_NEEDS_GENERAL_PATH, (-1, 0, 0.0, 0.0), (0.0, 0.0)
+    b1, dist, b2 = nearest_two_kernel(m.positions_t, n_units, x, m.scratch)
+    if needs_new_unit(b1, dist, rule.receptive_field, False):
+        return STEP_NEEDS_GENERAL_PATH, (b1, 0, 0.0, 0.0), (0.0, 0.0)
+    if b2 < 0:
+        b2 = b1
+    if add_edge_kernel(arrays, b1, b2) == EDGE_ROW_FULL:  # rule 1D
+        return STEP_GROW_DEGREE, (b1, 0, 0.0, 0.0), (0.0, 0.0)
+    neighborhood_kernel(arrays, b1, x, scale, following)  # after rule 1D, before rule 2: the map x' meets
+    next_pair, q_next = smoothed_select_kernel(m.q, following, t.continuous, t.blend_scale)
+    target = reward - rho + q_next if t.average else reward + t.gamma * q_next  # 3.3 / 3.1, 3.2
+    delta = smoothed_td_kernel(arrays, active, n_active, n_active, pair, current, (t.decay, alpha), target)
+    move_kernel(arrays, rules, b1, x)  # rule 2 (section 2.2)
+    return STEP_DONE, next_pair, (delta, blend_action_kernel(t.actions, next_pair))

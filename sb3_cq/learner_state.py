@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from sb3_cq.itpm import MAX_ABS_VALUE, InvalidMapStateError, Pair
+from sb3_cq.itpm import MAX_ABS_VALUE, MAX_BLEND, InvalidMapStateError, Pair
 
 if TYPE_CHECKING:
     from sb3_cq.itpm import ITPM
@@ -52,6 +52,39 @@ _MAX_RNG_STATE_CHARS = 2**16  # a bit generator's JSON state is under 100 charac
 
 
 _ROBOT_PARTS = ("traces", "active", "pair", "weights")  # the entries of robot k >= 1 in a state
+# neighbor_smoothing (then required; else refused): the units and weights of each robot's current blend
+# (``blend_*`` for robot 0, ``robot<k>_blend_*`` for robot k)
+_BLEND_PARTS = ("blend_units", "blend_weights")
+
+
+def _blend_keys(n_robots: int) -> set[str]:
+    return set(_BLEND_PARTS) | {f"robot{k}_{part}" for k in range(1, n_robots) for part in _BLEND_PARTS}
+
+
+def _check_blend(state: dict[str, Any], prefix: str, unit: int, n: int) -> None:
+    # a robot's current blend (neighbor_smoothing): none without a current situation, else the pair's unit
+    # first, then distinct units of the map, at most MAX_BLEND, with weights in [0, 1] summing to 1
+    units, weights = state[f"{prefix}blend_units"], state[f"{prefix}blend_weights"]
+    for key, value, dtype in (("blend_units", units, np.int64), ("blend_weights", weights, np.float64)):
+        if not isinstance(value, np.ndarray) or value.dtype != dtype or value.ndim != 1:
+            raise InvalidMapStateError(f"entry '{prefix}{key}': expected a 1-D {np.dtype(dtype)} array")
+    size = len(units)
+    fits = len(weights) == size and (size == 0 if unit < 0 else 1 <= size <= MAX_BLEND)
+    if fits and size:
+        fits = (
+            int(units[0]) == unit
+            and units.min() >= 0
+            and units.max() < n
+            and len(np.unique(units)) == size
+            and bool(((weights >= 0.0) & (weights <= 1.0)).all())
+            and abs(float(weights.sum()) - 1.0) <= 1e-9
+        )
+    if not fits:
+        raise InvalidMapStateError(
+            f"entries '{prefix}blend_units'/'{prefix}blend_weights' (the current pair's blend): expected"
+            f" none without a current situation, else the pair's unit {unit} first and at most {MAX_BLEND}"
+            f" distinct units in [0, {n}) with weights in [0, 1] summing to 1"
+        )
 
 
 def _check_robot(state: dict[str, Any], k: int, n: int, m: int) -> None:
@@ -104,6 +137,7 @@ class LearnerStateMixin:
 
     if TYPE_CHECKING:  # defined by TDLearner, which this mixin is part of
         n_actions: int
+        neighbor_smoothing: float
 
         @property
         def n_robots(self) -> int: ...
@@ -144,6 +178,14 @@ class LearnerStateMixin:
                     [other.pair.unit, other.pair.best, other.since_prune, int(other.greedy)], dtype=np.int64
                 )
                 state[f"robot{k}_weights"] = np.array([other.pair.right, other.pair.left], dtype=np.float64)
+        if self.neighbor_smoothing > 0.0:
+            for k, one in enumerate(self.robots):
+                prefix = f"robot{k}_" if k else ""
+                assert one.blend is not None  # every robot of a smoothing learner has its blends
+                units, weights, size, _ = one.blend
+                used = size[0] if one.pair.unit >= 0 else 0
+                state[f"{prefix}blend_units"] = units[:used].copy()
+                state[f"{prefix}blend_weights"] = weights[:used].copy()
         return state
 
     def check_state(self, state: dict[str, Any]) -> tuple[Any, list[int], dict[str, Any]]:  # noqa: C901
@@ -166,6 +208,8 @@ class LearnerStateMixin:
             )
         robot_keys = {f"robot{k}_{part}" for k in range(1, int(n_robots)) for part in _ROBOT_PARTS}
         required = STATE_KEYS | robot_keys
+        if self.neighbor_smoothing > 0.0:
+            required = required | _blend_keys(int(n_robots))
         missing = sorted(required - set(state))
         unknown = sorted(set(state) - required - {"n_robots"}, key=str)
         if missing or unknown:
@@ -225,6 +269,10 @@ class LearnerStateMixin:
             )
         for k in range(1, int(n_robots)):
             _check_robot(state, k, n, m)
+        if self.neighbor_smoothing > 0.0:
+            _check_blend(state, "", int(checked["unit"]), n)
+            for k in range(1, int(n_robots)):
+                _check_blend(state, f"robot{k}_", int(state[f"robot{k}_pair"][0]), n)
         raw_rng = state["rng_state"]
         try:
             if not isinstance(raw_rng, str) or len(raw_rng) > _MAX_RNG_STATE_CHARS:
@@ -277,3 +325,12 @@ class LearnerStateMixin:
         if checked["unit"] >= 0:
             pair = Pair(checked["unit"], checked["action_index"], checked["right"], checked["left"])
             self._commit(pair, bool(state["greedy"]))
+        if self.neighbor_smoothing > 0.0:
+            for k, one in enumerate(self.robots):
+                prefix = f"robot{k}_" if k else ""
+                assert one.blend is not None  # every robot of a smoothing learner has its blends
+                units, weights, size, _ = one.blend
+                saved = state[f"{prefix}blend_units"]
+                size[0] = len(saved)
+                units[: len(saved)] = saved
+                weights[: len(saved)] = state[f"{prefix}blend_weights"]

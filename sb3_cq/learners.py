@@ -25,7 +25,7 @@ from typing import NamedTuple
 import numpy as np
 
 from sb3_cq.itpm import ITPM, STEP_NEEDS_GENERAL_PATH, InvalidMapStateError
-from sb3_cq.kernels import NO_PAIR, Pair, TDRule, needs_new_unit
+from sb3_cq.kernels import NO_PAIR, Pair, TDRule, needs_new_unit, new_blend
 from sb3_cq.learner_state import (
     BIT_GENERATORS,
     MAX_ROBOTS,
@@ -77,6 +77,21 @@ class Robot:
     active_buf: np.ndarray = field(default_factory=lambda: np.zeros(64, dtype=np.int64))  # the same, first
     since_prune: int = 0  # steps since the traces under the cutoff were last dropped
     traces: np.ndarray | None = None  # e(i, ϱ) while another robot is stepped (else the map holds them)
+    # neighbor_smoothing (else None): the sb3_cq.kernels.Blend of the pair (i, a) and the one being written
+    # for (i', a'), as the plain tuples the kernels take
+    blend: tuple | None = None
+    next_blend: tuple | None = None
+
+    def blend_units(self) -> list[int]:
+        """The units the current pair's Q is read from (neighbor_smoothing; else none)."""
+        if self.blend is None:
+            return []
+        units, _, size, _ = self.blend
+        return units[: size[0]].tolist()
+
+    def advance_blend(self) -> None:
+        """Step 8 for the blends: the one written for (i', a') becomes the current pair's."""
+        self.blend, self.next_blend = self.next_blend, self.blend
 
     def activate(self, unit: int) -> None:
         """Add ``unit`` to the active units (it now has a non-zero trace)."""
@@ -148,6 +163,10 @@ class TDLearner(LearnerStateMixin):
     :param reflex_refinement: τ in [0, 1) (0: the paper): also insert a unit at x' when x' lies in b''s
         field farther than τ k_r from its centre and the reflex acts otherwise at x' than at the centre
         (``_reflex_disagrees``). Needs a reflex; every step then takes the Python path.
+    :param neighbor_smoothing: ς >= 0 (0: the paper): read Q at x as Q̃(x, ϱ) = Σ_j w_j Q(j, ϱ) over the
+        nearest unit b' and its ITPM neighbours, w_j ∝ exp(−‖x − w_j‖² / (2σ²)), σ = ς times b''s distance to
+        its nearest neighbour, and credit δ to each Q(j, ϱ) in proportion to w_j (``_select_smoothed``,
+        ``sb3_cq.kernels.neighborhood_kernel``, ``smoothed_td_kernel``). A unit just inserted acts alone.
     """
 
     def __init__(
@@ -174,6 +193,7 @@ class TDLearner(LearnerStateMixin):
         observation_scale: Sequence[float] | None = None,
         blend_scale: float = 1.0,
         reflex_refinement: float = 0.0,
+        neighbor_smoothing: float = 0.0,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -194,6 +214,9 @@ class TDLearner(LearnerStateMixin):
         self.trace_cutoff = float(trace_cutoff)
         self.reflex_index = reflex_index
         self.reflex_refinement = float(reflex_refinement)  # τ
+        self.neighbor_smoothing = float(neighbor_smoothing)  # ς
+        self._smoothing = self.neighbor_smoothing > 0.0
+        self._predict_blend = tuple(new_blend(self.n_actions)) if self._smoothing else None
         self.set_blend_scale(blend_scale)
         self.observation_scale = None if observation_scale is None else [float(v) for v in observation_scale]
         self._inv_scale = None
@@ -264,7 +287,10 @@ class TDLearner(LearnerStateMixin):
         return len(self.robots)
 
     def _new_robot(self) -> Robot:
-        return Robot(action_value=self.actions[0])
+        if not self._smoothing:
+            return Robot(action_value=self.actions[0])
+        m = self.n_actions
+        return Robot(action_value=self.actions[0], blend=tuple(new_blend(m)), next_blend=tuple(new_blend(m)))
 
     def set_n_robots(self, n: int) -> None:
         """Share the map between ``n`` robots. Each robot has its own current pair (unit, action, blend
@@ -311,6 +337,23 @@ class TDLearner(LearnerStateMixin):
         best, greedy = discrete_selection(q, self.exploration_rate, self.rng)
         return Pair(unit, best, 0.0, 0.0), greedy, q[best]
 
+    def _select_smoothed(self, nearest: int, second: int, x: np.ndarray) -> tuple[Pair, bool, float]:
+        # neighbor_smoothing: step 5 on Q̃(x', ·) = Σ_j w_j Q(j, ·) over b' and its neighbours, written into
+        # the robot's next blend. Rule 1D's edge b'–b'' is made first, as the compiled step makes it (in the
+        # paper edges never touch Q, so the order did not matter; here b'' joins the blend): self_organize
+        # then finds it in place. Discrete mode: ε-greedy over Q̃(x', ·) (3.1); continuous: the section-3.2
+        # blend of Q̃(x', ·) (Q̃(x', a') its blended value)
+        itpm, blend = self.itpm, self.robot.next_blend
+        assert blend is not None
+        itpm.add_edge(nearest, second)
+        itpm.neighborhood(nearest, x, self.neighbor_smoothing, blend)
+        pair, value = itpm.smoothed_select(blend, self.continuous, self.blend_scale)
+        if self.continuous:
+            return pair, True, value
+        row = blend[3][0].tolist()  # Q̃(x', ·), left in the blend by smoothed_select
+        best, greedy = discrete_selection(row, self.exploration_rate, self.rng)
+        return Pair(nearest, best, 0.0, 0.0), greedy, row[best]
+
     def _new_unit(self, x: np.ndarray, x_env: np.ndarray) -> tuple[int, int]:
         # step 4 / section 2.1: a unit at x' whose greedy action is the reflex's a' (the reflex sees the
         # observation exactly as the env returned it)
@@ -347,9 +390,12 @@ class TDLearner(LearnerStateMixin):
             else:
                 new, favoured = self._new_unit(x, x_env)
                 self.robot.activate(new)
+                if self.robot.next_blend is not None:  # neighbor_smoothing: a new unit acts alone (w_u = 1)
+                    units, weights, size, _ = self.robot.next_blend
+                    units[0], weights[0], size[0] = new, 1.0, 1
                 # Q(u, a') = k_q
                 return Perception(Pair(new, favoured, 0.0, 0.0), True, self.initial_q, b1, b2, new)
-        pair, greedy, q_value = self._select(b1)
+        pair, greedy, q_value = self._select_smoothed(b1, b2, x) if self._smoothing else self._select(b1)
         return Perception(pair, greedy, q_value, b1, b2, -1)
 
     def _reflex_disagrees(self, nearest: int, distance: float, x_env: np.ndarray) -> bool:
@@ -385,6 +431,7 @@ class TDLearner(LearnerStateMixin):
         seen = self._perceive(x64, False, x)
         self.itpm.self_organize(x64, seen.nearest, seen.second, seen.new_unit)
         self._commit(seen.pair, seen.greedy)
+        self.robot.advance_blend()
 
     def end_episode(self) -> None:
         """Clear every trace (the robot is placed anew, section 4); the next call must be ``start``."""
@@ -412,6 +459,8 @@ class TDLearner(LearnerStateMixin):
             raise RuntimeError("TDLearner.step() called before start(): no current situation")
         if pair.unit not in robot.active_set:
             robot.activate(pair.unit)
+        for unit in robot.blend_units():  # neighbor_smoothing: the pair's Q is read from these units too
+            robot.activate(unit)
         n_decay = len(robot.active)  # the units whose traces decay: all but a unit inserted at x'
         common = self.continuous or self.exploration_rate == 0.0
         if not terminated and not failure and common and self.reflex_refinement == 0.0:
@@ -419,11 +468,24 @@ class TDLearner(LearnerStateMixin):
             # the common case: x' needs no new unit, no failure, greedy selection. The same operations as
             # the general path below (bit-identical results) in one compiled call: the nearest two units,
             # rule 1D, selection at b', δ, traces, ΔQ, rule 2 (section 2.2) and the action a'
-            done = self.itpm.step_inside(
-                self._td, pair, xk, robot.active_buf, n_decay, (reward, self.learning_rate, self.rho)
-            )
+            if self._smoothing:
+                done = self.itpm.step_inside(
+                    self._td,
+                    pair,
+                    xk,
+                    robot.active_buf,
+                    n_decay,
+                    (reward, self.learning_rate, self.rho, self.neighbor_smoothing),
+                    (robot.blend, robot.next_blend),
+                )
+            else:
+                done = self.itpm.step_inside(
+                    self._td, pair, xk, robot.active_buf, n_decay, (reward, self.learning_rate, self.rho)
+                )
             if done.status != STEP_NEEDS_GENERAL_PATH:
                 robot.pair, robot.greedy, robot.action_value = done.pair, True, done.action  # step 8
+                if self._smoothing:
+                    robot.advance_blend()
                 delta = done.delta
             elif done.pair.unit < 0 and self.itpm.n_units:  # every distance is NaN/inf: so is x'
                 raise NonFiniteObservationError(f"the observation contains NaN or inf: {x_next!r}")
@@ -458,12 +520,18 @@ class TDLearner(LearnerStateMixin):
         target = reward - self.rho + q_next if self.average else reward + self.gamma * q_next
         # δ = target − Q(i, a); 6.1 replacing traces (every trace × λγ, then the current pair's set);
         # 6.2 ΔQ = α δ e
-        delta = itpm.td_update(
-            robot.active_buf, n_decay, len(robot.active), pair, self.td_rule, self.learning_rate, target
-        )
+        if robot.blend is not None:  # neighbor_smoothing: δ = target − Q̃(x, a), ΔQ(j, ϱ) in proportion to w_j
+            rates = (self.td_rule.decay, self.learning_rate)
+            counts = (n_decay, len(robot.active))
+            delta = itpm.td_update_smoothed(robot.active_buf, counts, pair, robot.blend, rates, target)
+        else:
+            delta = itpm.td_update(
+                robot.active_buf, n_decay, len(robot.active), pair, self.td_rule, self.learning_rate, target
+            )
         if seen is not None:
             itpm.self_organize(x64, seen.nearest, seen.second, seen.new_unit)  # step 7 (section 2.2)
             self._commit(seen.pair, seen.greedy)
+            robot.advance_blend()
         return float(delta)
 
     def _prune(self) -> None:
@@ -489,11 +557,19 @@ class TDLearner(LearnerStateMixin):
         :return: (action values (n,), action indices (n,), inside (n,) bool: a unit acted; where none did
             (outside every receptive field), the caller must use the reflex, as the paper does).
         """
-        idx, dist = self.itpm.nearest_batch(self._map_input(np.asarray(obs, dtype=np.float64)))
+        xs = self._map_input(np.asarray(obs, dtype=np.float64))
+        idx, dist = self.itpm.nearest_batch(xs)
         inside = (idx >= 0) & (dist <= self.itpm.receptive_field) if require_inside else idx >= 0
         values = np.zeros(len(obs))
         best = np.zeros(len(obs), dtype=np.int64)
         for k in np.flatnonzero(inside).tolist():
+            if self._predict_blend is not None:  # neighbor_smoothing: select on Q̃(x, ·), as learning does
+                self.itpm.neighborhood(int(idx[k]), xs[k], self.neighbor_smoothing, self._predict_blend)
+                pair, _ = self.itpm.smoothed_select(self._predict_blend, self.continuous, self.blend_scale)
+                bk = pair.best
+                values[k] = self._action_of(pair)
+                best[k] = bk
+                continue
             q = self.itpm.q_values[idx[k]].tolist()
             if self.continuous:
                 bk, right, left = continuous_selection(q, self.blend_scale)

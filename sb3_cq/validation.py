@@ -35,6 +35,7 @@ __all__ = [
     "check_hyperparameters",
     "check_learn_observation",
     "check_learning_rate",
+    "check_neighbor_smoothing",
     "check_observation",
     "check_reflex",
     "check_reflex_refinement",
@@ -88,6 +89,8 @@ def _unit_interval(name: str, value: Any, symbol: str) -> None:
     if not 0.0 <= v <= 1.0:
         raise ValueError(f"{name} ({symbol}) must be in [0, 1], got {v}")
 
+
+MAX_NEIGHBOR_SMOOTHING = 10.0  # ς: beyond it exp(−1 / (2ς²)) > 0.995, the blend is a plain mean
 
 #: The hyperparameters ``check_hyperparameters`` checks (ContinuousActionQ's arguments of these names).
 HYPERPARAMETERS = (
@@ -439,6 +442,17 @@ def check_reflex_refinement(reflex_refinement: Any) -> None:
         raise ValueError(
             "reflex_refinement (τ) must be in [0, 1): a fraction of the receptive field's radius k_r"
             f" (0: off), got {tau}"
+        )
+
+
+def check_neighbor_smoothing(neighbor_smoothing: Any) -> None:
+    """ς of ``neighbor_smoothing``: a finite number in [0, 10] (0: the nearest unit alone, the paper)."""
+    scale = finite_number("neighbor_smoothing", neighbor_smoothing)
+    if not 0.0 <= scale <= MAX_NEIGHBOR_SMOOTHING:
+        raise ValueError(
+            "neighbor_smoothing (ς) must be in [0, 10]: the Gaussian width σ of the blend over a unit and its"
+            " neighbours in units of the unit's distance to its nearest neighbour (0: off, the paper's"
+            f" nearest unit alone; beyond 10 it is close to a plain mean), got {scale}"
         )
 
 

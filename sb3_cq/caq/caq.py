@@ -31,6 +31,7 @@ from sb3_cq.validation import (
     check_hyperparameters,
     check_learn_observation,
     check_learning_rate,
+    check_neighbor_smoothing,
     check_observation_scale,
     check_other_q_fraction,
     check_reflex,
@@ -126,6 +127,18 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         inserts where the reflex's choice changes inside a field. Each step then calls the reflex twice
         more and takes the learner's Python path (``benchmarks/scripts/learner_options.py`` reports the
         cost).
+    :param neighbor_smoothing: ς >= 0, beyond the paper (0, the default, is the paper's: only the
+        nearest unit is read). Q at a situation x is read as Q̃(x, ϱ) = Σ_j w_j Q(j, ϱ) over the nearest
+        unit b' and its ITPM neighbours, with normalised Gaussian weights w_j ∝ exp(−‖x − w_j‖² / (2σ²)),
+        σ = ς times the distance from b' to its nearest neighbour (the widths of normalised RBF networks,
+        Moody & Darken 1989), and each TD error is credited to every Q(j, ϱ) in proportion to w_j, as in
+        fuzzy Q-learning (Glorennec & Jouffe 1997). Action selection (ε-greedy, or the section-3.2 blend
+        with its best action l and the weights of l ± 1 computed from Q̃), the TD targets and errors of
+        both reward modes and ``predict`` all use Q̃; a unit just inserted from the reflex acts alone.
+        Why: most units keep the reflex's action at their centre, yet the deployed robot's action matches
+        the reflex's only about half of the time in the situations it visits
+        (``benchmarks/results/learner/diagnose.md``): one unit's Q-values hold for its whole receptive
+        field, while Q̃ varies inside it. docs/algorithm.md, "Options beyond the paper".
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
@@ -165,6 +178,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         other_q_fraction: float = 0.5,
         blend_scale: float | Schedule = 1.0,
         reflex_refinement: float = 0.0,
+        neighbor_smoothing: float = 0.0,
         max_units: int | None = None,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -179,6 +193,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         check_other_q_fraction(other_q_fraction)
         blend_scale_at(blend_scale, 1.0)
         check_reflex_refinement(reflex_refinement)
+        check_neighbor_smoothing(neighbor_smoothing)
         super().__init__(
             policy,
             env,
@@ -207,6 +222,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         self.other_q_fraction = float(other_q_fraction)
         self.blend_scale = blend_scale
         self.reflex_refinement = float(reflex_refinement)
+        self.neighbor_smoothing = float(neighbor_smoothing)
         self.reflex = reflex
         self._n_units_at_dump = 0
         self._td_abs_sum = 0.0
@@ -295,6 +311,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
             "other_q_fraction": self.other_q_fraction,  # f (section 2.1: 1/2)
             "blend_scale": blend_scale_at(self.blend_scale, self._current_progress_remaining),  # κ (3.2: 1)
             "reflex_refinement": self.reflex_refinement,  # τ (the paper: 0)
+            "neighbor_smoothing": self.neighbor_smoothing,  # ς (the paper: 0, the nearest unit alone)
             "observation_scale": resolve_observation_scale(self.observation_scale, self.observation_space),
         }
         self.policy = self.policy_class(  # type: ignore[assignment]

@@ -110,6 +110,7 @@ class ModelFileMixin(_MixinBase):
         ("other_q_fraction", "other_q_fraction"),
         ("blend_scale", "blend_scale"),
         ("reflex_refinement", "reflex_refinement"),
+        ("neighbor_smoothing", "neighbor_smoothing"),
     )
 
     def save(
