@@ -3,6 +3,7 @@
     python -m benchmarks.scripts.learner_options screen  [--workers 2]
     python -m benchmarks.scripts.learner_options confirm --choice NAME [--workers 2]
     python -m benchmarks.scripts.learner_options diagnose [--workers 2]
+    python -m benchmarks.scripts.learner_options {screen,confirm,diagnose} --round 3 [--choice NAME]
 
 Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
 WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
@@ -33,6 +34,20 @@ Round 2 (``--round 2``), fixed before it ran, after round 1's confirmation faile
 resolution: ``SETTINGS_2``, ``reflex_refinement`` τ in {0.25, 0.5, 0.75} on top of the tuned entry, with the
 same seeds, the same rule of choice and the same confirmation rule; written to ``screen-2.md`` and
 ``confirm-2.md``.
+
+Round 3 (``--round 3``), fixed before it ran (this paragraph's commit precedes its reports), after round 2's
+τ made units where the reflex's choice changes but failed more while learning: ``SETTINGS_3``,
+``neighbor_smoothing`` ς in {0.25, 0.5, 1} on top of the tuned entry (Q read as a normalised Gaussian blend
+over the nearest unit and its ITPM neighbours, σ = ς times the unit's distance to its nearest neighbour: at
+the unit's centre a neighbour at that distance weighs exp(−1 / (2ς²)) of the unit, 0.0003, 0.14 and 0.61 for
+the three values; halfway between them both weigh the same whatever ς). The same seeds (screen 1000-1004,
+confirm 2000-2009), budgets (10,000 steps, 10 evaluation episodes a seed), the same rule of choice (ties to
+the smaller ς, the one nearer the paper) and the same confirmation rule; written to ``screen-3.md`` and
+``confirm-3.md``. ``diagnose --round 3 --choice NAME`` measures the same shares as ``diagnose`` for the
+tuned entry and the choice on the training seeds (``diagnose-3.md``). If and only if the confirmation
+passes, the choice and the tuned entry are also run, as a check and not a choice, on
+WallFollowingFurnished-v1 (its own tuned entry, the same held-out seeds, ``confirm --round 3 --env
+WallFollowingFurnished-v1``) and on Pendulum-v1 (``benchmarks/scripts/tune_gym.py``).
 
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
@@ -84,27 +99,37 @@ SETTINGS_2: dict[str, dict[str, Any]] = {
     "τ=0.5": {"reflex_refinement": 0.5},
     "τ=0.75": {"reflex_refinement": 0.75},
 }
-ROUNDS = {1: SETTINGS, 2: SETTINGS_2}
+
+#: round 3: name -> the ContinuousActionQ arguments changed from the tuned entry (ς in increasing order: a tie
+#: keeps the one nearer the paper)
+SETTINGS_3: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "ς=0.25": {"neighbor_smoothing": 0.25},
+    "ς=0.5": {"neighbor_smoothing": 0.5},
+    "ς=1": {"neighbor_smoothing": 1.0},
+}
+ROUNDS = {1: SETTINGS, 2: SETTINGS_2, 3: SETTINGS_3}
 
 
-def _kwargs(name: str) -> dict[str, Any]:
+def _kwargs(name: str, env_id: str = ENV_ID) -> dict[str, Any]:
     from sb3_cq.zoo import hyperparameters
 
-    kwargs = hyperparameters("caq", ENV_ID, conf="tuned")
+    kwargs = hyperparameters("caq", env_id, conf="tuned")
     kwargs.pop("policy", None)
-    for key, value in {**SETTINGS, **SETTINGS_2}[name].items():
+    for key, value in {**SETTINGS, **SETTINGS_2, **SETTINGS_3}[name].items():
         kwargs[key] = _linear_decay() if value == "linear" else value
     return kwargs
 
 
-def _job(job: tuple[str, int]) -> dict[str, Any]:
-    name, seed = job
-    return run_one((name, _kwargs(name), ENV_ID, seed, STEPS))
+def _job(job: tuple[str, int] | tuple[str, int, str]) -> dict[str, Any]:
+    name, seed, *env = job
+    env_id = env[0] if env else ENV_ID
+    return run_one((name, _kwargs(name, env_id), env_id, seed, STEPS))
 
 
 def _diagnosis(job: tuple[str, int]) -> dict[str, Any]:
     # one run learnt as run_one learns it, then its evaluation episodes stepped with the reflex consulted
-    name, seed = job
+    name, seed = job[:2]
     import gymnasium as gym
     import wallfollow  # noqa: F401
 
@@ -147,8 +172,10 @@ def _diagnosis(job: tuple[str, int]) -> dict[str, Any]:
     }
 
 
-def measure(names: list[str], seeds: range, workers: int, job: Any = _job) -> list[dict[str, Any]]:
-    jobs = [(name, seed) for name in names for seed in seeds]
+def measure(
+    names: list[str], seeds: range, workers: int, job: Any = _job, env_id: str = ENV_ID
+) -> list[dict[str, Any]]:
+    jobs = [(name, seed) if env_id == ENV_ID else (name, seed, env_id) for name in names for seed in seeds]
     if workers <= 1:
         return [job(one) for one in jobs]
     with mp.get_context("spawn").Pool(workers) as pool:
@@ -240,11 +267,16 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--choice", help="confirm: the setting chosen by screen")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--round", type=int, choices=sorted(ROUNDS), default=1, help="the settings' round")
+    parser.add_argument("--env", default=ENV_ID, help="confirm: the room (its own tuned entry)")
     command = sys.argv[1:] if argv is None else argv
     args = parser.parse_args(command)
     t0 = time.perf_counter()
     if args.phase == "diagnose":
         names, seeds = [BASELINE, "κ=0"], SCREEN_SEEDS
+        if args.round == 3:
+            if args.choice not in ROUNDS[3]:
+                parser.error(f"--choice must be one of {list(ROUNDS[3])}")
+            names = [BASELINE, args.choice]
     elif args.phase == "screen":
         names, seeds = list(ROUNDS[args.round]), SCREEN_SEEDS
     else:
@@ -252,9 +284,11 @@ def main(argv: list[str] | None = None) -> int:
             parser.error(f"--choice must be one of {list(ROUNDS[args.round])}")
         names, seeds = [BASELINE, args.choice], CONFIRM_SEEDS
     job = _diagnosis if args.phase == "diagnose" else _job
-    results = measure(names, seeds, args.workers, job)
+    if args.env != ENV_ID and args.phase != "confirm":
+        parser.error("--env is for confirm only")
+    results = measure(names, seeds, args.workers, job, args.env)
     lines = [
-        f"# Learner options on {ENV_ID}: {args.phase}",
+        f"# Learner options on {args.env}: {args.phase}",
         "",
         f"Written by `python -m benchmarks.scripts.learner_options {' '.join(command)}`"
         f" ({time.perf_counter() - t0:.0f} s): {STEPS:,} learning steps,"
@@ -266,7 +300,9 @@ def main(argv: list[str] | None = None) -> int:
     if args.phase == "screen":
         lines += ["", f"Choice by the protocol's rule: **{choose(results, names)}**."]
     OUT.mkdir(parents=True, exist_ok=True)
-    path = Path(OUT / (f"{args.phase}.md" if args.round == 1 else f"{args.phase}-{args.round}.md"))
+    stem = args.phase if args.round == 1 else f"{args.phase}-{args.round}"
+    stem += "" if args.env == ENV_ID else f"-{args.env.removesuffix('-v1').lower()}"
+    path = Path(OUT / f"{stem}.md")
     path.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
