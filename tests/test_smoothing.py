@@ -15,9 +15,10 @@ from stable_baselines3.common.env_util import make_vec_env
 from table1 import learner_kwargs, map_kwargs
 
 from sb3_cq import ContinuousActionQ
-from sb3_cq.itpm import ITPM, MAX_DEGREE, STEP_NEEDS_GENERAL_PATH, InsideStep, InvalidMapStateError
-from sb3_cq.kernels import MAX_BLEND, Blend, Pair, new_blend
-from sb3_cq.learners import TDLearner
+from sb3_cq.learners.td import TDLearner
+from sb3_cq.map.itpm import ITPM, STEP_NEEDS_GENERAL_PATH, InsideStep
+from sb3_cq.map.kernels import MAX_BLEND, Blend, Pair, new_blend
+from sb3_cq.map.limits import MAX_DEGREE, InvalidMapStateError
 
 ACTIONS = [-1.0, 0.0, 1.0]
 
