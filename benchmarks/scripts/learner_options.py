@@ -4,6 +4,7 @@
     python -m benchmarks.scripts.learner_options confirm --choice NAME [--workers 2]
     python -m benchmarks.scripts.learner_options diagnose [--workers 2]
     python -m benchmarks.scripts.learner_options {screen,confirm,diagnose} --round 3 [--choice NAME]
+    python -m benchmarks.scripts.learner_options {confirm,gym} --round 3 --choice NAME --env ID
 
 Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
 WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
@@ -47,7 +48,10 @@ the smaller ς, the one nearer the paper) and the same confirmation rule; writte
 tuned entry and the choice on the training seeds (``diagnose-3.md``). If and only if the confirmation
 passes, the choice and the tuned entry are also run, as a check and not a choice, on
 WallFollowingFurnished-v1 (its own tuned entry, the same held-out seeds, ``confirm --round 3 --env
-WallFollowingFurnished-v1``) and on Pendulum-v1 (``benchmarks/scripts/tune_gym.py``).
+WallFollowingFurnished-v1``) and on Pendulum-v1 (``gym --round 3 --choice NAME --env Pendulum-v1``: the
+shipped tuned entry, its wrappers and its 50,000 decisions, with and without the choice, on the held-out
+seeds 2000-2009, 100 evaluation episodes a seed through ``tune_gym``'s helpers, beside the reflex on the
+same starting states; Welch's p against the tuned entry and against the reflex).
 
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
@@ -172,6 +176,66 @@ def _diagnosis(job: tuple[str, int]) -> dict[str, Any]:
     }
 
 
+#: Evaluation episodes a seed of the ``gym`` phase: Pendulum-v1's reflex return has a standard deviation of
+#: 188 per episode over the starting states, so 100 make a seed's mean about ±19 (``tune_gym``'s docstring).
+GYM_EVAL_EPISODES = 100
+
+
+def _gym_job(job: tuple[str, int, str]) -> dict[str, Any]:
+    # the shipped tuned entry of a Gymnasium task (its wrappers, its budget) with the setting's arguments, its
+    # evaluation episodes beside the reflex's from the same starting states (tune_gym's helpers)
+    name, seed, env_id = job
+    import warnings
+
+    import gymnasium as gym
+
+    from benchmarks.scripts.tune_gym import episode_return, eval_seeds, recorded, reflex_returns
+    from sb3_cq import ContinuousActionQ
+    from sb3_cq.zoo import entry, wrap_env
+
+    budget = int(entry("caq", env_id, "tuned")["n_timesteps"])
+    env = wrap_env(gym.make(env_id), "caq", env_id, "tuned")
+    model = ContinuousActionQ("ITPMPolicy", env, seed=seed, **_kwargs(name, env_id))
+    cpu = time.process_time()
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        model.learn(budget)
+    cpu = time.process_time() - cpu
+    evaluation = wrap_env(recorded(env_id), "caq", env_id, "tuned")
+    act = lambda o: model.predict(o, deterministic=True)[0]  # noqa: E731
+    returns = [episode_return(evaluation, act, s) for s in eval_seeds(seed, GYM_EVAL_EPISODES)]
+    return {
+        "setting": name,
+        "seed": seed,
+        "return": float(np.mean(returns)),
+        "reflex": float(np.mean(reflex_returns(env_id, seed, GYM_EVAL_EPISODES))),
+        "speed": budget / cpu,
+    }
+
+
+def gym_table(results: list[dict[str, Any]], names: list[str]) -> list[str]:
+    """One row per setting: the mean evaluation return ± std over seeds, Welch's p against the tuned entry
+    and against the reflex on the same episodes, and learn()'s CPU decisions/s."""
+    lines = [
+        "",
+        "| setting | eval return | p vs tuned | p vs reflex | learn() CPU decisions/s |",
+        "|---|---|---|---|---|",
+    ]
+    base = _column([r for r in results if r["setting"] == BASELINE], "return")
+    for name in names:
+        rows = [r for r in results if r["setting"] == name]
+        v, reflex = _column(rows, "return"), _column(rows, "reflex")
+        p_base = "" if name == BASELINE else f"{stats.ttest_ind(v, base, equal_var=False).pvalue:.3g}"
+        p_reflex = stats.ttest_ind(v, reflex, equal_var=False).pvalue
+        lines.append(
+            f"| {name} | {v.mean():.2f} ± {v.std(ddof=1):.2f} | {p_base} | {p_reflex:.3g}"
+            f" | {np.mean([r['speed'] for r in rows]):,.0f} |"
+        )
+    reflex = _column(results, "reflex")
+    lines.insert(0, f"The reflex alone on the same episodes: return {reflex.mean():.2f}.")
+    return lines
+
+
 def measure(
     names: list[str], seeds: range, workers: int, job: Any = _job, env_id: str = ENV_ID
 ) -> list[dict[str, Any]]:
@@ -263,11 +327,11 @@ def choose(results: list[dict[str, Any]], names: list[str]) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("phase", choices=("screen", "confirm", "diagnose"))
+    parser.add_argument("phase", choices=("screen", "confirm", "diagnose", "gym"))
     parser.add_argument("--choice", help="confirm: the setting chosen by screen")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--round", type=int, choices=sorted(ROUNDS), default=1, help="the settings' round")
-    parser.add_argument("--env", default=ENV_ID, help="confirm: the room (its own tuned entry)")
+    parser.add_argument("--env", default=ENV_ID, help="confirm: the room; gym: the task (its tuned entry)")
     command = sys.argv[1:] if argv is None else argv
     args = parser.parse_args(command)
     t0 = time.perf_counter()
@@ -283,25 +347,30 @@ def main(argv: list[str] | None = None) -> int:
         if args.choice not in ROUNDS[args.round]:
             parser.error(f"--choice must be one of {list(ROUNDS[args.round])}")
         names, seeds = [BASELINE, args.choice], CONFIRM_SEEDS
-    job = _diagnosis if args.phase == "diagnose" else _job
-    if args.env != ENV_ID and args.phase != "confirm":
-        parser.error("--env is for confirm only")
+    job = {"diagnose": _diagnosis, "gym": _gym_job}.get(args.phase, _job)
+    if args.env != ENV_ID and args.phase not in ("confirm", "gym"):
+        parser.error("--env is for confirm and gym only")
     results = measure(names, seeds, args.workers, job, args.env)
+    budget, episodes = f"{STEPS:,} learning steps", 10
+    if args.phase == "gym":
+        from sb3_cq.zoo import entry
+
+        budget = f"{int(entry('caq', args.env, 'tuned')['n_timesteps']):,} decisions (the tuned entry's)"
+        episodes = GYM_EVAL_EPISODES
     lines = [
         f"# Learner options on {args.env}: {args.phase}",
         "",
         f"Written by `python -m benchmarks.scripts.learner_options {' '.join(command)}`"
-        f" ({time.perf_counter() - t0:.0f} s): {STEPS:,} learning steps,"
-        f" seeds {seeds.start}-{seeds.stop - 1},"
-        " 10 evaluation episodes a seed; means ± std over seeds; p: Welch's t-test against the tuned entry;"
-        " failures while learning: the total of a run. The protocol is the script's docstring.",
-        *(diagnosis_table if args.phase == "diagnose" else table)(results, names),
+        f" ({time.perf_counter() - t0:.0f} s): {budget}, seeds {seeds.start}-{seeds.stop - 1},"
+        f" {episodes} evaluation episodes a seed; means ± std over seeds; p: Welch's t-test against the tuned"
+        " entry; failures while learning: the total of a run. The protocol is the script's docstring.",
+        *{"diagnose": diagnosis_table, "gym": gym_table}.get(args.phase, table)(results, names),
     ]
     if args.phase == "screen":
         lines += ["", f"Choice by the protocol's rule: **{choose(results, names)}**."]
     OUT.mkdir(parents=True, exist_ok=True)
     stem = args.phase if args.round == 1 else f"{args.phase}-{args.round}"
-    stem += "" if args.env == ENV_ID else f"-{args.env.removesuffix('-v1').lower()}"
+    stem += "" if args.env == ENV_ID else f"-{args.env.split('-')[0].lower()}"
     path = Path(OUT / f"{stem}.md")
     path.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
