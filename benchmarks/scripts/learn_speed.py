@@ -15,6 +15,10 @@ measured in one run.
 
     .venv/bin/python -m benchmarks.scripts.learn_speed                  # the full run (about two minutes)
     .venv/bin/python -m benchmarks.scripts.learn_speed --steps 2000 --baseline-steps 300 --json out.json
+    .venv/bin/python -m benchmarks.scripts.learn_speed --neighbor-smoothing 0.5   # the option's cost
+
+``--neighbor-smoothing`` runs every CAQ variant with that ς (``ContinuousActionQ``'s option beyond the
+paper; 0, the default, is the paper's settings): its map grows otherwise, so the units are printed too.
 """
 
 from __future__ import annotations
@@ -91,25 +95,32 @@ def timed_learn(model: Any, timer: EnvTimer, steps: int) -> dict[str, float]:
     }
 
 
-def warm_up(env_id: str) -> None:
+def warm_up(env_id: str, neighbor_smoothing: float = 0.0) -> None:
     # load the env's and the learner's numba kernels before anything is timed
     env = gym.make(env_id)
     env.reset(seed=0)
     for _ in range(20):
         env.step(env.action_space.sample())
     mode = "continuous" if isinstance(env.action_space, gym.spaces.Box) else "discrete"
-    ContinuousActionQ("ITPMPolicy", env, action_mode=mode, seed=0).learn(300)
+    ContinuousActionQ(
+        "ITPMPolicy", env, action_mode=mode, seed=0, neighbor_smoothing=neighbor_smoothing
+    ).learn(300)
 
 
-def run(steps: int, baseline_steps: int, seed: int) -> dict[str, Any]:
+def run(steps: int, baseline_steps: int, seed: int, neighbor_smoothing: float = 0.0) -> dict[str, Any]:
     th.set_num_threads(1)
     for env_id in ("WallFollowing-v1", "WallFollowingDiscrete-v1"):
-        warm_up(env_id)
+        warm_up(env_id, neighbor_smoothing)
     results: dict[str, Any] = {"caq": {}, "baselines": {}}
     for action_mode, reward_mode, env_id in VARIANTS:
         timer = EnvTimer(Monitor(gym.make(env_id)))  # Monitor (SB3's episode wrapper) counts as env time
         model = ContinuousActionQ(
-            "ITPMPolicy", timer, action_mode=action_mode, reward_mode=reward_mode, seed=seed
+            "ITPMPolicy",
+            timer,
+            action_mode=action_mode,
+            reward_mode=reward_mode,
+            seed=seed,
+            neighbor_smoothing=neighbor_smoothing,
         )
         row = timed_learn(model, timer, steps)
         row["n_units"] = model.policy.itpm.n_units
@@ -183,9 +194,12 @@ def main() -> None:
         help="base step count for the SB3 baselines (DQN and PPO: 3x, SAC: 0.3x; PPO >= 2048, SAC >= 1000)",
     )
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--neighbor-smoothing", type=float, default=0.0, help="ς of every CAQ variant (0: the paper)"
+    )
     parser.add_argument("--json", default=None, help="also write the figures to this JSON file")
     args = parser.parse_args()
-    results = run(args.steps, args.baseline_steps, args.seed)
+    results = run(args.steps, args.baseline_steps, args.seed, args.neighbor_smoothing)
     results["command"] = " ".join(
         [
             "python -m benchmarks.scripts.learn_speed",
