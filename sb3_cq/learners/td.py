@@ -467,8 +467,9 @@ class TDLearner(LearnerStateMixin):
             raise RuntimeError("TDLearner.step() called before start(): no current situation")
         if pair.unit not in robot.active_set:
             robot.activate(pair.unit)
-        for unit in robot.blend_units():  # neighbor_smoothing: the pair's Q is read from these units too
-            robot.activate(unit)
+        if self._smoothing:  # neighbor_smoothing: the pair's Q is read from these units too
+            for unit in robot.blend_units():
+                robot.activate(unit)
         n_decay = len(robot.active)  # the units whose traces decay: all but a unit inserted at x'
         common = self.continuous or self.exploration_rate == 0.0
         if not terminated and not failure and common and self.reflex_refinement == 0.0:
