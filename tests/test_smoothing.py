@@ -221,3 +221,8 @@ def test_save_load_continue_is_not_saving(tmp_path, n_envs):
     assert len(robots) == n_envs and all(robot.blend_units()[0] == robot.pair.unit for robot in robots)
     if n_envs > 1:  # each robot reads its own blend
         assert len({tuple(robot.blend_units()) for robot in robots}) > 1
+
+
+def test_smoothing_and_the_exploration_bonus_are_not_combined():
+    with pytest.raises(ValueError, match="neighbor_smoothing and exploration_bonus cannot be combined"):
+        ContinuousActionQ("ITPMPolicy", "Pendulum-v1", neighbor_smoothing=0.5, exploration_bonus=0.5)

@@ -3,8 +3,7 @@
     python -m benchmarks.scripts.learner_options screen  [--workers 2]
     python -m benchmarks.scripts.learner_options confirm --choice NAME [--workers 2]
     python -m benchmarks.scripts.learner_options diagnose [--workers 2]
-    python -m benchmarks.scripts.learner_options {screen,confirm,diagnose} --round 3 [--choice NAME]
-    python -m benchmarks.scripts.learner_options {confirm,gym} --round 3 --choice NAME --env ID
+    python -m benchmarks.scripts.learner_options {screen,confirm,diagnose} --round 4 [--choice NAME]
 
 Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
 WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
@@ -36,22 +35,36 @@ resolution: ``SETTINGS_2``, ``reflex_refinement`` τ in {0.25, 0.5, 0.75} on top
 same seeds, the same rule of choice and the same confirmation rule; written to ``screen-2.md`` and
 ``confirm-2.md``.
 
-Round 3 (``--round 3``), fixed before it ran (this paragraph's commit precedes its reports), after round 2's
-τ made units where the reflex's choice changes but failed more while learning: ``SETTINGS_3``,
-``neighbor_smoothing`` ς in {0.25, 0.5, 1} on top of the tuned entry (Q read as a normalised Gaussian blend
-over the nearest unit and its ITPM neighbours, σ = ς times the unit's distance to its nearest neighbour: at
-the unit's centre a neighbour at that distance weighs exp(−1 / (2ς²)) of the unit, 0.0003, 0.14 and 0.61 for
-the three values; halfway between them both weigh the same whatever ς). The same seeds (screen 1000-1004,
-confirm 2000-2009), budgets (10,000 steps, 10 evaluation episodes a seed), the same rule of choice (ties to
-the smaller ς, the one nearer the paper) and the same confirmation rule; written to ``screen-3.md`` and
-``confirm-3.md``. ``diagnose --round 3 --choice NAME`` measures the same shares as ``diagnose`` for the
-tuned entry and the choice on the training seeds (``diagnose-3.md``). If and only if the confirmation
-passes, the choice and the tuned entry are also run, as a check and not a choice, on
-WallFollowingFurnished-v1 (its own tuned entry, the same held-out seeds, ``confirm --round 3 --env
-WallFollowingFurnished-v1``) and on Pendulum-v1 (``gym --round 3 --choice NAME --env Pendulum-v1``: the
-shipped tuned entry, its wrappers and its 50,000 decisions, with and without the choice, on the held-out
-seeds 2000-2009, 100 evaluation episodes a seed through ``tune_gym``'s helpers, beside the reflex on the
-same starting states; Welch's p against the tuned entry and against the reflex).
+Round 3 (``--round 3``), fixed before it ran, after round 2 and the diagnosis that the learner never finds
+out that an action the reflex never chose is better (a new unit's other actions start in [0, f k_q]):
+``SETTINGS_3``, the count-based ``exploration_bonus`` c (selection by Q + c / √(1 + N)) on top of the tuned
+entry. The grid is chosen from the reward scale of the tuned entry, not from any measurement: the lane
+reward is 0.1 a step, so Q-values lie below 0.1 / (1 − γ) ≈ 5.7 (γ = 0.982), the reflex's action starts at
+k_q = 4.33 and the others in [0, f k_q] = [0, 0.65]. An untried action (bonus c) outscores a well-tried
+reflex action (bonus near 0) where the reflex's Q-value is below about its own + c: c = 0.5 tries the other
+actions only where the reflex's Q-value has fallen near theirs (after failures), c = 1.5 where it is below
+about 2 (a third of the value range), c = 4.5 nearly everywhere; and c decayed linearly from 4.5 to 0 over
+learning (SB3's ``LinearSchedule``: broad exploration first, the greedy policy at the end). The same seeds
+(screen 1000-1004, confirm 2000-2009), the same rule of choice (ties to the smaller c, nearer the paper)
+and the same confirmation rule; written to ``screen-3.md`` and ``confirm-3.md``. ``diagnose --round 3``
+measures the diagnosis's shares for the tuned entry and every round-3 setting on the training seeds, with
+the share of (unit, action) pairs ever selected (``diagnose-3.md``). If the confirmation passes, the choice
+and the tuned entry are also compared on WallFollowingFurnished-v1 with the same seeds and rule
+(``confirm --round 3 --env WallFollowingFurnished-v1``, ``confirm-3-furnished.md``).
+
+Round 4 (``--round 4``; written and committed as round 3 on the branch ``smooth`` before it ran, renumbered
+when the exploration bonus's round 3 reached main first, then run again under its number: the runs are
+deterministic), after round 2's τ made units where the reflex's choice changes but failed more while
+learning: ``SETTINGS_4``, ``neighbor_smoothing`` ς in {0.25, 0.5, 1} on top of the tuned entry (Q read as a
+normalised Gaussian blend over the nearest unit and its ITPM neighbours, σ = ς times the unit's distance to
+its nearest neighbour: at the unit's centre a neighbour at that distance weighs exp(−1 / (2ς²)) of the unit,
+0.0003, 0.14 and 0.61 for the three values; halfway between them both weigh the same whatever ς). The same
+seeds (screen 1000-1004, confirm 2000-2009), budgets (10,000 steps, 10 evaluation episodes a seed), the same
+rule of choice (ties to the smaller ς, the one nearer the paper) and the same confirmation rule; written to
+``screen-4.md`` and ``confirm-4.md``. ``diagnose --round 4`` measures the diagnosis's shares for the tuned
+entry and every round-4 setting on the training seeds (``diagnose-4.md``). If and only if the confirmation
+passes, the choice and the tuned entry are also compared on WallFollowingFurnished-v1 (``confirm --round 4
+--env WallFollowingFurnished-v1``) and on Pendulum-v1.
 
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
@@ -80,10 +93,10 @@ OUT = ROOT / "benchmarks" / "results" / "learner"
 BASELINE = "tuned (κ=1)"
 
 
-def _linear_decay() -> Any:
+def _linear_decay(start: float = 1.0) -> Any:
     from stable_baselines3.common.utils import LinearSchedule
 
-    return LinearSchedule(1.0, 0.0, 1.0)  # κ from 1 at the start to 0 at the end of learning
+    return LinearSchedule(start, 0.0, 1.0)  # from start at the beginning to 0 at the end of learning
 
 
 #: name -> the ContinuousActionQ arguments changed from the tuned entry
@@ -104,15 +117,24 @@ SETTINGS_2: dict[str, dict[str, Any]] = {
     "τ=0.75": {"reflex_refinement": 0.75},
 }
 
-#: round 3: name -> the ContinuousActionQ arguments changed from the tuned entry (ς in increasing order: a tie
-#: keeps the one nearer the paper)
+#: round 3: name -> the ContinuousActionQ arguments changed from the tuned entry
 SETTINGS_3: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "c=0.5": {"exploration_bonus": 0.5},
+    "c=1.5": {"exploration_bonus": 1.5},
+    "c=4.5": {"exploration_bonus": 4.5},
+    "c 4.5→0": {"exploration_bonus": ("linear", 4.5)},
+}
+
+#: round 4: name -> the ContinuousActionQ arguments changed from the tuned entry (ς in increasing order: a tie
+#: keeps the one nearer the paper)
+SETTINGS_4: dict[str, dict[str, Any]] = {
     BASELINE: {},
     "ς=0.25": {"neighbor_smoothing": 0.25},
     "ς=0.5": {"neighbor_smoothing": 0.5},
     "ς=1": {"neighbor_smoothing": 1.0},
 }
-ROUNDS = {1: SETTINGS, 2: SETTINGS_2, 3: SETTINGS_3}
+ROUNDS = {1: SETTINGS, 2: SETTINGS_2, 3: SETTINGS_3, 4: SETTINGS_4}
 
 
 def _kwargs(name: str, env_id: str = ENV_ID) -> dict[str, Any]:
@@ -120,20 +142,23 @@ def _kwargs(name: str, env_id: str = ENV_ID) -> dict[str, Any]:
 
     kwargs = hyperparameters("caq", env_id, conf="tuned")
     kwargs.pop("policy", None)
-    for key, value in {**SETTINGS, **SETTINGS_2, **SETTINGS_3}[name].items():
-        kwargs[key] = _linear_decay() if value == "linear" else value
+    for key, value in {**SETTINGS, **SETTINGS_2, **SETTINGS_3, **SETTINGS_4}[name].items():
+        if value == "linear":
+            value = _linear_decay()
+        elif isinstance(value, tuple):  # ("linear", start)
+            value = _linear_decay(value[1])
+        kwargs[key] = value
     return kwargs
 
 
-def _job(job: tuple[str, int] | tuple[str, int, str]) -> dict[str, Any]:
-    name, seed, *env = job
-    env_id = env[0] if env else ENV_ID
+def _job(job: tuple[str, int, str]) -> dict[str, Any]:
+    name, seed, env_id = job
     return run_one((name, _kwargs(name, env_id), env_id, seed, STEPS))
 
 
-def _diagnosis(job: tuple[str, int]) -> dict[str, Any]:
+def _diagnosis(job: tuple[str, int, str]) -> dict[str, Any]:
     # one run learnt as run_one learns it, then its evaluation episodes stepped with the reflex consulted
-    name, seed = job[:2]
+    name, seed, _ = job
     import gymnasium as gym
     import wallfollow  # noqa: F401
 
@@ -173,73 +198,15 @@ def _diagnosis(job: tuple[str, int]) -> dict[str, Any]:
         "reflex_straight": reflex_straight / steps,
         "units_reflex": float(np.mean(greedy == np.array(at_centre))),
         "units": len(centres),
+        # the share of (unit, action) pairs ever selected (counted with the exploration bonus only)
+        "tried": float(np.mean(learner.itpm.visits > 0)) if learner.counts_visits else float("nan"),
     }
-
-
-#: Evaluation episodes a seed of the ``gym`` phase: Pendulum-v1's reflex return has a standard deviation of
-#: 188 per episode over the starting states, so 100 make a seed's mean about ±19 (``tune_gym``'s docstring).
-GYM_EVAL_EPISODES = 100
-
-
-def _gym_job(job: tuple[str, int, str]) -> dict[str, Any]:
-    # the shipped tuned entry of a Gymnasium task (its wrappers, its budget) with the setting's arguments, its
-    # evaluation episodes beside the reflex's from the same starting states (tune_gym's helpers)
-    name, seed, env_id = job
-    import warnings
-
-    import gymnasium as gym
-
-    from benchmarks.scripts.tune_gym import episode_return, eval_seeds, recorded, reflex_returns
-    from sb3_cq import ContinuousActionQ
-    from sb3_cq.zoo import entry, wrap_env
-
-    budget = int(entry("caq", env_id, "tuned")["n_timesteps"])
-    env = wrap_env(gym.make(env_id), "caq", env_id, "tuned")
-    model = ContinuousActionQ("ITPMPolicy", env, seed=seed, **_kwargs(name, env_id))
-    cpu = time.process_time()
-    with warnings.catch_warnings():
-        warnings.simplefilter("ignore")
-        model.learn(budget)
-    cpu = time.process_time() - cpu
-    evaluation = wrap_env(recorded(env_id), "caq", env_id, "tuned")
-    act = lambda o: model.predict(o, deterministic=True)[0]  # noqa: E731
-    returns = [episode_return(evaluation, act, s) for s in eval_seeds(seed, GYM_EVAL_EPISODES)]
-    return {
-        "setting": name,
-        "seed": seed,
-        "return": float(np.mean(returns)),
-        "reflex": float(np.mean(reflex_returns(env_id, seed, GYM_EVAL_EPISODES))),
-        "speed": budget / cpu,
-    }
-
-
-def gym_table(results: list[dict[str, Any]], names: list[str]) -> list[str]:
-    """One row per setting: the mean evaluation return ± std over seeds, Welch's p against the tuned entry
-    and against the reflex on the same episodes, and learn()'s CPU decisions/s."""
-    lines = [
-        "",
-        "| setting | eval return | p vs tuned | p vs reflex | learn() CPU decisions/s |",
-        "|---|---|---|---|---|",
-    ]
-    base = _column([r for r in results if r["setting"] == BASELINE], "return")
-    for name in names:
-        rows = [r for r in results if r["setting"] == name]
-        v, reflex = _column(rows, "return"), _column(rows, "reflex")
-        p_base = "" if name == BASELINE else f"{stats.ttest_ind(v, base, equal_var=False).pvalue:.3g}"
-        p_reflex = stats.ttest_ind(v, reflex, equal_var=False).pvalue
-        lines.append(
-            f"| {name} | {v.mean():.2f} ± {v.std(ddof=1):.2f} | {p_base} | {p_reflex:.3g}"
-            f" | {np.mean([r['speed'] for r in rows]):,.0f} |"
-        )
-    reflex = _column(results, "reflex")
-    lines.insert(0, f"The reflex alone on the same episodes: return {reflex.mean():.2f}.")
-    return lines
 
 
 def measure(
     names: list[str], seeds: range, workers: int, job: Any = _job, env_id: str = ENV_ID
 ) -> list[dict[str, Any]]:
-    jobs = [(name, seed) if env_id == ENV_ID else (name, seed, env_id) for name in names for seed in seeds]
+    jobs = [(name, seed, env_id) for name in names for seed in seeds]
     if workers <= 1:
         return [job(one) for one in jobs]
     with mp.get_context("spawn").Pool(workers) as pool:
@@ -251,16 +218,18 @@ def diagnosis_table(results: list[dict[str, Any]], names: list[str]) -> list[str
         "",
         "| setting | straight steps (a within ±5°) | steps where l is the reflex's action"
         " | the reflex's straight share in the same situations"
-        " | units whose greedy action is the reflex's at their centre | units |",
-        "|---|---|---|---|---|---|",
+        " | units whose greedy action is the reflex's at their centre | units"
+        " | (unit, action) pairs ever selected (counted with the bonus only) |",
+        "|---|---|---|---|---|---|---|",
     ]
     for name in names:
         rows = [r for r in results if r["setting"] == name]
         mean = {key: np.mean([r[key] for r in rows]) for key in rows[0] if key not in ("setting", "seed")}
+        tried = "" if np.isnan(mean["tried"]) else f"{100 * mean['tried']:.1f}%"
         lines.append(
             f"| {name} | {100 * mean['straight']:.1f}% | {100 * mean['agree']:.1f}% "
             f"| {100 * mean['reflex_straight']:.1f}% | {100 * mean['units_reflex']:.1f}%"
-            f" | {mean['units']:.0f} |"
+            f" | {mean['units']:.0f} | {tried} |"
         )
     return lines
 
@@ -325,52 +294,67 @@ def choose(results: list[dict[str, Any]], names: list[str]) -> str:
     return best
 
 
+def confirmed(results: list[dict[str, Any]], choice: str) -> str:
+    """The protocol's confirmation rule (the module docstring), as a sentence."""
+    base = [r for r in results if r["setting"] == BASELINE]
+    rows = [r for r in results if r["setting"] == choice]
+    reward, base_reward = _column(rows, "eval.reward"), _column(base, "eval.reward")
+    p = stats.ttest_ind(reward, base_reward, equal_var=False).pvalue
+    higher = reward.mean() > base_reward.mean() and p < 0.05
+    failures = _column(rows, "learn_failures_total").mean() <= _column(base, "learn_failures_total").mean()
+    collisions = sum(r["learn_collisions"] + r["eval"]["collisions"] for r in rows)
+    verdict = "confirmed" if higher and failures and collisions == 0 else "not confirmed"
+    return (
+        "Confirmation rule: evaluation reward higher at Welch's p < 0.05:"
+        f" {'yes' if higher else 'no'} (p {p:.3g});"
+        f" failures while learning not higher: {'yes' if failures else 'no'}; collisions: {collisions:.0f}."
+        f" **{choice}: {verdict}.**"
+    )
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("phase", choices=("screen", "confirm", "diagnose", "gym"))
+    parser.add_argument("phase", choices=("screen", "confirm", "diagnose"))
     parser.add_argument("--choice", help="confirm: the setting chosen by screen")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--round", type=int, choices=sorted(ROUNDS), default=1, help="the settings' round")
-    parser.add_argument("--env", default=ENV_ID, help="confirm: the room; gym: the task (its tuned entry)")
+    parser.add_argument(
+        "--env", default=ENV_ID, help="confirm: the env (round 3's follow-up in the furnished room)"
+    )
     command = sys.argv[1:] if argv is None else argv
     args = parser.parse_args(command)
     t0 = time.perf_counter()
+    if args.env != ENV_ID and args.phase != "confirm":
+        parser.error("--env is for confirm only")
     if args.phase == "diagnose":
-        names, seeds = [BASELINE, "κ=0"], SCREEN_SEEDS
-        if args.round == 3:
-            if args.choice not in ROUNDS[3]:
-                parser.error(f"--choice must be one of {list(ROUNDS[3])}")
-            names = [BASELINE, args.choice]
+        names = [BASELINE, "κ=0"] if args.round == 1 else list(ROUNDS[args.round])
+        seeds = SCREEN_SEEDS
     elif args.phase == "screen":
         names, seeds = list(ROUNDS[args.round]), SCREEN_SEEDS
     else:
         if args.choice not in ROUNDS[args.round]:
             parser.error(f"--choice must be one of {list(ROUNDS[args.round])}")
         names, seeds = [BASELINE, args.choice], CONFIRM_SEEDS
-    job = {"diagnose": _diagnosis, "gym": _gym_job}.get(args.phase, _job)
-    if args.env != ENV_ID and args.phase not in ("confirm", "gym"):
-        parser.error("--env is for confirm and gym only")
+    job = _diagnosis if args.phase == "diagnose" else _job
     results = measure(names, seeds, args.workers, job, args.env)
-    budget, episodes = f"{STEPS:,} learning steps", 10
-    if args.phase == "gym":
-        from sb3_cq.zoo import entry
-
-        budget = f"{int(entry('caq', args.env, 'tuned')['n_timesteps']):,} decisions (the tuned entry's)"
-        episodes = GYM_EVAL_EPISODES
     lines = [
         f"# Learner options on {args.env}: {args.phase}",
         "",
         f"Written by `python -m benchmarks.scripts.learner_options {' '.join(command)}`"
-        f" ({time.perf_counter() - t0:.0f} s): {budget}, seeds {seeds.start}-{seeds.stop - 1},"
-        f" {episodes} evaluation episodes a seed; means ± std over seeds; p: Welch's t-test against the tuned"
-        " entry; failures while learning: the total of a run. The protocol is the script's docstring.",
-        *{"diagnose": diagnosis_table, "gym": gym_table}.get(args.phase, table)(results, names),
+        f" ({time.perf_counter() - t0:.0f} s): {STEPS:,} learning steps,"
+        f" seeds {seeds.start}-{seeds.stop - 1},"
+        " 10 evaluation episodes a seed; means ± std over seeds; p: Welch's t-test against the tuned entry;"
+        " failures while learning: the total of a run. The protocol is the script's docstring.",
+        *(diagnosis_table if args.phase == "diagnose" else table)(results, names),
     ]
     if args.phase == "screen":
         lines += ["", f"Choice by the protocol's rule: **{choose(results, names)}**."]
+    if args.phase == "confirm" and args.round >= 3:
+        lines += ["", confirmed(results, args.choice)]
     OUT.mkdir(parents=True, exist_ok=True)
     stem = args.phase if args.round == 1 else f"{args.phase}-{args.round}"
-    stem += "" if args.env == ENV_ID else f"-{args.env.split('-')[0].lower()}"
+    if args.env != ENV_ID:  # e.g. confirm-3-furnished.md
+        stem += "-" + args.env.removeprefix("WallFollowing").split("-")[0].lower()
     path = Path(OUT / f"{stem}.md")
     path.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))

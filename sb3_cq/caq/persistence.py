@@ -111,6 +111,7 @@ class ModelFileMixin(_MixinBase):
         ("blend_scale", "blend_scale"),
         ("reflex_refinement", "reflex_refinement"),
         ("neighbor_smoothing", "neighbor_smoothing"),
+        ("exploration_bonus", "exploration_bonus"),
     )
 
     def save(

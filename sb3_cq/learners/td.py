@@ -32,6 +32,7 @@ from sb3_cq.learners.selection import (
     discrete_selection,
     greedy_index,
 )
+from sb3_cq.learners.smoothing import SmoothingMixin
 from sb3_cq.learners.state import (
     BIT_GENERATORS,
     MAX_ROBOTS,
@@ -40,7 +41,7 @@ from sb3_cq.learners.state import (
     LearnerStateMixin,
 )
 from sb3_cq.map.itpm import ITPM, STEP_NEEDS_GENERAL_PATH
-from sb3_cq.map.kernels import NO_PAIR, Pair, TDRule, needs_new_unit, new_blend
+from sb3_cq.map.kernels import NO_PAIR, STEP_EXPLORED, Pair, TDRule, needs_new_unit, optimistic_select_kernel
 from sb3_cq.map.limits import InvalidMapStateError
 
 __all__ = [
@@ -132,7 +133,7 @@ class Perception(NamedTuple):
     new_unit: int  # u, or -1 when no unit was inserted
 
 
-class TDLearner(LearnerStateMixin):
+class TDLearner(SmoothingMixin, LearnerStateMixin):
     """
     The general learning algorithm of section 2.3 with the RL methods of section 3, on an ITPM.
 
@@ -171,10 +172,12 @@ class TDLearner(LearnerStateMixin):
     :param reflex_refinement: τ in [0, 1) (0: the paper): also insert a unit at x' when x' lies in b''s
         field farther than τ k_r from its centre and the reflex acts otherwise at x' than at the centre
         (``_reflex_disagrees``). Needs a reflex; every step then takes the Python path.
-    :param neighbor_smoothing: ς >= 0 (0: the paper): read Q at x as Q̃(x, ϱ) = Σ_j w_j Q(j, ϱ) over the
-        nearest unit b' and its ITPM neighbours, w_j ∝ exp(−‖x − w_j‖² / (2σ²)), σ = ς times b''s distance to
-        its nearest neighbour, and credit δ to each Q(j, ϱ) in proportion to w_j (``_select_smoothed``,
-        ``sb3_cq.map.kernels.neighborhood_kernel``, ``smoothed_td_kernel``). A unit just inserted acts alone.
+    :param neighbor_smoothing: ς >= 0 (0: the paper): Q read as a normalised Gaussian blend over the nearest
+        unit and its ITPM neighbours, δ credited in proportion to the weights (``sb3_cq.learners.smoothing``).
+    :param exploration_bonus: c >= 0 (0: the paper): step 5 selects by the optimistic scores
+        Q(i, ϱ) + c / √(1 + N(i, ϱ)) in place of Q(i, ϱ), N(i, ϱ) counting how often ϱ was selected in unit i
+        (``sb3_cq.map.kernels.optimistic_select_kernel``; the counts are kept while c > 0, in ``itpm.visits``,
+        and saved with the state); the caller may change it before each step (``set_exploration_bonus``).
     """
 
     def __init__(
@@ -202,6 +205,7 @@ class TDLearner(LearnerStateMixin):
         blend_scale: float = 1.0,
         reflex_refinement: float = 0.0,
         neighbor_smoothing: float = 0.0,
+        exploration_bonus: float = 0.0,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -224,7 +228,9 @@ class TDLearner(LearnerStateMixin):
         self.reflex_refinement = float(reflex_refinement)  # τ
         self.neighbor_smoothing = float(neighbor_smoothing)  # ς
         self._smoothing = self.neighbor_smoothing > 0.0
-        self._predict_blend = tuple(new_blend(self.n_actions)) if self._smoothing else None
+        self._predict_blend = self._robot_blends(self.n_actions)[0] if self._smoothing else None
+        self.exploration_bonus = float(exploration_bonus)  # c
+        self.counts_visits = self.exploration_bonus > 0.0  # N(i, ϱ) kept (and saved) once c > 0
         self.set_blend_scale(blend_scale)
         self.observation_scale = None if observation_scale is None else [float(v) for v in observation_scale]
         self._inv_scale = None
@@ -263,8 +269,16 @@ class TDLearner(LearnerStateMixin):
             self.continuous,
             self._actions_arr,
             self.blend_scale,
+            self.exploration_bonus,
         )
         self._td = tuple(self.td_rule)  # the kernels' plain-tuple form (sb3_cq.map.kernels: why)
+
+    def set_exploration_bonus(self, exploration_bonus: float) -> None:
+        """Make c = ``exploration_bonus`` the coefficient of the count bonus c / √(1 + N(i, ϱ)) of step 5's
+        selection from the next step on (0: the paper's selection; the counts stop while c = 0)."""
+        self.exploration_bonus = float(exploration_bonus)  # c
+        self.counts_visits = self.counts_visits or self.exploration_bonus > 0.0
+        self.set_blend_scale(self.blend_scale)
 
     # ------------------------------------------------------------ the current pair, read-only
     @property
@@ -295,10 +309,8 @@ class TDLearner(LearnerStateMixin):
         return len(self.robots)
 
     def _new_robot(self) -> Robot:
-        if not self._smoothing:
-            return Robot(action_value=self.actions[0])
-        m = self.n_actions
-        return Robot(action_value=self.actions[0], blend=tuple(new_blend(m)), next_blend=tuple(new_blend(m)))
+        blend, following = self._robot_blends(self.n_actions) if self._smoothing else (None, None)
+        return Robot(action_value=self.actions[0], blend=blend, next_blend=following)
 
     def set_n_robots(self, n: int) -> None:
         """Share the map between ``n`` robots. Each robot has its own current pair (unit, action, blend
@@ -337,6 +349,8 @@ class TDLearner(LearnerStateMixin):
     def _select(self, unit: int) -> tuple[Pair, bool, float]:
         # step 5: the next pair from the Q-values of the unit that classifies x', whether it is greedy, and
         # Q(i', a')
+        if self.exploration_bonus > 0.0:
+            return self._select_optimistic(unit)
         q = self.itpm.q_values[unit].tolist()
         if self.continuous:
             best, right, left = continuous_selection(q, self.blend_scale)
@@ -345,22 +359,25 @@ class TDLearner(LearnerStateMixin):
         best, greedy = discrete_selection(q, self.exploration_rate, self.rng)
         return Pair(unit, best, 0.0, 0.0), greedy, q[best]
 
-    def _select_smoothed(self, nearest: int, second: int, x: np.ndarray) -> tuple[Pair, bool, float]:
-        # neighbor_smoothing: step 5 on Q̃(x', ·) = Σ_j w_j Q(j, ·) over b' and its neighbours, written into
-        # the robot's next blend. Rule 1D's edge b'–b'' is made first, as the compiled step makes it (in the
-        # paper edges never touch Q, so the order did not matter; here b'' joins the blend): self_organize
-        # then finds it in place. Discrete mode: ε-greedy over Q̃(x', ·) (3.1); continuous: the section-3.2
-        # blend of Q̃(x', ·) (Q̃(x', a') its blended value)
-        itpm, blend = self.itpm, self.robot.next_blend
-        assert blend is not None
-        itpm.add_edge(nearest, second)
-        itpm.neighborhood(nearest, x, self.neighbor_smoothing, blend)
-        pair, value = itpm.smoothed_select(blend, self.continuous, self.blend_scale)
-        if self.continuous:
-            return pair, True, value
-        row = blend[3][0].tolist()  # Q̃(x', ·), left in the blend by smoothed_select
-        best, greedy = discrete_selection(row, self.exploration_rate, self.rng)
-        return Pair(nearest, best, 0.0, 0.0), greedy, row[best]
+    def _select_optimistic(self, unit: int) -> tuple[Pair, bool, float]:
+        # _select with the count bonus c > 0 (beyond the paper): the selection by Q + c / √(1 + N) (the
+        # compiled step's formula), then, in discrete mode, ε-greedy around it as discrete_selection draws;
+        # the visit N(i', l') is counted
+        arrays = self.itpm.arrays
+        plain, value, greedy = optimistic_select_kernel(
+            arrays.q, arrays.visits, unit, self.continuous, self.blend_scale, self.exploration_bonus
+        )
+        pair = Pair(*plain)
+        if not self.continuous and self.exploration_rate > 0.0 and self.rng.random() < self.exploration_rate:
+            a = int(self.rng.integers(self.n_actions))
+            q = arrays.q[unit]
+            pair, greedy, value = (
+                Pair(unit, a, 0.0, 0.0),
+                bool(q[a] == q[: self.n_actions].max()),
+                float(q[a]),
+            )
+        arrays.visits[unit, pair.best] += 1.0
+        return pair, bool(greedy), float(value)
 
     def _new_unit(self, x: np.ndarray, x_env: np.ndarray) -> tuple[int, int]:
         # step 4 / section 2.1: a unit at x' whose greedy action is the reflex's a' (the reflex sees the
@@ -398,9 +415,9 @@ class TDLearner(LearnerStateMixin):
             else:
                 new, favoured = self._new_unit(x, x_env)
                 self.robot.activate(new)
-                if self.robot.next_blend is not None:  # neighbor_smoothing: a new unit acts alone (w_u = 1)
-                    units, weights, size, _ = self.robot.next_blend
-                    units[0], weights[0], size[0] = new, 1.0, 1
+                self._alone(new)  # neighbor_smoothing: a new unit acts alone (w_u = 1)
+                if self.exploration_bonus > 0.0:
+                    self.itpm.arrays.visits[new, favoured] = 1.0  # the reflex's action, selected once
                 # Q(u, a') = k_q
                 return Perception(Pair(new, favoured, 0.0, 0.0), True, self.initial_q, b1, b2, new)
         pair, greedy, q_value = self._select_smoothed(b1, b2, x) if self._smoothing else self._select(b1)
@@ -478,21 +495,18 @@ class TDLearner(LearnerStateMixin):
             # the general path below (bit-identical results) in one compiled call: the nearest two units,
             # rule 1D, selection at b', δ, traces, ΔQ, rule 2 (section 2.2) and the action a'
             if self._smoothing:
-                done = self.itpm.step_inside(
-                    self._td,
-                    pair,
-                    xk,
-                    robot.active_buf,
-                    n_decay,
-                    (reward, self.learning_rate, self.rho, self.neighbor_smoothing),
-                    (robot.blend, robot.next_blend),
-                )
+                done = self._step_inside_smoothed(pair, xk, n_decay, reward)
             else:
                 done = self.itpm.step_inside(
                     self._td, pair, xk, robot.active_buf, n_decay, (reward, self.learning_rate, self.rho)
                 )
             if done.status != STEP_NEEDS_GENERAL_PATH:
-                robot.pair, robot.greedy, robot.action_value = done.pair, True, done.action  # step 8
+                # step 8 (a' is greedy unless the exploration bonus chose it)
+                robot.pair, robot.greedy, robot.action_value = (
+                    done.pair,
+                    done.status != STEP_EXPLORED,
+                    done.action,
+                )
                 if self._smoothing:
                     robot.advance_blend()
                 delta = done.delta
@@ -530,9 +544,7 @@ class TDLearner(LearnerStateMixin):
         # δ = target − Q(i, a); 6.1 replacing traces (every trace × λγ, then the current pair's set);
         # 6.2 ΔQ = α δ e
         if robot.blend is not None:  # neighbor_smoothing: δ = target − Q̃(x, a), ΔQ(j, ϱ) in proportion to w_j
-            rates = (self.td_rule.decay, self.learning_rate)
-            counts = (n_decay, len(robot.active))
-            delta = itpm.td_update_smoothed(robot.active_buf, counts, pair, robot.blend, rates, target)
+            delta = self._td_update_smoothed(n_decay, pair, target)
         else:
             delta = itpm.td_update(
                 robot.active_buf, n_decay, len(robot.active), pair, self.td_rule, self.learning_rate, target
@@ -573,11 +585,7 @@ class TDLearner(LearnerStateMixin):
         best = np.zeros(len(obs), dtype=np.int64)
         for k in np.flatnonzero(inside).tolist():
             if self._predict_blend is not None:  # neighbor_smoothing: select on Q̃(x, ·), as learning does
-                self.itpm.neighborhood(int(idx[k]), xs[k], self.neighbor_smoothing, self._predict_blend)
-                pair, _ = self.itpm.smoothed_select(self._predict_blend, self.continuous, self.blend_scale)
-                bk = pair.best
-                values[k] = self._action_of(pair)
-                best[k] = bk
+                best[k], values[k] = self._smoothed_action(int(idx[k]), xs[k])
                 continue
             q = self.itpm.q_values[idx[k]].tolist()
             if self.continuous:

@@ -64,6 +64,7 @@ def empty_arrays(obs_dim: int, n_actions: int, capacity: int, width: int) -> Map
         q=np.zeros((capacity, n_actions), dtype=np.float64),
         traces=np.zeros((capacity, n_actions), dtype=np.float64),
         counts=np.zeros(2, dtype=np.int64),
+        visits=np.zeros((capacity, n_actions), dtype=np.float64),
     )
 
 
