@@ -3,7 +3,7 @@
     python -m benchmarks.scripts.learner_options screen  [--workers 2]
     python -m benchmarks.scripts.learner_options confirm --choice NAME [--workers 2]
     python -m benchmarks.scripts.learner_options diagnose [--workers 2]
-    python -m benchmarks.scripts.learner_options {screen,confirm,diagnose} --round 4 [--choice NAME]
+    python -m benchmarks.scripts.learner_options {screen,confirm,diagnose} --round 5 [--choice NAME]
 
 Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
 WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
@@ -52,19 +52,19 @@ the share of (unit, action) pairs ever selected (``diagnose-3.md``). If the conf
 and the tuned entry are also compared on WallFollowingFurnished-v1 with the same seeds and rule
 (``confirm --round 3 --env WallFollowingFurnished-v1``, ``confirm-3-furnished.md``).
 
-Round 4 (``--round 4``; written and committed as round 3 on the branch ``smooth`` before it ran, renumbered
-when the exploration bonus's round 3 reached main first, then run again under its number: the runs are
-deterministic), after round 2's τ made units where the reflex's choice changes but failed more while
-learning: ``SETTINGS_4``, ``neighbor_smoothing`` ς in {0.25, 0.5, 1} on top of the tuned entry (Q read as a
-normalised Gaussian blend over the nearest unit and its ITPM neighbours, σ = ς times the unit's distance to
-its nearest neighbour: at the unit's centre a neighbour at that distance weighs exp(−1 / (2ς²)) of the unit,
-0.0003, 0.14 and 0.61 for the three values; halfway between them both weigh the same whatever ς). The same
-seeds (screen 1000-1004, confirm 2000-2009), budgets (10,000 steps, 10 evaluation episodes a seed), the same
-rule of choice (ties to the smaller ς, the one nearer the paper) and the same confirmation rule; written to
-``screen-4.md`` and ``confirm-4.md``. ``diagnose --round 4`` measures the diagnosis's shares for the tuned
-entry and every round-4 setting on the training seeds (``diagnose-4.md``). If and only if the confirmation
-passes, the choice and the tuned entry are also compared on WallFollowingFurnished-v1 (``confirm --round 4
---env WallFollowingFurnished-v1``) and on Pendulum-v1.
+Round 5 (``--round 5``; written and committed as round 3 on the branch ``smooth`` before it ran, renumbered
+when the exploration bonus's round 3 and replay's round 4 reached main first, then run again under its
+number: the runs are deterministic), after round 2's τ made units where the reflex's choice changes but
+failed more while learning: ``SETTINGS_5``, ``neighbor_smoothing`` ς in {0.25, 0.5, 1} on top of the tuned
+entry (Q read as a normalised Gaussian blend over the nearest unit and its ITPM neighbours, σ = ς times the
+unit's distance to its nearest neighbour: at the unit's centre a neighbour at that distance weighs exp(−1 /
+(2ς²)) of the unit, 0.0003, 0.14 and 0.61 for the three values; halfway between them both weigh the same
+whatever ς). The same seeds (screen 1000-1004, confirm 2000-2009), budgets (10,000 steps, 10 evaluation
+episodes a seed), the same rule of choice (ties to the smaller ς, the one nearer the paper) and the same
+confirmation rule; written to ``screen-5.md`` and ``confirm-5.md``. ``diagnose --round 5`` measures the
+diagnosis's shares for the tuned entry and every round-5 setting on the training seeds (``diagnose-5.md``).
+If and only if the confirmation passes, the choice and the tuned entry are also compared on
+WallFollowingFurnished-v1 (``confirm --round 5 --env WallFollowingFurnished-v1``) and on Pendulum-v1.
 
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
@@ -126,15 +126,15 @@ SETTINGS_3: dict[str, dict[str, Any]] = {
     "c 4.5→0": {"exploration_bonus": ("linear", 4.5)},
 }
 
-#: round 4: name -> the ContinuousActionQ arguments changed from the tuned entry (ς in increasing order: a tie
+#: round 5: name -> the ContinuousActionQ arguments changed from the tuned entry (ς in increasing order: a tie
 #: keeps the one nearer the paper)
-SETTINGS_4: dict[str, dict[str, Any]] = {
+SETTINGS_5: dict[str, dict[str, Any]] = {
     BASELINE: {},
     "ς=0.25": {"neighbor_smoothing": 0.25},
     "ς=0.5": {"neighbor_smoothing": 0.5},
     "ς=1": {"neighbor_smoothing": 1.0},
 }
-ROUNDS = {1: SETTINGS, 2: SETTINGS_2, 3: SETTINGS_3, 4: SETTINGS_4}
+ROUNDS = {1: SETTINGS, 2: SETTINGS_2, 3: SETTINGS_3, 5: SETTINGS_5}
 
 
 def _kwargs(name: str, env_id: str = ENV_ID) -> dict[str, Any]:
@@ -142,7 +142,7 @@ def _kwargs(name: str, env_id: str = ENV_ID) -> dict[str, Any]:
 
     kwargs = hyperparameters("caq", env_id, conf="tuned")
     kwargs.pop("policy", None)
-    for key, value in {**SETTINGS, **SETTINGS_2, **SETTINGS_3, **SETTINGS_4}[name].items():
+    for key, value in {**SETTINGS, **SETTINGS_2, **SETTINGS_3, **SETTINGS_5}[name].items():
         if value == "linear":
             value = _linear_decay()
         elif isinstance(value, tuple):  # ("linear", start)
