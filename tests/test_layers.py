@@ -60,6 +60,11 @@ def _runtime_nodes(tree: ast.AST):
             {"numpy", "sb3_cq"},
             {"sb3_cq.map.kernels"},
         ),  # the 3.1/3.2 formulas, once
+        (  # neighbor_smoothing's calls: the blends' formulas are the map's kernels
+            "sb3_cq/learners/smoothing.py",
+            {"numpy", "sb3_cq"},
+            {"sb3_cq.map.kernels", "sb3_cq.learners.selection"},
+        ),
         ("sb3_cq/learners/state.py", {"numpy", "sb3_cq"}, {"sb3_cq.map.kernels", "sb3_cq.map.limits"}),
         (  # the named structures (Pair, TDRule) and step 4's rule (needs_new_unit) come from the kernels
             "sb3_cq/learners/td.py",
@@ -69,6 +74,7 @@ def _runtime_nodes(tree: ast.AST):
                 "sb3_cq.map.kernels",
                 "sb3_cq.map.limits",
                 "sb3_cq.learners.selection",
+                "sb3_cq.learners.smoothing",
                 "sb3_cq.learners.state",
             },
         ),
