@@ -63,6 +63,11 @@ def _runtime_nodes(tree: ast.AST):
         ),  # the 3.1/3.2 formulas, once
         # replay (Lin 1992): a kernel of its own on the map's arrays
         ("sb3_cq/learners/replay.py", {"numpy", "numba", "sb3_cq"}, {"sb3_cq.map.kernels"}),
+        (  # neighbor_smoothing's calls: the blends' formulas are the map's kernels
+            "sb3_cq/learners/smoothing.py",
+            {"numpy", "sb3_cq"},
+            {"sb3_cq.map.kernels", "sb3_cq.learners.selection"},
+        ),
         (
             "sb3_cq/learners/state.py",
             {"numpy", "sb3_cq"},
@@ -76,7 +81,9 @@ def _runtime_nodes(tree: ast.AST):
                 "sb3_cq.map.kernels",
                 "sb3_cq.map.limits",
                 "sb3_cq.learners.replay",
+                "sb3_cq.learners.robot",
                 "sb3_cq.learners.selection",
+                "sb3_cq.learners.smoothing",
                 "sb3_cq.learners.state",
             },
         ),

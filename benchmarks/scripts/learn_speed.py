@@ -17,9 +17,11 @@ measured in one run.
     .venv/bin/python -m benchmarks.scripts.learn_speed --steps 2000 --baseline-steps 300 --json out.json
     .venv/bin/python -m benchmarks.scripts.learn_speed --exploration-bonus 0.5   # CAQ with an option
     .venv/bin/python -m benchmarks.scripts.learn_speed --caq replay_size=10000 --caq replay_updates=16
+    .venv/bin/python -m benchmarks.scripts.learn_speed --neighbor-smoothing 0.5  # or with another
 
 ``--caq NAME=VALUE`` (repeatable) passes an argument to every CAQ variant (an option's cost beside SB3's);
-``--exploration-bonus C`` is ``--caq exploration_bonus=C``.
+``--exploration-bonus C`` is ``--caq exploration_bonus=C``, ``--neighbor-smoothing S`` is
+``--caq neighbor_smoothing=S``.
 """
 
 from __future__ import annotations
@@ -202,12 +204,20 @@ def main() -> None:
         help="CAQ's exploration_bonus c (an option beyond the paper; default: the paper's selection)",
     )
     parser.add_argument(
+        "--neighbor-smoothing",
+        type=float,
+        default=None,
+        help="CAQ's neighbor_smoothing ς (an option beyond the paper; default: the nearest unit alone)",
+    )
+    parser.add_argument(
         "--caq", action="append", default=[], metavar="NAME=VALUE", help="a CAQ argument (Python literal)"
     )
     args = parser.parse_args()
     options = {name: ast.literal_eval(value) for name, _, value in (item.partition("=") for item in args.caq)}
     if args.exploration_bonus is not None:
         options["exploration_bonus"] = args.exploration_bonus
+    if args.neighbor_smoothing is not None:
+        options["neighbor_smoothing"] = args.neighbor_smoothing
     results = run(args.steps, args.baseline_steps, args.seed, options)
     results["command"] = " ".join(
         [

@@ -21,18 +21,18 @@ from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sb3_cq.caq.persistence import ModelFileMixin
 from sb3_cq.caq.policies import ITPMPolicy
+from sb3_cq.caq.reflex_setup import resolve_reflex
 from sb3_cq.caq.stepping import StepInputError, checked_vec_env_step, one_env_step
 from sb3_cq.common.validation import (
-    NO_REFLEX,
     action_values,
     blend_scale_at,
     check_failure_flag,
     check_hyperparameters,
     check_learn_observation,
     check_learning_rate,
+    check_neighbor_smoothing,
     check_observation_scale,
     check_other_q_fraction,
-    check_reflex,
     check_reflex_refinement,
     check_replay,
     check_spaces,
@@ -128,6 +128,18 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         inserts where the reflex's choice changes inside a field. Each step then calls the reflex twice
         more and takes the learner's Python path (``benchmarks/scripts/learner_options.py`` reports the
         cost).
+    :param neighbor_smoothing: ς >= 0, beyond the paper (0, the default, is the paper's: only the
+        nearest unit is read). Q at a situation x is read as Q̃(x, ϱ) = Σ_j w_j Q(j, ϱ) over the nearest
+        unit b' and its ITPM neighbours, with normalised Gaussian weights w_j ∝ exp(−‖x − w_j‖² / (2σ²)),
+        σ = ς times the distance from b' to its nearest neighbour (the widths of normalised RBF networks,
+        Moody & Darken 1989), and each TD error is credited to every Q(j, ϱ) in proportion to w_j, as in
+        fuzzy Q-learning (Glorennec & Jouffe 1997). Action selection (ε-greedy, or the section-3.2 blend
+        with its best action l and the weights of l ± 1 computed from Q̃), the TD targets and errors of
+        both reward modes and ``predict`` all use Q̃; a unit just inserted from the reflex acts alone.
+        Why: most units keep the reflex's action at their centre, yet the deployed robot's action matches
+        the reflex's only about half of the time in the situations it visits
+        (``benchmarks/results/learner/diagnose.md``): one unit's Q-values hold for its whole receptive
+        field, while Q̃ varies inside it. docs/algorithm.md, "Options beyond the paper".
     :param exploration_bonus: c >= 0, beyond the paper (0, the default, is the paper's selection bit for
         bit): step 5 selects the best discrete action l, and in continuous mode the section-3.2 blend weights,
         from the optimistic scores Q(i, ϱ) + c / √(1 + N(i, ϱ)) in place of Q(i, ϱ), where N(i, ϱ) counts how
@@ -191,6 +203,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         other_q_fraction: float = 0.5,
         blend_scale: float | Schedule = 1.0,
         reflex_refinement: float = 0.0,
+        neighbor_smoothing: float = 0.0,
         exploration_bonus: float | Schedule = 0.0,
         replay_size: int = 0,
         replay_updates: int = 0,
@@ -208,8 +221,19 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         check_other_q_fraction(other_q_fraction)
         blend_scale_at(blend_scale, 1.0)
         check_reflex_refinement(reflex_refinement)
+        check_neighbor_smoothing(neighbor_smoothing)
         exploration_bonus_at(exploration_bonus, 1.0)
         check_replay(replay_size, replay_updates)
+        if neighbor_smoothing and exploration_bonus:  # smooth_step_kernel selects on Q̃, without the bonus
+            raise ValueError(
+                "neighbor_smoothing and exploration_bonus cannot be combined: the smoothed selection does not"
+                " add the count bonus (set one of them to 0)"
+            )
+        if neighbor_smoothing and replay_size:  # a replay updates its nearest unit alone, not the blend
+            raise ValueError(
+                "neighbor_smoothing and replay_size/replay_updates cannot be combined: a replay updates the"
+                " nearest unit's Q alone, not the smoothed blend (set one of them to 0)"
+            )
         super().__init__(
             policy,
             env,
@@ -238,6 +262,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         self.other_q_fraction = float(other_q_fraction)
         self.blend_scale = blend_scale
         self.reflex_refinement = float(reflex_refinement)
+        self.neighbor_smoothing = float(neighbor_smoothing)
         self.exploration_bonus = exploration_bonus
         self.replay_size = int(replay_size)
         self.replay_updates = int(replay_updates)
@@ -273,40 +298,8 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
                 UserWarning,
                 stacklevel=3,
             )
-        self.reflex = self._resolve_reflex(reflex)
-
-    def _resolve_reflex(self, reflex: Any) -> Any:
         assert self.env is not None
-        if reflex is None:
-            try:
-                reflex = self.env.get_attr("reflex")[0]
-            except AttributeError:
-                reflex = self._shipped_reflex()
-            if not callable(reflex):
-                raise ValueError(f"the env's `reflex` attribute is not callable: {reflex!r}")
-        if reflex != NO_REFLEX:
-            check_reflex(
-                reflex,
-                self.observation_space,  # type: ignore[arg-type]
-                self.action_space,
-                action_values(self.action_space, self.n_actions),
-            )
-        return reflex
-
-    def _shipped_reflex(self) -> Any:
-        # an env without a `reflex` attribute: the crude reflex sb3_cq ships for its Gymnasium id, if any
-        from sb3_cq.reflexes.gym_tasks import shipped_reflex
-
-        assert self.env is not None
-        try:
-            spec = self.env.get_attr("spec")[0]
-        except AttributeError:
-            spec = None
-        how = (
-            "pass reflex=<callable observation -> action>, or reflex='none' to ask for unbiased "
-            "initialisation (no built-in reflex)"
-        )
-        return shipped_reflex(getattr(spec, "id", None), how)
+        self.reflex = resolve_reflex(self.env, reflex, self.n_actions)
 
     def _setup_model(self) -> None:
         self._setup_lr_schedule()
@@ -329,6 +322,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
             "other_q_fraction": self.other_q_fraction,  # f (section 2.1: 1/2)
             "blend_scale": blend_scale_at(self.blend_scale, self._current_progress_remaining),  # κ (3.2: 1)
             "reflex_refinement": self.reflex_refinement,  # τ (the paper: 0)
+            "neighbor_smoothing": self.neighbor_smoothing,  # ς (the paper: 0, the nearest unit alone)
             "exploration_bonus": exploration_bonus_at(  # c (the paper: 0)
                 self.exploration_bonus, self._current_progress_remaining
             ),

@@ -20,12 +20,11 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
-from typing import NamedTuple
 
 import numpy as np
 
 from sb3_cq.learners.replay import ReplayBuffer, replay_kernel
+from sb3_cq.learners.robot import NonFiniteObservationError, Perception, Robot
 from sb3_cq.learners.selection import (
     blended_action,
     blended_q,
@@ -33,6 +32,7 @@ from sb3_cq.learners.selection import (
     discrete_selection,
     greedy_index,
 )
+from sb3_cq.learners.smoothing import SmoothingMixin
 from sb3_cq.learners.state import (
     BIT_GENERATORS,
     MAX_ROBOTS,
@@ -65,61 +65,11 @@ __all__ = [
 TRACE_CUTOFF = 1e-10
 
 
-class NonFiniteObservationError(ValueError):
-    """An observation given to the learner contains NaN or inf (nothing was changed)."""
-
-
 ACTION_MODES = ("continuous", "discrete")
 REWARD_MODES = ("discounted", "average")
 
 
-@dataclass
-class Robot:
-    """One robot's learning state on a (possibly shared) map: its current pair (i, a), whether a was greedy,
-    a's value, and its eligibility traces (section 3) with the units whose traces are not all zero."""
-
-    pair: Pair = NO_PAIR  # (i, a); unit -1: no current situation
-    greedy: bool = True  # a was greedy (R-learning updates ρ after greedy steps only, 3.3)
-    action_value: float = 0.0  # a, in the units of the actions
-    active: list[int] = field(default_factory=list)  # units whose trace row is not all zero
-    active_set: set[int] = field(default_factory=set)  # the same units
-    active_buf: np.ndarray = field(default_factory=lambda: np.zeros(64, dtype=np.int64))  # the same, first
-    since_prune: int = 0  # steps since the traces under the cutoff were last dropped
-    traces: np.ndarray | None = None  # e(i, ϱ) while another robot is stepped (else the map holds them)
-    replay: ReplayBuffer | None = None  # its last transitions (replay_size > 0, sb3_cq.learners.replay)
-
-    def activate(self, unit: int) -> None:
-        """Add ``unit`` to the active units (it now has a non-zero trace)."""
-        if unit not in self.active_set:
-            self.active_set.add(unit)
-            self.active.append(unit)
-            k = len(self.active)
-            if k > len(self.active_buf):
-                self.active_buf = np.concatenate([self.active_buf, np.zeros_like(self.active_buf)])
-            self.active_buf[k - 1] = unit
-
-    def set_active(self, units: list[int]) -> None:
-        """Make ``units`` the active units."""
-        self.active = units
-        self.active_set = set(units)
-        if len(units) > len(self.active_buf):
-            self.active_buf = np.zeros(2 * len(units), dtype=np.int64)
-        self.active_buf[: len(units)] = units
-
-
-class Perception(NamedTuple):
-    """Steps 3-5 of section 2.3 for a situation x': the pair (i', a') that classifies it, and what the
-    self-organising rules of section 2.2 need."""
-
-    pair: Pair  # (i', a'): u or b', and the selected action
-    greedy: bool  # a' was greedy
-    q_value: float  # Q(i', a')
-    nearest: int  # b', before any insertion (-1 with an empty map)
-    second: int  # b''
-    new_unit: int  # u, or -1 when no unit was inserted
-
-
-class TDLearner(LearnerStateMixin):
+class TDLearner(SmoothingMixin, LearnerStateMixin):
     """
     The general learning algorithm of section 2.3 with the RL methods of section 3, on an ITPM.
 
@@ -158,6 +108,8 @@ class TDLearner(LearnerStateMixin):
     :param reflex_refinement: τ in [0, 1) (0: the paper): also insert a unit at x' when x' lies in b''s
         field farther than τ k_r from its centre and the reflex acts otherwise at x' than at the centre
         (``_reflex_disagrees``). Needs a reflex; every step then takes the Python path.
+    :param neighbor_smoothing: ς >= 0 (0: the paper): Q read as a normalised Gaussian blend over the nearest
+        unit and its ITPM neighbours, δ credited in proportion to the weights (``sb3_cq.learners.smoothing``).
     :param exploration_bonus: c >= 0 (0: the paper): step 5 selects by the optimistic scores
         Q(i, ϱ) + c / √(1 + N(i, ϱ)) in place of Q(i, ϱ), N(i, ϱ) counting how often ϱ was selected in unit i
         (``sb3_cq.map.kernels.optimistic_select_kernel``; the counts are kept while c > 0, in ``itpm.visits``,
@@ -192,6 +144,7 @@ class TDLearner(LearnerStateMixin):
         observation_scale: Sequence[float] | None = None,
         blend_scale: float = 1.0,
         reflex_refinement: float = 0.0,
+        neighbor_smoothing: float = 0.0,
         exploration_bonus: float = 0.0,
         replay_size: int = 0,
         replay_updates: int = 0,
@@ -215,6 +168,9 @@ class TDLearner(LearnerStateMixin):
         self.trace_cutoff = float(trace_cutoff)
         self.reflex_index = reflex_index
         self.reflex_refinement = float(reflex_refinement)  # τ
+        self.neighbor_smoothing = float(neighbor_smoothing)  # ς
+        self._smoothing = self.neighbor_smoothing > 0.0
+        self._predict_blend = self._robot_blends(self.n_actions)[0] if self._smoothing else None
         self.exploration_bonus = float(exploration_bonus)  # c
         self.counts_visits = self.exploration_bonus > 0.0  # N(i, ϱ) kept (and saved) once c > 0
         self.replay_size = int(replay_size)  # K (sb3_cq.learners.replay; the paper: 0)
@@ -298,7 +254,8 @@ class TDLearner(LearnerStateMixin):
 
     def _new_robot(self) -> Robot:
         replay = ReplayBuffer(self.replay_size, self.itpm.obs_dim) if self.replay_size else None
-        return Robot(action_value=self.actions[0], replay=replay)
+        blend, following = self._robot_blends(self.n_actions) if self._smoothing else (None, None)
+        return Robot(action_value=self.actions[0], replay=replay, blend=blend, next_blend=following)
 
     def set_n_robots(self, n: int) -> None:
         """Share the map between ``n`` robots. Each robot has its own current pair (unit, action, blend
@@ -403,11 +360,12 @@ class TDLearner(LearnerStateMixin):
             else:
                 new, favoured = self._new_unit(x, x_env)
                 self.robot.activate(new)
+                self._alone(new)  # neighbor_smoothing: a new unit acts alone (w_u = 1)
                 if self.exploration_bonus > 0.0:
                     self.itpm.arrays.visits[new, favoured] = 1.0  # the reflex's action, selected once
                 # Q(u, a') = k_q
                 return Perception(Pair(new, favoured, 0.0, 0.0), True, self.initial_q, b1, b2, new)
-        pair, greedy, q_value = self._select(b1)
+        pair, greedy, q_value = self._select_smoothed(b1, b2, x) if self._smoothing else self._select(b1)
         return Perception(pair, greedy, q_value, b1, b2, -1)
 
     def _reflex_disagrees(self, nearest: int, distance: float, x_env: np.ndarray) -> bool:
@@ -445,6 +403,7 @@ class TDLearner(LearnerStateMixin):
         self._commit(seen.pair, seen.greedy)
         if self.robot.replay is not None:
             self.robot.replay.begin(x64)
+        self.robot.advance_blend()
 
     def end_episode(self) -> None:
         """Clear every trace (the robot is placed anew, section 4); the next call must be ``start``."""
@@ -474,6 +433,9 @@ class TDLearner(LearnerStateMixin):
             raise RuntimeError("TDLearner.step() called before start(): no current situation")
         if pair.unit not in robot.active_set:
             robot.activate(pair.unit)
+        if self._smoothing:  # neighbor_smoothing: the pair's Q is read from these units too
+            for unit in robot.blend_units():
+                robot.activate(unit)
         n_decay = len(robot.active)  # the units whose traces decay: all but a unit inserted at x'
         common = self.continuous or self.exploration_rate == 0.0
         if not terminated and not failure and common and self.reflex_refinement == 0.0:
@@ -481,9 +443,12 @@ class TDLearner(LearnerStateMixin):
             # the common case: x' needs no new unit, no failure, greedy selection. The same operations as
             # the general path below (bit-identical results) in one compiled call: the nearest two units,
             # rule 1D, selection at b', δ, traces, ΔQ, rule 2 (section 2.2) and the action a'
-            done = self.itpm.step_inside(
-                self._td, pair, xk, robot.active_buf, n_decay, (reward, self.learning_rate, self.rho)
-            )
+            if self._smoothing:
+                done = self._step_inside_smoothed(pair, xk, n_decay, reward)
+            else:
+                done = self.itpm.step_inside(
+                    self._td, pair, xk, robot.active_buf, n_decay, (reward, self.learning_rate, self.rho)
+                )
             if done.status != STEP_NEEDS_GENERAL_PATH:
                 # step 8 (a' is greedy unless the exploration bonus chose it)
                 robot.pair, robot.greedy, robot.action_value = (
@@ -491,6 +456,8 @@ class TDLearner(LearnerStateMixin):
                     done.status != STEP_EXPLORED,
                     done.action,
                 )
+                if self._smoothing:
+                    robot.advance_blend()
                 delta = done.delta
             elif done.pair.unit < 0 and self.itpm.n_units:  # every distance is NaN/inf: so is x'
                 raise NonFiniteObservationError(f"the observation contains NaN or inf: {x_next!r}")
@@ -542,12 +509,16 @@ class TDLearner(LearnerStateMixin):
         target = reward - self.rho + q_next if self.average else reward + self.gamma * q_next
         # δ = target − Q(i, a); 6.1 replacing traces (every trace × λγ, then the current pair's set);
         # 6.2 ΔQ = α δ e
-        delta = itpm.td_update(
-            robot.active_buf, n_decay, len(robot.active), pair, self.td_rule, self.learning_rate, target
-        )
+        if robot.blend is not None:  # neighbor_smoothing: δ = target − Q̃(x, a), ΔQ(j, ϱ) in proportion to w_j
+            delta = self._td_update_smoothed(n_decay, pair, target)
+        else:
+            delta = itpm.td_update(
+                robot.active_buf, n_decay, len(robot.active), pair, self.td_rule, self.learning_rate, target
+            )
         if seen is not None:
             itpm.self_organize(x64, seen.nearest, seen.second, seen.new_unit)  # step 7 (section 2.2)
             self._commit(seen.pair, seen.greedy)
+            robot.advance_blend()
         return float(delta)
 
     def _prune(self) -> None:
@@ -573,11 +544,15 @@ class TDLearner(LearnerStateMixin):
         :return: (action values (n,), action indices (n,), inside (n,) bool: a unit acted; where none did
             (outside every receptive field), the caller must use the reflex, as the paper does).
         """
-        idx, dist = self.itpm.nearest_batch(self._map_input(np.asarray(obs, dtype=np.float64)))
+        xs = self._map_input(np.asarray(obs, dtype=np.float64))
+        idx, dist = self.itpm.nearest_batch(xs)
         inside = (idx >= 0) & (dist <= self.itpm.receptive_field) if require_inside else idx >= 0
         values = np.zeros(len(obs))
         best = np.zeros(len(obs), dtype=np.int64)
         for k in np.flatnonzero(inside).tolist():
+            if self._predict_blend is not None:  # neighbor_smoothing: select on Q̃(x, ·), as learning does
+                best[k], values[k] = self._smoothed_action(int(idx[k]), xs[k])
+                continue
             q = self.itpm.q_values[idx[k]].tolist()
             if self.continuous:
                 bk, right, left = continuous_selection(q, self.blend_scale)
