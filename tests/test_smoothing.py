@@ -226,3 +226,13 @@ def test_save_load_continue_is_not_saving(tmp_path, n_envs):
 def test_smoothing_and_the_exploration_bonus_are_not_combined():
     with pytest.raises(ValueError, match="neighbor_smoothing and exploration_bonus cannot be combined"):
         ContinuousActionQ("ITPMPolicy", "Pendulum-v1", neighbor_smoothing=0.5, exploration_bonus=0.5)
+
+
+def test_smoothing_and_replay_are_not_combined():
+    # a replay updates the nearest unit's Q alone, not the blend the smoothed learner reads
+    with pytest.raises(
+        ValueError, match="neighbor_smoothing and replay_size/replay_updates cannot be combined"
+    ):
+        ContinuousActionQ(
+            "ITPMPolicy", "Pendulum-v1", neighbor_smoothing=0.5, replay_size=100, replay_updates=1
+        )
