@@ -416,22 +416,27 @@ def resolve_observation_scale(
     return scale
 
 
+def _scheduled(name: str, symbol: str, setting: Any, progress_remaining: float) -> tuple[Any, str]:
+    # a hyperparameter that is a number or an SB3 schedule of the remaining progress: its value now, and
+    # how a message names it
+    if not callable(setting):
+        return setting, f"{name} ({symbol})"
+    try:
+        value = setting(progress_remaining)
+    except Exception as error:
+        raise ValueError(
+            f"the {name} schedule raised when called with {progress_remaining}: {error!r}"
+        ) from error
+    return value, f"the {name} schedule's value at progress_remaining {progress_remaining}"
+
+
 def blend_scale_at(blend_scale: Any, progress_remaining: float) -> float:
     """κ, the scale of the section-3.2 blend weights, at ``progress_remaining``: ``blend_scale`` itself (a
     number) or its value (an SB3 schedule of the remaining progress), checked to be a finite number in [0, 1].
 
     :raises ValueError: naming the value (and the progress for a schedule)
     """
-    if callable(blend_scale):
-        try:
-            value = blend_scale(progress_remaining)
-        except Exception as error:
-            raise ValueError(
-                f"the blend_scale schedule raised when called with {progress_remaining}: {error!r}"
-            ) from error
-        where = f"the blend_scale schedule's value at progress_remaining {progress_remaining}"
-    else:
-        value, where = blend_scale, "blend_scale (κ)"
+    value, where = _scheduled("blend_scale", "κ", blend_scale, progress_remaining)
     # typeshed's numbers.Real lacks the reflected comparisons (__gt__, __ge__) float's need
     if isinstance(value, bool) or not isinstance(value, Real) or not 0.0 <= value <= 1.0:  # type: ignore[operator]
         raise ValueError(
@@ -448,16 +453,7 @@ def exploration_bonus_at(exploration_bonus: Any, progress_remaining: float) -> f
 
     :raises ValueError: naming the value (and the progress for a schedule)
     """
-    if callable(exploration_bonus):
-        try:
-            value = exploration_bonus(progress_remaining)
-        except Exception as error:
-            raise ValueError(
-                f"the exploration_bonus schedule raised when called with {progress_remaining}: {error!r}"
-            ) from error
-        where = f"the exploration_bonus schedule's value at progress_remaining {progress_remaining}"
-    else:
-        value, where = exploration_bonus, "exploration_bonus (c)"
+    value, where = _scheduled("exploration_bonus", "c", exploration_bonus, progress_remaining)
     # typeshed's numbers.Real lacks the reflected comparisons (__gt__, __ge__) float's need
     if isinstance(value, bool) or not isinstance(value, Real) or not 0.0 <= value < math.inf:  # type: ignore[operator]
         raise ValueError(

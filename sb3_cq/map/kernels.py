@@ -215,6 +215,15 @@ def blend_action_kernel(actions: np.ndarray, pair: tuple) -> float:
 
 
 @njit(cache=True)
+def _apply_td(q: np.ndarray, e: np.ndarray, active: np.ndarray, n_update: int, step: float) -> None:
+    # step 6's ΔQ(i, ϱ) = α δ e(i, ϱ) on the units active[:n_update], step = α δ (section 2.3)
+    for a in range(n_update):
+        i = active[a]
+        for k in range(q.shape[1]):
+            q[i, k] += step * e[i, k]
+
+
+@njit(cache=True)
 def trace_td_kernel(
     arrays: tuple,
     active: np.ndarray,
@@ -246,11 +255,7 @@ def trace_td_kernel(
             e[p.unit, p.best - 1] = p.left / norm
     else:
         e[p.unit, p.best] = 1.0
-    step = alpha * delta
-    for a in range(n_update):
-        i = active[a]
-        for k in range(q.shape[1]):
-            q[i, k] += step * e[i, k]
+    _apply_td(q, e, active, n_update, alpha * delta)
     return delta
 
 
@@ -534,11 +539,7 @@ def smoothed_td_kernel(
                 e[j, p.best - 1] = w * (p.left / norm)
         else:
             e[j, p.best] = w
-    step = alpha * delta
-    for a in range(n_update):
-        i = active[a]
-        for k in range(q.shape[1]):
-            q[i, k] += step * e[i, k]
+    _apply_td(q, e, active, n_update, alpha * delta)
     return delta
 
 
