@@ -70,8 +70,8 @@ def _typed_inside_step(args: tuple) -> Callable[..., Any]:
     """``inside_step_kernel`` for the arguments ``args`` of ``ITPM.step_inside``, typed once, not per call.
 
     numba's dispatcher types every argument at each call, and a tuple of arrays (the map's ``MapArrays``,
-    the ``TDRule``) field by field in Python: about a third of the compiled step's cost (25 µs a call through
-    the dispatcher against 17 µs through the typed entry point, on a learnt room map). Every argument but x'
+    the ``TDRule``) field by field in Python, a cost the typed entry point does not pay (its effect on
+    learn() is measured by ``python -m benchmarks.scripts.learn_speed``). Every argument but x'
     has one type whatever the map and the robot: the map's own float64/int64 C arrays, its rules and the
     learner's ``TDRule`` (floats and bools, made so by ``float()``/``bool()`` where they are set), the
     active-unit buffer (int64), the pair (two ints, two floats) and numbers, which the entry point converts as
@@ -484,7 +484,8 @@ class ITPM:
         blends: tuple | None = None,
     ) -> InsideStep:
         """
-        One whole learning step when x' (float64, shape (D,)) needs no new unit and the next action is greedy,
+        One whole learning step when x' (float32 or float64, shape (D,)) needs no new unit and the next action
+        is greedy,
         in one compiled call (``sb3_cq.map.kernels.inside_step_kernel``): b', b'' (steps 3-4), rule 1D, the
         selection at b' (step 5), the TD update of the pair (i, a) with target z + γ Q(i', a') or, with
         R-learning, z − ρ + Q(i', a') (step 6, traces of ``active[:n_active]``) and rule 2's moves.
