@@ -7,6 +7,7 @@
     python -m benchmarks.scripts.learner_options confirm --round 4 --choice NAME [--env ID] [--workers 2]
     python -m benchmarks.scripts.learner_options diagnose --round 4 --choice NAME [--workers 2]
     python -m benchmarks.scripts.learner_options {screen,confirm,diagnose} --round 5 [--choice NAME]
+    python -m benchmarks.scripts.learner_options {screen,confirm,diagnose} --round 6 [--choice NAME]
 
 Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
 WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
@@ -84,6 +85,26 @@ diagnosis's shares for the tuned entry and every round-5 setting on the training
 If and only if the confirmation passes, the choice and the tuned entry are also compared on
 WallFollowingFurnished-v1 (``confirm --round 5 --env WallFollowingFurnished-v1``) and on Pendulum-v1.
 
+Round 6 (``--round 6``), fixed before it ran (this docstring's commit precedes its reports), after rounds 3-5
+found no setting that beats the tuned entry on held-out seeds and every diagnosis found the same gap: most
+units keep the reflex's action at their centre, yet the deployed robot takes the reflex's action in only about
+half of the situations it visits, where the reflex itself goes straight 85-91% of the time
+(``diagnose-5.md``): ``SETTINGS_6``, ``reflex_advice`` ω (sb3_cq/learners/advice.py: look-ahead advice,
+Wiewiora, Cottrell & Elkan 2003, the potential Φ(x, ϱ) = ω at the reflex's action in the situation x itself)
+on top of the tuned entry. The grid comes from the reward scale of the tuned entry, as round 3's did, not from
+any measurement: Q-values lie below 0.1 / (1 − γ) ≈ 5.7, a new unit's reflex action starts at k_q = 4.33 and
+the others in [0, f k_q] = [0, 0.65]; the learnt Q must beat the reflex's action at x by ω to override it. ω =
+0.5 (about five steps of lane reward: the unit's own greedy action still wins wherever it leads the reflex's
+action at x by more, as in a fresh unit), ω = 1.5 (a third of the value range) and ω = 4.5 (about k_q: the
+reflex's action at x wins over every untried action, TD overrides it only after it has failed). Listed
+smallest first: a tie goes to the smaller ω, nearer the paper. The same seeds (screen 1000-1004, confirm
+2000-2009), budgets (10,000 steps, 10 evaluation episodes a seed), rule of choice and confirmation rule as
+round 1; reports ``screen-6.md``, ``confirm-6.md``, and ``diagnose --round 6`` for every round-6 setting on
+the training seeds (``diagnose-6.md``). Whatever the confirmation says, the screen's choice is also run on
+held-out seeds in WallFollowingFurnished-v1 (``confirm --round 6 --choice NAME --env
+WallFollowingFurnished-v1``), a check in the other room, no choice. The issue's targets (reward >= 14.26 at
+10,000 steps, steering at or below the reflex's, 0 collisions) are read from the same confirmation tables.
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """
@@ -158,7 +179,15 @@ SETTINGS_5: dict[str, dict[str, Any]] = {
     "ς=0.5": {"neighbor_smoothing": 0.5},
     "ς=1": {"neighbor_smoothing": 1.0},
 }
-ROUNDS = {1: SETTINGS, 2: SETTINGS_2, 3: SETTINGS_3, 4: SETTINGS_4, 5: SETTINGS_5}
+#: round 6: name -> the ContinuousActionQ arguments changed from the tuned entry (ω in increasing order: a tie
+#: keeps the one nearer the paper)
+SETTINGS_6: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "ω=0.5": {"reflex_advice": 0.5},
+    "ω=1.5": {"reflex_advice": 1.5},
+    "ω=4.5": {"reflex_advice": 4.5},
+}
+ROUNDS = {1: SETTINGS, 2: SETTINGS_2, 3: SETTINGS_3, 4: SETTINGS_4, 5: SETTINGS_5, 6: SETTINGS_6}
 
 
 def _kwargs(name: str, env_id: str = ENV_ID) -> dict[str, Any]:
@@ -166,7 +195,8 @@ def _kwargs(name: str, env_id: str = ENV_ID) -> dict[str, Any]:
 
     kwargs = hyperparameters("caq", env_id, conf="tuned")
     kwargs.pop("policy", None)
-    for key, value in {**SETTINGS, **SETTINGS_2, **SETTINGS_3, **SETTINGS_4, **SETTINGS_5}[name].items():
+    every = {name: value for settings in ROUNDS.values() for name, value in settings.items()}
+    for key, value in every[name].items():
         if value == "linear":
             value = _linear_decay()
         elif isinstance(value, tuple):  # ("linear", start)

@@ -30,11 +30,9 @@ from sb3_cq.common.validation import (
     check_hyperparameters,
     check_learn_observation,
     check_learning_rate,
-    check_neighbor_smoothing,
     check_observation_scale,
+    check_options,
     check_other_q_fraction,
-    check_reflex_refinement,
-    check_replay,
     check_spaces,
     exploration_bonus_at,
     resolve_observation_scale,
@@ -164,6 +162,19 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         unit b' nearest x'. Replays move no unit, insert no unit, touch no edge, no eligibility trace, and
         neither ρ nor β (``sb3_cq.learners.replay``: what and why). Cost: at most 2n nearest-unit searches
         per step.
+    :param reflex_advice: ω >= 0, beyond the paper (0, the default, is the paper's learner bit for bit):
+        look-ahead advice (Wiewiora, Cottrell & Elkan 2003, "Principled methods for advising reinforcement
+        learning agents"; potential-based shaping, Ng, Harada & Russell 1999) with the potential
+        Φ(x, ϱ) = ω where ϱ is the reflex's action at the situation x itself, else 0. Step 5 selects
+        (ε-greedy, or the section-3.2 blend) on Q(i, ϱ) + Φ(x, ϱ), and TD learns from the shaped error
+        δ = z + F + γ Q(i', a') − Q(i, a) with F = γ Φ(x', a') − Φ(x, a) (R-learning: γ = 1), so that Q
+        learns Q* − Φ and the advised greedy policy is the one TD alone would reach; ``predict`` selects on
+        Q + Φ too. Why: one unit's Q-values hold for its whole receptive field, made from the reflex's choice
+        at its centre, and the deployed robot takes the reflex's action only about half of the time in the
+        situations it visits, where the reflex goes straight 85-91% of the time
+        (``benchmarks/results/learner/diagnose-5.md``); the advice reads the reflex where the robot is, and TD
+        overrides it only where its Q-values have learnt a margin of ω. Needs a reflex; each step calls it
+        once and takes the learner's Python path (``benchmarks/scripts/learner_options.py`` round 6).
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
@@ -207,6 +218,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         exploration_bonus: float | Schedule = 0.0,
         replay_size: int = 0,
         replay_updates: int = 0,
+        reflex_advice: float = 0.0,
         max_units: int | None = None,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -220,20 +232,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         check_observation_scale(observation_scale)
         check_other_q_fraction(other_q_fraction)
         blend_scale_at(blend_scale, 1.0)
-        check_reflex_refinement(reflex_refinement)
-        check_neighbor_smoothing(neighbor_smoothing)
-        exploration_bonus_at(exploration_bonus, 1.0)
-        check_replay(replay_size, replay_updates)
-        if neighbor_smoothing and exploration_bonus:  # smooth_step_kernel selects on Q̃, without the bonus
-            raise ValueError(
-                "neighbor_smoothing and exploration_bonus cannot be combined: the smoothed selection does not"
-                " add the count bonus (set one of them to 0)"
-            )
-        if neighbor_smoothing and replay_size:  # a replay updates its nearest unit alone, not the blend
-            raise ValueError(
-                "neighbor_smoothing and replay_size/replay_updates cannot be combined: a replay updates the"
-                " nearest unit's Q alone, not the smoothed blend (set one of them to 0)"
-            )
+        check_options(locals())  # the options beyond the paper, alone and together
         super().__init__(
             policy,
             env,
@@ -266,6 +265,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         self.exploration_bonus = exploration_bonus
         self.replay_size = int(replay_size)
         self.replay_updates = int(replay_updates)
+        self.reflex_advice = float(reflex_advice)
         self.reflex = reflex
         self._n_units_at_dump = 0
         self._td_abs_sum = 0.0
@@ -328,6 +328,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
             ),
             "replay_size": self.replay_size,  # K (the paper: 0)
             "replay_updates": self.replay_updates,  # n (the paper: 0)
+            "reflex_advice": self.reflex_advice,  # ω (the paper: 0)
             "observation_scale": resolve_observation_scale(self.observation_scale, self.observation_space),
         }
         self.policy = self.policy_class(  # type: ignore[assignment]

@@ -114,6 +114,7 @@ class ModelFileMixin(_MixinBase):
         ("exploration_bonus", "exploration_bonus"),
         ("replay_size", "replay_size"),
         ("replay_updates", "replay_updates"),
+        ("reflex_advice", "reflex_advice"),
     )
 
     def save(

@@ -38,6 +38,7 @@ __all__ = [
     "check_learning_rate",
     "check_neighbor_smoothing",
     "check_observation",
+    "check_options",
     "check_reflex",
     "check_reflex_refinement",
     "check_replay",
@@ -499,6 +500,50 @@ def check_neighbor_smoothing(neighbor_smoothing: Any) -> None:
             " neighbours in units of the unit's distance to its nearest neighbour (0: off, the paper's"
             f" nearest unit alone; beyond 10 it is close to a plain mean), got {scale}"
         )
+
+
+def check_reflex_advice(reflex_advice: Any) -> None:
+    """ω of ``reflex_advice``: a finite number in [0, MAX_INITIAL_Q] (0: the paper's selection)."""
+    omega = finite_number("reflex_advice", reflex_advice)
+    if not 0.0 <= omega <= MAX_INITIAL_Q:
+        raise ValueError(
+            "reflex_advice (ω) must be in [0, 1e6]: the advice potential Φ(x, ϱ) = ω added to the Q-value of"
+            f" the reflex's action at x when selecting (0: off, the paper's selection), got {omega}"
+        )
+
+
+def check_options(hyperparameters: Mapping[str, Any]) -> None:
+    """Check ContinuousActionQ's options beyond the paper, alone and together: ``reflex_refinement``,
+    ``neighbor_smoothing``, ``exploration_bonus``, ``replay_size`` / ``replay_updates`` and
+    ``reflex_advice``, and refuse the combinations the learner does not implement.
+
+    :param hyperparameters: ContinuousActionQ's arguments by name.
+    :raises ValueError: naming the option (or both options of a combination)
+    """
+    smoothing, bonus = hyperparameters["neighbor_smoothing"], hyperparameters["exploration_bonus"]
+    replay, advice = hyperparameters["replay_size"], hyperparameters["reflex_advice"]
+    check_reflex_refinement(hyperparameters["reflex_refinement"])
+    check_neighbor_smoothing(smoothing)
+    exploration_bonus_at(bonus, 1.0)
+    check_replay(replay, hyperparameters["replay_updates"])
+    check_reflex_advice(advice)
+    refused = (
+        (smoothing and bonus, "neighbor_smoothing and exploration_bonus", "the smoothed selection does not"
+         " add the count bonus"),
+        (smoothing and replay, "neighbor_smoothing and replay_size/replay_updates", "a replay updates the"
+         " nearest unit's Q alone, not the smoothed blend"),
+        (advice and smoothing, "reflex_advice and neighbor_smoothing", "the advised selection reads the"
+         " nearest unit's Q-values alone"),
+        (advice and bonus, "reflex_advice and exploration_bonus", "the advised selection adds no count"
+         " bonus"),
+        (advice and replay, "reflex_advice and replay_size/replay_updates", "a replay's target would not see"
+         " the advice"),
+        (advice and hyperparameters["reflex"] == NO_REFLEX, "reflex_advice and reflex='none'", "the advice"
+         " favours the reflex's action"),
+    )  # fmt: skip
+    for combined, names, why in refused:
+        if combined:
+            raise ValueError(f"{names} cannot be combined: {why} (set one of them to its default)")
 
 
 def check_other_q_fraction(other_q_fraction: Any) -> None:

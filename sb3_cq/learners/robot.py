@@ -39,6 +39,7 @@ class Robot:
     # written for (i', a'), as the plain tuples the kernels take
     blend: tuple | None = None
     next_blend: tuple | None = None
+    advice: float = 0.0  # reflex_advice (else 0): Φ(x, a) of the current pair (sb3_cq.learners.advice)
 
     def blend_units(self) -> list[int]:
         """The units the current pair's Q is read from (neighbor_smoothing; else none)."""
@@ -80,3 +81,4 @@ class Perception(NamedTuple):
     nearest: int  # b', before any insertion (-1 with an empty map)
     second: int  # b''
     new_unit: int  # u, or -1 when no unit was inserted
+    advice: float = 0.0  # reflex_advice (else 0): Φ(x', a'), sb3_cq.learners.advice

@@ -114,6 +114,19 @@ def _check_visits(state: dict[str, Any], n: int, m: int) -> None:
         )
 
 
+def _check_advice(state: dict[str, Any], n_robots: int, omega: float) -> None:
+    # reflex_advice (then required; else refused): Φ(x, a) of each robot's current pair, in [0, ω]
+    value = state.get("advice")
+    if value is None:
+        return
+    if not isinstance(value, np.ndarray) or value.dtype != np.float64 or value.shape != (n_robots,):
+        raise InvalidMapStateError(
+            f"entry 'advice': expected a float64 array of shape {(n_robots,)} (Φ(x, a) of each robot's pair)"
+        )
+    if not ((value >= 0.0) & (value <= omega)).all():  # NaN fails too
+        raise InvalidMapStateError(f"entry 'advice': expected values in [0, ω = {omega}] (reflex_advice)")
+
+
 def _check_robot(state: dict[str, Any], k: int, n: int, m: int) -> None:
     # robot k's entries of a state (several robots sharing the map), as strictly as robot 0's
     def array(part: str, dtype: type, shape: tuple[int, ...] | None, ndim: int) -> np.ndarray:
@@ -167,6 +180,7 @@ class LearnerStateMixin:
         neighbor_smoothing: float
         counts_visits: bool
         replay_size: int
+        reflex_advice: float
 
         @property
         def n_robots(self) -> int: ...
@@ -195,6 +209,8 @@ class LearnerStateMixin:
             active=np.array(robot.active, dtype=np.int64),
             rng_state=json.dumps(self.rng.bit_generator.state),
         )
+        if self.reflex_advice > 0.0:  # Φ(x, a) of each robot's current pair (sb3_cq.learners.advice)
+            state["advice"] = np.array([one.advice for one in self.robots], dtype=np.float64)
         if self.counts_visits:  # the exploration bonus's counts N(i, ϱ)
             state["visits"] = self.itpm.visits.copy()
         if self.n_robots > 1:
@@ -252,6 +268,8 @@ class LearnerStateMixin:
         required = STATE_KEYS | robot_keys | {key for _, prefix in prefixes for key in buffer_keys(prefix)}
         if self.neighbor_smoothing > 0.0:
             required = required | _blend_keys(int(n_robots))
+        if self.reflex_advice > 0.0:
+            required = required | {"advice"}
         missing = sorted(required - set(state))
         unknown = sorted(set(state) - required - OPTIONAL_KEYS, key=str)
         if missing or unknown:
@@ -316,6 +334,7 @@ class LearnerStateMixin:
             for k in range(1, int(n_robots)):
                 _check_blend(state, f"robot{k}_", int(state[f"robot{k}_pair"][0]), n)
         _check_visits(state, n, m)
+        _check_advice(state, int(n_robots), self.reflex_advice)
         for _, prefix in prefixes:
             try:
                 check_buffer_state(state, prefix, (self.replay_size, self.itpm.obs_dim, m), MAX_ABS_VALUE)
@@ -367,6 +386,9 @@ class LearnerStateMixin:
             self.itpm.visits[:] = state["visits"]
             self.counts_visits = True
         self._restore_robots(state)  # the robots' entries were checked with the rest
+        if "advice" in state:  # checked: (n_robots,) in [0, ω]
+            for one, advice in zip(self.robots, state["advice"].tolist(), strict=True):
+                one.advice = advice
         for k, prefix in self._replay_prefixes(self.n_robots):
             buffer = self.robots[k].replay
             assert buffer is not None

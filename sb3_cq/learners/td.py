@@ -23,6 +23,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from sb3_cq.learners.advice import AdviceMixin
 from sb3_cq.learners.replay import ReplayBuffer, replay_kernel
 from sb3_cq.learners.robot import NonFiniteObservationError, Perception, Robot
 from sb3_cq.learners.selection import (
@@ -69,7 +70,7 @@ ACTION_MODES = ("continuous", "discrete")
 REWARD_MODES = ("discounted", "average")
 
 
-class TDLearner(SmoothingMixin, LearnerStateMixin):
+class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
     """
     The general learning algorithm of section 2.3 with the RL methods of section 3, on an ITPM.
 
@@ -118,6 +119,9 @@ class TDLearner(SmoothingMixin, LearnerStateMixin):
         Lin 1992).
     :param replay_updates: n (0: the paper): after each step, n stored transitions drawn with the learner's
         RNG are replayed as one-step updates of Q at their nearest units (no move, unit, edge, trace or ρ).
+    :param reflex_advice: ω >= 0 (0: the paper): selection on Q + Φ and TD on the shaped error, with the
+        look-ahead advice Φ(x, ϱ) = ω at the reflex's action in x (``sb3_cq.learners.advice``, Wiewiora et
+        al. 2003). Needs a reflex; every step then takes the Python path.
     """
 
     def __init__(
@@ -148,6 +152,7 @@ class TDLearner(SmoothingMixin, LearnerStateMixin):
         exploration_bonus: float = 0.0,
         replay_size: int = 0,
         replay_updates: int = 0,
+        reflex_advice: float = 0.0,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -175,6 +180,8 @@ class TDLearner(SmoothingMixin, LearnerStateMixin):
         self.counts_visits = self.exploration_bonus > 0.0  # N(i, ϱ) kept (and saved) once c > 0
         self.replay_size = int(replay_size)  # K (sb3_cq.learners.replay; the paper: 0)
         self.replay_updates = int(replay_updates)  # n
+        self.reflex_advice = float(reflex_advice)  # ω (sb3_cq.learners.advice; the paper: 0)
+        self._advised = self.reflex_advice > 0.0
         self.set_blend_scale(blend_scale)
         self.observation_scale = None if observation_scale is None else [float(v) for v in observation_scale]
         self._inv_scale = None
@@ -363,8 +370,14 @@ class TDLearner(SmoothingMixin, LearnerStateMixin):
                 self._alone(new)  # neighbor_smoothing: a new unit acts alone (w_u = 1)
                 if self.exploration_bonus > 0.0:
                     self.itpm.arrays.visits[new, favoured] = 1.0  # the reflex's action, selected once
-                # Q(u, a') = k_q
+                # Q(u, a') = k_q (reflex_advice: Q⁺(x', a') = k_q + ω, a' being the reflex's action at x')
+                if self._advised:
+                    k_q, omega = self.initial_q, self.reflex_advice
+                    return Perception(Pair(new, favoured, 0.0, 0.0), True, k_q + omega, b1, b2, new, omega)
                 return Perception(Pair(new, favoured, 0.0, 0.0), True, self.initial_q, b1, b2, new)
+        if self._advised:  # reflex_advice: step 5 on Q⁺(x', ·) = Q(i', ·) + Φ(x', ·)
+            advised = self._select_advised(b1, x_env)
+            return Perception(advised.pair, advised.greedy, advised.q_value, b1, b2, -1, advised.advice)
         pair, greedy, q_value = self._select_smoothed(b1, b2, x) if self._smoothing else self._select(b1)
         return Perception(pair, greedy, q_value, b1, b2, -1)
 
@@ -401,6 +414,7 @@ class TDLearner(SmoothingMixin, LearnerStateMixin):
         seen = self._perceive(x64, False, x)
         self.itpm.self_organize(x64, seen.nearest, seen.second, seen.new_unit)
         self._commit(seen.pair, seen.greedy)
+        self.robot.advice = seen.advice  # Φ(x, a) (reflex_advice; else 0)
         if self.robot.replay is not None:
             self.robot.replay.begin(x64)
         self.robot.advance_blend()
@@ -438,7 +452,7 @@ class TDLearner(SmoothingMixin, LearnerStateMixin):
                 robot.activate(unit)
         n_decay = len(robot.active)  # the units whose traces decay: all but a unit inserted at x'
         common = self.continuous or self.exploration_rate == 0.0
-        if not terminated and not failure and common and self.reflex_refinement == 0.0:
+        if not terminated and not failure and common and self.reflex_refinement == 0.0 and not self._advised:
             xk = self._map_input(x_next)
             # the common case: x' needs no new unit, no failure, greedy selection. The same operations as
             # the general path below (bit-identical results) in one compiled call: the nearest two units,
@@ -507,6 +521,8 @@ class TDLearner(SmoothingMixin, LearnerStateMixin):
             q_next = seen.q_value
         # TD target: discounted z + γ Q(i', a') (3.1, 3.2); average reward z − ρ + Q(i', a') (3.3)
         target = reward - self.rho + q_next if self.average else reward + self.gamma * q_next
+        if self._advised:  # reflex_advice: F = γ Φ(x', a') − Φ(x, a) (q_next is Q⁺(x', a') = Q + Φ)
+            target -= robot.advice
         # δ = target − Q(i, a); 6.1 replacing traces (every trace × λγ, then the current pair's set);
         # 6.2 ΔQ = α δ e
         if robot.blend is not None:  # neighbor_smoothing: δ = target − Q̃(x, a), ΔQ(j, ϱ) in proportion to w_j
@@ -518,6 +534,7 @@ class TDLearner(SmoothingMixin, LearnerStateMixin):
         if seen is not None:
             itpm.self_organize(x64, seen.nearest, seen.second, seen.new_unit)  # step 7 (section 2.2)
             self._commit(seen.pair, seen.greedy)
+            robot.advice = seen.advice
             robot.advance_blend()
         return float(delta)
 
@@ -552,6 +569,9 @@ class TDLearner(SmoothingMixin, LearnerStateMixin):
         for k in np.flatnonzero(inside).tolist():
             if self._predict_blend is not None:  # neighbor_smoothing: select on Q̃(x, ·), as learning does
                 best[k], values[k] = self._smoothed_action(int(idx[k]), xs[k])
+                continue
+            if self._advised:  # reflex_advice: select on Q + Φ(x, ·), as learning does
+                best[k], values[k] = self._advised_action(int(idx[k]), obs[k])
                 continue
             q = self.itpm.q_values[idx[k]].tolist()
             if self.continuous:
