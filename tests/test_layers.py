@@ -68,6 +68,11 @@ def _runtime_nodes(tree: ast.AST):
             {"numpy", "sb3_cq"},
             {"sb3_cq.map.kernels", "sb3_cq.learners.selection"},
         ),
+        (  # reflex_advice's calls: selection on Q + Φ with the 3.1/3.2 formulas
+            "sb3_cq/learners/advice.py",
+            {"numpy", "sb3_cq"},
+            {"sb3_cq.map.kernels", "sb3_cq.learners.selection"},
+        ),
         (
             "sb3_cq/learners/state.py",
             {"numpy", "sb3_cq"},
@@ -80,6 +85,7 @@ def _runtime_nodes(tree: ast.AST):
                 "sb3_cq.map.itpm",
                 "sb3_cq.map.kernels",
                 "sb3_cq.map.limits",
+                "sb3_cq.learners.advice",
                 "sb3_cq.learners.replay",
                 "sb3_cq.learners.robot",
                 "sb3_cq.learners.selection",
