@@ -8,6 +8,7 @@
     python -m benchmarks.scripts.learner_options diagnose --round 4 --choice NAME [--workers 2]
     python -m benchmarks.scripts.learner_options {screen,confirm,diagnose} --round 5 [--choice NAME]
     python -m benchmarks.scripts.learner_options {screen,confirm,diagnose} --round 6 [--choice NAME]
+    python -m benchmarks.scripts.learner_options {screen,confirm} --round 7 [--choice NAME]
 
 Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
 WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
@@ -105,6 +106,18 @@ held-out seeds in WallFollowingFurnished-v1 (``confirm --round 6 --choice NAME -
 WallFollowingFurnished-v1``), a check in the other room, no choice. The issue's targets (reward >= 14.26 at
 10,000 steps, steering at or below the reflex's, 0 collisions) are read from the same confirmation tables.
 
+Round 7 (``--round 7``), fixed before it ran (this docstring's commit precedes its reports), after round 6:
+no new option, the combinations of round 5's choice ς = 0.5 (the one setting whose held-out failures while
+learning were lower at p < 0.05, with the highest straight share of the diagnoses, 57%) with the best
+setting of the other two rounds that act on the same measured cause, the action inside a receptive field:
+round 1's κ (κ = 0.5 and κ = 0: the blend's half step around a_l moves a straight a_l out of the ±5° band)
+and round 2's τ = 0.75 (units where the reflex's choice changes inside a field). ``SETTINGS_7``: ς = 0.5
+alone (the reference), ς = 0.5 with κ = 0.5, with κ = 0, and with τ = 0.75, listed nearest the paper
+first. The same seeds, budgets, rule of choice (against the tuned entry) and confirmation rule as round 1;
+reports ``screen-7.md``, ``confirm-7.md``; if and only if the confirmation passes, the choice is also run in
+WallFollowingFurnished-v1 on the held-out seeds (``confirm --round 7 --choice NAME --env
+WallFollowingFurnished-v1``).
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """
@@ -187,7 +200,23 @@ SETTINGS_6: dict[str, dict[str, Any]] = {
     "ω=1.5": {"reflex_advice": 1.5},
     "ω=4.5": {"reflex_advice": 4.5},
 }
-ROUNDS = {1: SETTINGS, 2: SETTINGS_2, 3: SETTINGS_3, 4: SETTINGS_4, 5: SETTINGS_5, 6: SETTINGS_6}
+#: round 7: round 5's choice combined with round 1's κ and round 2's τ (nearest the paper first)
+SETTINGS_7: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "ς=0.5 alone": {"neighbor_smoothing": 0.5},
+    "ς=0.5 κ=0.5": {"neighbor_smoothing": 0.5, "blend_scale": 0.5},
+    "ς=0.5 κ=0": {"neighbor_smoothing": 0.5, "blend_scale": 0.0},
+    "ς=0.5 τ=0.75": {"neighbor_smoothing": 0.5, "reflex_refinement": 0.75},
+}
+ROUNDS = {
+    1: SETTINGS,
+    2: SETTINGS_2,
+    3: SETTINGS_3,
+    4: SETTINGS_4,
+    5: SETTINGS_5,
+    6: SETTINGS_6,
+    7: SETTINGS_7,
+}
 
 
 def _kwargs(name: str, env_id: str = ENV_ID) -> dict[str, Any]:
