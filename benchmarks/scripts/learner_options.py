@@ -9,6 +9,7 @@
     python -m benchmarks.scripts.learner_options {screen,confirm,diagnose} --round 5 [--choice NAME]
     python -m benchmarks.scripts.learner_options {screen,confirm,diagnose} --round 6 [--choice NAME]
     python -m benchmarks.scripts.learner_options {screen,confirm} --round 7 [--choice NAME]
+    python -m benchmarks.scripts.learner_options confirm --round 8 --choice ς=0.5 [--env ID]
 
 Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
 WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
@@ -118,6 +119,19 @@ reports ``screen-7.md``, ``confirm-7.md``; if and only if the confirmation passe
 WallFollowingFurnished-v1 on the held-out seeds (``confirm --round 7 --choice NAME --env
 WallFollowingFurnished-v1``).
 
+Round 8 (``--round 8``), fixed before it ran (this docstring's commit precedes its reports), after round 7's
+screen chose ς = 0.5 alone again: a second, larger test of the one setting whose held-out failures while
+learning were lower at p < 0.05 (rounds 5 and 7: 67 against 146 per run) while its held-out evaluation reward
+was higher but not at p < 0.05 (10.00 against 8.98, p 0.51, 10 seeds). ``SETTINGS_8``: the tuned entry and
+ς = 0.5, on 30 held-out seeds never used before (2010-2039: the confirmations used 2000-2009, the tuning
+2000-2009, the suites 0-14), ``confirm --round 8 --choice ς=0.5`` (``confirm-8.md``) in the room, then,
+whatever the room says, ``confirm --round 8 --choice ς=0.5 --env WallFollowingFurnished-v1`` on the same seeds
+(``confirm-8-WallFollowingFurnished-v1.md``). The rule to ship ς = 0.5 in ``-conf tuned`` (the continuous
+room entries WallFollowing-v1 and WallFollowingFurnished-v1): in the room, the confirmation rule of round 1
+(evaluation reward higher at Welch's p < 0.05, failures while learning not higher, no collision); in the
+furnished room, failures while learning and evaluation failures not higher and no collision. Nothing else is
+run or chosen in this round.
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """
@@ -208,6 +222,10 @@ SETTINGS_7: dict[str, dict[str, Any]] = {
     "ς=0.5 κ=0": {"neighbor_smoothing": 0.5, "blend_scale": 0.0},
     "ς=0.5 τ=0.75": {"neighbor_smoothing": 0.5, "reflex_refinement": 0.75},
 }
+#: round 8: round 5's choice on 30 fresh held-out seeds (``ROUND_CONFIRM_SEEDS``)
+SETTINGS_8: dict[str, dict[str, Any]] = {BASELINE: {}, "ς=0.5": {"neighbor_smoothing": 0.5}}
+#: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
+ROUND_CONFIRM_SEEDS = {8: range(2010, 2040)}
 ROUNDS = {
     1: SETTINGS,
     2: SETTINGS_2,
@@ -216,6 +234,7 @@ ROUNDS = {
     5: SETTINGS_5,
     6: SETTINGS_6,
     7: SETTINGS_7,
+    8: SETTINGS_8,
 }
 
 
@@ -418,7 +437,7 @@ def main(argv: list[str] | None = None) -> int:
     else:
         if args.choice not in ROUNDS[args.round]:
             parser.error(f"--choice must be one of {list(ROUNDS[args.round])}")
-        names, seeds = [BASELINE, args.choice], CONFIRM_SEEDS
+        names, seeds = [BASELINE, args.choice], ROUND_CONFIRM_SEEDS.get(args.round, CONFIRM_SEEDS)
     job = _diagnosis if args.phase == "diagnose" else _job
     results = measure(names, seeds, args.workers, job, args.env)
     lines = [
