@@ -105,3 +105,69 @@ def test_frozen_runs_the_suite_from_an_export():
         timeout=1800,
     )
     assert bad.returncode == 2 and "is not a commit" in bad.stderr
+
+
+def test_the_learner_summary_is_the_generated_one():
+    from benchmarks.scripts import learner_summary
+
+    committed = (RESULTS / "learner" / "summary.md").read_text()
+    assert committed == "\n".join(learner_summary.summary()) + "\n", (
+        "benchmarks/results/learner/summary.md is not what"
+        " `python -m benchmarks.scripts.learner_summary` writes"
+    )
+
+
+def _report(rows: str, verdict: str = "") -> str:
+    head = (
+        "# Learner options on WallFollowing-v1: confirm\n\nWritten by ...: seeds 2000-2009, ...\n"
+        "The reflex alone on the same evaluation episodes: reward -7.04 ± 3.56, failures 8.21, steering 1591"
+        " deg per episode.\n\n| setting | eval reward | p reward | eval failures | eval steer [deg]"
+        " | failures while learning | p failures | collisions (learn + eval) | units"
+        " | learn() CPU steps/s |\n"
+        "|---|---|---|---|---|---|---|---|---|---|\n"
+        "| tuned (κ=1) | 8.98 ± 2.55 |  | 1.12 ± 0.71 | 2523.34 ± 338.00 | 145.50 ± 82.39 |  | 0 | 174"
+        " | 7,968 |\n"
+    )
+    return head + rows + verdict
+
+
+@pytest.mark.parametrize(
+    ("row", "verdict", "targets"),
+    [
+        # higher at p < 0.05, fewer failures while learning, straighter than the reflex, above 14.26
+        ("| a | 15.00 ± 1.00 | 0.01 | 0.1 ± 0.1 | 1500.00 ± 9.00 | 100.00 ± 9.00 | 0.2 | 0 | 9 | 1,000 |\n",
+         "confirmed", "yes | yes | yes | yes"),
+        # higher but p 0.2
+        ("| a | 15.00 ± 1.00 | 0.2 | 0.1 ± 0.1 | 1500.00 ± 9.00 | 100.00 ± 9.00 | 0.2 | 0 | 9 | 1,000 |\n",
+         "not confirmed", "yes | yes | yes | yes"),
+        # significant but it failed more while learning and collided
+        ("| a | 12.00 ± 1.00 | 0.01 | 0.1 ± 0.1 | 2500.00 ± 9.00 | 200.00 ± 9.00 | 0.2 | 3 | 9 | 1,000 |\n",
+         "not confirmed", "no | no | no | no"),
+    ],
+)  # fmt: skip
+def test_the_learner_summary_reads_a_report_by_the_protocols_rule(tmp_path, row, verdict, targets):
+    from benchmarks.scripts import learner_summary
+
+    path = tmp_path / "confirm.md"
+    path.write_text(_report(row))
+    report = learner_summary.read_report(path)
+    assert (report["round"], report["env"], report["seeds"], report["reflex_steer"]) == (
+        1,
+        ROOM_ID,
+        "2000-2009",
+        1591,
+    )
+    assert learner_summary._verdict(report) == verdict
+    assert learner_summary._targets(report, "a") == targets
+    # a report that states its verdict is read as it states it
+    path = tmp_path / "confirm-8-WallFollowingFurnished-v1.md"
+    path.write_text(_report(row, "\n**a: not confirmed.**\n"))
+    stated = learner_summary.read_report(path)
+    assert (stated["round"], stated["env"], learner_summary._verdict(stated)) == (
+        8,
+        "WallFollowingFurnished-v1",
+        "not confirmed",
+    )
+
+
+ROOM_ID = "WallFollowing-v1"

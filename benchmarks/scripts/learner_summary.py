@@ -1,0 +1,202 @@
+"""Issue 20's search in one table: every round of ``benchmarks.scripts.learner_options`` against the targets.
+
+    python -m benchmarks.scripts.learner_summary
+
+Reads the reports ``learner_options`` wrote in ``benchmarks/results/learner/`` (``screen*.md``,
+``confirm*.md``; nothing is re-run) and writes ``benchmarks/results/learner/summary.md``: per round, the
+settings screened, the screen's choice and, where a confirmation ran, the choice and the tuned entry on the
+held-out seeds; then every held-out measurement against the room targets of issue 20, which were fixed
+before anything was measured: evaluation reward >= 14.26 after 10,000 steps (residual SAC at 10k),
+steering at or below the reflex's on the same episodes, failures while learning no more than the tuned
+entry's, and no collision.
+"""
+
+from __future__ import annotations
+
+import re
+from pathlib import Path
+
+from benchmarks.paths import ROOT
+
+OUT = ROOT / "benchmarks" / "results" / "learner"
+ROOM = "WallFollowing-v1"
+REWARD_TARGET = 14.26  # issue 20: residual SAC's evaluation reward at 10,000 steps (baselines suite)
+BASELINE = "tuned (κ=1)"
+
+
+def _round(path: Path) -> int:
+    # screen.md / confirm.md: round 1; screen-5.md, confirm-8-<env>.md: the number
+    match = re.match(r"[a-z]+-(\d+)", path.stem)
+    return int(match.group(1)) if match else 1
+
+
+def _env(path: Path) -> str:
+    match = re.match(r"[a-z]+(?:-\d+)?-([A-Za-z].*)$", path.stem)
+    return match.group(1) if match else ROOM
+
+
+def _mean(cell: str) -> float:
+    return float(cell.split("±")[0].replace(",", ""))
+
+
+def read_report(path: Path) -> dict:
+    """A screen or confirm report: its seeds, the reflex's line, each setting's row and the choice/verdict."""
+    text = path.read_text()
+    seeds = re.search(r"seeds (\d+-\d+)", text)
+    reflex = re.search(r"reward (-?[\d.]+) ± [\d.]+, failures ([\d.]+), steering (\d+) deg", text)
+    rows = {}
+    for line in text.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) != 10 or cells[0] in ("setting", "---") or cells[0].startswith("-"):
+            continue
+        rows[cells[0]] = {
+            "reward": _mean(cells[1]),
+            "p_reward": cells[2],
+            "failures": _mean(cells[3]),
+            "steer": _mean(cells[4]),
+            "learn_failures": _mean(cells[5]),
+            "collisions": float(cells[7]),
+        }
+    choice = re.search(r"Choice by the protocol's rule: \*\*(.+?)\*\*", text)
+    verdict = re.search(r"\*\*(.+?): (confirmed|not confirmed)\.\*\*", text)
+    return {
+        "round": _round(path),
+        "env": _env(path),
+        "seeds": seeds.group(1) if seeds else "",
+        "reflex_reward": float(reflex.group(1)) if reflex else float("nan"),
+        "reflex_steer": float(reflex.group(3)) if reflex else float("nan"),
+        "rows": rows,
+        "choice": choice.group(1) if choice else None,
+        "verdict": verdict.group(2) if verdict else None,
+    }
+
+
+def _verdict(report: dict) -> str:
+    # the sentence's verdict, or (round 1's report has none) the same rule read from the table: reward higher
+    # at Welch's p < 0.05, failures while learning not higher, no collision
+    if report["verdict"]:
+        return report["verdict"]
+    base = report["rows"][BASELINE]
+    row = next(r for n, r in report["rows"].items() if n != BASELINE)
+    ok = (
+        row["reward"] > base["reward"]
+        and float(row["p_reward"]) < 0.05
+        and row["learn_failures"] <= base["learn_failures"]
+        and row["collisions"] == 0
+    )
+    return "confirmed" if ok else "not confirmed"
+
+
+def _targets(report: dict, name: str) -> str:
+    row, base = report["rows"][name], report["rows"][BASELINE]
+    checks = (
+        row["reward"] >= REWARD_TARGET,
+        row["steer"] <= report["reflex_steer"],
+        row["learn_failures"] <= base["learn_failures"],
+        row["collisions"] == 0,
+    )
+    return " | ".join("yes" if ok else "no" for ok in checks)
+
+
+def summary() -> list[str]:
+    screens = sorted((read_report(p) for p in OUT.glob("screen*.md")), key=lambda r: r["round"])
+    confirms = sorted((read_report(p) for p in OUT.glob("confirm*.md")), key=lambda r: (r["round"], r["env"]))
+    lines = [
+        "# Issue 20's search: the learner options against the targets",
+        "",
+        "Written by `python -m benchmarks.scripts.learner_summary` from the reports of"
+        " `benchmarks.scripts.learner_options` in this folder (each round's protocol is that script's"
+        " docstring, committed before the round ran). 10,000 learning steps in every run; means over seeds.",
+        "",
+        "## Rounds (training seeds)",
+        "",
+        "| round | settings screened | screen's choice | its evaluation reward (tuned entry)"
+        " | held-out verdict |",
+        "|---|---|---|---|---|",
+    ]
+    by_round = {screen["round"]: screen for screen in screens}
+    for number in sorted(set(by_round) | {c["round"] for c in confirms}):
+        verdicts = [
+            f"{_verdict(c)} ({c['seeds']})" for c in confirms if c["round"] == number and c["env"] == ROOM
+        ]
+        verdict = "; ".join(verdicts) or "nothing to confirm"
+        screen = by_round.get(number)
+        if screen is None:  # a confirmation of an earlier round's choice on other seeds
+            names = [n for c in confirms if c["round"] == number for n in c["rows"] if n != BASELINE]
+            lines.append(f"| {number} | {', '.join(dict.fromkeys(names))} | (no screen) | | {verdict} |")
+            continue
+        names = [name for name in screen["rows"] if name != BASELINE]
+        chosen = screen["rows"].get(screen["choice"], screen["rows"][BASELINE])
+        lines.append(
+            f"| {number} | {', '.join(names)} | {screen['choice']} | {chosen['reward']:.2f}"
+            f" ({screen['rows'][BASELINE]['reward']:.2f}) | {verdict} |"
+        )
+    lines += [
+        "",
+        "## Held-out measurements against the room targets",
+        "",
+        f"Targets (issue 20, fixed before measuring): evaluation reward >= {REWARD_TARGET} (residual SAC at"
+        " 10,000 steps); steering at or below the reflex's on the same episodes; failures while learning no"
+        " more than the tuned entry's in the same report; no collision.",
+        "",
+        "| report | seeds | setting | eval reward | reflex reward | eval steer [deg] | reflex steer [deg]"
+        " | failures while learning | reward >= target | steer <= reflex | failures <= tuned"
+        " | no collision |",
+        "|---|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    best = None
+    for report in confirms:
+        for name, row in report["rows"].items():
+            lines.append(
+                f"| round {report['round']} {report['env']} | {report['seeds']} | {name}"
+                f" | {row['reward']:.2f}"
+                f" | {report['reflex_reward']:.2f} | {row['steer']:.0f} | {report['reflex_steer']:.0f}"
+                f" | {row['learn_failures']:.1f} | {_targets(report, name)} |"
+            )
+            if report["env"] == ROOM and (best is None or row["reward"] > best[2]["reward"]):
+                best = (report, name, row)
+    if best is not None:
+        report, name, row = best
+        lines += [
+            "",
+            f"Best held-out evaluation reward in the room: **{name}**, {row['reward']:.2f} (round"
+            f" {report['round']}, seeds {report['seeds']}), against the target {REWARD_TARGET}:"
+            f" {'met' if row['reward'] >= REWARD_TARGET else 'not met'}.",
+        ]
+    lines += _shipping(confirms)
+    return lines
+
+
+def _shipping(confirms: list[dict]) -> list[str]:
+    # round 8's rule to ship its setting in -conf tuned (learner_options' docstring): confirmed in the room;
+    # in the furnished room failures while learning and evaluation failures not higher, and no collision
+    room = [c for c in confirms if c["round"] == 8 and c["env"] == ROOM]
+    furnished = [c for c in confirms if c["round"] == 8 and c["env"] == "WallFollowingFurnished-v1"]
+    if not room or not furnished:
+        return []
+    name = next(n for n in furnished[0]["rows"] if n != BASELINE)
+    row, base = furnished[0]["rows"][name], furnished[0]["rows"][BASELINE]
+    checks = {
+        "confirmed in the room": _verdict(room[0]) == "confirmed",
+        "furnished room: failures while learning not higher": row["learn_failures"] <= base["learn_failures"],
+        "furnished room: evaluation failures not higher": row["failures"] <= base["failures"],
+        "furnished room: no collision": row["collisions"] == 0,
+    }
+    ships = all(checks.values())
+    return [
+        "",
+        f"Round 8's rule to ship {name} in `-conf tuned`: "
+        + "; ".join(f"{check}: {'yes' if ok else 'no'}" for check, ok in checks.items())
+        + f". **{name} {'ships' if ships else 'does not ship'}.**",
+    ]
+
+
+def main() -> int:
+    lines = summary()
+    (OUT / "summary.md").write_text("\n".join(lines) + "\n")
+    print("\n".join(lines))
+    return 0
+
+
+if __name__ == "__main__":
+    raise SystemExit(main())
