@@ -130,7 +130,9 @@ whatever the room says, ``confirm --round 8 --choice ς=0.5 --env WallFollowingF
 room entries WallFollowing-v1 and WallFollowingFurnished-v1): in the room, the confirmation rule of round 1
 (evaluation reward higher at Welch's p < 0.05, failures while learning not higher, no collision); in the
 furnished room, failures while learning and evaluation failures not higher and no collision. Nothing else is
-run or chosen in this round.
+chosen in this round; after both confirmations, a measurement: ``diagnose --round 8 --choice ς=0.5 --env
+WallFollowingFurnished-v1`` (the training seeds, ``diagnose-8-WallFollowingFurnished-v1.md``), where the
+furnished room's failures come from.
 
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
