@@ -152,6 +152,19 @@ def summary_text() -> str:
         bullets = [line for line in baselines.read_text().splitlines() if line.startswith("- ")]
         lines += ["**Against DQN, PPO, SAC and residual SAC** (`benchmarks/results/baselines/`):", ""]
         lines += [*bullets, ""]
+    learner = ROOT / "benchmarks" / "results" / "learner" / "summary.md"
+    if learner.exists():
+        verdicts = [
+            line
+            for line in learner.read_text().splitlines()
+            if line.startswith("Best held-out") or line.startswith("Round 8's rule")
+        ]
+        lines += [
+            "**The learner options beyond the paper** (issue 20's search, each round's protocol fixed before"
+            " it ran: [benchmarks/results/learner/summary.md](benchmarks/results/learner/summary.md)): "
+            + " ".join(verdicts),
+            "",
+        ]
     if gym.exists():
         bullets = [line for line in gym.read_text().splitlines() if line.startswith("- ")]
         partial = [line for line in gym.read_text().splitlines() if line.startswith("**PARTIAL")]
