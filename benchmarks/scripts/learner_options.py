@@ -132,7 +132,11 @@ room entries WallFollowing-v1 and WallFollowingFurnished-v1): in the room, the c
 furnished room, failures while learning and evaluation failures not higher and no collision. Nothing else is
 chosen in this round; after both confirmations, a measurement: ``diagnose --round 8 --choice ς=0.5 --env
 WallFollowingFurnished-v1`` (the training seeds, ``diagnose-8-WallFollowingFurnished-v1.md``), where the
-furnished room's failures come from.
+furnished room's failures come from. Then, in both rooms (``diagnose --round 8 --choice ς=0.5 [--env
+WallFollowingFurnished-v1]``, rewriting the furnished report with them), four more measured columns, added
+after the round's confirmations because the tables show about as many units as failures while learning
+(step 4 inserts a unit at every failure state): the share of units made at a failure state, the share of the
+deployed robot's steps that such a unit classifies, and the straight share on those steps and on the others.
 
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
@@ -269,12 +273,15 @@ def _diagnosis(job: tuple[str, int, str]) -> dict[str, Any]:
     from benchmarks.scripts.regime import EVAL_SEED_OFFSET, EVAL_SEEDS
     from sb3_cq import ContinuousActionQ
 
-    model = ContinuousActionQ("ITPMPolicy", gym.make(env_id), seed=seed, **_kwargs(name, env_id)).learn(STEPS)
+    model = ContinuousActionQ("ITPMPolicy", gym.make(env_id), seed=seed, **_kwargs(name, env_id))
     learner = model.policy.learner
+    made_at_failure = _record_insertions(learner)
+    model.learn(STEPS)
     env = gym.make(env_id)
     reflex = env.unwrapped.reflex
     actions = np.asarray(learner.actions)
     steps = straight = agree = reflex_straight = 0
+    failure_unit_steps = failure_unit_straight = 0  # steps classified by a unit made at a failure
     for k in range(EVAL_SEEDS):
         obs, _ = env.reset(seed=seed * 100 + EVAL_SEED_OFFSET + k)
         done = False
@@ -285,6 +292,10 @@ def _diagnosis(job: tuple[str, int, str]) -> dict[str, Any]:
             by_reflex = int(np.argmin(np.abs(actions - float(np.asarray(reflex(obs)).reshape(-1)[0]))))
             steps += 1
             straight += abs(float(action[0])) <= 5.0 / 30.0
+            nearest = int(learner.itpm.nearest_batch(learner._map_input(obs[None].astype(np.float64)))[0][0])
+            if made_at_failure.get(nearest, False):
+                failure_unit_steps += 1
+                failure_unit_straight += abs(float(action[0])) <= 5.0 / 30.0
             agree += chosen == by_reflex
             reflex_straight += abs(float(actions[by_reflex])) <= 5.0 / 30.0
             obs, _, terminated, truncated, _ = env.step(action)
@@ -302,9 +313,29 @@ def _diagnosis(job: tuple[str, int, str]) -> dict[str, Any]:
         "reflex_straight": reflex_straight / steps,
         "units_reflex": float(np.mean(greedy == np.array(at_centre))),
         "units": len(centres),
+        "units_at_failures": float(np.mean([made_at_failure.get(u, False) for u in range(len(centres))])),
+        "failure_unit_steps": failure_unit_steps / steps,
+        "failure_unit_straight": failure_unit_straight / max(failure_unit_steps, 1),
+        "other_straight": (straight - failure_unit_straight) / max(steps - failure_unit_steps, 1),
         # the share of (unit, action) pairs ever selected (counted with the exploration bonus only)
         "tried": float(np.mean(learner.itpm.visits > 0)) if learner.counts_visits else float("nan"),
     }
+
+
+def _record_insertions(learner: Any) -> dict[int, bool]:
+    # which units step 4 inserts at a failure state (True) or outside every receptive field (False): every
+    # insertion goes through the learner's _perceive (start, and the general path the compiled step defers to)
+    made: dict[int, bool] = {}
+    perceive = learner._perceive
+
+    def recording(x: np.ndarray, failure: bool, x_env: np.ndarray) -> Any:
+        seen = perceive(x, failure, x_env)
+        if seen.new_unit >= 0:
+            made[seen.new_unit] = bool(failure)
+        return seen
+
+    learner._perceive = recording
+    return made
 
 
 def measure(
@@ -323,8 +354,10 @@ def diagnosis_table(results: list[dict[str, Any]], names: list[str]) -> list[str
         "| setting | straight steps (a within ±5°) | steps where l is the reflex's action"
         " | the reflex's straight share in the same situations"
         " | units whose greedy action is the reflex's at their centre | units"
-        " | (unit, action) pairs ever selected (counted with the bonus only) |",
-        "|---|---|---|---|---|---|---|",
+        " | (unit, action) pairs ever selected (counted with the bonus only) | units made at a failure"
+        " | steps classified by a unit made at a failure | straight on those steps"
+        " | straight on the others |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name in names:
         rows = [r for r in results if r["setting"] == name]
@@ -333,7 +366,9 @@ def diagnosis_table(results: list[dict[str, Any]], names: list[str]) -> list[str
         lines.append(
             f"| {name} | {100 * mean['straight']:.1f}% | {100 * mean['agree']:.1f}% "
             f"| {100 * mean['reflex_straight']:.1f}% | {100 * mean['units_reflex']:.1f}%"
-            f" | {mean['units']:.0f} | {tried} |"
+            f" | {mean['units']:.0f} | {tried} | {100 * mean['units_at_failures']:.1f}%"
+            f" | {100 * mean['failure_unit_steps']:.1f}% | {100 * mean['failure_unit_straight']:.1f}%"
+            f" | {100 * mean['other_straight']:.1f}% |"
         )
     return lines
 
