@@ -157,7 +157,7 @@ def summary_text() -> str:
         verdicts = [
             line
             for line in learner.read_text().splitlines()
-            if line.startswith("Best held-out") or line.startswith("Round 8's rule")
+            if line.startswith("Best held-out") or re.match(r"Round \d+'s rule to ship", line)
         ]
         lines += [
             "**The learner options beyond the paper** (issue 20's search, each round's protocol fixed before"

@@ -10,6 +10,8 @@
     python -m benchmarks.scripts.learner_options {screen,confirm,diagnose} --round 6 [--choice NAME]
     python -m benchmarks.scripts.learner_options {screen,confirm} --round 7 [--choice NAME]
     python -m benchmarks.scripts.learner_options confirm --round 8 --choice ς=0.5 [--env ID]
+    python -m benchmarks.scripts.learner_options {screen,diagnose} --round 9
+    python -m benchmarks.scripts.learner_options confirm --round 9 --choice NAME [--env ID]
 
 Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
 WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
@@ -138,6 +140,20 @@ after the round's confirmations because the tables show about as many units as f
 (step 4 inserts a unit at every failure state): the share of units made at a failure state, the share of the
 deployed robot's steps that such a unit classifies, and the straight share on those steps and on the others.
 
+Round 9 (``--round 9``), fixed before it ran (this docstring's commit precedes its reports), after round 8's
+diagnoses: about 80% of the tuned map's units are made at failure states, they classify about half of the
+deployed robot's steps in both rooms, and the robot goes straight on 10-12% of those steps against 59-69% on
+the others. ``SETTINGS_9``: ``insert_at_failures=False`` (a failure state inserts a unit only outside every
+receptive field) on top of the tuned entry, alone and with round 8's ς = 0.5, nearest the paper first. After
+round 8 (a room's gain that the furnished room did not share), the screen runs **both rooms** on the training
+seeds 1000-1004 (``screen --round 9``, one report ``screen-9.md`` with both tables), and the rule of choice
+is round 1's with its condition in both rooms: the highest mean evaluation reward in the room among the
+settings whose mean failures while learning are at most the tuned entry's in each room and that collide
+nowhere in either. The choice is confirmed on 30 held-out seeds never used before (2040-2069) in both rooms
+(``confirm --round 9 --choice NAME [--env WallFollowingFurnished-v1]``), and ships in ``-conf tuned`` under
+round 8's rule (``benchmarks.scripts.learner_summary``). ``diagnose --round 9`` measures every round-9
+setting on the training seeds in the room.
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """
@@ -230,8 +246,16 @@ SETTINGS_7: dict[str, dict[str, Any]] = {
 }
 #: round 8: round 5's choice on 30 fresh held-out seeds (``ROUND_CONFIRM_SEEDS``)
 SETTINGS_8: dict[str, dict[str, Any]] = {BASELINE: {}, "ς=0.5": {"neighbor_smoothing": 0.5}}
+#: round 9: no unit at failure states inside a receptive field, alone and with ς = 0.5
+SETTINGS_9: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "no unit at failures": {"insert_at_failures": False},
+    "no unit at failures, ς=0.5": {"insert_at_failures": False, "neighbor_smoothing": 0.5},
+}
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
-ROUND_CONFIRM_SEEDS = {8: range(2010, 2040)}
+ROUND_CONFIRM_SEEDS = {8: range(2010, 2040), 9: range(2040, 2070)}
+#: rounds whose screen runs both rooms, the rule's conditions holding in each
+TWO_ROOM_SCREENS = {9: "WallFollowingFurnished-v1"}
 ROUNDS = {
     1: SETTINGS,
     2: SETTINGS_2,
@@ -241,6 +265,7 @@ ROUNDS = {
     6: SETTINGS_6,
     7: SETTINGS_7,
     8: SETTINGS_8,
+    9: SETTINGS_9,
 }
 
 
@@ -419,16 +444,23 @@ def table(results: list[dict[str, Any]], names: list[str]) -> list[str]:
     return lines
 
 
-def choose(results: list[dict[str, Any]], names: list[str]) -> str:
-    """The protocol's rule of choice (the module docstring)."""
+def _admissible(results: list[dict[str, Any]], name: str) -> bool:
+    # the rule's conditions in one room: mean failures while learning at most the tuned entry's, no collision
     base = [r for r in results if r["setting"] == BASELINE]
+    rows = [r for r in results if r["setting"] == name]
+    collisions = sum(r["learn_collisions"] + r["eval"]["collisions"] for r in rows)
     limit = _column(base, "learn_failures_total").mean()
+    return collisions == 0 and _column(rows, "learn_failures_total").mean() <= limit
+
+
+def choose(results: list[dict[str, Any]], names: list[str], also: list[dict[str, Any]] | None = None) -> str:
+    """The protocol's rule of choice (the module docstring); ``also``: the other room's results, where the
+    conditions must hold too (round 9)."""
     best, best_reward = BASELINE, -np.inf
     for name in names:  # in SETTINGS order: the paper's κ first, so a tie keeps the larger κ
-        rows = [r for r in results if r["setting"] == name]
-        collisions = sum(r["learn_collisions"] + r["eval"]["collisions"] for r in rows)
-        reward = _column(rows, "eval.reward").mean()
-        if collisions == 0 and _column(rows, "learn_failures_total").mean() <= limit and reward > best_reward:
+        reward = _column([r for r in results if r["setting"] == name], "eval.reward").mean()
+        fits = _admissible(results, name) and (also is None or _admissible(also, name))
+        if fits and reward > best_reward:
             best, best_reward = name, reward
     return best
 
@@ -487,7 +519,12 @@ def main(argv: list[str] | None = None) -> int:
         " failures while learning: the total of a run. The protocol is the script's docstring.",
         *(diagnosis_table if args.phase == "diagnose" else table)(results, names),
     ]
-    if args.phase == "screen":
+    if args.phase == "screen" and args.round in TWO_ROOM_SCREENS:  # the rule's conditions in both rooms
+        other = TWO_ROOM_SCREENS[args.round]
+        also = measure(names, seeds, args.workers, job, other)
+        lines += ["", f"## {other}", *table(also, names)]
+        lines += ["", f"Choice by the protocol's rule (both rooms): **{choose(results, names, also)}**."]
+    elif args.phase == "screen":
         lines += ["", f"Choice by the protocol's rule: **{choose(results, names)}**."]
     if args.phase == "confirm" and args.round >= 3:
         lines += ["", confirmed(results, args.choice)]

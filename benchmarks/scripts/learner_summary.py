@@ -46,6 +46,8 @@ def read_report(path: Path) -> dict:
     reflex = re.search(r"reward (-?[\d.]+) ± [\d.]+, failures ([\d.]+), steering (\d+) deg", text)
     rows = {}
     for line in text.splitlines():
+        if line.startswith("## "):  # a second room's table (a two-room screen): the first room's rows only
+            break
         cells = [c.strip() for c in line.strip().strip("|").split("|")]
         if len(cells) != 10 or cells[0] in ("setting", "---") or cells[0].startswith("-"):
             continue
@@ -57,7 +59,7 @@ def read_report(path: Path) -> dict:
             "learn_failures": _mean(cells[5]),
             "collisions": float(cells[7]),
         }
-    choice = re.search(r"Choice by the protocol's rule: \*\*(.+?)\*\*", text)
+    choice = re.search(r"Choice by the protocol's rule[^*]*\*\*(.+?)\*\*", text)
     verdict = re.search(r"\*\*(.+?): (confirmed|not confirmed)\.\*\*", text)
     return {
         "round": _round(path),
@@ -163,15 +165,19 @@ def summary() -> list[str]:
             f" {report['round']}, seeds {report['seeds']}), against the target {REWARD_TARGET}:"
             f" {'met' if row['reward'] >= REWARD_TARGET else 'not met'}.",
         ]
-    lines += _shipping(confirms)
+    for number in SHIP_ROUNDS:
+        lines += _shipping(confirms, number)
     return lines
 
 
-def _shipping(confirms: list[dict]) -> list[str]:
-    # round 8's rule to ship its setting in -conf tuned (learner_options' docstring): confirmed in the room;
+SHIP_ROUNDS = (8, 9)  # the rounds with a rule to ship their choice (learner_options' docstring)
+
+
+def _shipping(confirms: list[dict], number: int) -> list[str]:
+    # rounds 8-9's rule to ship a setting in -conf tuned (learner_options' docstring): confirmed in the room;
     # in the furnished room failures while learning and evaluation failures not higher, and no collision
-    room = [c for c in confirms if c["round"] == 8 and c["env"] == ROOM]
-    furnished = [c for c in confirms if c["round"] == 8 and c["env"] == "WallFollowingFurnished-v1"]
+    room = [c for c in confirms if c["round"] == number and c["env"] == ROOM]
+    furnished = [c for c in confirms if c["round"] == number and c["env"] == "WallFollowingFurnished-v1"]
     if not room or not furnished:
         return []
     name = next(n for n in furnished[0]["rows"] if n != BASELINE)
@@ -185,7 +191,7 @@ def _shipping(confirms: list[dict]) -> list[str]:
     ships = all(checks.values())
     return [
         "",
-        f"Round 8's rule to ship {name} in `-conf tuned`: "
+        f"Round {number}'s rule to ship {name} in `-conf tuned`: "
         + "; ".join(f"{check}: {'yes' if ok else 'no'}" for check, ok in checks.items())
         + f". **{name} {'ships' if ships else 'does not ship'}.**",
     ]

@@ -175,6 +175,11 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         (``benchmarks/results/learner/diagnose-5.md``); the advice reads the reflex where the robot is, and TD
         overrides it only where its Q-values have learnt a margin of ω. Needs a reflex; each step calls it
         once and takes the learner's Python path (``benchmarks/scripts/learner_options.py`` round 6).
+    :param insert_at_failures: Beyond the paper when False (True, the default, is section 2.3's step 4): a
+        failure state inserts a unit only where it lies outside every receptive field, as any state does.
+        Why: about 80% of the tuned map's units are made at failure states (the lane's edges), and they
+        classify about half of the deployed robot's steps, on which it goes straight 10% of the time, against
+        69% on the others (``benchmarks/results/learner/diagnose-8.md``); round 9 of ``learner_options``.
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
@@ -219,6 +224,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         replay_size: int = 0,
         replay_updates: int = 0,
         reflex_advice: float = 0.0,
+        insert_at_failures: bool = True,
         max_units: int | None = None,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -266,6 +272,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         self.replay_size = int(replay_size)
         self.replay_updates = int(replay_updates)
         self.reflex_advice = float(reflex_advice)
+        self.insert_at_failures = insert_at_failures
         self.reflex = reflex
         self._n_units_at_dump = 0
         self._td_abs_sum = 0.0
@@ -329,6 +336,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
             "replay_size": self.replay_size,  # K (the paper: 0)
             "replay_updates": self.replay_updates,  # n (the paper: 0)
             "reflex_advice": self.reflex_advice,  # ω (the paper: 0)
+            "insert_at_failures": self.insert_at_failures,  # step 4 at failure states (the paper: True)
             "observation_scale": resolve_observation_scale(self.observation_scale, self.observation_space),
         }
         self.policy = self.policy_class(  # type: ignore[assignment]

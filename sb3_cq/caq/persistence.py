@@ -115,6 +115,7 @@ class ModelFileMixin(_MixinBase):
         ("replay_size", "replay_size"),
         ("replay_updates", "replay_updates"),
         ("reflex_advice", "reflex_advice"),
+        ("insert_at_failures", "insert_at_failures"),
     )
 
     def save(

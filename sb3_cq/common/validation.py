@@ -527,6 +527,11 @@ def check_options(hyperparameters: Mapping[str, Any]) -> None:
     exploration_bonus_at(bonus, 1.0)
     check_replay(replay, hyperparameters["replay_updates"])
     check_reflex_advice(advice)
+    if not isinstance(hyperparameters["insert_at_failures"], bool | np.bool_):
+        raise TypeError(
+            "insert_at_failures must be True (the paper: a unit at every failure state) or False, got"
+            f" {brief(hyperparameters['insert_at_failures'])}"
+        )
     refused = (
         (smoothing and bonus, "neighbor_smoothing and exploration_bonus", "the smoothed selection does not"
          " add the count bonus"),

@@ -119,6 +119,8 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         Lin 1992).
     :param replay_updates: n (0: the paper): after each step, n stored transitions drawn with the learner's
         RNG are replayed as one-step updates of Q at their nearest units (no move, unit, edge, trace or ρ).
+    :param insert_at_failures: step 4 inserts a unit at every failure state x' (True: the paper); False:
+        only where x' lies outside every receptive field, a failure state being classified as any other.
     :param reflex_advice: ω >= 0 (0: the paper): selection on Q + Φ and TD on the shaped error, with the
         look-ahead advice Φ(x, ϱ) = ω at the reflex's action in x (``sb3_cq.learners.advice``, Wiewiora et
         al. 2003). Needs a reflex; every step then takes the Python path.
@@ -153,6 +155,7 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         replay_size: int = 0,
         replay_updates: int = 0,
         reflex_advice: float = 0.0,
+        insert_at_failures: bool = True,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -182,6 +185,7 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         self.replay_updates = int(replay_updates)  # n
         self.reflex_advice = float(reflex_advice)  # ω (sb3_cq.learners.advice; the paper: 0)
         self._advised = self.reflex_advice > 0.0
+        self.insert_at_failures = bool(insert_at_failures)  # step 4 at failure states (the paper: True)
         self.set_blend_scale(blend_scale)
         self.observation_scale = None if observation_scale is None else [float(v) for v in observation_scale]
         self._inv_scale = None
@@ -353,7 +357,9 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         b1, dist, b2 = itpm.nearest_two(x)
         if b1 < 0 and (itpm.n_units or not np.isfinite(x).all()):
             raise NonFiniteObservationError(f"the observation contains NaN or inf: {x!r}")
-        if needs_new_unit(b1, dist, itpm.receptive_field, failure) or self._reflex_disagrees(b1, dist, x_env):
+        at_failure = failure and self.insert_at_failures  # step 4's failure condition (the paper: always)
+        inserts = needs_new_unit(b1, dist, itpm.receptive_field, at_failure)
+        if inserts or self._reflex_disagrees(b1, dist, x_env):
             full = itpm.full_reason
             if full is not None:
                 if not self.max_units_warned:

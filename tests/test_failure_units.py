@@ -1,0 +1,66 @@
+"""``insert_at_failures`` (beyond the paper when False): step 4 inserts a unit at a failure state only where it
+lies outside every receptive field; True, the default, is the paper's unit at every failure state. Checked
+by hand on a two-step case in every variant, through a model file, and bad values refused by name."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import wallfollow  # noqa: F401  (registers the env ids)
+from table1 import learner_kwargs
+
+from sb3_cq import ContinuousActionQ
+from sb3_cq.learners.td import TDLearner
+
+STEER = [-30.0, -15.0, 0.0, 15.0, 30.0]
+VARIANTS = [(a, r) for a in ("continuous", "discrete") for r in ("discounted", "average")]
+
+
+def _learner(action_mode: str, reward_mode: str, **kwargs) -> TDLearner:
+    kwargs = {"other_q_fraction": 0.0, "receptive_field": 0.5, "initial_q": 3.0, **kwargs}
+    return TDLearner(
+        2, STEER, action_mode, reward_mode, reflex_index=lambda x: 2, seed=0, **learner_kwargs(**kwargs)
+    )
+
+
+@pytest.mark.parametrize(("action_mode", "reward_mode"), VARIANTS)
+def test_a_failure_inside_a_field_inserts_a_unit_only_in_the_papers_form(action_mode, reward_mode):
+    # unit 0 at (0.2, 0.2); a failure at (0.3, 0.2), inside its field (0.1 < k_r = 0.5), then a step outside
+    # every field (1.5, 1.5): the paper's step 4 inserts units 1 and 2, the option only unit 1 (at (1.5, 1.5))
+    counts = {}
+    for insert in (True, False):
+        learner = _learner(action_mode, reward_mode, insert_at_failures=insert)
+        learner.start(np.array([0.2, 0.2]))
+        learner.step(-3.0, np.array([0.3, 0.2]), failure=True)
+        after_failure = learner.itpm.n_units
+        learner.step(0.1, np.array([1.5, 1.5]))
+        counts[insert] = (after_failure, learner.itpm.n_units, learner.unit)
+    assert counts[True] == (2, 3, 2)
+    assert counts[False] == (1, 2, 1)
+
+
+def test_without_a_unit_the_failure_is_classified_by_the_nearest_unit_by_hand():
+    # discrete, discounted: k_q = 3, the others 0, α = 0.1, γ = 0.95. The failure x' = (0.3, 0.2) lies in unit
+    # 0's field: a' = 2 there (Q(0, 2) = 3), δ = −3 + 0.95 · 3 − 3 = −3.15 and Q(0, 2) = 3 − 0.315 (e = 1).
+    # The paper's form inserts u at x' instead: δ = −3 + 0.95 · k_q − 3, the same number, on another unit.
+    learner = _learner("discrete", "discounted", insert_at_failures=False, learning_rate=0.1, gamma=0.95)
+    learner.start(np.array([0.2, 0.2]))
+    delta = learner.step(-3.0, np.array([0.3, 0.2]), failure=True)
+    assert delta == pytest.approx(-3.15)
+    assert learner.pair == (0, 2, 0.0, 0.0) and learner.itpm.n_units == 1
+    assert learner.itpm.q_values[0, 2] == pytest.approx(3.0 - 0.315)
+
+
+def test_the_default_is_the_papers_and_the_option_is_saved(tmp_path):
+    assert ContinuousActionQ("ITPMPolicy", "WallFollowing-v1").policy.learner.insert_at_failures is True
+    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", seed=0, insert_at_failures=False).learn(500)
+    model.save(tmp_path / "m.zip")
+    loaded = ContinuousActionQ.load(tmp_path / "m.zip")
+    assert loaded.insert_at_failures is False and loaded.policy.learner.insert_at_failures is False
+    np.testing.assert_array_equal(loaded.policy.itpm.positions, model.policy.itpm.positions)
+
+
+@pytest.mark.parametrize("value", [0, 1, "no", None, 0.5])
+def test_a_non_bool_is_refused_by_name(value):
+    with pytest.raises(TypeError, match="insert_at_failures must be True .* or False"):
+        ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", insert_at_failures=value)
