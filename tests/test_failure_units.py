@@ -1,6 +1,7 @@
-"""``insert_at_failures`` (beyond the paper when False): step 4 inserts a unit at a failure state only where it
-lies outside every receptive field; True, the default, is the paper's unit at every failure state. Checked
-by hand on a two-step case in every variant, through a model file, and bad values refused by name."""
+"""The units made at failure states, two options beyond the paper: ``insert_at_failures=False`` (step 4
+inserts a unit at a failure state only outside every receptive field; True, the default, is the paper's unit
+at every failure state) and ``failure_field`` ϕ < 1 (such a unit's field is ϕ k_r). Checked by hand in every
+variant, through the learner's state and a model file, and bad values refused by name."""
 
 from __future__ import annotations
 
@@ -62,5 +63,57 @@ def test_the_default_is_the_papers_and_the_option_is_saved(tmp_path):
 
 @pytest.mark.parametrize("value", [0, 1, "no", None, 0.5])
 def test_a_non_bool_is_refused_by_name(value):
-    with pytest.raises(TypeError, match="insert_at_failures must be True .* or False"):
+    with pytest.raises(TypeError, match=r"insert_at_failures must be True .* or False"):
         ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", insert_at_failures=value)
+
+
+@pytest.mark.parametrize(("action_mode", "reward_mode"), VARIANTS)
+def test_a_unit_made_at_a_failure_has_the_field_phi_k_r(action_mode, reward_mode):
+    # k_r = 0.5, ϕ = 0.4: unit 0 at (0.2, 0.2) from start (field 0.5); a failure at (1.5, 1.5) makes unit 1
+    # (field 0.2); x' = (1.5, 1.8) lies 0.3 from unit 1, nearest, outside its field: unit 2 (field 0.5).
+    # With ϕ = 1 (the paper) x' lies inside unit 1's field and no unit is made.
+    for phi, units in ((0.4, 3), (1.0, 2)):
+        learner = _learner(action_mode, reward_mode, failure_field=phi)
+        learner.start(np.array([0.2, 0.2]))
+        learner.step(-3.0, np.array([1.5, 1.5]), failure=True)
+        learner.step(0.1, np.array([1.5, 1.8]))
+        assert learner.itpm.n_units == units
+    assert learner.made_at_failure == []  # kept only while ϕ < 1
+    learner = _learner(action_mode, reward_mode, failure_field=0.4)
+    learner.start(np.array([0.2, 0.2]))
+    learner.step(-3.0, np.array([1.5, 1.5]), failure=True)
+    learner.step(0.1, np.array([1.5, 1.8]))
+    assert learner.made_at_failure == [False, True, False]
+    # predict's inside test reads the same radii: (1.5, 1.35) is 0.15 from unit 1 (inside ϕ k_r = 0.2),
+    # (1.5, 1.25) is 0.25 from it, its nearest (unit 2 lies 0.55 away): outside
+    _, _, inside = learner.greedy_actions(np.array([[1.5, 1.35], [1.5, 1.25]]))
+    assert inside.tolist() == [True, False]
+
+
+def test_the_failure_flags_are_saved_with_the_state_and_checked():
+    learner = _learner("continuous", "discounted", failure_field=0.4)
+    learner.start(np.array([0.2, 0.2]))
+    learner.step(-3.0, np.array([1.5, 1.5]), failure=True)
+    state = learner.get_state()
+    assert state["made_at_failure"].tolist() == [False, True]
+    other = _learner("continuous", "discounted", failure_field=0.4)
+    other.set_state(state)
+    assert other.made_at_failure == [False, True]
+    for bad in (np.array([True]), np.array([0, 1]), "yes"):
+        with pytest.raises(Exception, match="entry 'made_at_failure'"):
+            other.check_state({**state, "made_at_failure": bad})
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "error", "words"),
+    [
+        ({"failure_field": 0.0}, ValueError, r"failure_field \(ϕ\) must be in \(0, 1\]"),
+        ({"failure_field": 1.5}, ValueError, r"failure_field \(ϕ\) must be in \(0, 1\]"),
+        ({"failure_field": float("nan")}, ValueError, "failure_field must be finite"),
+        ({"failure_field": 0.5, "neighbor_smoothing": 0.5}, ValueError, "cannot be combined with"),
+        ({"failure_field": 0.5, "replay_size": 9, "replay_updates": 1}, ValueError, "cannot be combined"),
+    ],
+)
+def test_bad_failure_fields_are_refused(kwargs, error, words):
+    with pytest.raises(error, match=words):
+        ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", **kwargs)

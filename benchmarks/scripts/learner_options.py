@@ -12,6 +12,8 @@
     python -m benchmarks.scripts.learner_options confirm --round 8 --choice ς=0.5 [--env ID]
     python -m benchmarks.scripts.learner_options {screen,diagnose} --round 9
     python -m benchmarks.scripts.learner_options confirm --round 9 --choice NAME [--env ID]
+    python -m benchmarks.scripts.learner_options {screen,diagnose} --round 10
+    python -m benchmarks.scripts.learner_options confirm --round 10 --choice NAME [--env ID]
 
 Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
 WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
@@ -154,6 +156,17 @@ nowhere in either. The choice is confirmed on 30 held-out seeds never used befor
 round 8's rule (``benchmarks.scripts.learner_summary``). ``diagnose --round 9`` measures every round-9
 setting on the training seeds in the room.
 
+Round 10 (``--round 10``), fixed before it ran (this docstring's commit precedes its reports), after round 9
+found the units made at failure states both what keeps the robot safe and what makes it steer:
+``SETTINGS_10``, ``failure_field`` ϕ (sb3_cq/learners/fields.py: a unit made at a failure state has the
+receptive field ϕ k_r, so that it keeps the situations near its failure and the lane's inside gets units of
+its own from the reflex) on top of the tuned entry, ϕ in {0.75, 0.5, 0.25} (halving the field's reach twice
+from a quarter off; no measurement chose them), nearest the paper first. The same two-room screen and rule
+of choice as round 9 (``screen --round 10``, ``screen-10.md``), the choice confirmed on 30 held-out seeds
+never used before (2070-2099) in both rooms (``confirm --round 10 --choice NAME [--env
+WallFollowingFurnished-v1]``), shipped under round 8's rule; ``diagnose --round 10`` measures every round-10
+setting on the training seeds in the room.
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """
@@ -252,10 +265,17 @@ SETTINGS_9: dict[str, dict[str, Any]] = {
     "no unit at failures": {"insert_at_failures": False},
     "no unit at failures, ς=0.5": {"insert_at_failures": False, "neighbor_smoothing": 0.5},
 }
+#: round 10: smaller receptive fields for the units made at failure states
+SETTINGS_10: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "ϕ=0.75": {"failure_field": 0.75},
+    "ϕ=0.5": {"failure_field": 0.5},
+    "ϕ=0.25": {"failure_field": 0.25},
+}
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
-ROUND_CONFIRM_SEEDS = {8: range(2010, 2040), 9: range(2040, 2070)}
+ROUND_CONFIRM_SEEDS = {8: range(2010, 2040), 9: range(2040, 2070), 10: range(2070, 2100)}
 #: rounds whose screen runs both rooms, the rule's conditions holding in each
-TWO_ROOM_SCREENS = {9: "WallFollowingFurnished-v1"}
+TWO_ROOM_SCREENS = {9: "WallFollowingFurnished-v1", 10: "WallFollowingFurnished-v1"}
 ROUNDS = {
     1: SETTINGS,
     2: SETTINGS_2,
@@ -266,6 +286,7 @@ ROUNDS = {
     7: SETTINGS_7,
     8: SETTINGS_8,
     9: SETTINGS_9,
+    10: SETTINGS_10,
 }
 
 

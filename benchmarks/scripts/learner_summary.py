@@ -125,12 +125,12 @@ def summary() -> list[str]:
         screen = by_round.get(number)
         if screen is None:  # a confirmation of an earlier round's choice on other seeds
             names = [n for c in confirms if c["round"] == number for n in c["rows"] if n != BASELINE]
-            lines.append(f"| {number} | {', '.join(dict.fromkeys(names))} | (no screen) | | {verdict} |")
+            lines.append(f"| {number} | {'; '.join(dict.fromkeys(names))} | (no screen) | | {verdict} |")
             continue
-        names = [name for name in screen["rows"] if name != BASELINE]
+        names = [name for name in screen["rows"] if name != BASELINE]  # joined by "; " (names hold commas)
         chosen = screen["rows"].get(screen["choice"], screen["rows"][BASELINE])
         lines.append(
-            f"| {number} | {', '.join(names)} | {screen['choice']} | {chosen['reward']:.2f}"
+            f"| {number} | {'; '.join(names)} | {screen['choice']} | {chosen['reward']:.2f}"
             f" ({screen['rows'][BASELINE]['reward']:.2f}) | {verdict} |"
         )
     lines += [
@@ -170,7 +170,7 @@ def summary() -> list[str]:
     return lines
 
 
-SHIP_ROUNDS = (8, 9)  # the rounds with a rule to ship their choice (learner_options' docstring)
+SHIP_ROUNDS = (8, 9, 10)  # the rounds with a rule to ship their choice (learner_options' docstring)
 
 
 def _shipping(confirms: list[dict], number: int) -> list[str]:

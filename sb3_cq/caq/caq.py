@@ -176,10 +176,10 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         overrides it only where its Q-values have learnt a margin of ω. Needs a reflex; each step calls it
         once and takes the learner's Python path (``benchmarks/scripts/learner_options.py`` round 6).
     :param insert_at_failures: Beyond the paper when False (True, the default, is section 2.3's step 4): a
-        failure state inserts a unit only where it lies outside every receptive field, as any state does.
-        Why: about 80% of the tuned map's units are made at failure states (the lane's edges), and they
-        classify about half of the deployed robot's steps, on which it goes straight 10% of the time, against
-        69% on the others (``benchmarks/results/learner/diagnose-8.md``); round 9 of ``learner_options``.
+        failure state inserts a unit only outside every receptive field, as any state does (why, and its
+        ablation: docs/algorithm.md, "Options beyond the paper").
+    :param failure_field: ϕ in (0, 1], beyond the paper (1, the default, is the paper's k_r for every unit):
+        a unit made at a failure state has the receptive field ϕ k_r (``sb3_cq.learners.fields``: why).
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
@@ -225,6 +225,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         replay_updates: int = 0,
         reflex_advice: float = 0.0,
         insert_at_failures: bool = True,
+        failure_field: float = 1.0,
         max_units: int | None = None,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -273,6 +274,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         self.replay_updates = int(replay_updates)
         self.reflex_advice = float(reflex_advice)
         self.insert_at_failures = insert_at_failures
+        self.failure_field = float(failure_field)
         self.reflex = reflex
         self._n_units_at_dump = 0
         self._td_abs_sum = 0.0
@@ -337,6 +339,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
             "replay_updates": self.replay_updates,  # n (the paper: 0)
             "reflex_advice": self.reflex_advice,  # ω (the paper: 0)
             "insert_at_failures": self.insert_at_failures,  # step 4 at failure states (the paper: True)
+            "failure_field": self.failure_field,  # ϕ (the paper: 1)
             "observation_scale": resolve_observation_scale(self.observation_scale, self.observation_space),
         }
         self.policy = self.policy_class(  # type: ignore[assignment]

@@ -116,6 +116,7 @@ class ModelFileMixin(_MixinBase):
         ("replay_updates", "replay_updates"),
         ("reflex_advice", "reflex_advice"),
         ("insert_at_failures", "insert_at_failures"),
+        ("failure_field", "failure_field"),
     )
 
     def save(

@@ -527,6 +527,11 @@ def check_options(hyperparameters: Mapping[str, Any]) -> None:
     exploration_bonus_at(bonus, 1.0)
     check_replay(replay, hyperparameters["replay_updates"])
     check_reflex_advice(advice)
+    phi = finite_number("failure_field", hyperparameters["failure_field"])
+    if not 0.0 < phi <= 1.0:
+        raise ValueError(f"failure_field (ϕ) must be in (0, 1]: a failure unit's field is ϕ k_r, got {phi}")
+    if phi < 1.0 and (smoothing or replay):
+        raise ValueError("failure_field cannot be combined with neighbor_smoothing or replay (they read k_r)")
     if not isinstance(hyperparameters["insert_at_failures"], bool | np.bool_):
         raise TypeError(
             "insert_at_failures must be True (the paper: a unit at every failure state) or False, got"

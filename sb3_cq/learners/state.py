@@ -181,6 +181,11 @@ class LearnerStateMixin:
         counts_visits: bool
         replay_size: int
         reflex_advice: float
+        failure_field: float
+
+        def _fields_state(self) -> dict[str, Any]: ...
+        def _check_fields(self, state: dict[str, Any], n: int) -> None: ...
+        def _restore_fields(self, state: dict[str, Any]) -> None: ...
 
         @property
         def n_robots(self) -> int: ...
@@ -209,6 +214,7 @@ class LearnerStateMixin:
             active=np.array(robot.active, dtype=np.int64),
             rng_state=json.dumps(self.rng.bit_generator.state),
         )
+        state.update(self._fields_state())  # failure_field < 1: which units were made at failure states
         if self.reflex_advice > 0.0:  # Φ(x, a) of each robot's current pair (sb3_cq.learners.advice)
             state["advice"] = np.array([one.advice for one in self.robots], dtype=np.float64)
         if self.counts_visits:  # the exploration bonus's counts N(i, ϱ)
@@ -270,6 +276,8 @@ class LearnerStateMixin:
             required = required | _blend_keys(int(n_robots))
         if self.reflex_advice > 0.0:
             required = required | {"advice"}
+        if self.failure_field < 1.0:
+            required = required | {"made_at_failure"}
         missing = sorted(required - set(state))
         unknown = sorted(set(state) - required - OPTIONAL_KEYS, key=str)
         if missing or unknown:
@@ -335,6 +343,7 @@ class LearnerStateMixin:
                 _check_blend(state, f"robot{k}_", int(state[f"robot{k}_pair"][0]), n)
         _check_visits(state, n, m)
         _check_advice(state, int(n_robots), self.reflex_advice)
+        self._check_fields(state, n)
         for _, prefix in prefixes:
             try:
                 check_buffer_state(state, prefix, (self.replay_size, self.itpm.obs_dim, m), MAX_ABS_VALUE)
@@ -386,6 +395,7 @@ class LearnerStateMixin:
             self.itpm.visits[:] = state["visits"]
             self.counts_visits = True
         self._restore_robots(state)  # the robots' entries were checked with the rest
+        self._restore_fields(state)  # checked: one flag per unit
         if "advice" in state:  # checked: (n_robots,) in [0, ω]
             for one, advice in zip(self.robots, state["advice"].tolist(), strict=True):
                 one.advice = advice

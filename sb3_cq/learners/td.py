@@ -24,6 +24,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from sb3_cq.learners.advice import AdviceMixin
+from sb3_cq.learners.fields import FieldsMixin
 from sb3_cq.learners.replay import ReplayBuffer, replay_kernel
 from sb3_cq.learners.robot import NonFiniteObservationError, Perception, Robot
 from sb3_cq.learners.selection import (
@@ -70,7 +71,7 @@ ACTION_MODES = ("continuous", "discrete")
 REWARD_MODES = ("discounted", "average")
 
 
-class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
+class TDLearner(AdviceMixin, FieldsMixin, SmoothingMixin, LearnerStateMixin):
     """
     The general learning algorithm of section 2.3 with the RL methods of section 3, on an ITPM.
 
@@ -119,8 +120,8 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         Lin 1992).
     :param replay_updates: n (0: the paper): after each step, n stored transitions drawn with the learner's
         RNG are replayed as one-step updates of Q at their nearest units (no move, unit, edge, trace or ρ).
-    :param insert_at_failures: step 4 inserts a unit at every failure state x' (True: the paper); False:
-        only where x' lies outside every receptive field, a failure state being classified as any other.
+    :param insert_at_failures: a unit at every failure state x' (True: the paper's step 4), else only outside.
+    :param failure_field: ϕ in (0, 1] (1: the paper): ϕ k_r, the field of a unit made at a failure state.
     :param reflex_advice: ω >= 0 (0: the paper): selection on Q + Φ and TD on the shaped error, with the
         look-ahead advice Φ(x, ϱ) = ω at the reflex's action in x (``sb3_cq.learners.advice``, Wiewiora et
         al. 2003). Needs a reflex; every step then takes the Python path.
@@ -156,6 +157,7 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         replay_updates: int = 0,
         reflex_advice: float = 0.0,
         insert_at_failures: bool = True,
+        failure_field: float = 1.0,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -186,6 +188,8 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         self.reflex_advice = float(reflex_advice)  # ω (sb3_cq.learners.advice; the paper: 0)
         self._advised = self.reflex_advice > 0.0
         self.insert_at_failures = bool(insert_at_failures)  # step 4 at failure states (the paper: True)
+        self.failure_field = float(failure_field)  # ϕ (sb3_cq.learners.fields; the paper: 1)
+        self.made_at_failure: list[bool] = []  # per unit, while ϕ < 1
         self.set_blend_scale(blend_scale)
         self.observation_scale = None if observation_scale is None else [float(v) for v in observation_scale]
         self._inv_scale = None
@@ -358,7 +362,8 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         if b1 < 0 and (itpm.n_units or not np.isfinite(x).all()):
             raise NonFiniteObservationError(f"the observation contains NaN or inf: {x!r}")
         at_failure = failure and self.insert_at_failures  # step 4's failure condition (the paper: always)
-        inserts = needs_new_unit(b1, dist, itpm.receptive_field, at_failure)
+        field = self._field_of(b1) if self._small_fields and b1 >= 0 else itpm.receptive_field  # ϕ k_r or k_r
+        inserts = needs_new_unit(b1, dist, field, at_failure)
         if inserts or self._reflex_disagrees(b1, dist, x_env):
             full = itpm.full_reason
             if full is not None:
@@ -372,6 +377,7 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
                     )
             else:
                 new, favoured = self._new_unit(x, x_env)
+                self._note_unit(failure)  # failure_field: whether u was made at a failure state
                 self.robot.activate(new)
                 self._alone(new)  # neighbor_smoothing: a new unit acts alone (w_u = 1)
                 if self.exploration_bonus > 0.0:
@@ -458,7 +464,8 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
                 robot.activate(unit)
         n_decay = len(robot.active)  # the units whose traces decay: all but a unit inserted at x'
         common = self.continuous or self.exploration_rate == 0.0
-        if not terminated and not failure and common and self.reflex_refinement == 0.0 and not self._advised:
+        python_path = self.reflex_refinement > 0.0 or self._advised or self._small_fields
+        if not terminated and not failure and common and not python_path:
             xk = self._map_input(x_next)
             # the common case: x' needs no new unit, no failure, greedy selection. The same operations as
             # the general path below (bit-identical results) in one compiled call: the nearest two units,
@@ -570,6 +577,8 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         xs = self._map_input(np.asarray(obs, dtype=np.float64))
         idx, dist = self.itpm.nearest_batch(xs)
         inside = (idx >= 0) & (dist <= self.itpm.receptive_field) if require_inside else idx >= 0
+        if require_inside and self._small_fields:  # failure_field: each nearest unit's own radius
+            inside = self._fields_inside(idx, dist)
         values = np.zeros(len(obs))
         best = np.zeros(len(obs), dtype=np.int64)
         for k in np.flatnonzero(inside).tolist():
