@@ -464,14 +464,19 @@ def exploration_bonus_at(exploration_bonus: Any, progress_remaining: float) -> f
     return float(value)
 
 
+def _bounded(name: str, value: Any, inside: Callable[[float], bool], why: str) -> float:
+    """``value`` as a finite float (``finite_number``) for which ``inside`` holds, else a ValueError
+    "<why>, got <value>"."""
+    number = finite_number(name, value)
+    if not inside(number):
+        raise ValueError(f"{why}, got {number}")
+    return number
+
+
 def check_reflex_refinement(reflex_refinement: Any) -> None:
     """τ of ``reflex_refinement``: a finite number in [0, 1) (0: the paper's map)."""
-    tau = finite_number("reflex_refinement", reflex_refinement)
-    if not 0.0 <= tau < 1.0:
-        raise ValueError(
-            "reflex_refinement (τ) must be in [0, 1): a fraction of the receptive field's radius k_r"
-            f" (0: off), got {tau}"
-        )
+    why = "reflex_refinement (τ) must be in [0, 1): a fraction of the receptive field's radius k_r (0: off)"
+    _bounded("reflex_refinement", reflex_refinement, lambda tau: 0.0 <= tau < 1.0, why)
 
 
 def check_replay(replay_size: Any, replay_updates: Any) -> None:
@@ -493,23 +498,21 @@ def check_replay(replay_size: Any, replay_updates: Any) -> None:
 
 def check_neighbor_smoothing(neighbor_smoothing: Any) -> None:
     """ς of ``neighbor_smoothing``: a finite number in [0, 10] (0: the nearest unit alone, the paper)."""
-    scale = finite_number("neighbor_smoothing", neighbor_smoothing)
-    if not 0.0 <= scale <= MAX_NEIGHBOR_SMOOTHING:
-        raise ValueError(
-            "neighbor_smoothing (ς) must be in [0, 10]: the Gaussian width σ of the blend over a unit and its"
-            " neighbours in units of the unit's distance to its nearest neighbour (0: off, the paper's"
-            f" nearest unit alone; beyond 10 it is close to a plain mean), got {scale}"
-        )
+    why = (
+        "neighbor_smoothing (ς) must be in [0, 10]: the Gaussian width σ of the blend over a unit and its"
+        " neighbours in units of the unit's distance to its nearest neighbour (0: off, the paper's"
+        " nearest unit alone; beyond 10 it is close to a plain mean)"
+    )
+    _bounded("neighbor_smoothing", neighbor_smoothing, lambda s: 0.0 <= s <= MAX_NEIGHBOR_SMOOTHING, why)
 
 
 def check_reflex_advice(reflex_advice: Any) -> None:
     """ω of ``reflex_advice``: a finite number in [0, MAX_INITIAL_Q] (0: the paper's selection)."""
-    omega = finite_number("reflex_advice", reflex_advice)
-    if not 0.0 <= omega <= MAX_INITIAL_Q:
-        raise ValueError(
-            "reflex_advice (ω) must be in [0, 1e6]: the advice potential Φ(x, ϱ) = ω added to the Q-value of"
-            f" the reflex's action at x when selecting (0: off, the paper's selection), got {omega}"
-        )
+    why = (
+        "reflex_advice (ω) must be in [0, 1e6]: the advice potential Φ(x, ϱ) = ω added to the Q-value of"
+        " the reflex's action at x when selecting (0: off, the paper's selection)"
+    )
+    _bounded("reflex_advice", reflex_advice, lambda omega: 0.0 <= omega <= MAX_INITIAL_Q, why)
 
 
 def check_options(hyperparameters: Mapping[str, Any]) -> None:
@@ -527,9 +530,8 @@ def check_options(hyperparameters: Mapping[str, Any]) -> None:
     exploration_bonus_at(bonus, 1.0)
     check_replay(replay, hyperparameters["replay_updates"])
     check_reflex_advice(advice)
-    phi = finite_number("failure_field", hyperparameters["failure_field"])
-    if not 0.0 < phi <= 1.0:
-        raise ValueError(f"failure_field (ϕ) must be in (0, 1]: a failure unit's field is ϕ k_r, got {phi}")
+    why = "failure_field (ϕ) must be in (0, 1]: a failure unit's field is ϕ k_r"
+    phi = _bounded("failure_field", hyperparameters["failure_field"], lambda phi: 0.0 < phi <= 1.0, why)
     if phi < 1.0 and (smoothing or replay):
         raise ValueError("failure_field cannot be combined with neighbor_smoothing or replay (they read k_r)")
     if not isinstance(hyperparameters["insert_at_failures"], bool | np.bool_):
@@ -558,12 +560,11 @@ def check_options(hyperparameters: Mapping[str, Any]) -> None:
 
 def check_other_q_fraction(other_q_fraction: Any) -> None:
     """f in [0, 1): a new unit's other Q-values lie in [0, f k_q], below the reflex action's k_q."""
-    f = finite_number("other_q_fraction", other_q_fraction)
-    if not 0.0 <= f < 1.0:
-        raise ValueError(
-            f"other_q_fraction (f) must be in [0, 1) so that a new unit's greedy action is the reflex's "
-            f"(its other Q-values are drawn from [0, f k_q]), got {f}"
-        )
+    why = (
+        "other_q_fraction (f) must be in [0, 1) so that a new unit's greedy action is the reflex's "
+        "(its other Q-values are drawn from [0, f k_q])"
+    )
+    _bounded("other_q_fraction", other_q_fraction, lambda f: 0.0 <= f < 1.0, why)
 
 
 def _one_number(value: Any) -> Any:

@@ -16,59 +16,24 @@ Euclidean distance (note 1); only the inside test reads the unit's own radius, i
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
-
 import numpy as np
 
-from sb3_cq.map.limits import InvalidMapStateError
-
-if TYPE_CHECKING:
-    from sb3_cq.map.itpm import ITPM
-
-__all__ = ["FieldsMixin"]
+__all__ = ["field_radius", "inside_fields"]
 
 
-class FieldsMixin:
-    """The ``failure_field`` calls of ``sb3_cq.learners.td.TDLearner``."""
+def field_radius(flags: list[bool], unit: int, phi: float, k_r: float) -> float:
+    """The receptive field's radius of ``unit``: ϕ k_r for a unit made at a failure state, else k_r.
 
-    if TYPE_CHECKING:  # defined by TDLearner, which this mixin is part of
-        itpm: ITPM
-        failure_field: float
-        made_at_failure: list[bool]
+    :param flags: made at a failure state, one flag per unit in insertion order (empty while ϕ = 1)
+    :param unit: the unit (-1 or beyond the flags: k_r)
+    :param phi: ϕ in (0, 1]
+    :param k_r: the receptive field of every other unit
+    """
+    return phi * k_r if 0 <= unit < len(flags) and flags[unit] else k_r
 
-    @property
-    def _small_fields(self) -> bool:
-        return self.failure_field < 1.0
 
-    def _field_of(self, unit: int) -> float:
-        # the receptive field's radius of ``unit``: ϕ k_r for a unit made at a failure state, else k_r
-        k_r = self.itpm.receptive_field
-        return self.failure_field * k_r if self.made_at_failure[unit] else k_r
-
-    def _note_unit(self, at_failure: bool) -> None:
-        # a unit was just inserted (step 4): remember whether at a failure state
-        if self._small_fields:
-            self.made_at_failure.append(bool(at_failure))
-
-    def _fields_inside(self, idx: np.ndarray, dist: np.ndarray) -> np.ndarray:
-        # predict's inside test with each nearest unit's own radius
-        flags = np.array([*self.made_at_failure, False], dtype=bool)  # idx -1 (empty map) reads the last
-        radius = np.where(flags[idx], self.failure_field, 1.0) * self.itpm.receptive_field
-        return (idx >= 0) & (dist <= radius)
-
-    def _fields_state(self) -> dict[str, Any]:
-        return {"made_at_failure": np.array(self.made_at_failure, dtype=bool)} if self._small_fields else {}
-
-    def _check_fields(self, state: dict[str, Any], n: int) -> None:
-        # failure_field < 1 (then required; else refused): which of the n units were made at failure states
-        value = state.get("made_at_failure")
-        if value is None:
-            return
-        if not isinstance(value, np.ndarray) or value.dtype != np.bool_ or value.shape != (n,):
-            raise InvalidMapStateError(
-                f"entry 'made_at_failure': expected a bool array of shape {(n,)} (one flag per unit)"
-            )
-
-    def _restore_fields(self, state: dict[str, Any]) -> None:
-        if "made_at_failure" in state:
-            self.made_at_failure = state["made_at_failure"].tolist()
+def inside_fields(flags: list[bool], idx: np.ndarray, dist: np.ndarray, phi: float, k_r: float) -> np.ndarray:
+    """``predict``'s inside test: whether each x lies within the field (``field_radius``) of its nearest unit
+    ``idx`` at the distance ``dist``; False where the map is empty (idx -1)."""
+    radius = np.array([field_radius(flags, int(unit), phi, k_r) for unit in idx.tolist()])
+    return (idx >= 0) & (dist <= radius)

@@ -94,20 +94,33 @@ _MAX_VISITS = 2.0**53  # a visit count is an integer-valued float64: exact up to
 OPTIONAL_KEYS = frozenset(("n_robots", "visits"))  # entries a state may leave out
 
 
+def optional_array(
+    state: dict[str, Any], key: str, dtype: type, shape: tuple[int, ...], what: str
+) -> np.ndarray | None:
+    """An optional entry of a state: None when absent, else checked to be a ``dtype`` array of ``shape``.
+
+    :raises InvalidMapStateError: naming the entry, what it holds and what it was
+    """
+    value = state.get(key)
+    if value is None:
+        return None
+    if not isinstance(value, np.ndarray) or value.dtype != dtype or value.shape != shape:
+        got = type(value).__name__
+        if isinstance(value, np.ndarray):
+            got = f"{value.dtype} array of shape {value.shape}"
+        raise InvalidMapStateError(
+            f"entry {key!r}: expected a {np.dtype(dtype)} array of shape {shape} ({what}), got {got}"
+        )
+    return value
+
+
 def _check_visits(state: dict[str, Any], n: int, m: int) -> None:
     # the visit counts N(i, ϱ) of the exploration bonus (an optional entry): (n, M) float64 whole numbers
-    value = state.get("visits")
-    if value is None:
-        return
-    if not isinstance(value, np.ndarray) or value.dtype != np.float64 or value.shape != (n, m):
-        got = (
-            f"{value.dtype} array of shape {value.shape}"
-            if isinstance(value, np.ndarray)
-            else type(value).__name__
-        )
-        raise InvalidMapStateError(f"entry 'visits': expected a float64 array of shape {(n, m)}, got {got}")
-    if len(value) and not (
-        ((value >= 0.0) & (value <= _MAX_VISITS)).all() and (value == np.floor(value)).all()
+    value = optional_array(state, "visits", np.float64, (n, m), "the visit counts N(i, ϱ)")
+    if (
+        value is not None
+        and len(value)
+        and not (((value >= 0.0) & (value <= _MAX_VISITS)).all() and (value == np.floor(value)).all())
     ):
         raise InvalidMapStateError(
             "entry 'visits': expected visit counts, whole numbers in [0, 2**53] (NaN and inf refused)"
@@ -116,14 +129,8 @@ def _check_visits(state: dict[str, Any], n: int, m: int) -> None:
 
 def _check_advice(state: dict[str, Any], n_robots: int, omega: float) -> None:
     # reflex_advice (then required; else refused): Φ(x, a) of each robot's current pair, in [0, ω]
-    value = state.get("advice")
-    if value is None:
-        return
-    if not isinstance(value, np.ndarray) or value.dtype != np.float64 or value.shape != (n_robots,):
-        raise InvalidMapStateError(
-            f"entry 'advice': expected a float64 array of shape {(n_robots,)} (Φ(x, a) of each robot's pair)"
-        )
-    if not ((value >= 0.0) & (value <= omega)).all():  # NaN fails too
+    value = optional_array(state, "advice", np.float64, (n_robots,), "Φ(x, a) of each robot's pair")
+    if value is not None and not ((value >= 0.0) & (value <= omega)).all():  # NaN fails too
         raise InvalidMapStateError(f"entry 'advice': expected values in [0, ω = {omega}] (reflex_advice)")
 
 
@@ -182,10 +189,7 @@ class LearnerStateMixin:
         replay_size: int
         reflex_advice: float
         failure_field: float
-
-        def _fields_state(self) -> dict[str, Any]: ...
-        def _check_fields(self, state: dict[str, Any], n: int) -> None: ...
-        def _restore_fields(self, state: dict[str, Any]) -> None: ...
+        made_at_failure: list[bool]
 
         @property
         def n_robots(self) -> int: ...
@@ -214,7 +218,8 @@ class LearnerStateMixin:
             active=np.array(robot.active, dtype=np.int64),
             rng_state=json.dumps(self.rng.bit_generator.state),
         )
-        state.update(self._fields_state())  # failure_field < 1: which units were made at failure states
+        if self.failure_field < 1.0:  # which units were made at failure states (sb3_cq.learners.fields)
+            state["made_at_failure"] = np.array(self.made_at_failure, dtype=bool)
         if self.reflex_advice > 0.0:  # Φ(x, a) of each robot's current pair (sb3_cq.learners.advice)
             state["advice"] = np.array([one.advice for one in self.robots], dtype=np.float64)
         if self.counts_visits:  # the exploration bonus's counts N(i, ϱ)
@@ -343,7 +348,7 @@ class LearnerStateMixin:
                 _check_blend(state, f"robot{k}_", int(state[f"robot{k}_pair"][0]), n)
         _check_visits(state, n, m)
         _check_advice(state, int(n_robots), self.reflex_advice)
-        self._check_fields(state, n)
+        optional_array(state, "made_at_failure", np.bool_, (n,), "one flag per unit")
         for _, prefix in prefixes:
             try:
                 check_buffer_state(state, prefix, (self.replay_size, self.itpm.obs_dim, m), MAX_ABS_VALUE)
@@ -395,7 +400,8 @@ class LearnerStateMixin:
             self.itpm.visits[:] = state["visits"]
             self.counts_visits = True
         self._restore_robots(state)  # the robots' entries were checked with the rest
-        self._restore_fields(state)  # checked: one flag per unit
+        if "made_at_failure" in state:  # checked: one flag per unit
+            self.made_at_failure = state["made_at_failure"].tolist()
         if "advice" in state:  # checked: (n_robots,) in [0, ω]
             for one, advice in zip(self.robots, state["advice"].tolist(), strict=True):
                 one.advice = advice

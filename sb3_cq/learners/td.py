@@ -24,7 +24,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from sb3_cq.learners.advice import AdviceMixin
-from sb3_cq.learners.fields import FieldsMixin
+from sb3_cq.learners.fields import field_radius, inside_fields
 from sb3_cq.learners.replay import ReplayBuffer, replay_kernel
 from sb3_cq.learners.robot import NonFiniteObservationError, Perception, Robot
 from sb3_cq.learners.selection import (
@@ -71,7 +71,7 @@ ACTION_MODES = ("continuous", "discrete")
 REWARD_MODES = ("discounted", "average")
 
 
-class TDLearner(AdviceMixin, FieldsMixin, SmoothingMixin, LearnerStateMixin):
+class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
     """
     The general learning algorithm of section 2.3 with the RL methods of section 3, on an ITPM.
 
@@ -189,6 +189,7 @@ class TDLearner(AdviceMixin, FieldsMixin, SmoothingMixin, LearnerStateMixin):
         self._advised = self.reflex_advice > 0.0
         self.insert_at_failures = bool(insert_at_failures)  # step 4 at failure states (the paper: True)
         self.failure_field = float(failure_field)  # ϕ (sb3_cq.learners.fields; the paper: 1)
+        self._small_fields = self.failure_field < 1.0
         self.made_at_failure: list[bool] = []  # per unit, while ϕ < 1
         self.set_blend_scale(blend_scale)
         self.observation_scale = None if observation_scale is None else [float(v) for v in observation_scale]
@@ -361,10 +362,9 @@ class TDLearner(AdviceMixin, FieldsMixin, SmoothingMixin, LearnerStateMixin):
         b1, dist, b2 = itpm.nearest_two(x)
         if b1 < 0 and (itpm.n_units or not np.isfinite(x).all()):
             raise NonFiniteObservationError(f"the observation contains NaN or inf: {x!r}")
+        field = field_radius(self.made_at_failure, b1, self.failure_field, itpm.receptive_field)  # k_r, ϕ k_r
         at_failure = failure and self.insert_at_failures  # step 4's failure condition (the paper: always)
-        field = self._field_of(b1) if self._small_fields and b1 >= 0 else itpm.receptive_field  # ϕ k_r or k_r
-        inserts = needs_new_unit(b1, dist, field, at_failure)
-        if inserts or self._reflex_disagrees(b1, dist, x_env):
+        if needs_new_unit(b1, dist, field, at_failure) or self._reflex_disagrees(b1, dist, x_env):
             full = itpm.full_reason
             if full is not None:
                 if not self.max_units_warned:
@@ -377,7 +377,7 @@ class TDLearner(AdviceMixin, FieldsMixin, SmoothingMixin, LearnerStateMixin):
                     )
             else:
                 new, favoured = self._new_unit(x, x_env)
-                self._note_unit(failure)  # failure_field: whether u was made at a failure state
+                self.made_at_failure += [bool(failure)] if self._small_fields else []  # failure_field
                 self.robot.activate(new)
                 self._alone(new)  # neighbor_smoothing: a new unit acts alone (w_u = 1)
                 if self.exploration_bonus > 0.0:
@@ -576,9 +576,8 @@ class TDLearner(AdviceMixin, FieldsMixin, SmoothingMixin, LearnerStateMixin):
         """
         xs = self._map_input(np.asarray(obs, dtype=np.float64))
         idx, dist = self.itpm.nearest_batch(xs)
-        inside = (idx >= 0) & (dist <= self.itpm.receptive_field) if require_inside else idx >= 0
-        if require_inside and self._small_fields:  # failure_field: each nearest unit's own radius
-            inside = self._fields_inside(idx, dist)
+        k_r, phi = self.itpm.receptive_field, self.failure_field  # a field: k_r, or ϕ k_r (failure_field)
+        inside = inside_fields(self.made_at_failure, idx, dist, phi, k_r) if require_inside else idx >= 0
         values = np.zeros(len(obs))
         best = np.zeros(len(obs), dtype=np.int64)
         for k in np.flatnonzero(inside).tolist():
