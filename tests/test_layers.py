@@ -73,6 +73,7 @@ def _runtime_nodes(tree: ast.AST):
             {"numpy", "sb3_cq"},
             {"sb3_cq.map.kernels", "sb3_cq.learners.selection"},
         ),
+        ("sb3_cq/learners/fields.py", {"numpy"}, set()),  # failure_field's radii: numpy alone
         (
             "sb3_cq/learners/state.py",
             {"numpy", "sb3_cq"},
@@ -86,6 +87,7 @@ def _runtime_nodes(tree: ast.AST):
                 "sb3_cq.map.kernels",
                 "sb3_cq.map.limits",
                 "sb3_cq.learners.advice",
+                "sb3_cq.learners.fields",
                 "sb3_cq.learners.replay",
                 "sb3_cq.learners.robot",
                 "sb3_cq.learners.selection",
