@@ -322,6 +322,27 @@ def optimistic_select_kernel(
 
 
 @njit(cache=True)
+def locate_kernel(arrays: tuple, rules: tuple, x: np.ndarray) -> tuple[int, int]:
+    # The opening of the compiled inside step (inside_step_kernel, smooth_step_kernel): steps 3-4 of
+    # section 2.3 (b', ‖x' − w_b'‖ and b'') and rule 1D (section 2.2: the edge b'–b'' created if absent).
+    # Returns (status, b'): STEP_DONE when the step goes on at b'; STEP_NEEDS_GENERAL_PATH when the map is
+    # empty (b' = -1) or x' needs a new unit; STEP_GROW_DEGREE when b''s adjacency row is full (nothing
+    # changed)
+    m = MapArrays(*arrays)
+    n_units = m.counts[COUNT_UNITS]
+    if n_units == 0:
+        return STEP_NEEDS_GENERAL_PATH, -1
+    b1, dist, b2 = nearest_two_kernel(m.positions_t, n_units, x, m.scratch)
+    if needs_new_unit(b1, dist, MapRules(*rules).receptive_field, False):
+        return STEP_NEEDS_GENERAL_PATH, b1
+    if b2 < 0:
+        b2 = b1  # a one-unit map: b' = b'' (section 2.2)
+    if add_edge_kernel(arrays, b1, b2) == EDGE_ROW_FULL:  # rule 1D: create the edge b'–b'' if absent
+        return STEP_GROW_DEGREE, b1
+    return STEP_DONE, b1
+
+
+@njit(cache=True)
 def inside_step_kernel(
     arrays: tuple,
     rules: tuple,
@@ -340,19 +361,11 @@ def inside_step_kernel(
     # moves. Returns (status, the next pair (i', a'), (δ, a')); a status other than STEP_DONE or
     # STEP_EXPLORED changes nothing (see their definitions). With an exploration bonus c > 0 the selection
     # is optimistic_select_kernel's and the visit N(b', l') is counted.
+    status, b1 = locate_kernel(arrays, rules, x)  # steps 3-4, rule 1D
+    if status != STEP_DONE:
+        return status, (b1, 0, 0.0, 0.0), (0.0, 0.0)
     m = MapArrays(*arrays)
-    rule = MapRules(*rules)
     t = TDRule(*td)
-    n_units = m.counts[COUNT_UNITS]
-    if n_units == 0:
-        return STEP_NEEDS_GENERAL_PATH, (-1, 0, 0.0, 0.0), (0.0, 0.0)
-    b1, dist, b2 = nearest_two_kernel(m.positions_t, n_units, x, m.scratch)
-    if needs_new_unit(b1, dist, rule.receptive_field, False):
-        return STEP_NEEDS_GENERAL_PATH, (b1, 0, 0.0, 0.0), (0.0, 0.0)
-    if b2 < 0:
-        b2 = b1  # a one-unit map: b' = b'' (section 2.2)
-    if add_edge_kernel(arrays, b1, b2) == EDGE_ROW_FULL:  # rule 1D: create the edge b'–b'' if absent
-        return STEP_GROW_DEGREE, (b1, 0, 0.0, 0.0), (0.0, 0.0)
     greedy = True
     if t.exploration_bonus > 0.0:  # beyond the paper: the count bonus, and the visit counted
         next_pair, q_next, greedy = optimistic_select_kernel(
@@ -558,21 +571,13 @@ def smooth_step_kernel(
     # inside_step_kernel with neighbor_smoothing: the same steps in the same order, with step 5's selection
     # on Q̃(x', ·) over b' and its neighbours (neighborhood_kernel, into blends[1]) and step 6 through the
     # pair's blend (smoothed_td_kernel); the units of blends[0] must be among active[:n_active]
+    status, b1 = locate_kernel(arrays, rules, x)  # steps 3-4, rule 1D
+    if status != STEP_DONE:
+        return status, (b1, 0, 0.0, 0.0), (0.0, 0.0)
     m = MapArrays(*arrays)
-    rule = MapRules(*rules)
     t = TDRule(*td)
     reward, alpha, rho, scale = step
     current, following = blends
-    n_units = m.counts[COUNT_UNITS]
-    if n_units == 0:
-        return STEP_NEEDS_GENERAL_PATH, (-1, 0, 0.0, 0.0), (0.0, 0.0)
-    b1, dist, b2 = nearest_two_kernel(m.positions_t, n_units, x, m.scratch)
-    if needs_new_unit(b1, dist, rule.receptive_field, False):
-        return STEP_NEEDS_GENERAL_PATH, (b1, 0, 0.0, 0.0), (0.0, 0.0)
-    if b2 < 0:
-        b2 = b1
-    if add_edge_kernel(arrays, b1, b2) == EDGE_ROW_FULL:  # rule 1D
-        return STEP_GROW_DEGREE, (b1, 0, 0.0, 0.0), (0.0, 0.0)
     neighborhood_kernel(arrays, b1, x, scale, following)  # after rule 1D, before rule 2: the map x' meets
     next_pair, q_next = smoothed_select_kernel(m.q, following, t.continuous, t.blend_scale)
     target = reward - rho + q_next if t.average else reward + t.gamma * q_next  # 3.3 / 3.1, 3.2

@@ -32,6 +32,7 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.monitor import Monitor
 
 from sb3_cq.tools.callbacks import EpisodeMetricsCallback, TrajectoryImageCallback
+from sb3_cq.tools.cli import require_positive, tool_parser
 
 __all__ = ["EpisodeSeeds", "main", "run_reflex"]
 
@@ -137,10 +138,10 @@ class _TableCallback(BaseCallback):
 
 
 def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(
-        prog="python -m sb3_cq.tools.demo",
-        description="Train continuous-action discounted CAQ on WallFollowing-v1 and compare it with the "
-        "reflex-only robot on the same seeds.",
+    parser = tool_parser(
+        "demo",
+        "Train continuous-action discounted CAQ on WallFollowing-v1 and compare it with the reflex-only "
+        "robot on the same seeds.",
     )
     parser.add_argument("--steps", type=int, default=10_000, help="training steps (default: 10000)")
     parser.add_argument("--seed", type=int, default=0, help="seed of the model and of the first episode")
@@ -152,8 +153,7 @@ def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
     parser.add_argument("--tensorboard-log", type=Path, default=Path("runs"), help="TensorBoard log folder")
     parser.add_argument("--no-progress", action="store_true", help="no progress bar")
     args = parser.parse_args(argv)
-    if args.steps < 1:
-        parser.error(f"--steps must be a positive number of steps, got {args.steps}")
+    require_positive(parser, args, steps="a positive number of steps")
     return args
 
 

@@ -27,6 +27,7 @@ from typing import Any
 import numpy as np
 
 from sb3_cq.tools.callbacks import units_points
+from sb3_cq.tools.cli import require_positive, tool_parser
 
 __all__ = ["algorithm_of", "algorithms", "main", "record_episode"]
 
@@ -231,10 +232,10 @@ def _has_display() -> bool:
 
 
 def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
-    parser = argparse.ArgumentParser(
-        prog="python -m sb3_cq.tools.watch",
-        description="Show one episode of a trained wall-following robot in a window, or write it to a "
-        "GIF/MP4/PNG file on a headless machine.",
+    parser = tool_parser(
+        "watch",
+        "Show one episode of a trained wall-following robot in a window, or write it to a GIF/MP4/PNG file "
+        "on a headless machine.",
     )
     parser.add_argument("model", type=Path, help="a saved model (.zip)")
     parser.add_argument(
@@ -256,10 +257,7 @@ def _parse(argv: Sequence[str] | None) -> argparse.Namespace:
         parser.error(f"model file not found: {args.model}")
     if args.output is not None and args.output.suffix.lower() not in VIDEO_SUFFIXES:
         parser.error(f"--output must end in {', '.join(VIDEO_SUFFIXES)}, got {args.output.name!r}")
-    if args.steps is not None and args.steps < 1:
-        parser.error(f"--steps must be positive, got {args.steps}")
-    if args.fps < 1:
-        parser.error(f"--fps must be positive, got {args.fps}")
+    require_positive(parser, args, steps="positive", fps="positive")
     if args.render is None:
         args.render = "rgb_array" if args.output is not None or not _has_display() else "human"
     if args.render == "human" and args.output is not None:
