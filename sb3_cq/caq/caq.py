@@ -2,11 +2,11 @@
 
 from __future__ import annotations
 
-import functools
 import sys
 import time
 import warnings
 from collections import deque
+from collections.abc import Callable
 from typing import Any, ClassVar, TypeVar, cast
 
 import numpy as np
@@ -17,12 +17,11 @@ from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
 from stable_baselines3.common.utils import safe_mean
-from stable_baselines3.common.vec_env import DummyVecEnv
 
 from sb3_cq.caq.persistence import ModelFileMixin
 from sb3_cq.caq.policies import ITPMPolicy
 from sb3_cq.caq.reflex_setup import resolve_reflex
-from sb3_cq.caq.stepping import StepInputError, checked_vec_env_step, one_env_step
+from sb3_cq.caq.stepping import StepInputError, action_reader, env_stepper
 from sb3_cq.common.validation import (
     action_values,
     blend_scale_at,
@@ -390,41 +389,48 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
                 learner.end_episode()
                 learner.start(self._last_obs[k])
 
-    def _action_reader(self) -> Any:
-        # a function giving the action a of each robot's current pair, in the env's action space (a batch for
-        # the VecEnv): its index (+ the space's start) for a Discrete space, its value for a Box
-        robots = self.policy.learner.robots
-        if isinstance(self.action_space, spaces.Discrete):
-            start = int(self.action_space.start)
-            return lambda: np.array([robot.pair.best + start for robot in robots])
-        dtype = self.action_space.dtype
-        if len(robots) == 1:  # the paper's single robot (a list comprehension costs a call per step)
-            robot = robots[0]
-            return lambda: np.array([[robot.action_value]], dtype=dtype)
-        return lambda: np.array([[robot.action_value] for robot in robots], dtype=dtype)
+    def _schedules(self) -> list[Callable[[float], None]]:
+        # the hyperparameters given as schedules of the remaining progress (α, κ, c, in that order): for
+        # each, the setter _collect_step calls before every env step with the progress remaining (α checked
+        # every time it is evaluated, check_learning_rate); built once per learn() call, so that a constant
+        # one costs no per-step test
+        learner = self.policy.learner
+        setters: list[Callable[[float], None]] = []
+        if callable(self.learning_rate):
+
+            def set_learning_rate(progress: float) -> None:
+                learner.learning_rate = check_learning_rate(self.lr_schedule, progress)
+
+            setters.append(set_learning_rate)
+        if callable(self.blend_scale):
+            setters.append(lambda at: learner.set_blend_scale(blend_scale_at(self.blend_scale, at)))
+        if callable(self.exploration_bonus):
+            setters.append(
+                lambda at: learner.set_exploration_bonus(exploration_bonus_at(self.exploration_bonus, at))
+            )
+        return setters
 
     def _collect_step(
-        self, callback: BaseCallback, env_step: Any, read_actions: Any
+        self,
+        callback: BaseCallback,
+        env_step: Any,
+        read_actions: Any,
+        schedules: list[Callable[[float], None]],
     ) -> tuple[bool, list[dict[str, Any]]]:
         """One step of every robot (steps 2-8 of section 2.3), in the shape of SB3's ``collect_rollouts``.
 
-        ``read_actions`` gives the robots' actions (``_action_reader``), ``env_step`` steps the VecEnv with
-        them (``_env_step``). The transitions are then learnt **in env order 0, 1, ..., n-1**: env k's TD
-        update, unit insertion and self-organisation see the map as envs 0..k-1 left it in this step, so a
-        run is deterministic for a given seed and n_envs (the paper's single robot is n_envs=1). Every reward
-        is checked before any transition is learnt (a non-finite one, or one whose float32 value overflows,
-        raises a ValueError and changes nothing).
+        ``schedules`` set the hyperparameters that follow a schedule (``_schedules``), ``read_actions`` gives
+        the robots' actions (``stepping.action_reader``), ``env_step`` steps the VecEnv with them
+        (``stepping.env_stepper``),
+        ``_learn_transitions`` learns the transitions. Every reward is checked before any transition is
+        learnt (a non-finite one, or one whose float32 value overflows, raises a ValueError and changes
+        nothing). The callbacks' ``locals`` are this step's, as SB3's: ``actions``, ``new_obs``,
+        ``rewards``, ``dones``, ``infos``.
 
         :return: (continue training, the last infos of the envs whose episode ended)
         """
-        learner, obs_shape = self.policy.learner, self.observation_space.shape
-        if callable(self.learning_rate):  # α from a schedule of the remaining progress
-            learner.learning_rate = check_learning_rate(self.lr_schedule, self._current_progress_remaining)
-        if callable(self.blend_scale):  # κ likewise
-            learner.set_blend_scale(blend_scale_at(self.blend_scale, self._current_progress_remaining))
-        if callable(self.exploration_bonus):  # c likewise
-            c = exploration_bonus_at(self.exploration_bonus, self._current_progress_remaining)
-            learner.set_exploration_bonus(c)
+        for set_at in schedules:  # α, κ, c from their schedules of the remaining progress
+            set_at(self._current_progress_remaining)
         actions = read_actions()
         try:
             new_obs, rewards, dones, infos = env_step(actions)  # rewards checked, float32
@@ -432,9 +438,28 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
             raise ValueError(f"learn(), env step {self.num_timesteps + len(actions)}: {error}") from None
         self.num_timesteps += len(infos)
         ended = dones.tolist()
+        self._learn_transitions(new_obs, rewards.tolist(), ended, infos)
+        self._last_obs = new_obs
+        self._last_episode_starts = dones
+        callback.update_locals(locals())
+        if not callback.on_step():
+            return False, []
+        self._update_current_progress_remaining(self.num_timesteps, self._total_timesteps)
+        if True not in ended:  # SB3's Monitor writes info["episode"] at an episode's last step only
+            return True, []
+        self._update_info_buffer(infos, dones)
+        return True, [info for info, done in zip(infos, ended, strict=True) if done]
+
+    def _learn_transitions(
+        self, new_obs: np.ndarray, rewards: list[float], ended: list[bool], infos: list[dict[str, Any]]
+    ) -> None:
+        # the transitions of one vector step, learnt **in env order 0, 1, ..., n-1**: env k's TD update,
+        # unit insertion and self-organisation see the map as envs 0..k-1 left it in this step, so a run is
+        # deterministic for a given seed and n_envs (the paper's single robot is n_envs=1)
+        learner, obs_shape = self.policy.learner, self.observation_space.shape
         several = len(ended) > 1
         td_abs = 0.0
-        for k, reward in enumerate(rewards.tolist()):
+        for k, reward in enumerate(rewards):
             if several:
                 learner.use_robot(k)
             x, info = new_obs[k], infos[k]
@@ -450,27 +475,6 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
             td_abs += abs(delta)
         self._td_abs_sum += td_abs
         self._td_count += len(ended)
-        self._last_obs = new_obs
-        self._last_episode_starts = dones
-        callback.update_locals(locals())
-        if not callback.on_step():
-            return False, []
-        self._update_current_progress_remaining(self.num_timesteps, self._total_timesteps)
-        if True not in ended:  # SB3's Monitor writes info["episode"] at an episode's last step only
-            return True, []
-        self._update_info_buffer(infos, dones)
-        return True, [info for info, done in zip(infos, ended, strict=True) if done]
-
-    def _env_step(self) -> Any:
-        # how learn() steps the envs: the VecEnv's own step, or, for a bare DummyVecEnv of one env, its
-        # single env stepped directly (sb3_cq.caq.stepping.one_env_step: DummyVecEnv.step_wait's semantics
-        # without its deepcopy of the infos)
-        env = self.env
-        assert env is not None
-        if type(env) is not DummyVecEnv or env.num_envs != 1:
-            return functools.partial(checked_vec_env_step, env)
-        obs_space = cast(spaces.Box, self.observation_space)  # check_spaces: a 1-D Box
-        return functools.partial(one_env_step, env, obs_space.dtype)
 
     def learn(
         self: SelfContinuousActionQ,
@@ -509,7 +513,8 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         self._start_robots(fresh=self._last_obs is not obs_before)
         # α; a schedule is checked every time it is evaluated (a finite value in (0, 1])
         learner.learning_rate = check_learning_rate(self.lr_schedule, self._current_progress_remaining)
-        env_step, read_actions = self._env_step(), self._action_reader()
+        env_step = env_stepper(self.env, cast(spaces.Box, self.observation_space))  # check_spaces: a 1-D Box
+        read_actions, schedules = action_reader(learner.robots, self.action_space), self._schedules()
         dumped_at = self.num_timesteps  # the env steps at the last dump_logs()
         callback.on_training_start(locals(), globals())
         continue_training = True
@@ -517,7 +522,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
             callback.on_rollout_start()
             ended: list[dict[str, Any]] = []
             while not ended and self.num_timesteps < total_timesteps:
-                continue_training, ended = self._collect_step(callback, env_step, read_actions)
+                continue_training, ended = self._collect_step(callback, env_step, read_actions, schedules)
                 if not continue_training:
                     break
             callback.on_rollout_end()

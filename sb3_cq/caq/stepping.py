@@ -10,20 +10,28 @@ what was wrong and what was expected, before anything is learnt from the step; `
 
 from __future__ import annotations
 
+import functools
 import math
-from typing import Any, cast
+from collections.abc import Callable, Sequence
+from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
+from gymnasium import spaces
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 from sb3_cq.caq.vec_workers import step_vec_env
 from sb3_cq.common.validation import FLOAT32_MAX  # the largest |z| DummyVecEnv's float32 rewards hold
 
+if TYPE_CHECKING:
+    from sb3_cq.learners.robot import Robot
+
 __all__ = [
     "FLOAT32_MAX",
     "StepInputError",
+    "action_reader",
     "check_rewards",
     "checked_vec_env_step",
+    "env_stepper",
     "one_env_step",
 ]
 
@@ -133,3 +141,36 @@ def one_env_step(
             f"env 0 returned the observation {obs!r:.100}: expected numbers of dtype {obs_dtype} ({error})"
         ) from None
     return batch, np.array([reward], dtype=np.float32), np.array([done]), [info]
+
+
+def env_stepper(vec_env: VecEnv, obs_space: spaces.Box) -> Callable[[np.ndarray], Any]:
+    """How ``learn()`` steps the envs (chosen once per call): the VecEnv's own step
+    (``checked_vec_env_step``), or, for a bare DummyVecEnv of one env, its single env stepped directly
+    (``one_env_step``).
+
+    :param vec_env: the model's VecEnv
+    :param obs_space: the learner's observation space (a 1-D Box: ``check_spaces``)
+    """
+    if type(vec_env) is not DummyVecEnv or vec_env.num_envs != 1:
+        return functools.partial(checked_vec_env_step, vec_env)
+    return functools.partial(one_env_step, vec_env, obs_space.dtype)
+
+
+def action_reader(robots: Sequence[Robot], action_space: spaces.Space) -> Callable[[], np.ndarray]:
+    """A function giving the action a of each robot's current pair, in the env's action space (a batch for
+    the VecEnv): its index (+ the space's start) for a Discrete space, its value for a Box.
+
+    :param robots: the learner's robots (``TDLearner.robots``), one per env
+    :param action_space: the env's action space (Discrete, or a Box of one command: ``check_spaces``)
+    """
+    if isinstance(action_space, spaces.Discrete):
+        start = int(action_space.start)
+        if len(robots) == 1:  # the paper's single robot (a list comprehension costs a call per step)
+            robot = robots[0]
+            return lambda: np.array([robot.pair.best + start])
+        return lambda: np.array([robot.pair.best + start for robot in robots])
+    dtype = action_space.dtype
+    if len(robots) == 1:
+        robot = robots[0]
+        return lambda: np.array([[robot.action_value]], dtype=dtype)
+    return lambda: np.array([[robot.action_value] for robot in robots], dtype=dtype)
