@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import pickle
 
 import gymnasium as gym
@@ -143,6 +144,28 @@ def test_paper_reflex_rebuilds_pickles_and_batches():
         PaperReflex(near_distance=1.0, far_distance=0.9)
     with pytest.raises(ValueError, match="avoid_distance"):
         PaperReflex(avoid_distance=float("nan"))
+
+
+def test_the_constructors_signatures_are_their_tables():
+    # as the constructors were written out before the tables (wallfollow.reflex._Reflex._DEFAULTS)
+    common = "continuous: 'bool' = True, follow_side: 'str' = 'left', max_steer_deg: 'float' = 30.0"
+    assert str(inspect.signature(PaperReflex)) == (
+        f"({common}, avoid_distance: 'float' = 0.85, near_distance: 'float' = 0.58, "
+        "far_distance: 'float' = 1.0) -> 'None'"
+    )
+    assert str(inspect.signature(WallFollowingReflex)) == (
+        f"({common}, avoid_distance: 'float' = 1.0, hard_near_distance: 'float' = 0.58, "
+        "near_distance: 'float' = 0.68, far_distance: 'float' = 0.92, hard_far_distance: 'float' = 1.02) "
+        "-> 'None'"
+    )
+    reflex = PaperReflex(False, "right", 20.0, 0.9)
+    assert reflex.kernel_args() == (-1, 0.9, 0.58, 1.0) and reflex.max_steer_deg == 20.0
+    with pytest.raises(
+        TypeError, match=r"PaperReflex\(\) got an unexpected keyword argument 'hard_near_distance'"
+    ):
+        PaperReflex(hard_near_distance=0.5)
+    with pytest.raises(ValueError, match="need hard_near_distance <= near_distance"):
+        WallFollowingReflex(hard_near_distance=0.7)
 
 
 def test_paper_reflex_defaults_are_the_recorded_calibration():

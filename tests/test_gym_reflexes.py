@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import inspect
 import pickle
 import re
 import warnings
@@ -121,6 +122,25 @@ BAD_PARAMS = [
 def test_invalid_params_raise(cls, params, message):
     with pytest.raises(ValueError, match=message):
         cls(**params)
+
+
+def test_the_constructors_signatures_are_their_tables():
+    # the parameters, defaults and annotations as the constructors were written out before the tables
+    # (sb3_cq.reflexes.protocol.ReflexParams._DEFAULTS): positional or keyword, in this order
+    assert str(inspect.signature(PendulumReflex)) == (
+        "(pump_torque: 'float' = 1.0, hold_torque: 'float' = 2.0, catch_angle_deg: 'float' = 30.0, "
+        "damping: 'float' = 0.3) -> 'None'"
+    )
+    assert str(inspect.signature(MountainCarReflex)) == "(push: 'float' = 1.0) -> 'None'"
+    assert str(inspect.signature(CartPoleReflex)) == "(lead: 'float' = 2.0) -> 'None'"
+    assert PendulumReflex(0.5, damping=0.1).get_params() == {
+        "pump_torque": 0.5, "hold_torque": 2.0, "catch_angle_deg": 30.0, "damping": 0.1,
+    }  # fmt: skip
+    assert PendulumReflex(catch_angle_deg=60.0)._cos_catch == pytest.approx(0.5)
+    with pytest.raises(TypeError, match=r"LunarLanderReflex\(\) got an unexpected keyword argument 'gain'"):
+        LunarLanderReflex(gain=1.0)
+    with pytest.raises(TypeError, match=r"CartPoleReflex\(\) multiple values for argument 'lead'"):
+        CartPoleReflex(1.0, lead=2.0)
 
 
 @pytest.mark.parametrize("env_id", ENV_IDS)

@@ -72,6 +72,13 @@ def followed_side_distances(d: np.ndarray, side: int) -> tuple[np.ndarray, int]:
 
 
 @njit(cache=True)
+def _mirrored(idx: int, side: int) -> int:
+    # an action index chosen on mirrored sectors, back in the robot's frame: left and right turns swap
+    # when following the right wall (side = −1)
+    return 4 - idx if side < 0 else idx
+
+
+@njit(cache=True)
 def reflex_index(
     d: np.ndarray,
     side: int,
@@ -118,9 +125,7 @@ def reflex_index(
             idx = 1
         else:
             idx = 2
-    if side < 0:
-        idx = 4 - idx  # mirror left and right turns
-    return idx
+    return _mirrored(idx, side)
 
 
 @njit(cache=True)
@@ -142,9 +147,7 @@ def paper_reflex_index(
         idx = 1
     else:
         idx = 2
-    if side < 0:
-        idx = 4 - idx  # mirror left and right turns
-    return idx
+    return _mirrored(idx, side)
 
 
 def _check_distances(values: dict[str, Any]) -> None:
@@ -164,13 +167,27 @@ class _Reflex(ReflexParams):
     (equality, hash, repr and pickling: :class:`sb3_cq.reflexes.protocol.ReflexParams`, shared with the
     Gymnasium tasks' reflexes).
 
-    A subclass names its distances (``_DISTANCES``, in its kernel's argument order) and its compiled
-    kernel for one observation (a batch is that kernel row by row).
+    A subclass declares its constructor's parameters as one table, ``_DEFAULTS`` (``_COMMON``, then its
+    distances [m] with their defaults, in its kernel's argument order: ``_DISTANCES``; the class's signature
+    is the table's, :class:`sb3_cq.reflexes.protocol.ReflexParams`), checks their order
+    (``_check_order``) and names its compiled kernel for one observation (a batch is that kernel row by
+    row).
     """
 
+    #: the parameters every reflex takes first, with their defaults
+    _COMMON: ClassVar[dict[str, Any]] = {"continuous": True, "follow_side": "left", "max_steer_deg": 30.0}
     _DISTANCES: ClassVar[tuple[str, ...]] = ()
 
-    def __init__(self, continuous: bool, follow_side: str, max_steer_deg: float, **distances: float) -> None:
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        super().__init_subclass__(**kwargs)
+        cls._DISTANCES = tuple(name for name in cls._DEFAULTS if name not in cls._COMMON)
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        if not self._DEFAULTS:
+            names = sorted(cls.__name__ for cls in REFLEXES.values())
+            raise TypeError(f"{type(self).__name__} is abstract: use one of {names}")
+        distances = self._bind(args, kwargs)
+        continuous, follow_side, max_steer_deg = (distances.pop(name) for name in self._COMMON)
         if follow_side not in FOLLOW_SIDES:
             raise ValueError(f"follow_side must be one of {sorted(FOLLOW_SIDES)}, got {follow_side!r}")
         _check_distances({"max_steer_deg": max_steer_deg, **distances})
@@ -182,18 +199,17 @@ class _Reflex(ReflexParams):
         self._box_actions = (np.asarray(ACTIONS_DEG, dtype=np.float64) / self.max_steer_deg).astype(
             np.float32
         )
+        self._check_order()
+
+    def _check_order(self) -> None:  # pragma: no cover - abstract
+        raise NotImplementedError
 
     # the subclass's compiled kernel: (observation, side, *distances in _DISTANCES' order) -> action index
     _index_kernel: ClassVar[Callable[..., int]] = staticmethod(_no_index_kernel)
 
     def get_params(self) -> dict:
         """The constructor arguments as plain JSON values."""
-        return {
-            "continuous": self.continuous,
-            "follow_side": self.follow_side,
-            "max_steer_deg": self.max_steer_deg,
-            **{name: getattr(self, name) for name in self._DISTANCES},
-        }
+        return {name: getattr(self, name) for name in self._DEFAULTS}
 
     def kernel_args(self) -> tuple:
         """The arguments of the index kernel after the observation."""
@@ -244,36 +260,29 @@ class WallFollowingReflex(_Reflex):
     :param hard_far_distance: r above this turns towards the wall by 30° [m]
     """
 
-    _DISTANCES = (
-        "avoid_distance", "hard_near_distance", "near_distance", "far_distance", "hard_far_distance",
-    )  # fmt: skip
+    _DEFAULTS: ClassVar[dict[str, Any]] = {
+        **_Reflex._COMMON,
+        "avoid_distance": 1.0,
+        "hard_near_distance": 0.58,
+        "near_distance": 0.68,
+        "far_distance": 0.92,
+        "hard_far_distance": 1.02,
+    }
     _index_kernel = staticmethod(reflex_index)
+    avoid_distance: float
+    hard_near_distance: float
+    near_distance: float
+    far_distance: float
+    hard_far_distance: float
 
-    def __init__(
-        self,
-        continuous: bool = True,
-        follow_side: str = "left",
-        max_steer_deg: float = 30.0,
-        avoid_distance: float = 1.0,
-        hard_near_distance: float = 0.58,
-        near_distance: float = 0.68,
-        far_distance: float = 0.92,
-        hard_far_distance: float = 1.02,
-    ) -> None:
-        super().__init__(
-            continuous,
-            follow_side,
-            max_steer_deg,
-            avoid_distance=avoid_distance,
-            hard_near_distance=hard_near_distance,
-            near_distance=near_distance,
-            far_distance=far_distance,
-            hard_far_distance=hard_far_distance,
-        )
-        if not hard_near_distance <= near_distance < far_distance <= hard_far_distance:
+    def _check_order(self) -> None:
+        hard_near, near, far, hard_far = (
+            self.hard_near_distance, self.near_distance, self.far_distance, self.hard_far_distance,
+        )  # fmt: skip
+        if not hard_near <= near < far <= hard_far:
             raise ValueError(
                 "need hard_near_distance <= near_distance < far_distance <= hard_far_distance, got "
-                f"{hard_near_distance}, {near_distance}, {far_distance}, {hard_far_distance}"
+                f"{hard_near}, {near}, {far}, {hard_far}"
             )
 
     @classmethod
@@ -318,28 +327,22 @@ class PaperReflex(_Reflex):
     :param far_distance: r above this turns towards the followed wall by 15° [m] (r+ = 1.1 m)
     """
 
-    _DISTANCES = ("avoid_distance", "near_distance", "far_distance")
+    _DEFAULTS: ClassVar[dict[str, Any]] = {
+        **_Reflex._COMMON,
+        "avoid_distance": PAPER_DISTANCES[0],
+        "near_distance": PAPER_DISTANCES[1],
+        "far_distance": PAPER_DISTANCES[2],
+    }
     _index_kernel = staticmethod(paper_reflex_index)
+    avoid_distance: float
+    near_distance: float
+    far_distance: float
 
-    def __init__(
-        self,
-        continuous: bool = True,
-        follow_side: str = "left",
-        max_steer_deg: float = 30.0,
-        avoid_distance: float = PAPER_DISTANCES[0],
-        near_distance: float = PAPER_DISTANCES[1],
-        far_distance: float = PAPER_DISTANCES[2],
-    ) -> None:
-        super().__init__(
-            continuous,
-            follow_side,
-            max_steer_deg,
-            avoid_distance=avoid_distance,
-            near_distance=near_distance,
-            far_distance=far_distance,
-        )
-        if not near_distance < far_distance:
-            raise ValueError(f"need near_distance < far_distance, got {near_distance} and {far_distance}")
+    def _check_order(self) -> None:
+        if not self.near_distance < self.far_distance:
+            raise ValueError(
+                f"need near_distance < far_distance, got {self.near_distance} and {self.far_distance}"
+            )
 
     @classmethod
     def for_lane(cls, r_minus: float, r_plus: float, **kwargs) -> PaperReflex:

@@ -31,7 +31,7 @@ imports an environment package).
 from __future__ import annotations
 
 import math
-from typing import Any, ClassVar
+from typing import Any, ClassVar, NamedTuple
 
 import numpy as np
 
@@ -61,19 +61,38 @@ def _finite(name: str, value: Any, *, low: float, high: float = math.inf, low_op
     return v
 
 
+class Param(NamedTuple):
+    """A reflex parameter: its default and the interval ``_finite`` checks it in."""
+
+    default: float
+    low: float
+    high: float = math.inf
+    low_open: bool = False  # (low, high] instead of [low, high]
+
+
 class GymReflex(ReflexParams):
     """The shared machinery of the reflexes: parameters, shape checks, batching (equality, hash, repr and
     pickling through ``get_params``: :class:`sb3_cq.reflexes.protocol.ReflexParams`).
 
     A subclass sets ``env_id``, ``obs_dim``, ``act_dim`` (0 for a Discrete action), ``_params`` (the
-    constructor's argument names, stored as attributes of the same names) and implements ``_act(batch)``
-    from a float64 batch ``(n, obs_dim)`` to ``(n, act_dim)`` actions (``(n,)`` indices when Discrete).
+    constructor's parameters in order, name -> ``Param``: each is checked by ``_finite`` and stored as an
+    attribute of the same name; the class's signature is the table's) and implements ``_act(batch)`` from
+    a float64 batch ``(n, obs_dim)`` to ``(n, act_dim)`` actions (``(n,)`` indices when Discrete).
     """
 
     env_id: ClassVar[str]
     obs_dim: ClassVar[int]
     act_dim: ClassVar[int]  # 0: a Discrete action (an index)
-    _params: ClassVar[tuple[str, ...]]
+    _params: ClassVar[dict[str, Param]]
+
+    def __init_subclass__(cls, **kwargs: Any) -> None:
+        cls._DEFAULTS = {name: param.default for name, param in cls._params.items()}
+        super().__init_subclass__(**kwargs)
+
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        for name, value in self._bind(args, kwargs).items():
+            low, high, low_open = self._params[name][1:]
+            setattr(self, name, _finite(name, value, low=low, high=high, low_open=low_open))
 
     def _act(self, obs: np.ndarray) -> np.ndarray:  # pragma: no cover - abstract
         raise NotImplementedError
@@ -136,20 +155,20 @@ class PendulumReflex(GymReflex):
     env_id = "Pendulum-v1"
     obs_dim = 3
     act_dim = 1
-    _params = ("pump_torque", "hold_torque", "catch_angle_deg", "damping")
+    _params: ClassVar[dict[str, Param]] = {
+        "pump_torque": Param(1.0, 0.0, 2.0, low_open=True),
+        "hold_torque": Param(2.0, 0.0, 2.0, low_open=True),
+        "catch_angle_deg": Param(30.0, 0.0, 90.0, low_open=True),
+        "damping": Param(0.3, 0.0),
+    }
     SCORE_RANGE: ClassVar[tuple[float, float]] = (-450.0, -100.0)
+    pump_torque: float
+    hold_torque: float
+    catch_angle_deg: float
+    damping: float
 
-    def __init__(
-        self,
-        pump_torque: float = 1.0,
-        hold_torque: float = 2.0,
-        catch_angle_deg: float = 30.0,
-        damping: float = 0.3,
-    ) -> None:
-        self.pump_torque = _finite("pump_torque", pump_torque, low=0.0, high=2.0, low_open=True)
-        self.hold_torque = _finite("hold_torque", hold_torque, low=0.0, high=2.0, low_open=True)
-        self.catch_angle_deg = _finite("catch_angle_deg", catch_angle_deg, low=0.0, high=90.0, low_open=True)
-        self.damping = _finite("damping", damping, low=0.0)
+    def __init__(self, *args: Any, **kwargs: Any) -> None:
+        super().__init__(*args, **kwargs)
         self._cos_catch = math.cos(math.radians(self.catch_angle_deg))
 
     def _act(self, obs: np.ndarray) -> np.ndarray:
@@ -179,11 +198,9 @@ class MountainCarReflex(GymReflex):
     env_id = "MountainCarContinuous-v0"
     obs_dim = 2
     act_dim = 1
-    _params = ("push",)
+    _params: ClassVar[dict[str, Param]] = {"push": Param(1.0, 0.0, 1.0, low_open=True)}
     SCORE_RANGE: ClassVar[tuple[float, float]] = (88.0, 91.0)
-
-    def __init__(self, push: float = 1.0) -> None:
-        self.push = _finite("push", push, low=0.0, high=1.0, low_open=True)
+    push: float
 
     def _act(self, obs: np.ndarray) -> np.ndarray:
         return (self.push * _sign(obs[:, 1]))[:, None]
@@ -218,20 +235,17 @@ class LunarLanderReflex(GymReflex):
     env_id = "LunarLanderContinuous-v3"
     obs_dim = 8
     act_dim = 2
-    _params = ("descent_speed", "drift_gain", "spin_gain", "deadband")
+    _params: ClassVar[dict[str, Param]] = {
+        "descent_speed": Param(0.15, 0.0, low_open=True),
+        "drift_gain": Param(0.5, 0.0),
+        "spin_gain": Param(1.0, 0.0),
+        "deadband": Param(0.05, 0.0),
+    }
     SCORE_RANGE: ClassVar[tuple[float, float]] = (110.0, 250.0)
-
-    def __init__(
-        self,
-        descent_speed: float = 0.15,
-        drift_gain: float = 0.5,
-        spin_gain: float = 1.0,
-        deadband: float = 0.05,
-    ) -> None:
-        self.descent_speed = _finite("descent_speed", descent_speed, low=0.0, low_open=True)
-        self.drift_gain = _finite("drift_gain", drift_gain, low=0.0)
-        self.spin_gain = _finite("spin_gain", spin_gain, low=0.0)
-        self.deadband = _finite("deadband", deadband, low=0.0)
+    descent_speed: float
+    drift_gain: float
+    spin_gain: float
+    deadband: float
 
     def _act(self, obs: np.ndarray) -> np.ndarray:
         main = np.where(obs[:, 3] < -self.descent_speed, 1.0, -1.0)
@@ -261,11 +275,9 @@ class CartPoleReflex(GymReflex):
     env_id = "CartPole-v1"
     obs_dim = 4
     act_dim = 0
-    _params = ("lead",)
+    _params: ClassVar[dict[str, Param]] = {"lead": Param(2.0, 0.0)}
     SCORE_RANGE: ClassVar[tuple[float, float]] = (290.0, 500.0)
-
-    def __init__(self, lead: float = 2.0) -> None:
-        self.lead = _finite("lead", lead, low=0.0)
+    lead: float
 
     def _act(self, obs: np.ndarray) -> np.ndarray:
         return (obs[:, 2] + self.lead * obs[:, 3] > 0.0).astype(np.int64)
