@@ -92,6 +92,9 @@ def _typed_inside_step(args: tuple) -> Callable[..., Any]:
     return entry
 
 
+_tuple_new = tuple.__new__  # a NamedTuple built from a plain tuple of its fields, in C
+
+
 class InsideStep(NamedTuple):
     """What ``ITPM.step_inside`` did: with status STEP_DONE, the whole learning step; with
     STEP_NEEDS_GENERAL_PATH nothing (x' needs a new unit; ``pair.unit`` is b', -1 when no distance was
@@ -509,7 +512,10 @@ class ITPM:
                     self._raw, self._rules, td, plain_pair, x, active, n_active, step, blends
                 )
             if status != STEP_GROW_DEGREE:
-                return InsideStep(status, Pair(*next_pair), *values)
+                # the named results from the kernel's plain tuples by tuple.__new__, the C constructor:
+                # the same InsideStep and Pair as InsideStep(status, Pair(*next_pair), *values), without
+                # their two Python-level __new__ calls on the common step
+                return _tuple_new(InsideStep, (status, _tuple_new(Pair, next_pair), *values))
             if not self._grow_degree():  # a unit's adjacency row is full (rare): widen it and redo the step
                 # or, at the limit, leave the step to the learner's general path, which makes no such edge
                 return InsideStep(STEP_NEEDS_GENERAL_PATH, Pair(*next_pair), *values)
