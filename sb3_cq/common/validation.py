@@ -464,14 +464,19 @@ def exploration_bonus_at(exploration_bonus: Any, progress_remaining: float) -> f
     return float(value)
 
 
+def _option_in(name: str, symbol: str, value: Any, bounds: tuple[float, str], meaning: str) -> None:
+    # an option beyond the paper (0: off): a finite number in [0, high] or, when the interval as written
+    # ends in ")", [0, high); the error names the option, its symbol, the interval and what it means
+    high, within = bounds
+    number = finite_number(name, value)
+    if not (0.0 <= number and (number < high if within.endswith(")") else number <= high)):
+        raise ValueError(f"{name} ({symbol}) must be in {within}: {meaning}, got {number}")
+
+
 def check_reflex_refinement(reflex_refinement: Any) -> None:
     """τ of ``reflex_refinement``: a finite number in [0, 1) (0: the paper's map)."""
-    tau = finite_number("reflex_refinement", reflex_refinement)
-    if not 0.0 <= tau < 1.0:
-        raise ValueError(
-            "reflex_refinement (τ) must be in [0, 1): a fraction of the receptive field's radius k_r"
-            f" (0: off), got {tau}"
-        )
+    meaning = "a fraction of the receptive field's radius k_r (0: off)"
+    _option_in("reflex_refinement", "τ", reflex_refinement, (1.0, "[0, 1)"), meaning)
 
 
 def check_replay(replay_size: Any, replay_updates: Any) -> None:
@@ -493,23 +498,21 @@ def check_replay(replay_size: Any, replay_updates: Any) -> None:
 
 def check_neighbor_smoothing(neighbor_smoothing: Any) -> None:
     """ς of ``neighbor_smoothing``: a finite number in [0, 10] (0: the nearest unit alone, the paper)."""
-    scale = finite_number("neighbor_smoothing", neighbor_smoothing)
-    if not 0.0 <= scale <= MAX_NEIGHBOR_SMOOTHING:
-        raise ValueError(
-            "neighbor_smoothing (ς) must be in [0, 10]: the Gaussian width σ of the blend over a unit and its"
-            " neighbours in units of the unit's distance to its nearest neighbour (0: off, the paper's"
-            f" nearest unit alone; beyond 10 it is close to a plain mean), got {scale}"
-        )
+    meaning = (
+        "the Gaussian width σ of the blend over a unit and its neighbours in units of the unit's distance"
+        " to its nearest neighbour (0: off, the paper's nearest unit alone; beyond 10 it is close to a plain"
+        " mean)"
+    )
+    _option_in("neighbor_smoothing", "ς", neighbor_smoothing, (MAX_NEIGHBOR_SMOOTHING, "[0, 10]"), meaning)
 
 
 def check_reflex_advice(reflex_advice: Any) -> None:
     """ω of ``reflex_advice``: a finite number in [0, MAX_INITIAL_Q] (0: the paper's selection)."""
-    omega = finite_number("reflex_advice", reflex_advice)
-    if not 0.0 <= omega <= MAX_INITIAL_Q:
-        raise ValueError(
-            "reflex_advice (ω) must be in [0, 1e6]: the advice potential Φ(x, ϱ) = ω added to the Q-value of"
-            f" the reflex's action at x when selecting (0: off, the paper's selection), got {omega}"
-        )
+    meaning = (
+        "the advice potential Φ(x, ϱ) = ω added to the Q-value of the reflex's action at x when selecting"
+        " (0: off, the paper's selection)"
+    )
+    _option_in("reflex_advice", "ω", reflex_advice, (MAX_INITIAL_Q, "[0, 1e6]"), meaning)
 
 
 def check_options(hyperparameters: Mapping[str, Any]) -> None:
