@@ -179,6 +179,23 @@ def test_learning_rate_schedule_reaches_the_learner():
     assert model.policy.learner.learning_rate == pytest.approx(0.1 * (1 - 99 / 100))
 
 
+def test_every_schedule_is_read_before_every_step():
+    # α, κ and c as schedules: each read at the progress remaining before each of 5 steps (1 - t/5), then κ
+    # and c where learning stopped (0) and α once more, by dump_logs at the end; α also once at the start
+    seen: dict[str, list[float]] = {"α": [], "κ": [], "c": []}
+
+    def schedule(name, value):
+        return lambda progress: seen[name].append(round(progress, 9)) or value
+
+    model = make_model(seed=0, learning_rate=schedule("α", 0.1), blend_scale=schedule("κ", 1.0),
+                       exploration_bonus=schedule("c", 0.0))  # fmt: skip
+    for values in seen.values():
+        values.clear()
+    model.learn(5)
+    steps = [1.0, 0.8, 0.6, 0.4, 0.2]
+    assert seen == {"α": [1.0, *steps, 0.0], "κ": [*steps, 0.0], "c": [*steps, 0.0]}
+
+
 @pytest.mark.parametrize(("action_mode", "reward_mode", "discrete_env"), VARIANTS, ids=IDS)
 def test_same_seed_same_map_other_seed_other_map(action_mode, reward_mode, discrete_env):
     kwargs = {"exploration_rate": 0.2} if action_mode == "discrete" else {}
