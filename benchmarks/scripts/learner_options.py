@@ -10,6 +10,10 @@
     python -m benchmarks.scripts.learner_options {screen,confirm,diagnose} --round 6 [--choice NAME]
     python -m benchmarks.scripts.learner_options {screen,confirm} --round 7 [--choice NAME]
     python -m benchmarks.scripts.learner_options confirm --round 8 --choice ς=0.5 [--env ID]
+    python -m benchmarks.scripts.learner_options {screen,diagnose} --round 9
+    python -m benchmarks.scripts.learner_options confirm --round 9 --choice NAME [--env ID]
+    python -m benchmarks.scripts.learner_options {screen,diagnose} --round 10
+    python -m benchmarks.scripts.learner_options confirm --round 10 --choice NAME [--env ID]
 
 Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
 WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
@@ -132,7 +136,36 @@ room entries WallFollowing-v1 and WallFollowingFurnished-v1): in the room, the c
 furnished room, failures while learning and evaluation failures not higher and no collision. Nothing else is
 chosen in this round; after both confirmations, a measurement: ``diagnose --round 8 --choice ς=0.5 --env
 WallFollowingFurnished-v1`` (the training seeds, ``diagnose-8-WallFollowingFurnished-v1.md``), where the
-furnished room's failures come from.
+furnished room's failures come from. Then, in both rooms (``diagnose --round 8 --choice ς=0.5 [--env
+WallFollowingFurnished-v1]``, rewriting the furnished report with them), four more measured columns, added
+after the round's confirmations because the tables show about as many units as failures while learning
+(step 4 inserts a unit at every failure state): the share of units made at a failure state, the share of the
+deployed robot's steps that such a unit classifies, and the straight share on those steps and on the others.
+
+Round 9 (``--round 9``), fixed before it ran (this docstring's commit precedes its reports), after round 8's
+diagnoses: about 80% of the tuned map's units are made at failure states, they classify about half of the
+deployed robot's steps in both rooms, and the robot goes straight on 10-12% of those steps against 59-69% on
+the others. ``SETTINGS_9``: ``insert_at_failures=False`` (a failure state inserts a unit only outside every
+receptive field) on top of the tuned entry, alone and with round 8's ς = 0.5, nearest the paper first. After
+round 8 (a room's gain that the furnished room did not share), the screen runs **both rooms** on the training
+seeds 1000-1004 (``screen --round 9``, one report ``screen-9.md`` with both tables), and the rule of choice
+is round 1's with its condition in both rooms: the highest mean evaluation reward in the room among the
+settings whose mean failures while learning are at most the tuned entry's in each room and that collide
+nowhere in either. The choice is confirmed on 30 held-out seeds never used before (2040-2069) in both rooms
+(``confirm --round 9 --choice NAME [--env WallFollowingFurnished-v1]``), and ships in ``-conf tuned`` under
+round 8's rule (``benchmarks.scripts.learner_summary``). ``diagnose --round 9`` measures every round-9
+setting on the training seeds in the room.
+
+Round 10 (``--round 10``), fixed before it ran (this docstring's commit precedes its reports), after round 9
+found the units made at failure states both what keeps the robot safe and what makes it steer:
+``SETTINGS_10``, ``failure_field`` ϕ (sb3_cq/learners/fields.py: a unit made at a failure state has the
+receptive field ϕ k_r, so that it keeps the situations near its failure and the lane's inside gets units of
+its own from the reflex) on top of the tuned entry, ϕ in {0.75, 0.5, 0.25} (halving the field's reach twice
+from a quarter off; no measurement chose them), nearest the paper first. The same two-room screen and rule
+of choice as round 9 (``screen --round 10``, ``screen-10.md``), the choice confirmed on 30 held-out seeds
+never used before (2070-2099) in both rooms (``confirm --round 10 --choice NAME [--env
+WallFollowingFurnished-v1]``), shipped under round 8's rule; ``diagnose --round 10`` measures every round-10
+setting on the training seeds in the room.
 
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
@@ -226,8 +259,23 @@ SETTINGS_7: dict[str, dict[str, Any]] = {
 }
 #: round 8: round 5's choice on 30 fresh held-out seeds (``ROUND_CONFIRM_SEEDS``)
 SETTINGS_8: dict[str, dict[str, Any]] = {BASELINE: {}, "ς=0.5": {"neighbor_smoothing": 0.5}}
+#: round 9: no unit at failure states inside a receptive field, alone and with ς = 0.5
+SETTINGS_9: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "no unit at failures": {"insert_at_failures": False},
+    "no unit at failures, ς=0.5": {"insert_at_failures": False, "neighbor_smoothing": 0.5},
+}
+#: round 10: smaller receptive fields for the units made at failure states
+SETTINGS_10: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "ϕ=0.75": {"failure_field": 0.75},
+    "ϕ=0.5": {"failure_field": 0.5},
+    "ϕ=0.25": {"failure_field": 0.25},
+}
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
-ROUND_CONFIRM_SEEDS = {8: range(2010, 2040)}
+ROUND_CONFIRM_SEEDS = {8: range(2010, 2040), 9: range(2040, 2070), 10: range(2070, 2100)}
+#: rounds whose screen runs both rooms, the rule's conditions holding in each
+TWO_ROOM_SCREENS = {9: "WallFollowingFurnished-v1", 10: "WallFollowingFurnished-v1"}
 ROUNDS = {
     1: SETTINGS,
     2: SETTINGS_2,
@@ -237,6 +285,8 @@ ROUNDS = {
     6: SETTINGS_6,
     7: SETTINGS_7,
     8: SETTINGS_8,
+    9: SETTINGS_9,
+    10: SETTINGS_10,
 }
 
 
@@ -269,12 +319,15 @@ def _diagnosis(job: tuple[str, int, str]) -> dict[str, Any]:
     from benchmarks.scripts.regime import EVAL_SEED_OFFSET, EVAL_SEEDS
     from sb3_cq import ContinuousActionQ
 
-    model = ContinuousActionQ("ITPMPolicy", gym.make(env_id), seed=seed, **_kwargs(name, env_id)).learn(STEPS)
+    model = ContinuousActionQ("ITPMPolicy", gym.make(env_id), seed=seed, **_kwargs(name, env_id))
     learner = model.policy.learner
+    made_at_failure = _record_insertions(learner)
+    model.learn(STEPS)
     env = gym.make(env_id)
     reflex = env.unwrapped.reflex
     actions = np.asarray(learner.actions)
     steps = straight = agree = reflex_straight = 0
+    failure_unit_steps = failure_unit_straight = 0  # steps classified by a unit made at a failure
     for k in range(EVAL_SEEDS):
         obs, _ = env.reset(seed=seed * 100 + EVAL_SEED_OFFSET + k)
         done = False
@@ -285,6 +338,10 @@ def _diagnosis(job: tuple[str, int, str]) -> dict[str, Any]:
             by_reflex = int(np.argmin(np.abs(actions - float(np.asarray(reflex(obs)).reshape(-1)[0]))))
             steps += 1
             straight += abs(float(action[0])) <= 5.0 / 30.0
+            nearest = int(learner.itpm.nearest_batch(learner._map_input(obs[None].astype(np.float64)))[0][0])
+            if made_at_failure.get(nearest, False):
+                failure_unit_steps += 1
+                failure_unit_straight += abs(float(action[0])) <= 5.0 / 30.0
             agree += chosen == by_reflex
             reflex_straight += abs(float(actions[by_reflex])) <= 5.0 / 30.0
             obs, _, terminated, truncated, _ = env.step(action)
@@ -302,9 +359,29 @@ def _diagnosis(job: tuple[str, int, str]) -> dict[str, Any]:
         "reflex_straight": reflex_straight / steps,
         "units_reflex": float(np.mean(greedy == np.array(at_centre))),
         "units": len(centres),
+        "units_at_failures": float(np.mean([made_at_failure.get(u, False) for u in range(len(centres))])),
+        "failure_unit_steps": failure_unit_steps / steps,
+        "failure_unit_straight": failure_unit_straight / max(failure_unit_steps, 1),
+        "other_straight": (straight - failure_unit_straight) / max(steps - failure_unit_steps, 1),
         # the share of (unit, action) pairs ever selected (counted with the exploration bonus only)
         "tried": float(np.mean(learner.itpm.visits > 0)) if learner.counts_visits else float("nan"),
     }
+
+
+def _record_insertions(learner: Any) -> dict[int, bool]:
+    # which units step 4 inserts at a failure state (True) or outside every receptive field (False): every
+    # insertion goes through the learner's _perceive (start, and the general path the compiled step defers to)
+    made: dict[int, bool] = {}
+    perceive = learner._perceive
+
+    def recording(x: np.ndarray, failure: bool, x_env: np.ndarray) -> Any:
+        seen = perceive(x, failure, x_env)
+        if seen.new_unit >= 0:
+            made[seen.new_unit] = bool(failure)
+        return seen
+
+    learner._perceive = recording
+    return made
 
 
 def measure(
@@ -323,8 +400,10 @@ def diagnosis_table(results: list[dict[str, Any]], names: list[str]) -> list[str
         "| setting | straight steps (a within ±5°) | steps where l is the reflex's action"
         " | the reflex's straight share in the same situations"
         " | units whose greedy action is the reflex's at their centre | units"
-        " | (unit, action) pairs ever selected (counted with the bonus only) |",
-        "|---|---|---|---|---|---|---|",
+        " | (unit, action) pairs ever selected (counted with the bonus only) | units made at a failure"
+        " | steps classified by a unit made at a failure | straight on those steps"
+        " | straight on the others |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
     for name in names:
         rows = [r for r in results if r["setting"] == name]
@@ -333,7 +412,9 @@ def diagnosis_table(results: list[dict[str, Any]], names: list[str]) -> list[str
         lines.append(
             f"| {name} | {100 * mean['straight']:.1f}% | {100 * mean['agree']:.1f}% "
             f"| {100 * mean['reflex_straight']:.1f}% | {100 * mean['units_reflex']:.1f}%"
-            f" | {mean['units']:.0f} | {tried} |"
+            f" | {mean['units']:.0f} | {tried} | {100 * mean['units_at_failures']:.1f}%"
+            f" | {100 * mean['failure_unit_steps']:.1f}% | {100 * mean['failure_unit_straight']:.1f}%"
+            f" | {100 * mean['other_straight']:.1f}% |"
         )
     return lines
 
@@ -384,16 +465,23 @@ def table(results: list[dict[str, Any]], names: list[str]) -> list[str]:
     return lines
 
 
-def choose(results: list[dict[str, Any]], names: list[str]) -> str:
-    """The protocol's rule of choice (the module docstring)."""
+def _admissible(results: list[dict[str, Any]], name: str) -> bool:
+    # the rule's conditions in one room: mean failures while learning at most the tuned entry's, no collision
     base = [r for r in results if r["setting"] == BASELINE]
+    rows = [r for r in results if r["setting"] == name]
+    collisions = sum(r["learn_collisions"] + r["eval"]["collisions"] for r in rows)
     limit = _column(base, "learn_failures_total").mean()
+    return collisions == 0 and _column(rows, "learn_failures_total").mean() <= limit
+
+
+def choose(results: list[dict[str, Any]], names: list[str], also: list[dict[str, Any]] | None = None) -> str:
+    """The protocol's rule of choice (the module docstring); ``also``: the other room's results, where the
+    conditions must hold too (round 9)."""
     best, best_reward = BASELINE, -np.inf
     for name in names:  # in SETTINGS order: the paper's κ first, so a tie keeps the larger κ
-        rows = [r for r in results if r["setting"] == name]
-        collisions = sum(r["learn_collisions"] + r["eval"]["collisions"] for r in rows)
-        reward = _column(rows, "eval.reward").mean()
-        if collisions == 0 and _column(rows, "learn_failures_total").mean() <= limit and reward > best_reward:
+        reward = _column([r for r in results if r["setting"] == name], "eval.reward").mean()
+        fits = _admissible(results, name) and (also is None or _admissible(also, name))
+        if fits and reward > best_reward:
             best, best_reward = name, reward
     return best
 
@@ -452,7 +540,12 @@ def main(argv: list[str] | None = None) -> int:
         " failures while learning: the total of a run. The protocol is the script's docstring.",
         *(diagnosis_table if args.phase == "diagnose" else table)(results, names),
     ]
-    if args.phase == "screen":
+    if args.phase == "screen" and args.round in TWO_ROOM_SCREENS:  # the rule's conditions in both rooms
+        other = TWO_ROOM_SCREENS[args.round]
+        also = measure(names, seeds, args.workers, job, other)
+        lines += ["", f"## {other}", *table(also, names)]
+        lines += ["", f"Choice by the protocol's rule (both rooms): **{choose(results, names, also)}**."]
+    elif args.phase == "screen":
         lines += ["", f"Choice by the protocol's rule: **{choose(results, names)}**."]
     if args.phase == "confirm" and args.round >= 3:
         lines += ["", confirmed(results, args.choice)]

@@ -174,6 +174,11 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         (``benchmarks/results/learner/diagnose-5.md``); the advice reads the reflex where the robot is, and TD
         overrides it only where its Q-values have learnt a margin of ω. Needs a reflex; each step calls it
         once and takes the learner's Python path (``benchmarks/scripts/learner_options.py`` round 6).
+    :param insert_at_failures: Beyond the paper when False (True, the default, is section 2.3's step 4): a
+        failure state inserts a unit only outside every receptive field, as any state does (why, and its
+        ablation: docs/algorithm.md, "Options beyond the paper").
+    :param failure_field: ϕ in (0, 1], beyond the paper (1, the default, is the paper's k_r for every unit):
+        a unit made at a failure state has the receptive field ϕ k_r (``sb3_cq.learners.fields``: why).
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
@@ -218,6 +223,8 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         replay_size: int = 0,
         replay_updates: int = 0,
         reflex_advice: float = 0.0,
+        insert_at_failures: bool = True,
+        failure_field: float = 1.0,
         max_units: int | None = None,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -265,6 +272,8 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         self.replay_size = int(replay_size)
         self.replay_updates = int(replay_updates)
         self.reflex_advice = float(reflex_advice)
+        self.insert_at_failures = insert_at_failures
+        self.failure_field = float(failure_field)
         self.reflex = reflex
         self._n_units_at_dump = 0
         self._td_abs_sum = 0.0
@@ -328,6 +337,8 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
             "replay_size": self.replay_size,  # K (the paper: 0)
             "replay_updates": self.replay_updates,  # n (the paper: 0)
             "reflex_advice": self.reflex_advice,  # ω (the paper: 0)
+            "insert_at_failures": self.insert_at_failures,  # step 4 at failure states (the paper: True)
+            "failure_field": self.failure_field,  # ϕ (the paper: 1)
             "observation_scale": resolve_observation_scale(self.observation_scale, self.observation_space),
         }
         self.policy = self.policy_class(  # type: ignore[assignment]
@@ -391,18 +402,14 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
                 learner.start(self._last_obs[k])
 
     def _schedules(self) -> list[Callable[[float], None]]:
-        # the hyperparameters given as schedules of the remaining progress (α, κ, c, in that order): for
-        # each, the setter _collect_step calls before every env step with the progress remaining (α checked
-        # every time it is evaluated, check_learning_rate); built once per learn() call, so that a constant
-        # one costs no per-step test
+        # for α, κ and c given as schedules (in that order), the setters _collect_step calls before every env
+        # step with the progress remaining (α checked each time); built once per learn(): none for constants
         learner = self.policy.learner
         setters: list[Callable[[float], None]] = []
         if callable(self.learning_rate):
-
-            def set_learning_rate(progress: float) -> None:
-                learner.learning_rate = check_learning_rate(self.lr_schedule, progress)
-
-            setters.append(set_learning_rate)
+            setters.append(
+                lambda at: setattr(learner, "learning_rate", check_learning_rate(self.lr_schedule, at))
+            )
         if callable(self.blend_scale):
             setters.append(lambda at: learner.set_blend_scale(blend_scale_at(self.blend_scale, at)))
         if callable(self.exploration_bonus):
@@ -422,11 +429,10 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
 
         ``schedules`` set the hyperparameters that follow a schedule (``_schedules``), ``read_actions`` gives
         the robots' actions (``stepping.action_reader``), ``env_step`` steps the VecEnv with them
-        (``stepping.env_stepper``),
-        ``_learn_transitions`` learns the transitions. Every reward is checked before any transition is
-        learnt (a non-finite one, or one whose float32 value overflows, raises a ValueError and changes
-        nothing). The callbacks' ``locals`` are this step's, as SB3's: ``actions``, ``new_obs``,
-        ``rewards``, ``dones``, ``infos``.
+        (``stepping.env_stepper``), ``_learn_transitions`` learns the transitions. Every reward is checked
+        before any transition is learnt (a non-finite one, or one whose float32 value overflows, raises a
+        ValueError and changes nothing). The callbacks' ``locals`` are this step's, as SB3's: ``actions``,
+        ``new_obs``, ``rewards``, ``dones``, ``infos``.
 
         :return: (continue training, the last infos of the envs whose episode ended)
         """
