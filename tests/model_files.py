@@ -113,3 +113,26 @@ def fail_on_second_entry(monkeypatch):
 
 def pickled_entry(obj) -> dict:
     return {":type:": str(type(obj)), ":serialized:": base64.b64encode(cloudpickle.dumps(obj)).decode()}
+
+
+def resumed_with_two_envs(tmp_path, arrays=("positions", "q_values", "traces"), **options):
+    """A two-env model with ``options`` learnt 600 steps straight, and one learnt 300, saved, loaded and
+    learnt 300 more: asserts the named map arrays are equal; returns (straight, half, resumed)."""
+    from stable_baselines3.common.env_util import make_vec_env
+
+    from sb3_cq import ContinuousActionQ
+
+    def model() -> ContinuousActionQ:
+        return ContinuousActionQ(
+            "ITPMPolicy", make_vec_env("WallFollowing-v1", n_envs=2, seed=0), seed=0, **options
+        )
+
+    straight, half = model().learn(600), model().learn(300)
+    half.save(tmp_path / "m.zip")
+    resumed = ContinuousActionQ.load(tmp_path / "m.zip", env=half.get_env(), force_reset=False)
+    loaded = [robot.__dict__.copy() for robot in resumed.policy.learner.robots]
+    resumed.learn(300, reset_num_timesteps=False)
+    for name in arrays:
+        np.testing.assert_array_equal(getattr(resumed.policy.itpm, name), getattr(straight.policy.itpm, name))
+    resumed.loaded_robots = loaded  # the robots' state as loaded, before the 300 more steps
+    return straight, half, resumed

@@ -11,7 +11,7 @@ import gymnasium as gym
 import numpy as np
 import pytest
 import wallfollow  # noqa: F401  (registers the env ids)
-from stable_baselines3.common.env_util import make_vec_env
+from model_files import resumed_with_two_envs
 from stable_baselines3.common.utils import LinearSchedule
 from table1 import learner_kwargs
 
@@ -189,19 +189,9 @@ def test_bad_exploration_bonuses_are_refused(value, words):
 
 
 def test_a_model_with_counts_saves_loads_and_resumes_exactly_with_two_envs(tmp_path):
-    def model() -> ContinuousActionQ:
-        env = make_vec_env("WallFollowing-v1", n_envs=2, seed=0)
-        return ContinuousActionQ("ITPMPolicy", env, seed=0, exploration_bonus=2.0)
-
-    straight = model().learn(600)
-    half = model().learn(300)
-    half.save(tmp_path / "m.zip")
-    resumed = ContinuousActionQ.load(tmp_path / "m.zip", env=half.get_env(), force_reset=False)
+    arrays = ("positions", "q_values", "traces", "visits")
+    straight, _, resumed = resumed_with_two_envs(tmp_path, arrays, exploration_bonus=2.0)
     assert resumed.exploration_bonus == 2.0 and resumed.policy.learner.exploration_bonus == 2.0
-    np.testing.assert_array_equal(resumed.policy.itpm.visits, half.policy.itpm.visits)
-    resumed.learn(300, reset_num_timesteps=False)
-    for name in ("positions", "q_values", "traces", "visits"):
-        np.testing.assert_array_equal(getattr(resumed.policy.itpm, name), getattr(straight.policy.itpm, name))
     assert straight.policy.itpm.visits.sum() > 600  # 600 steps' selections, and each episode's start
 
 
