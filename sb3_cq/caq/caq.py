@@ -21,7 +21,7 @@ from stable_baselines3.common.utils import safe_mean
 from sb3_cq.caq.persistence import ModelFileMixin
 from sb3_cq.caq.policies import ITPMPolicy
 from sb3_cq.caq.reflex_setup import resolve_reflex
-from sb3_cq.caq.stepping import StepInputError, action_reader, env_stepper
+from sb3_cq.caq.stepping import StepInputError, action_reader, env_stepper, step_locals
 from sb3_cq.common.validation import (
     action_values,
     blend_scale_at,
@@ -448,7 +448,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         self._learn_transitions(new_obs, rewards.tolist(), ended, infos)
         self._last_obs = new_obs
         self._last_episode_starts = dones
-        callback.update_locals(locals())
+        callback.update_locals(step_locals(self, actions, new_obs, rewards, dones, infos))  # SB3's names
         if not callback.on_step():
             return False, []
         self._update_current_progress_remaining(self.num_timesteps, self._total_timesteps)

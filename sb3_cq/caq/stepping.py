@@ -33,6 +33,7 @@ __all__ = [
     "checked_vec_env_step",
     "env_stepper",
     "one_env_step",
+    "step_locals",
 ]
 
 _FLOAT32 = np.dtype(np.float32)
@@ -140,7 +141,25 @@ def one_env_step(
         raise StepInputError(
             f"env 0 returned the observation {obs!r:.100}: expected numbers of dtype {obs_dtype} ({error})"
         ) from None
-    return batch, np.array([reward], dtype=np.float32), np.array([done]), [info]
+    # the reward and done through the VecEnv's own buffers, copied out (as DummyVecEnv.step_wait returns them)
+    vec_env.buf_rews[0], vec_env.buf_dones[0] = reward, done
+    return batch, vec_env.buf_rews.copy(), vec_env.buf_dones.copy(), [info]
+
+
+def step_locals(
+    model: Any, actions: np.ndarray, new_obs: np.ndarray, rewards: np.ndarray, dones: np.ndarray, infos: list
+) -> dict[str, Any]:
+    """What ``learn()`` gives the callbacks as ``locals`` at each step (``BaseCallback.update_locals``): the
+    names SB3's ``OffPolicyAlgorithm.collect_rollouts`` gives them for the same things, without copying the
+    whole frame with ``locals()``."""
+    return {
+        "self": model,
+        "actions": actions,
+        "new_obs": new_obs,
+        "rewards": rewards,
+        "dones": dones,
+        "infos": infos,
+    }
 
 
 def env_stepper(vec_env: VecEnv, obs_space: spaces.Box) -> Callable[[np.ndarray], Any]:
