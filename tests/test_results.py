@@ -171,3 +171,50 @@ def test_the_learner_summary_reads_a_report_by_the_protocols_rule(tmp_path, row,
 
 
 ROOM_ID = "WallFollowing-v1"
+
+
+def test_the_gym_options_table_reads_gain_and_welch_by_hand():
+    from benchmarks.scripts import learner_gym
+
+    rows = [
+        {
+            "setting": "tuned",
+            "seed": 0,
+            "caq": -200.0,
+            "reflex": -240.0,
+            "units": 60,
+            "decisions_per_s": 1000.0,
+        },
+        {
+            "setting": "tuned",
+            "seed": 1,
+            "caq": -180.0,
+            "reflex": -230.0,
+            "units": 70,
+            "decisions_per_s": 1200.0,
+        },
+        {
+            "setting": "c=0.5",
+            "seed": 0,
+            "caq": -150.0,
+            "reflex": -240.0,
+            "units": 80,
+            "decisions_per_s": 900.0,
+        },
+        {
+            "setting": "c=0.5",
+            "seed": 1,
+            "caq": -160.0,
+            "reflex": -230.0,
+            "units": 90,
+            "decisions_per_s": 1100.0,
+        },
+    ]
+    lines = learner_gym.table(rows, ["tuned", "c=0.5"])
+    assert lines[0] == "The reflex alone on the same evaluation episodes: return -235.00."
+    # tuned: mean -190 (std 14.14), gain +45; c=0.5: mean -155 (std 7.07), gain +80, Welch's p of the two
+    p = __import__("scipy.stats", fromlist=["ttest_ind"]).ttest_ind(
+        [-150, -160], [-200, -180], equal_var=False
+    )
+    assert lines[4] == "| tuned | -190.00 ± 14.14 | +45.00 |  | 65 | 1,100 |"
+    assert lines[5] == f"| c=0.5 | -155.00 ± 7.07 | +80.00 | {p.pvalue:.3g} | 85 | 1,000 |"
