@@ -68,7 +68,7 @@ def run_one(job: tuple[str, int]) -> dict[str, Any]:
 
     import gymnasium as gym
 
-    from benchmarks.scripts.tune_gym import episode_return, eval_seeds, recorded, reflex_returns
+    from benchmarks.scripts.tune_gym import evaluate
     from sb3_cq import ContinuousActionQ
     from sb3_cq.zoo import entry, hyperparameters, wrap_env
 
@@ -83,15 +83,12 @@ def run_one(job: tuple[str, int]) -> dict[str, Any]:
         warnings.simplefilter("ignore")
         model.learn(budget)
     cpu = time.process_time() - start
-    env = wrap_env(recorded(ENV_ID), "caq", ENV_ID, "tuned")
-    seeds = eval_seeds(seed, EVAL_EPISODES)
-    caq = [episode_return(env, lambda o: model.predict(o, deterministic=True)[0], s) for s in seeds]
-    reflex = reflex_returns(ENV_ID, seed, EVAL_EPISODES)
+    caq, reflex = evaluate(model, ENV_ID, "tuned", seed, EVAL_EPISODES)
     return {
         "setting": name,
         "seed": seed,
-        "caq": float(np.mean(caq)),
-        "reflex": float(np.mean(reflex)),
+        "caq": caq,
+        "reflex": reflex,
         "units": model.policy.itpm.n_units,
         "decisions_per_s": budget / cpu,
     }

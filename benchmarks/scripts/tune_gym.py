@@ -197,18 +197,19 @@ def run_one(job: tuple[str, str, str, dict[str, Any], int, int]) -> dict[str, An
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         model.learn(budget)
+    caq, reflex = evaluate(model, env_id, conf, seed, eval_episodes)
+    return {"env": env_id, "form": form, "name": name, "seed": seed, "caq": caq, "reflex": reflex}
+
+
+def evaluate(model: Any, env_id: str, conf: str | None, seed: int, eval_episodes: int) -> tuple[float, float]:
+    """The mean returns (the env's own, ``recorded``) of ``model`` through the stock predict loop and of the
+    shipped reflex alone, on the same ``eval_episodes`` starting states of ``seed``."""
+    from sb3_cq.zoo import wrap_env
+
     env = wrap_env(recorded(env_id), "caq", env_id, conf)  # the agent's env: the wrapper is part of it
     seeds = eval_seeds(seed, eval_episodes)
     caq = [episode_return(env, lambda o: model.predict(o, deterministic=True)[0], s) for s in seeds]
-    reflex = reflex_returns(env_id, seed, eval_episodes)
-    return {
-        "env": env_id,
-        "form": form,
-        "name": name,
-        "seed": seed,
-        "caq": float(np.mean(caq)),
-        "reflex": float(np.mean(reflex)),
-    }
+    return float(np.mean(caq)), float(np.mean(reflex_returns(env_id, seed, eval_episodes)))
 
 
 def screen(
