@@ -190,6 +190,8 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         self.insert_at_failures = bool(insert_at_failures)  # step 4 at failure states (the paper: True)
         self.failure_field = float(failure_field)  # ϕ (sb3_cq.learners.fields; the paper: 1)
         self._small_fields = self.failure_field < 1.0
+        # the options whose steps take the Python path (decided once, not at every step)
+        self._python_path = self.reflex_refinement > 0.0 or self._advised or self._small_fields
         self.made_at_failure: list[bool] = []  # per unit, while ϕ < 1
         self.set_blend_scale(blend_scale)
         self.observation_scale = None if observation_scale is None else [float(v) for v in observation_scale]
@@ -464,8 +466,7 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
                 robot.activate(unit)
         n_decay = len(robot.active)  # the units whose traces decay: all but a unit inserted at x'
         common = self.continuous or self.exploration_rate == 0.0
-        python_path = self.reflex_refinement > 0.0 or self._advised or self._small_fields
-        if not terminated and not failure and common and not python_path:
+        if not terminated and not failure and common and not self._python_path:
             xk = self._map_input(x_next)
             # the common case: x' needs no new unit, no failure, greedy selection. The same operations as
             # the general path below (bit-identical results) in one compiled call: the nearest two units,
