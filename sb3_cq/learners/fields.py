@@ -35,5 +35,7 @@ def field_radius(flags: list[bool], unit: int, phi: float, k_r: float) -> float:
 def inside_fields(flags: list[bool], idx: np.ndarray, dist: np.ndarray, phi: float, k_r: float) -> np.ndarray:
     """``predict``'s inside test: whether each x lies within the field (``field_radius``) of its nearest unit
     ``idx`` at the distance ``dist``; False where the map is empty (idx -1)."""
+    if not any(flags):  # no unit made at a failure state (ϕ = 1 keeps no flags): every field is k_r
+        return (idx >= 0) & (dist <= k_r)
     radius = np.array([field_radius(flags, int(unit), phi, k_r) for unit in idx.tolist()])
     return (idx >= 0) & (dist <= radius)
