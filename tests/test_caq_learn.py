@@ -244,10 +244,12 @@ class Passthrough(VecEnvWrapper):
 class InfoRecorder(BaseCallback):
     def __init__(self):
         super().__init__()
-        self.infos = []
+        self.infos, self.actions, self.action_copies = [], [], []
 
     def _on_step(self):
         self.infos.append(dict(self.locals["infos"][0]))
+        self.actions.append(self.locals["actions"])  # the array itself: a later step must not overwrite it
+        self.action_copies.append(self.locals["actions"].copy())
         assert self.locals["new_obs"].shape == (1, 16) and self.locals["new_obs"].dtype == np.float32
         assert self.locals["rewards"].dtype == np.float32 and self.locals["dones"].shape == (1,)
         return True
@@ -256,7 +258,7 @@ class InfoRecorder(BaseCallback):
 @pytest.mark.parametrize(("action_mode", "reward_mode", "discrete_env"), VARIANTS, ids=IDS)
 def test_direct_dummy_vec_env_path_equals_the_generic_vec_env_path(action_mode, reward_mode, discrete_env):
     kwargs = {"exploration_rate": 0.2} if action_mode == "discrete" else {}
-    states, infos = [], []
+    states, infos, recorders = [], [], []
     for wrap in (False, True):
         venv = DummyVecEnv([lambda: Monitor(make_corridor(discrete=discrete_env))])
         model = ContinuousActionQ(
@@ -269,11 +271,17 @@ def test_direct_dummy_vec_env_path_equals_the_generic_vec_env_path(action_mode, 
         )
         rec = InfoRecorder()
         model.learn(160, callback=rec)
+        recorders.append(rec)
         states.append(model.policy.learner.get_state())
         infos.append(rec.infos)
     for key in ("positions", "q_values", "traces", "edges"):
         np.testing.assert_array_equal(states[0][key], states[1][key])
     assert len(infos[0]) == len(infos[1]) == 160
+    for rec in recorders:
+        assert rec.actions[0].shape == ((1, 1) if action_mode == "continuous" else (1,))
+        for action, copy in zip(rec.actions, rec.action_copies, strict=True):  # a fresh array each step
+            np.testing.assert_array_equal(action, copy)
+    np.testing.assert_array_equal(*(np.concatenate(rec.action_copies) for rec in recorders))
     assert sum("terminal_observation" in info for info in infos[0]) == 3
     for a, b in zip(infos[0], infos[1], strict=True):
         assert a.keys() == b.keys()

@@ -257,3 +257,28 @@ def test_reflex_refinement_inserts_where_the_reflex_changes_inside_a_field(tau, 
         assert lrn.unit == 1 and lrn.pair.best == 4
         assert delta == pytest.approx(0.95 * 3.0 - 3.0)  # z + γ Q(u, a') − Q(i, a) with Q = k_q both
         assert lrn.itpm.q_values[1, 4] == pytest.approx(3.0 + 0.1 * delta)
+
+
+@pytest.mark.parametrize("action_mode", ["discrete", "continuous"])
+@pytest.mark.parametrize(("native", "other"), [("<f4", ">f4"), ("<f8", ">f8"), ("<f8", "strided")])
+def test_byte_swapped_and_strided_observations_learn_as_native_ones(action_mode, native, other):
+    # x' reaches the compiled step as it is only as a native, C-contiguous float32/float64 array; any other
+    # (byte-swapped, strided) is converted first, so the map learns the same numbers from it
+    rng = np.random.default_rng(3)
+    xs, rewards = rng.random((300, 2)), rng.choice([0.1, -1.0], size=300).tolist()
+    states = []
+    for kind in (native, other):
+        if kind == "strided":
+            wide = np.repeat(xs, 2, axis=1)  # every other column is xs: a non-contiguous view
+            rows = [wide[t, ::2] for t in range(len(xs))]
+            assert not rows[0].flags.c_contiguous
+        else:
+            rows = list(xs.astype(kind))
+        lrn = make(action_mode, receptive_field=0.15)
+        lrn.start(rows[0])
+        for t in range(1, len(rows)):
+            lrn.step(rewards[t], rows[t], failure=t % 97 == 0)
+        states.append(lrn.get_state())
+    assert states[0]["positions"].shape[0] > 5  # the run made a map
+    for key in ("positions", "q_values", "traces", "edges"):
+        np.testing.assert_array_equal(np.asarray(states[0][key]), np.asarray(states[1][key]))

@@ -21,7 +21,7 @@ from stable_baselines3.common.utils import safe_mean
 from sb3_cq.caq.persistence import ModelFileMixin
 from sb3_cq.caq.policies import ITPMPolicy
 from sb3_cq.caq.reflex_setup import resolve_reflex
-from sb3_cq.caq.stepping import StepInputError, action_reader, env_stepper, step_locals
+from sb3_cq.caq.stepping import StepInputError, action_reader, env_stepper, schedule_setters
 from sb3_cq.common.validation import (
     action_values,
     blend_scale_at,
@@ -401,23 +401,6 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
                 learner.end_episode()
                 learner.start(self._last_obs[k])
 
-    def _schedules(self) -> list[Callable[[float], None]]:
-        # for α, κ and c given as schedules (in that order), the setters _collect_step calls before every env
-        # step with the progress remaining (α checked each time); built once per learn(): none for constants
-        learner = self.policy.learner
-        setters: list[Callable[[float], None]] = []
-        if callable(self.learning_rate):
-            setters.append(
-                lambda at: setattr(learner, "learning_rate", check_learning_rate(self.lr_schedule, at))
-            )
-        if callable(self.blend_scale):
-            setters.append(lambda at: learner.set_blend_scale(blend_scale_at(self.blend_scale, at)))
-        if callable(self.exploration_bonus):
-            setters.append(
-                lambda at: learner.set_exploration_bonus(exploration_bonus_at(self.exploration_bonus, at))
-            )
-        return setters
-
     def _collect_step(
         self,
         callback: BaseCallback,
@@ -427,12 +410,13 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
     ) -> tuple[bool, list[dict[str, Any]]]:
         """One step of every robot (steps 2-8 of section 2.3), in the shape of SB3's ``collect_rollouts``.
 
-        ``schedules`` set the hyperparameters that follow a schedule (``_schedules``), ``read_actions`` gives
-        the robots' actions (``stepping.action_reader``), ``env_step`` steps the VecEnv with them
-        (``stepping.env_stepper``), ``_learn_transitions`` learns the transitions. Every reward is checked
-        before any transition is learnt (a non-finite one, or one whose float32 value overflows, raises a
-        ValueError and changes nothing). The callbacks' ``locals`` are this step's, as SB3's: ``actions``,
-        ``new_obs``, ``rewards``, ``dones``, ``infos``.
+        ``schedules`` set the hyperparameters that follow a schedule (``stepping.schedule_setters``),
+        ``read_actions`` gives the robots' actions (``stepping.action_reader``), ``env_step`` steps the
+        VecEnv with them (``stepping.env_stepper``), ``_learn_transitions`` learns the transitions. Every
+        reward is checked before any transition is learnt (a non-finite one, or one whose float32 value
+        overflows, raises a ValueError and changes nothing). The callbacks' ``locals`` are this step's, named
+        as SB3's ``OffPolicyAlgorithm.collect_rollouts`` names them: ``self``, ``actions``, ``new_obs``,
+        ``rewards``, ``dones``, ``infos`` (not a copy of the whole frame).
 
         :return: (continue training, the last infos of the envs whose episode ended)
         """
@@ -448,7 +432,16 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         self._learn_transitions(new_obs, rewards.tolist(), ended, infos)
         self._last_obs = new_obs
         self._last_episode_starts = dones
-        callback.update_locals(step_locals(self, actions, new_obs, rewards, dones, infos))  # SB3's names
+        callback.update_locals(
+            {
+                "self": self,
+                "actions": actions,
+                "new_obs": new_obs,
+                "rewards": rewards,
+                "dones": dones,
+                "infos": infos,
+            }
+        )
         if not callback.on_step():
             return False, []
         self._update_current_progress_remaining(self.num_timesteps, self._total_timesteps)
@@ -521,7 +514,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         # α; a schedule is checked every time it is evaluated (a finite value in (0, 1])
         learner.learning_rate = check_learning_rate(self.lr_schedule, self._current_progress_remaining)
         env_step = env_stepper(self.env, cast(spaces.Box, self.observation_space))  # check_spaces: a 1-D Box
-        read_actions, schedules = action_reader(learner.robots, self.action_space), self._schedules()
+        read_actions, schedules = action_reader(learner.robots, self.action_space), schedule_setters(self)
         dumped_at = self.num_timesteps  # the env steps at the last dump_logs()
         callback.on_training_start(locals(), globals())
         continue_training = True

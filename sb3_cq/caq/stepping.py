@@ -20,7 +20,12 @@ from gymnasium import spaces
 from stable_baselines3.common.vec_env import DummyVecEnv, VecEnv
 
 from sb3_cq.caq.vec_workers import step_vec_env
-from sb3_cq.common.validation import FLOAT32_MAX  # the largest |z| DummyVecEnv's float32 rewards hold
+from sb3_cq.common.validation import (  # FLOAT32_MAX: the largest |z| DummyVecEnv's float32 rewards hold
+    FLOAT32_MAX,
+    blend_scale_at,
+    check_learning_rate,
+    exploration_bonus_at,
+)
 
 if TYPE_CHECKING:
     from sb3_cq.learners.robot import Robot
@@ -33,7 +38,7 @@ __all__ = [
     "checked_vec_env_step",
     "env_stepper",
     "one_env_step",
-    "step_locals",
+    "schedule_setters",
 ]
 
 _FLOAT32 = np.dtype(np.float32)
@@ -146,20 +151,26 @@ def one_env_step(
     return batch, vec_env.buf_rews.copy(), vec_env.buf_dones.copy(), [info]
 
 
-def step_locals(
-    model: Any, actions: np.ndarray, new_obs: np.ndarray, rewards: np.ndarray, dones: np.ndarray, infos: list
-) -> dict[str, Any]:
-    """What ``learn()`` gives the callbacks as ``locals`` at each step (``BaseCallback.update_locals``): the
-    names SB3's ``OffPolicyAlgorithm.collect_rollouts`` gives them for the same things, without copying the
-    whole frame with ``locals()``."""
-    return {
-        "self": model,
-        "actions": actions,
-        "new_obs": new_obs,
-        "rewards": rewards,
-        "dones": dones,
-        "infos": infos,
-    }
+def schedule_setters(model: Any) -> list[Callable[[float], None]]:
+    """For α, κ and c given as schedules (in that order), the setters ``learn()`` calls before every env step
+    with the progress remaining (α checked each time, ``check_learning_rate``); built once per ``learn()``,
+    none for constants.
+
+    :param model: the ``ContinuousActionQ`` that learns
+    """
+    learner = model.policy.learner
+    setters: list[Callable[[float], None]] = []
+    if callable(model.learning_rate):
+        setters.append(
+            lambda at: setattr(learner, "learning_rate", check_learning_rate(model.lr_schedule, at))
+        )
+    if callable(model.blend_scale):
+        setters.append(lambda at: learner.set_blend_scale(blend_scale_at(model.blend_scale, at)))
+    if callable(model.exploration_bonus):
+        setters.append(
+            lambda at: learner.set_exploration_bonus(exploration_bonus_at(model.exploration_bonus, at))
+        )
+    return setters
 
 
 def env_stepper(vec_env: VecEnv, obs_space: spaces.Box) -> Callable[[np.ndarray], Any]:
@@ -191,5 +202,13 @@ def action_reader(robots: Sequence[Robot], action_space: spaces.Space) -> Callab
     dtype = action_space.dtype
     if len(robots) == 1:
         robot = robots[0]
-        return lambda: np.array([[robot.action_value]], dtype=dtype)
+
+        def one_action() -> np.ndarray:
+            # a fresh (1, 1) array each step (callbacks may keep it), filled by item assignment: the same
+            # float32/float64 rounding as np.array([[a]], dtype), at half its cost (no nested-list parsing)
+            actions = np.empty((1, 1), dtype)
+            actions[0, 0] = robot.action_value
+            return actions
+
+        return one_action
     return lambda: np.array([[robot.action_value] for robot in robots], dtype=dtype)

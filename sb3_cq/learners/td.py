@@ -64,8 +64,9 @@ __all__ = [
     "discrete_selection",
 ]
 
-TRACE_CUTOFF = 1e-10
+_NATIVE_FLOATS = frozenset({np.dtype(np.float32), np.dtype(np.float64)})  # the x' _map_input passes as it is
 
+TRACE_CUTOFF = 1e-10
 
 ACTION_MODES = ("continuous", "discrete")
 REWARD_MODES = ("discounted", "average")
@@ -304,8 +305,8 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         # sees the observation as the env returned it). A float32 or float64 array is used as it is: the
         # kernels promote each float32 value to float64 exactly before any arithmetic, so the results are
         # those of a float64 copy, without the copy
-        if self._inv_scale is None and type(x) is np.ndarray and x.dtype.char in "fd":
-            return x
+        if self._inv_scale is None and type(x) is np.ndarray and x.dtype in _NATIVE_FLOATS:
+            return x  # (a byte-swapped float32/float64 is not in _NATIVE_FLOATS: it is converted below)
         x64 = np.asarray(x, dtype=np.float64)
         return x64 if self._inv_scale is None else x64 * self._inv_scale
 

@@ -60,8 +60,9 @@ __all__ = [
 ]
 
 
-#: ``inside_step_kernel`` compiled once per dtype of x' ('f' float32, 'd' float64; see ``_typed_inside_step``)
-_INSIDE_STEP_ENTRIES: dict[str, Callable[..., Any]] = {}
+#: ``inside_step_kernel`` compiled once per dtype of x' (native float32, float64; see ``_typed_inside_step``),
+#: keyed by the dtype itself: a byte-swapped float32 hashes apart, so it never reaches a native entry
+_INSIDE_STEP_ENTRIES: dict[np.dtype, Callable[..., Any]] = {}
 _PAIR_TYPE = numba.typeof((0, 0, 0.0, 0.0))  # Pair as the kernel takes it: unit, best (int64), right, left
 _NUMBERS = (numba.int64, numba.float64, numba.float64, numba.float64)  # n_active, z, α, ρ
 
@@ -82,13 +83,13 @@ def _typed_inside_step(args: tuple) -> Callable[..., Any]:
     (``python -m benchmarks.fingerprint``).
     """
     x = args[4]
-    if x.ndim != 1 or not x.flags.carray or x.dtype.char not in "fd":
+    if x.ndim != 1 or not x.flags.carray or x.dtype.char not in "fd" or not x.dtype.isnative:
         return inside_step_kernel
-    entry = _INSIDE_STEP_ENTRIES.get(x.dtype.char)
+    entry = _INSIDE_STEP_ENTRIES.get(x.dtype)
     if entry is None:
         arrays, rules, td, _, _, active = (numba.typeof(value) for value in args[:6])
         signature = (arrays, rules, td, _PAIR_TYPE, numba.typeof(x), active, *_NUMBERS)
-        entry = _INSIDE_STEP_ENTRIES[x.dtype.char] = inside_step_kernel.compile(signature)
+        entry = _INSIDE_STEP_ENTRIES[x.dtype] = inside_step_kernel.compile(signature)
     return entry
 
 
@@ -501,15 +502,18 @@ class ITPM:
             instead.
         :return: an ``InsideStep``; with status STEP_NEEDS_GENERAL_PATH nothing was changed.
         """
-        plain_pair = tuple(pair)  # the kernel takes a plain tuple
+        # the typed entry point of x's dtype (``_typed_inside_step``) unboxes the Pair as the plain tuple
+        # of its signature; numba's dispatcher would type a NamedTuple apart, so it is given a plain tuple
+        entry = _INSIDE_STEP_ENTRIES.get(x.dtype) if x.ndim == 1 and x.flags.carray else None
+        kernel_pair = pair if entry is not None else tuple(pair)
         while True:
             if blends is None:
                 reward, alpha, rho = step
-                args = (self._raw, self._rules, td, plain_pair, x, active, n_active, reward, alpha, rho)
-                status, next_pair, values = _typed_inside_step(args)(*args)
+                args = (self._raw, self._rules, td, kernel_pair, x, active, n_active, reward, alpha, rho)
+                status, next_pair, values = (entry or _typed_inside_step(args))(*args)
             else:  # neighbor_smoothing: its own compiled step, through numba's dispatcher
                 status, next_pair, values = smooth_step_kernel(
-                    self._raw, self._rules, td, plain_pair, x, active, n_active, step, blends
+                    self._raw, self._rules, td, tuple(pair), x, active, n_active, step, blends
                 )
             if status != STEP_GROW_DEGREE:
                 # the named results from the kernel's plain tuples by tuple.__new__, the C constructor:
