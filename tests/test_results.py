@@ -216,5 +216,23 @@ def test_the_gym_options_table_reads_gain_and_welch_by_hand():
     p = __import__("scipy.stats", fromlist=["ttest_ind"]).ttest_ind(
         [-150, -160], [-200, -180], equal_var=False
     )
-    assert lines[4] == "| tuned | -190.00 ± 14.14 | +45.00 |  | 65 | 1,100 |"
-    assert lines[5] == f"| c=0.5 | -155.00 ± 7.07 | +80.00 | {p.pvalue:.3g} | 85 | 1,000 |"
+    # the gain's paired t-test over the seeds: tuned +40, +50; c=0.5 +90, +70
+    paired = [
+        __import__("scipy.stats", fromlist=["ttest_rel"]).ttest_rel(caq, [-240, -230]).pvalue
+        for caq in ([-200, -180], [-150, -160])
+    ]
+    assert lines[4] == f"| tuned | -190.00 ± 14.14 | +45.00 | {paired[0]:.3g} |  | 65 | 1,100 |"
+    assert lines[5] == f"| c=0.5 | -155.00 ± 7.07 | +80.00 | {paired[1]:.3g} | {p.pvalue:.3g} | 85 | 1,000 |"
+
+
+def test_the_gym_options_resolve_omega_from_the_entrys_initial_q():
+    from benchmarks.scripts import learner_gym
+    from sb3_cq.zoo import hyperparameters
+
+    k_q = float(hyperparameters("caq", "CartPole-v1", "tuned")["initial_q"])
+    assert learner_gym.setting_kwargs("CartPole-v1", "ω=0.25 k_q")["reflex_advice"] == 0.25 * k_q
+    assert learner_gym.setting_kwargs("CartPole-v1", "ω=k_q")["reflex_advice"] == k_q
+    assert "reflex_advice" not in learner_gym.setting_kwargs("Pendulum-v1", "c=0.5")
+    assert "policy" not in learner_gym.setting_kwargs("LunarLanderContinuous-v3", "tuned")
+    assert list(learner_gym.SETTINGS["Pendulum-v1"]) == ["tuned", "c=0.5", "c=1.5", "ς=0.5", "ς=1",
+                                                          "replay K=10000 n=4"]  # fmt: skip

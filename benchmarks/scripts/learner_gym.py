@@ -1,15 +1,17 @@
-"""The learner options beyond the paper on a Gymnasium task (issue 20, round 11): Pendulum-v1.
+"""The learner options beyond the paper on Gymnasium tasks (issue 20): Pendulum-v1 (round 11), CartPole-v1
+and LunarLanderContinuous-v3 (round 12).
 
-    python -m benchmarks.scripts.learner_gym screen  [--workers 2]
-    python -m benchmarks.scripts.learner_gym confirm --choice NAME [--workers 2]
+    python -m benchmarks.scripts.learner_gym screen  [--env ENV_ID] [--workers 2]
+    python -m benchmarks.scripts.learner_gym confirm --choice NAME [--env ENV_ID] [--workers 2]
 
-Each setting is one or two ContinuousActionQ arguments on top of Pendulum-v1's shipped ``-conf tuned``
-entry (the residual form with a decision interval and the reward in the paper's units:
-``sb3_cq/zoo/hyperparams/caq_tuned.yml``), learnt for the entry's budget (50,000 decisions of 4 steps),
-then 10 evaluation episodes through the stock ``predict`` loop, beside the shipped reflex alone on the same
-starting states (``benchmarks.scripts.tune_gym``'s ``run_one`` measures, with the env's own returns).
+Each setting is one or two ContinuousActionQ arguments on top of the task's shipped ``-conf tuned`` entry
+(``sb3_cq/zoo/hyperparams/caq_tuned.yml``), learnt for the entry's budget, then 10 evaluation episodes
+through the stock ``predict`` loop, beside the shipped reflex alone on the same starting states
+(``benchmarks.scripts.tune_gym``'s ``evaluate``, with the env's own returns). ``--env`` defaults to
+Pendulum-v1.
 
-The protocol, fixed before anything was measured (this docstring's commit precedes the reports):
+The protocol of round 11 (Pendulum-v1), fixed before anything was measured (its commit precedes the
+reports):
 
 - **Why these options.** On Pendulum the map copies the reflex's correction: in 55 of 64 units the zero
   correction stays the best action and the symmetric blend keeps the executed correction near 0, so the
@@ -17,10 +19,11 @@ The protocol, fixed before anything was measured (this docstring's commit preced
   the reflex's correction never chose), the smoothing ς (a correction that changes inside a field) and
   replay (each transition used more than once). ``reflex_advice`` would favour the zero correction further
   and ``failure_field`` acts at failure states, which Pendulum has none of: neither is screened.
-- **Settings** (``SETTINGS``): the tuned entry; c = 0.5 and c = 1.5 (the entry's Q-values lie below k_q =
-  1.33 and its other actions start in [0, f k_q] = [0, 0.07]: c = 0.5 tries an untried action where the
-  correction's Q-value is within about 0.5 of it, c = 1.5 nearly everywhere at first); ς = 0.5 and ς = 1
-  (round 5's grid); replay K = 10,000, n = 4 (round 4's middle setting). Listed nearest the paper first.
+- **Settings** (``SETTINGS["Pendulum-v1"]``): the tuned entry; c = 0.5 and c = 1.5 (the entry's Q-values
+  lie below k_q = 1.33 and its other actions start in [0, f k_q] = [0, 0.07]: c = 0.5 tries an untried
+  action where the correction's Q-value is within about 0.5 of it, c = 1.5 nearly everywhere at first);
+  ς = 0.5 and ς = 1 (round 5's grid); replay K = 10,000, n = 4 (round 4's middle setting). Listed nearest
+  the paper first.
 - **Screen**: the training seeds 1000-1004, 10 evaluation episodes each. The choice: the highest mean
   evaluation return; ties to the setting listed first. Written to
   ``benchmarks/results/learner/gym-screen.md``.
@@ -28,6 +31,28 @@ The protocol, fixed before anything was measured (this docstring's commit preced
   the choice is confirmed if its mean evaluation return is higher at Welch's p < 0.05. The issue's target
   (at least 80 above the reflex on the same starting states within 50,000 decisions) is read from the same
   table. Written to ``gym-confirm.md``. Nothing is shipped from this round unless it is confirmed.
+
+The protocol of round 12 (CartPole-v1 and LunarLanderContinuous-v3), fixed in this docstring's commit
+before either task was run with an option:
+
+- **Why.** On both tasks the tuned entry (the paper form, discrete actions) ends below or level with its own
+  reflex on held-out seeds (CartPole 348.83 vs 398.03, LunarLander 191.32 vs 190.76: caq_tuned.yml's
+  comments), the issue's target being above the reflex at p < 0.05, paired on the same starting states.
+  Neither task reports failures, so ``failure_field`` and ``insert_at_failures`` do not apply. Screened:
+  round 11's five options (c = 0.5, c = 1.5, ς = 0.5, ς = 1, replay K = 10,000 n = 4) and, because here
+  the learner loses what its reflex had, ``reflex_advice`` ω = 0.25 k_q and ω = k_q (Φ = ω on the
+  reflex's action, in units of the entry's own initial Q-value k_q, since the tasks' returns differ in
+  scale: a quarter of the reflex's initial lead, and all of it).
+- **Screen** (``screen --env ENV_ID``): the training seeds 1000-1004, 10 evaluation episodes each; the same
+  rule of choice as round 11 (highest mean evaluation return, ties to the setting listed first). Written to
+  ``gym-screen-cartpole.md`` / ``gym-screen-lunarlander.md``.
+- **Confirm** (``confirm --env ENV_ID --choice NAME``, run only if the choice is not the tuned entry): the
+  choice and the tuned entry on the held-out seeds 2000-2009, confirmed if its mean evaluation return is
+  higher at Welch's p < 0.05. The issue's target is read from the same run: the choice's per-seed mean
+  return against the reflex's on the same starting states, paired t-test over the seeds, above at p < 0.05
+  (the table's "p (vs reflex, paired)"). Written to ``gym-confirm-cartpole.md`` /
+  ``gym-confirm-lunarlander.md``. A confirmed setting is then shipped in that task's ``-conf tuned`` entry;
+  nothing else is.
 """
 
 from __future__ import annotations
@@ -43,14 +68,14 @@ from scipy import stats
 
 from benchmarks.scripts.learner_options import OUT
 
-ENV_ID = "Pendulum-v1"
+ENV_ID = "Pendulum-v1"  # the default task (round 11)
 EVAL_EPISODES = 10
 SCREEN_SEEDS = range(1000, 1005)
 CONFIRM_SEEDS = range(2000, 2010)
 BASELINE = "tuned"
+ADVICE_OF_K_Q = "reflex_advice of k_q"  # a setting's ω as a multiple of the entry's initial_q (run_one)
 
-#: name -> the ContinuousActionQ arguments changed from Pendulum-v1's tuned entry (nearest the paper first)
-SETTINGS: dict[str, dict[str, Any]] = {
+_ROUND_11: dict[str, dict[str, Any]] = {
     BASELINE: {},
     "c=0.5": {"exploration_bonus": 0.5},
     "c=1.5": {"exploration_bonus": 1.5},
@@ -58,32 +83,55 @@ SETTINGS: dict[str, dict[str, Any]] = {
     "ς=1": {"neighbor_smoothing": 1.0},
     "replay K=10000 n=4": {"replay_size": 10_000, "replay_updates": 4},
 }
+_ROUND_12 = {**_ROUND_11, "ω=0.25 k_q": {ADVICE_OF_K_Q: 0.25}, "ω=k_q": {ADVICE_OF_K_Q: 1.0}}
+
+#: task -> setting name -> the ContinuousActionQ arguments changed from its tuned entry (nearest the paper
+#: first)
+SETTINGS: dict[str, dict[str, dict[str, Any]]] = {
+    "Pendulum-v1": _ROUND_11,
+    "CartPole-v1": _ROUND_12,
+    "LunarLanderContinuous-v3": _ROUND_12,
+}
+#: task -> what its report files' names add to gym-screen / gym-confirm
+REPORT_SUFFIX = {"Pendulum-v1": "", "CartPole-v1": "-cartpole", "LunarLanderContinuous-v3": "-lunarlander"}
 
 
-def run_one(job: tuple[str, int]) -> dict[str, Any]:
+def setting_kwargs(env_id: str, name: str) -> dict[str, Any]:
+    """The ContinuousActionQ arguments of setting ``name`` on ``env_id``: its tuned entry's, with the
+    setting's changes (ω given as a multiple of the entry's initial_q resolved to a number)."""
+    from sb3_cq.zoo import hyperparameters
+
+    kwargs = hyperparameters("caq", env_id, "tuned")
+    kwargs.pop("policy", None)
+    changes = dict(SETTINGS[env_id][name])
+    if ADVICE_OF_K_Q in changes:
+        changes["reflex_advice"] = changes.pop(ADVICE_OF_K_Q) * float(kwargs["initial_q"])
+    return {**kwargs, **changes}
+
+
+def run_one(job: tuple[str, str, int]) -> dict[str, Any]:
     """One setting on one seed: learn the tuned entry's budget, then the evaluation episodes of CAQ and of the
     reflex alone from the same starting states (the env's own returns); learn()'s CPU seconds."""
-    name, seed = job
+    env_id, name, seed = job
     import warnings
 
     import gymnasium as gym
 
     from benchmarks.scripts.tune_gym import evaluate
     from sb3_cq import ContinuousActionQ
-    from sb3_cq.zoo import entry, hyperparameters, wrap_env
+    from sb3_cq.zoo import entry, wrap_env
 
-    kwargs = {**hyperparameters("caq", ENV_ID, "tuned"), **SETTINGS[name]}
-    budget = int(entry("caq", ENV_ID, "tuned")["n_timesteps"])
-    kwargs.pop("policy", None)
+    kwargs = setting_kwargs(env_id, name)
+    budget = int(entry("caq", env_id, "tuned")["n_timesteps"])
     model = ContinuousActionQ(
-        "ITPMPolicy", wrap_env(gym.make(ENV_ID), "caq", ENV_ID, "tuned"), seed=seed, **kwargs
+        "ITPMPolicy", wrap_env(gym.make(env_id), "caq", env_id, "tuned"), seed=seed, **kwargs
     )
     start = time.process_time()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
         model.learn(budget)
     cpu = time.process_time() - start
-    caq, reflex = evaluate(model, ENV_ID, "tuned", seed, EVAL_EPISODES)
+    caq, reflex = evaluate(model, env_id, "tuned", seed, EVAL_EPISODES)
     return {
         "setting": name,
         "seed": seed,
@@ -96,19 +144,23 @@ def run_one(job: tuple[str, int]) -> dict[str, Any]:
 
 def table(results: list[dict[str, Any]], names: list[str]) -> list[str]:
     """One row per setting: mean evaluation return ± std over seeds, its gain over the reflex on the same
-    starting states, Welch's p against the tuned entry, units and learn()'s CPU decisions/s."""
+    starting states and the paired t-test's p of that gain over the seeds (the reflex's returns are the same
+    for every setting of a seed), Welch's p against the tuned entry, units and learn()'s CPU decisions/s."""
     base = np.array([r["caq"] for r in results if r["setting"] == BASELINE])
     lines = [
-        "| setting | eval return | gain over the reflex | p (vs tuned) | units | learn() CPU decisions/s |",
-        "|---|---|---|---|---|---|",
+        "| setting | eval return | gain over the reflex | p (vs reflex, paired) | p (vs tuned) | units"
+        " | learn() CPU decisions/s |",
+        "|---|---|---|---|---|---|---|",
     ]
     for name in names:
         rows = [r for r in results if r["setting"] == name]
         caq = np.array([r["caq"] for r in rows])
-        gain = caq - np.array([r["reflex"] for r in rows])
+        reflex = np.array([r["reflex"] for r in rows])
+        gain = caq - reflex
+        paired = f"{stats.ttest_rel(caq, reflex).pvalue:.3g}" if np.any(gain != gain[0]) else ""
         p = "" if name == BASELINE else f"{stats.ttest_ind(caq, base, equal_var=False).pvalue:.3g}"
         lines.append(
-            f"| {name} | {caq.mean():.2f} ± {caq.std(ddof=1):.2f} | {gain.mean():+.2f} | {p}"
+            f"| {name} | {caq.mean():.2f} ± {caq.std(ddof=1):.2f} | {gain.mean():+.2f} | {paired} | {p}"
             f" | {np.mean([r['units'] for r in rows]):.0f}"
             f" | {np.mean([r['decisions_per_s'] for r in rows]):,.0f} |"
         )
@@ -120,19 +172,23 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("phase", choices=("screen", "confirm"))
     parser.add_argument("--choice", help="confirm: the setting chosen by screen")
+    parser.add_argument("--env", default=ENV_ID, choices=list(SETTINGS), help=f"the task (default: {ENV_ID})")
     parser.add_argument("--workers", type=int, default=2)
     command = sys.argv[1:] if argv is None else argv
     args = parser.parse_args(command)
-    if args.phase == "confirm" and args.choice not in SETTINGS:
-        parser.error(f"--choice must be one of {list(SETTINGS)}")
-    names = list(SETTINGS) if args.phase == "screen" else [BASELINE, args.choice]
+    settings = SETTINGS[args.env]
+    if args.phase == "confirm" and args.choice not in settings:
+        parser.error(f"--choice must be one of {list(settings)} on {args.env}")
+    if args.workers < 1:
+        parser.error("--workers must be a positive integer")
+    names = list(settings) if args.phase == "screen" else [BASELINE, args.choice]
     seeds = SCREEN_SEEDS if args.phase == "screen" else CONFIRM_SEEDS
     t0 = time.perf_counter()
-    jobs = [(name, seed) for name in names for seed in seeds]
+    jobs = [(args.env, name, seed) for name in names for seed in seeds]
     with mp.get_context("spawn").Pool(args.workers) as pool:
         results = pool.map(run_one, jobs)
     lines = [
-        f"# Learner options on {ENV_ID}: {args.phase}",
+        f"# Learner options on {args.env}: {args.phase}",
         "",
         f"Written by `python -m benchmarks.scripts.learner_gym {' '.join(command)}`"
         f" ({time.perf_counter() - t0:.0f} s): the tuned entry's budget, seeds"
@@ -156,7 +212,7 @@ def main(argv: list[str] | None = None) -> int:
             f"Confirmation rule: return higher at Welch's p < 0.05 (p {p:.3g})."
             f" **{args.choice}: {verdict}.**",
         ]
-    path = OUT / f"gym-{args.phase}.md"
+    path = OUT / f"gym-{args.phase}{REPORT_SUFFIX[args.env]}.md"
     path.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
