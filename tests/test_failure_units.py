@@ -1,7 +1,8 @@
 """The units made at failure states, two options beyond the paper: ``insert_at_failures=False`` (step 4
 inserts a unit at a failure state only outside every receptive field; True, the default, is the paper's unit
-at every failure state) and ``failure_field`` ϕ < 1 (such a unit's field is ϕ k_r). Checked by hand in every
-variant, through the learner's state and a model file, and bad values refused by name."""
+at every failure state), ``failure_field`` ϕ < 1 (such a unit's field is ϕ k_r) and ``predict_failure_field``
+ϕ_p (that field in predict alone). Checked by hand in every variant, through the learner's state and a model
+file, and bad values refused by name."""
 
 from __future__ import annotations
 
@@ -112,8 +113,53 @@ def test_the_failure_flags_are_saved_with_the_state_and_checked():
         ({"failure_field": float("nan")}, ValueError, "failure_field must be finite"),
         ({"failure_field": 0.5, "neighbor_smoothing": 0.5}, ValueError, "cannot be combined with"),
         ({"failure_field": 0.5, "replay_size": 9, "replay_updates": 1}, ValueError, "cannot be combined"),
+        ({"predict_failure_field": 0.0}, ValueError, r"predict_failure_field \(ϕ_p\) must be in \(0, 1\]"),
+        ({"predict_failure_field": 2.0}, ValueError, r"predict_failure_field \(ϕ_p\) must be in \(0, 1\]"),
+        ({"predict_failure_field": "half"}, TypeError, "predict_failure_field must be a real number"),
+        ({"predict_failure_field": 0.5, "neighbor_smoothing": 0.5}, ValueError, "cannot be combined with"),
     ],
 )
 def test_bad_failure_fields_are_refused(kwargs, error, words):
     with pytest.raises(error, match=words):
         ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", **kwargs)
+
+
+@pytest.mark.parametrize(("action_mode", "reward_mode"), VARIANTS)
+def test_predict_failure_field_shrinks_the_failure_units_in_predict_alone(action_mode, reward_mode):
+    # the map of test_a_unit_made_at_a_failure_has_the_field_phi_k_r, learnt with ϕ = 1 (the paper) and
+    # ϕ_p = 0.4: learning inserts exactly the paper's units (x' = (1.5, 1.8) lies in unit 1's field k_r, no
+    # unit 2), every state entry equal to the paper's learner's but the flags; predict reads ϕ_p k_r = 0.2
+    # for unit 1: (1.5, 1.35), 0.15 from it, is inside, (1.5, 1.8), 0.3 from it, outside (the reflex acts)
+    runs = {}
+    for phi_p in (None, 0.4):
+        learner = _learner(action_mode, reward_mode, predict_failure_field=phi_p)
+        learner.start(np.array([0.2, 0.2]))
+        learner.step(-3.0, np.array([1.5, 1.5]), failure=True)
+        learner.step(0.1, np.array([1.5, 1.8]))
+        runs[phi_p] = learner
+    paper, option = runs[None], runs[0.4]
+    assert option.itpm.n_units == paper.itpm.n_units == 2 and option.made_at_failure == [False, True]
+    assert paper.made_at_failure == [] and "made_at_failure" not in paper.get_state()
+    paper_state, option_state = paper.get_state(), option.get_state()
+    assert set(option_state) - set(paper_state) == {"made_at_failure"}
+    for key, value in paper_state.items():
+        np.testing.assert_array_equal(np.asarray(option_state[key]), np.asarray(value))
+    probe = np.array([[1.5, 1.35], [1.5, 1.8], [0.3, 0.2]])
+    assert paper.greedy_actions(probe)[2].tolist() == [True, True, True]
+    assert option.greedy_actions(probe)[2].tolist() == [True, False, True]
+
+
+def test_predict_failure_field_is_saved_and_a_model_deploys_with_it(tmp_path):
+    model = ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", seed=0, predict_failure_field=0.5).learn(600)
+    paper = ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", seed=0).learn(600)
+    np.testing.assert_array_equal(model.policy.itpm.q_values, paper.policy.itpm.q_values)  # learning: ϕ = 1
+    model.save(tmp_path / "m.zip")
+    loaded = ContinuousActionQ.load(tmp_path / "m.zip")
+    assert loaded.predict_failure_field == 0.5 and loaded.policy.learner.predict_failure_field == 0.5
+    assert loaded.policy.learner.made_at_failure == model.policy.learner.made_at_failure
+    assert any(model.policy.learner.made_at_failure)  # the robot failed in 600 steps: some flags are set
+    obs = np.asarray(model.policy.itpm.positions, dtype=np.float32) + 0.05
+    np.testing.assert_array_equal(
+        loaded.predict(obs, deterministic=True)[0], model.predict(obs, deterministic=True)[0]
+    )
+    assert ContinuousActionQ("ITPMPolicy", "WallFollowing-v1").predict_failure_field is None

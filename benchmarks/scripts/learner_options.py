@@ -14,6 +14,8 @@
     python -m benchmarks.scripts.learner_options confirm --round 9 --choice NAME [--env ID]
     python -m benchmarks.scripts.learner_options {screen,diagnose} --round 10
     python -m benchmarks.scripts.learner_options confirm --round 10 --choice NAME [--env ID]
+    python -m benchmarks.scripts.learner_options {screen,diagnose} --round 13
+    python -m benchmarks.scripts.learner_options confirm --round 13 --choice NAME [--env ID]
 
 Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
 WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
@@ -167,6 +169,18 @@ never used before (2070-2099) in both rooms (``confirm --round 10 --choice NAME 
 WallFollowingFurnished-v1]``), shipped under round 8's rule; ``diagnose --round 10`` measures every round-10
 setting on the training seeds in the room.
 
+Round 13 (``--round 13``; rounds 11 and 12 are Gymnasium tasks, ``benchmarks.scripts.learner_gym``), fixed
+before it ran (this docstring's commit precedes its reports), after round 10: the smaller fields of the units
+made at failure states steered less, and every ϕ failed more while learning. ``SETTINGS_13``:
+``predict_failure_field`` ϕ_p (``sb3_cq.learners.fields``: the field ϕ_p k_r in ``predict`` alone, learning
+unchanged, so failures while learning are the tuned entry's, run for run) on top of the tuned entry, ϕ_p in
+{0.75, 0.5, 0.25} (round 10's grid, no measurement chose it), nearest the paper first. The same two-room
+screen and rule of choice as round 9 (``screen --round 13``, ``screen-13.md``), the choice confirmed on 30
+held-out seeds never used before (2100-2129) in both rooms (``confirm --round 13 --choice NAME [--env
+WallFollowingFurnished-v1]``), shipped under round 8's rule (in the furnished room: failures while learning
+and evaluation failures not higher, no collision); ``diagnose --round 13`` measures every round-13 setting
+on the training seeds in the room.
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """
@@ -272,10 +286,22 @@ SETTINGS_10: dict[str, dict[str, Any]] = {
     "ϕ=0.5": {"failure_field": 0.5},
     "ϕ=0.25": {"failure_field": 0.25},
 }
+#: round 13: round 10's smaller fields in predict alone (learning unchanged)
+SETTINGS_13: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "ϕ_p=0.75": {"predict_failure_field": 0.75},
+    "ϕ_p=0.5": {"predict_failure_field": 0.5},
+    "ϕ_p=0.25": {"predict_failure_field": 0.25},
+}
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
-ROUND_CONFIRM_SEEDS = {8: range(2010, 2040), 9: range(2040, 2070), 10: range(2070, 2100)}
+ROUND_CONFIRM_SEEDS = {
+    8: range(2010, 2040),
+    9: range(2040, 2070),
+    10: range(2070, 2100),
+    13: range(2100, 2130),
+}
 #: rounds whose screen runs both rooms, the rule's conditions holding in each
-TWO_ROOM_SCREENS = {9: "WallFollowingFurnished-v1", 10: "WallFollowingFurnished-v1"}
+TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13)}
 ROUNDS = {
     1: SETTINGS,
     2: SETTINGS_2,
@@ -287,6 +313,7 @@ ROUNDS = {
     8: SETTINGS_8,
     9: SETTINGS_9,
     10: SETTINGS_10,
+    13: SETTINGS_13,
 }
 
 

@@ -21,11 +21,16 @@ from stable_baselines3.common.utils import safe_mean
 from sb3_cq.caq.persistence import ModelFileMixin
 from sb3_cq.caq.policies import ITPMPolicy
 from sb3_cq.caq.reflex_setup import resolve_reflex
-from sb3_cq.caq.stepping import StepInputError, action_reader, env_stepper, schedule_setters
+from sb3_cq.caq.stepping import (
+    StepInputError,
+    action_reader,
+    check_failure_flag,
+    env_stepper,
+    schedule_setters,
+)
 from sb3_cq.common.validation import (
     action_values,
     blend_scale_at,
-    check_failure_flag,
     check_hyperparameters,
     check_learn_observation,
     check_learning_rate,
@@ -168,10 +173,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         (ε-greedy, or the section-3.2 blend) on Q(i, ϱ) + Φ(x, ϱ), and TD learns from the shaped error
         δ = z + F + γ Q(i', a') − Q(i, a) with F = γ Φ(x', a') − Φ(x, a) (R-learning: γ = 1), so that Q
         learns Q* − Φ and the advised greedy policy is the one TD alone would reach; ``predict`` selects on
-        Q + Φ too. Why: one unit's Q-values hold for its whole receptive field, made from the reflex's choice
-        at its centre, and the deployed robot takes the reflex's action only about half of the time in the
-        situations it visits, where the reflex goes straight 85-91% of the time
-        (``benchmarks/results/learner/diagnose-5.md``); the advice reads the reflex where the robot is, and TD
+        Q + Φ too. Why (``sb3_cq.learners.advice``): the advice reads the reflex where the robot is, and TD
         overrides it only where its Q-values have learnt a margin of ω. Needs a reflex; each step calls it
         once and takes the learner's Python path (``benchmarks/scripts/learner_options.py`` round 6).
     :param insert_at_failures: Beyond the paper when False (True, the default, is section 2.3's step 4): a
@@ -179,6 +181,8 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         ablation: docs/algorithm.md, "Options beyond the paper").
     :param failure_field: ϕ in (0, 1], beyond the paper (1, the default, is the paper's k_r for every unit):
         a unit made at a failure state has the receptive field ϕ k_r (``sb3_cq.learners.fields``: why).
+    :param predict_failure_field: ϕ_p in (0, 1] or None (the default: ϕ), beyond the paper: that field in
+        ``predict`` alone, learning keeping ϕ (``sb3_cq.learners.fields``: why).
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
@@ -225,6 +229,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         reflex_advice: float = 0.0,
         insert_at_failures: bool = True,
         failure_field: float = 1.0,
+        predict_failure_field: float | None = None,
         max_units: int | None = None,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
@@ -274,6 +279,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         self.reflex_advice = float(reflex_advice)
         self.insert_at_failures = insert_at_failures
         self.failure_field = float(failure_field)
+        self.predict_failure_field = None if predict_failure_field is None else float(predict_failure_field)
         self.reflex = reflex
         self._n_units_at_dump = 0
         self._td_abs_sum = 0.0
@@ -339,6 +345,7 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
             "reflex_advice": self.reflex_advice,  # ω (the paper: 0)
             "insert_at_failures": self.insert_at_failures,  # step 4 at failure states (the paper: True)
             "failure_field": self.failure_field,  # ϕ (the paper: 1)
+            "predict_failure_field": self.predict_failure_field,  # ϕ_p (None: ϕ)
             "observation_scale": resolve_observation_scale(self.observation_scale, self.observation_space),
         }
         self.policy = self.policy_class(  # type: ignore[assignment]

@@ -117,6 +117,7 @@ class ModelFileMixin(_MixinBase):
         ("reflex_advice", "reflex_advice"),
         ("insert_at_failures", "insert_at_failures"),
         ("failure_field", "failure_field"),
+        ("predict_failure_field", "predict_failure_field"),
     )
 
     def save(

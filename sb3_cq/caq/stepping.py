@@ -13,6 +13,7 @@ from __future__ import annotations
 import functools
 import math
 from collections.abc import Callable, Sequence
+from numbers import Integral
 from typing import TYPE_CHECKING, Any, cast
 
 import numpy as np
@@ -23,6 +24,7 @@ from sb3_cq.caq.vec_workers import step_vec_env
 from sb3_cq.common.validation import (  # FLOAT32_MAX: the largest |z| DummyVecEnv's float32 rewards hold
     FLOAT32_MAX,
     blend_scale_at,
+    brief,
     check_learning_rate,
     exploration_bonus_at,
 )
@@ -34,6 +36,7 @@ __all__ = [
     "FLOAT32_MAX",
     "StepInputError",
     "action_reader",
+    "check_failure_flag",
     "check_rewards",
     "checked_vec_env_step",
     "env_stepper",
@@ -90,6 +93,35 @@ def check_rewards(rewards: Any) -> list[float]:
         if not math.isfinite(z):
             raise reward_error(np.asarray(rewards).reshape(-1)[k], k)
     return values
+
+
+def _one_number(value: Any) -> Any:
+    """A size-1 numeric array or numpy scalar as a Python scalar; anything else unchanged."""
+    if isinstance(value, np.ndarray | np.generic) and np.size(value) == 1 and value.dtype.kind in "biuf":
+        return np.asarray(value).reshape(()).item()
+    return value
+
+
+def check_failure_flag(value: Any, env_index: int, step: int) -> bool:
+    """``info["failure"]`` from an env as a bool: True/False (Python or numpy), 0/1, or a size-1 array of
+    those, else a ValueError naming the env, the step and the value (instead of numpy's "truth value of an
+    array is ambiguous").
+
+    :param value: the info entry (an absent entry is False: pass ``info.get("failure", False)``)
+    :param env_index: the env's index in the VecEnv
+    :param step: the step (``num_timesteps``) it was returned at
+    :return: whether the step was a failure
+    """
+    flag = _one_number(value)
+    if isinstance(flag, bool):
+        return flag
+    if isinstance(flag, Integral) and flag in (0, 1):
+        return bool(flag)
+    shape = f" of shape {np.shape(value)}" if isinstance(value, np.ndarray) else ""
+    raise ValueError(
+        f"info['failure'] of env {env_index} at step {step} is {type(value).__name__}{shape} {brief(value)}:"
+        " expected True or False (or 0/1)"
+    )
 
 
 def checked_vec_env_step(

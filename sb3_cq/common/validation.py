@@ -32,7 +32,7 @@ __all__ = [
     "action_values",
     "blend_scale_at",
     "brief",
-    "check_failure_flag",
+    "check_failure_field",
     "check_hyperparameters",
     "check_learn_observation",
     "check_learning_rate",
@@ -515,6 +515,12 @@ def check_reflex_advice(reflex_advice: Any) -> None:
     _bounded("reflex_advice", reflex_advice, lambda omega: 0.0 <= omega <= MAX_INITIAL_Q, why)
 
 
+def check_failure_field(name: str, symbol: str, value: Any) -> float:
+    """ϕ of ``failure_field`` or ϕ_p of ``predict_failure_field``: a finite number in (0, 1]."""
+    why = f"{name} ({symbol}) must be in (0, 1]: the field of a unit made at a failure state is {symbol} k_r"
+    return _bounded(name, value, lambda phi: 0.0 < phi <= 1.0, why)
+
+
 def check_options(hyperparameters: Mapping[str, Any]) -> None:
     """Check ContinuousActionQ's options beyond the paper, alone and together: ``reflex_refinement``,
     ``neighbor_smoothing``, ``exploration_bonus``, ``replay_size`` / ``replay_updates`` and
@@ -530,10 +536,16 @@ def check_options(hyperparameters: Mapping[str, Any]) -> None:
     exploration_bonus_at(bonus, 1.0)
     check_replay(replay, hyperparameters["replay_updates"])
     check_reflex_advice(advice)
-    why = "failure_field (ϕ) must be in (0, 1]: a failure unit's field is ϕ k_r"
-    phi = _bounded("failure_field", hyperparameters["failure_field"], lambda phi: 0.0 < phi <= 1.0, why)
+    phi = check_failure_field("failure_field", "ϕ", hyperparameters["failure_field"])
+    if hyperparameters["predict_failure_field"] is not None:  # ϕ_p: None (ϕ) or in (0, 1]
+        phi = min(
+            phi, check_failure_field("predict_failure_field", "ϕ_p", hyperparameters["predict_failure_field"])
+        )
     if phi < 1.0 and (smoothing or replay):
-        raise ValueError("failure_field cannot be combined with neighbor_smoothing or replay (they read k_r)")
+        raise ValueError(
+            "failure_field and predict_failure_field (ϕ, ϕ_p) cannot be combined with neighbor_smoothing or"
+            " replay: they read k_r"
+        )
     if not isinstance(hyperparameters["insert_at_failures"], bool | np.bool_):
         raise TypeError(
             "insert_at_failures must be True (the paper: a unit at every failure state) or False, got"
@@ -565,32 +577,3 @@ def check_other_q_fraction(other_q_fraction: Any) -> None:
         "(its other Q-values are drawn from [0, f k_q])"
     )
     _bounded("other_q_fraction", other_q_fraction, lambda f: 0.0 <= f < 1.0, why)
-
-
-def _one_number(value: Any) -> Any:
-    """A size-1 numeric array or numpy scalar as a Python scalar; anything else unchanged."""
-    if isinstance(value, np.ndarray | np.generic) and np.size(value) == 1 and value.dtype.kind in "biuf":
-        return np.asarray(value).reshape(()).item()
-    return value
-
-
-def check_failure_flag(value: Any, env_index: int, step: int) -> bool:
-    """``info["failure"]`` from an env as a bool: True/False (Python or numpy), 0/1, or a size-1 array of
-    those, else a ValueError naming the env, the step and the value (instead of numpy's "truth value of an
-    array is ambiguous").
-
-    :param value: the info entry (an absent entry is False: pass ``info.get("failure", False)``)
-    :param env_index: the env's index in the VecEnv
-    :param step: the step (``num_timesteps``) it was returned at
-    :return: whether the step was a failure
-    """
-    flag = _one_number(value)
-    if isinstance(flag, bool):
-        return flag
-    if isinstance(flag, Integral) and flag in (0, 1):
-        return bool(flag)
-    shape = f" of shape {np.shape(value)}" if isinstance(value, np.ndarray) else ""
-    raise ValueError(
-        f"info['failure'] of env {env_index} at step {step} is {type(value).__name__}{shape} {brief(value)}:"
-        " expected True or False (or 0/1)"
-    )

@@ -12,6 +12,16 @@ field. Section 2.2 gives the ITPM its resolution by insertion; this is finer res
 are the largest (a failure's z), one of the mechanisms issue 20 names. The nearest unit is still found by
 Euclidean distance (note 1); only the inside test reads the unit's own radius, in learning and in
 ``predict`` alike.
+
+``predict_failure_field`` ϕ_p sets that radius, ϕ_p k_r, for ``predict`` alone: learning keeps ϕ (with
+ϕ = 1 it is the paper's, bit for bit, so the units made at failure states keep the robot as safe while it
+learns), and the deployed robot is classified by a unit made at a failure state only within ϕ_p k_r of it;
+farther, and outside every other field, the reflex acts, as the paper's ``predict`` does outside the map.
+Why: rounds 9 and 10 found those units both what keeps the robot safe while it learns (without them it
+fails about ten times as often) and what makes the deployed robot steer (straight on 10-12% of the steps
+they classify); a smaller ϕ in learning steered less but failed more while learning (``screen-10.md``).
+ϕ_p asks whether their reach can be cut where it costs no failure while learning: at deployment only.
+The flags are recorded whenever ϕ or ϕ_p is below 1.
 """
 
 from __future__ import annotations

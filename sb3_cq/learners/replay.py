@@ -112,6 +112,20 @@ class ReplayBuffer:
         self.head = (self.head + 1) % self.capacity
         self.size = min(self.size + 1, self.capacity)
 
+    def learn(
+        self, transition: tuple[int, float, float, float], x_next: np.ndarray | None, rng: Any, n: int,
+        itpm: Any, td: tuple, rates: tuple[float, float],
+    ) -> None:  # fmt: skip
+        """After a real step: store it (``transition`` = (l, right, left, z), x' in the map's space or None
+        at a true terminal state), then replay n stored transitions drawn uniformly with replacement by the
+        learner's RNG ``rng`` (``replay_kernel`` on the map ``itpm`` with the learner's ``TDRule`` ``td`` and
+        ``rates`` = (α, ρ)), on Q only."""
+        best, right, left, reward = transition
+        self.record(best, (right, left), reward, x_next)
+        if self.size:
+            picks = rng.integers(self.size, size=n)
+            replay_kernel(tuple(itpm.arrays), td, itpm.receptive_field, self.floats, self.ints, picks, *rates)
+
 
 @njit(cache=True)
 def replay_kernel(

@@ -188,7 +188,7 @@ class LearnerStateMixin:
         counts_visits: bool
         replay_size: int
         reflex_advice: float
-        failure_field: float
+        records_failures: bool
         made_at_failure: list[bool]
 
         @property
@@ -218,7 +218,7 @@ class LearnerStateMixin:
             active=np.array(robot.active, dtype=np.int64),
             rng_state=json.dumps(self.rng.bit_generator.state),
         )
-        if self.failure_field < 1.0:  # which units were made at failure states (sb3_cq.learners.fields)
+        if self.records_failures:  # which units were made at failure states (sb3_cq.learners.fields)
             state["made_at_failure"] = np.array(self.made_at_failure, dtype=bool)
         if self.reflex_advice > 0.0:  # Φ(x, a) of each robot's current pair (sb3_cq.learners.advice)
             state["advice"] = np.array([one.advice for one in self.robots], dtype=np.float64)
@@ -281,7 +281,7 @@ class LearnerStateMixin:
             required = required | _blend_keys(int(n_robots))
         if self.reflex_advice > 0.0:
             required = required | {"advice"}
-        if self.failure_field < 1.0:
+        if self.records_failures:
             required = required | {"made_at_failure"}
         missing = sorted(required - set(state))
         unknown = sorted(set(state) - required - OPTIONAL_KEYS, key=str)

@@ -25,7 +25,7 @@ import numpy as np
 
 from sb3_cq.learners.advice import AdviceMixin
 from sb3_cq.learners.fields import field_radius, inside_fields
-from sb3_cq.learners.replay import ReplayBuffer, replay_kernel
+from sb3_cq.learners.replay import ReplayBuffer
 from sb3_cq.learners.robot import NonFiniteObservationError, Perception, Robot
 from sb3_cq.learners.selection import (
     blended_action,
@@ -123,6 +123,7 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         RNG are replayed as one-step updates of Q at their nearest units (no move, unit, edge, trace or ρ).
     :param insert_at_failures: a unit at every failure state x' (True: the paper's step 4), else only outside.
     :param failure_field: ϕ in (0, 1] (1: the paper): ϕ k_r, the field of a unit made at a failure state.
+    :param predict_failure_field: ϕ_p in (0, 1], or None (ϕ): that field in ``greedy_actions`` alone.
     :param reflex_advice: ω >= 0 (0: the paper): selection on Q + Φ and TD on the shaped error, with the
         look-ahead advice Φ(x, ϱ) = ω at the reflex's action in x (``sb3_cq.learners.advice``, Wiewiora et
         al. 2003). Needs a reflex; every step then takes the Python path.
@@ -159,6 +160,7 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         reflex_advice: float = 0.0,
         insert_at_failures: bool = True,
         failure_field: float = 1.0,
+        predict_failure_field: float | None = None,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -190,10 +192,14 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         self._advised = self.reflex_advice > 0.0
         self.insert_at_failures = bool(insert_at_failures)  # step 4 at failure states (the paper: True)
         self.failure_field = float(failure_field)  # ϕ (sb3_cq.learners.fields; the paper: 1)
-        self._small_fields = self.failure_field < 1.0
+        self.predict_failure_field = None if predict_failure_field is None else float(predict_failure_field)
+        self._predict_phi = (
+            self.failure_field if predict_failure_field is None else float(predict_failure_field)
+        )
+        self.records_failures = min(self.failure_field, self._predict_phi) < 1.0  # made_at_failure kept
         # the options whose steps take the Python path (decided once, not at every step)
-        self._python_path = self.reflex_refinement > 0.0 or self._advised or self._small_fields
-        self.made_at_failure: list[bool] = []  # per unit, while ϕ < 1
+        self._python_path = self.reflex_refinement > 0.0 or self._advised or self.failure_field < 1.0
+        self.made_at_failure: list[bool] = []  # per unit, while ϕ or ϕ_p < 1
         self.set_blend_scale(blend_scale)
         self.observation_scale = None if observation_scale is None else [float(v) for v in observation_scale]
         self._inv_scale = None
@@ -380,7 +386,7 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
                     )
             else:
                 new, favoured = self._new_unit(x, x_env)
-                self.made_at_failure += [bool(failure)] if self._small_fields else []  # failure_field
+                self.made_at_failure += [bool(failure)] if self.records_failures else []  # ϕ, ϕ_p
                 self.robot.activate(new)
                 self._alone(new)  # neighbor_smoothing: a new unit acts alone (w_u = 1)
                 if self.exploration_bonus > 0.0:
@@ -501,24 +507,13 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         robot.since_prune += 1
         if robot.since_prune >= PRUNE_EVERY:
             self._prune()  # traces and the active set only: the order among steps 7-8 does not matter
-        if robot.replay is not None:
-            self._replay(robot.replay, pair, reward, None if terminated else x_next)
-        return delta
-
-    def _replay(self, buffer: ReplayBuffer, pair: Pair, reward: float, x_next: np.ndarray | None) -> None:
-        # replay_size > 0 (beyond the paper, Lin 1992; sb3_cq.learners.replay): store (x, a, z, x',
-        # terminal), then replay n stored transitions drawn uniformly with replacement by the learner's
-        # RNG, on Q only
-        buffer.record(
-            pair.best, (pair.right, pair.left), reward, None if x_next is None else self._map_input(x_next)
-        )
-        if buffer.size:
-            picks = self.rng.integers(buffer.size, size=self.replay_updates)
-            itpm = self.itpm
-            replay_kernel(
-                tuple(itpm.arrays), self._td, itpm.receptive_field, buffer.floats, buffer.ints, picks,
-                self.learning_rate, self.rho,
+        if robot.replay is not None:  # replay_size > 0 (beyond the paper, Lin 1992; sb3_cq.learners.replay)
+            x_stored = None if terminated else self._map_input(x_next)
+            robot.replay.learn(
+                (pair.best, pair.right, pair.left, reward), x_stored, self.rng, self.replay_updates,
+                self.itpm, self._td, (self.learning_rate, self.rho),
             )  # fmt: skip
+        return delta
 
     def _general_step(
         self, reward: float, x_next: np.ndarray, failure: bool, terminated: bool, n_decay: int
@@ -578,7 +573,7 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         """
         xs = self._map_input(np.asarray(obs, dtype=np.float64))
         idx, dist = self.itpm.nearest_batch(xs)
-        k_r, phi = self.itpm.receptive_field, self.failure_field  # a field: k_r, or ϕ k_r (failure_field)
+        k_r, phi = self.itpm.receptive_field, self._predict_phi  # a field: k_r, or ϕ_p k_r (failure_field)
         inside = inside_fields(self.made_at_failure, idx, dist, phi, k_r) if require_inside else idx >= 0
         values = np.zeros(len(obs))
         best = np.zeros(len(obs), dtype=np.int64)
