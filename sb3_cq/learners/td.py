@@ -158,9 +158,9 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         replay_size: int = 0,
         replay_updates: int = 0,
         reflex_advice: float = 0.0,
+        predict_failure_field: float | None = None,
         insert_at_failures: bool = True,
         failure_field: float = 1.0,
-        predict_failure_field: float | None = None,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
