@@ -6,7 +6,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from sb3_cq.common.validation import check_failure_flag
+from sb3_cq.caq.stepping import check_failure_flag
 
 
 @pytest.mark.parametrize(

@@ -110,6 +110,7 @@ def test_numpy_bools_and_0_1_are_failure_flags(failure):
         (np.array(["a", "b"]), "expected numbers of dtype float64"),
         (np.array([object(), 1.0], dtype=object), "expected numbers of dtype float64"),
         (np.array([1e200, 0.0]), r"beyond ±1e\+100"),  # finite, but its squared distances overflow
+        (np.array([1.0000000000000002e100, 0.0]), r"beyond ±1e\+100"),  # squares finite, a unit unsaveable
         (np.array([np.nan, 0.0]), "contains NaN or inf"),
     ],
 )

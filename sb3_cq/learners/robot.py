@@ -18,7 +18,8 @@ __all__ = ["NonFiniteObservationError", "Perception", "Robot"]
 
 
 class NonFiniteObservationError(ValueError):
-    """An observation given to the learner contains NaN or inf (nothing was changed)."""
+    """An observation given to the learner contains NaN or inf, or values beyond ±MAX_ABS_VALUE where a unit
+    would be made (nothing was changed)."""
 
 
 @dataclass

@@ -44,7 +44,7 @@ from sb3_cq.learners.state import (
 )
 from sb3_cq.map.itpm import ITPM, STEP_NEEDS_GENERAL_PATH
 from sb3_cq.map.kernels import NO_PAIR, STEP_EXPLORED, Pair, TDRule, needs_new_unit, optimistic_select_kernel
-from sb3_cq.map.limits import InvalidMapStateError
+from sb3_cq.map.limits import MAX_ABS_VALUE, InvalidMapStateError
 
 __all__ = [
     "ACTION_MODES",
@@ -374,6 +374,10 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         field = field_radius(self.made_at_failure, b1, self.failure_field, itpm.receptive_field)  # k_r, ϕ k_r
         at_failure = failure and self.insert_at_failures  # step 4's failure condition (the paper: always)
         if needs_new_unit(b1, dist, field, at_failure) or self._reflex_disagrees(b1, dist, x_env):
+            if float(np.abs(x).max()) > MAX_ABS_VALUE:  # a unit there (or moved to it): an unsaveable map
+                raise NonFiniteObservationError(
+                    f"the observation holds values beyond ±{MAX_ABS_VALUE:g} in the map: {x_env!r:.200}"
+                )
             full = itpm.full_reason
             if full is not None:
                 if not self.max_units_warned:
