@@ -144,8 +144,9 @@ def run_one(job: tuple[str, str, int]) -> dict[str, Any]:
 
 def table(results: list[dict[str, Any]], names: list[str]) -> list[str]:
     """One row per setting: mean evaluation return ± std over seeds, its gain over the reflex on the same
-    starting states and the paired t-test's p of that gain over the seeds (the reflex's returns are the same
-    for every setting of a seed), Welch's p against the tuned entry, units and learn()'s CPU decisions/s."""
+    starting states and the paired t-test's two-sided p of that gain over the seeds (the reflex's returns are
+    the same for every setting of a seed; "above the reflex at p < 0.05" reads it with the gain's sign),
+    Welch's p against the tuned entry, units and learn()'s CPU decisions/s."""
     base = np.array([r["caq"] for r in results if r["setting"] == BASELINE])
     lines = [
         "| setting | eval return | gain over the reflex | p (vs reflex, paired) | p (vs tuned) | units"

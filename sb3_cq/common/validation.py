@@ -542,10 +542,8 @@ def check_options(hyperparameters: Mapping[str, Any]) -> None:
             phi, check_failure_field("predict_failure_field", "ϕ_p", hyperparameters["predict_failure_field"])
         )
     if phi < 1.0 and (smoothing or replay):
-        raise ValueError(
-            "failure_field and predict_failure_field (ϕ, ϕ_p) cannot be combined with neighbor_smoothing or"
-            " replay: they read k_r"
-        )
+        name = "failure_field" if hyperparameters["failure_field"] < 1.0 else "predict_failure_field"
+        raise ValueError(f"{name} cannot be combined with neighbor_smoothing or replay: they read k_r")
     if not isinstance(hyperparameters["insert_at_failures"], bool | np.bool_):
         raise TypeError(
             "insert_at_failures must be True (the paper: a unit at every failure state) or False, got"

@@ -17,11 +17,11 @@ Euclidean distance (note 1); only the inside test reads the unit's own radius, i
 ϕ = 1 it is the paper's, bit for bit, so the units made at failure states keep the robot as safe while it
 learns), and the deployed robot is classified by a unit made at a failure state only within ϕ_p k_r of it;
 farther, and outside every other field, the reflex acts, as the paper's ``predict`` does outside the map.
-Why: rounds 9 and 10 found those units both what keeps the robot safe while it learns (without them it
-fails about ten times as often) and what makes the deployed robot steer (straight on 10-12% of the steps
-they classify); a smaller ϕ in learning steered less but failed more while learning (``screen-10.md``).
-ϕ_p asks whether their reach can be cut where it costs no failure while learning: at deployment only.
-The flags are recorded whenever ϕ or ϕ_p is below 1.
+Why: those units are both what keeps the robot safe while it learns (without them it fails about ten
+times as often, round 9) and what makes the deployed robot steer (straight on 10-12% of the steps they
+classify, ``diagnose-8*.md``); a smaller ϕ in learning steered less but failed more while learning
+(``screen-10.md``). ϕ_p asks whether their reach can be cut where it costs no failure while learning: at
+deployment only. The flags are recorded whenever ϕ or ϕ_p is below 1.
 """
 
 from __future__ import annotations
@@ -34,7 +34,7 @@ __all__ = ["field_radius", "inside_fields"]
 def field_radius(flags: list[bool], unit: int, phi: float, k_r: float) -> float:
     """The receptive field's radius of ``unit``: ϕ k_r for a unit made at a failure state, else k_r.
 
-    :param flags: made at a failure state, one flag per unit in insertion order (empty while ϕ = 1)
+    :param flags: made at a failure state, one flag per unit in insertion order (empty while ϕ = ϕ_p = 1)
     :param unit: the unit (-1 or beyond the flags: k_r)
     :param phi: ϕ in (0, 1]
     :param k_r: the receptive field of every other unit
@@ -45,7 +45,7 @@ def field_radius(flags: list[bool], unit: int, phi: float, k_r: float) -> float:
 def inside_fields(flags: list[bool], idx: np.ndarray, dist: np.ndarray, phi: float, k_r: float) -> np.ndarray:
     """``predict``'s inside test: whether each x lies within the field (``field_radius``) of its nearest unit
     ``idx`` at the distance ``dist``; False where the map is empty (idx -1)."""
-    if not any(flags):  # no unit made at a failure state (ϕ = 1 keeps no flags): every field is k_r
+    if not any(flags):  # no unit made at a failure state (ϕ = ϕ_p = 1 keeps no flags): every field k_r
         return (idx >= 0) & (dist <= k_r)
     radius = np.array([field_radius(flags, int(unit), phi, k_r) for unit in idx.tolist()])
     return (idx >= 0) & (dist <= radius)

@@ -19,7 +19,8 @@ __all__ = ["NonFiniteObservationError", "Perception", "Robot"]
 
 class NonFiniteObservationError(ValueError):
     """An observation given to the learner contains NaN or inf, or values beyond ±MAX_ABS_VALUE where a unit
-    would be made (nothing was changed)."""
+    would be made (no unit, Q-value, trace or edge was changed; the current unit may have joined the robot's
+    active set)."""
 
 
 @dataclass

@@ -78,8 +78,8 @@ def _typed_inside_step(args: tuple) -> Callable[..., Any]:
     active-unit buffer (int64), the pair (two ints, two floats) and numbers, which the entry point converts as
     the dispatcher would (a float32 reward to float64, exactly). So the kernel is compiled once for each dtype
     of x' that the learner passes as it is (float32 or float64, ``TDLearner._map_input``), from the types of
-    the first such call. Any other x' (not a C-contiguous, aligned, writeable 1-D float32/float64 array) goes
-    through the dispatcher. The results are the dispatcher's, bit for bit
+    the first such call. Any other x' (not a C-contiguous, aligned, writeable 1-D float32/float64 array of
+    native byte order) goes through the dispatcher. The results are the dispatcher's, bit for bit
     (``python -m benchmarks.fingerprint``).
     """
     x = args[4]
