@@ -282,3 +282,19 @@ def test_byte_swapped_and_strided_observations_learn_as_native_ones(action_mode,
     assert states[0]["positions"].shape[0] > 5  # the run made a map
     for key in ("positions", "q_values", "traces", "edges"):
         np.testing.assert_array_equal(np.asarray(states[0][key]), np.asarray(states[1][key]))
+
+
+@pytest.mark.parametrize("action_mode", ["discrete", "continuous"])
+def test_an_observation_beyond_the_maps_bound_is_refused_even_inside_a_field(action_mode):
+    # a unit at 1e100 (the bound itself) and a field wide enough to hold x' just beyond it: the compiled step
+    # leaves x' to the general path, which refuses it before any unit moves there (else the map could not
+    # be saved: sb3_cq.map.limits.check_map_state refuses positions beyond ±MAX_ABS_VALUE)
+    lrn = make(action_mode, receptive_field=1e99, nearest_lr=1.0)
+    lrn.start(np.array([1e100, 0.0]))
+    before = lrn.get_state()
+    with pytest.raises(NonFiniteObservationError, match=r"beyond ±1e\+100"):
+        lrn.step(0.1, np.array([1.0000000000000002e100, 0.0]))
+    after = lrn.get_state()
+    for key in ("positions", "q_values", "traces", "edges"):
+        np.testing.assert_array_equal(after[key], before[key])
+    lrn.check_state(after)  # still a state a model file can hold

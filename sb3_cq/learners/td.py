@@ -371,13 +371,13 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         b1, dist, b2 = itpm.nearest_two(x)
         if b1 < 0 and (itpm.n_units or not np.isfinite(x).all()):
             raise NonFiniteObservationError(f"the observation contains NaN or inf: {x!r}")
+        if float(np.abs(x).max()) > MAX_ABS_VALUE:  # a unit made or moved there: a map no file could hold
+            raise NonFiniteObservationError(
+                f"the observation holds values beyond ±{MAX_ABS_VALUE:g} in the map: {x_env!r:.200}"
+            )
         field = field_radius(self.made_at_failure, b1, self.failure_field, itpm.receptive_field)  # k_r, ϕ k_r
         at_failure = failure and self.insert_at_failures  # step 4's failure condition (the paper: always)
         if needs_new_unit(b1, dist, field, at_failure) or self._reflex_disagrees(b1, dist, x_env):
-            if float(np.abs(x).max()) > MAX_ABS_VALUE:  # a unit there (or moved to it): an unsaveable map
-                raise NonFiniteObservationError(
-                    f"the observation holds values beyond ±{MAX_ABS_VALUE:g} in the map: {x_env!r:.200}"
-                )
             full = itpm.full_reason
             if full is not None:
                 if not self.max_units_warned:

@@ -33,6 +33,7 @@ __all__ = [
     "EDGE_ADDED",
     "EDGE_ROW_FULL",
     "EDGE_UNCHANGED",
+    "MAX_ABS_VALUE",
     "MAX_BLEND",
     "STEP_DONE",
     "STEP_EXPLORED",
@@ -58,6 +59,11 @@ STEP_GROW_DEGREE = 2  # a unit's adjacency row is full: nothing changed, widen i
 STEP_EXPLORED = 3  # the whole step was done, and the exploration bonus chose an a' that is not greedy in Q
 
 # the slots of MapArrays.counts
+# the largest |value| of a restored position or Q-value (and ρ): far beyond any learnt value, and far enough
+# from overflow that squares of differences (distances, the continuous blend) stay finite. A situation x'
+# beyond it is left to the general path (locate_kernel), which refuses it (no unit is made or moved there)
+MAX_ABS_VALUE = 1e100
+
 COUNT_UNITS = 0  # units in the map
 COUNT_EDGES = 1  # undirected edges
 
@@ -326,8 +332,9 @@ def locate_kernel(arrays: tuple, rules: tuple, x: np.ndarray) -> tuple[int, int]
     # The opening of the compiled inside step (inside_step_kernel, smooth_step_kernel): steps 3-4 of
     # section 2.3 (b', ‖x' − w_b'‖ and b'') and rule 1D (section 2.2: the edge b'–b'' created if absent).
     # Returns (status, b'): STEP_DONE when the step goes on at b'; STEP_NEEDS_GENERAL_PATH when the map is
-    # empty (b' = -1) or x' needs a new unit; STEP_GROW_DEGREE when b''s adjacency row is full (nothing
-    # changed)
+    # empty (b' = -1), x' needs a new unit or holds a value beyond ±MAX_ABS_VALUE (the general path refuses
+    # it: a unit moved there would leave a map no file could hold); STEP_GROW_DEGREE when b''s adjacency row
+    # is full (nothing changed)
     m = MapArrays(*arrays)
     n_units = m.counts[COUNT_UNITS]
     if n_units == 0:
@@ -335,6 +342,9 @@ def locate_kernel(arrays: tuple, rules: tuple, x: np.ndarray) -> tuple[int, int]
     b1, dist, b2 = nearest_two_kernel(m.positions_t, n_units, x, m.scratch)
     if needs_new_unit(b1, dist, MapRules(*rules).receptive_field, False):
         return STEP_NEEDS_GENERAL_PATH, b1
+    for k in range(x.shape[0]):
+        if abs(x[k]) > MAX_ABS_VALUE:
+            return STEP_NEEDS_GENERAL_PATH, b1
     if b2 < 0:
         b2 = b1  # a one-unit map: b' = b'' (section 2.2)
     if add_edge_kernel(arrays, b1, b2) == EDGE_ROW_FULL:  # rule 1D: create the edge b'–b'' if absent

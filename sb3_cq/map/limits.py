@@ -13,7 +13,7 @@ from typing import Any, NamedTuple
 
 import numpy as np
 
-from sb3_cq.map.kernels import MapArrays
+from sb3_cq.map.kernels import MAX_ABS_VALUE, MapArrays
 
 INITIAL_DEGREE_CAPACITY = 16  # columns of the adjacency array (doubled when a unit's degree reaches it)
 # Limits on a map, so that a model file cannot make loading allocate far more than it holds (the adjacency
@@ -25,9 +25,6 @@ MAX_DEGREE = 1024  # neighbours of one unit (the paper reports about 5 on averag
 # this and MAX_ADJACENCY_FACTOR times the bytes of the map's own arrays (positions, Q-values, traces, edges)
 MAX_ADJACENCY_BYTES = 64 * 2**20
 MAX_ADJACENCY_FACTOR = 8
-# the largest |value| of a restored position or Q-value (and ρ): far beyond any learnt value, and far enough
-# from overflow that squares of differences (distances, the continuous blend) stay finite
-MAX_ABS_VALUE = 1e100
 
 
 def capacity_for(n: int) -> int:
