@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import sys
-import time
 import warnings
 from collections import deque
 from collections.abc import Callable
@@ -16,8 +14,8 @@ from stable_baselines3.common.base_class import BaseAlgorithm
 from stable_baselines3.common.callbacks import BaseCallback
 from stable_baselines3.common.policies import BasePolicy
 from stable_baselines3.common.type_aliases import GymEnv, MaybeCallback, Schedule
-from stable_baselines3.common.utils import safe_mean
 
+from sb3_cq.caq.logs import LogsMixin
 from sb3_cq.caq.persistence import ModelFileMixin
 from sb3_cq.caq.policies import ITPMPolicy
 from sb3_cq.caq.reflex_setup import resolve_reflex
@@ -45,21 +43,10 @@ from sb3_cq.learners.td import NonFiniteObservationError
 
 __all__ = ["ContinuousActionQ"]
 
-TINY_MAP_STEPS = 1_000  # [steps] a map still under TINY_MAP_UNITS units after this many warns
-TINY_MAP_UNITS = 10
 SelfContinuousActionQ = TypeVar("SelfContinuousActionQ", bound="ContinuousActionQ")
 
 
-# episode metrics read from the last info of an episode (Monitor's info keywords or the env's running
-# totals, docs/architecture.md) -> logger key
-EPISODE_METRICS = {
-    "failures": "rollout/ep_failures_mean",
-    "steer_total_deg": "rollout/ep_steer_mean",
-    "collisions": "rollout/ep_collisions_mean",
-}
-
-
-class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
+class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
     """
     Continuous-action Q-learning with an incremental topology preserving map (Millán, Posenato & Dedieu,
     "Continuous-Action Q-Learning", Machine Learning 49, 2002).
@@ -362,14 +349,6 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
             self.policy.learner.set_n_robots(self.n_envs)  # one current pair and trace set per robot
 
     # ------------------------------------------------------------------ learn
-    def _record_episode(self, info: dict[str, Any]) -> None:
-        episode = info.get("episode") or {}
-        for key in EPISODE_METRICS:
-            value = episode.get(key, info.get(key))
-            if value is not None:
-                buffer = self._ep_metric_buffers.setdefault(key, deque(maxlen=self._stats_window_size))
-                buffer.append(float(value))
-
     def _transition(self, k: int, reward: float, x: np.ndarray, done: bool, info: dict[str, Any]) -> float:
         # one transition of section 2.3 for robot k (the learner's current robot), steps 2-8; at an episode
         # end, bootstrap from the true last observation on a truncation (a time limit is not a terminal
@@ -546,55 +525,3 @@ class ContinuousActionQ(ModelFileMixin, BaseAlgorithm):
         learner.use_robot(0)
         self._warn_if_tiny_map()
         return self
-
-    def _end_episodes(self, ended: list[dict[str, Any]], log_interval: int) -> bool:
-        # the episodes that ended in the last step (their envs' last infos): counted, their metrics recorded,
-        # the logs written every log_interval episodes; returns whether the logs were written
-        dumped = False
-        for info in ended:
-            self._episode_num += 1
-            self._record_episode(info)
-            if log_interval is not None and log_interval > 0 and self._episode_num % log_interval == 0:
-                self.dump_logs()
-                dumped = True
-        return dumped
-
-    def _warn_if_tiny_map(self) -> None:
-        n_units = self.policy.itpm.n_units
-        if self.num_timesteps >= TINY_MAP_STEPS and n_units < TINY_MAP_UNITS and not self._tiny_map_warned:
-            self._tiny_map_warned = True
-            warnings.warn(
-                f"the map has only {n_units} units after {self.num_timesteps} steps: with receptive_field="
-                f"{self.receptive_field} nearly every situation falls into the same few receptive fields, so "
-                "the map cannot tell situations apart. Measure it in comparable units "
-                "(observation_scale='bounds') or use a smaller receptive_field",
-                UserWarning,
-                stacklevel=3,
-            )
-
-    def dump_logs(self) -> None:
-        """Write the logs: episode statistics, the map's size, the TD error, ρ, α and the speed."""
-        time_elapsed = max((time.time_ns() - self.start_time) / 1e9, sys.float_info.epsilon)
-        fps = int((self.num_timesteps - self._num_timesteps_at_start) / time_elapsed)
-        itpm = self.policy.itpm
-        self.logger.record("time/episodes", self._episode_num, exclude="tensorboard")
-        if self.ep_info_buffer:
-            self.logger.record("rollout/ep_rew_mean", safe_mean([ep["r"] for ep in self.ep_info_buffer]))
-            self.logger.record("rollout/ep_len_mean", safe_mean([ep["l"] for ep in self.ep_info_buffer]))
-        for key, name in EPISODE_METRICS.items():
-            if self._ep_metric_buffers.get(key):
-                self.logger.record(name, safe_mean(list(self._ep_metric_buffers[key])))
-        self.logger.record("itpm/n_units", itpm.n_units)
-        self.logger.record("itpm/n_edges", itpm.n_edges)
-        self.logger.record("itpm/mean_degree", itpm.mean_degree)
-        self.logger.record("itpm/units_created", itpm.n_units - self._n_units_at_dump)
-        self._n_units_at_dump = itpm.n_units
-        if self._td_count:
-            self.logger.record("train/td_error", self._td_abs_sum / self._td_count)
-        self._td_abs_sum, self._td_count = 0.0, 0
-        self.logger.record("train/avg_reward", self.policy.learner.rho)
-        self.logger.record("train/learning_rate", self.lr_schedule(self._current_progress_remaining))
-        self.logger.record("time/fps", fps)
-        self.logger.record("time/time_elapsed", int(time_elapsed), exclude="tensorboard")
-        self.logger.record("time/total_timesteps", self.num_timesteps, exclude="tensorboard")
-        self.logger.dump(step=self.num_timesteps)
