@@ -16,6 +16,8 @@
     python -m benchmarks.scripts.learner_options confirm --round 10 --choice NAME [--env ID]
     python -m benchmarks.scripts.learner_options {screen,diagnose} --round 13
     python -m benchmarks.scripts.learner_options confirm --round 13 --choice NAME [--env ID]
+    python -m benchmarks.scripts.learner_options {screen,diagnose} --round 14
+    python -m benchmarks.scripts.learner_options confirm --round 14 --choice NAME [--env ID]
 
 Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
 WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
@@ -181,6 +183,23 @@ WallFollowingFurnished-v1]``), shipped under round 8's rule (in the furnished ro
 and evaluation failures not higher, no collision); ``diagnose --round 13`` measures every round-13 setting
 on the training seeds in the room.
 
+Round 14 (``--round 14``), fixed before it ran (this docstring's commit precedes its reports and the
+option's code), after rounds 2, 6, 9, 10 and 13 measured one trade-off five ways: whatever makes the robot
+act as the reflex does where it drives (τ, ω, smaller fields) also brings back the reflex's failures, because
+each of those settings decides *by rule* where the reflex acts, while TD is left to learn where it is wrong
+through Q-values that hold for whole receptive fields. ``SETTINGS_14``: ``reflex_as_action`` (an (M+1)-th
+action in every unit, "act as the reflex acts in the situation x itself", whose value Q(i, R) TD learns as
+any action's: a unit keeps following the reflex across its field until following it there has cost more
+than a fixed action, so *where* the reflex acts is learnt per unit), alone and with κ = 0 (no blend: the
+fixed actions executed exactly, as the reflex's are; round 1's κ = 0 alone, 7.86 against 8.98 held out, is
+not repeated). No grid: the option has no number to choose. The same two-room screen and rule of choice as
+round 9 (``screen --round 14``, ``screen-14.md``, training seeds 1000-1004), the choice confirmed on 30
+held-out seeds never used before (2130-2159) in both rooms (``confirm --round 14 --choice NAME [--env
+WallFollowingFurnished-v1]``), shipped under round 8's rule (in the furnished room: failures while learning
+and evaluation failures not higher, no collision); ``diagnose --round 14`` measures every round-14 setting on
+the training seeds in the room (a unit whose greedy action is the reflex's column counts as keeping the
+reflex's action).
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """
@@ -198,6 +217,7 @@ import numpy as np
 from scipy import stats
 
 from benchmarks.paths import ROOT
+from benchmarks.scripts.learner_rounds import BASELINE, ROUND_CONFIRM_SEEDS, ROUNDS, TWO_ROOM_SCREENS
 from benchmarks.scripts.regime import run_one
 
 ENV_ID = "WallFollowing-v1"
@@ -205,116 +225,12 @@ STEPS = 10_000
 SCREEN_SEEDS = range(1000, 1005)
 CONFIRM_SEEDS = range(2000, 2010)
 OUT = ROOT / "benchmarks" / "results" / "learner"
-BASELINE = "tuned (κ=1)"
 
 
 def _linear_decay(start: float = 1.0) -> Any:
     from stable_baselines3.common.utils import LinearSchedule
 
     return LinearSchedule(start, 0.0, 1.0)  # from start at the beginning to 0 at the end of learning
-
-
-#: name -> the ContinuousActionQ arguments changed from the tuned entry
-SETTINGS: dict[str, dict[str, Any]] = {
-    BASELINE: {},
-    "κ=0.5": {"blend_scale": 0.5},
-    "κ=0.25": {"blend_scale": 0.25},
-    "κ=0": {"blend_scale": 0.0},
-    "κ 1→0": {"blend_scale": "linear"},
-}
-
-
-#: round 2: name -> the ContinuousActionQ arguments changed from the tuned entry
-SETTINGS_2: dict[str, dict[str, Any]] = {
-    BASELINE: {},
-    "τ=0.25": {"reflex_refinement": 0.25},
-    "τ=0.5": {"reflex_refinement": 0.5},
-    "τ=0.75": {"reflex_refinement": 0.75},
-}
-
-#: round 3: name -> the ContinuousActionQ arguments changed from the tuned entry
-SETTINGS_3: dict[str, dict[str, Any]] = {
-    BASELINE: {},
-    "c=0.5": {"exploration_bonus": 0.5},
-    "c=1.5": {"exploration_bonus": 1.5},
-    "c=4.5": {"exploration_bonus": 4.5},
-    "c 4.5→0": {"exploration_bonus": ("linear", 4.5)},
-}
-
-#: round 4: name -> the ContinuousActionQ arguments changed from the tuned entry (cheapest first)
-SETTINGS_4: dict[str, dict[str, Any]] = {BASELINE: {}}
-for _n in (1, 4, 16):
-    for _k in (1000, 10000):
-        SETTINGS_4[f"replay K={_k} n={_n}"] = {"replay_size": _k, "replay_updates": _n}
-
-#: round 5: name -> the ContinuousActionQ arguments changed from the tuned entry (ς in increasing order: a tie
-#: keeps the one nearer the paper)
-SETTINGS_5: dict[str, dict[str, Any]] = {
-    BASELINE: {},
-    "ς=0.25": {"neighbor_smoothing": 0.25},
-    "ς=0.5": {"neighbor_smoothing": 0.5},
-    "ς=1": {"neighbor_smoothing": 1.0},
-}
-#: round 6: name -> the ContinuousActionQ arguments changed from the tuned entry (ω in increasing order: a tie
-#: keeps the one nearer the paper)
-SETTINGS_6: dict[str, dict[str, Any]] = {
-    BASELINE: {},
-    "ω=0.5": {"reflex_advice": 0.5},
-    "ω=1.5": {"reflex_advice": 1.5},
-    "ω=4.5": {"reflex_advice": 4.5},
-}
-#: round 7: round 5's choice combined with round 1's κ and round 2's τ (nearest the paper first)
-SETTINGS_7: dict[str, dict[str, Any]] = {
-    BASELINE: {},
-    "ς=0.5 alone": {"neighbor_smoothing": 0.5},
-    "ς=0.5 κ=0.5": {"neighbor_smoothing": 0.5, "blend_scale": 0.5},
-    "ς=0.5 κ=0": {"neighbor_smoothing": 0.5, "blend_scale": 0.0},
-    "ς=0.5 τ=0.75": {"neighbor_smoothing": 0.5, "reflex_refinement": 0.75},
-}
-#: round 8: round 5's choice on 30 fresh held-out seeds (``ROUND_CONFIRM_SEEDS``)
-SETTINGS_8: dict[str, dict[str, Any]] = {BASELINE: {}, "ς=0.5": {"neighbor_smoothing": 0.5}}
-#: round 9: no unit at failure states inside a receptive field, alone and with ς = 0.5
-SETTINGS_9: dict[str, dict[str, Any]] = {
-    BASELINE: {},
-    "no unit at failures": {"insert_at_failures": False},
-    "no unit at failures, ς=0.5": {"insert_at_failures": False, "neighbor_smoothing": 0.5},
-}
-#: round 10: smaller receptive fields for the units made at failure states
-SETTINGS_10: dict[str, dict[str, Any]] = {
-    BASELINE: {},
-    "ϕ=0.75": {"failure_field": 0.75},
-    "ϕ=0.5": {"failure_field": 0.5},
-    "ϕ=0.25": {"failure_field": 0.25},
-}
-#: round 13: round 10's smaller fields in predict alone (learning unchanged)
-SETTINGS_13: dict[str, dict[str, Any]] = {
-    BASELINE: {},
-    "ϕ_p=0.75": {"predict_failure_field": 0.75},
-    "ϕ_p=0.5": {"predict_failure_field": 0.5},
-    "ϕ_p=0.25": {"predict_failure_field": 0.25},
-}
-#: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
-ROUND_CONFIRM_SEEDS = {
-    8: range(2010, 2040),
-    9: range(2040, 2070),
-    10: range(2070, 2100),
-    13: range(2100, 2130),
-}
-#: rounds whose screen runs both rooms, the rule's conditions holding in each
-TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13)}
-ROUNDS = {
-    1: SETTINGS,
-    2: SETTINGS_2,
-    3: SETTINGS_3,
-    4: SETTINGS_4,
-    5: SETTINGS_5,
-    6: SETTINGS_6,
-    7: SETTINGS_7,
-    8: SETTINGS_8,
-    9: SETTINGS_9,
-    10: SETTINGS_10,
-    13: SETTINGS_13,
-}
 
 
 def _kwargs(name: str, env_id: str = ENV_ID) -> dict[str, Any]:

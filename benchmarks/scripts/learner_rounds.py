@@ -1,0 +1,124 @@
+"""The settings of each round of ``benchmarks.scripts.learner_options`` (issue 20): what each round runs.
+
+Each entry names a setting and the ContinuousActionQ arguments it changes from the shipped ``-conf tuned``
+entry of WallFollowing-v1; ``"linear"`` (or ``("linear", start)``) stands for SB3's ``LinearSchedule`` from
+1 (or ``start``) to 0 over learning. Each round's protocol (why these settings, the seeds, the rule of
+choice) is the docstring of ``benchmarks.scripts.learner_options``, committed before the round ran; the
+tables were moved here unchanged from that script when round 14 was added (it had reached 600 lines).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+BASELINE = "tuned (κ=1)"
+
+#: name -> the ContinuousActionQ arguments changed from the tuned entry
+SETTINGS: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "κ=0.5": {"blend_scale": 0.5},
+    "κ=0.25": {"blend_scale": 0.25},
+    "κ=0": {"blend_scale": 0.0},
+    "κ 1→0": {"blend_scale": "linear"},
+}
+
+
+#: round 2: name -> the ContinuousActionQ arguments changed from the tuned entry
+SETTINGS_2: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "τ=0.25": {"reflex_refinement": 0.25},
+    "τ=0.5": {"reflex_refinement": 0.5},
+    "τ=0.75": {"reflex_refinement": 0.75},
+}
+
+#: round 3: name -> the ContinuousActionQ arguments changed from the tuned entry
+SETTINGS_3: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "c=0.5": {"exploration_bonus": 0.5},
+    "c=1.5": {"exploration_bonus": 1.5},
+    "c=4.5": {"exploration_bonus": 4.5},
+    "c 4.5→0": {"exploration_bonus": ("linear", 4.5)},
+}
+
+#: round 4: name -> the ContinuousActionQ arguments changed from the tuned entry (cheapest first)
+SETTINGS_4: dict[str, dict[str, Any]] = {BASELINE: {}}
+for _n in (1, 4, 16):
+    for _k in (1000, 10000):
+        SETTINGS_4[f"replay K={_k} n={_n}"] = {"replay_size": _k, "replay_updates": _n}
+
+#: round 5: name -> the ContinuousActionQ arguments changed from the tuned entry (ς in increasing order: a tie
+#: keeps the one nearer the paper)
+SETTINGS_5: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "ς=0.25": {"neighbor_smoothing": 0.25},
+    "ς=0.5": {"neighbor_smoothing": 0.5},
+    "ς=1": {"neighbor_smoothing": 1.0},
+}
+#: round 6: name -> the ContinuousActionQ arguments changed from the tuned entry (ω in increasing order: a tie
+#: keeps the one nearer the paper)
+SETTINGS_6: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "ω=0.5": {"reflex_advice": 0.5},
+    "ω=1.5": {"reflex_advice": 1.5},
+    "ω=4.5": {"reflex_advice": 4.5},
+}
+#: round 7: round 5's choice combined with round 1's κ and round 2's τ (nearest the paper first)
+SETTINGS_7: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "ς=0.5 alone": {"neighbor_smoothing": 0.5},
+    "ς=0.5 κ=0.5": {"neighbor_smoothing": 0.5, "blend_scale": 0.5},
+    "ς=0.5 κ=0": {"neighbor_smoothing": 0.5, "blend_scale": 0.0},
+    "ς=0.5 τ=0.75": {"neighbor_smoothing": 0.5, "reflex_refinement": 0.75},
+}
+#: round 8: round 5's choice on 30 fresh held-out seeds (``ROUND_CONFIRM_SEEDS``)
+SETTINGS_8: dict[str, dict[str, Any]] = {BASELINE: {}, "ς=0.5": {"neighbor_smoothing": 0.5}}
+#: round 9: no unit at failure states inside a receptive field, alone and with ς = 0.5
+SETTINGS_9: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "no unit at failures": {"insert_at_failures": False},
+    "no unit at failures, ς=0.5": {"insert_at_failures": False, "neighbor_smoothing": 0.5},
+}
+#: round 10: smaller receptive fields for the units made at failure states
+SETTINGS_10: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "ϕ=0.75": {"failure_field": 0.75},
+    "ϕ=0.5": {"failure_field": 0.5},
+    "ϕ=0.25": {"failure_field": 0.25},
+}
+#: round 13: round 10's smaller fields in predict alone (learning unchanged)
+SETTINGS_13: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "ϕ_p=0.75": {"predict_failure_field": 0.75},
+    "ϕ_p=0.5": {"predict_failure_field": 0.5},
+    "ϕ_p=0.25": {"predict_failure_field": 0.25},
+}
+#: round 14: the reflex itself as an (M+1)-th action of every unit, alone and without the blend (κ = 0)
+SETTINGS_14: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "reflex as action": {"reflex_as_action": True},
+    "reflex as action, κ=0": {"reflex_as_action": True, "blend_scale": 0.0},
+}
+#: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
+ROUND_CONFIRM_SEEDS = {
+    8: range(2010, 2040),
+    9: range(2040, 2070),
+    10: range(2070, 2100),
+    13: range(2100, 2130),
+    14: range(2130, 2160),
+}
+#: rounds whose screen runs both rooms, the rule's conditions holding in each
+TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14)}
+ROUNDS = {
+    1: SETTINGS,
+    2: SETTINGS_2,
+    3: SETTINGS_3,
+    4: SETTINGS_4,
+    5: SETTINGS_5,
+    6: SETTINGS_6,
+    7: SETTINGS_7,
+    8: SETTINGS_8,
+    9: SETTINGS_9,
+    10: SETTINGS_10,
+    13: SETTINGS_13,
+    14: SETTINGS_14,
+}
