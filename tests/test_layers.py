@@ -73,6 +73,16 @@ def _runtime_nodes(tree: ast.AST):
             {"numpy", "sb3_cq"},
             {"sb3_cq.map.kernels", "sb3_cq.learners.selection"},
         ),
+        (  # reflex_as_action's selection over the M actions and R, with the 3.1/3.2 formulas
+            "sb3_cq/learners/reflex_column.py",
+            {"numpy", "sb3_cq"},
+            {"sb3_cq.map.kernels", "sb3_cq.learners.selection"},
+        ),
+        (  # predict's greedy actions: the 3.1/3.2 formulas and the fields' radii
+            "sb3_cq/learners/greedy.py",
+            {"numpy", "sb3_cq"},
+            {"sb3_cq.learners.fields", "sb3_cq.learners.selection"},
+        ),
         ("sb3_cq/learners/fields.py", {"numpy"}, set()),  # failure_field's radii: numpy alone
         (
             "sb3_cq/learners/state.py",
@@ -88,6 +98,8 @@ def _runtime_nodes(tree: ast.AST):
                 "sb3_cq.map.limits",
                 "sb3_cq.learners.advice",
                 "sb3_cq.learners.fields",
+                "sb3_cq.learners.greedy",
+                "sb3_cq.learners.reflex_column",
                 "sb3_cq.learners.replay",
                 "sb3_cq.learners.robot",
                 "sb3_cq.learners.selection",

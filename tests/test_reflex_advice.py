@@ -11,6 +11,7 @@ import numpy as np
 import pytest
 import wallfollow  # noqa: F401  (registers the env ids)
 from model_files import resumed_with_two_envs
+from reflex_helpers import one_unit_model
 from table1 import learner_kwargs
 
 from sb3_cq import ContinuousActionQ
@@ -152,28 +153,11 @@ def test_a_bad_advice_entry_is_refused_by_name(bad):
         a.check_state(state)
 
 
-class _Switch:
-    """A reflex of WallFollowingDiscrete-v1 that takes action 2, or action 3 once ``turn`` is set."""
-
-    turn = False
-
-    def __call__(self, obs: np.ndarray) -> int:
-        return 3 if self.turn else 2
-
-
 @pytest.mark.parametrize("omega", [0.0, 5.0])
 def test_predict_selects_on_q_plus_the_advice(omega):
     # the model's only unit is made where the reflex goes straight (action 2: Q 3, the others 0); once the
     # reflex turns there, predict turns with ω > k_q and goes straight with ω = 0 (the paper)
-    obs = np.full(16, 0.3, dtype=np.float32)
-    model = ContinuousActionQ(
-        "ITPMPolicy", "WallFollowingDiscrete-v1", action_mode="discrete", seed=0, reflex_advice=omega
-    )
-    reflex = _Switch()
-    model.policy.set_reflex(reflex)
-    learner = model.policy.learner
-    learner.start(obs)
-    learner.itpm.q_values[0] = [0.0, 0.0, 3.0, 0.0, 0.0]
+    model, reflex, obs = one_unit_model([0.0, 0.0, 3.0, 0.0, 0.0], reflex_advice=omega)
     assert int(model.predict(obs, deterministic=True)[0]) == 2
     reflex.turn = True
     assert int(model.predict(obs, deterministic=True)[0]) == (3 if omega else 2)

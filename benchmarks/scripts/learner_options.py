@@ -300,7 +300,8 @@ def _diagnosis(job: tuple[str, int, str]) -> dict[str, Any]:
         "straight": straight / steps,
         "agree": agree / steps,
         "reflex_straight": reflex_straight / steps,
-        "units_reflex": float(np.mean(greedy == np.array(at_centre))),
+        # a unit on the reflex's column R (reflex_as_action; else -1, never an argmax) keeps its action
+        "units_reflex": float(np.mean((greedy == np.array(at_centre)) | (greedy == learner.reflex_column))),
         "units": len(centres),
         "units_at_failures": float(np.mean([made_at_failure.get(u, False) for u in range(len(centres))])),
         "failure_unit_steps": failure_unit_steps / steps,

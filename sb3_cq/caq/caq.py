@@ -170,6 +170,14 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         a unit made at a failure state has the receptive field ϕ k_r (``sb3_cq.learners.fields``: why).
     :param predict_failure_field: ϕ_p in (0, 1] or None (the default: ϕ), beyond the paper: that field in
         ``predict`` alone, learning keeping ϕ (``sb3_cq.learners.fields``: why).
+    :param reflex_as_action: Beyond the paper when True (False, the default, is the paper's learner bit for
+        bit): every unit gets an (M+1)-th action R, "act as the reflex acts in the situation x itself",
+        whose Q-value TD learns as any action's; a new unit favours R (Q = k_q), the reflex's fixed action at
+        its centre coming next (f k_q). Why (``sb3_cq.learners.reflex_column``): a unit's fixed action holds
+        for its whole receptive field, while the reflex acts otherwise across it; with R, where the reflex
+        acts is learnt unit by unit (a one-step option, Sutton, Precup & Singh 1999). Needs a reflex; each
+        step calls it once and takes the learner's Python path (``benchmarks/scripts/learner_options.py``
+        round 14).
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
@@ -218,6 +226,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         failure_field: float = 1.0,
         predict_failure_field: float | None = None,
         max_units: int | None = None,
+        reflex_as_action: bool = False,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
@@ -267,6 +276,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         self.insert_at_failures = insert_at_failures
         self.failure_field = float(failure_field)
         self.predict_failure_field = None if predict_failure_field is None else float(predict_failure_field)
+        self.reflex_as_action = bool(reflex_as_action)
         self.reflex = reflex
         self._n_units_at_dump = 0
         self._td_abs_sum = 0.0
@@ -333,6 +343,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
             "insert_at_failures": self.insert_at_failures,  # step 4 at failure states (the paper: True)
             "failure_field": self.failure_field,  # ϕ (the paper: 1)
             "predict_failure_field": self.predict_failure_field,  # ϕ_p (None: ϕ)
+            "reflex_as_action": self.reflex_as_action,  # R, the reflex as an action (the paper: False)
             "observation_scale": resolve_observation_scale(self.observation_scale, self.observation_space),
         }
         self.policy = self.policy_class(  # type: ignore[assignment]
@@ -500,7 +511,8 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         # α; a schedule is checked every time it is evaluated (a finite value in (0, 1])
         learner.learning_rate = check_learning_rate(self.lr_schedule, self._current_progress_remaining)
         env_step = env_stepper(self.env, cast(spaces.Box, self.observation_space))  # check_spaces: a 1-D Box
-        read_actions, schedules = action_reader(learner.robots, self.action_space), schedule_setters(self)
+        read_actions = action_reader(learner.robots, self.action_space, learner.reflex_column)
+        schedules = schedule_setters(self)
         dumped_at = self.num_timesteps  # the env steps at the last dump_logs()
         callback.on_training_start(locals(), globals())
         continue_training = True

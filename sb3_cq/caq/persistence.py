@@ -118,6 +118,7 @@ class ModelFileMixin(_MixinBase):
         ("insert_at_failures", "insert_at_failures"),
         ("failure_field", "failure_field"),
         ("predict_failure_field", "predict_failure_field"),
+        ("reflex_as_action", "reflex_as_action"),
     )
 
     def save(

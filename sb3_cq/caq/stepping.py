@@ -218,15 +218,23 @@ def env_stepper(vec_env: VecEnv, obs_space: spaces.Box) -> Callable[[np.ndarray]
     return functools.partial(one_env_step, vec_env, obs_space.dtype)
 
 
-def action_reader(robots: Sequence[Robot], action_space: spaces.Space) -> Callable[[], np.ndarray]:
+def action_reader(
+    robots: Sequence[Robot], action_space: spaces.Space, reflex_column: int = -1
+) -> Callable[[], np.ndarray]:
     """A function giving the action a of each robot's current pair, in the env's action space (a batch for
     the VecEnv): its index (+ the space's start) for a Discrete space, its value for a Box.
 
     :param robots: the learner's robots (``TDLearner.robots``), one per env
     :param action_space: the env's action space (Discrete, or a Box of one command: ``check_spaces``)
+    :param reflex_column: R's column with ``reflex_as_action`` (``TDLearner.reflex_column``; -1: none): a
+        pair on R takes the reflex's action, ``robot.reflex_choice``
     """
     if isinstance(action_space, spaces.Discrete):
         start = int(action_space.start)
+        if reflex_column >= 0:  # reflex_as_action: R's index is the reflex's action in the situation
+            return lambda: np.array(
+                [(r.reflex_choice if r.pair.best == reflex_column else r.pair.best) + start for r in robots]
+            )
         if len(robots) == 1:  # the paper's single robot (a list comprehension costs a call per step)
             robot = robots[0]
             return lambda: np.array([robot.pair.best + start])

@@ -549,6 +549,12 @@ def check_options(hyperparameters: Mapping[str, Any]) -> None:
             "insert_at_failures must be True (the paper: a unit at every failure state) or False, got"
             f" {brief(hyperparameters['insert_at_failures'])}"
         )
+    column = hyperparameters["reflex_as_action"]
+    if not isinstance(column, bool | np.bool_):
+        raise TypeError(
+            "reflex_as_action must be False (the paper: M fixed actions) or True (the reflex as one more"
+            f" action), got {brief(column)}"
+        )
     refused = (
         (smoothing and bonus, "neighbor_smoothing and exploration_bonus", "the smoothed selection does not"
          " add the count bonus"),
@@ -562,6 +568,16 @@ def check_options(hyperparameters: Mapping[str, Any]) -> None:
          " the advice"),
         (advice and hyperparameters["reflex"] == NO_REFLEX, "reflex_advice and reflex='none'", "the advice"
          " favours the reflex's action"),
+        (column and smoothing, "reflex_as_action and neighbor_smoothing", "the smoothed blend has no"
+         " reflex's column"),
+        (column and bonus, "reflex_as_action and exploration_bonus", "the count bonus is not kept for the"
+         " reflex's column"),
+        (column and replay, "reflex_as_action and replay_size/replay_updates", "a replayed transition does"
+         " not record the reflex's action"),
+        (column and advice, "reflex_as_action and reflex_advice", "both read the reflex in the situation"
+         " itself: choose one"),
+        (column and hyperparameters["reflex"] == NO_REFLEX, "reflex_as_action and reflex='none'", "the"
+         " reflex's column needs a reflex"),
     )  # fmt: skip
     for combined, names, why in refused:
         if combined:

@@ -42,6 +42,7 @@ class Robot:
     blend: tuple | None = None
     next_blend: tuple | None = None
     advice: float = 0.0  # reflex_advice (else 0): Φ(x, a) of the current pair (sb3_cq.learners.advice)
+    reflex_choice: int = -1  # reflex_as_action: the reflex's action index when the pair is R (else -1)
 
     def blend_units(self) -> list[int]:
         """The units the current pair's Q is read from (neighbor_smoothing; else none)."""
@@ -84,3 +85,4 @@ class Perception(NamedTuple):
     second: int  # b''
     new_unit: int  # u, or -1 when no unit was inserted
     advice: float = 0.0  # reflex_advice (else 0): Φ(x', a'), sb3_cq.learners.advice
+    reflex_choice: int = -1  # reflex_as_action: the reflex's action index at x' when a' is R (else -1)

@@ -134,8 +134,24 @@ def _check_advice(state: dict[str, Any], n_robots: int, omega: float) -> None:
         raise InvalidMapStateError(f"entry 'advice': expected values in [0, ω = {omega}] (reflex_advice)")
 
 
-def _check_robot(state: dict[str, Any], k: int, n: int, m: int) -> None:
-    # robot k's entries of a state (several robots sharing the map), as strictly as robot 0's
+def _check_reflex_choice(state: dict[str, Any], n_robots: int, m: int, pairs: list[tuple[int, int]]) -> None:
+    # reflex_as_action (then required; else refused): each robot's reflex action index, in [0, M) when its
+    # pair (unit, action) is the reflex's column R = M, else -1
+    value = optional_array(state, "reflex_choice", np.int64, (n_robots,), "the reflex's action of each pair")
+    if value is None:
+        return
+    for (unit, best), choice in zip(pairs, value.tolist(), strict=True):
+        if not ((0 <= choice < m) if unit >= 0 and best == m else choice == -1):
+            raise InvalidMapStateError(
+                f"entry 'reflex_choice': expected an action index in [0, {m}) where a robot's pair is the"
+                f" reflex's column (action {m}), else -1, got {choice} for the pair ({unit}, {best})"
+            )
+
+
+def _check_robot(state: dict[str, Any], k: int, n: int, m: int, fixed: int) -> None:
+    # robot k's entries of a state (several robots sharing the map), as strictly as robot 0's: m columns of
+    # Q and of the traces, of which the first ``fixed`` are the ordered actions (the last, R, with
+    # reflex_as_action)
     def array(part: str, dtype: type, shape: tuple[int, ...] | None, ndim: int) -> np.ndarray:
         key = f"robot{k}_{part}"
         value = state[key]
@@ -170,10 +186,14 @@ def _check_robot(state: dict[str, Any], k: int, n: int, m: int) -> None:
             f" got {(unit, best, since_prune, greedy)}"
         )
     right, left = array("weights", np.float64, (2,), 1).tolist()
-    if not (0.0 <= right <= 0.5 and 0.0 <= left <= 0.5) or (right and best >= m - 1) or (left and best < 1):
+    if (
+        not (0.0 <= right <= 0.5 and 0.0 <= left <= 0.5)
+        or (right and best >= fixed - 1)
+        or (left and not 1 <= best < fixed)
+    ):
         raise InvalidMapStateError(
             f"entry 'robot{k}_weights': expected blend weights in [0, 1/2], 0 toward a missing neighbour of"
-            f" action {best} (M = {m}), got {(right, left)}"
+            f" action {best} (M = {fixed}), got {(right, left)}"
         )
 
 
@@ -188,6 +208,7 @@ class LearnerStateMixin:
         counts_visits: bool
         replay_size: int
         reflex_advice: float
+        reflex_as_action: bool
         records_failures: bool
         made_at_failure: list[bool]
 
@@ -195,8 +216,8 @@ class LearnerStateMixin:
         def n_robots(self) -> int: ...
         def use_robot(self, k: int) -> None: ...
         def _new_robot(self) -> Robot: ...
-        def _action_of(self, pair: Pair) -> float: ...
-        def _commit(self, pair: Pair, greedy: bool) -> None: ...
+        def _action_of(self, pair: Pair, reflex_choice: int = -1) -> float: ...
+        def _commit(self, pair: Pair, greedy: bool, reflex_choice: int = -1) -> None: ...
 
     def get_state(self) -> dict[str, Any]:
         """All learning state: the map, ρ, β, the current pair, the active traces and the RNG (and, when
@@ -222,6 +243,10 @@ class LearnerStateMixin:
             state["made_at_failure"] = np.array(self.made_at_failure, dtype=bool)
         if self.reflex_advice > 0.0:  # Φ(x, a) of each robot's current pair (sb3_cq.learners.advice)
             state["advice"] = np.array([one.advice for one in self.robots], dtype=np.float64)
+        if (
+            self.reflex_as_action
+        ):  # the reflex's action of each robot's pair R (sb3_cq.learners.reflex_column)
+            state["reflex_choice"] = np.array([one.reflex_choice for one in self.robots], dtype=np.int64)
         if self.counts_visits:  # the exploration bonus's counts N(i, ϱ)
             state["visits"] = self.itpm.visits.copy()
         if self.n_robots > 1:
@@ -281,6 +306,8 @@ class LearnerStateMixin:
             required = required | _blend_keys(int(n_robots))
         if self.reflex_advice > 0.0:
             required = required | {"advice"}
+        if self.reflex_as_action:
+            required = required | {"reflex_choice"}
         if self.records_failures:
             required = required | {"made_at_failure"}
         missing = sorted(required - set(state))
@@ -290,7 +317,7 @@ class LearnerStateMixin:
                 f"expected the entries {sorted(STATE_KEYS)}: missing {missing}, unknown {unknown}"
             )
         arrays = self.itpm.check_state(state)
-        n, m = len(arrays[0]), self.n_actions
+        n, m, fixed = len(arrays[0]), self.itpm.n_actions, self.n_actions  # Q's columns, the ordered actions
 
         def integer(key: str, low: int, high: int) -> int:
             value = state[key]
@@ -326,12 +353,12 @@ class LearnerStateMixin:
             "left": real("left", 0.0, 0.5),
             "since_prune": integer("since_prune", 0, 2**62),
         }
-        if (checked["right"] and checked["action_index"] >= m - 1) or (
-            checked["left"] and checked["action_index"] < 1
+        if (checked["right"] and checked["action_index"] >= fixed - 1) or (
+            checked["left"] and not 1 <= checked["action_index"] < fixed
         ):
             raise InvalidMapStateError(
                 f"entries 'right'/'left': a blend weight toward a missing neighbour of action"
-                f" {checked['action_index']} (M = {m}): expected 0 at the ends of the action range"
+                f" {checked['action_index']} (M = {fixed}): expected 0 at the ends of the action range"
             )
         active = state["active"]
         if not isinstance(active, np.ndarray) or active.dtype != np.int64 or active.ndim != 1:
@@ -341,13 +368,18 @@ class LearnerStateMixin:
                 f"entry 'active': expected distinct unit indices in [0, {n}) (the number of units)"
             )
         for k in range(1, int(n_robots)):
-            _check_robot(state, k, n, m)
+            _check_robot(state, k, n, m, fixed)
         if self.neighbor_smoothing > 0.0:
             _check_blend(state, "", int(checked["unit"]), n)
             for k in range(1, int(n_robots)):
                 _check_blend(state, f"robot{k}_", int(state[f"robot{k}_pair"][0]), n)
         _check_visits(state, n, m)
         _check_advice(state, int(n_robots), self.reflex_advice)
+        pairs = [(int(checked["unit"]), int(checked["action_index"]))]  # (unit, action) of each robot
+        for k in range(1, int(n_robots)):
+            unit, best = state[f"robot{k}_pair"][:2].tolist()
+            pairs.append((int(unit), int(best)))
+        _check_reflex_choice(state, int(n_robots), fixed, pairs)
         optional_array(state, "made_at_failure", np.bool_, (n,), "one flag per unit")
         for _, prefix in prefixes:
             try:
@@ -386,7 +418,8 @@ class LearnerStateMixin:
             robot.set_active(state[f"robot{k}_active"].tolist())
             robot.since_prune = since_prune
             robot.pair, robot.greedy = Pair(unit, best, right, left), bool(greedy)
-            robot.action_value = self._action_of(robot.pair)
+            robot.reflex_choice = int(state["reflex_choice"][k]) if "reflex_choice" in state else -1
+            robot.action_value = self._action_of(robot.pair, robot.reflex_choice)
 
     def set_state(self, state: dict[str, Any]) -> None:
         """Restore a state saved by ``get_state``, after checking every entry (nothing changes on an error).
@@ -417,7 +450,8 @@ class LearnerStateMixin:
         self.rng = rng
         if checked["unit"] >= 0:
             pair = Pair(checked["unit"], checked["action_index"], checked["right"], checked["left"])
-            self._commit(pair, bool(state["greedy"]))
+            choice = int(state["reflex_choice"][0]) if "reflex_choice" in state else -1
+            self._commit(pair, bool(state["greedy"]), choice)
         if self.neighbor_smoothing > 0.0:
             for k, one in enumerate(self.robots):
                 prefix = f"robot{k}_" if k else ""

@@ -24,16 +24,12 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from sb3_cq.learners.advice import AdviceMixin
-from sb3_cq.learners.fields import field_radius, inside_fields
+from sb3_cq.learners.fields import field_radius
+from sb3_cq.learners.greedy import GreedyMixin
+from sb3_cq.learners.reflex_column import ReflexColumnMixin, reflex_column_row
 from sb3_cq.learners.replay import ReplayBuffer
 from sb3_cq.learners.robot import NonFiniteObservationError, Perception, Robot
-from sb3_cq.learners.selection import (
-    blended_action,
-    blended_q,
-    continuous_selection,
-    discrete_selection,
-    greedy_index,
-)
+from sb3_cq.learners.selection import blended_action, blended_q, continuous_selection, discrete_selection
 from sb3_cq.learners.smoothing import SmoothingMixin
 from sb3_cq.learners.state import (
     BIT_GENERATORS,
@@ -72,7 +68,7 @@ ACTION_MODES = ("continuous", "discrete")
 REWARD_MODES = ("discounted", "average")
 
 
-class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
+class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, LearnerStateMixin):
     """
     The general learning algorithm of section 2.3 with the RL methods of section 3, on an ITPM.
 
@@ -127,6 +123,9 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
     :param reflex_advice: ω >= 0 (0: the paper): selection on Q + Φ and TD on the shaped error, with the
         look-ahead advice Φ(x, ϱ) = ω at the reflex's action in x (``sb3_cq.learners.advice``, Wiewiora et
         al. 2003). Needs a reflex; every step then takes the Python path.
+    :param reflex_as_action: (False: the paper) every unit gets an (M+1)-th action R, the reflex's action in
+        the situation itself, valued by TD as any action (``sb3_cq.learners.reflex_column``); the map's Q and
+        traces then have M + 1 columns. Needs a reflex; every step then takes the Python path.
     """
 
     def __init__(
@@ -161,6 +160,7 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         predict_failure_field: float | None = None,
         insert_at_failures: bool = True,
         failure_field: float = 1.0,
+        reflex_as_action: bool = False,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -197,8 +197,12 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
             self.failure_field if predict_failure_field is None else float(predict_failure_field)
         )
         self.records_failures = min(self.failure_field, self._predict_phi) < 1.0  # made_at_failure kept
+        self.reflex_as_action = bool(reflex_as_action)  # sb3_cq.learners.reflex_column (the paper: False)
+        self.reflex_column = self.n_actions if self.reflex_as_action else -1  # R's column of Q, or -1
         # the options whose steps take the Python path (decided once, not at every step)
-        self._python_path = self.reflex_refinement > 0.0 or self._advised or self.failure_field < 1.0
+        self._python_path = (
+            self.reflex_refinement > 0.0 or self._advised or self.failure_field < 1.0 or self.reflex_as_action
+        )
         self.made_at_failure: list[bool] = []  # per unit, while ϕ or ϕ_p < 1
         self.set_blend_scale(blend_scale)
         self.observation_scale = None if observation_scale is None else [float(v) for v in observation_scale]
@@ -213,7 +217,7 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
             self._inv_scale = 1.0 / scale
         self.itpm = ITPM(
             obs_dim,
-            self.n_actions,
+            self.n_actions + self.reflex_as_action,  # the M actions, and R's column (reflex_as_action)
             receptive_field=receptive_field,
             nearest_lr=nearest_lr,
             neighbor_lr=neighbor_lr,
@@ -358,6 +362,11 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
             if self.reflex_index is None
             else int(self.reflex_index(x_env))
         )
+        if self.reflex_as_action:  # Q(u, R) = k_q, the reflex's fixed action f k_q (reflex_column_row)
+            q_row, trace_row = reflex_column_row(
+                self.n_actions, favoured, k_q, self.other_q_fraction, self.rng
+            )
+            return self.itpm.add_unit(x, q_row, trace_row), favoured
         # the others uniform in [0, k_q/2] (section 2.1), or [0, f k_q] with other_q_fraction f
         q_row = self.rng.uniform(0.0, k_q * self.other_q_fraction, size=self.n_actions)
         q_row[favoured] = k_q  # Q(u, a') = k_q
@@ -399,10 +408,16 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
                 if self._advised:
                     k_q, omega = self.initial_q, self.reflex_advice
                     return Perception(Pair(new, favoured, 0.0, 0.0), True, k_q + omega, b1, b2, new, omega)
+                if self.reflex_as_action:  # the new unit follows the reflex: (u, R), Q(u, R) = k_q
+                    pair = Pair(new, self.reflex_column, 0.0, 0.0)
+                    return Perception(pair, True, self.initial_q, b1, b2, new, reflex_choice=favoured)
                 return Perception(Pair(new, favoured, 0.0, 0.0), True, self.initial_q, b1, b2, new)
         if self._advised:  # reflex_advice: step 5 on Q⁺(x', ·) = Q(i', ·) + Φ(x', ·)
             advised = self._select_advised(b1, x_env)
             return Perception(advised.pair, advised.greedy, advised.q_value, b1, b2, -1, advised.advice)
+        if self.reflex_as_action:  # step 5 over the M actions and R
+            pair, greedy, q_value, choice = self._select_with_reflex(b1, x_env)
+            return Perception(pair, greedy, q_value, b1, b2, -1, reflex_choice=choice)
         pair, greedy, q_value = self._select_smoothed(b1, b2, x) if self._smoothing else self._select(b1)
         return Perception(pair, greedy, q_value, b1, b2, -1)
 
@@ -421,16 +436,20 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
             centre = centre * np.asarray(self.observation_scale)  # the reflex sees raw observations
         return self.reflex_index(x_env) != self.reflex_index(centre.astype(np.asarray(x_env).dtype))
 
-    def _action_of(self, pair: Pair) -> float:
-        # a, in the units of the actions: the section-3.2 blend, or the discrete action itself
+    def _action_of(self, pair: Pair, reflex_choice: int = -1) -> float:
+        # a, in the units of the actions: the section-3.2 blend, or the discrete action itself (R: the
+        # reflex's action reflex_choice, reflex_as_action)
+        if pair.best == self.reflex_column:
+            return self.actions[reflex_choice]
         if self.continuous:
             return blended_action(self._actions_arr, pair.best, pair.right, pair.left)
         return self.actions[pair.best]
 
-    def _commit(self, pair: Pair, greedy: bool) -> None:
-        # step 8: b ← i', a ← a'
+    def _commit(self, pair: Pair, greedy: bool, reflex_choice: int = -1) -> None:
+        # step 8: b ← i', a ← a' (reflex_choice: the reflex's action when a' is R, reflex_as_action)
         robot = self.robot
-        robot.pair, robot.greedy, robot.action_value = pair, greedy, self._action_of(pair)
+        robot.pair, robot.greedy, robot.action_value = pair, greedy, self._action_of(pair, reflex_choice)
+        robot.reflex_choice = reflex_choice
 
     # -------------------------------------------------------------- episodes
     def start(self, x: np.ndarray) -> None:
@@ -438,7 +457,7 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         x64 = self._map_input(x)  # one conversion: every map operation is then float64
         seen = self._perceive(x64, False, x)
         self.itpm.self_organize(x64, seen.nearest, seen.second, seen.new_unit)
-        self._commit(seen.pair, seen.greedy)
+        self._commit(seen.pair, seen.greedy, seen.reflex_choice)
         self.robot.advice = seen.advice  # Φ(x, a) (reflex_advice; else 0)
         if self.robot.replay is not None:
             self.robot.replay.begin(x64)
@@ -450,7 +469,7 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         if robot.active:
             self.itpm.clear_traces(robot.active_buf[: len(robot.active)])
         robot.set_active([])
-        robot.pair = NO_PAIR
+        robot.pair, robot.reflex_choice = NO_PAIR, -1
         if robot.replay is not None:
             robot.replay.has_last = False
 
@@ -547,7 +566,7 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
             )
         if seen is not None:
             itpm.self_organize(x64, seen.nearest, seen.second, seen.new_unit)  # step 7 (section 2.2)
-            self._commit(seen.pair, seen.greedy)
+            self._commit(seen.pair, seen.greedy, seen.reflex_choice)
             robot.advice = seen.advice
             robot.advance_blend()
         return float(delta)
@@ -562,38 +581,3 @@ class TDLearner(AdviceMixin, SmoothingMixin, LearnerStateMixin):
         if k < n:  # the kept units are now the first k of the buffer, in their order
             robot.active = robot.active_buf[:k].tolist()
             robot.active_set = set(robot.active)
-
-    # ---------------------------------------------------------------- policy
-    def greedy_actions(
-        self, obs: np.ndarray, require_inside: bool = True
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """
-        The greedy action of the nearest unit for each row of obs (n, D), without changing anything.
-
-        :param require_inside: Only act where x is inside the nearest unit's receptive field (else: act
-            wherever the map has a unit).
-        :return: (action values (n,), action indices (n,), inside (n,) bool: a unit acted; where none did
-            (outside every receptive field), the caller must use the reflex, as the paper does).
-        """
-        xs = self._map_input(np.asarray(obs, dtype=np.float64))
-        idx, dist = self.itpm.nearest_batch(xs)
-        k_r, phi = self.itpm.receptive_field, self._predict_phi  # a field: k_r, or ϕ_p k_r (failure_field)
-        inside = inside_fields(self.made_at_failure, idx, dist, phi, k_r) if require_inside else idx >= 0
-        values = np.zeros(len(obs))
-        best = np.zeros(len(obs), dtype=np.int64)
-        for k in np.flatnonzero(inside).tolist():
-            if self._predict_blend is not None:  # neighbor_smoothing: select on Q̃(x, ·), as learning does
-                best[k], values[k] = self._smoothed_action(int(idx[k]), xs[k])
-                continue
-            if self._advised:  # reflex_advice: select on Q + Φ(x, ·), as learning does
-                best[k], values[k] = self._advised_action(int(idx[k]), obs[k])
-                continue
-            q = self.itpm.q_values[idx[k]].tolist()
-            if self.continuous:
-                bk, right, left = continuous_selection(q, self.blend_scale)
-                values[k] = blended_action(self._actions_arr, bk, right, left)
-            else:
-                bk = greedy_index(q)
-                values[k] = self.actions[bk]
-            best[k] = bk
-        return values, best, inside

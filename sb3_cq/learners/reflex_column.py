@@ -1,0 +1,110 @@
+"""``reflex_as_action`` (beyond the paper): the reflex itself as an (M+1)-th action of every unit.
+
+The paper's unit holds one Q-value per fixed action a_0 .. a_{M−1}; a unit made from the reflex favours the
+reflex's action *at its centre* for its whole receptive field. Every diagnosis of issue 20 found the same
+gap: about 85-90% of the units keep that action, yet the deployed robot takes the action the reflex would
+take in the situation it is in only about half the time, and goes straight far less often than the reflex
+there (``benchmarks/results/learner/diagnose*.md``). The options that made the robot act as the reflex does
+(``reflex_refinement`` τ, ``reflex_advice`` ω, ``failure_field`` ϕ, ``predict_failure_field`` ϕ_p) each decide
+*by a rule* where the reflex acts, and each brought back the reflex's failures.
+
+With ``reflex_as_action`` every unit has one more action, R, "act as the reflex acts in the situation x
+itself": the reflex read as one of the M actions (``reflex_index(x)``, exactly the reflex's action on
+WallFollowing, whose reflex returns one of the five). Its value Q(i, R) is learnt by TD as any action's
+(the traces, δ and ΔQ of section 3 are unchanged: R is a column of Q and of e), so *where* the reflex acts
+is learnt, unit by unit: a unit follows the reflex across its field until following it there has cost more
+than a fixed action. This is a one-step option in the sense of Sutton, Precup & Singh (1999, "Between MDPs
+and semi-MDPs", Artificial Intelligence 112): a fixed controller offered to the learner beside the primitive
+actions, valued by the same backups.
+
+- New unit (step 4, section 2.1): Q(u, R) = k_q with e(u, R) = 1, so a fresh unit follows the reflex; the
+  reflex's fixed action at the centre gets f k_q, the top of the others' range [0, f k_q] (the paper's
+  favoured action kept as the first fallback), the others their paper draws.
+- Selection (step 5): discrete mode, ε-greedy over the M+1 values (3.1); continuous mode, l* = argmax over
+  the M+1 values (ties to the lowest index): R executes the reflex's action exactly, Q(i, a) = Q(i, R) with
+  one trace (as a discrete action); a fixed l* is the section-3.2 blend over the M fixed actions' values.
+  A step is greedy when Q(i, a) is the largest of the M+1 (R-learning's ρ, 3.3).
+- ``predict`` selects the same way (greedy).
+
+Each robot keeps ``reflex_choice``, the reflex's action index in its current situation when its pair is R
+(else −1), saved with the model. Every step calls the reflex once and takes the learner's Python path. Not
+combined with ``neighbor_smoothing``, ``exploration_bonus``, replay or ``reflex_advice``, nor with
+``reflex="none"`` (refused by name, ``sb3_cq.common.validation``). docs/algorithm.md, "Options beyond the
+paper".
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import TYPE_CHECKING, NamedTuple
+
+import numpy as np
+
+from sb3_cq.learners.selection import blended_q, continuous_selection, discrete_selection, greedy_index
+from sb3_cq.map.kernels import Pair
+
+if TYPE_CHECKING:
+    from sb3_cq.map.itpm import ITPM
+
+__all__ = ["ReflexColumnMixin", "ReflexSelection", "reflex_column_row"]
+
+
+class ReflexSelection(NamedTuple):
+    """Step 5 over the M fixed actions and the reflex's column R."""
+
+    pair: Pair  # (i', a'): a'.best = M for R
+    greedy: bool  # Q(i', a') is the largest of the M+1
+    q_value: float  # Q(i', a') (the section-3.2 blend for a fixed continuous action)
+    reflex_choice: int  # the reflex's action index at x' when a' is R, else -1
+
+
+def reflex_column_row(
+    n_actions: int, favoured: int, initial_q: float, other_q_fraction: float, rng: np.random.Generator
+) -> tuple[np.ndarray, np.ndarray]:
+    """A new unit's Q-values and traces with the reflex's column (section 2.1, read for R).
+
+    :param n_actions: M, the fixed actions (the row has M + 1 entries, R last)
+    :param favoured: the reflex's fixed action at the unit's centre
+    :param initial_q: k_q, given to R
+    :param other_q_fraction: f: the fixed actions drawn in [0, f k_q] as the paper's, the favoured at f k_q
+    :param rng: the learner's RNG (M draws, as the paper's unit)
+    :return: (Q(u, ·), e(u, ·)), both of length M + 1
+    """
+    top = initial_q * other_q_fraction
+    q_row = np.empty(n_actions + 1)
+    q_row[:n_actions] = rng.uniform(0.0, top, size=n_actions)
+    q_row[favoured] = top  # the reflex's action at the centre: the first fallback
+    q_row[n_actions] = initial_q  # Q(u, R) = k_q: a new unit follows the reflex
+    trace_row = np.zeros(n_actions + 1)
+    trace_row[n_actions] = 1.0  # e(u, R) = 1 (3.1)
+    return q_row, trace_row
+
+
+class ReflexColumnMixin:
+    """The ``reflex_as_action`` calls of ``sb3_cq.learners.td.TDLearner``."""
+
+    if TYPE_CHECKING:  # defined by TDLearner, which this mixin is part of
+        itpm: ITPM
+        reflex_index: Callable[[np.ndarray], int] | None
+        continuous: bool
+        blend_scale: float
+        exploration_rate: float
+        rng: np.random.Generator
+        n_actions: int
+
+    def _select_with_reflex(self, unit: int, x_env: np.ndarray, explore: bool = True) -> ReflexSelection:
+        # step 5 over Q(i', ·) with R as column M; explore=False: the greedy action (predict)
+        assert self.reflex_index is not None  # ContinuousActionQ refuses reflex_as_action without a reflex
+        m = self.n_actions
+        q = self.itpm.q_values[unit]
+        if self.continuous:
+            if greedy_index(q) == m:  # R: the reflex's action exactly, one trace
+                choice = int(self.reflex_index(x_env))
+                return ReflexSelection(Pair(unit, m, 0.0, 0.0), True, float(q[m]), choice)
+            fixed = q[:m]
+            best, right, left = continuous_selection(fixed, self.blend_scale)
+            value = blended_q(fixed, best, right, left) if right or left else float(fixed[best])
+            return ReflexSelection(Pair(unit, best, right, left), True, value, -1)
+        best, greedy = discrete_selection(q, self.exploration_rate if explore else 0.0, self.rng)
+        choice = int(self.reflex_index(x_env)) if best == m else -1
+        return ReflexSelection(Pair(unit, best, 0.0, 0.0), bool(greedy), float(q[best]), choice)

@@ -1,0 +1,240 @@
+"""The reflex as an action (``reflex_as_action``, beyond the paper; sb3_cq/learners/reflex_column.py): a new
+unit's row, the selection over the M fixed actions and the reflex's column R, the TD update of R, the action
+sent to the env, ``predict`` selecting as learning does, the reflex's choice saved with the state and the
+model file, False leaving the paper's learner as it is, and bad values and combinations refused by name."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import wallfollow  # noqa: F401  (registers the env ids)
+from gymnasium import spaces
+from model_files import resumed_with_two_envs
+from reflex_helpers import one_unit_model
+from table1 import learner_kwargs
+
+from sb3_cq import ContinuousActionQ
+from sb3_cq.caq.stepping import action_reader
+from sb3_cq.learners.reflex_column import reflex_column_row
+from sb3_cq.learners.robot import Robot
+from sb3_cq.learners.state import STATE_KEYS
+from sb3_cq.learners.td import TDLearner
+from sb3_cq.map.kernels import Pair
+from sb3_cq.map.limits import InvalidMapStateError
+
+STEER = [-30.0, -15.0, 0.0, 15.0, 30.0]
+R = 5  # the reflex's column: M = 5
+
+
+def _reflex(x: np.ndarray) -> int:
+    # action 2 (straight) where x[0] < 0.5, else action 3
+    return 2 if float(x[0]) < 0.5 else 3
+
+
+def _learner(action_mode="discrete", reward_mode="discounted", **kwargs) -> TDLearner:
+    # f = 0: a new unit's fixed actions are exactly 0; a receptive field that holds every x used below
+    kwargs = {"other_q_fraction": 0.0, "receptive_field": 5.0, "initial_q": 3.0, **kwargs}
+    return TDLearner(
+        2,
+        STEER,
+        action_mode,
+        reward_mode,
+        reflex_index=_reflex,
+        seed=0,
+        reflex_as_action=True,
+        **learner_kwargs(**kwargs),
+    )
+
+
+def _with_row(learner: TDLearner, row: list[float]) -> TDLearner:
+    learner.start(np.array([0.2, 0.2]))  # unit 0 from the reflex
+    learner.itpm.q_values[0] = row
+    return learner
+
+
+def test_a_new_units_row_by_hand():
+    # k_q = 3, f = 0.5: the five fixed actions drawn in [0, 1.5] as the paper's (the same draws), the reflex's
+    # action at the centre (2) at f k_q = 1.5, R at k_q = 3; the trace on R alone
+    q_row, trace_row = reflex_column_row(5, 2, 3.0, 0.5, np.random.default_rng(7))
+    draws = np.random.default_rng(7).uniform(0.0, 1.5, size=5)
+    draws[2] = 1.5
+    np.testing.assert_array_equal(q_row, [*draws, 3.0])
+    np.testing.assert_array_equal(trace_row, [0, 0, 0, 0, 0, 1.0])
+
+
+@pytest.mark.parametrize("action_mode", ["continuous", "discrete"])
+@pytest.mark.parametrize(("x0", "choice"), [((0.2, 0.2), 2), ((0.8, 0.2), 3)])
+def test_a_new_unit_follows_the_reflex(action_mode, x0, choice):
+    learner = _learner(action_mode)
+    learner.start(np.array(x0))
+    assert learner.itpm.q_values.shape == (1, 6)
+    np.testing.assert_array_equal(learner.itpm.q_values[0], [0, 0, 0, 0, 0, 3.0])  # f = 0: f k_q = 0
+    assert learner.pair == (0, R, 0.0, 0.0) and learner.robot.reflex_choice == choice
+    assert learner.action_value == STEER[choice]
+    assert learner.itpm.traces[0, R] == 1.0
+
+
+def test_the_continuous_selection_by_hand():
+    x = np.array([0.8, 0.2])  # the reflex turns here (action 3, 15°)
+    learner = _with_row(_learner("continuous"), [1.0, 2.0, 3.0, 2.5, 0.0, 3.5])
+    chosen = learner._select_with_reflex(0, x)  # R leads: the reflex's action, exactly, one trace
+    assert chosen == (Pair(0, R, 0.0, 0.0), True, 3.5, 3)
+    learner.itpm.q_values[0, R] = 2.9  # l = 2 leads: section 3.2 over the fixed actions alone
+    chosen = learner._select_with_reflex(0, x)
+    # left = 1 / (2 + (3 − 2)²) = 1/3, right = 1 / (2 + 0.5²) = 4/9
+    assert chosen.pair[:2] == (0, 2) and chosen.reflex_choice == -1
+    assert chosen.pair.right == pytest.approx(4 / 9) and chosen.pair.left == pytest.approx(1 / 3)
+    assert chosen.q_value == pytest.approx((3 + 4 / 9 * 2.5 + 1 / 3 * 2) / (1 + 4 / 9 + 1 / 3))
+    learner._commit(chosen.pair, True, chosen.reflex_choice)
+    assert learner.action_value == pytest.approx(15 * 4 / 9 - 15 / 3)  # a_2 + right · 15 − left · 15
+
+
+def test_the_discrete_selection_and_exploration_by_hand():
+    x = np.array([0.8, 0.2])
+    learner = _with_row(_learner(), [1.0, 2.0, 3.0, 2.5, 0.0, 3.5])
+    assert learner._select_with_reflex(0, x) == (Pair(0, R, 0.0, 0.0), True, 3.5, 3)
+    learner.itpm.q_values[0, R] = 1.0
+    assert learner._select_with_reflex(0, x) == (Pair(0, 2, 0.0, 0.0), True, 3.0, -1)
+    # ε = 1: uniform over the M + 1 actions, R among them, greedy only where Q is the largest
+    explorer = _with_row(_learner(exploration_rate=1.0), [1.0, 2.0, 3.0, 2.5, 0.0, 1.0])
+    drawn = [explorer._select_with_reflex(0, x) for _ in range(300)]
+    assert {one.pair.best for one in drawn} == set(range(6))
+    assert all(one.greedy == (one.pair.best == 2) for one in drawn)
+    assert all(one.reflex_choice == (3 if one.pair.best == R else -1) for one in drawn)
+
+
+@pytest.mark.parametrize("reward_mode", ["discounted", "average"])
+def test_the_td_update_of_the_reflexs_column_by_hand(reward_mode):
+    # k_q = 3, f = 0, α = 0.1, γ = 0.95, z = 0.1: unit 0 on R; at x1 (inside) R is selected again, Q 3
+    # discounted δ = 0.1 + 0.95 · 3 − 3 = −0.05; average (ρ = 0) δ = 0.1 + 3 − 3 = 0.1; e(0, R) = 1
+    learner = _learner(reward_mode=reward_mode, learning_rate=0.1, gamma=0.95)
+    learner.start(np.array([0.2, 0.2]))
+    delta = learner.step(0.1, np.array([0.8, 0.2]))
+    expected = -0.05 if reward_mode == "discounted" else 0.1
+    assert delta == pytest.approx(expected)
+    assert learner.itpm.q_values[0, R] == pytest.approx(3.0 + 0.1 * expected)
+    np.testing.assert_array_equal(learner.itpm.q_values[0, :R], 0.0)  # the fixed actions untouched
+    assert learner.pair == (0, R, 0.0, 0.0) and learner.action_value == STEER[3]  # the reflex turns at x1
+
+
+def test_the_env_gets_the_reflexs_action_on_r():
+    robot = Robot(pair=Pair(0, R, 0.0, 0.0), reflex_choice=3, action_value=15.0)
+    other = Robot(pair=Pair(1, 1, 0.0, 0.0), action_value=-15.0)
+    read = action_reader([robot, other], spaces.Discrete(5, start=1), reflex_column=R)
+    np.testing.assert_array_equal(read(), [4, 2])  # the reflex's 3 and the fixed 1, each + start
+    box = action_reader([robot], spaces.Box(-1.0, 1.0, (1,), np.float32), reflex_column=R)
+    np.testing.assert_array_equal(box(), [[15.0]])
+
+
+@pytest.mark.parametrize("r_value", [3.5, 2.5])
+def test_predict_selects_over_the_fixed_actions_and_r(r_value):
+    # one unit whose fixed action 2 has Q 3: with Q(0, R) = 3.5 predict follows the reflex wherever it goes,
+    # with 2.5 it keeps action 2
+    model, reflex, obs = one_unit_model([0.0, 0.0, 3.0, 0.0, 0.0, r_value], reflex_as_action=True)
+    assert int(model.predict(obs, deterministic=True)[0]) == 2
+    reflex.turn = True
+    assert int(model.predict(obs, deterministic=True)[0]) == (3 if r_value > 3 else 2)
+
+
+def test_false_is_the_papers_learner_and_state():
+    runs = []
+    for extra in ({}, {"reflex_as_action": False}):
+        kwargs = learner_kwargs(other_q_fraction=0.0, receptive_field=0.2, initial_q=3.0)
+        learner = TDLearner(2, STEER, "continuous", reflex_index=_reflex, seed=0, **kwargs, **extra)
+        rng = np.random.default_rng(4)
+        learner.start(rng.random(2))
+        runs.append([learner.step(float(rng.choice([0.1, -3.0])), rng.random(2)) for _ in range(200)])
+        assert set(learner.get_state()) == STATE_KEYS and learner.itpm.q_values.shape[1] == 5
+    assert runs[0] == runs[1]
+
+
+def _trained(action_mode: str, steps: int = 150) -> tuple[TDLearner, np.random.Generator]:
+    rng = np.random.default_rng(2)
+    learner = _learner(action_mode, "average", receptive_field=0.2, other_q_fraction=0.5)
+    learner.start(rng.random(2))
+    for _ in range(steps):
+        learner.step(float(rng.choice([0.1, -3.0])), rng.random(2), bool(rng.random() < 0.05))
+    return learner, rng
+
+
+@pytest.mark.parametrize("action_mode", ["continuous", "discrete"])
+def test_a_state_round_trip_keeps_the_reflexs_choice_and_continues_identically(action_mode):
+    a, rng = _trained(action_mode)
+    assert (a.itpm.q_values.argmax(axis=1) == R).any() and (a.itpm.q_values.argmax(axis=1) < R).any()
+    state = a.get_state()
+    assert set(state) == STATE_KEYS | {"reflex_choice"}
+    b = _learner(action_mode, "average", receptive_field=0.2, other_q_fraction=0.5)
+    b.set_state(state)
+    assert (b.pair, b.robot.reflex_choice, b.action_value) == (a.pair, a.robot.reflex_choice, a.action_value)
+    for _ in range(100):
+        z, x = float(rng.choice([0.1, -3.0])), rng.random(2)
+        assert a.step(z, x) == b.step(z, x)
+        assert a.action_value == b.action_value
+    np.testing.assert_array_equal(b.itpm.q_values, a.itpm.q_values)
+
+
+@pytest.mark.parametrize(
+    ("bad", "words"),
+    [
+        (lambda state: np.array([5]), "expected an action index in"),  # beyond M
+        (lambda state: np.array([-1]), "expected an action index in"),  # the pair is R: a choice is needed
+        (lambda state: np.array([2], dtype=np.int32), "expected a int64 array"),
+        (lambda state: np.array([2, 2]), "of shape"),  # one per robot
+    ],
+)
+def test_a_bad_reflex_choice_entry_is_refused_by_name(bad, words):
+    learner = _learner()
+    learner.start(np.array([0.2, 0.2]))  # the pair is (0, R)
+    state = learner.get_state()
+    assert state["reflex_choice"].tolist() == [2]
+    state["reflex_choice"] = bad(state)
+    with pytest.raises(InvalidMapStateError, match=f"entry 'reflex_choice'.*{words}"):
+        learner.check_state(state)
+    del state["reflex_choice"]
+    with pytest.raises(InvalidMapStateError, match=r"missing \['reflex_choice'\]"):
+        learner.check_state(state)
+
+
+def test_a_choice_without_the_reflexs_pair_and_a_blend_weight_on_r_are_refused():
+    learner = _with_row(_learner("continuous"), [1.0, 2.0, 3.0, 2.5, 0.0, 0.0])
+    learner.step(0.0, np.array([0.3, 0.2]))  # a fixed action now: the choice must be -1
+    state = learner.get_state()
+    assert state["action_index"] < R and state["reflex_choice"].tolist() == [-1]
+    state["reflex_choice"] = np.array([2])
+    with pytest.raises(InvalidMapStateError, match="entry 'reflex_choice'"):
+        learner.check_state(state)
+    state = {**learner.get_state(), "action_index": R, "left": 0.25, "reflex_choice": np.array([2])}
+    with pytest.raises(InvalidMapStateError, match="a blend weight toward a missing neighbour"):
+        learner.check_state(state)
+    plain = TDLearner(2, STEER, "continuous", reflex_index=_reflex, seed=0, **learner_kwargs())
+    plain.start(np.array([0.2, 0.2]))
+    with pytest.raises(InvalidMapStateError, match=r"unknown \['reflex_choice'\]"):
+        plain.check_state({**plain.get_state(), "reflex_choice": np.array([-1])})
+
+
+def test_a_model_with_the_reflexs_column_saves_loads_and_resumes_exactly_with_two_envs(tmp_path):
+    _, half, resumed = resumed_with_two_envs(tmp_path, reflex_as_action=True)
+    assert resumed.reflex_as_action and resumed.policy.learner.reflex_as_action
+    assert resumed.policy.itpm.q_values.shape[1] == 6
+    choices = [robot.reflex_choice for robot in half.policy.learner.robots]
+    assert [robot["reflex_choice"] for robot in resumed.loaded_robots] == choices
+
+
+@pytest.mark.parametrize(
+    ("kwargs", "words"),
+    [
+        ({"reflex_as_action": "yes"}, "reflex_as_action must be False .* or True"),
+        ({"reflex_as_action": 1}, "reflex_as_action must be False .* or True"),
+        ({"reflex_as_action": True, "neighbor_smoothing": 0.5}, "reflex_as_action and neighbor_smoothing"),
+        ({"reflex_as_action": True, "exploration_bonus": 0.5}, "reflex_as_action and exploration_bonus"),
+        (
+            {"reflex_as_action": True, "replay_size": 10, "replay_updates": 1},
+            "reflex_as_action and replay_size/replay_updates cannot be",
+        ),
+        ({"reflex_as_action": True, "reflex_advice": 1.0}, "reflex_as_action and reflex_advice cannot be"),
+        ({"reflex_as_action": True, "reflex": "none"}, r"reflex_as_action and reflex='none' cannot be"),
+    ],
+)
+def test_bad_values_and_combinations_are_refused(kwargs, words):
+    with pytest.raises((TypeError, ValueError), match=words):
+        ContinuousActionQ("ITPMPolicy", "WallFollowing-v1", **kwargs)
