@@ -18,6 +18,8 @@
     python -m benchmarks.scripts.learner_options confirm --round 13 --choice NAME [--env ID]
     python -m benchmarks.scripts.learner_options {screen,diagnose} --round 14
     python -m benchmarks.scripts.learner_options confirm --round 14 --choice NAME [--env ID]
+    python -m benchmarks.scripts.learner_options {screen,diagnose} --round 15
+    python -m benchmarks.scripts.learner_options confirm --round 15 --choice NAME [--env ID]
 
 Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
 WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
@@ -199,6 +201,22 @@ WallFollowingFurnished-v1]``), shipped under round 8's rule (in the furnished ro
 and evaluation failures not higher, no collision); ``diagnose --round 14`` measures every round-14 setting on
 the training seeds in the room (a unit whose greedy action is the reflex's column counts as keeping the
 reflex's action).
+
+Round 15 (``--round 15``), fixed before it ran (this docstring's commit precedes its reports and the
+option's code), after round 14: with the reflex's column R the robot drove as straight as the reflex (70.6%
+of its steps) but failed about as often as half the reflex (4.1 an episode), and after 10,000 steps 99% of
+its units still selected R (``diagnose-14.md``): a new unit's R started k_q (1 − f) = 3.7 above every fixed
+action, while one failure lowers R by about α · 3 = 0.3 in the unit whose trace is 1 (α = 0.103, z = −3,
+k_q = 4.33 of the tuned entry), so a unit gives R up only after about a dozen failures. ``SETTINGS_15``:
+``reflex_as_action`` with ``reflex_action_lead`` μ: the paper's own row for the M fixed actions (the reflex's
+action at the centre k_q, the others in [0, f k_q]) and R at k_q + μ, so that a unit follows the reflex
+until R has lost μ, then falls back on the paper's unit. The grid comes from that scale, not from any
+measurement: μ = 0.3 (R given up after about one failure in the unit), 1 (about three) and 3 (about ten,
+near round 14's 3.7), smallest first (a tie goes to the smaller lead, nearer the paper's unit). The same
+two-room screen and rule of choice as round 9 (``screen --round 15``, ``screen-15.md``, training seeds
+1000-1004), the choice confirmed on 30 held-out seeds never used before (2160-2189) in both rooms
+(``confirm --round 15 --choice NAME [--env WallFollowingFurnished-v1]``), shipped under round 8's rule;
+``diagnose --round 15`` measures every round-15 setting on the training seeds in the room.
 
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).

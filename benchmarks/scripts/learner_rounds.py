@@ -98,6 +98,13 @@ SETTINGS_14: dict[str, dict[str, Any]] = {
     "reflex as action": {"reflex_as_action": True},
     "reflex as action, κ=0": {"reflex_as_action": True, "blend_scale": 0.0},
 }
+#: round 15: R with a lead μ over the paper's own row (the smallest lead first)
+SETTINGS_15: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "R lead μ=0.3": {"reflex_as_action": True, "reflex_action_lead": 0.3},
+    "R lead μ=1": {"reflex_as_action": True, "reflex_action_lead": 1.0},
+    "R lead μ=3": {"reflex_as_action": True, "reflex_action_lead": 3.0},
+}
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
 ROUND_CONFIRM_SEEDS = {
     8: range(2010, 2040),
@@ -105,9 +112,10 @@ ROUND_CONFIRM_SEEDS = {
     10: range(2070, 2100),
     13: range(2100, 2130),
     14: range(2130, 2160),
+    15: range(2160, 2190),
 }
 #: rounds whose screen runs both rooms, the rule's conditions holding in each
-TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14)}
+TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15)}
 ROUNDS = {
     1: SETTINGS,
     2: SETTINGS_2,
@@ -121,4 +129,5 @@ ROUNDS = {
     10: SETTINGS_10,
     13: SETTINGS_13,
     14: SETTINGS_14,
+    15: SETTINGS_15,
 }
