@@ -62,6 +62,37 @@ def test_a_new_units_row_by_hand():
     np.testing.assert_array_equal(trace_row, [0, 0, 0, 0, 0, 1.0])
 
 
+def test_a_new_units_row_with_a_lead_by_hand():
+    # μ = 0.3: the paper's own row (the same five draws in [0, 1.5], the favoured action 2 at k_q = 3) and R
+    # at k_q + μ = 3.3
+    q_row, trace_row = reflex_column_row(5, 2, 3.0, 0.5, np.random.default_rng(7), lead=0.3)
+    draws = np.random.default_rng(7).uniform(0.0, 1.5, size=5)
+    draws[2] = 3.0
+    np.testing.assert_array_equal(q_row, [*draws, 3.3])
+    np.testing.assert_array_equal(trace_row, [0, 0, 0, 0, 0, 1.0])
+
+
+@pytest.mark.parametrize("reward_mode", ["discounted", "average"])
+def test_with_a_lead_a_unit_falls_back_on_the_papers_action_once_r_has_lost_it_by_hand(reward_mode):
+    # k_q = 3, μ = 0.3, f = 0, α = 0.5, γ = 0.95: unit 0 at x0 = Q [0, 0, 3, 0, 0, 3.3] on R (Q 3.3 is the
+    # value the first step bootstraps from). A failure at x1 makes unit 1 on R (Q 3.3):
+    # discounted δ = −3 + 0.95 · 3.3 − 3.3 = −3.165; average δ = −3 + 3.3 − 3.3 = −3 (ρ = 0).
+    # Q(0, R) = 3.3 + 0.5 δ < 3: back at x0, unit 0 now selects the paper's action 2 (Q 3)
+    learner = _learner(reward_mode=reward_mode, learning_rate=0.5, gamma=0.95, reflex_action_lead=0.3)
+    learner.start(np.array([0.2, 0.2]))
+    np.testing.assert_array_equal(learner.itpm.q_values[0], [0, 0, 3.0, 0, 0, 3.3])
+    delta = learner.step(-3.0, np.array([0.25, 0.2]), failure=True)
+    expected = -3.0 + 0.95 * 3.3 - 3.3 if reward_mode == "discounted" else -3.0
+    assert delta == pytest.approx(expected)
+    assert learner.pair == (1, R, 0.0, 0.0)
+    # e(1, R) = 1 is set before step 6, so the new unit's Q learns from this δ too (the paper's order)
+    assert learner.itpm.q_values[1, R] == pytest.approx(3.3 + 0.5 * expected)
+    assert learner.itpm.q_values[0, R] == pytest.approx(3.3 + 0.5 * expected)
+    learner.end_episode()
+    learner.start(np.array([0.2, 0.2]))
+    assert learner.pair == (0, 2, 0.0, 0.0) and learner.robot.reflex_choice == -1
+
+
 @pytest.mark.parametrize("action_mode", ["continuous", "discrete"])
 @pytest.mark.parametrize(("x0", "choice"), [((0.2, 0.2), 2), ((0.8, 0.2), 3)])
 def test_a_new_unit_follows_the_reflex(action_mode, x0, choice):
@@ -233,6 +264,16 @@ def test_a_model_with_the_reflexs_column_saves_loads_and_resumes_exactly_with_tw
         ),
         ({"reflex_as_action": True, "reflex_advice": 1.0}, "reflex_as_action and reflex_advice cannot be"),
         ({"reflex_as_action": True, "reflex": "none"}, r"reflex_as_action and reflex='none' cannot be"),
+        (
+            {"reflex_action_lead": 0.3},
+            r"reflex_action_lead \(μ\) is R's lead: it needs reflex_as_action=True",
+        ),
+        (
+            {"reflex_as_action": True, "reflex_action_lead": 0.0},
+            r"reflex_action_lead \(μ\) must be in \(0, 1e6\]",
+        ),
+        ({"reflex_as_action": True, "reflex_action_lead": float("nan")}, "reflex_action_lead must be finite"),
+        ({"reflex_as_action": True, "reflex_action_lead": "1"}, "reflex_action_lead must be a real number"),
     ],
 )
 def test_bad_values_and_combinations_are_refused(kwargs, words):

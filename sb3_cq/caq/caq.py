@@ -178,6 +178,11 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         acts is learnt unit by unit (a one-step option, Sutton, Precup & Singh 1999). Needs a reflex; each
         step calls it once and takes the learner's Python path (``benchmarks/scripts/learner_options.py``
         round 14).
+    :param reflex_action_lead: μ > 0 or None (the default), with ``reflex_as_action`` only: a new unit's
+        fixed actions get the paper's own row (the reflex's action at the centre k_q) and R gets k_q + μ, so
+        that a unit follows the reflex until R has lost μ to TD, then acts as the paper's unit; None: R at
+        k_q, the reflex's fixed action at f k_q (round 14's row). Why: with that row R keeps 99% of the
+        units after 10,000 steps (``sb3_cq.learners.reflex_column``; round 15 ablates μ).
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
@@ -227,6 +232,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         predict_failure_field: float | None = None,
         max_units: int | None = None,
         reflex_as_action: bool = False,
+        reflex_action_lead: float | None = None,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
@@ -277,6 +283,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         self.failure_field = float(failure_field)
         self.predict_failure_field = None if predict_failure_field is None else float(predict_failure_field)
         self.reflex_as_action = bool(reflex_as_action)
+        self.reflex_action_lead = None if reflex_action_lead is None else float(reflex_action_lead)
         self.reflex = reflex
         self._n_units_at_dump = 0
         self._td_abs_sum = 0.0
@@ -344,6 +351,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
             "failure_field": self.failure_field,  # ϕ (the paper: 1)
             "predict_failure_field": self.predict_failure_field,  # ϕ_p (None: ϕ)
             "reflex_as_action": self.reflex_as_action,  # R, the reflex as an action (the paper: False)
+            "reflex_action_lead": self.reflex_action_lead,  # μ, R's lead over the paper's row (None: k_q)
             "observation_scale": resolve_observation_scale(self.observation_scale, self.observation_space),
         }
         self.policy = self.policy_class(  # type: ignore[assignment]

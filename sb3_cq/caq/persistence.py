@@ -119,6 +119,7 @@ class ModelFileMixin(_MixinBase):
         ("failure_field", "failure_field"),
         ("predict_failure_field", "predict_failure_field"),
         ("reflex_as_action", "reflex_as_action"),
+        ("reflex_action_lead", "reflex_action_lead"),
     )
 
     def save(

@@ -555,6 +555,12 @@ def check_options(hyperparameters: Mapping[str, Any]) -> None:
             "reflex_as_action must be False (the paper: M fixed actions) or True (the reflex as one more"
             f" action), got {brief(column)}"
         )
+    lead = hyperparameters["reflex_action_lead"]
+    if lead is not None:
+        if not column:
+            raise ValueError("reflex_action_lead (μ) is R's lead: it needs reflex_as_action=True")
+        why = "reflex_action_lead (μ) must be in (0, 1e6] or None: R starts at k_q + μ"
+        _bounded("reflex_action_lead", lead, lambda mu: 0.0 < mu <= MAX_INITIAL_Q, why)
     refused = (
         (smoothing and bonus, "neighbor_smoothing and exploration_bonus", "the smoothed selection does not"
          " add the count bonus"),

@@ -19,7 +19,12 @@ actions, valued by the same backups.
 
 - New unit (step 4, section 2.1): Q(u, R) = k_q with e(u, R) = 1, so a fresh unit follows the reflex; the
   reflex's fixed action at the centre gets f k_q, the top of the others' range [0, f k_q] (the paper's
-  favoured action kept as the first fallback), the others their paper draws.
+  favoured action kept as the first fallback), the others their paper draws. With ``reflex_action_lead``
+  μ > 0 the fixed actions get the paper's own row (the favoured one k_q) and R gets k_q + μ: a unit follows
+  the reflex until R has lost μ, then it is the paper's unit. Why: with the first row R starts k_q (1 − f)
+  above every fixed action, and learner_options round 14 measured 99% of the units still on R after 10,000
+  steps, failing about half as often as the reflex; one failure lowers R by about α |z| in the unit whose
+  trace is 1, so μ says after how many failures a unit gives the reflex up (round 15).
 - Selection (step 5): discrete mode, ε-greedy over the M+1 values (3.1); continuous mode, l* = argmax over
   the M+1 values (ties to the lowest index): R executes the reflex's action exactly, Q(i, a) = Q(i, R) with
   one trace (as a discrete action); a fixed l* is the section-3.2 blend over the M fixed actions' values.
@@ -59,22 +64,30 @@ class ReflexSelection(NamedTuple):
 
 
 def reflex_column_row(
-    n_actions: int, favoured: int, initial_q: float, other_q_fraction: float, rng: np.random.Generator
+    n_actions: int,
+    favoured: int,
+    initial_q: float,
+    other_q_fraction: float,
+    rng: np.random.Generator,
+    lead: float | None = None,
 ) -> tuple[np.ndarray, np.ndarray]:
     """A new unit's Q-values and traces with the reflex's column (section 2.1, read for R).
 
     :param n_actions: M, the fixed actions (the row has M + 1 entries, R last)
     :param favoured: the reflex's fixed action at the unit's centre
-    :param initial_q: k_q, given to R
+    :param initial_q: k_q, given to R (None lead) or to the favoured fixed action (lead μ)
     :param other_q_fraction: f: the fixed actions drawn in [0, f k_q] as the paper's, the favoured at f k_q
+        (None lead) or at k_q (lead μ: the paper's own row)
     :param rng: the learner's RNG (M draws, as the paper's unit)
+    :param lead: μ > 0 (``reflex_action_lead``): R at k_q + μ over the paper's row; None: R at k_q
     :return: (Q(u, ·), e(u, ·)), both of length M + 1
     """
     top = initial_q * other_q_fraction
     q_row = np.empty(n_actions + 1)
     q_row[:n_actions] = rng.uniform(0.0, top, size=n_actions)
-    q_row[favoured] = top  # the reflex's action at the centre: the first fallback
-    q_row[n_actions] = initial_q  # Q(u, R) = k_q: a new unit follows the reflex
+    # the reflex's action at the centre: the first fallback (f k_q), or the paper's favourite (k_q)
+    q_row[favoured] = top if lead is None else initial_q
+    q_row[n_actions] = initial_q if lead is None else initial_q + lead  # a new unit follows the reflex
     trace_row = np.zeros(n_actions + 1)
     trace_row[n_actions] = 1.0  # e(u, R) = 1 (3.1)
     return q_row, trace_row

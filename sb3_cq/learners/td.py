@@ -126,6 +126,8 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
     :param reflex_as_action: (False: the paper) every unit gets an (M+1)-th action R, the reflex's action in
         the situation itself, valued by TD as any action (``sb3_cq.learners.reflex_column``); the map's Q and
         traces then have M + 1 columns. Needs a reflex; every step then takes the Python path.
+    :param reflex_action_lead: μ > 0 or None: with ``reflex_as_action``, a new unit's R at k_q + μ over the
+        paper's own row (None: R at k_q, the reflex's fixed action at f k_q).
     """
 
     def __init__(
@@ -161,6 +163,7 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
         insert_at_failures: bool = True,
         failure_field: float = 1.0,
         reflex_as_action: bool = False,
+        reflex_action_lead: float | None = None,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -199,6 +202,7 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
         self.records_failures = min(self.failure_field, self._predict_phi) < 1.0  # made_at_failure kept
         self.reflex_as_action = bool(reflex_as_action)  # sb3_cq.learners.reflex_column (the paper: False)
         self.reflex_column = self.n_actions if self.reflex_as_action else -1  # R's column of Q, or -1
+        self.reflex_action_lead = None if reflex_action_lead is None else float(reflex_action_lead)  # μ
         # the options whose steps take the Python path (decided once, not at every step)
         self._python_path = (
             self.reflex_refinement > 0.0 or self._advised or self.failure_field < 1.0 or self.reflex_as_action
@@ -364,7 +368,7 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
         )
         if self.reflex_as_action:  # Q(u, R) = k_q, the reflex's fixed action f k_q (reflex_column_row)
             q_row, trace_row = reflex_column_row(
-                self.n_actions, favoured, k_q, self.other_q_fraction, self.rng
+                self.n_actions, favoured, k_q, self.other_q_fraction, self.rng, self.reflex_action_lead
             )
             return self.itpm.add_unit(x, q_row, trace_row), favoured
         # the others uniform in [0, k_q/2] (section 2.1), or [0, f k_q] with other_q_fraction f
@@ -408,9 +412,10 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
                 if self._advised:
                     k_q, omega = self.initial_q, self.reflex_advice
                     return Perception(Pair(new, favoured, 0.0, 0.0), True, k_q + omega, b1, b2, new, omega)
-                if self.reflex_as_action:  # the new unit follows the reflex: (u, R), Q(u, R) = k_q
+                if self.reflex_as_action:  # the new unit follows the reflex: (u, R), Q(u, R) = k_q (+ μ)
                     pair = Pair(new, self.reflex_column, 0.0, 0.0)
-                    return Perception(pair, True, self.initial_q, b1, b2, new, reflex_choice=favoured)
+                    q_new = float(self.itpm.q_values[new, self.reflex_column])
+                    return Perception(pair, True, q_new, b1, b2, new, reflex_choice=favoured)
                 return Perception(Pair(new, favoured, 0.0, 0.0), True, self.initial_q, b1, b2, new)
         if self._advised:  # reflex_advice: step 5 on Q⁺(x', ·) = Q(i', ·) + Φ(x', ·)
             advised = self._select_advised(b1, x_env)
