@@ -71,12 +71,13 @@ def _runtime_nodes(tree: ast.AST):
         (  # reflex_advice's calls: selection on Q + Φ with the 3.1/3.2 formulas
             "sb3_cq/learners/advice.py",
             {"numpy", "sb3_cq"},
-            {"sb3_cq.map.kernels", "sb3_cq.learners.selection"},
+            {"sb3_cq.map.kernels", "sb3_cq.learners.parts", "sb3_cq.learners.selection"},
         ),
+        ("sb3_cq/learners/parts.py", set(), set()),  # the mixins' annotations: nothing at run time
         (  # reflex_as_action's selection over the M actions and R, with the 3.1/3.2 formulas
             "sb3_cq/learners/reflex_column.py",
             {"numpy", "sb3_cq"},
-            {"sb3_cq.map.kernels", "sb3_cq.learners.selection"},
+            {"sb3_cq.map.kernels", "sb3_cq.learners.parts", "sb3_cq.learners.selection"},
         ),
         (  # predict's greedy actions: the 3.1/3.2 formulas and the fields' radii
             "sb3_cq/learners/greedy.py",

@@ -561,33 +561,28 @@ def check_options(hyperparameters: Mapping[str, Any]) -> None:
             raise ValueError("reflex_action_lead (μ) is R's lead: it needs reflex_as_action=True")
         why = "reflex_action_lead (μ) must be in (0, 1e6] or None: R starts at k_q + μ"
         _bounded("reflex_action_lead", lead, lambda mu: 0.0 < mu <= MAX_INITIAL_Q, why)
-    refused = (
-        (smoothing and bonus, "neighbor_smoothing and exploration_bonus", "the smoothed selection does not"
-         " add the count bonus"),
-        (smoothing and replay, "neighbor_smoothing and replay_size/replay_updates", "a replay updates the"
-         " nearest unit's Q alone, not the smoothed blend"),
-        (advice and smoothing, "reflex_advice and neighbor_smoothing", "the advised selection reads the"
-         " nearest unit's Q-values alone"),
-        (advice and bonus, "reflex_advice and exploration_bonus", "the advised selection adds no count"
-         " bonus"),
-        (advice and replay, "reflex_advice and replay_size/replay_updates", "a replay's target would not see"
-         " the advice"),
-        (advice and hyperparameters["reflex"] == NO_REFLEX, "reflex_advice and reflex='none'", "the advice"
-         " favours the reflex's action"),
-        (column and smoothing, "reflex_as_action and neighbor_smoothing", "the smoothed blend has no"
-         " reflex's column"),
-        (column and bonus, "reflex_as_action and exploration_bonus", "the count bonus is not kept for the"
-         " reflex's column"),
-        (column and replay, "reflex_as_action and replay_size/replay_updates", "a replayed transition does"
-         " not record the reflex's action"),
-        (column and advice, "reflex_as_action and reflex_advice", "both read the reflex in the situation"
-         " itself: choose one"),
-        (column and hyperparameters["reflex"] == NO_REFLEX, "reflex_as_action and reflex='none'", "the"
-         " reflex's column needs a reflex"),
-    )  # fmt: skip
-    for combined, names, why in refused:
-        if combined:
-            raise ValueError(f"{names} cannot be combined: {why} (set one of them to its default)")
+    smooth, count, advised = "neighbor_smoothing", "exploration_bonus", "reflex_advice"
+    replays = "replay_size/replay_updates"
+    column_name, none = "reflex_as_action", "reflex='none'"
+    on = {smooth: smoothing, count: bonus, replays: replay, advised: advice, column_name: column}
+    on[none] = hyperparameters["reflex"] == NO_REFLEX  # each option that cannot go with every other: set?
+    refused = (  # (option, option, why they cannot be combined)
+        (smooth, count, "the smoothed selection does not add the count bonus"),
+        (smooth, replays, "a replay updates the nearest unit's Q alone, not the smoothed blend"),
+        (advised, smooth, "the advised selection reads the nearest unit's Q-values alone"),
+        (advised, count, "the advised selection adds no count bonus"),
+        (advised, replays, "a replay's target would not see the advice"),
+        (advised, none, "the advice favours the reflex's action"),
+        (column_name, smooth, "the smoothed blend has no reflex's column"),
+        (column_name, count, "the count bonus is not kept for the reflex's column"),
+        (column_name, replays, "a replayed transition does not record the reflex's action"),
+        (column_name, advised, "both read the reflex in the situation itself: choose one"),
+        (column_name, none, "the reflex's column needs a reflex"),
+    )
+    for first, second, why in refused:
+        if on[first] and on[second]:
+            why = f"{why} (set one of them to its default)"
+            raise ValueError(f"{first} and {second} cannot be combined: {why}")
 
 
 def check_other_q_fraction(other_q_fraction: Any) -> None:

@@ -20,17 +20,16 @@ where its Q-values have learnt a margin of ω. docs/algorithm.md, "Options beyon
 
 from __future__ import annotations
 
-from collections.abc import Callable
 from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
+from sb3_cq.learners.parts import LearnerParts
 from sb3_cq.learners.selection import blended_action, blended_q, continuous_selection, discrete_selection
 from sb3_cq.map.kernels import Pair
 
 if TYPE_CHECKING:
     from sb3_cq.learners.robot import Robot
-    from sb3_cq.map.itpm import ITPM
 
 __all__ = ["AdviceMixin", "Advised"]
 
@@ -44,19 +43,12 @@ class Advised(NamedTuple):
     advice: float  # Φ(x', a') (the blend of Φ(x', ·) in continuous mode)
 
 
-class AdviceMixin:
+class AdviceMixin(LearnerParts):
     """The ``reflex_advice`` calls of ``sb3_cq.learners.td.TDLearner``."""
 
     if TYPE_CHECKING:  # defined by TDLearner, which this mixin is part of
-        itpm: ITPM
         robot: Robot
         reflex_advice: float
-        reflex_index: Callable[[np.ndarray], int] | None
-        continuous: bool
-        blend_scale: float
-        exploration_rate: float
-        rng: np.random.Generator
-        n_actions: int
         _actions_arr: np.ndarray
 
     def _advice_row(self, x_env: np.ndarray) -> np.ndarray:

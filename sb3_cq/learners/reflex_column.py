@@ -40,16 +40,13 @@ paper".
 
 from __future__ import annotations
 
-from collections.abc import Callable
-from typing import TYPE_CHECKING, NamedTuple
+from typing import NamedTuple
 
 import numpy as np
 
+from sb3_cq.learners.parts import LearnerParts
 from sb3_cq.learners.selection import blended_q, continuous_selection, discrete_selection, greedy_index
 from sb3_cq.map.kernels import Pair
-
-if TYPE_CHECKING:
-    from sb3_cq.map.itpm import ITPM
 
 __all__ = ["ReflexColumnMixin", "ReflexSelection", "reflex_column_row"]
 
@@ -93,17 +90,8 @@ def reflex_column_row(
     return q_row, trace_row
 
 
-class ReflexColumnMixin:
+class ReflexColumnMixin(LearnerParts):
     """The ``reflex_as_action`` calls of ``sb3_cq.learners.td.TDLearner``."""
-
-    if TYPE_CHECKING:  # defined by TDLearner, which this mixin is part of
-        itpm: ITPM
-        reflex_index: Callable[[np.ndarray], int] | None
-        continuous: bool
-        blend_scale: float
-        exploration_rate: float
-        rng: np.random.Generator
-        n_actions: int
 
     def _select_with_reflex(self, unit: int, x_env: np.ndarray, explore: bool = True) -> ReflexSelection:
         # step 5 over Q(i', ·) with R as column M; explore=False: the greedy action (predict)
