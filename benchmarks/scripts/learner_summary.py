@@ -170,7 +170,7 @@ def summary() -> list[str]:
     return lines
 
 
-SHIP_ROUNDS = (8, 9, 10, 13)  # the rounds with a rule to ship their choice (learner_options' docstring)
+SHIP_ROUNDS = (8, 9, 10, 13, 15)  # the rounds with a rule to ship their choice (learner_options' docstring)
 
 
 def _shipping(confirms: list[dict], number: int) -> list[str]:
