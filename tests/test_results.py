@@ -233,6 +233,9 @@ def test_the_gym_options_resolve_omega_from_the_entrys_initial_q():
     assert learner_gym.setting_kwargs("CartPole-v1", "ω=0.25 k_q")["reflex_advice"] == 0.25 * k_q
     assert learner_gym.setting_kwargs("CartPole-v1", "ω=k_q")["reflex_advice"] == k_q
     assert "reflex_advice" not in learner_gym.setting_kwargs("Pendulum-v1", "c=0.5")
+    lead = learner_gym.setting_kwargs("CartPole-v1", "R lead μ=0.1 k_q", 16)  # round 16: μ in units of k_q
+    assert lead["reflex_as_action"] and lead["reflex_action_lead"] == pytest.approx(0.1 * k_q)
+    assert "reflex_action_lead" not in learner_gym.setting_kwargs("LunarLanderContinuous-v3", "R", 16)
     assert "policy" not in learner_gym.setting_kwargs("LunarLanderContinuous-v3", "tuned")
     assert list(learner_gym.SETTINGS["Pendulum-v1"]) == ["tuned", "c=0.5", "c=1.5", "ς=0.5", "ς=1",
                                                           "replay K=10000 n=4"]  # fmt: skip

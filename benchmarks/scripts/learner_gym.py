@@ -1,8 +1,9 @@
 """The learner options beyond the paper on Gymnasium tasks (issue 20): Pendulum-v1 (round 11), CartPole-v1
-and LunarLanderContinuous-v3 (round 12).
+and LunarLanderContinuous-v3 (rounds 12 and 16).
 
     python -m benchmarks.scripts.learner_gym screen  [--env ENV_ID] [--workers 2]
     python -m benchmarks.scripts.learner_gym confirm --choice NAME [--env ENV_ID] [--workers 2]
+    python -m benchmarks.scripts.learner_gym {screen,confirm} --round 16 --env ENV_ID [--choice NAME]
 
 Each setting is one or two ContinuousActionQ arguments on top of the task's shipped ``-conf tuned`` entry
 (``sb3_cq/zoo/hyperparams/caq_tuned.yml``), learnt for the entry's budget, then 10 evaluation episodes
@@ -53,6 +54,27 @@ before either task was run with an option:
   (the table's "p (vs reflex, paired)"). Written to ``gym-confirm-cartpole.md`` /
   ``gym-confirm-lunarlander.md``. A confirmed setting is then shipped in that task's ``-conf tuned`` entry;
   nothing else is.
+
+The protocol of round 16 (``--round 16``; CartPole-v1 and LunarLanderContinuous-v3), fixed in this
+docstring's commit before either task was run with the option, after rounds 14-15 of
+``benchmarks.scripts.learner_options``: with ``reflex_as_action`` the map can keep the reflex's own action
+wherever TD has not found better, unit by unit, where on both tasks the tuned entry loses what its reflex
+had (round 12: CartPole 384.34 against the reflex's 421.88 on the training seeds).
+
+- **Settings** (``SETTINGS_16``): the tuned entry; ``reflex_as_action`` with round 14's row (R at k_q, the
+  reflex's fixed action at f k_q); and with ``reflex_action_lead`` μ = 0.1 k_q and μ = 0.5 k_q (in units of
+  the entry's own k_q, as round 12's ω, since the tasks' returns differ in scale: 0.1 k_q about round 15's
+  chosen lead relative to its k_q, 0.3 / 4.33; 0.5 k_q between it and round 14's k_q (1 − f)). Listed
+  nearest the paper first. Pendulum-v1 and MountainCarContinuous-v0 are not run: their tuned entries are
+  residual forms, whose reflex is the zero correction, one of the fixed actions already.
+- **Screen** (``screen --round 16 --env ENV_ID``): the training seeds 1000-1004, 10 evaluation episodes
+  each; the choice is the highest mean evaluation return, ties to the setting listed first. Written to
+  ``gym-screen-cartpole-16.md`` / ``gym-screen-lunarlander-16.md``.
+- **Confirm** (``confirm --round 16 --env ENV_ID --choice NAME``, run only if the choice is not the tuned
+  entry): the choice and the tuned entry on held-out seeds never used before, 2010-2019, confirmed if its
+  mean evaluation return is higher at Welch's p < 0.05; the issue's target (above the reflex at p < 0.05,
+  paired on the same starting states) read from the same table. A confirmed setting is then shipped in
+  that task's ``-conf tuned`` entry.
 """
 
 from __future__ import annotations
@@ -74,6 +96,7 @@ SCREEN_SEEDS = range(1000, 1005)
 CONFIRM_SEEDS = range(2000, 2010)
 BASELINE = "tuned"
 ADVICE_OF_K_Q = "reflex_advice of k_q"  # a setting's ω as a multiple of the entry's initial_q (run_one)
+LEAD_OF_K_Q = "reflex_action_lead of k_q"  # a setting's μ as a multiple of the entry's initial_q
 
 _ROUND_11: dict[str, dict[str, Any]] = {
     BASELINE: {},
@@ -92,27 +115,43 @@ SETTINGS: dict[str, dict[str, dict[str, Any]]] = {
     "CartPole-v1": _ROUND_12,
     "LunarLanderContinuous-v3": _ROUND_12,
 }
+_ROUND_16: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "R": {"reflex_as_action": True},
+    "R lead μ=0.1 k_q": {"reflex_as_action": True, LEAD_OF_K_Q: 0.1},
+    "R lead μ=0.5 k_q": {"reflex_as_action": True, LEAD_OF_K_Q: 0.5},
+}
+#: round -> task -> setting name -> arguments (``SETTINGS`` is rounds 11 and 12, one task each)
+ROUNDS: dict[int, dict[str, dict[str, dict[str, Any]]]] = {
+    11: SETTINGS,
+    12: SETTINGS,
+    16: {"CartPole-v1": _ROUND_16, "LunarLanderContinuous-v3": _ROUND_16},
+}
+CONFIRM_SEEDS_BY_ROUND = {16: range(2010, 2020)}  # held-out seeds of a round, when not CONFIRM_SEEDS
 #: task -> what its report files' names add to gym-screen / gym-confirm
 REPORT_SUFFIX = {"Pendulum-v1": "", "CartPole-v1": "-cartpole", "LunarLanderContinuous-v3": "-lunarlander"}
 
 
-def setting_kwargs(env_id: str, name: str) -> dict[str, Any]:
-    """The ContinuousActionQ arguments of setting ``name`` on ``env_id``: its tuned entry's, with the
-    setting's changes (ω given as a multiple of the entry's initial_q resolved to a number)."""
+def setting_kwargs(env_id: str, name: str, number: int = 12) -> dict[str, Any]:
+    """The ContinuousActionQ arguments of setting ``name`` of round ``number`` on ``env_id``: its tuned
+    entry's, with the setting's changes (ω and μ given as multiples of the entry's initial_q resolved to
+    numbers)."""
     from sb3_cq.zoo import hyperparameters
 
     kwargs = hyperparameters("caq", env_id, "tuned")
     kwargs.pop("policy", None)
-    changes = dict(SETTINGS[env_id][name])
-    if ADVICE_OF_K_Q in changes:
-        changes["reflex_advice"] = changes.pop(ADVICE_OF_K_Q) * float(kwargs["initial_q"])
+    changes = dict(ROUNDS[number][env_id][name])
+    for key, argument in ((ADVICE_OF_K_Q, "reflex_advice"), (LEAD_OF_K_Q, "reflex_action_lead")):
+        if key in changes:
+            changes[argument] = changes.pop(key) * float(kwargs["initial_q"])
     return {**kwargs, **changes}
 
 
-def run_one(job: tuple[str, str, int]) -> dict[str, Any]:
-    """One setting on one seed: learn the tuned entry's budget, then the evaluation episodes of CAQ and of the
-    reflex alone from the same starting states (the env's own returns); learn()'s CPU seconds."""
-    env_id, name, seed = job
+def run_one(job: tuple[str, str, int] | tuple[str, str, int, int]) -> dict[str, Any]:
+    """One setting on one seed (of round 12's tables, or of the round given fourth): learn the tuned entry's
+    budget, then the evaluation episodes of CAQ and of the reflex alone from the same starting states (the
+    env's own returns); learn()'s CPU seconds."""
+    env_id, name, seed, number = (*job, 12) if len(job) == 3 else job
     import warnings
 
     import gymnasium as gym
@@ -121,7 +160,7 @@ def run_one(job: tuple[str, str, int]) -> dict[str, Any]:
     from sb3_cq import ContinuousActionQ
     from sb3_cq.zoo import entry, wrap_env
 
-    kwargs = setting_kwargs(env_id, name)
+    kwargs = setting_kwargs(env_id, name, number)
     budget = int(entry("caq", env_id, "tuned")["n_timesteps"])
     model = ContinuousActionQ(
         "ITPMPolicy", wrap_env(gym.make(env_id), "caq", env_id, "tuned"), seed=seed, **kwargs
@@ -175,17 +214,20 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--choice", help="confirm: the setting chosen by screen")
     parser.add_argument("--env", default=ENV_ID, choices=list(SETTINGS), help=f"the task (default: {ENV_ID})")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--round", type=int, choices=sorted(ROUNDS), default=12, help="11, 12: one table")
     command = sys.argv[1:] if argv is None else argv
     args = parser.parse_args(command)
-    settings = SETTINGS[args.env]
+    if args.env not in ROUNDS[args.round]:
+        parser.error(f"round {args.round} runs {sorted(ROUNDS[args.round])}, not {args.env}")
+    settings = ROUNDS[args.round][args.env]
     if args.phase == "confirm" and args.choice not in settings:
         parser.error(f"--choice must be one of {list(settings)} on {args.env}")
     if args.workers < 1:
         parser.error("--workers must be a positive integer")
     names = list(settings) if args.phase == "screen" else [BASELINE, args.choice]
-    seeds = SCREEN_SEEDS if args.phase == "screen" else CONFIRM_SEEDS
+    seeds = SCREEN_SEEDS if args.phase == "screen" else CONFIRM_SEEDS_BY_ROUND.get(args.round, CONFIRM_SEEDS)
     t0 = time.perf_counter()
-    jobs = [(args.env, name, seed) for name in names for seed in seeds]
+    jobs = [(args.env, name, seed, args.round) for name in names for seed in seeds]
     with mp.get_context("spawn").Pool(args.workers) as pool:
         results = pool.map(run_one, jobs)
     lines = [
@@ -213,7 +255,8 @@ def main(argv: list[str] | None = None) -> int:
             f"Confirmation rule: return higher at Welch's p < 0.05 (p {p:.3g})."
             f" **{args.choice}: {verdict}.**",
         ]
-    path = OUT / f"gym-{args.phase}{REPORT_SUFFIX[args.env]}.md"
+    numbered = "" if args.round in (11, 12) else f"-{args.round}"  # rounds 11-12 wrote the unnumbered files
+    path = OUT / f"gym-{args.phase}{REPORT_SUFFIX[args.env]}{numbered}.md"
     path.write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
