@@ -111,7 +111,7 @@ def test_the_learner_summary_is_the_generated_one():
     from benchmarks.scripts import learner_summary
 
     committed = (RESULTS / "learner" / "summary.md").read_text()
-    assert committed == "\n".join(learner_summary.summary()) + "\n", (
+    assert committed == "\n".join(learner_summary.summary() + learner_summary.gym_summary()) + "\n", (
         "benchmarks/results/learner/summary.md is not what"
         " `python -m benchmarks.scripts.learner_summary` writes"
     )
@@ -171,6 +171,38 @@ def test_the_learner_summary_reads_a_report_by_the_protocols_rule(tmp_path, row,
 
 
 ROOM_ID = "WallFollowing-v1"
+
+
+@pytest.mark.parametrize(
+    ("env_id", "row", "met"),
+    [
+        (
+            "CartPole-v1",
+            "| a | 450.00 ± 9.00 | +30.00 | 0.01 | 0.2 | 9 | 1,000 |",
+            "yes",
+        ),  # above, paired p < 0.05
+        ("CartPole-v1", "| a | 450.00 ± 9.00 | +30.00 | 0.2 | 0.2 | 9 | 1,000 |", "no"),  # above, p 0.2
+        ("CartPole-v1", "| a | 400.00 ± 9.00 | -20.00 | 0.01 | 0.2 | 9 | 1,000 |", "no"),  # below at p < 0.05
+        ("CartPole-v1", "| a | 420.00 ± 9.00 | +0.00 |  | 0.2 | 9 | 1,000 |", "no"),  # the reflex itself
+        ("Pendulum-v1", "| a | -150.00 ± 9.00 | +80.00 | 0.01 | 0.2 | 9 | 1,000 |", "yes"),  # 80 above
+        ("Pendulum-v1", "| a | -160.00 ± 9.00 | +70.00 | 0.01 | 0.2 | 9 | 1,000 |", "no"),
+    ],
+)
+def test_the_learner_summary_reads_the_gym_targets(tmp_path, env_id, row, met):
+    from benchmarks.scripts import learner_summary
+
+    path = tmp_path / "gym-confirm-cartpole-16.md"
+    path.write_text(
+        f"# Learner options on {env_id}: confirm\n\nWritten by ...: seeds 2010-2019, ...\n\n"
+        "The reflex alone on the same evaluation episodes: return 420.00.\n\n"
+        "| setting | eval return | gain over the reflex | p (vs reflex, paired) | p (vs tuned) | units"
+        " | learn() CPU decisions/s |\n|---|---|---|---|---|---|---|\n" + row + "\n"
+    )
+    report = learner_summary.read_gym_report(path)
+    assert (report["env"], report["phase"], report["round"], report["seeds"], report["reflex"]) == (
+        env_id, "confirm", 16, "2010-2019", 420.0,
+    )  # fmt: skip
+    assert learner_summary._gym_target(env_id, report["rows"]["a"]) == met
 
 
 def test_the_gym_options_table_reads_gain_and_welch_by_hand():

@@ -8,7 +8,8 @@ settings screened, the screen's choice and, where a confirmation ran, the choice
 held-out seeds; then every held-out measurement against the room targets of issue 20, which were fixed
 before anything was measured: evaluation reward >= 14.26 after 10,000 steps (residual SAC at 10k),
 steering at or below the reflex's on the same episodes, failures while learning no more than the tuned
-entry's, and no collision.
+entry's, and no collision. A last section reads ``learner_gym``'s reports (``gym-screen*.md``,
+``gym-confirm*.md``: Pendulum-v1, CartPole-v1, LunarLanderContinuous-v3) against those tasks' targets.
 """
 
 from __future__ import annotations
@@ -197,8 +198,82 @@ def _shipping(confirms: list[dict], number: int) -> list[str]:
     ]
 
 
+#: issue 20's targets on the Gymnasium tasks, against the reflex on the same starting states
+GYM_TARGETS = {
+    "Pendulum-v1": "at least 80 above the reflex within 50,000 decisions",
+    "CartPole-v1": "above the reflex at p < 0.05, paired",
+    "LunarLanderContinuous-v3": "above the reflex at p < 0.05, paired",
+}
+
+
+def read_gym_report(path: Path) -> dict:
+    """A ``learner_gym`` report: its task, phase, round, seeds, the reflex's return and each setting's row
+    (the cells by the table's own header)."""
+    text = path.read_text()
+    title = re.match(r"# Learner options on (\S+): (screen|confirm)", text)
+    assert title is not None, f"{path.name}: not a learner_gym report"
+    numbered = re.search(r"-(\d+)$", path.stem)
+    env_id = title.group(1)
+    number = int(numbered.group(1)) if numbered else (11 if env_id == "Pendulum-v1" else 12)
+    reflex = re.search(r"The reflex alone on the same evaluation episodes: return (-?\d+(?:\.\d+)?)", text)
+    rows, header = {}, None
+    for line in text.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")] if line.startswith("|") else []
+        if cells and cells[0] == "setting":
+            header = cells
+        elif cells and header and not cells[0].startswith("-"):
+            rows[cells[0]] = dict(zip(header, cells, strict=True))
+    seeds = re.search(r"seeds (\d+-\d+)", text)
+    return {
+        "env": env_id,
+        "phase": title.group(2),
+        "round": number,
+        "seeds": seeds.group(1) if seeds else "",
+        "reflex": float(reflex.group(1)) if reflex else float("nan"),
+        "rows": rows,
+    }
+
+
+def _gym_target(env_id: str, row: dict) -> str:
+    gain = float(row["gain over the reflex"])
+    if env_id == "Pendulum-v1":
+        return "yes" if gain >= 80.0 else "no"
+    paired = row.get("p (vs reflex, paired)", "")
+    return "yes" if gain > 0.0 and paired and float(paired) < 0.05 else "no"
+
+
+def gym_summary() -> list[str]:
+    """The ``learner_gym`` rounds against issue 20's targets on the Gymnasium tasks: every setting of every
+    screen (training seeds) and confirmation (held-out seeds)."""
+    reports = sorted(
+        (read_gym_report(p) for p in OUT.glob("gym-*.md")),
+        key=lambda r: (r["env"], r["round"], r["phase"] == "confirm"),
+    )
+    lines = [
+        "",
+        "## The Gymnasium tasks (`benchmarks.scripts.learner_gym`)",
+        "",
+        "Targets (issue 20): "
+        + "; ".join(f"{env_id}: {target}" for env_id, target in GYM_TARGETS.items())
+        + ". Each run learns its task's tuned entry's budget; 10 evaluation episodes a seed, the reflex"
+        " alone on the same starting states.",
+        "",
+        "| task | round | phase (seeds) | setting | eval return | reflex return | gain over the reflex"
+        " | p (vs reflex, paired) | target met |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    for report in reports:
+        for name, row in report["rows"].items():
+            lines.append(
+                f"| {report['env']} | {report['round']} | {report['phase']} ({report['seeds']}) | {name}"
+                f" | {row['eval return']} | {report['reflex']:.2f} | {row['gain over the reflex']}"
+                f" | {row.get('p (vs reflex, paired)', '')} | {_gym_target(report['env'], row)} |"
+            )
+    return lines
+
+
 def main() -> int:
-    lines = summary()
+    lines = summary() + gym_summary()
     (OUT / "summary.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
