@@ -199,7 +199,7 @@ def test_gym_make_of_the_spec_rebuilds_every_shipped_wrapper_chain(conf):
 
 
 def test_tune_gym_keeps_the_entries_of_tasks_it_did_not_measure(tmp_path):
-    from benchmarks.scripts.tune_caq import GYM_PART, WALLFOLLOW_PART, read_part, write_part
+    from benchmarks.scripts.tune_caq import COMPARISON_PART, GYM_PART, WALLFOLLOW_PART, read_part, write_part
     from benchmarks.scripts.tune_gym import _entry_blocks, _yaml_entry
 
     path = tmp_path / "caq_tuned.yml"
@@ -221,6 +221,11 @@ def test_tune_gym_keeps_the_entries_of_tasks_it_did_not_measure(tmp_path):
     before = path.read_text()
     write_part(path, GYM_PART, read_part(path, GYM_PART))  # rewriting a part changes nothing
     assert path.read_text() == before
+    # the comparisons' part (benchmarks.scripts.tuned_comments) comes last and leaves the others as they are
+    write_part(path, COMPARISON_PART, "# compared")
+    assert path.read_text().startswith(before.rstrip("\n")) and path.read_text().endswith("# compared\n")
+    assert read_part(path, COMPARISON_PART) == "# compared\n"
+    assert read_part(path, GYM_PART).strip("\n") == part.strip("\n")
 
 
 class _InlinePool:

@@ -271,3 +271,23 @@ def test_the_gym_options_resolve_omega_from_the_entrys_initial_q():
     assert "policy" not in learner_gym.setting_kwargs("LunarLanderContinuous-v3", "tuned")
     assert list(learner_gym.SETTINGS["Pendulum-v1"]) == ["tuned", "c=0.5", "c=1.5", "ς=0.5", "ς=1",
                                                           "replay K=10000 n=4"]  # fmt: skip
+
+
+def test_the_tuned_entries_comparisons_are_the_generated_ones():
+    from benchmarks.scripts import tuned_comments
+    from benchmarks.scripts.tune_caq import COMPARISON_PART, TUNED_YAML, read_part
+
+    assert read_part(TUNED_YAML, COMPARISON_PART).strip("\n") == tuned_comments.comments(), (
+        "caq_tuned.yml's last part is not what `python -m benchmarks.scripts.tuned_comments` writes"
+    )
+    lines = tuned_comments.comments().splitlines()
+    assert all(line.startswith("# ") and len(line) <= 110 for line in lines)  # comments only, wrapped
+    assert "WallFollowing-v1 (baselines suite, 10,000 steps" in tuned_comments.comments()
+
+
+def test_a_tuned_comparison_says_above_or_below_from_the_numbers():
+    from benchmarks.scripts.tuned_comments import _verdict
+
+    assert _verdict(8.0, -6.0, 14.0) == "above its reflex, below residual SAC"
+    assert _verdict(-250.0, -240.0, None) == "not above its reflex"
+    assert _verdict(93.0, 89.0, 90.0) == "above its reflex, above residual SAC"

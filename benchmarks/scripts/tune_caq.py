@@ -121,6 +121,8 @@ def write_yaml(name: str, params: dict[str, Any]) -> None:
 
 WALLFOLLOW_PART = "# --- wallfollow (benchmarks.scripts.tune_caq) ---"
 GYM_PART = "# --- Gymnasium tasks (benchmarks.scripts.tune_gym) ---"
+COMPARISON_PART = "# --- how each entry compares (benchmarks.scripts.tuned_comments) ---"
+PARTS = (WALLFOLLOW_PART, GYM_PART, COMPARISON_PART)  # the parts of caq_tuned.yml, each one script's
 
 
 def read_part(path: Path, marker: str) -> str:
@@ -129,7 +131,7 @@ def read_part(path: Path, marker: str) -> str:
         return ""
     lines, inside = [], False
     for line in path.read_text().splitlines(keepends=True):
-        if line.rstrip("\n") in (WALLFOLLOW_PART, GYM_PART):
+        if line.rstrip("\n") in PARTS:
             inside = line.rstrip("\n") == marker
             continue
         if inside:
@@ -139,9 +141,9 @@ def read_part(path: Path, marker: str) -> str:
 
 def write_part(path: Path, marker: str, text: str) -> None:
     """Write ``text`` as the part of ``path`` that starts at ``marker`` (up to the next part's marker), so
-    that benchmarks.scripts.tune_caq and benchmarks.scripts.tune_gym each rewrite only their own entries
-    of one file."""
-    parts = {WALLFOLLOW_PART: "", GYM_PART: ""}
+    that benchmarks.scripts.tune_caq, benchmarks.scripts.tune_gym and benchmarks.scripts.tuned_comments
+    each rewrite only their own part of one file."""
+    parts = dict.fromkeys(PARTS, "")
     if path.exists():
         current = None
         for line in path.read_text().splitlines(keepends=True):

@@ -132,3 +132,28 @@ Pendulum-v1:
   other_q_fraction: 0.05001
   gamma: 0.994998
   neighbor_lr: 0.002531
+
+# --- how each entry compares (benchmarks.scripts.tuned_comments) ---
+# Written by `python -m benchmarks.scripts.tuned_comments` from the suites' committed results (nothing
+# re-run): each entry above against its reflex alone and residual SAC on the same task.
+# WallFollowing-v1 (baselines suite, 10,000 steps, IQM evaluation reward per episode): this entry 7.86 (15
+# runs), the reflex alone -6.72 (5), residual SAC 14.26 (5): above its reflex, below residual SAC
+# (benchmarks/results/baselines/report.md).
+# WallFollowingDiscrete-v1, WallFollowingFurnished-v1, WallFollowingFurnishedDiscrete-v1: the same settings;
+# the baselines suite runs the room alone, so they are not compared with residual SAC (the paper suite
+# compares them with their reflex).
+# Pendulum-v1 (gym-tasks suite, IQM evaluation return): this entry -243.80 at 20,000 steps and -201.62 at
+# 200,000 steps; the reflex alone -241.83 at 20,000 steps and -241.83 at 200,000 steps; residual SAC -246.18
+# at 2,000 steps and -140.67 at 20,000 steps: at the full budget above its reflex, below residual SAC
+# (benchmarks/results/gym-tasks/report.md).
+# MountainCarContinuous-v0 (gym-tasks suite, IQM evaluation return): this entry 90.49 at 5,000 steps and
+# 93.21 at 50,000 steps; the reflex alone 89.34 at 5,000 steps and 89.34 at 50,000 steps; residual SAC 92.03
+# at 5,024 steps and 90.42 at 50,016 steps: at the full budget above its reflex, above residual SAC
+# (benchmarks/results/gym-tasks/report.md).
+# LunarLanderContinuous-v3 (gym-tasks suite, IQM evaluation return): this entry 185.63 at 5,000 steps and
+# 188.11 at 50,000 steps; the reflex alone 193.01 at 5,000 steps and 193.01 at 50,000 steps; residual SAC
+# 203.05 at 50,000 steps: at the full budget not above its reflex, residual SAC not run there
+# (benchmarks/results/gym-tasks/report.md).
+# CartPole-v1 (gym-tasks suite, IQM evaluation return): this entry 222.70 at 5,000 steps and 219.14 at
+# 50,000 steps; the reflex alone 403.44 at 5,000 steps and 403.44 at 50,000 steps; residual SAC not run: at
+# the full budget not above its reflex, residual SAC not run there (benchmarks/results/gym-tasks/report.md).
