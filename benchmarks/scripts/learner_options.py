@@ -20,6 +20,8 @@
     python -m benchmarks.scripts.learner_options confirm --round 14 --choice NAME [--env ID]
     python -m benchmarks.scripts.learner_options {screen,diagnose} --round 15
     python -m benchmarks.scripts.learner_options confirm --round 15 --choice NAME [--env ID]
+    python -m benchmarks.scripts.learner_options {screen,diagnose} --round 17
+    python -m benchmarks.scripts.learner_options confirm --round 17 --choice NAME [--env ID]
 
 Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
 WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
@@ -217,6 +219,19 @@ two-room screen and rule of choice as round 9 (``screen --round 15``, ``screen-1
 1000-1004), the choice confirmed on 30 held-out seeds never used before (2160-2189) in both rooms
 (``confirm --round 15 --choice NAME [--env WallFollowingFurnished-v1]``), shipped under round 8's rule;
 ``diagnose --round 15`` measures every round-15 setting on the training seeds in the room.
+
+Round 17 (``--round 17``), fixed before it ran (this docstring's commit precedes its reports and the
+code that lets the two options run together), after round 15: the two settings whose held-out gains were
+significant each failed round 8's rule to ship in the other room. ς = 0.5 (round 8) raised the room's
+evaluation reward at p < 0.05 and failed more in the furnished room; R with μ = 0.3 (round 15) raised the
+furnished room's evaluation reward at p < 0.001 with fewer evaluation failures, and was not confirmed in the
+room. They act on different parts of the measured cause: ς lets the action change inside a receptive field
+(the values of neighbouring units blended), R lets a unit follow the reflex where TD has not found better.
+``SETTINGS_17``: the tuned entry and the two combined at their rounds' choices (``neighbor_smoothing`` 0.5,
+``reflex_as_action`` with ``reflex_action_lead`` 0.3), no new grid. The same two-room screen and rule of
+choice as round 9 (``screen --round 17``, ``screen-17.md``, training seeds 1000-1004), the choice confirmed
+on 30 held-out seeds never used before (2190-2219) in both rooms (``confirm --round 17 --choice NAME [--env
+WallFollowingFurnished-v1]``), shipped under round 8's rule; ``diagnose --round 17`` in the room.
 
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).

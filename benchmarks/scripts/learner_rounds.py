@@ -105,6 +105,11 @@ SETTINGS_15: dict[str, dict[str, Any]] = {
     "R lead μ=1": {"reflex_as_action": True, "reflex_action_lead": 1.0},
     "R lead μ=3": {"reflex_as_action": True, "reflex_action_lead": 3.0},
 }
+#: round 17: round 8's ς = 0.5 with round 15's R lead μ = 0.3
+SETTINGS_17: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "ς=0.5, R lead μ=0.3": {"neighbor_smoothing": 0.5, "reflex_as_action": True, "reflex_action_lead": 0.3},
+}
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
 ROUND_CONFIRM_SEEDS = {
     8: range(2010, 2040),
@@ -113,9 +118,10 @@ ROUND_CONFIRM_SEEDS = {
     13: range(2100, 2130),
     14: range(2130, 2160),
     15: range(2160, 2190),
+    17: range(2190, 2220),
 }
 #: rounds whose screen runs both rooms, the rule's conditions holding in each
-TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15)}
+TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17)}
 ROUNDS = {
     1: SETTINGS,
     2: SETTINGS_2,
@@ -130,4 +136,5 @@ ROUNDS = {
     13: SETTINGS_13,
     14: SETTINGS_14,
     15: SETTINGS_15,
+    17: SETTINGS_17,
 }
