@@ -148,6 +148,61 @@ def test_the_td_update_of_the_reflexs_column_by_hand(reward_mode):
     assert learner.pair == (0, R, 0.0, 0.0) and learner.action_value == STEER[3]  # the reflex turns at x1
 
 
+def _two_units(action_mode: str) -> TDLearner:
+    # ς = 0.5 with R; units fixed where they are made (δ = δ_r = 0): 0 at (0.2, 0.2), 1 at (0.3, 0.2) (a
+    # failure state inside 0's field), joined by an edge
+    learner = _learner(action_mode, neighbor_smoothing=0.5, nearest_lr=0.0, neighbor_lr=0.0)
+    learner.start(np.array([0.2, 0.2]))
+    learner.step(-3.0, np.array([0.3, 0.2]), failure=True)
+    learner.itpm.add_edge(0, 1)
+    learner.itpm.q_values[:2] = [[0, 0, 3.0, 0, 0, 2.0], [0, 0, 1.0, 0, 0, 4.0]]
+    return learner
+
+
+@pytest.mark.parametrize("action_mode", ["continuous", "discrete"])
+def test_with_smoothing_r_is_selected_on_the_blended_values_by_hand(action_mode):
+    # at x = (0.22, 0.2): σ = ς · 0.1 = 0.05, g_0 = exp(−0.02² / (2σ²)) = exp(−0.08), g_1 = exp(−1.28);
+    # Q̃(x, 2) = 3 w_0 + w_1, Q̃(x, R) = 2 w_0 + 4 w_1: R leads once w_1 > 1/4 (here w_1 = 0.2315: action 2);
+    # at x = (0.26, 0.2) (d_0 = 0.06, d_1 = 0.04) w_1 = 0.5987: R, the reflex's action there (2)
+    learner = _two_units(action_mode)
+    # (the nearest unit b' is 0, then 1: the weights are the same, both units having σ = 0.05)
+    cases = (((0.22, 0.2), 0, 1 / (1 + np.exp(1.2)), 2), ((0.26, 0.2), 1, 1 / (1 + np.exp(-0.4)), R))
+    for x, nearest, w1, best in cases:
+        row = learner._smoothed_row(nearest, 1 - nearest, np.array(x))
+        np.testing.assert_allclose(row[[2, R]], [3 * (1 - w1) + w1, 2 * (1 - w1) + 4 * w1])
+        chosen = learner._select_with_reflex(nearest, np.array(x), q=row)
+        assert chosen.pair[:2] == (nearest, best) and chosen.reflex_choice == (2 if best == R else -1)
+
+
+def test_with_smoothing_the_td_update_of_r_is_shared_by_the_weights_by_hand():
+    # the pair (1, R) chosen at x = (0.26, 0.2), w = (0.4013, 0.5987) for units 0, 1: Q̃(x, R) = 2 w_0 + 4 w_1;
+    # the next step terminates with z = 0: δ = −Q̃(x, R), ΔQ(j, R) = α δ w_j (α = 0.1, e(j, R) = w_j)
+    learner = _two_units("discrete")
+    x = np.array([0.26, 0.2])
+    seen = learner._perceive(x, False, x)
+    learner.itpm.self_organize(x, seen.nearest, seen.second, seen.new_unit)
+    learner._commit(seen.pair, seen.greedy, seen.reflex_choice)
+    learner.robot.advance_blend()
+    w1 = 1 / (1 + np.exp(-0.4))
+    q_r = 2 * (1 - w1) + 4 * w1
+    assert learner.pair == (1, R, 0.0, 0.0) and seen.q_value == pytest.approx(q_r)  # b' = 1 is nearest
+    before = learner.itpm.q_values[:2, R].copy()
+    delta = learner.step(0.0, x, terminated=True)
+    assert delta == pytest.approx(-q_r)
+    np.testing.assert_allclose(
+        learner.itpm.q_values[:2, R] - before, [0.1 * delta * (1 - w1), 0.1 * delta * w1]
+    )
+
+
+def test_with_smoothing_predict_selects_as_learning_does():
+    learner = _two_units("continuous")
+    obs = np.array([[0.22, 0.2], [0.26, 0.2]])
+    values, best, inside = learner.greedy_actions(obs)
+    assert inside.all() and best.tolist() == [2, 2] and values.tolist() == [0.0, 0.0]  # R: the reflex's 2
+    learner.itpm.q_values[1, R] = 0.0  # R no longer leads anywhere: a fixed action, blended (3.2)
+    assert learner.greedy_actions(obs)[1].tolist() == [2, 2]
+
+
 def test_the_env_gets_the_reflexs_action_on_r():
     robot = Robot(pair=Pair(0, R, 0.0, 0.0), reflex_choice=3, action_value=15.0)
     other = Robot(pair=Pair(1, 1, 0.0, 0.0), action_value=-15.0)
@@ -243,8 +298,9 @@ def test_a_choice_without_the_reflexs_pair_and_a_blend_weight_on_r_are_refused()
         plain.check_state({**plain.get_state(), "reflex_choice": np.array([-1])})
 
 
-def test_a_model_with_the_reflexs_column_saves_loads_and_resumes_exactly_with_two_envs(tmp_path):
-    _, half, resumed = resumed_with_two_envs(tmp_path, reflex_as_action=True)
+@pytest.mark.parametrize("options", [{}, {"neighbor_smoothing": 0.5, "reflex_action_lead": 0.3}])
+def test_a_model_with_the_reflexs_column_saves_loads_and_resumes_exactly_with_two_envs(tmp_path, options):
+    _, half, resumed = resumed_with_two_envs(tmp_path, reflex_as_action=True, **options)
     assert resumed.reflex_as_action and resumed.policy.learner.reflex_as_action
     assert resumed.policy.itpm.q_values.shape[1] == 6
     choices = [robot.reflex_choice for robot in half.policy.learner.robots]
@@ -256,7 +312,6 @@ def test_a_model_with_the_reflexs_column_saves_loads_and_resumes_exactly_with_tw
     [
         ({"reflex_as_action": "yes"}, "reflex_as_action must be False .* or True"),
         ({"reflex_as_action": 1}, "reflex_as_action must be False .* or True"),
-        ({"reflex_as_action": True, "neighbor_smoothing": 0.5}, "reflex_as_action and neighbor_smoothing"),
         ({"reflex_as_action": True, "exploration_bonus": 0.5}, "reflex_as_action and exploration_bonus"),
         (
             {"reflex_as_action": True, "replay_size": 10, "replay_updates": 1},

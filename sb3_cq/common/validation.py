@@ -573,7 +573,6 @@ def check_options(hyperparameters: Mapping[str, Any]) -> None:
         (advised, count, "the advised selection adds no count bonus"),
         (advised, replays, "a replay's target would not see the advice"),
         (advised, none, "the advice favours the reflex's action"),
-        (column_name, smooth, "the smoothed blend has no reflex's column"),
         (column_name, count, "the count bonus is not kept for the reflex's column"),
         (column_name, replays, "a replayed transition does not record the reflex's action"),
         (column_name, advised, "both read the reflex in the situation itself: choose one"),

@@ -37,7 +37,10 @@ class GreedyMixin:
         def _map_input(self, x: np.ndarray) -> np.ndarray: ...
         def _smoothed_action(self, unit: int, x: np.ndarray) -> tuple[int, float]: ...
         def _advised_action(self, unit: int, x_env: np.ndarray) -> tuple[int, float]: ...
-        def _select_with_reflex(self, unit: int, x_env: np.ndarray, explore: bool = True) -> Any: ...
+        def _select_with_reflex(
+            self, unit: int, x_env: np.ndarray, explore: bool = True, q: np.ndarray | None = None
+        ) -> Any: ...
+        def _smoothed_row(self, nearest: int, second: int, x: np.ndarray, blend: Any = None) -> Any: ...
         def _action_of(self, pair: Any, reflex_choice: int = -1) -> float: ...
 
     def greedy_actions(
@@ -58,14 +61,17 @@ class GreedyMixin:
         values = np.zeros(len(obs))
         best = np.zeros(len(obs), dtype=np.int64)
         for k in np.flatnonzero(inside).tolist():
-            if self._predict_blend is not None:  # neighbor_smoothing: select on Q̃(x, ·), as learning does
+            if self._predict_blend is not None and not self.reflex_as_action:  # ς: on Q̃(x, ·), as learning
                 best[k], values[k] = self._smoothed_action(int(idx[k]), xs[k])
                 continue
             if self._advised:  # reflex_advice: select on Q + Φ(x, ·), as learning does
                 best[k], values[k] = self._advised_action(int(idx[k]), obs[k])
                 continue
-            if self.reflex_as_action:  # over the M actions and R, as learning selects (greedy)
-                chosen = self._select_with_reflex(int(idx[k]), obs[k], explore=False)
+            if self.reflex_as_action:  # over the M actions and R (on Q̃ with smoothing), as learning selects
+                row = None
+                if self._predict_blend is not None:
+                    row = self._smoothed_row(int(idx[k]), -1, xs[k], self._predict_blend)
+                chosen = self._select_with_reflex(int(idx[k]), obs[k], explore=False, q=row)
                 values[k] = self._action_of(chosen.pair, chosen.reflex_choice)
                 best[k] = chosen.reflex_choice if chosen.reflex_choice >= 0 else chosen.pair.best
                 continue

@@ -30,23 +30,30 @@ actions, valued by the same backups.
   one trace (as a discrete action); a fixed l* is the section-3.2 blend over the M fixed actions' values.
   A step is greedy when Q(i, a) is the largest of the M+1 (R-learning's ρ, 3.3).
 - ``predict`` selects the same way (greedy).
+- With ``neighbor_smoothing`` the same selection reads Q̃(x', ·) = Σ_j w_j Q(j, ·) over all M + 1 columns
+  (``sb3_cq.map.kernels.smoothed_row_kernel``), and TD credits δ to each Q(j, R) in proportion to w_j, as
+  for any action (``sb3_cq.learners.smoothing``).
 
 Each robot keeps ``reflex_choice``, the reflex's action index in its current situation when its pair is R
 (else −1), saved with the model. Every step calls the reflex once and takes the learner's Python path. Not
-combined with ``neighbor_smoothing``, ``exploration_bonus``, replay or ``reflex_advice``, nor with
-``reflex="none"`` (refused by name, ``sb3_cq.common.validation``). docs/algorithm.md, "Options beyond the
+combined with ``exploration_bonus``, replay or ``reflex_advice``, nor with ``reflex="none"`` (refused by
+name, ``sb3_cq.common.validation``). docs/algorithm.md, "Options beyond the
 paper".
 """
 
 from __future__ import annotations
 
-from typing import NamedTuple
+from typing import TYPE_CHECKING, NamedTuple
 
 import numpy as np
 
 from sb3_cq.learners.parts import LearnerParts
+
+if TYPE_CHECKING:
+    from sb3_cq.learners.robot import Robot
+
 from sb3_cq.learners.selection import blended_q, continuous_selection, discrete_selection, greedy_index
-from sb3_cq.map.kernels import Pair
+from sb3_cq.map.kernels import Pair, smoothed_row_kernel
 
 __all__ = ["ReflexColumnMixin", "ReflexSelection", "reflex_column_row"]
 
@@ -93,11 +100,33 @@ def reflex_column_row(
 class ReflexColumnMixin(LearnerParts):
     """The ``reflex_as_action`` calls of ``sb3_cq.learners.td.TDLearner``."""
 
-    def _select_with_reflex(self, unit: int, x_env: np.ndarray, explore: bool = True) -> ReflexSelection:
-        # step 5 over Q(i', ·) with R as column M; explore=False: the greedy action (predict)
+    if TYPE_CHECKING:  # defined by TDLearner, which this mixin is part of
+        robot: Robot
+        neighbor_smoothing: float
+        _predict_blend: tuple | None
+
+    def _smoothed_row(
+        self, nearest: int, second: int, x: np.ndarray, blend: tuple | None = None
+    ) -> np.ndarray:
+        # with neighbor_smoothing: Q̃(x, ·) = Σ_j w_j Q(j, ·) over b' and its neighbours, all M + 1 columns,
+        # written into ``blend`` (the robot's next blend; predict's scratch blend when given). As
+        # SmoothingMixin._select_smoothed does, rule 1D's edge b'–b'' is made first while learning
+        if blend is None:
+            blend = self.robot.next_blend
+            self.itpm.add_edge(nearest, second)
+        assert blend is not None
+        self.itpm.neighborhood(nearest, x, self.neighbor_smoothing, blend)
+        smoothed_row_kernel(self.itpm.arrays.q, blend)
+        return blend[3][0]
+
+    def _select_with_reflex(
+        self, unit: int, x_env: np.ndarray, explore: bool = True, q: np.ndarray | None = None
+    ) -> ReflexSelection:
+        # step 5 over Q(i', ·) (or the given row, Q̃(x', ·) with neighbor_smoothing) with R as column M;
+        # explore=False: the greedy action (predict)
         assert self.reflex_index is not None  # ContinuousActionQ refuses reflex_as_action without a reflex
         m = self.n_actions
-        q = self.itpm.q_values[unit]
+        q = self.itpm.q_values[unit] if q is None else q
         if self.continuous:
             if greedy_index(q) == m:  # R: the reflex's action exactly, one trace
                 choice = int(self.reflex_index(x_env))

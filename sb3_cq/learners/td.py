@@ -186,7 +186,11 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
         self.reflex_refinement = float(reflex_refinement)  # τ
         self.neighbor_smoothing = float(neighbor_smoothing)  # ς
         self._smoothing = self.neighbor_smoothing > 0.0
-        self._predict_blend = self._robot_blends(self.n_actions)[0] if self._smoothing else None
+        self.reflex_as_action = bool(reflex_as_action)  # sb3_cq.learners.reflex_column (the paper: False)
+        self.reflex_column = self.n_actions if self.reflex_as_action else -1  # R's column of Q, or -1
+        self.reflex_action_lead = None if reflex_action_lead is None else float(reflex_action_lead)  # μ
+        self._columns = self.n_actions + self.reflex_as_action  # of Q, the traces and the blends' rows
+        self._predict_blend = self._robot_blends(self._columns)[0] if self._smoothing else None
         self.exploration_bonus = float(exploration_bonus)  # c
         self.counts_visits = self.exploration_bonus > 0.0  # N(i, ϱ) kept (and saved) once c > 0
         self.replay_size = int(replay_size)  # K (sb3_cq.learners.replay; the paper: 0)
@@ -200,9 +204,6 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
             self.failure_field if predict_failure_field is None else float(predict_failure_field)
         )
         self.records_failures = min(self.failure_field, self._predict_phi) < 1.0  # made_at_failure kept
-        self.reflex_as_action = bool(reflex_as_action)  # sb3_cq.learners.reflex_column (the paper: False)
-        self.reflex_column = self.n_actions if self.reflex_as_action else -1  # R's column of Q, or -1
-        self.reflex_action_lead = None if reflex_action_lead is None else float(reflex_action_lead)  # μ
         # the options whose steps take the Python path (decided once, not at every step)
         self._python_path = (
             self.reflex_refinement > 0.0 or self._advised or self.failure_field < 1.0 or self.reflex_as_action
@@ -221,7 +222,7 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
             self._inv_scale = 1.0 / scale
         self.itpm = ITPM(
             obs_dim,
-            self.n_actions + self.reflex_as_action,  # the M actions, and R's column (reflex_as_action)
+            self._columns,  # the M actions, and R's column (reflex_as_action)
             receptive_field=receptive_field,
             nearest_lr=nearest_lr,
             neighbor_lr=neighbor_lr,
@@ -287,7 +288,7 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
 
     def _new_robot(self) -> Robot:
         replay = ReplayBuffer(self.replay_size, self.itpm.obs_dim) if self.replay_size else None
-        blend, following = self._robot_blends(self.n_actions) if self._smoothing else (None, None)
+        blend, following = self._robot_blends(self._columns) if self._smoothing else (None, None)
         return Robot(action_value=self.actions[0], replay=replay, blend=blend, next_blend=following)
 
     def set_n_robots(self, n: int) -> None:
@@ -420,8 +421,9 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
         if self._advised:  # reflex_advice: step 5 on Q⁺(x', ·) = Q(i', ·) + Φ(x', ·)
             advised = self._select_advised(b1, x_env)
             return Perception(advised.pair, advised.greedy, advised.q_value, b1, b2, -1, advised.advice)
-        if self.reflex_as_action:  # step 5 over the M actions and R
-            pair, greedy, q_value, choice = self._select_with_reflex(b1, x_env)
+        if self.reflex_as_action:  # step 5 over the M actions and R (on Q̃(x', ·) with neighbor_smoothing)
+            row = self._smoothed_row(b1, b2, x) if self._smoothing else None
+            pair, greedy, q_value, choice = self._select_with_reflex(b1, x_env, q=row)
             return Perception(pair, greedy, q_value, b1, b2, -1, reflex_choice=choice)
         pair, greedy, q_value = self._select_smoothed(b1, b2, x) if self._smoothing else self._select(b1)
         return Perception(pair, greedy, q_value, b1, b2, -1)
