@@ -22,6 +22,7 @@
     python -m benchmarks.scripts.learner_options confirm --round 15 --choice NAME [--env ID]
     python -m benchmarks.scripts.learner_options {screen,diagnose} --round 17
     python -m benchmarks.scripts.learner_options confirm --round 17 --choice NAME [--env ID]
+    python -m benchmarks.scripts.learner_options confirm --round 18 --choice NAME [--env ID]
 
 Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
 WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
@@ -232,6 +233,17 @@ room. They act on different parts of the measured cause: ς lets the action chan
 choice as round 9 (``screen --round 17``, ``screen-17.md``, training seeds 1000-1004), the choice confirmed
 on 30 held-out seeds never used before (2190-2219) in both rooms (``confirm --round 17 --choice NAME [--env
 WallFollowingFurnished-v1]``), shipped under round 8's rule; ``diagnose --round 17`` in the room.
+
+Round 18 (``--round 18``), fixed before it ran (this docstring's commit precedes its reports), after round
+17's screen: in the room the combination of ς = 0.5 and R with μ = 0.3 had an evaluation reward of 14.79 on
+the training seeds (the tuned entry 5.02, p 0.02), above issue 20's room target, while in the furnished room
+it failed more than the tuned entry, while learning and deployed, so the two-room rule kept the tuned entry
+and round 17 has nothing to confirm. Round 18 chooses nothing and ships nothing: it measures that setting on
+30 held-out seeds never used before (2220-2249) against the issue's room targets (``confirm --round 18
+--choice "ς=0.5, R lead μ=0.3"``, ``confirm-18.md``: the same table and the round-1 confirmation sentence,
+read by ``learner_summary`` against the targets), then in the furnished room on the same seeds (``--env
+WallFollowingFurnished-v1``, for the record), and ``diagnose --round 18 --choice NAME --env
+WallFollowingFurnished-v1`` on the training seeds: where the furnished room's failures come from.
 
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).

@@ -110,6 +110,8 @@ SETTINGS_17: dict[str, dict[str, Any]] = {
     BASELINE: {},
     "ς=0.5, R lead μ=0.3": {"neighbor_smoothing": 0.5, "reflex_as_action": True, "reflex_action_lead": 0.3},
 }
+#: round 18: round 17's combination measured on fresh held-out seeds (no choice)
+SETTINGS_18: dict[str, dict[str, Any]] = dict(SETTINGS_17)
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
 ROUND_CONFIRM_SEEDS = {
     8: range(2010, 2040),
@@ -119,6 +121,7 @@ ROUND_CONFIRM_SEEDS = {
     14: range(2130, 2160),
     15: range(2160, 2190),
     17: range(2190, 2220),
+    18: range(2220, 2250),
 }
 #: rounds whose screen runs both rooms, the rule's conditions holding in each
 TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17)}
@@ -137,4 +140,5 @@ ROUNDS = {
     14: SETTINGS_14,
     15: SETTINGS_15,
     17: SETTINGS_17,
+    18: SETTINGS_18,
 }
