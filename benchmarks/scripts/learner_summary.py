@@ -166,11 +166,12 @@ def summary() -> list[str]:
             f" {report['round']}, seeds {report['seeds']}), against the target {REWARD_TARGET}:"
             f" {'met' if row['reward'] >= REWARD_TARGET else 'not met'}.",
         ]
-    for number in SHIP_ROUNDS:
+    for number in SHIP_ROUNDS + MEASURE_ROUNDS:
         lines += _shipping(confirms, number)
     return lines
 
 
+MEASURE_ROUNDS = (18,)  # held-out measurements that choose and ship nothing by their protocol
 SHIP_ROUNDS = (8, 9, 10, 13, 15)  # the rounds with a rule to ship their choice (learner_options' docstring)
 
 
@@ -190,11 +191,17 @@ def _shipping(confirms: list[dict], number: int) -> list[str]:
         "furnished room: no collision": row["collisions"] == 0,
     }
     ships = all(checks.values())
+    said = "; ".join(f"{check}: {'yes' if ok else 'no'}" for check, ok in checks.items())
+    if number in MEASURE_ROUNDS:
+        return [
+            "",
+            f"Round {number} (a measurement: nothing ships by its protocol) read with round 8's rule for"
+            f" {name}: {said}. **It would {'' if ships else 'not '}have shipped.**",
+        ]
     return [
         "",
-        f"Round {number}'s rule to ship {name} in `-conf tuned`: "
-        + "; ".join(f"{check}: {'yes' if ok else 'no'}" for check, ok in checks.items())
-        + f". **{name} {'ships' if ships else 'does not ship'}.**",
+        f"Round {number}'s rule to ship {name} in `-conf tuned`: {said}."
+        f" **{name} {'ships' if ships else 'does not ship'}.**",
     ]
 
 
