@@ -30,3 +30,16 @@ def one_unit_model(row: list[float], **options) -> tuple[ContinuousActionQ, Swit
     model.policy.learner.start(obs)
     model.policy.learner.itpm.q_values[0] = row
     return model, reflex, obs
+
+
+def random_walk(learner, seed: int, steps: int, failure_rate: float = 0.0):
+    """``learner`` started at a random x in [0, 1)² and stepped ``steps`` times with rewards 0.1 or −3 and a
+    failure with probability ``failure_rate``, all drawn from ``seed``: (the TD errors, the generator)."""
+    rng = np.random.default_rng(seed)
+    learner.start(rng.random(2))
+    deltas = []
+    for _ in range(steps):
+        z, x = float(rng.choice([0.1, -3.0])), rng.random(2)
+        failure = bool(rng.random() < failure_rate) if failure_rate else False  # no draw without failures
+        deltas.append(learner.step(z, x, failure))
+    return deltas, rng

@@ -11,7 +11,7 @@ import numpy as np
 import pytest
 import wallfollow  # noqa: F401  (registers the env ids)
 from model_files import resumed_with_two_envs
-from reflex_helpers import one_unit_model
+from reflex_helpers import one_unit_model, random_walk
 from table1 import learner_kwargs
 
 from sb3_cq import ContinuousActionQ
@@ -102,20 +102,14 @@ def test_omega_0_is_the_papers_learner_and_state():
     runs = []
     for kwargs in ({}, {"reflex_advice": 0.0}):
         learner = _learner("continuous", receptive_field=0.2, **kwargs)
-        rng = np.random.default_rng(4)
-        learner.start(rng.random(2))
-        runs.append([learner.step(float(rng.choice([0.1, -3.0])), rng.random(2)) for _ in range(200)])
+        runs.append(random_walk(learner, 4, 200)[0])
         assert set(learner.get_state()) == STATE_KEYS
     assert runs[0] == runs[1]
 
 
 def _trained(action_mode: str, steps: int = 150) -> tuple[TDLearner, np.random.Generator]:
-    rng = np.random.default_rng(2)
     learner = _learner(action_mode, "average", reflex_advice=1.5, receptive_field=0.2)
-    learner.start(rng.random(2))
-    for _ in range(steps):
-        learner.step(float(rng.choice([0.1, -3.0])), rng.random(2), bool(rng.random() < 0.05))
-    return learner, rng
+    return learner, random_walk(learner, 2, steps, failure_rate=0.05)[1]
 
 
 @pytest.mark.parametrize("action_mode", ["continuous", "discrete"])

@@ -10,7 +10,7 @@ import pytest
 import wallfollow  # noqa: F401  (registers the env ids)
 from gymnasium import spaces
 from model_files import resumed_with_two_envs
-from reflex_helpers import one_unit_model
+from reflex_helpers import one_unit_model, random_walk
 from table1 import learner_kwargs
 
 from sb3_cq import ContinuousActionQ
@@ -227,20 +227,14 @@ def test_false_is_the_papers_learner_and_state():
     for extra in ({}, {"reflex_as_action": False}):
         kwargs = learner_kwargs(other_q_fraction=0.0, receptive_field=0.2, initial_q=3.0)
         learner = TDLearner(2, STEER, "continuous", reflex_index=_reflex, seed=0, **kwargs, **extra)
-        rng = np.random.default_rng(4)
-        learner.start(rng.random(2))
-        runs.append([learner.step(float(rng.choice([0.1, -3.0])), rng.random(2)) for _ in range(200)])
+        runs.append(random_walk(learner, 4, 200)[0])
         assert set(learner.get_state()) == STATE_KEYS and learner.itpm.q_values.shape[1] == 5
     assert runs[0] == runs[1]
 
 
 def _trained(action_mode: str, steps: int = 150) -> tuple[TDLearner, np.random.Generator]:
-    rng = np.random.default_rng(2)
     learner = _learner(action_mode, "average", receptive_field=0.2, other_q_fraction=0.5)
-    learner.start(rng.random(2))
-    for _ in range(steps):
-        learner.step(float(rng.choice([0.1, -3.0])), rng.random(2), bool(rng.random() < 0.05))
-    return learner, rng
+    return learner, random_walk(learner, 2, steps, failure_rate=0.05)[1]
 
 
 @pytest.mark.parametrize("action_mode", ["continuous", "discrete"])
