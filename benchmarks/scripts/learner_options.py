@@ -23,6 +23,8 @@
     python -m benchmarks.scripts.learner_options {screen,diagnose} --round 17
     python -m benchmarks.scripts.learner_options confirm --round 17 --choice NAME [--env ID]
     python -m benchmarks.scripts.learner_options confirm --round 18 --choice NAME [--env ID]
+    python -m benchmarks.scripts.learner_options screen --round 19
+    python -m benchmarks.scripts.learner_options confirm --round 19 --choice NAME [--env ID]
 
 Each option is one ContinuousActionQ argument on top of the shipped ``-conf tuned`` entry of
 WallFollowing-v1 (``sb3_cq.zoo.hyperparameters``), run for 10,000 learning steps in the room (the paper's
@@ -244,6 +246,18 @@ and round 17 has nothing to confirm. Round 18 chooses nothing and ships nothing:
 read by ``learner_summary`` against the targets), then in the furnished room on the same seeds (``--env
 WallFollowingFurnished-v1``, for the record), and ``diagnose --round 18 --choice NAME --env
 WallFollowingFurnished-v1`` on the training seeds: where the furnished room's failures come from.
+
+Round 19 (``--round 19``), fixed before it ran (this docstring's commit precedes its reports and the
+option's code), after round 18: with R leading in every new unit the robot follows the reflex on 78% of its
+steps in the furnished room, where the reflex fails 23-31 times an episode, and rounds 9-10 and 13 found the
+units made at failure states to be what keeps the paper's learner safe (without them, or with their fields
+smaller, it fails far more). ``SETTINGS_19``: ``reflex_lead_at_failures=False`` (a unit made at a failure
+state gets the paper's own row with R at k_q − μ, so it starts as the paper's unit, the reflex's fixed
+action at that state; the units made outside every field keep R at k_q + μ) with round 15's μ = 0.3, alone
+and with round 8's ς = 0.5 (rounds 17-18's combination). No grid. The same two-room screen and rule of
+choice as round 9 (``screen --round 19``, ``screen-19.md``, training seeds 1000-1004), the choice confirmed
+on 30 held-out seeds never used before (2250-2279) in both rooms (``confirm --round 19 --choice NAME [--env
+WallFollowingFurnished-v1]``), shipped under round 8's rule.
 
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).

@@ -112,6 +112,13 @@ SETTINGS_17: dict[str, dict[str, Any]] = {
 }
 #: round 18: round 17's combination measured on fresh held-out seeds (no choice)
 SETTINGS_18: dict[str, dict[str, Any]] = dict(SETTINGS_17)
+#: round 19: R without its lead in the units made at failure states (round 15's μ), alone and with ς = 0.5
+_NO_LEAD_AT_FAILURES = {"reflex_as_action": True, "reflex_action_lead": 0.3, "reflex_lead_at_failures": False}
+SETTINGS_19: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "R lead μ=0.3, none at failures": dict(_NO_LEAD_AT_FAILURES),
+    "ς=0.5, R lead μ=0.3, none at failures": {"neighbor_smoothing": 0.5, **_NO_LEAD_AT_FAILURES},
+}
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
 ROUND_CONFIRM_SEEDS = {
     8: range(2010, 2040),
@@ -122,9 +129,10 @@ ROUND_CONFIRM_SEEDS = {
     15: range(2160, 2190),
     17: range(2190, 2220),
     18: range(2220, 2250),
+    19: range(2250, 2280),
 }
 #: rounds whose screen runs both rooms, the rule's conditions holding in each
-TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17)}
+TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17, 19)}
 ROUNDS = {
     1: SETTINGS,
     2: SETTINGS_2,
@@ -141,4 +149,5 @@ ROUNDS = {
     15: SETTINGS_15,
     17: SETTINGS_17,
     18: SETTINGS_18,
+    19: SETTINGS_19,
 }
