@@ -93,6 +93,22 @@ def test_with_a_lead_a_unit_falls_back_on_the_papers_action_once_r_has_lost_it_b
     assert learner.pair == (0, 2, 0.0, 0.0) and learner.robot.reflex_choice == -1
 
 
+def test_without_the_lead_at_failures_a_unit_made_at_a_failure_starts_as_the_papers_by_hand():
+    # μ = 0.3, reflex_lead_at_failures=False, k_q = 3, f = 0, α = 0.5, γ = 0.95: unit 0 (no failure) on R,
+    # Q [0, 0, 3, 0, 0, 3.3]; the failure at x1 = (0.8, 0.2) makes unit 1 with the paper's row and R below it,
+    # Q [0, 0, 0, 3, 0, 2.7] (the reflex turns there: action 3), on the pair (1, 3) with e(1, 3) = 1:
+    # δ = −3 + 0.95 · 3 − 3.3 = −3.45; ΔQ = α δ on Q(0, R) and Q(1, 3) (both traces 1), Q(1, R) untouched
+    learner = _learner(learning_rate=0.5, gamma=0.95, reflex_action_lead=0.3, reflex_lead_at_failures=False)
+    learner.start(np.array([0.2, 0.2]))
+    assert learner.pair == (0, R, 0.0, 0.0)
+    delta = learner.step(-3.0, np.array([0.8, 0.2]), failure=True)
+    assert delta == pytest.approx(-3.45)
+    assert learner.pair == (1, 3, 0.0, 0.0) and learner.robot.reflex_choice == -1
+    np.testing.assert_allclose(learner.itpm.q_values[0], [0, 0, 3.0, 0, 0, 3.3 - 0.5 * 3.45])
+    np.testing.assert_allclose(learner.itpm.q_values[1], [0, 0, 0, 3.0 - 0.5 * 3.45, 0, 2.7])
+    assert learner.itpm.traces[1].tolist() == [0, 0, 0, 1.0, 0, 0]
+
+
 @pytest.mark.parametrize("action_mode", ["continuous", "discrete"])
 @pytest.mark.parametrize(("x0", "choice"), [((0.2, 0.2), 2), ((0.8, 0.2), 3)])
 def test_a_new_unit_follows_the_reflex(action_mode, x0, choice):
@@ -292,7 +308,14 @@ def test_a_choice_without_the_reflexs_pair_and_a_blend_weight_on_r_are_refused()
         plain.check_state({**plain.get_state(), "reflex_choice": np.array([-1])})
 
 
-@pytest.mark.parametrize("options", [{}, {"neighbor_smoothing": 0.5, "reflex_action_lead": 0.3}])
+@pytest.mark.parametrize(
+    "options",
+    [
+        {},
+        {"neighbor_smoothing": 0.5, "reflex_action_lead": 0.3},
+        {"reflex_action_lead": 0.3, "reflex_lead_at_failures": False},
+    ],
+)
 def test_a_model_with_the_reflexs_column_saves_loads_and_resumes_exactly_with_two_envs(tmp_path, options):
     _, half, resumed = resumed_with_two_envs(tmp_path, reflex_as_action=True, **options)
     assert resumed.reflex_as_action and resumed.policy.learner.reflex_as_action
@@ -323,6 +346,11 @@ def test_a_model_with_the_reflexs_column_saves_loads_and_resumes_exactly_with_tw
         ),
         ({"reflex_as_action": True, "reflex_action_lead": float("nan")}, "reflex_action_lead must be finite"),
         ({"reflex_as_action": True, "reflex_action_lead": "1"}, "reflex_action_lead must be a real number"),
+        (
+            {"reflex_as_action": True, "reflex_action_lead": 0.3, "reflex_lead_at_failures": "no"},
+            "reflex_lead_at_failures must be True or False",
+        ),
+        ({"reflex_as_action": True, "reflex_lead_at_failures": False}, "it needs reflex_action_lead"),
     ],
 )
 def test_bad_values_and_combinations_are_refused(kwargs, words):

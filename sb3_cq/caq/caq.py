@@ -183,6 +183,11 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         that a unit follows the reflex until R has lost μ to TD, then acts as the paper's unit; None: R at
         k_q, the reflex's fixed action at f k_q (round 14's row). Why: with that row R keeps 99% of the
         units after 10,000 steps (``sb3_cq.learners.reflex_column``; round 15 ablates μ).
+    :param reflex_lead_at_failures: With ``reflex_action_lead``: False gives a unit made at a failure state R
+        at k_q − μ, so it starts as the paper's unit (the reflex's fixed action there); True (the default):
+        R leads in every new unit. Why: the units made at failure states are what keeps the paper's learner
+        safe (learner_options rounds 9-10, 13), and with R leading there the robot keeps the reflex's
+        failures where the reflex fails often (round 18's furnished room); round 19 ablates it.
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
@@ -233,6 +238,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         max_units: int | None = None,
         reflex_as_action: bool = False,
         reflex_action_lead: float | None = None,
+        reflex_lead_at_failures: bool = True,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
@@ -284,6 +290,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         self.predict_failure_field = None if predict_failure_field is None else float(predict_failure_field)
         self.reflex_as_action = bool(reflex_as_action)
         self.reflex_action_lead = None if reflex_action_lead is None else float(reflex_action_lead)
+        self.reflex_lead_at_failures = reflex_lead_at_failures
         self.reflex = reflex
         self._n_units_at_dump = 0
         self._td_abs_sum = 0.0
@@ -352,6 +359,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
             "predict_failure_field": self.predict_failure_field,  # ϕ_p (None: ϕ)
             "reflex_as_action": self.reflex_as_action,  # R, the reflex as an action (the paper: False)
             "reflex_action_lead": self.reflex_action_lead,  # μ, R's lead over the paper's row (None: k_q)
+            "reflex_lead_at_failures": self.reflex_lead_at_failures,  # False: failure units start without it
             "observation_scale": resolve_observation_scale(self.observation_scale, self.observation_space),
         }
         self.policy = self.policy_class(  # type: ignore[assignment]

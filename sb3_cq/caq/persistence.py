@@ -120,6 +120,7 @@ class ModelFileMixin(_MixinBase):
         ("predict_failure_field", "predict_failure_field"),
         ("reflex_as_action", "reflex_as_action"),
         ("reflex_action_lead", "reflex_action_lead"),
+        ("reflex_lead_at_failures", "reflex_lead_at_failures"),
     )
 
     def save(

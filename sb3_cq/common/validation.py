@@ -561,6 +561,11 @@ def check_options(hyperparameters: Mapping[str, Any]) -> None:
             raise ValueError("reflex_action_lead (μ) is R's lead: it needs reflex_as_action=True")
         why = "reflex_action_lead (μ) must be in (0, 1e6] or None: R starts at k_q + μ"
         _bounded("reflex_action_lead", lead, lambda mu: 0.0 < mu <= MAX_INITIAL_Q, why)
+    at_failures = hyperparameters["reflex_lead_at_failures"]
+    if not isinstance(at_failures, bool | np.bool_):
+        raise TypeError(f"reflex_lead_at_failures must be True or False, got {brief(at_failures)}")
+    if not at_failures and lead is None:
+        raise ValueError("reflex_lead_at_failures=False takes R's lead μ away: it needs reflex_action_lead")
     smooth, count, advised = "neighbor_smoothing", "exploration_bonus", "reflex_advice"
     replays = "replay_size/replay_updates"
     column_name, none = "reflex_as_action", "reflex='none'"

@@ -83,7 +83,9 @@ def reflex_column_row(
     :param other_q_fraction: f: the fixed actions drawn in [0, f k_q] as the paper's, the favoured at f k_q
         (None lead) or at k_q (lead μ: the paper's own row)
     :param rng: the learner's RNG (M draws, as the paper's unit)
-    :param lead: μ > 0 (``reflex_action_lead``): R at k_q + μ over the paper's row; None: R at k_q
+    :param lead: μ > 0 (``reflex_action_lead``): R at k_q + μ over the paper's row; −μ (a unit made at a
+        failure state with ``reflex_lead_at_failures=False``): R at k_q − μ, the paper's unit first; None:
+        R at k_q
     :return: (Q(u, ·), e(u, ·)), both of length M + 1
     """
     top = initial_q * other_q_fraction
@@ -103,7 +105,31 @@ class ReflexColumnMixin(LearnerParts):
     if TYPE_CHECKING:  # defined by TDLearner, which this mixin is part of
         robot: Robot
         neighbor_smoothing: float
+        reflex_lead_at_failures: bool
+        reflex_action_lead: float | None
+        initial_q: float
+        other_q_fraction: float
         _predict_blend: tuple | None
+
+    def _add_reflex_unit(self, x: np.ndarray, favoured: int, failure: bool) -> int:
+        # step 4 with R's column: Q(u, R) = k_q (+ μ) over the fixed actions' row (reflex_column_row),
+        # e(u, R) = 1; a unit made at a failure state with reflex_lead_at_failures=False: R at k_q − μ below
+        # the paper's row, e(u, a') = 1 on the reflex's fixed action (3.1)
+        leads, lead = self._reflex_leads(failure), self.reflex_action_lead
+        if not leads and lead is not None:
+            lead = -lead
+        q_row, trace_row = reflex_column_row(
+            self.n_actions, favoured, self.initial_q, self.other_q_fraction, self.rng, lead
+        )
+        if not leads:
+            trace_row[:] = 0.0
+            trace_row[favoured] = 1.0
+        return self.itpm.add_unit(x, q_row, trace_row)
+
+    def _reflex_leads(self, failure: bool) -> bool:
+        # whether a unit made now (at a failure state or not) starts on R: always, unless
+        # reflex_lead_at_failures is False and it is made at a failure state (then R is at k_q − μ)
+        return self.reflex_lead_at_failures or not failure
 
     def _smoothed_row(
         self, nearest: int, second: int, x: np.ndarray, blend: tuple | None = None

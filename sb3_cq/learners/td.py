@@ -26,7 +26,7 @@ import numpy as np
 from sb3_cq.learners.advice import AdviceMixin
 from sb3_cq.learners.fields import field_radius
 from sb3_cq.learners.greedy import GreedyMixin
-from sb3_cq.learners.reflex_column import ReflexColumnMixin, reflex_column_row
+from sb3_cq.learners.reflex_column import ReflexColumnMixin
 from sb3_cq.learners.replay import ReplayBuffer
 from sb3_cq.learners.robot import NonFiniteObservationError, Perception, Robot
 from sb3_cq.learners.selection import blended_action, blended_q, continuous_selection, discrete_selection
@@ -128,6 +128,8 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
         traces then have M + 1 columns. Needs a reflex; every step then takes the Python path.
     :param reflex_action_lead: μ > 0 or None: with ``reflex_as_action``, a new unit's R at k_q + μ over the
         paper's own row (None: R at k_q, the reflex's fixed action at f k_q).
+    :param reflex_lead_at_failures: False (with μ): a unit made at a failure state gets R at k_q − μ, so it
+        starts as the paper's unit (True: R leads in every new unit).
     """
 
     def __init__(
@@ -164,6 +166,7 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
         failure_field: float = 1.0,
         reflex_as_action: bool = False,
         reflex_action_lead: float | None = None,
+        reflex_lead_at_failures: bool = True,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -189,6 +192,7 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
         self.reflex_as_action = bool(reflex_as_action)  # sb3_cq.learners.reflex_column (the paper: False)
         self.reflex_column = self.n_actions if self.reflex_as_action else -1  # R's column of Q, or -1
         self.reflex_action_lead = None if reflex_action_lead is None else float(reflex_action_lead)  # μ
+        self.reflex_lead_at_failures = bool(reflex_lead_at_failures)  # R's lead in units made at failures
         self._columns = self.n_actions + self.reflex_as_action  # of Q, the traces and the blends' rows
         self._predict_blend = self._robot_blends(self._columns)[0] if self._smoothing else None
         self.exploration_bonus = float(exploration_bonus)  # c
@@ -358,7 +362,7 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
         arrays.visits[unit, pair.best] += 1.0
         return pair, bool(greedy), float(value)
 
-    def _new_unit(self, x: np.ndarray, x_env: np.ndarray) -> tuple[int, int]:
+    def _new_unit(self, x: np.ndarray, x_env: np.ndarray, failure: bool = False) -> tuple[int, int]:
         # step 4 / section 2.1: a unit at x' whose greedy action is the reflex's a' (the reflex sees the
         # observation exactly as the env returned it)
         k_q = self.initial_q
@@ -367,11 +371,8 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
             if self.reflex_index is None
             else int(self.reflex_index(x_env))
         )
-        if self.reflex_as_action:  # Q(u, R) = k_q, the reflex's fixed action f k_q (reflex_column_row)
-            q_row, trace_row = reflex_column_row(
-                self.n_actions, favoured, k_q, self.other_q_fraction, self.rng, self.reflex_action_lead
-            )
-            return self.itpm.add_unit(x, q_row, trace_row), favoured
+        if self.reflex_as_action:  # with R's column (sb3_cq.learners.reflex_column)
+            return self._add_reflex_unit(x, favoured, failure), favoured
         # the others uniform in [0, k_q/2] (section 2.1), or [0, f k_q] with other_q_fraction f
         q_row = self.rng.uniform(0.0, k_q * self.other_q_fraction, size=self.n_actions)
         q_row[favoured] = k_q  # Q(u, a') = k_q
@@ -403,7 +404,7 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
                         stacklevel=3,
                     )
             else:
-                new, favoured = self._new_unit(x, x_env)
+                new, favoured = self._new_unit(x, x_env, failure)
                 self.made_at_failure += [bool(failure)] if self.records_failures else []  # ϕ, ϕ_p
                 self.robot.activate(new)
                 self._alone(new)  # neighbor_smoothing: a new unit acts alone (w_u = 1)
@@ -413,7 +414,7 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
                 if self._advised:
                     k_q, omega = self.initial_q, self.reflex_advice
                     return Perception(Pair(new, favoured, 0.0, 0.0), True, k_q + omega, b1, b2, new, omega)
-                if self.reflex_as_action:  # the new unit follows the reflex: (u, R), Q(u, R) = k_q (+ μ)
+                if self.reflex_as_action and self._reflex_leads(failure):  # (u, R), Q(u, R) = k_q (+ μ)
                     pair = Pair(new, self.reflex_column, 0.0, 0.0)
                     q_new = float(self.itpm.q_values[new, self.reflex_column])
                     return Perception(pair, True, q_new, b1, b2, new, reflex_choice=favoured)
