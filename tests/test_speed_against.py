@@ -29,10 +29,18 @@ def test_an_unknown_revision_is_refused(tmp_path):
         speed_against.extract("no-such-revision", tmp_path)
 
 
-def test_a_revision_whose_env_imports_sb3_cq_is_refused(tmp_path):
-    # today's env imports the reflex protocol from sb3_cq: it cannot stand beside another sb3_cq
-    with pytest.raises(SystemExit, match="imports sb3_cq"):
-        speed_against.extract("HEAD", tmp_path)
+def test_a_revision_whose_env_imports_sb3_cq_is_refused_unless_it_is_this_env(tmp_path):
+    # c358608's env imports the reflex protocol from sb3_cq and differs from today's: it cannot stand beside
+    # another sb3_cq; HEAD's env is today's (in a clean checkout), the same code on both sides: taken
+    known = subprocess.run(["git", "-C", str(speed_against.ROOT), "cat-file", "-e", "c358608^{commit}"])
+    if known.returncode != 0:
+        pytest.skip("a shallow clone without the revision")
+    with pytest.raises(SystemExit, match=r"imports sb3_cq .* and differs from this checkout's"):
+        speed_against.extract("c358608", tmp_path / "old")
+    clean = subprocess.run(["git", "-C", str(speed_against.ROOT), "diff", "--quiet", "HEAD", "--", "envs"])
+    if clean.returncode == 0:
+        speed_against.extract("HEAD", tmp_path / "head")
+        assert (tmp_path / "head" / "envs" / "wallfollow" / "__init__.py").is_file()
 
 
 def test_issue_19s_base_revision_is_extracted_with_its_env(tmp_path):

@@ -5,8 +5,9 @@ across revisions, that ratio also moves when the env itself got faster or slower
 the agent (the map, the TD update, SB3's loop and callbacks). This script holds the env fixed: it extracts
 ``--rev`` (``git archive``) into a temporary folder and times, alternately in fresh processes, that
 revision's ``sb3_cq`` and this checkout's ``sb3_cq``, both on the wall-following env **of that revision**
-(its ``envs/``, which then imported nothing of ``sb3_cq``; a revision whose env does, cannot be compared
-this way and is refused). Each process warms the kernels, then runs ``learn()`` for ``--steps`` steps in
+(its ``envs/``, which then imported nothing of ``sb3_cq``; a revision whose env does is compared only when
+its ``envs/`` is this checkout's, text for text, so that each side's env is the same code, and is refused
+otherwise). Each process warms the kernels, then runs ``learn()`` for ``--steps`` steps in
 two variants (continuous-discounted on WallFollowing-v1, discrete-average on WallFollowingDiscrete-v1)
 with the env timed by a thin wrapper, and prints the agent's share of the process CPU time and of the wall
 time. The summary gives each side's median over ``--rounds`` alternations: a lower agent share means a
@@ -81,7 +82,8 @@ print(json.dumps(rows))
 def extract(rev: str, into: Path) -> None:
     """``rev``'s sb3_cq/ and envs/ written under ``into`` (``git archive``, no worktree left behind).
 
-    :raises SystemExit: if ``rev`` is not a revision of this repository, or its env imports sb3_cq
+    :raises SystemExit: if ``rev`` is not a revision of this repository, or its env imports sb3_cq and is
+        not this checkout's env exactly
     """
     archive = subprocess.run(
         ["git", "-C", str(ROOT), "archive", "--format=tar", rev, "sb3_cq", "envs"], capture_output=True
@@ -90,11 +92,12 @@ def extract(rev: str, into: Path) -> None:
         raise SystemExit(f"speed_against: git archive {rev!r} failed: {archive.stderr.decode().strip()}")
     with tarfile.open(fileobj=io.BytesIO(archive.stdout)) as tar:
         tar.extractall(into, filter="data")
+    same = subprocess.run(["git", "-C", str(ROOT), "diff", "--quiet", rev, "--", "envs"]).returncode == 0
     for path in (into / "envs").rglob("*.py"):
-        if "import sb3_cq" in path.read_text() or "from sb3_cq" in path.read_text():
+        if not same and ("import sb3_cq" in path.read_text() or "from sb3_cq" in path.read_text()):
             raise SystemExit(
-                f"speed_against: {rev}'s env imports sb3_cq ({path.relative_to(into)}): it cannot run"
-                " beside this checkout's sb3_cq, so the env cannot be held fixed"
+                f"speed_against: {rev}'s env imports sb3_cq ({path.relative_to(into)}) and differs from this"
+                " checkout's: it cannot run beside this checkout's sb3_cq, so the env cannot be held fixed"
             )
 
 
