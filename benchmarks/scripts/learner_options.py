@@ -259,6 +259,23 @@ choice as round 9 (``screen --round 19``, ``screen-19.md``, training seeds 1000-
 on 30 held-out seeds never used before (2250-2279) in both rooms (``confirm --round 19 --choice NAME [--env
 WallFollowingFurnished-v1]``), shipped under round 8's rule.
 
+Round 20 (``--round 20``), fixed before it ran (this docstring's commit precedes its reports and the
+option's code), after round 19: giving the units made at failure states the paper's row did not bring the
+furnished room's safety back, so its failures come also from the units made outside every field, which
+follow R (78% of the steps, ``diagnose-18-WallFollowingFurnished-v1.md``) where the reflex fails 23-31 times
+an episode. There R is given up only as TD lowers it: with ς = 0.5 a failure's δ is shared among the blend's
+units (w_j), and a unit with few visits (about 1,000 units in 10,000 steps there) keeps R's lead through
+several failures. ``SETTINGS_20``: ``reflex_yields_at_failures`` (at a failure, after the TD update, every
+unit that had a trace before x' closes R's lead over its best fixed action in proportion to its trace on R,
+Q(j, R) ← Q(j, R) − e(j, R) max(0, Q(j, R) − max_a Q(j, a)): the unit that acted last gives the reflex up at
+once, the earlier ones in part, each in the share of the failure that TD gives it) with round 15's μ = 0.3,
+alone and with round 8's ς = 0.5, and with ς = 0.5 and round 15's next lead μ = 1 (with the lead given up at
+failures, μ no longer counts failures; it says how long R holds where it does not fail). No other grid. The
+same two-room screen and rule of choice as round 9 (``screen --round 20``, ``screen-20.md``, training seeds
+1000-1004), the choice confirmed on 30 held-out seeds never used before (2280-2309) in both rooms
+(``confirm --round 20 --choice NAME [--env WallFollowingFurnished-v1]``), shipped under round 8's rule;
+``diagnose --round 20 --env WallFollowingFurnished-v1`` measures every round-20 setting there.
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """

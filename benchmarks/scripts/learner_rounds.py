@@ -119,6 +119,14 @@ SETTINGS_19: dict[str, dict[str, Any]] = {
     "R lead μ=0.3, none at failures": dict(_NO_LEAD_AT_FAILURES),
     "ς=0.5, R lead μ=0.3, none at failures": {"neighbor_smoothing": 0.5, **_NO_LEAD_AT_FAILURES},
 }
+#: round 20: a failure closes R's lead in proportion to each unit's trace on R (round 15's μ; ς; μ = 1)
+_YIELDS = {"reflex_as_action": True, "reflex_yields_at_failures": True}
+SETTINGS_20: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "R lead μ=0.3, yields": {**_YIELDS, "reflex_action_lead": 0.3},
+    "ς=0.5, R lead μ=0.3, yields": {"neighbor_smoothing": 0.5, **_YIELDS, "reflex_action_lead": 0.3},
+    "ς=0.5, R lead μ=1, yields": {"neighbor_smoothing": 0.5, **_YIELDS, "reflex_action_lead": 1.0},
+}
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
 ROUND_CONFIRM_SEEDS = {
     8: range(2010, 2040),
@@ -130,9 +138,10 @@ ROUND_CONFIRM_SEEDS = {
     17: range(2190, 2220),
     18: range(2220, 2250),
     19: range(2250, 2280),
+    20: range(2280, 2310),
 }
 #: rounds whose screen runs both rooms, the rule's conditions holding in each
-TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17, 19)}
+TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17, 19, 20)}
 ROUNDS = {
     1: SETTINGS,
     2: SETTINGS_2,
@@ -150,4 +159,5 @@ ROUNDS = {
     17: SETTINGS_17,
     18: SETTINGS_18,
     19: SETTINGS_19,
+    20: SETTINGS_20,
 }
