@@ -314,6 +314,7 @@ def test_a_choice_without_the_reflexs_pair_and_a_blend_weight_on_r_are_refused()
         {},
         {"neighbor_smoothing": 0.5, "reflex_action_lead": 0.3},
         {"reflex_action_lead": 0.3, "reflex_lead_at_failures": False},
+        {"neighbor_smoothing": 0.5, "reflex_action_lead": 0.3, "reflex_yields_at_failures": True},
     ],
 )
 def test_a_model_with_the_reflexs_column_saves_loads_and_resumes_exactly_with_two_envs(tmp_path, options):
@@ -351,6 +352,14 @@ def test_a_model_with_the_reflexs_column_saves_loads_and_resumes_exactly_with_tw
             "reflex_lead_at_failures must be True or False",
         ),
         ({"reflex_as_action": True, "reflex_lead_at_failures": False}, "it needs reflex_action_lead"),
+        (
+            {"reflex_as_action": True, "reflex_yields_at_failures": 1},
+            "reflex_yields_at_failures must be True or False, got 1",
+        ),
+        (
+            {"reflex_yields_at_failures": True},
+            "reflex_yields_at_failures closes R's lead .* needs reflex_as_action",
+        ),
     ],
 )
 def test_bad_values_and_combinations_are_refused(kwargs, words):

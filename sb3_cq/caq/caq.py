@@ -188,6 +188,11 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         R leads in every new unit. Why: the units made at failure states are what keeps the paper's learner
         safe (learner_options rounds 9-10, 13), and with R leading there the robot keeps the reflex's
         failures where the reflex fails often (round 18's furnished room); round 19 ablates it.
+    :param reflex_yields_at_failures: With ``reflex_as_action``: True makes a failure close R's lead over each
+        unit's best fixed action in proportion to the unit's trace on R, after the failure's TD update (the
+        unit that acted last gives the reflex up at once); False (the default): R is given up only as TD
+        lowers it. Why: units with few visits kept R through several failures where the reflex fails often
+        (round 18's furnished room; ``sb3_cq.learners.reflex_column``); round 20 ablates it.
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
@@ -239,6 +244,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         reflex_as_action: bool = False,
         reflex_action_lead: float | None = None,
         reflex_lead_at_failures: bool = True,
+        reflex_yields_at_failures: bool = False,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
@@ -291,6 +297,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         self.reflex_as_action = bool(reflex_as_action)
         self.reflex_action_lead = None if reflex_action_lead is None else float(reflex_action_lead)
         self.reflex_lead_at_failures = reflex_lead_at_failures
+        self.reflex_yields_at_failures = reflex_yields_at_failures
         self.reflex = reflex
         self._n_units_at_dump = 0
         self._td_abs_sum = 0.0
@@ -360,6 +367,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
             "reflex_as_action": self.reflex_as_action,  # R, the reflex as an action (the paper: False)
             "reflex_action_lead": self.reflex_action_lead,  # μ, R's lead over the paper's row (None: k_q)
             "reflex_lead_at_failures": self.reflex_lead_at_failures,  # False: failure units start without it
+            "reflex_yields_at_failures": self.reflex_yields_at_failures,  # True: a failure closes R's lead
             "observation_scale": resolve_observation_scale(self.observation_scale, self.observation_space),
         }
         self.policy = self.policy_class(  # type: ignore[assignment]

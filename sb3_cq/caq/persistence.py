@@ -121,6 +121,7 @@ class ModelFileMixin(_MixinBase):
         ("reflex_as_action", "reflex_as_action"),
         ("reflex_action_lead", "reflex_action_lead"),
         ("reflex_lead_at_failures", "reflex_lead_at_failures"),
+        ("reflex_yields_at_failures", "reflex_yields_at_failures"),
     )
 
     def save(

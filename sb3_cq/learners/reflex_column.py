@@ -34,6 +34,16 @@ actions, valued by the same backups.
   (``sb3_cq.map.kernels.smoothed_row_kernel``), and TD credits δ to each Q(j, R) in proportion to w_j, as
   for any action (``sb3_cq.learners.smoothing``).
 
+- ``reflex_yields_at_failures`` (learner_options round 20): at a failure transition, after its TD update,
+  every unit j that had a trace before x' closes R's lead over its best fixed action in proportion to its
+  trace on R: Q(j, R) ← Q(j, R) − e(j, R) max(0, Q(j, R) − max_a Q(j, a)) (:func:`yield_reflex_lead`). The
+  unit that acted last (e = 1) gives the reflex up at once (a tie goes to the fixed action), the earlier
+  ones in the share of the failure that TD's traces give them (section 3). Why: a unit with few visits kept
+  R's lead through several failures, the furnished room's R units followed the reflex where it fails 23-31
+  times an episode (``diagnose-18-WallFollowingFurnished-v1.md``), and with ``neighbor_smoothing`` a
+  failure's δ is shared among the blend's units. A unit whose R is at or below its best fixed action is not
+  changed, so R is never pushed below the paper's unit.
+
 Each robot keeps ``reflex_choice``, the reflex's action index in its current situation when its pair is R
 (else −1), saved with the model. Every step calls the reflex once and takes the learner's Python path. Not
 combined with ``exploration_bonus``, replay or ``reflex_advice``, nor with ``reflex="none"`` (refused by
@@ -55,7 +65,7 @@ if TYPE_CHECKING:
 from sb3_cq.learners.selection import blended_q, continuous_selection, discrete_selection, greedy_index
 from sb3_cq.map.kernels import Pair, smoothed_row_kernel
 
-__all__ = ["ReflexColumnMixin", "ReflexSelection", "reflex_column_row"]
+__all__ = ["ReflexColumnMixin", "ReflexSelection", "reflex_column_row", "yield_reflex_lead"]
 
 
 class ReflexSelection(NamedTuple):
@@ -99,6 +109,20 @@ def reflex_column_row(
     return q_row, trace_row
 
 
+def yield_reflex_lead(q: np.ndarray, traces: np.ndarray, units: np.ndarray) -> None:
+    """At a failure, each given unit closes R's lead over its best fixed action in proportion to its trace on
+    R (``reflex_yields_at_failures``): Q(j, R) ← Q(j, R) − min(1, e(j, R)) max(0, Q(j, R) − max_a Q(j, a)).
+
+    :param q: Q(i, ϱ), shape (units, M + 1), R last; changed in place
+    :param traces: e(i, ϱ), the same shape
+    :param units: the units j that had a trace before the failure state x' (not a unit inserted at x')
+    """
+    rows = q[units]
+    lead = np.maximum(rows[:, -1] - rows[:, :-1].max(axis=1), 0.0)
+    share = np.clip(traces[units, -1], 0.0, 1.0)  # e(j, R) (replacing traces: at most 1)
+    q[units, -1] = rows[:, -1] - share * lead
+
+
 class ReflexColumnMixin(LearnerParts):
     """The ``reflex_as_action`` calls of ``sb3_cq.learners.td.TDLearner``."""
 
@@ -125,6 +149,13 @@ class ReflexColumnMixin(LearnerParts):
             trace_row[:] = 0.0
             trace_row[favoured] = 1.0
         return self.itpm.add_unit(x, q_row, trace_row)
+
+    def _yield_reflex(self, n_old: int) -> None:
+        # reflex_yields_at_failures, after a failure transition's TD update: the robot's first n_old active
+        # units (those with a trace before x'; a unit inserted at x' comes after them) close R's lead
+        units = self.robot.active_buf[:n_old]
+        if len(units):
+            yield_reflex_lead(self.itpm.arrays.q, self.itpm.arrays.traces, units)
 
     def _reflex_leads(self, failure: bool) -> bool:
         # whether a unit made now (at a failure state or not) starts on R: always, unless

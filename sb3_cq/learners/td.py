@@ -130,6 +130,8 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
         paper's own row (None: R at k_q, the reflex's fixed action at f k_q).
     :param reflex_lead_at_failures: False (with μ): a unit made at a failure state gets R at k_q − μ, so it
         starts as the paper's unit (True: R leads in every new unit).
+    :param reflex_yields_at_failures: with ``reflex_as_action``, a failure closes R's lead over each unit's
+        best fixed action in proportion to its trace on R (``reflex_column.yield_reflex_lead``).
     """
 
     def __init__(
@@ -167,6 +169,7 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
         reflex_as_action: bool = False,
         reflex_action_lead: float | None = None,
         reflex_lead_at_failures: bool = True,
+        reflex_yields_at_failures: bool = False,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -193,6 +196,7 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
         self.reflex_column = self.n_actions if self.reflex_as_action else -1  # R's column of Q, or -1
         self.reflex_action_lead = None if reflex_action_lead is None else float(reflex_action_lead)  # μ
         self.reflex_lead_at_failures = bool(reflex_lead_at_failures)  # R's lead in units made at failures
+        self.reflex_yields_at_failures = bool(reflex_yields_at_failures)  # a failure closes R's lead
         self._columns = self.n_actions + self.reflex_as_action  # of Q, the traces and the blends' rows
         self._predict_blend = self._robot_blends(self._columns)[0] if self._smoothing else None
         self.exploration_bonus = float(exploration_bonus)  # c
@@ -572,6 +576,8 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
             delta = itpm.td_update(
                 robot.active_buf, n_decay, len(robot.active), pair, self.td_rule, self.learning_rate, target
             )
+        if failure and self.reflex_yields_at_failures:  # reflex_as_action: a failure closes R's lead
+            self._yield_reflex(n_decay)
         if seen is not None:
             itpm.self_organize(x64, seen.nearest, seen.second, seen.new_unit)  # step 7 (section 2.2)
             self._commit(seen.pair, seen.greedy, seen.reflex_choice)
