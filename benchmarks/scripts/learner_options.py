@@ -276,6 +276,19 @@ same two-room screen and rule of choice as round 9 (``screen --round 20``, ``scr
 (``confirm --round 20 --choice NAME [--env WallFollowingFurnished-v1]``), shipped under round 8's rule;
 ``diagnose --round 20 --env WallFollowingFurnished-v1`` measures every round-20 setting there.
 
+Round 21 (``--round 21``), fixed before it ran (this docstring's commit precedes its reports and the code
+that writes its test), after round 20: issue 20's furnished-room target is to beat *the reflex* in failures
+and reward at p < 0.05 (the tuning report's 10 seeds gave p 0.12 and 0.29 for the tuned entry), which no
+report of this script has tested: they compare each setting with the tuned entry. Round 21 chooses and
+ships nothing: it measures the tuned entry and round 20's choice (``R lead μ=0.3, yields``, the only setting
+of these rounds whose held-out furnished-room failures while learning were not above the tuned entry's with
+a higher evaluation reward) against the reflex alone on the same evaluation episodes, on 30 held-out seeds
+never used before (2310-2339), in both rooms (``confirm --round 21 --choice "R lead μ=0.3, yields" [--env
+WallFollowingFurnished-v1]``). The test, for each setting: the per-seed evaluation reward and evaluation
+failures (means over the seed's 10 episodes) against the reflex's on the same episodes, paired t-test over
+the 30 seeds, two-sided; the target is met when the reward is higher and the failures lower, each at
+p < 0.05. The report's confirmation sentence (against the tuned entry) is kept for the record.
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """

@@ -127,6 +127,8 @@ SETTINGS_20: dict[str, dict[str, Any]] = {
     "ς=0.5, R lead μ=0.3, yields": {"neighbor_smoothing": 0.5, **_YIELDS, "reflex_action_lead": 0.3},
     "ς=0.5, R lead μ=1, yields": {"neighbor_smoothing": 0.5, **_YIELDS, "reflex_action_lead": 1.0},
 }
+#: round 21: the tuned entry and round 20's choice against the reflex (a measurement, no choice)
+SETTINGS_21: dict[str, dict[str, Any]] = {BASELINE: {}, "R lead μ=0.3, yields": SETTINGS_20["R lead μ=0.3, yields"]}
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
 ROUND_CONFIRM_SEEDS = {
     8: range(2010, 2040),
@@ -139,6 +141,7 @@ ROUND_CONFIRM_SEEDS = {
     18: range(2220, 2250),
     19: range(2250, 2280),
     20: range(2280, 2310),
+    21: range(2310, 2340),
 }
 #: rounds whose screen runs both rooms, the rule's conditions holding in each
 TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17, 19, 20)}
@@ -160,4 +163,5 @@ ROUNDS = {
     18: SETTINGS_18,
     19: SETTINGS_19,
     20: SETTINGS_20,
+    21: SETTINGS_21,
 }
