@@ -291,3 +291,44 @@ def test_a_tuned_comparison_says_above_or_below_from_the_numbers():
     assert _verdict(8.0, -6.0, 14.0) == "above its reflex, below residual SAC"
     assert _verdict(-250.0, -240.0, None) == "not above its reflex"
     assert _verdict(93.0, 89.0, 90.0) == "above its reflex, above residual SAC"
+
+
+def _paired_results(name: str, reward_gains: list[float], fewer_failures: list[float]) -> list[dict]:
+    # one setting's runs whose evaluation beats the reflex's on the same episodes by the given amounts
+    return [
+        {
+            "setting": name,
+            "eval": {"reward": 5.0 + gain, "failures": 8.0 - fewer},
+            "reflex": {"reward": 5.0, "failures": 8.0},
+        }
+        for gain, fewer in zip(reward_gains, fewer_failures, strict=True)
+    ]
+
+
+def test_the_paired_test_against_the_reflex_by_hand_and_as_the_summary_reads_it(tmp_path):
+    # round 21's test (benchmarks.scripts.learner_options.against_reflex). Three seeds, so the paired t has 2
+    # degrees of freedom and its two-sided p is 1 − |t| / √(t² + 2). "a": reward gains 1, 2, 3 (mean 2, sd 1,
+    # t = 2√3, p = 1 − √12/√14 = 0.0742: not significant), failures 2, 2.5, 3 fewer (mean 2.5, sd 0.5,
+    # t = 5√3, p = 1 − √75/√77 = 0.0131). "b": gains 2, 4, 6 and 4, 5, 6 fewer: the same t for the reward,
+    # so not significant either; "c": gains 2, 2.5, 3 (p 0.0131) and 2, 2.5, 3 fewer: beats the reflex
+    from benchmarks.scripts import learner_options, learner_summary
+
+    results = (
+        _paired_results("a", [1, 2, 3], [2, 2.5, 3])
+        + _paired_results("b", [2, 4, 6], [4, 5, 6])
+        + _paired_results("c", [2, 2.5, 3], [2, 2.5, 3])
+    )
+    lines = learner_options.against_reflex(results, ["a", "b", "c"])
+    assert lines[2] == (
+        "- a: reward +2.00 (p 0.0742), failures -2.50 an episode (p 0.0131):"
+        " **beats the reflex in both at p < 0.05: no.**"
+    )
+    assert lines[3].startswith("- b: reward +4.00 (p 0.0742), failures -5.00 an episode (p 0.0131)")
+    assert lines[4].endswith("(p 0.0131): **beats the reflex in both at p < 0.05: yes.**")
+    path = tmp_path / "confirm-21-WallFollowingFurnished-v1.md"
+    path.write_text(_report("") + "\n".join(lines) + "\n")
+    report = learner_summary.read_report(path)
+    assert report["against_reflex"]["a"] == ["+2.00", "0.0742", "-2.50", "0.0131", "no"]
+    said = learner_summary._against_reflex([report])
+    assert said[-1].startswith("The furnished room's target") and said[-1].count("met by c (round 21") == 1
+    assert "met by a" not in said[-1] and "; b (" not in said[-1]

@@ -157,7 +157,8 @@ def summary_text() -> str:
         verdicts = [
             line
             for line in learner.read_text().splitlines()
-            if line.startswith("Best held-out") or re.match(r"Round \d+'s rule to ship", line)
+            if line.startswith(("Best held-out", "The furnished room's target"))
+            or re.match(r"Round \d+'s rule to ship", line)
         ]
         lines += [
             "**The learner options beyond the paper** (issue 20's search, each round's protocol fixed before"

@@ -537,6 +537,27 @@ def confirmed(results: list[dict[str, Any]], choice: str) -> str:
     )
 
 
+PAIRED_FROM_ROUND = 21  # confirm reports from this round on also test each setting against the reflex
+
+
+def against_reflex(results: list[dict[str, Any]], names: list[str]) -> list[str]:
+    """Round 21's test, one sentence per setting: its per-seed evaluation reward and failures against the
+    reflex's on the same evaluation episodes, paired t-test over the seeds (two-sided)."""
+    lines = ["", "Against the reflex alone on the same evaluation episodes (paired t-test over the seeds):"]
+    for name in names:
+        rows = [r for r in results if r["setting"] == name]
+        gain = _column(rows, "eval.reward") - _column(rows, "reflex.reward")
+        fewer = _column(rows, "reflex.failures") - _column(rows, "eval.failures")
+        p_gain = stats.ttest_rel(_column(rows, "eval.reward"), _column(rows, "reflex.reward")).pvalue
+        p_fewer = stats.ttest_rel(_column(rows, "eval.failures"), _column(rows, "reflex.failures")).pvalue
+        beats = gain.mean() > 0 and p_gain < 0.05 and fewer.mean() > 0 and p_fewer < 0.05
+        lines.append(
+            f"- {name}: reward {gain.mean():+.2f} (p {p_gain:.3g}), failures {-fewer.mean():+.2f} an episode"
+            f" (p {p_fewer:.3g}): **beats the reflex in both at p < 0.05: {'yes' if beats else 'no'}.**"
+        )
+    return lines
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("phase", choices=("screen", "confirm", "diagnose"))
@@ -582,6 +603,8 @@ def main(argv: list[str] | None = None) -> int:
         lines += ["", f"Choice by the protocol's rule: **{choose(results, names)}**."]
     if args.phase == "confirm" and args.round >= 3:
         lines += ["", confirmed(results, args.choice)]
+    if args.phase == "confirm" and args.round >= PAIRED_FROM_ROUND:
+        lines += against_reflex(results, names)
     OUT.mkdir(parents=True, exist_ok=True)
     stem = args.phase if args.round == 1 else f"{args.phase}-{args.round}"
     path = Path(OUT / (f"{stem}.md" if args.env == ENV_ID else f"{stem}-{args.env}.md"))

@@ -128,7 +128,8 @@ SETTINGS_20: dict[str, dict[str, Any]] = {
     "ς=0.5, R lead μ=1, yields": {"neighbor_smoothing": 0.5, **_YIELDS, "reflex_action_lead": 1.0},
 }
 #: round 21: the tuned entry and round 20's choice against the reflex (a measurement, no choice)
-SETTINGS_21: dict[str, dict[str, Any]] = {BASELINE: {}, "R lead μ=0.3, yields": SETTINGS_20["R lead μ=0.3, yields"]}
+_CHOICE_20 = "R lead μ=0.3, yields"
+SETTINGS_21: dict[str, dict[str, Any]] = {BASELINE: {}, _CHOICE_20: SETTINGS_20[_CHOICE_20]}
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
 ROUND_CONFIRM_SEEDS = {
     8: range(2010, 2040),

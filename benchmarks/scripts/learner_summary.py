@@ -21,6 +21,7 @@ from benchmarks.paths import ROOT
 
 OUT = ROOT / "benchmarks" / "results" / "learner"
 ROOM = "WallFollowing-v1"
+FURNISHED = "WallFollowingFurnished-v1"
 REWARD_TARGET = 14.26  # issue 20: residual SAC's evaluation reward at 10,000 steps (baselines suite)
 BASELINE = "tuned (κ=1)"
 
@@ -60,6 +61,12 @@ def read_report(path: Path) -> dict:
             "learn_failures": _mean(cells[5]),
             "collisions": float(cells[7]),
         }
+    paired = re.findall(
+        r"^- (.+): reward ([-+][\d.]+) \(p ([^)]+)\), failures ([-+][\d.]+) an episode \(p ([^)]+)\):"
+        r" \*\*beats the reflex in both at p < 0.05: (yes|no)\.\*\*$",
+        text,
+        re.MULTILINE,
+    )
     choice = re.search(r"Choice by the protocol's rule[^*]*\*\*(.+?)\*\*", text)
     verdict = re.search(r"\*\*(.+?): (confirmed|not confirmed)\.\*\*", text)
     return {
@@ -71,6 +78,7 @@ def read_report(path: Path) -> dict:
         "rows": rows,
         "choice": choice.group(1) if choice else None,
         "verdict": verdict.group(2) if verdict else None,
+        "against_reflex": {name: rest for name, *rest in paired},
     }
 
 
@@ -168,18 +176,55 @@ def summary() -> list[str]:
         ]
     for number in SHIP_ROUNDS + MEASURE_ROUNDS:
         lines += _shipping(confirms, number)
+    return lines + _against_reflex(confirms)
+
+
+def _against_reflex(confirms: list[dict]) -> list[str]:
+    # round 21 on: each setting against the reflex on the same episodes (learner_options.against_reflex)
+    rows = [(c, name, said) for c in confirms for name, said in c["against_reflex"].items()]
+    if not rows:
+        return []
+    lines = [
+        "",
+        "## Against the reflex on the same evaluation episodes",
+        "",
+        "Target (issue 20) in the furnished room: beat the reflex in failures and reward at p < 0.05 (paired"
+        " t-test over the seeds, from round 21's protocol on).",
+        "",
+        "| report | seeds | setting | reward gain over the reflex | p | failures against the reflex"
+        " [per episode] | p | beats the reflex in both |",
+        "|---|---|---|---|---|---|---|---|",
+    ]
+    for c, name, said in rows:
+        lines.append(
+            f"| round {c['round']} {c['env']} | {c['seeds']} | {name} | {said[0]} | {said[1]} | {said[2]}"
+            f" | {said[3]} | {said[4]} |"
+        )
+    furnished = [(c, name, said) for c, name, said in rows if c["env"] == FURNISHED]
+    met = [
+        f"{name} (round {c['round']}, seeds {c['seeds']}: reward {said[0]}, p {said[1]}; failures {said[2]}"
+        f" an episode, p {said[3]})"
+        for c, name, said in furnished
+        if said[4] == "yes"
+    ]
+    if furnished:
+        lines += [
+            "",
+            "The furnished room's target (beat the reflex in failures and reward at p < 0.05, paired): "
+            + (f"met by {'; '.join(met)}." if met else "not met."),
+        ]
     return lines
 
 
-MEASURE_ROUNDS = (18,)  # held-out measurements that choose and ship nothing by their protocol
-SHIP_ROUNDS = (8, 9, 10, 13, 15)  # the rounds with a rule to ship their choice (learner_options' docstring)
+MEASURE_ROUNDS = (18, 21)  # held-out measurements that choose and ship nothing by their protocol
+SHIP_ROUNDS = (8, 9, 10, 13, 15, 20)  # the rounds with a rule to ship their choice (learner_options)
 
 
 def _shipping(confirms: list[dict], number: int) -> list[str]:
     # rounds 8-9's rule to ship a setting in -conf tuned (learner_options' docstring): confirmed in the room;
     # in the furnished room failures while learning and evaluation failures not higher, and no collision
     room = [c for c in confirms if c["round"] == number and c["env"] == ROOM]
-    furnished = [c for c in confirms if c["round"] == number and c["env"] == "WallFollowingFurnished-v1"]
+    furnished = [c for c in confirms if c["round"] == number and c["env"] == FURNISHED]
     if not room or not furnished:
         return []
     name = next(n for n in furnished[0]["rows"] if n != BASELINE)
