@@ -289,6 +289,10 @@ failures (means over the seed's 10 episodes) against the reflex's on the same ep
 the 30 seeds, two-sided; the target is met when the reward is higher and the failures lower, each at
 p < 0.05. The report's confirmation sentence (against the tuned entry) is kept for the record.
 
+Round 22 (``--round 22``): a search of the map's hyperparameters with the reflex's column on; its protocol
+is the docstring of ``benchmarks.scripts.learner_search``, which chooses the setting this script confirms
+(``confirm --round 22 --choice "search #N" [--env WallFollowingFurnished-v1]``, seeds 2340-2369).
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """

@@ -9,7 +9,10 @@ tables were moved here unchanged from that script when round 14 was added (it ha
 
 from __future__ import annotations
 
+import json
 from typing import Any
+
+from benchmarks.paths import ROOT
 
 BASELINE = "tuned (κ=1)"
 
@@ -130,6 +133,19 @@ SETTINGS_20: dict[str, dict[str, Any]] = {
 #: round 21: the tuned entry and round 20's choice against the reflex (a measurement, no choice)
 _CHOICE_20 = "R lead μ=0.3, yields"
 SETTINGS_21: dict[str, dict[str, Any]] = {BASELINE: {}, _CHOICE_20: SETTINGS_20[_CHOICE_20]}
+#: round 22: the trial chosen by ``benchmarks.scripts.learner_search`` (its file, once that search has run)
+SEARCH_22 = ROOT / "benchmarks" / "results" / "learner" / "search-22.json"
+
+
+def _search_choice() -> dict[str, dict[str, Any]]:
+    if not SEARCH_22.exists():
+        return {}
+    data = json.loads(SEARCH_22.read_text())
+    chosen = [t for t in data["trials"] if t["number"] == data["choice"]]
+    return {f"search #{t['number']}": t["changes"] for t in chosen}
+
+
+SETTINGS_22: dict[str, dict[str, Any]] = {BASELINE: {}, **_search_choice()}
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
 ROUND_CONFIRM_SEEDS = {
     8: range(2010, 2040),
@@ -143,6 +159,7 @@ ROUND_CONFIRM_SEEDS = {
     19: range(2250, 2280),
     20: range(2280, 2310),
     21: range(2310, 2340),
+    22: range(2340, 2370),
 }
 #: rounds whose screen runs both rooms, the rule's conditions holding in each
 TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17, 19, 20)}
@@ -165,4 +182,5 @@ ROUNDS = {
     19: SETTINGS_19,
     20: SETTINGS_20,
     21: SETTINGS_21,
+    22: SETTINGS_22,
 }
