@@ -293,6 +293,20 @@ Round 22 (``--round 22``): a search of the map's hyperparameters with the reflex
 is the docstring of ``benchmarks.scripts.learner_search``, which chooses the setting this script confirms
 (``confirm --round 22 --choice "search #N" [--env WallFollowingFurnished-v1]``, seeds 2340-2369).
 
+Round 23 (``--round 23``), fixed before it ran (this docstring's commit precedes its reports), after round
+22's search (``search-22.md``) chose nothing by its rule: no trial gained reward in both rooms over the
+tuned entry on the training seeds. Its best trial that meets round 9's conditions, trial 70 (ς = 0.25,
+μ = 0.995, the yield on, k_r 0.467, α 0.394, λ 0.838, γ 0.9906, f 0.044), gained 10.85 in the room (15.87
+against 5.02, failures while learning 39.8 against 133.6) and lost 3.50 in the furnished room (-14.00
+against -10.50, within the standard error of the tuned entry's 5-seed mean there, 3.3; failures while
+learning 534.6 against 682.2; evaluation failures 7.22 against 6.20). This is a new decision taken after
+seeing round 22, said as such: round 23 takes that trial (``search #70``, its settings read from
+``search-22.json``) to 30 held-out seeds never used before (2370-2399; round 22's reserved 2340-2369 stay
+unused) in both rooms (``confirm --round 23 --choice "search #70" [--env WallFollowingFurnished-v1]``),
+with round 21's paired test against the reflex, and ships it in ``-conf tuned`` only under round 8's rule
+(confirmed in the room; in the furnished room failures while learning and evaluation failures not higher,
+no collision), the same rule as every round.
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """

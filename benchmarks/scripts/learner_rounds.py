@@ -145,7 +145,16 @@ def _search_choice() -> dict[str, dict[str, Any]]:
     return {f"search #{t['number']}": t["changes"] for t in chosen}
 
 
+def _search_trial(number: int) -> dict[str, dict[str, Any]]:
+    if not SEARCH_22.exists():
+        return {}
+    trials = json.loads(SEARCH_22.read_text())["trials"]
+    return {f"search #{t['number']}": t["changes"] for t in trials if t["number"] == number}
+
+
 SETTINGS_22: dict[str, dict[str, Any]] = {BASELINE: {}, **_search_choice()}
+#: round 23: round 22's best trial under round 9's conditions (its objective -3.50), taken to held-out seeds
+SETTINGS_23: dict[str, dict[str, Any]] = {BASELINE: {}, **_search_trial(70)}
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
 ROUND_CONFIRM_SEEDS = {
     8: range(2010, 2040),
@@ -160,6 +169,7 @@ ROUND_CONFIRM_SEEDS = {
     20: range(2280, 2310),
     21: range(2310, 2340),
     22: range(2340, 2370),
+    23: range(2370, 2400),
 }
 #: rounds whose screen runs both rooms, the rule's conditions holding in each
 TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17, 19, 20)}
@@ -183,4 +193,5 @@ ROUNDS = {
     20: SETTINGS_20,
     21: SETTINGS_21,
     22: SETTINGS_22,
+    23: SETTINGS_23,
 }
