@@ -2,6 +2,7 @@
 the scripts wrote, and the committed reports rebuild from their own CSVs (so no figure in them was typed
 by hand)."""
 
+import json
 import shutil
 from pathlib import Path
 
@@ -332,3 +333,29 @@ def test_the_paired_test_against_the_reflex_by_hand_and_as_the_summary_reads_it(
     said = learner_summary._against_reflex([report])
     assert said[-1].startswith("The furnished room's target") and said[-1].count("met by c (round 21") == 1
     assert "met by a" not in said[-1] and "; b (" not in said[-1]
+
+
+def test_the_summary_counts_the_tuned_entrys_own_collisions_and_reads_a_search(tmp_path, monkeypatch):
+    from benchmarks.scripts import learner_summary
+
+    def furnished(seeds: str, collisions: int) -> dict:
+        rows = {"tuned (κ=1)": {"collisions": collisions}}
+        return {"env": "WallFollowingFurnished-v1", "seeds": seeds, "rows": rows}
+
+    # 2 + 0 + 1 collisions in 30 + 10 + 30 runs: 3 in 70 runs over 3 reports, in 2 of them; the room's ignored
+    reports = [furnished("2000-2029", 2), furnished("2030-2039", 0), furnished("2040-2069", 1)]
+    reports.append({**furnished("2000-2029", 5), "env": ROOM_ID})
+    said = learner_summary._tuned_collisions(reports)[-1]
+    assert said.endswith(": 3 in 70 runs over 3 reports, in 2 of them.")
+    # a search that chose nothing names its best trial under round 9's conditions (not the best overall)
+    room = {ROOM_ID: {"reward": 5.0}}
+    trials = [
+        {"number": 3, "objective": 4.0, "admissible": False, "means": {ROOM_ID: {"reward": 20.0}}},
+        {"number": 7, "objective": -1.5, "admissible": True, "means": {ROOM_ID: {"reward": 12.0}}},
+    ]
+    path = tmp_path / "search-22.json"
+    path.write_text(json.dumps({"tuned": room, "trials": trials, "choice": None}))
+    row = learner_summary._search_row(path)
+    assert row.endswith("| none (best under round 9's conditions: search #7, objective -1.50) | 12.00 (5.00)")
+    path.write_text(json.dumps({"tuned": room, "trials": trials, "choice": 7}))
+    assert learner_summary._search_row(path).endswith("| search #7 | 12.00 (5.00)")

@@ -14,6 +14,7 @@ entry's, and no collision. A last section reads ``learner_gym``'s reports (``gym
 
 from __future__ import annotations
 
+import json
 import re
 from pathlib import Path
 
@@ -126,7 +127,11 @@ def summary() -> list[str]:
         "|---|---|---|---|---|",
     ]
     by_round = {screen["round"]: screen for screen in screens}
-    for number in sorted(set(by_round) | {c["round"] for c in confirms}):
+    searches = {number: _search_row(path) for number, path in _searches()}
+    for number in sorted(set(by_round) | {c["round"] for c in confirms} | set(searches)):
+        if number in searches:  # a search (benchmarks.scripts.learner_search) in place of a screen
+            lines.append(f"| {number} | {searches[number]} | nothing to confirm |")
+            continue
         verdicts = [
             f"{_verdict(c)} ({c['seeds']})" for c in confirms if c["round"] == number and c["env"] == ROOM
         ]
@@ -176,7 +181,46 @@ def summary() -> list[str]:
         ]
     for number in SHIP_ROUNDS + MEASURE_ROUNDS:
         lines += _shipping(confirms, number)
-    return lines + _against_reflex(confirms)
+    return lines + _tuned_collisions(confirms) + _against_reflex(confirms)
+
+
+def _tuned_collisions(confirms: list[dict]) -> list[str]:
+    # how often the tuned entry itself collides where round 8's rule asks a candidate for none
+    reports = [c for c in confirms if c["env"] == FURNISHED and BASELINE in c["rows"]]
+    if not reports:
+        return []
+    counts = [c["rows"][BASELINE]["collisions"] for c in reports]
+    runs = sum(int(b) - int(a) + 1 for a, b in (c["seeds"].split("-") for c in reports))
+    colliding = sum(n > 0 for n in counts)
+    return [
+        "",
+        "The tuned entry's own collisions in the furnished room's held-out reports (learning and"
+        f" evaluation): {sum(counts):.0f} in {runs} runs over {len(reports)} reports, in {colliding} of"
+        " them.",
+    ]
+
+
+def _searches() -> list[tuple[int, Path]]:
+    # search-<round>.json, written by benchmarks.scripts.learner_search
+    return sorted((_round(path), path) for path in OUT.glob("search-*.json"))
+
+
+def _search_row(path: Path) -> str:
+    # the rounds table's cells for a search: what it searched, its choice, the reward behind it
+    data = json.loads(path.read_text())
+    trials, tuned = data["trials"], data["tuned"][ROOM]["reward"]
+    fits = [t for t in trials if t["admissible"]]
+    best = max(fits, key=lambda t: t["objective"], default=None)
+    searched = f"search: {len(trials)} trials (the map's hyperparameters with R; ς, μ, the yield)"
+    if data["choice"] is not None:
+        chosen = next(t for t in trials if t["number"] == data["choice"])
+        return f"{searched} | search #{data['choice']} | {chosen['means'][ROOM]['reward']:.2f} ({tuned:.2f})"
+    if best is None:
+        return f"{searched} | none | ({tuned:.2f})"
+    return (
+        f"{searched} | none (best under round 9's conditions: search #{best['number']}, objective"
+        f" {best['objective']:+.2f}) | {best['means'][ROOM]['reward']:.2f} ({tuned:.2f})"
+    )
 
 
 def _against_reflex(confirms: list[dict]) -> list[str]:
@@ -217,7 +261,7 @@ def _against_reflex(confirms: list[dict]) -> list[str]:
 
 
 MEASURE_ROUNDS = (18, 21)  # held-out measurements that choose and ship nothing by their protocol
-SHIP_ROUNDS = (8, 9, 10, 13, 15, 20)  # the rounds with a rule to ship their choice (learner_options)
+SHIP_ROUNDS = (8, 9, 10, 13, 15, 20, 23)  # the rounds with a rule to ship their choice (learner_options)
 
 
 def _shipping(confirms: list[dict], number: int) -> list[str]:
