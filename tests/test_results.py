@@ -307,19 +307,19 @@ def _paired_results(name: str, reward_gains: list[float], fewer_failures: list[f
 
 
 def test_the_paired_test_against_the_reflex_by_hand_and_as_the_summary_reads_it(tmp_path):
-    # round 21's test (benchmarks.scripts.learner_options.against_reflex). Three seeds, so the paired t has 2
+    # round 21's test (benchmarks.scripts.learner_tables.against_reflex). Three seeds, so the paired t has 2
     # degrees of freedom and its two-sided p is 1 − |t| / √(t² + 2). "a": reward gains 1, 2, 3 (mean 2, sd 1,
     # t = 2√3, p = 1 − √12/√14 = 0.0742: not significant), failures 2, 2.5, 3 fewer (mean 2.5, sd 0.5,
     # t = 5√3, p = 1 − √75/√77 = 0.0131). "b": gains 2, 4, 6 and 4, 5, 6 fewer: the same t for the reward,
     # so not significant either; "c": gains 2, 2.5, 3 (p 0.0131) and 2, 2.5, 3 fewer: beats the reflex
-    from benchmarks.scripts import learner_options, learner_summary
+    from benchmarks.scripts import learner_summary, learner_tables
 
     results = (
         _paired_results("a", [1, 2, 3], [2, 2.5, 3])
         + _paired_results("b", [2, 4, 6], [4, 5, 6])
         + _paired_results("c", [2, 2.5, 3], [2, 2.5, 3])
     )
-    lines = learner_options.against_reflex(results, ["a", "b", "c"])
+    lines = learner_tables.against_reflex(results, ["a", "b", "c"])
     assert lines[2] == (
         "- a: reward +2.00 (p 0.0742), failures -2.50 an episode (p 0.0131):"
         " **beats the reflex in both at p < 0.05: no.**"

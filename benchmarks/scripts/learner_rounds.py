@@ -155,6 +155,12 @@ def _search_trial(number: int) -> dict[str, dict[str, Any]]:
 SETTINGS_22: dict[str, dict[str, Any]] = {BASELINE: {}, **_search_choice()}
 #: round 23: round 22's best trial under round 9's conditions (its objective -3.50), taken to held-out seeds
 SETTINGS_23: dict[str, dict[str, Any]] = {BASELINE: {}, **_search_trial(70)}
+#: round 24: search #70 with ε_f, the fixed actions tried at random in continuous mode (smallest first)
+_SEARCH_70 = SETTINGS_23.get("search #70", {})
+SETTINGS_24: dict[str, dict[str, Any]] = {BASELINE: {}, **SETTINGS_23}
+for _eps in (0.05, 0.1, 0.2):
+    SETTINGS_24[f"search #70, ε_f={_eps:g}"] = {**_SEARCH_70, "fixed_action_exploration": _eps}
+SETTINGS_24["search #70, ε_f 0.2→0"] = {**_SEARCH_70, "fixed_action_exploration": ("linear", 0.2)}
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
 ROUND_CONFIRM_SEEDS = {
     8: range(2010, 2040),
@@ -170,9 +176,10 @@ ROUND_CONFIRM_SEEDS = {
     21: range(2310, 2340),
     22: range(2340, 2370),
     23: range(2370, 2400),
+    24: range(2400, 2430),
 }
 #: rounds whose screen runs both rooms, the rule's conditions holding in each
-TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17, 19, 20)}
+TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17, 19, 20, 24)}
 ROUNDS = {
     1: SETTINGS,
     2: SETTINGS_2,
@@ -194,4 +201,5 @@ ROUNDS = {
     21: SETTINGS_21,
     22: SETTINGS_22,
     23: SETTINGS_23,
+    24: SETTINGS_24,
 }

@@ -1,0 +1,147 @@
+"""The tables and rules of ``benchmarks.scripts.learner_options`` (issue 20): a round's report table, the
+diagnosis table, the rule of choice of a screen, the confirmation rule and the paired test against the
+reflex, each as the module docstring of ``learner_options`` (the protocols) states it. Moved here unchanged
+from that script when round 24 was added (it had passed 600 lines).
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import numpy as np
+from scipy import stats
+
+from benchmarks.scripts.learner_rounds import BASELINE
+
+STEPS = 10_000  # learning steps of every run of every round
+
+
+def diagnosis_table(results: list[dict[str, Any]], names: list[str]) -> list[str]:
+    lines = [
+        "",
+        "| setting | straight steps (a within ±5°) | steps where l is the reflex's action"
+        " | the reflex's straight share in the same situations"
+        " | units whose greedy action is the reflex's at their centre | units"
+        " | (unit, action) pairs ever selected (counted with the bonus only) | units made at a failure"
+        " | steps classified by a unit made at a failure | straight on those steps"
+        " | straight on the others |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    for name in names:
+        rows = [r for r in results if r["setting"] == name]
+        mean = {key: np.mean([r[key] for r in rows]) for key in rows[0] if key not in ("setting", "seed")}
+        tried = "" if np.isnan(mean["tried"]) else f"{100 * mean['tried']:.1f}%"
+        lines.append(
+            f"| {name} | {100 * mean['straight']:.1f}% | {100 * mean['agree']:.1f}% "
+            f"| {100 * mean['reflex_straight']:.1f}% | {100 * mean['units_reflex']:.1f}%"
+            f" | {mean['units']:.0f} | {tried} | {100 * mean['units_at_failures']:.1f}%"
+            f" | {100 * mean['failure_unit_steps']:.1f}% | {100 * mean['failure_unit_straight']:.1f}%"
+            f" | {100 * mean['other_straight']:.1f}% |"
+        )
+    return lines
+
+
+def _column(rows: list[dict[str, Any]], key: str) -> np.ndarray:
+    part, _, field = key.partition(".")
+    return np.array([r[part][field] if field else r[part] for r in rows], dtype=float)
+
+
+def table(results: list[dict[str, Any]], names: list[str]) -> list[str]:
+    """One row per setting: per-seed means ± std, Welch's p against the baseline, and the cost."""
+    lines = [
+        "| setting | eval reward | p reward | eval failures | eval steer [deg] | failures while learning "
+        "| p failures | collisions (learn + eval) | units | learn() CPU steps/s |",
+        "|---|---|---|---|---|---|---|---|---|---|",
+    ]
+    base = [r for r in results if r["setting"] == BASELINE]
+
+    def p(key: str, rows: list[dict[str, Any]]) -> str:
+        if rows[0]["setting"] == BASELINE or len(rows) < 2:
+            return ""
+        return f"{stats.ttest_ind(_column(rows, key), _column(base, key), equal_var=False).pvalue:.3g}"
+
+    reflex = _column(base, "reflex.reward")
+    lines.insert(0, "")
+    for name in names:
+        rows = [r for r in results if r["setting"] == name]
+        if not rows:
+            continue
+
+        def cell(key: str, rows: list[dict[str, Any]] = rows) -> str:
+            v = _column(rows, key)
+            return f"{v.mean():.2f} ± {v.std(ddof=1) if len(v) > 1 else 0.0:.2f}"
+
+        collisions = sum(r["learn_collisions"] + r["eval"]["collisions"] for r in rows)
+        speed = np.mean([STEPS / r["learn_cpu_seconds"] for r in rows])
+        lines.append(
+            f"| {name} | {cell('eval.reward')} | {p('eval.reward', rows)} | {cell('eval.failures')} "
+            f"| {cell('eval.steer')} | {cell('learn_failures_total')} | {p('learn_failures_total', rows)} "
+            f"| {collisions:.0f} | {np.mean([r['units'] for r in rows]):.0f} | {speed:,.0f} |"
+        )
+    lines.insert(
+        0,
+        f"The reflex alone on the same evaluation episodes: reward {reflex.mean():.2f} ± "
+        f"{reflex.std(ddof=1):.2f}, failures {_column(base, 'reflex.failures').mean():.2f}, steering "
+        f"{_column(base, 'reflex.steer').mean():.0f} deg per episode.",
+    )
+    return lines
+
+
+def _admissible(results: list[dict[str, Any]], name: str) -> bool:
+    # the rule's conditions in one room: mean failures while learning at most the tuned entry's, no collision
+    base = [r for r in results if r["setting"] == BASELINE]
+    rows = [r for r in results if r["setting"] == name]
+    collisions = sum(r["learn_collisions"] + r["eval"]["collisions"] for r in rows)
+    limit = _column(base, "learn_failures_total").mean()
+    return collisions == 0 and _column(rows, "learn_failures_total").mean() <= limit
+
+
+def choose(results: list[dict[str, Any]], names: list[str], also: list[dict[str, Any]] | None = None) -> str:
+    """The protocol's rule of choice (the module docstring); ``also``: the other room's results, where the
+    conditions must hold too (round 9)."""
+    best, best_reward = BASELINE, -np.inf
+    for name in names:  # in SETTINGS order: the paper's κ first, so a tie keeps the larger κ
+        reward = _column([r for r in results if r["setting"] == name], "eval.reward").mean()
+        fits = _admissible(results, name) and (also is None or _admissible(also, name))
+        if fits and reward > best_reward:
+            best, best_reward = name, reward
+    return best
+
+
+def confirmed(results: list[dict[str, Any]], choice: str) -> str:
+    """The protocol's confirmation rule (the module docstring), as a sentence."""
+    base = [r for r in results if r["setting"] == BASELINE]
+    rows = [r for r in results if r["setting"] == choice]
+    reward, base_reward = _column(rows, "eval.reward"), _column(base, "eval.reward")
+    p = stats.ttest_ind(reward, base_reward, equal_var=False).pvalue
+    higher = reward.mean() > base_reward.mean() and p < 0.05
+    failures = _column(rows, "learn_failures_total").mean() <= _column(base, "learn_failures_total").mean()
+    collisions = sum(r["learn_collisions"] + r["eval"]["collisions"] for r in rows)
+    verdict = "confirmed" if higher and failures and collisions == 0 else "not confirmed"
+    return (
+        "Confirmation rule: evaluation reward higher at Welch's p < 0.05:"
+        f" {'yes' if higher else 'no'} (p {p:.3g});"
+        f" failures while learning not higher: {'yes' if failures else 'no'}; collisions: {collisions:.0f}."
+        f" **{choice}: {verdict}.**"
+    )
+
+
+PAIRED_FROM_ROUND = 21  # confirm reports from this round on also test each setting against the reflex
+
+
+def against_reflex(results: list[dict[str, Any]], names: list[str]) -> list[str]:
+    """Round 21's test, one sentence per setting: its per-seed evaluation reward and failures against the
+    reflex's on the same evaluation episodes, paired t-test over the seeds (two-sided)."""
+    lines = ["", "Against the reflex alone on the same evaluation episodes (paired t-test over the seeds):"]
+    for name in names:
+        rows = [r for r in results if r["setting"] == name]
+        gain = _column(rows, "eval.reward") - _column(rows, "reflex.reward")
+        fewer = _column(rows, "reflex.failures") - _column(rows, "eval.failures")
+        p_gain = stats.ttest_rel(_column(rows, "eval.reward"), _column(rows, "reflex.reward")).pvalue
+        p_fewer = stats.ttest_rel(_column(rows, "eval.failures"), _column(rows, "reflex.failures")).pvalue
+        beats = gain.mean() > 0 and p_gain < 0.05 and fewer.mean() > 0 and p_fewer < 0.05
+        lines.append(
+            f"- {name}: reward {gain.mean():+.2f} (p {p_gain:.3g}), failures {-fewer.mean():+.2f} an episode"
+            f" (p {p_fewer:.3g}): **beats the reflex in both at p < 0.05: {'yes' if beats else 'no'}.**"
+        )
+    return lines
