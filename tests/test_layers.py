@@ -79,6 +79,11 @@ def _runtime_nodes(tree: ast.AST):
             {"numpy", "sb3_cq"},
             {"sb3_cq.map.kernels", "sb3_cq.learners.parts", "sb3_cq.learners.selection"},
         ),
+        (  # the plain step 5 (and with the count bonus): the 3.1/3.2 formulas and the bonus's kernel
+            "sb3_cq/learners/unit_selection.py",
+            {"numpy", "sb3_cq"},
+            {"sb3_cq.map.kernels", "sb3_cq.learners.parts", "sb3_cq.learners.selection"},
+        ),
         (  # predict's greedy actions: the 3.1/3.2 formulas and the fields' radii
             "sb3_cq/learners/greedy.py",
             {"numpy", "sb3_cq"},
@@ -106,6 +111,7 @@ def _runtime_nodes(tree: ast.AST):
                 "sb3_cq.learners.selection",
                 "sb3_cq.learners.smoothing",
                 "sb3_cq.learners.state",
+                "sb3_cq.learners.unit_selection",
             },
         ),
         # the reflexes' value-object protocol, shared with wallfollow.reflex: the standard library only

@@ -359,3 +359,33 @@ def test_the_summary_counts_the_tuned_entrys_own_collisions_and_reads_a_search(t
     assert row.endswith("| none (best under round 9's conditions: search #7, objective -1.50) | 12.00 (5.00)")
     path.write_text(json.dumps({"tuned": room, "trials": trials, "choice": 7}))
     assert learner_summary._search_row(path).endswith("| search #7 | 12.00 (5.00)")
+
+
+def _run(name: str, reward: float, steer: float, learn_failures: float = 100.0) -> dict:
+    return {
+        "setting": name,
+        "eval": {"reward": reward, "steer": steer, "collisions": 0.0},
+        "learn_failures_total": learn_failures,
+        "learn_collisions": 0.0,
+    }
+
+
+def test_round_24s_rule_takes_the_straightest_setting_at_the_references_reward():
+    from benchmarks.scripts.learner_tables import choose_straighter
+
+    # the tuned entry (never chosen), the reference "ref" (reward 15), then: "a" straighter but below the
+    # reference's reward, "b" at the reference's reward and 1,700 degrees, "c" straighter still but failing
+    # more while learning than the tuned entry in the other room, "d" 1,700 degrees too (a tie: "b" first)
+    room = [
+        _run("tuned (κ=1)", 5.0, 2800.0, 130.0),
+        _run("ref", 15.0, 1900.0),
+        _run("a", 14.9, 1500.0),
+        _run("b", 15.0, 1700.0),
+        _run("c", 16.0, 1600.0),
+        _run("d", 15.5, 1700.0),
+    ]
+    other = [_run(r["setting"], 0.0, 0.0, 700.0 if r["setting"] == "c" else 600.0) for r in room]
+    other[0]["learn_failures_total"] = 680.0
+    names = [r["setting"] for r in room]
+    assert choose_straighter(room, names, other, "ref") == "b"
+    assert choose_straighter(room, ["tuned (κ=1)", "ref", "a", "c"], other, "ref") == "ref"  # none qualifies

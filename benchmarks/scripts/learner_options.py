@@ -345,9 +345,11 @@ from benchmarks.paths import ROOT
 from benchmarks.scripts.learner_rounds import BASELINE, ROUND_CONFIRM_SEEDS, ROUNDS, TWO_ROOM_SCREENS
 from benchmarks.scripts.learner_tables import (
     PAIRED_FROM_ROUND,
+    STEERING_RULE,
     STEPS,
     against_reflex,
     choose,
+    choose_straighter,
     confirmed,
     diagnosis_table,
     table,
@@ -511,7 +513,11 @@ def main(argv: list[str] | None = None) -> int:
         other = TWO_ROOM_SCREENS[args.round]
         also = measure(names, seeds, args.workers, job, other)
         lines += ["", f"## {other}", *table(also, names)]
-        lines += ["", f"Choice by the protocol's rule (both rooms): **{choose(results, names, also)}**."]
+        if args.round in STEERING_RULE:  # round 24: the straightest at the reference's reward
+            chosen = choose_straighter(results, names, also, STEERING_RULE[args.round])
+        else:
+            chosen = choose(results, names, also)
+        lines += ["", f"Choice by the protocol's rule (both rooms): **{chosen}**."]
     elif args.phase == "screen":
         lines += ["", f"Choice by the protocol's rule: **{choose(results, names)}**."]
     if args.phase == "confirm" and args.round >= 3:

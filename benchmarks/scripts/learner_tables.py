@@ -108,6 +108,30 @@ def choose(results: list[dict[str, Any]], names: list[str], also: list[dict[str,
     return best
 
 
+#: rounds whose rule of choice is for steering (round 24): the setting whose reward the choice must match
+STEERING_RULE = {24: "search #70"}
+
+
+def choose_straighter(
+    results: list[dict[str, Any]], names: list[str], also: list[dict[str, Any]], reference: str
+) -> str:
+    """Round 24's rule: among the settings besides the tuned entry and ``reference`` that meet round 9's
+    conditions in both rooms (``also``: the other room's results) and whose mean room reward is at least
+    ``reference``'s, the lowest mean evaluation steering in the room (a tie to the one listed first);
+    ``reference`` when none qualifies."""
+    floor = _column([r for r in results if r["setting"] == reference], "eval.reward").mean()
+    best, best_steer = reference, np.inf
+    for name in names:
+        if name in (BASELINE, reference):
+            continue
+        rows = [r for r in results if r["setting"] == name]
+        fits = _admissible(results, name) and _admissible(also, name)
+        steer = _column(rows, "eval.steer").mean()
+        if fits and _column(rows, "eval.reward").mean() >= floor and steer < best_steer:
+            best, best_steer = name, steer
+    return best
+
+
 def confirmed(results: list[dict[str, Any]], choice: str) -> str:
     """The protocol's confirmation rule (the module docstring), as a sentence."""
     base = [r for r in results if r["setting"] == BASELINE]

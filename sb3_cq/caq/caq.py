@@ -37,6 +37,7 @@ from sb3_cq.common.validation import (
     check_other_q_fraction,
     check_spaces,
     exploration_bonus_at,
+    fixed_action_exploration_at,
     resolve_observation_scale,
 )
 from sb3_cq.learners.td import NonFiniteObservationError
@@ -193,6 +194,13 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         unit that acted last gives the reflex up at once); False (the default): R is given up only as TD
         lowers it. Why: units with few visits kept R through several failures where the reflex fails often
         (round 18's furnished room; ``sb3_cq.learners.reflex_column``); round 20 ablates it.
+    :param fixed_action_exploration: ε_f in [0, 1], a number or an SB3 schedule of the remaining progress,
+        with ``reflex_as_action`` in continuous mode only (0, the default: the paper's continuous selection,
+        which never explores): the chance that a learning step takes one of the M fixed actions uniformly at
+        random, executed exactly, in place of the greedy choice (section 3.1's ε-greedy over the fixed
+        actions). Not used by ``predict``. Why: with R a unit's other fixed actions are never selected, so TD
+        never values them, and the robot steered more than the reflex (``sb3_cq.learners.reflex_column``;
+        learner_options round 24 ablates it).
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
@@ -245,6 +253,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         reflex_action_lead: float | None = None,
         reflex_lead_at_failures: bool = True,
         reflex_yields_at_failures: bool = False,
+        fixed_action_exploration: float | Schedule = 0.0,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
@@ -298,6 +307,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         self.reflex_action_lead = None if reflex_action_lead is None else float(reflex_action_lead)
         self.reflex_lead_at_failures = reflex_lead_at_failures
         self.reflex_yields_at_failures = reflex_yields_at_failures
+        self.fixed_action_exploration = fixed_action_exploration
         self.reflex = reflex
         self._n_units_at_dump = 0
         self._td_abs_sum = 0.0
@@ -368,6 +378,9 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
             "reflex_action_lead": self.reflex_action_lead,  # μ, R's lead over the paper's row (None: k_q)
             "reflex_lead_at_failures": self.reflex_lead_at_failures,  # False: failure units start without it
             "reflex_yields_at_failures": self.reflex_yields_at_failures,  # True: a failure closes R's lead
+            "fixed_action_exploration": fixed_action_exploration_at(  # ε_f (the paper: 0)
+                self.fixed_action_exploration, self._current_progress_remaining
+            ),
             "observation_scale": resolve_observation_scale(self.observation_scale, self.observation_space),
         }
         self.policy = self.policy_class(  # type: ignore[assignment]
@@ -558,6 +571,10 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         if callable(self.exploration_bonus):  # c likewise
             c = exploration_bonus_at(self.exploration_bonus, self._current_progress_remaining)
             learner.set_exploration_bonus(c)
+        if callable(self.fixed_action_exploration):  # ε_f likewise
+            at = self._current_progress_remaining
+            tries = fixed_action_exploration_at(self.fixed_action_exploration, at)
+            learner.set_fixed_action_exploration(tries)
         learner.use_robot(0)
         self._warn_if_tiny_map()
         return self

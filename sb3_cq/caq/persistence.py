@@ -122,6 +122,7 @@ class ModelFileMixin(_MixinBase):
         ("reflex_action_lead", "reflex_action_lead"),
         ("reflex_lead_at_failures", "reflex_lead_at_failures"),
         ("reflex_yields_at_failures", "reflex_yields_at_failures"),
+        ("fixed_action_exploration", "fixed_action_exploration"),
     )
 
     def save(

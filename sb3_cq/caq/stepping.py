@@ -27,6 +27,7 @@ from sb3_cq.common.validation import (  # FLOAT32_MAX: the largest |z| DummyVecE
     brief,
     check_learning_rate,
     exploration_bonus_at,
+    fixed_action_exploration_at,
 )
 
 if TYPE_CHECKING:
@@ -184,9 +185,9 @@ def one_env_step(
 
 
 def schedule_setters(model: Any) -> list[Callable[[float], None]]:
-    """For α, κ and c given as schedules (in that order), the setters ``learn()`` calls before every env step
-    with the progress remaining (α checked each time, ``check_learning_rate``); built once per ``learn()``,
-    none for constants.
+    """For α, κ, c and ε_f given as schedules (in that order), the setters ``learn()`` calls before every env
+    step with the progress remaining (α checked each time, ``check_learning_rate``); built once per
+    ``learn()``, none for constants.
 
     :param model: the ``ContinuousActionQ`` that learns
     """
@@ -201,6 +202,12 @@ def schedule_setters(model: Any) -> list[Callable[[float], None]]:
     if callable(model.exploration_bonus):
         setters.append(
             lambda at: learner.set_exploration_bonus(exploration_bonus_at(model.exploration_bonus, at))
+        )
+    if callable(model.fixed_action_exploration):
+        setters.append(
+            lambda at: learner.set_fixed_action_exploration(
+                fixed_action_exploration_at(model.fixed_action_exploration, at)
+            )
         )
     return setters
 

@@ -27,6 +27,7 @@ __all__ = [
     "check_reflex_refinement",
     "check_replay",
     "exploration_bonus_at",
+    "fixed_action_exploration_at",
 ]
 
 MAX_NEIGHBOR_SMOOTHING = 10.0  # ς: beyond it exp(−1 / (2ς²)) > 0.995, the blend is a plain mean
@@ -61,6 +62,24 @@ def exploration_bonus_at(exploration_bonus: Any, progress_remaining: float) -> f
         raise ValueError(
             f"{where} is {brief(value)}: expected a finite number >= 0 (c: the selection's scores are"
             " Q(i, ϱ) + c / √(1 + N(i, ϱ)); 0 is the paper's selection)"
+        )
+    return float(value)
+
+
+def fixed_action_exploration_at(fixed_action_exploration: Any, progress_remaining: float) -> float:
+    """ε_f, the chance of a random fixed action in continuous mode with the reflex's column, at
+    ``progress_remaining``: ``fixed_action_exploration`` itself (a number) or its value (an SB3 schedule of
+    the remaining progress), checked to be a finite number in [0, 1].
+
+    :raises ValueError: naming the value (and the progress for a schedule)
+    """
+    name = "fixed_action_exploration"
+    value, where = scheduled(name, "ε_f", fixed_action_exploration, progress_remaining)
+    # typeshed's numbers.Real lacks the reflected comparisons (__gt__, __ge__) float's need
+    if isinstance(value, bool) or not isinstance(value, Real) or not 0.0 <= value <= 1.0:  # type: ignore[operator]
+        raise ValueError(
+            f"{where} is {brief(value)}: expected a number in [0, 1] (ε_f: the chance that a step takes one"
+            " of the M fixed actions at random; 0 is the paper's selection)"
         )
     return float(value)
 
@@ -197,4 +216,15 @@ def check_reflex_column(hyperparameters: Mapping[str, Any]) -> bool:
         raise ValueError(
             "reflex_yields_at_failures closes R's lead at failures: it needs reflex_as_action=True"
         )
+    tries = hyperparameters["fixed_action_exploration"]
+    if callable(tries) or fixed_action_exploration_at(tries, 1.0) > 0.0:
+        fixed_action_exploration_at(tries, 1.0)  # a schedule's first value checked too
+        if not column:
+            raise ValueError("fixed_action_exploration (ε_f) tries the fixed actions R hides: it needs"
+                             " reflex_as_action=True")  # fmt: skip
+        if hyperparameters["action_mode"] != "continuous":
+            raise ValueError(
+                "fixed_action_exploration (ε_f) is the continuous mode's exploration: in discrete mode"
+                " exploration_rate (ε) already draws over the M fixed actions and R"
+            )
     return bool(column)

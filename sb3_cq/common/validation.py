@@ -25,6 +25,7 @@ from sb3_cq.common.options import (
     check_reflex_refinement,
     check_replay,
     exploration_bonus_at,
+    fixed_action_exploration_at,
 )
 from sb3_cq.common.values import MAX_INITIAL_Q, NO_REFLEX, bounded, brief, finite_number
 from sb3_cq.learners.td import ACTION_MODES, REWARD_MODES
@@ -54,6 +55,7 @@ __all__ = [
     "check_replay",
     "check_spaces",
     "exploration_bonus_at",
+    "fixed_action_exploration_at",
     "reflex_to_index",
 ]
 

@@ -44,6 +44,15 @@ actions, valued by the same backups.
   failure's δ is shared among the blend's units. A unit whose R is at or below its best fixed action is not
   changed, so R is never pushed below the paper's unit.
 
+- ``fixed_action_exploration`` ε_f (continuous mode; learner_options round 24): with probability ε_f step 5
+  takes one of the M fixed actions uniformly at random, executed exactly (no blend, one trace), in place of
+  the greedy choice: section 3.1's ε-greedy over the fixed actions, which the paper's continuous mode does
+  not have. Why: with R a unit's fixed actions other than the one it starts with are never selected, so TD
+  never values them; the options that made the robot take the reflex's action left it steering more than
+  the reflex (rounds 18 and 23). The draw uses the learner's RNG (one uniform per selection, one integer
+  per exploratory step) and is not made in ``predict``. ``ContinuousActionQ`` also takes an SB3 schedule
+  of the remaining progress (``set_fixed_action_exploration``).
+
 Each robot keeps ``reflex_choice``, the reflex's action index in its current situation when its pair is R
 (else −1), saved with the model. Every step calls the reflex once and takes the learner's Python path. Not
 combined with ``exploration_bonus``, replay or ``reflex_advice``, nor with ``reflex="none"`` (refused by
@@ -133,6 +142,7 @@ class ReflexColumnMixin(LearnerParts):
         reflex_action_lead: float | None
         initial_q: float
         other_q_fraction: float
+        fixed_action_exploration: float
         _predict_blend: tuple | None
 
     def _add_reflex_unit(self, x: np.ndarray, favoured: int, failure: bool) -> int:
@@ -149,6 +159,10 @@ class ReflexColumnMixin(LearnerParts):
             trace_row[:] = 0.0
             trace_row[favoured] = 1.0
         return self.itpm.add_unit(x, q_row, trace_row)
+
+    def set_fixed_action_exploration(self, fixed_action_exploration: float) -> None:
+        """Make ε_f = ``fixed_action_exploration`` the chance of a random fixed action from the next step."""
+        self.fixed_action_exploration = float(fixed_action_exploration)
 
     def _yield_reflex(self, n_old: int) -> None:
         # reflex_yields_at_failures, after a failure transition's TD update: the robot's first n_old active
@@ -185,6 +199,10 @@ class ReflexColumnMixin(LearnerParts):
         m = self.n_actions
         q = self.itpm.q_values[unit] if q is None else q
         if self.continuous:
+            epsilon = self.fixed_action_exploration if explore else 0.0
+            if epsilon > 0.0 and self.rng.random() < epsilon:  # ε_f: a fixed action at random, exactly
+                tried = int(self.rng.integers(m))
+                return ReflexSelection(Pair(unit, tried, 0.0, 0.0), False, float(q[tried]), -1)
             if greedy_index(q) == m:  # R: the reflex's action exactly, one trace
                 choice = int(self.reflex_index(x_env))
                 return ReflexSelection(Pair(unit, m, 0.0, 0.0), True, float(q[m]), choice)

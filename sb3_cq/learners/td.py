@@ -38,8 +38,9 @@ from sb3_cq.learners.state import (
     STATE_KEYS,
     LearnerStateMixin,
 )
+from sb3_cq.learners.unit_selection import UnitSelectionMixin
 from sb3_cq.map.itpm import ITPM, STEP_NEEDS_GENERAL_PATH
-from sb3_cq.map.kernels import NO_PAIR, STEP_EXPLORED, Pair, TDRule, needs_new_unit, optimistic_select_kernel
+from sb3_cq.map.kernels import NO_PAIR, STEP_EXPLORED, Pair, TDRule, needs_new_unit
 from sb3_cq.map.limits import MAX_ABS_VALUE, InvalidMapStateError
 
 __all__ = [
@@ -68,7 +69,9 @@ ACTION_MODES = ("continuous", "discrete")
 REWARD_MODES = ("discounted", "average")
 
 
-class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, LearnerStateMixin):
+class TDLearner(
+    AdviceMixin, ReflexColumnMixin, SmoothingMixin, UnitSelectionMixin, GreedyMixin, LearnerStateMixin
+):
     """
     The general learning algorithm of section 2.3 with the RL methods of section 3, on an ITPM.
 
@@ -132,6 +135,8 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
         starts as the paper's unit (True: R leads in every new unit).
     :param reflex_yields_at_failures: with ``reflex_as_action``, a failure closes R's lead over each unit's
         best fixed action in proportion to its trace on R (``reflex_column.yield_reflex_lead``).
+    :param fixed_action_exploration: ε_f in [0, 1] (continuous mode with ``reflex_as_action``): the chance
+        that step 5 takes one of the M fixed actions at random, executed exactly (``reflex_column``).
     """
 
     def __init__(
@@ -170,6 +175,7 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
         reflex_action_lead: float | None = None,
         reflex_lead_at_failures: bool = True,
         reflex_yields_at_failures: bool = False,
+        fixed_action_exploration: float = 0.0,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -197,6 +203,7 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
         self.reflex_action_lead = None if reflex_action_lead is None else float(reflex_action_lead)  # μ
         self.reflex_lead_at_failures = bool(reflex_lead_at_failures)  # R's lead in units made at failures
         self.reflex_yields_at_failures = bool(reflex_yields_at_failures)  # a failure closes R's lead
+        self.fixed_action_exploration = float(fixed_action_exploration)  # ε_f (the paper: 0)
         self._columns = self.n_actions + self.reflex_as_action  # of Q, the traces and the blends' rows
         self._predict_blend = self._robot_blends(self._columns)[0] if self._smoothing else None
         self.exploration_bonus = float(exploration_bonus)  # c
@@ -332,39 +339,6 @@ class TDLearner(AdviceMixin, ReflexColumnMixin, SmoothingMixin, GreedyMixin, Lea
             return x  # (a byte-swapped float32/float64 is not in _NATIVE_FLOATS: it is converted below)
         x64 = np.asarray(x, dtype=np.float64)
         return x64 if self._inv_scale is None else x64 * self._inv_scale
-
-    def _select(self, unit: int) -> tuple[Pair, bool, float]:
-        # step 5: the next pair from the Q-values of the unit that classifies x', whether it is greedy, and
-        # Q(i', a')
-        if self.exploration_bonus > 0.0:
-            return self._select_optimistic(unit)
-        q = self.itpm.q_values[unit].tolist()
-        if self.continuous:
-            best, right, left = continuous_selection(q, self.blend_scale)
-            value = blended_q(q, best, right, left) if right or left else q[best]
-            return Pair(unit, best, right, left), True, value
-        best, greedy = discrete_selection(q, self.exploration_rate, self.rng)
-        return Pair(unit, best, 0.0, 0.0), greedy, q[best]
-
-    def _select_optimistic(self, unit: int) -> tuple[Pair, bool, float]:
-        # _select with the count bonus c > 0 (beyond the paper): the selection by Q + c / √(1 + N) (the
-        # compiled step's formula), then, in discrete mode, ε-greedy around it as discrete_selection draws;
-        # the visit N(i', l') is counted
-        arrays = self.itpm.arrays
-        plain, value, greedy = optimistic_select_kernel(
-            arrays.q, arrays.visits, unit, self.continuous, self.blend_scale, self.exploration_bonus
-        )
-        pair = Pair(*plain)
-        if not self.continuous and self.exploration_rate > 0.0 and self.rng.random() < self.exploration_rate:
-            a = int(self.rng.integers(self.n_actions))
-            q = arrays.q[unit]
-            pair, greedy, value = (
-                Pair(unit, a, 0.0, 0.0),
-                bool(q[a] == q[: self.n_actions].max()),
-                float(q[a]),
-            )
-        arrays.visits[unit, pair.best] += 1.0
-        return pair, bool(greedy), float(value)
 
     def _new_unit(self, x: np.ndarray, x_env: np.ndarray, failure: bool = False) -> tuple[int, int]:
         # step 4 / section 2.1: a unit at x' whose greedy action is the reflex's a' (the reflex sees the
