@@ -326,6 +326,18 @@ used before (2400-2429) in both rooms against the tuned entry (``confirm --round
 WallFollowingFurnished-v1]``), with round 21's paired test against the reflex, and shipped under round 8's
 rule; its steering is read against the reflex's by ``learner_summary``.
 
+Round 25 (``--round 25``), fixed before it ran (this docstring's commit precedes its reports and the code
+that writes its test), after rounds 23-24: search #70 met the room's reward target on held-out seeds and did
+not ship for 3 collisions while learning on one of 30 furnished-room seeds (all on recovery steps, where
+the env's reflex acts), while the tuned entry itself collided in 4 of the 7 furnished-room held-out reports
+(``learner_summary``). Round 25 chooses and ships nothing: it measures the tuned entry and search #70 on 60
+held-out seeds never used before (2430-2489) in both rooms (``confirm --round 25 --choice "search #70"
+[--env WallFollowingFurnished-v1]``), to say whether search #70 collides more often than the tuned entry and
+whether its room reward holds on a second set of seeds. The test: the number of runs with at least one
+collision (learning or evaluation) of each setting, Fisher's exact test (two-sided) between the two; the
+report's confirmation sentence and round 21's paired test are kept for the record. Round 8's rule to ship
+is not changed by it.
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """
