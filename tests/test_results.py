@@ -389,3 +389,27 @@ def test_round_24s_rule_takes_the_straightest_setting_at_the_references_reward()
     names = [r["setting"] for r in room]
     assert choose_straighter(room, names, other, "ref") == "b"
     assert choose_straighter(room, ["tuned (κ=1)", "ref", "a", "c"], other, "ref") == "ref"  # none qualifies
+
+
+def test_round_25s_collision_count_and_fisher_test_by_hand():
+    from benchmarks.scripts.learner_tables import collision_runs
+
+    # "a": 1 of 4 runs collided (one while learning), "b": 2 of 4 (one in evaluation, one twice while
+    # learning). Fisher's exact test of [[1, 3], [2, 2]]: the tables with the margins (3 collided, 8 runs,
+    # 4 each) have probabilities C(4,k) C(4,3-k) / C(8,3) = 4, 24, 24, 4 over 56 for k = 0..3; those no
+    # likelier than the observed k = 1 (24/56): all of them, so p = 1
+    def run(name: str, learn: float, evaluation: float) -> dict:
+        return {"setting": name, "learn_collisions": learn, "eval": {"collisions": evaluation}}
+
+    results = [run("a", 1, 0), run("a", 0, 0), run("a", 0, 0), run("a", 0, 0)]
+    results += [run("b", 0, 0.1), run("b", 2, 0), run("b", 0, 0), run("b", 0, 0)]
+    said = collision_runs(results, ["a", "b"])[-1]
+    assert (
+        said
+        == "Runs with a collision (learning or evaluation): a: 1 of 4; b: 2 of 4; Fisher's exact test p 1."
+    )
+    # 0 of 10 against 6 of 10: p = 2 · C(10,6) C(10,0) / C(20,6) = 2 · 210 / 38760 = 0.0108
+    results = [run("a", 0, 0)] * 10 + [run("b", 1, 0)] * 6 + [run("b", 0, 0)] * 4
+    assert collision_runs(results, ["a", "b"])[-1].endswith(
+        "a: 0 of 10; b: 6 of 10; Fisher's exact test p 0.0108."
+    )

@@ -356,12 +356,14 @@ import numpy as np
 from benchmarks.paths import ROOT
 from benchmarks.scripts.learner_rounds import BASELINE, ROUND_CONFIRM_SEEDS, ROUNDS, TWO_ROOM_SCREENS
 from benchmarks.scripts.learner_tables import (
+    COLLISIONS_FROM_ROUND,
     PAIRED_FROM_ROUND,
     STEERING_RULE,
     STEPS,
     against_reflex,
     choose,
     choose_straighter,
+    collision_runs,
     confirmed,
     diagnosis_table,
     table,
@@ -536,6 +538,8 @@ def main(argv: list[str] | None = None) -> int:
         lines += ["", confirmed(results, args.choice)]
     if args.phase == "confirm" and args.round >= PAIRED_FROM_ROUND:
         lines += against_reflex(results, names)
+    if args.phase == "confirm" and args.round >= COLLISIONS_FROM_ROUND:
+        lines += collision_runs(results, names)
     OUT.mkdir(parents=True, exist_ok=True)
     stem = args.phase if args.round == 1 else f"{args.phase}-{args.round}"
     path = Path(OUT / (f"{stem}.md" if args.env == ENV_ID else f"{stem}-{args.env}.md"))

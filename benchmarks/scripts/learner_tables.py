@@ -108,6 +108,23 @@ def choose(results: list[dict[str, Any]], names: list[str], also: list[dict[str,
     return best
 
 
+COLLISIONS_FROM_ROUND = 25  # confirm reports from this round on also compare the runs that collided
+
+
+def collision_runs(results: list[dict[str, Any]], names: list[str]) -> list[str]:
+    """Round 25's test: each setting's runs with at least one collision (learning or evaluation), and
+    Fisher's exact test (two-sided) of the second setting's proportion against the first's."""
+    counts = []
+    for name in names:
+        rows = [r for r in results if r["setting"] == name]
+        hit = sum((r["learn_collisions"] + r["eval"]["collisions"]) > 0 for r in rows)
+        counts.append((name, hit, len(rows)))
+    (_, a, n), (_, b, m) = counts[0], counts[-1]
+    p = stats.fisher_exact([[a, n - a], [b, m - b]]).pvalue
+    said = "; ".join(f"{name}: {hit} of {runs}" for name, hit, runs in counts)
+    return ["", f"Runs with a collision (learning or evaluation): {said}; Fisher's exact test p {p:.3g}."]
+
+
 #: rounds whose rule of choice is for steering (round 24): the setting whose reward the choice must match
 STEERING_RULE = {24: "search #70"}
 
