@@ -340,13 +340,17 @@ def test_the_summary_counts_the_tuned_entrys_own_collisions_and_reads_a_search(t
 
     def furnished(seeds: str, collisions: int) -> dict:
         rows = {"tuned (κ=1)": {"collisions": collisions}}
-        return {"env": "WallFollowingFurnished-v1", "seeds": seeds, "rows": rows}
+        return {"env": "WallFollowingFurnished-v1", "seeds": seeds, "rows": rows, "round": 25}
 
     # 2 + 0 + 1 collisions in 30 + 10 + 30 runs: 3 in 70 runs over 3 reports, in 2 of them; the room's ignored
     reports = [furnished("2000-2029", 2), furnished("2030-2039", 0), furnished("2040-2069", 1)]
     reports.append({**furnished("2000-2029", 5), "env": ROOM_ID})
     said = learner_summary._tuned_collisions(reports)[-1]
     assert said.endswith(": 3 in 70 runs over 3 reports, in 2 of them.")
+    reports[0]["round"] = 24  # a report of before round 25 counted evaluation collisions as means
+    assert learner_summary._tuned_collisions(reports)[-1].endswith(
+        "so their counts are lower bounds" + (" (benchmarks.scripts.learner_tables.collision_count).")
+    )
     # a search that chose nothing names its best trial under round 9's conditions (not the best overall)
     room = {ROOM_ID: {"reward": 5.0}}
     trials = [

@@ -158,6 +158,7 @@ def summary_text() -> str:
             line
             for line in learner.read_text().splitlines()
             if line.startswith(("Best held-out", "The furnished room's target"))
+            or " over all its held-out room reports " in line
             or re.match(r"Round \d+'s rule to ship", line)
         ]
         lines += [

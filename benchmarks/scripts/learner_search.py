@@ -50,6 +50,7 @@ import numpy as np
 
 from benchmarks.scripts.learner_options import OUT, SCREEN_SEEDS, STEPS, _kwargs
 from benchmarks.scripts.learner_rounds import BASELINE, SEARCH_22
+from benchmarks.scripts.learner_tables import collision_count
 from benchmarks.scripts.regime import run_one
 
 ROOMS = ("WallFollowing-v1", "WallFollowingFurnished-v1")
@@ -102,7 +103,7 @@ def room_means(results: list[dict[str, Any]]) -> dict[str, dict[str, float]]:
             "failures": float(np.mean([r["eval"]["failures"] for r in rows])),
             "steer": float(np.mean([r["eval"]["steer"] for r in rows])),
             "learn_failures": float(np.mean([r["learn_failures_total"] for r in rows])),
-            "collisions": float(sum(r["learn_collisions"] + r["eval"]["collisions"] for r in rows)),
+            "collisions": collision_count(rows),  # learning and evaluation, counted
         }
     return out
 

@@ -179,9 +179,31 @@ def summary() -> list[str]:
             f" {report['round']}, seeds {report['seeds']}), against the target {REWARD_TARGET}:"
             f" {'met' if row['reward'] >= REWARD_TARGET else 'not met'}.",
         ]
+        lines += _pooled(confirms, name)
     for number in SHIP_ROUNDS + MEASURE_ROUNDS:
         lines += _shipping(confirms, number)
     return lines + _tuned_collisions(confirms) + _against_reflex(confirms)
+
+
+def _seed_count(seeds: str) -> int:
+    first, last = seeds.split("-")
+    return int(last) - int(first) + 1
+
+
+def _pooled(confirms: list[dict], name: str) -> list[str]:
+    # the best setting over every held-out room report that measured it (seed-weighted), not its best one
+    reports = [c for c in confirms if c["env"] == ROOM and name in c["rows"]]
+    if len(reports) < 2:
+        return []
+    seeds = [_seed_count(c["seeds"]) for c in reports]
+    mean = sum(n * c["rows"][name]["reward"] for n, c in zip(seeds, reports, strict=True)) / sum(seeds)
+    rounds = ", ".join(str(c["round"]) for c in reports)
+    verdict = "met" if mean >= REWARD_TARGET else "not met"
+    return [
+        "",
+        f"{name} over all its held-out room reports (rounds {rounds}; {sum(seeds)} seeds, the means weighted"
+        f" by seeds): {mean:.2f}, against the target {REWARD_TARGET}: {verdict}.",
+    ]
 
 
 def _tuned_collisions(confirms: list[dict]) -> list[str]:
@@ -190,13 +212,19 @@ def _tuned_collisions(confirms: list[dict]) -> list[str]:
     if not reports:
         return []
     counts = [c["rows"][BASELINE]["collisions"] for c in reports]
-    runs = sum(int(b) - int(a) + 1 for a, b in (c["seeds"].split("-") for c in reports))
+    runs = sum(_seed_count(c["seeds"]) for c in reports)
     colliding = sum(n > 0 for n in counts)
     return [
         "",
         "The tuned entry's own collisions in the furnished room's held-out reports (learning and"
         f" evaluation): {sum(counts):.0f} in {runs} runs over {len(reports)} reports, in {colliding} of"
-        " them.",
+        " them."
+        + (
+            " Reports before round 25 added evaluation collisions as means per episode, so their counts are"
+            " lower bounds (benchmarks.scripts.learner_tables.collision_count)."
+            if any(c["round"] < 25 for c in reports)
+            else ""
+        ),
     ]
 
 
@@ -260,7 +288,7 @@ def _against_reflex(confirms: list[dict]) -> list[str]:
     return lines
 
 
-MEASURE_ROUNDS = (18, 21)  # held-out measurements that choose and ship nothing by their protocol
+MEASURE_ROUNDS = (18, 21, 25)  # held-out measurements that choose and ship nothing by their protocol
 SHIP_ROUNDS = (8, 9, 10, 13, 15, 20, 23)  # the rounds with a rule to ship their choice (learner_options)
 
 

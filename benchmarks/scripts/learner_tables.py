@@ -12,8 +12,17 @@ import numpy as np
 from scipy import stats
 
 from benchmarks.scripts.learner_rounds import BASELINE
+from benchmarks.scripts.regime import EVAL_SEEDS as EVAL_EPISODES
 
 STEPS = 10_000  # learning steps of every run of every round
+
+
+def collision_count(rows: list[dict[str, Any]]) -> float:
+    """The collisions of these runs, learning and evaluation: a run's evaluation collisions are its mean per
+    episode times the episodes (``benchmarks.scripts.regime``'s). Before round 25 the reports summed the
+    means themselves, so an evaluation collision counted 0.1 and the table's rounded cell could hide it (the
+    rules read the sum, ``== 0``, and were not affected)."""
+    return float(sum(r["learn_collisions"] + r["eval"]["collisions"] * EVAL_EPISODES for r in rows))
 
 
 def diagnosis_table(results: list[dict[str, Any]], names: list[str]) -> list[str]:
@@ -71,7 +80,7 @@ def table(results: list[dict[str, Any]], names: list[str]) -> list[str]:
             v = _column(rows, key)
             return f"{v.mean():.2f} ± {v.std(ddof=1) if len(v) > 1 else 0.0:.2f}"
 
-        collisions = sum(r["learn_collisions"] + r["eval"]["collisions"] for r in rows)
+        collisions = collision_count(rows)
         speed = np.mean([STEPS / r["learn_cpu_seconds"] for r in rows])
         lines.append(
             f"| {name} | {cell('eval.reward')} | {p('eval.reward', rows)} | {cell('eval.failures')} "
@@ -91,7 +100,7 @@ def _admissible(results: list[dict[str, Any]], name: str) -> bool:
     # the rule's conditions in one room: mean failures while learning at most the tuned entry's, no collision
     base = [r for r in results if r["setting"] == BASELINE]
     rows = [r for r in results if r["setting"] == name]
-    collisions = sum(r["learn_collisions"] + r["eval"]["collisions"] for r in rows)
+    collisions = collision_count(rows)
     limit = _column(base, "learn_failures_total").mean()
     return collisions == 0 and _column(rows, "learn_failures_total").mean() <= limit
 
@@ -157,7 +166,7 @@ def confirmed(results: list[dict[str, Any]], choice: str) -> str:
     p = stats.ttest_ind(reward, base_reward, equal_var=False).pvalue
     higher = reward.mean() > base_reward.mean() and p < 0.05
     failures = _column(rows, "learn_failures_total").mean() <= _column(base, "learn_failures_total").mean()
-    collisions = sum(r["learn_collisions"] + r["eval"]["collisions"] for r in rows)
+    collisions = collision_count(rows)
     verdict = "confirmed" if higher and failures and collisions == 0 else "not confirmed"
     return (
         "Confirmation rule: evaluation reward higher at Welch's p < 0.05:"
