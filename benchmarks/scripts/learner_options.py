@@ -338,6 +338,22 @@ collision (learning or evaluation) of each setting, Fisher's exact test (two-sid
 report's confirmation sentence and round 21's paired test are kept for the record. Round 8's rule to ship
 is not changed by it.
 
+Round 26 (``--round 26``), fixed before it ran (this docstring's commit precedes its reports). Round 8's
+rule asks a candidate for no collision in its 30 furnished-room runs; ``learner_summary`` counts the tuned
+entry's own collisions there: it collided in 5 of its 8 held-out furnished-room reports, so that condition
+rejects the shipped entry itself more often than not, and cannot tell a safer setting from a riskier one.
+Round 26 revises that one condition, before measuring anything with it, and keeps every other: the
+candidate's runs with a collision (learning or evaluation, ``learner_tables.collision_runs``) must be no
+more than the tuned entry's on the same seeds. It tests search #70 (rounds 22-25; its settings from
+``search-22.json``) against the tuned entry on 60 held-out seeds never used before (2490-2549) in both rooms
+(``confirm --round 26 --choice "search #70" [--env WallFollowingFurnished-v1]``). Search #70 ships in
+``-conf tuned`` for WallFollowing-v1 and WallFollowingFurnished-v1 if (1) in the room its evaluation reward
+is higher at Welch's p < 0.05, its failures while learning are not higher and it collides nowhere (the
+report's confirmation sentence), and (2) in the furnished room its failures while learning and its
+evaluation failures are not higher and its runs with a collision are no more than the tuned entry's. The
+discrete entries (WallFollowingDiscrete-v1, WallFollowingFurnishedDiscrete-v1) keep their settings, search
+#70 never having been measured in discrete mode. Otherwise nothing ships.
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """

@@ -163,6 +163,8 @@ for _eps in (0.05, 0.1, 0.2):
 SETTINGS_24["search #70, ε_f 0.2→0"] = {**_SEARCH_70, "fixed_action_exploration": ("linear", 0.2)}
 #: round 25: the tuned entry and search #70 on 60 fresh held-out seeds (a measurement of collisions)
 SETTINGS_25: dict[str, dict[str, Any]] = dict(SETTINGS_23)
+#: round 26: the tuned entry and search #70 on 60 fresh held-out seeds, under the revised collision condition
+SETTINGS_26: dict[str, dict[str, Any]] = dict(SETTINGS_23)
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
 ROUND_CONFIRM_SEEDS = {
     8: range(2010, 2040),
@@ -180,6 +182,7 @@ ROUND_CONFIRM_SEEDS = {
     23: range(2370, 2400),
     24: range(2400, 2430),
     25: range(2430, 2490),
+    26: range(2490, 2550),
 }
 #: rounds whose screen runs both rooms, the rule's conditions holding in each
 TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17, 19, 20, 24)}
@@ -206,4 +209,5 @@ ROUNDS = {
     23: SETTINGS_23,
     24: SETTINGS_24,
     25: SETTINGS_25,
+    26: SETTINGS_26,
 }
