@@ -417,3 +417,31 @@ def test_round_25s_collision_count_and_fisher_test_by_hand():
     assert collision_runs(results, ["a", "b"])[-1].endswith(
         "a: 0 of 10; b: 6 of 10; Fisher's exact test p 0.0108."
     )
+
+
+def test_the_tuned_entrys_comments_read_the_suites_shipped_group():
+    from benchmarks.scripts import tuned_comments
+    from benchmarks.suites.baselines import TUNED_GROUP
+
+    assert tuned_comments.TUNED == TUNED_GROUP
+
+
+def test_the_shipped_wallfollow_entries_are_what_ship_search_writes():
+    import yaml
+
+    from benchmarks.scripts import ship_search
+    from benchmarks.scripts.tune_caq import TUNED_YAML, WALLFOLLOW_PART, read_part
+
+    part = ship_search.ship(70)
+    assert read_part(TUNED_YAML, WALLFOLLOW_PART).strip("\n") == part.strip("\n"), (
+        "caq_tuned.yml's wall-following part is not what `python -m benchmarks.scripts.ship_search` writes"
+    )
+    entries = yaml.safe_load(part)
+    trial = next(t for t in json.loads(ship_search.SEARCH_22.read_text())["trials"] if t["number"] == 70)
+    for env_id in ("WallFollowing-v1", "WallFollowingFurnished-v1"):  # search #70, exactly as it ran
+        assert {k: v for k, v in entries[env_id].items() if k not in ship_search.FIXED} == trial["changes"]
+        assert entries[env_id]["action_mode"] == "continuous"
+    for env_id in ("WallFollowingDiscrete-v1", "WallFollowingFurnishedDiscrete-v1"):  # tune_caq's choice
+        settings = {k: v for k, v in entries[env_id].items() if k not in ship_search.FIXED}
+        assert settings["receptive_field"] == 0.306704 and "reflex_as_action" not in settings
+        assert entries[env_id]["action_mode"] == "discrete"

@@ -27,18 +27,27 @@ def test_baselines_old_groups_keep_their_run_ids_and_new_groups_exist():
         by_group.setdefault((s.group, s.budget), []).append(s)
     assert set(by_group) == {
         (g, b)
-        for g in ("caq", "reflex", "dqn", "ppo", "sac", "caq-tuned", "residual-sac")
+        for g in ("caq", "reflex", "dqn", "ppo", "sac", "caq-tuned", "residual-sac", "caq-tuned-26")
         for b in ("10k", "100k")
     }
     tuned, _, tuned_source = zoo_hyperparams("caq", ROOM, conf="tuned")
     sac, sac_envs, _ = zoo_hyperparams("sac", ROOM)
+    # caq-tuned keeps the settings it ran with (tune_caq's choice, which the discrete entries keep), the
+    # shipped entry (search #70 since issue 20's round 26) is caq-tuned-26
+    discrete, _, _ = zoo_hyperparams("caq", "WallFollowingDiscrete-v1", conf="tuned")
+    before = {**discrete, "action_mode": "continuous"}
+    assert before["receptive_field"] == 0.306704 and tuned["reflex_as_action"] is True
     for budget, steps in (("10k", 10_000), ("100k", 100_000)):
-        t, r = by_group[("caq-tuned", budget)], by_group[("residual-sac", budget)]
-        assert [s.seed for s in t] == list(range(15)) and [s.seed for s in r] == list(range(5))
-        for s in t:
-            assert s.algo == "caq" and dict(s.hyperparams) == tuned and s.total_steps == steps
-            assert s.hyperparams_source == tuned_source == "sb3_cq/zoo/hyperparams/caq_tuned.yml"
-            assert s.phases[0].env_id == ROOM and s.eval_episodes == 10
+        r = by_group[("residual-sac", budget)]
+        assert [s.seed for s in r] == list(range(5))
+        for group, settings in (("caq-tuned", before), ("caq-tuned-26", tuned)):
+            t = by_group[(group, budget)]
+            assert [s.seed for s in t] == list(range(15))
+            for s in t:
+                assert s.algo == "caq" and dict(s.hyperparams) == settings and s.total_steps == steps
+                assert s.hyperparams_source.startswith(tuned_source)
+                assert tuned_source == "sb3_cq/zoo/hyperparams/caq_tuned.yml"
+                assert s.phases[0].env_id == ROOM and s.eval_episodes == 10
         for s in r:
             assert s.algo == "residual_sac" and dict(s.hyperparams) == sac and s.n_envs == sac_envs
             assert s.total_steps == steps and s.phases[0].env_id == ROOM and s.eval_episodes == 10

@@ -9,7 +9,7 @@ import numpy as np
 
 from benchmarks import stats as st
 from benchmarks.report import plots
-from benchmarks.report.data import BASELINE_GROUPS, CAQ_GROUPS, PEER_GROUPS, Data
+from benchmarks.report.data import BASELINE_GROUPS, CAQ_GROUPS, PEER_GROUPS, TUNED, Data
 from benchmarks.report.text import fmt, fmt_p, table, verdict
 
 
@@ -108,7 +108,12 @@ def baselines_section(d: Data) -> tuple[str, str]:
         pairs = [
             (mine, other)
             for mine in CAQ_GROUPS
-            for other in (*PEER_GROUPS, "reflex", *(["caq"] if mine == "caq-tuned" else []))
+            for other in (
+                *PEER_GROUPS,
+                "reflex",
+                *(["caq"] if mine != "caq" else []),
+                *(["caq-tuned"] if mine == TUNED else []),
+            )
             if mine in m and other in m
         ]
         for mine, other in pairs:
@@ -221,7 +226,8 @@ def baselines_findings(d: Data, budgets: list[str]) -> str:
         text = (
             f"- {budget} steps: the best final policy (IQM evaluation reward) is {best}'s "
             f"({fmt(reward[best])}; CAQ {fmt(reward['caq'])}"
-            + (f", CAQ tuned {fmt(reward['caq-tuned'])}" if "caq-tuned" in reward else "")
+            + (f", CAQ tuned {fmt(reward[TUNED])}" if TUNED in reward else "")
+            + (f", CAQ tuned before round 26 {fmt(reward['caq-tuned'])}" if "caq-tuned" in reward else "")
             + ")"
         )
         if "reflex" in m:
@@ -273,7 +279,7 @@ def moonshot(d: Data) -> str:
     longest budget (100,000 steps), with at most a tenth of that peer's failures while learning.
     "not measurable" while a run it needs is missing."""
     budgets = _planned_budgets(d)
-    if "caq-tuned" not in set(d.runs["group"]) and not any(missing_runs(d, "caq-tuned", b) for b in budgets):
+    if TUNED not in set(d.runs["group"]) and not any(missing_runs(d, TUNED, b) for b in budgets):
         return ""
     if len(budgets) < 2:
         return (
@@ -287,7 +293,7 @@ def moonshot(d: Data) -> str:
         f"best baseline (DQN/PPO/SAC/residual SAC) at {fmt(_budget_steps(d, long))} steps, with at most a "
         "tenth of its failures while learning"
     )
-    needed = [("caq-tuned", short), *((g, long) for g in PEER_GROUPS)]
+    needed = [(TUNED, short), *((g, long) for g in PEER_GROUPS)]
     return f"{head}: " + measurable(d, needed, lambda: _moonshot_verdict(d, short, long))
 
 
@@ -307,7 +313,7 @@ def measurable(d: Data, needed: list[tuple[str, str]], decide: Callable[[], str]
 
 
 def _moonshot_verdict(d: Data, short: str, long: str) -> str:
-    mine = _baseline_metrics(d, short)["caq-tuned"]
+    mine = _baseline_metrics(d, short)[TUNED]
     peers = {g: v for g, v in _baseline_metrics(d, long).items() if g in PEER_GROUPS}
     reward = {g: st.iqm(v["eval_reward"]) for g, v in peers.items()}
     best = max(reward, key=reward.get)

@@ -11,6 +11,8 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
+from benchmarks.suites.baselines import TUNED_GROUP
+
 WINDOW = 5
 METRICS = ("failures", "reward", "steer")
 LOWER_IS_BETTER = {
@@ -25,9 +27,12 @@ LOWER_IS_BETTER = {
 #: The paper's reflex-only robot (section 4), per 250-step episode.
 PAPER_REFLEX = {"failures": 7.0, "reward": -11.5, "steer": 1220.0}
 #: The baselines suite's groups, in the report's order (a group is one algorithm with one setting).
-BASELINE_GROUPS = ("caq", "caq-tuned", "dqn", "ppo", "sac", "residual-sac", "reflex")
+BASELINE_GROUPS = ("caq", "caq-tuned", "caq-tuned-26", "dqn", "ppo", "sac", "residual-sac", "reflex")
+#: The group of the shipped ``-conf tuned`` entry (``benchmarks.suites.baselines.TUNED_GROUP``): search #70
+#: since issue 20's round 26; ``caq-tuned`` holds the runs of the entry before it.
+TUNED = TUNED_GROUP
 #: CAQ's groups there, each compared with every other group.
-CAQ_GROUPS = {"caq": "CAQ", "caq-tuned": "CAQ tuned"}
+CAQ_GROUPS = {"caq": "CAQ", "caq-tuned": "CAQ tuned before round 26", TUNED: "CAQ tuned"}
 #: The learners CAQ is measured against (the moonshot's "best baseline" is one of them).
 PEER_GROUPS = ("dqn", "ppo", "sac", "residual-sac")
 

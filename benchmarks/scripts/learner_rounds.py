@@ -14,6 +14,8 @@ from typing import Any
 
 from benchmarks.paths import ROOT
 
+#: the shipped ``-conf tuned`` entry at the commit a round ran: tune_caq's trial caq-furnished-v1-f#57 for
+#: rounds 1-26, search #70 once round 26 shipped it (rerunning an older round's command now starts from it)
 BASELINE = "tuned (κ=1)"
 
 #: name -> the ContinuousActionQ arguments changed from the tuned entry

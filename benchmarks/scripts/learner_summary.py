@@ -68,6 +68,9 @@ def read_report(path: Path) -> dict:
         text,
         re.MULTILINE,
     )
+    collided = re.search(
+        r"^Runs with a collision \(learning or evaluation\): (.+); Fisher's", text, re.MULTILINE
+    )
     choice = re.search(r"Choice by the protocol's rule[^*]*\*\*(.+?)\*\*", text)
     verdict = re.search(r"\*\*(.+?): (confirmed|not confirmed)\.\*\*", text)
     return {
@@ -80,7 +83,13 @@ def read_report(path: Path) -> dict:
         "choice": choice.group(1) if choice else None,
         "verdict": verdict.group(2) if verdict else None,
         "against_reflex": {name: rest for name, *rest in paired},
+        "collision_runs": _collision_runs(collided.group(1)) if collided else {},
     }
+
+
+def _collision_runs(said: str) -> dict[str, int]:
+    # "tuned (κ=1): 4 of 60; search #70: 1 of 60" -> each setting's runs with a collision
+    return {name: int(hits) for name, hits in re.findall(r"(.+?): (\d+) of \d+(?:; |$)", said)}
 
 
 def _verdict(report: dict) -> str:
@@ -289,7 +298,8 @@ def _against_reflex(confirms: list[dict]) -> list[str]:
 
 
 MEASURE_ROUNDS = (18, 21, 25)  # held-out measurements that choose and ship nothing by their protocol
-SHIP_ROUNDS = (8, 9, 10, 13, 15, 20, 23)  # the rounds with a rule to ship their choice (learner_options)
+SHIP_ROUNDS = (8, 9, 10, 13, 15, 20, 23, 26)  # the rounds with a rule to ship their choice (learner_options)
+RELATIVE_COLLISION_ROUNDS = (26,)  # round 26: a candidate's runs with a collision against the tuned entry's
 
 
 def _shipping(confirms: list[dict], number: int) -> list[str]:
@@ -305,8 +315,14 @@ def _shipping(confirms: list[dict], number: int) -> list[str]:
         "confirmed in the room": _verdict(room[0]) == "confirmed",
         "furnished room: failures while learning not higher": row["learn_failures"] <= base["learn_failures"],
         "furnished room: evaluation failures not higher": row["failures"] <= base["failures"],
-        "furnished room: no collision": row["collisions"] == 0,
     }
+    if number in RELATIVE_COLLISION_ROUNDS:  # round 26's revised condition (learner_options' docstring)
+        runs = furnished[0]["collision_runs"]
+        checks["furnished room: runs with a collision no more than the tuned entry's"] = (
+            runs[name] <= runs[BASELINE]
+        )
+    else:
+        checks["furnished room: no collision"] = row["collisions"] == 0
     ships = all(checks.values())
     said = "; ".join(f"{check}: {'yes' if ok else 'no'}" for check, ok in checks.items())
     if number in MEASURE_ROUNDS:

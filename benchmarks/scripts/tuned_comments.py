@@ -6,9 +6,10 @@ Writes the last part of ``sb3_cq/zoo/hyperparams/caq_tuned.yml`` (YAML comments 
 ``benchmarks.scripts.tune_caq``'s and ``benchmarks.scripts.tune_gym``'s) from the suites' committed results,
 nothing re-run: for the wall-following entries the baselines suite (``benchmarks/results/baselines``, the
 room WallFollowing-v1 at the entry's 10,000 steps: IQM evaluation reward per episode over runs of the
-``caq-tuned``, ``reflex`` and ``residual-sac`` groups), for the Gymnasium entries the gym-tasks suite
-(``benchmarks/results/gym-tasks/results.csv``: IQM evaluation return of CAQ tuned, the reflex alone and
-residual SAC at both of the suite's budgets). A comparison the suites did not run is said to be missing.
+``caq-tuned-26`` (the shipped entry), ``reflex`` and ``residual-sac`` groups), for the Gymnasium entries
+the gym-tasks suite (``benchmarks/results/gym-tasks/results.csv``: IQM evaluation return of CAQ tuned, the
+reflex alone and residual SAC at both of the suite's budgets). A comparison the suites did not run is said to
+be missing.
 """
 
 from __future__ import annotations
@@ -23,7 +24,10 @@ from benchmarks.scripts.tune_caq import COMPARISON_PART, TUNED_YAML, write_part
 BASELINES = ROOT / "benchmarks" / "results" / "baselines"
 GYM_RESULTS = ROOT / "benchmarks" / "results" / "gym-tasks" / "results.csv"
 ROOM = "WallFollowing-v1"
-ROOM_ENTRIES = ("WallFollowingDiscrete-v1", "WallFollowingFurnished-v1", "WallFollowingFurnishedDiscrete-v1")
+#: the baselines suite's group of the shipped entry: benchmarks.suites.baselines.TUNED_GROUP (a script does
+#: not import the suites' layer; tests/test_results.py holds the two equal)
+TUNED = "caq-tuned-26"
+DISCRETE_ENTRIES = ("WallFollowingDiscrete-v1", "WallFollowingFurnishedDiscrete-v1")
 
 
 def _verdict(caq: float, reflex: float, residual: float | None) -> str:
@@ -38,7 +42,7 @@ def room_sentences() -> list[str]:
     with (BASELINES / "runs.csv").open(newline="") as handle:  # one row per run (the suite's own table)
         runs = [row for row in csv.DictReader(handle) if row["budget"] == "10k"]
     found = []
-    for group in ("caq-tuned", "reflex", "residual-sac"):
+    for group in (TUNED, "reflex", "residual-sac"):
         rewards = [float(row["eval/reward"]) for row in runs if row["group"] == group]
         found.append((stats.iqm(rewards), len(rewards)))
     (caq, n_caq), (reflex, n_reflex), (residual, n_residual) = found
@@ -46,8 +50,11 @@ def room_sentences() -> list[str]:
         f"{ROOM} (baselines suite, 10,000 steps, IQM evaluation reward per episode): this entry {caq:.2f}"
         f" ({n_caq} runs), the reflex alone {reflex:.2f} ({n_reflex}), residual SAC {residual:.2f}"
         f" ({n_residual}): {_verdict(caq, reflex, residual)} (benchmarks/results/baselines/report.md).",
-        f"{', '.join(ROOM_ENTRIES)}: the same settings; the baselines suite runs the room alone, so they are"
-        " not compared with residual SAC (the paper suite compares them with their reflex).",
+        "WallFollowingFurnished-v1: the same settings; the baselines suite runs the room alone, so it is not"
+        " compared with residual SAC there (benchmarks/results/learner/summary.md compares it with the entry"
+        " before it and with its reflex on held-out seeds).",
+        f"{', '.join(DISCRETE_ENTRIES)}: the settings before issue 20's round 26 (tune_caq's choice), which"
+        " the baselines suite ran as caq-tuned in continuous mode; not compared with residual SAC.",
     ]
 
 

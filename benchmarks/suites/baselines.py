@@ -17,7 +17,16 @@ from benchmarks.runner.specs import Phase, RunSpec
 from benchmarks.runner.zoo import zoo_hyperparams
 from benchmarks.suites.paper import ROOM
 
-__all__ = ["BASELINE_ENVS", "RESIDUAL_SCALE", "BaselineSizes", "Group", "baseline_groups", "baseline_specs"]
+__all__ = [
+    "BASELINE_ENVS",
+    "RESIDUAL_SCALE",
+    "TUNED_GROUP",
+    "BaselineSizes",
+    "Group",
+    "baseline_groups",
+    "baseline_specs",
+    "tune_caq_choice",
+]
 
 ROOM_DISCRETE = "WallFollowingDiscrete-v1"
 
@@ -60,8 +69,22 @@ class Group:
     extra: tuple[tuple[str, Any], ...] = ()
 
 
+#: The group of the shipped ``-conf tuned`` entry since issue 20's round 26 (search #70); ``caq-tuned`` keeps
+#: the runs of the entry before it (tune_caq's trial caq-furnished-v1-f#57, which the discrete entries keep).
+TUNED_GROUP = "caq-tuned-26"
+
+
+def tune_caq_choice() -> tuple[dict[str, Any], str]:
+    """The settings the ``caq-tuned`` group ran with: tune_caq's choice, which caq_tuned.yml's discrete entry
+    keeps since round 26 shipped search #70 in the continuous ones (``benchmarks.scripts.ship_search``), read
+    back in continuous mode; and their source."""
+    settings, _, source = zoo_hyperparams("caq", ROOM_DISCRETE, conf="tuned")
+    return {**settings, "action_mode": "continuous"}, f"{source} (tune_caq's choice, before round 26)"
+
+
 def baseline_groups(sizes: BaselineSizes) -> list[Group]:
     """The suite's groups, in the order they were added (module docstring)."""
+    before, before_source = tune_caq_choice()
     tuned, _, tuned_source = zoo_hyperparams("caq", ROOM, conf="tuned")
     sac, sac_envs, sac_source = zoo_hyperparams("sac", ROOM)
     table1 = (("action_mode", "continuous"), ("reward_mode", "discounted"))
@@ -77,7 +100,11 @@ def baseline_groups(sizes: BaselineSizes) -> list[Group]:
     # Added after the first baselines runs: new groups only (module docstring).
     groups += [
         Group(
-            "caq", "caq-tuned", sizes.caq_seeds, hyperparams=tuple(sorted(tuned.items())), source=tuned_source
+            "caq",
+            "caq-tuned",
+            sizes.caq_seeds,
+            hyperparams=tuple(sorted(before.items())),
+            source=before_source,
         ),
         Group(
             "residual_sac",
@@ -87,6 +114,10 @@ def baseline_groups(sizes: BaselineSizes) -> list[Group]:
             n_envs=sac_envs,
             source=f"{sac_source} (SAC's), on ResidualReflexWrapper(scale={RESIDUAL_SCALE})",
             extra=(("residual_scale", RESIDUAL_SCALE),),
+        ),
+        # added with issue 20's round 26: the shipped tuned entry (search #70)
+        Group(
+            "caq", TUNED_GROUP, sizes.caq_seeds, hyperparams=tuple(sorted(tuned.items())), source=tuned_source
         ),
     ]
     return groups

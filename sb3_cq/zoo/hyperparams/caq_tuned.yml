@@ -1,13 +1,45 @@
 # --- wallfollow (benchmarks.scripts.tune_caq) ---
-# ContinuousActionQ's `tuned` settings (rl-zoo format), written by `python -m benchmarks.scripts.tune_caq`:
-# trial caq-furnished-v1-f#57 of RL Zoo's optimizer, chosen on held-out seeds in both rooms
-# (benchmarks/results/tuning/report.md). Everything not named here is Table 1's.
+# ContinuousActionQ's `tuned` settings (rl-zoo format). WallFollowing-v1 and
+# WallFollowingFurnished-v1: search #70 of `python -m benchmarks.scripts.learner_search` (issue 20,
+# round 22), shipped by learner_options round 26 (benchmarks/results/learner/summary.md), written
+# by `python -m benchmarks.scripts.ship_search`. The discrete entries: trial
+# caq-furnished-v1-f#57 of RL Zoo's optimizer, chosen on held-out seeds in both rooms
+# (benchmarks/results/tuning/report.md, benchmarks.scripts.tune_caq); search #70 was not measured in
+# discrete mode. Everything not named here is Table 1's.
 #   python -m sb3_cq.zoo train --algo caq --env WallFollowing-v1 -conf tuned
 
 WallFollowing-v1: &caq-tuned
   n_timesteps: 10000
   policy: ITPMPolicy
   action_mode: continuous
+  reward_mode: discounted
+  gamma: 0.990555795895276
+  initial_q: 4.301735790573616
+  learning_rate: 0.3936169478823685
+  nearest_lr: 0.0005191087388873813
+  neighbor_lr: 1.2047756508207469e-05
+  neighbor_smoothing: 0.25
+  other_q_fraction: 0.044386079495265074
+  receptive_field: 0.46733132286080875
+  reflex_action_lead: 0.9948897337942525
+  reflex_as_action: true
+  reflex_yields_at_failures: true
+  trace_decay: 0.8377772005349851
+  monitor_kwargs: "dict(info_keywords=('failures', 'collisions', 'steer_total_deg'))"
+  callback:
+    - sb3_cq.tools.callbacks.EpisodeMetricsCallback:
+        verbose: 0
+    - sb3_cq.tools.callbacks.TrajectoryImageCallback:
+        picture_freq: 10
+        verbose: 0
+
+WallFollowingFurnished-v1:
+  <<: *caq-tuned
+
+WallFollowingDiscrete-v1: &caq-tuned-discrete
+  n_timesteps: 10000
+  policy: ITPMPolicy
+  action_mode: discrete
   reward_mode: discounted
   gamma: 0.98235
   initial_q: 4.333092
@@ -25,16 +57,8 @@ WallFollowing-v1: &caq-tuned
         picture_freq: 10
         verbose: 0
 
-WallFollowingDiscrete-v1:
-  <<: *caq-tuned
-  action_mode: discrete
-
-WallFollowingFurnished-v1:
-  <<: *caq-tuned
-
 WallFollowingFurnishedDiscrete-v1:
-  <<: *caq-tuned
-  action_mode: discrete
+  <<: *caq-tuned-discrete
 
 # --- Gymnasium tasks (benchmarks.scripts.tune_gym) ---
 # CAQ's tuned settings on Gymnasium tasks, written by `python -m benchmarks.scripts.tune_gym`
@@ -136,12 +160,15 @@ Pendulum-v1:
 # --- how each entry compares (benchmarks.scripts.tuned_comments) ---
 # Written by `python -m benchmarks.scripts.tuned_comments` from the suites' committed results (nothing
 # re-run): each entry above against its reflex alone and residual SAC on the same task.
-# WallFollowing-v1 (baselines suite, 10,000 steps, IQM evaluation reward per episode): this entry 7.86 (15
+# WallFollowing-v1 (baselines suite, 10,000 steps, IQM evaluation reward per episode): this entry 13.88 (15
 # runs), the reflex alone -6.72 (5), residual SAC 14.26 (5): above its reflex, below residual SAC
 # (benchmarks/results/baselines/report.md).
-# WallFollowingDiscrete-v1, WallFollowingFurnished-v1, WallFollowingFurnishedDiscrete-v1: the same settings;
-# the baselines suite runs the room alone, so they are not compared with residual SAC (the paper suite
-# compares them with their reflex).
+# WallFollowingFurnished-v1: the same settings; the baselines suite runs the room alone, so it is not
+# compared with residual SAC there (benchmarks/results/learner/summary.md compares it with the entry before
+# it and with its reflex on held-out seeds).
+# WallFollowingDiscrete-v1, WallFollowingFurnishedDiscrete-v1: the settings before issue 20's round 26
+# (tune_caq's choice), which the baselines suite ran as caq-tuned in continuous mode; not compared with
+# residual SAC.
 # Pendulum-v1 (gym-tasks suite, IQM evaluation return): this entry -243.80 at 20,000 steps and -201.62 at
 # 200,000 steps; the reflex alone -241.83 at 20,000 steps and -241.83 at 200,000 steps; residual SAC -246.18
 # at 2,000 steps and -140.67 at 20,000 steps: at the full budget above its reflex, below residual SAC
