@@ -25,20 +25,11 @@ from typing import Any
 import yaml
 
 from benchmarks.scripts.learner_rounds import SEARCH_22
-from benchmarks.scripts.tune_caq import TUNED_YAML, WALLFOLLOW_PART, read_part, write_part
+from benchmarks.scripts.tune_caq import ENTRY_TAIL, TUNED_YAML, WALLFOLLOW_PART, read_part, write_part
 
 DISCRETE = "WallFollowingDiscrete-v1"
 #: the keys of an entry that are not the tuned hyperparameters
 FIXED = ("n_timesteps", "policy", "action_mode", "reward_mode", "monitor_kwargs", "callback")
-TAIL = [
-    "  monitor_kwargs: \"dict(info_keywords=('failures', 'collisions', 'steer_total_deg'))\"",
-    "  callback:",
-    "    - sb3_cq.tools.callbacks.EpisodeMetricsCallback:",
-    "        verbose: 0",
-    "    - sb3_cq.tools.callbacks.TrajectoryImageCallback:",
-    "        picture_freq: 10",
-    "        verbose: 0",
-]
 
 
 def _value(value: Any) -> str:
@@ -57,7 +48,7 @@ def entry(env_id: str, anchor: str, action_mode: str, params: dict[str, Any]) ->
         f"  action_mode: {action_mode}",
         "  reward_mode: discounted",
         *(f"  {key}: {_value(value)}" for key, value in sorted(params.items())),
-        *TAIL,
+        *ENTRY_TAIL,
     ]
 
 

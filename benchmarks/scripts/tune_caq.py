@@ -82,6 +82,18 @@ def gains(results: list[dict[str, Any]], name: str) -> dict[str, dict[str, float
     return out
 
 
+#: the end of every wall-following entry: the episode metrics the zoo's Monitor keeps, and the callbacks
+ENTRY_TAIL = (
+    "  monitor_kwargs: \"dict(info_keywords=('failures', 'collisions', 'steer_total_deg'))\"",
+    "  callback:",
+    "    - sb3_cq.tools.callbacks.EpisodeMetricsCallback:",
+    "        verbose: 0",
+    "    - sb3_cq.tools.callbacks.TrajectoryImageCallback:",
+    "        picture_freq: 10",
+    "        verbose: 0",
+)
+
+
 def write_yaml(name: str, params: dict[str, Any]) -> None:
     lines = [
         "# ContinuousActionQ's `tuned` settings (rl-zoo format), written by "
@@ -96,13 +108,7 @@ def write_yaml(name: str, params: dict[str, Any]) -> None:
         "  action_mode: continuous",
         "  reward_mode: discounted",
         *(f"  {key}: {value}" for key, value in sorted(params.items())),
-        "  monitor_kwargs: \"dict(info_keywords=('failures', 'collisions', 'steer_total_deg'))\"",
-        "  callback:",
-        "    - sb3_cq.tools.callbacks.EpisodeMetricsCallback:",
-        "        verbose: 0",
-        "    - sb3_cq.tools.callbacks.TrajectoryImageCallback:",
-        "        picture_freq: 10",
-        "        verbose: 0",
+        *ENTRY_TAIL,
         "",
         "WallFollowingDiscrete-v1:",
         "  <<: *caq-tuned",
