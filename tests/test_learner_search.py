@@ -59,3 +59,18 @@ def test_a_trial_draws_the_protocols_space():
     assert changes["reflex_as_action"] is True and 0.05 <= changes["reflex_action_lead"] <= 3.0
     assert changes["neighbor_smoothing"] in (0.0, 0.25, 0.5)
     assert changes["neighbor_lr"] <= changes["nearest_lr"]
+
+
+def test_round_27_draws_the_blend_scale_too_and_starts_from_the_shipped_entry():
+    trial = optuna.create_study(sampler=optuna.samplers.TPESampler(seed=0)).ask()
+    changes = learner_search.settings(trial, blend_scale=True)
+    assert 0.0 <= changes["blend_scale"] <= 1.0
+    search = learner_search.SEARCHES[27]
+    assert search.seeds == range(1000, 1010) and search.blend_scale and search.start["blend_scale"] == 1.0
+    from sb3_cq.zoo import convert_caq_params, hyperparameters
+
+    start = convert_caq_params({k: v for k, v in search.start.items() if k != "average_reward_lr"})
+    shipped = hyperparameters("caq", "WallFollowing-v1", conf="tuned")
+    for key, value in shipped.items():  # round 27's first trial is the tuned entry it is measured against
+        if key in start:
+            assert start[key] == pytest.approx(value, rel=1e-12), key

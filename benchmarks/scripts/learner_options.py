@@ -354,6 +354,10 @@ evaluation failures are not higher and its runs with a collision are no more tha
 discrete entries (WallFollowingDiscrete-v1, WallFollowingFurnishedDiscrete-v1) keep their settings, search
 #70 never having been measured in discrete mode. Otherwise nothing ships.
 
+Round 27 is a second search (``benchmarks.scripts.learner_search --round 27``, its protocol in that
+script's docstring); round 28 (``--round 28``) confirms its choice, if it has one (``confirm --round 28
+--choice "search 27 #N" [--env WallFollowingFurnished-v1]``, seeds 2550-2609), under round 26's rule.
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """

@@ -10,6 +10,7 @@ tables were moved here unchanged from that script when round 14 was added (it ha
 from __future__ import annotations
 
 import json
+from pathlib import Path
 from typing import Any
 
 from benchmarks.paths import ROOT
@@ -139,12 +140,20 @@ SETTINGS_21: dict[str, dict[str, Any]] = {BASELINE: {}, _CHOICE_20: SETTINGS_20[
 SEARCH_22 = ROOT / "benchmarks" / "results" / "learner" / "search-22.json"
 
 
-def _search_choice() -> dict[str, dict[str, Any]]:
-    if not SEARCH_22.exists():
+def search_file(number: int) -> Path:
+    """The file of round ``number``'s search (``benchmarks.scripts.learner_search``)."""
+    return SEARCH_22.with_name(f"search-{number}.json")
+
+
+def _search_choice(number: int = 22) -> dict[str, dict[str, Any]]:
+    # a search's choice by its rule, named "search #N" (round 22) or "search 27 #N" (round 27)
+    path = search_file(number)
+    if not path.exists():
         return {}
-    data = json.loads(SEARCH_22.read_text())
+    data = json.loads(path.read_text())
     chosen = [t for t in data["trials"] if t["number"] == data["choice"]]
-    return {f"search #{t['number']}": t["changes"] for t in chosen}
+    label = "search" if number == 22 else f"search {number}"
+    return {f"{label} #{t['number']}": t["changes"] for t in chosen}
 
 
 def _search_trial(number: int) -> dict[str, dict[str, Any]]:
@@ -167,6 +176,8 @@ SETTINGS_24["search #70, ε_f 0.2→0"] = {**_SEARCH_70, "fixed_action_explorati
 SETTINGS_25: dict[str, dict[str, Any]] = dict(SETTINGS_23)
 #: round 26: the tuned entry and search #70 on 60 fresh held-out seeds, under the revised collision condition
 SETTINGS_26: dict[str, dict[str, Any]] = dict(SETTINGS_23)
+#: round 28: round 27's search's choice, if any, against the tuned entry (search #70) on fresh held-out seeds
+SETTINGS_28: dict[str, dict[str, Any]] = {BASELINE: {}, **_search_choice(27)}
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
 ROUND_CONFIRM_SEEDS = {
     8: range(2010, 2040),
@@ -185,6 +196,7 @@ ROUND_CONFIRM_SEEDS = {
     24: range(2400, 2430),
     25: range(2430, 2490),
     26: range(2490, 2550),
+    28: range(2550, 2610),
 }
 #: rounds whose screen runs both rooms, the rule's conditions holding in each
 TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17, 19, 20, 24)}
@@ -212,4 +224,5 @@ ROUNDS = {
     24: SETTINGS_24,
     25: SETTINGS_25,
     26: SETTINGS_26,
+    28: SETTINGS_28,
 }
