@@ -432,13 +432,16 @@ def test_the_shipped_wallfollow_entries_are_what_ship_search_writes():
     from benchmarks.scripts import ship_search
     from benchmarks.scripts.tune_caq import TUNED_YAML, WALLFOLLOW_PART, read_part
 
-    part = ship_search.ship(70)
-    assert read_part(TUNED_YAML, WALLFOLLOW_PART).strip("\n") == part.strip("\n"), (
+    committed = read_part(TUNED_YAML, WALLFOLLOW_PART)
+    search, number = ship_search.shipped(committed)
+    part = ship_search.ship(number, search)
+    assert committed.strip("\n") == part.strip("\n"), (
         "caq_tuned.yml's wall-following part is not what `python -m benchmarks.scripts.ship_search` writes"
     )
     entries = yaml.safe_load(part)
-    trial = next(t for t in json.loads(ship_search.SEARCH_22.read_text())["trials"] if t["number"] == 70)
-    for env_id in ("WallFollowing-v1", "WallFollowingFurnished-v1"):  # search #70, exactly as it ran
+    trials = json.loads(ship_search.search_file(search).read_text())["trials"]
+    trial = next(t for t in trials if t["number"] == number)
+    for env_id in ("WallFollowing-v1", "WallFollowingFurnished-v1"):  # the search's trial, exactly as it ran
         assert {k: v for k, v in entries[env_id].items() if k not in ship_search.FIXED} == trial["changes"]
         assert entries[env_id]["action_mode"] == "continuous"
     for env_id in ("WallFollowingDiscrete-v1", "WallFollowingFurnishedDiscrete-v1"):  # tune_caq's choice

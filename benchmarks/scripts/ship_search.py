@@ -1,6 +1,6 @@
 """Write a learner search's trial into the continuous wall-following entries of ``caq_tuned.yml`` (issue 20).
 
-    python -m benchmarks.scripts.ship_search [--trial 70]
+    python -m benchmarks.scripts.ship_search [--round 22] [--trial 70]
 
 Round 26 of ``benchmarks.scripts.learner_options`` (its protocol is that script's docstring) shipped trial
 70 of ``benchmarks.scripts.learner_search`` (round 22) in ``-conf tuned`` for WallFollowing-v1 and
@@ -24,7 +24,7 @@ from typing import Any
 
 import yaml
 
-from benchmarks.scripts.learner_rounds import SEARCH_22
+from benchmarks.scripts.learner_rounds import search_file
 from benchmarks.scripts.tune_caq import ENTRY_TAIL, TUNED_YAML, WALLFOLLOW_PART, read_part, write_part
 
 DISCRETE = "WallFollowingDiscrete-v1"
@@ -61,21 +61,34 @@ def discrete_choice(part: str) -> tuple[str, dict[str, Any]]:
     return name.group(1), {k: v for k, v in settings.items() if k not in FIXED}
 
 
-def ship(number: int) -> str:
-    """The wall-following part with trial ``number``'s settings in the continuous entries."""
-    trials = json.loads(SEARCH_22.read_text())["trials"]
+def label(search: int, number: int) -> str:
+    """How the rounds name a search's trial: "search #70" (round 22), "search 27 #N" (round 27)."""
+    return f"search #{number}" if search == 22 else f"search {search} #{number}"
+
+
+def shipped(part: str) -> tuple[int, int]:
+    """The (search round, trial) a wall-following part written by :func:`ship` holds."""
+    found = re.search(r"WallFollowingFurnished-v1: search (?:(\d+) )?#(\d+) of", part)
+    if found is None:
+        raise ValueError(f"{TUNED_YAML}: the wall-following part names no learner search's trial")
+    return int(found.group(1) or 22), int(found.group(2))
+
+
+def ship(number: int, search: int = 22) -> str:
+    """The wall-following part with trial ``number`` of round ``search``'s search in the continuous ones."""
+    trials = json.loads(search_file(search).read_text())["trials"]
     changes = next(t["changes"] for t in trials if t["number"] == number)
+    name = label(search, number)
     old_name, old = discrete_choice(read_part(TUNED_YAML, WALLFOLLOW_PART))
     lines = [
         "# ContinuousActionQ's `tuned` settings (rl-zoo format). WallFollowing-v1 and",
-        f"# WallFollowingFurnished-v1: search #{number} of `python -m benchmarks.scripts.learner_search`"
-        " (issue 20,",
-        "# round 22), shipped by learner_options round 26 (benchmarks/results/learner/summary.md), written",
-        "# by `python -m benchmarks.scripts.ship_search`. The discrete entries: trial",
-        f"# {old_name} of RL Zoo's optimizer, chosen on held-out seeds in both rooms",
-        "# (benchmarks/results/tuning/report.md, benchmarks.scripts.tune_caq); search"
-        f" #{number} was not measured in",
-        "# discrete mode. Everything not named here is Table 1's.",
+        f"# WallFollowingFurnished-v1: {name} of the learner search (issue 20; `python -m",
+        f"# benchmarks.scripts.learner_search --round {search}`), shipped by learner_options round"
+        f" {26 if search == 22 else search + 1}",
+        "# (benchmarks/results/learner/summary.md), written by `python -m benchmarks.scripts.ship_search`.",
+        f"# The discrete entries: trial {old_name} of RL Zoo's optimizer, chosen on held-out seeds in",
+        "# both rooms (benchmarks/results/tuning/report.md, benchmarks.scripts.tune_caq); the trial shipped",
+        "# above was not measured in discrete mode. Everything not named here is Table 1's.",
         "#   python -m sb3_cq.zoo train --algo caq --env WallFollowing-v1 -conf tuned",
         "",
         *entry("WallFollowing-v1", "caq-tuned", "continuous", changes),
@@ -94,10 +107,11 @@ def ship(number: int) -> str:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    parser.add_argument("--round", type=int, default=22, help="the search's round (learner_search --round)")
     parser.add_argument("--trial", type=int, default=70)
     args = parser.parse_args(argv)
-    write_part(TUNED_YAML, WALLFOLLOW_PART, ship(args.trial))
-    print(f"wrote search #{args.trial} into {TUNED_YAML}'s continuous wall-following entries")
+    write_part(TUNED_YAML, WALLFOLLOW_PART, ship(args.trial, args.round))
+    print(f"wrote {label(args.round, args.trial)} into {TUNED_YAML}'s continuous wall-following entries")
     return 0
 
 

@@ -1,11 +1,11 @@
 # --- wallfollow (benchmarks.scripts.tune_caq) ---
 # ContinuousActionQ's `tuned` settings (rl-zoo format). WallFollowing-v1 and
-# WallFollowingFurnished-v1: search #70 of `python -m benchmarks.scripts.learner_search` (issue 20,
-# round 22), shipped by learner_options round 26 (benchmarks/results/learner/summary.md), written
-# by `python -m benchmarks.scripts.ship_search`. The discrete entries: trial
-# caq-furnished-v1-f#57 of RL Zoo's optimizer, chosen on held-out seeds in both rooms
-# (benchmarks/results/tuning/report.md, benchmarks.scripts.tune_caq); search #70 was not measured in
-# discrete mode. Everything not named here is Table 1's.
+# WallFollowingFurnished-v1: search #70 of the learner search (issue 20; `python -m
+# benchmarks.scripts.learner_search --round 22`), shipped by learner_options round 26
+# (benchmarks/results/learner/summary.md), written by `python -m benchmarks.scripts.ship_search`.
+# The discrete entries: trial caq-furnished-v1-f#57 of RL Zoo's optimizer, chosen on held-out seeds in
+# both rooms (benchmarks/results/tuning/report.md, benchmarks.scripts.tune_caq); the trial shipped
+# above was not measured in discrete mode. Everything not named here is Table 1's.
 #   python -m sb3_cq.zoo train --algo caq --env WallFollowing-v1 -conf tuned
 
 WallFollowing-v1: &caq-tuned
