@@ -359,10 +359,13 @@ def test_the_summary_counts_the_tuned_entrys_own_collisions_and_reads_a_search(t
     ]
     path = tmp_path / "search-22.json"
     path.write_text(json.dumps({"tuned": room, "trials": trials, "choice": None}))
-    row = learner_summary._search_row(path)
+    row, chose = learner_summary._search_row(path)
     assert row.endswith("| none (best under round 9's conditions: search #7, objective -1.50) | 12.00 (5.00)")
+    assert not chose
     path.write_text(json.dumps({"tuned": room, "trials": trials, "choice": 7}))
-    assert learner_summary._search_row(path).endswith("| search #7 | 12.00 (5.00)")
+    assert learner_summary._search_row(path) == (learner_summary._search_row(path)[0], True)
+    assert learner_summary._search_row(path)[0].endswith("| search #7 | 12.00 (5.00)")
+    assert learner_summary._search_row(path, 27)[0].endswith("| search 27 #7 | 12.00 (5.00)")
 
 
 def _run(name: str, reward: float, steer: float, learn_failures: float = 100.0) -> dict:

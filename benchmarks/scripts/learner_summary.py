@@ -136,10 +136,12 @@ def summary() -> list[str]:
         "|---|---|---|---|---|",
     ]
     by_round = {screen["round"]: screen for screen in screens}
-    searches = {number: _search_row(path) for number, path in _searches()}
+    searches = {number: _search_row(path, number) for number, path in _searches()}
     for number in sorted(set(by_round) | {c["round"] for c in confirms} | set(searches)):
         if number in searches:  # a search (benchmarks.scripts.learner_search) in place of a screen
-            lines.append(f"| {number} | {searches[number]} | nothing to confirm |")
+            cells, chose = searches[number]
+            then = f"confirmed or not as round {number + 1}" if chose else "nothing to confirm"
+            lines.append(f"| {number} | {cells} | {then} |")
             continue
         verdicts = [
             f"{_verdict(c)} ({c['seeds']})" for c in confirms if c["round"] == number and c["env"] == ROOM
@@ -242,8 +244,10 @@ def _searches() -> list[tuple[int, Path]]:
     return sorted((_round(path), path) for path in OUT.glob("search-*.json"))
 
 
-def _search_row(path: Path) -> str:
-    # the rounds table's cells for a search: what it searched, its choice, the reward behind it
+def _search_row(path: Path, number: int = 22) -> tuple[str, bool]:
+    # the rounds table's cells for a search (what it searched, its choice, the reward behind it), and whether
+    # it chose a trial; a trial is "search #N" in round 22's search, "search <round> #N" in the later ones
+    name = "search" if number == 22 else f"search {number}"
     data = json.loads(path.read_text())
     trials, tuned = data["trials"], data["tuned"][ROOM]["reward"]
     fits = [t for t in trials if t["admissible"]]
@@ -251,13 +255,14 @@ def _search_row(path: Path) -> str:
     searched = f"search: {len(trials)} trials (the map's hyperparameters with R; ς, μ, the yield)"
     if data["choice"] is not None:
         chosen = next(t for t in trials if t["number"] == data["choice"])
-        return f"{searched} | search #{data['choice']} | {chosen['means'][ROOM]['reward']:.2f} ({tuned:.2f})"
+        reward = chosen["means"][ROOM]["reward"]
+        return f"{searched} | {name} #{data['choice']} | {reward:.2f} ({tuned:.2f})", True
     if best is None:
-        return f"{searched} | none | ({tuned:.2f})"
+        return f"{searched} | none | ({tuned:.2f})", False
     return (
-        f"{searched} | none (best under round 9's conditions: search #{best['number']}, objective"
+        f"{searched} | none (best under round 9's conditions: {name} #{best['number']}, objective"
         f" {best['objective']:+.2f}) | {best['means'][ROOM]['reward']:.2f} ({tuned:.2f})"
-    )
+    ), False
 
 
 def _against_reflex(confirms: list[dict]) -> list[str]:
