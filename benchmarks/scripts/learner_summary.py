@@ -252,7 +252,7 @@ def _search_row(path: Path, number: int = 22) -> tuple[str, bool]:
     trials, tuned = data["trials"], data["tuned"][ROOM]["reward"]
     fits = [t for t in trials if t["admissible"]]
     best = max(fits, key=lambda t: t["objective"], default=None)
-    kappa = ", κ" if any("blend_scale" in t["changes"] for t in trials) else ""
+    kappa = ", κ" if any("blend_scale" in t.get("changes", {}) for t in trials) else ""
     searched = f"search: {len(trials)} trials (the map's hyperparameters with R; ς, μ, the yield{kappa})"
     if data["choice"] is not None:
         chosen = next(t for t in trials if t["number"] == data["choice"])
