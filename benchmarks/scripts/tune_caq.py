@@ -39,7 +39,7 @@ from typing import Any
 import numpy as np
 
 from benchmarks.paths import ROOT
-from benchmarks.scripts.regime import EVAL_SEEDS as EVAL_EPISODES
+from benchmarks.scripts.learner_tables import collision_count
 from benchmarks.scripts.regime import run_one, summarize
 
 DB = ROOT / "benchmarks" / "results" / "tuning" / "caq_room_v1.db"
@@ -75,9 +75,7 @@ def gains(results: list[dict[str, Any]], name: str) -> dict[str, dict[str, float
             "reflex_failures": float(np.mean([r["reflex"]["failures"] for r in sel])),
             "reward_gain": float(np.mean([r["eval"]["reward"] - r["reflex"]["reward"] for r in sel])),
             # [total] while learning and in evaluation (per-seed evaluation means x episodes)
-            "collisions": float(
-                sum(r["learn_collisions"] + r["eval"]["collisions"] * EVAL_EPISODES for r in sel)
-            ),
+            "collisions": collision_count(sel),
         }
     return out
 
