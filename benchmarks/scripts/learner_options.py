@@ -358,6 +358,25 @@ Round 27 is a second search (``benchmarks.scripts.learner_search --round 27``, i
 script's docstring); round 28 (``--round 28``) confirms its choice, if it has one (``confirm --round 28
 --choice "search 27 #N" [--env WallFollowingFurnished-v1]``, seeds 2550-2609), under round 26's rule.
 
+Round 29 (``--round 29``), fixed before it ran (this docstring's commit precedes its reports), after a
+measurement of where search #70's deployed steering comes from on the training seeds 1000-1004 (a diagnosis,
+no choice: ``benchmarks.scripts.steering_sources``, ``steering-29.md``): 15.6% of its evaluation steps in the
+room (27.6% in the furnished room) take the fixed action −15° in a unit made at a failure state where the
+reflex would go straight; executing the reflex wherever it goes straight brings the reflex's failures back
+(room reward 15.87 → −7.48, failures 0.28 → 8.34 an episode), and so does replacing the ±15° turns by ±5°,
+7.5° or 10° (−16.34, 7.63, 13.97): the turns are what keeps it safe, and the five actions offer no turn
+inside the straight band |a| <= 5°, the only steps that earn the lane reward, while SAC's 1,244 degrees
+an episode at 80% straight steps is a correction near ±5° on most steps. ``SETTINGS_29``: search #70 with
+``n_actions`` M = 9, 13 and 25 (7.5°, 5° and 2.5° apart over [−30°, 30°]; each keeps the reflex's five
+actions among its own, so R and a new unit's row are unchanged; M = 13 has ±5°, the band's edge, as fixed
+actions and the section-3.2 blend reaches between them), fewest actions first. No other grid. The same
+two-room screen and rule of choice as round 9 (``screen --round 29``, ``screen-29.md``, training seeds
+1000-1004: the highest mean room reward among the settings whose mean failures while learning are at most
+the tuned entry's in each room and that collide in neither). The choice, if it is not the tuned entry, is
+confirmed on 60 held-out seeds never used before (2610-2669) in both rooms (``confirm --round 29 --choice
+NAME [--env WallFollowingFurnished-v1]``) and ships in ``-conf tuned`` for the two continuous entries only
+under round 26's rule.
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """

@@ -178,6 +178,11 @@ SETTINGS_25: dict[str, dict[str, Any]] = dict(SETTINGS_23)
 SETTINGS_26: dict[str, dict[str, Any]] = dict(SETTINGS_23)
 #: round 28: round 27's search's choice, if any, against the tuned entry (search #70) on fresh held-out seeds
 SETTINGS_28: dict[str, dict[str, Any]] = {BASELINE: {}, **_search_choice(27)}
+#: round 29: search #70 (the tuned entry) with finer fixed actions; M = 9, 13, 25 keep the reflex's five
+#: actions (0°, ±15°, ±30°) among theirs, 13 puts one on the straight band's edge (±5°); fewest actions first
+SETTINGS_29: dict[str, dict[str, Any]] = {BASELINE: {}}
+for _m in (9, 13, 25):
+    SETTINGS_29[f"M={_m}"] = {"n_actions": _m}
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
 ROUND_CONFIRM_SEEDS = {
     8: range(2010, 2040),
@@ -197,9 +202,10 @@ ROUND_CONFIRM_SEEDS = {
     25: range(2430, 2490),
     26: range(2490, 2550),
     28: range(2550, 2610),
+    29: range(2610, 2670),
 }
 #: rounds whose screen runs both rooms, the rule's conditions holding in each
-TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17, 19, 20, 24)}
+TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17, 19, 20, 24, 29)}
 ROUNDS = {
     1: SETTINGS,
     2: SETTINGS_2,
@@ -225,4 +231,5 @@ ROUNDS = {
     25: SETTINGS_25,
     26: SETTINGS_26,
     28: SETTINGS_28,
+    29: SETTINGS_29,
 }
