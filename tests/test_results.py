@@ -451,3 +451,52 @@ def test_the_shipped_wallfollow_entries_are_what_ship_search_writes():
         settings = {k: v for k, v in entries[env_id].items() if k not in ship_search.FIXED}
         assert settings["receptive_field"] == 0.306704 and "reflex_as_action" not in settings
         assert entries[env_id]["action_mode"] == "discrete"
+
+
+def test_the_summary_pools_the_shipped_entry_with_the_tuned_rows_after_it_shipped():
+    from benchmarks.scripts import learner_summary
+
+    def room(number: int, seeds: str, rows: dict[str, float]) -> dict:
+        return {
+            "env": ROOM_ID,
+            "round": number,
+            "seeds": seeds,
+            "rows": {n: {"reward": r} for n, r in rows.items()},
+        }
+
+    # round 23 measured search #70 by name (30 seeds, 15); round 26 shipped it, so round 29's tuned row is it
+    # (60 seeds, 12); round 24's tuned row (before it shipped) is not; the furnished room is not read
+    reports = [
+        room(23, "2000-2029", {"tuned (κ=1)": 1.0, "search #70": 15.0}),
+        room(24, "2030-2059", {"tuned (κ=1)": 99.0}),
+        room(29, "2060-2119", {"tuned (κ=1)": 12.0, "M=25": 30.0}),
+        {**room(29, "2060-2119", {"tuned (κ=1)": 99.0}), "env": "WallFollowingFurnished-v1"},
+    ]
+    said = learner_summary._pooled(reports, "search #70", shipped=True)[-1]
+    assert "(rounds 23, 29; 90 seeds" in said and ": 13.00, against the target 14.26: not met." in said
+    assert learner_summary._pooled(reports, "search #70") == []  # by name alone: one report, no pooled line
+
+
+def test_steering_sources_reports_the_means_over_seeds_and_the_shares_of_steps():
+    from benchmarks.scripts import steering_sources
+
+    def run(seed: int, reward: float, kinds: dict[str, int]) -> dict:
+        policies = {
+            name: {"reward": reward, "failures": 1.0, "steer": 1000.0, "collisions": 0.0}
+            for name in steering_sources.POLICIES
+        }
+        return {"env": ROOM_ID, "seed": seed, "policies": policies, "kinds": kinds, "units": 40 + seed}
+
+    straight = "R | made outside every field | straight | straight"
+    turns = "a_l = -15° | made at a failure | turns | straight"
+    rare = "a_l = +30° | made at a failure | turns | turns"
+    # 2 seeds: rewards 10 and 20 (mean 15); 600 + 399 + 1 = 1,000 steps: 60%, 39.9%, 0.1% (left out)
+    text = steering_sources.report(
+        [run(0, 10.0, {straight: 300, turns: 200}), run(1, 20.0, {straight: 300, turns: 199, rare: 1})],
+        "cmd",
+        1.0,
+    )
+    assert "| learner | 15.00 | 1.00 | 1,000 | 0.00 |" in text
+    assert f"| {straight} | 60.0% |" in text and f"| {turns} | 39.9% |" in text and rare not in text
+    assert "seeds 0-1" in text and "Units after learning: 40.5" in text
+    assert "WallFollowingFurnished-v1" not in text  # a room without runs gets no section

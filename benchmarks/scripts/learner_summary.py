@@ -186,11 +186,13 @@ def summary() -> list[str]:
         report, name, row = best
         lines += [
             "",
-            f"Best held-out evaluation reward in the room: **{name}**, {row['reward']:.2f} (round"
-            f" {report['round']}, seeds {report['seeds']}), against the target {REWARD_TARGET}:"
-            f" {'met' if row['reward'] >= REWARD_TARGET else 'not met'}.",
+            f"Best held-out evaluation reward of one report in the room: **{name}**, {row['reward']:.2f}"
+            f" (round {report['round']}, seeds {report['seeds']}),"
+            f" {'above' if row['reward'] >= REWARD_TARGET else 'below'} the target {REWARD_TARGET} in that"
+            " report (the pooled lines below read every report of a setting).",
         ]
         lines += _pooled(confirms, name)
+        lines += _pooled(confirms, SHIPPED[0], shipped=True)
     for number in SHIP_ROUNDS + MEASURE_ROUNDS:
         lines += _shipping(confirms, number)
     return lines + _tuned_collisions(confirms) + _against_reflex(confirms)
@@ -201,18 +203,33 @@ def _seed_count(seeds: str) -> int:
     return int(last) - int(first) + 1
 
 
-def _pooled(confirms: list[dict], name: str) -> list[str]:
-    # the best setting over every held-out room report that measured it (seed-weighted), not its best one
-    reports = [c for c in confirms if c["env"] == ROOM and name in c["rows"]]
+#: the shipped entry and the round that shipped it: from the next round on the reports' tuned row is it
+SHIPPED = ("search #70", 26)
+
+
+def _as(report: dict, name: str, shipped: bool) -> str | None:
+    # the row of ``report`` that measured ``name``: its own, or (shipped) the tuned row once it shipped
+    if name in report["rows"]:
+        return name
+    if shipped and report["round"] > SHIPPED[1] and BASELINE in report["rows"]:
+        return BASELINE
+    return None
+
+
+def _pooled(confirms: list[dict], name: str, shipped: bool = False) -> list[str]:
+    # a setting over every held-out room report that measured it (seed-weighted), not its best one; the
+    # shipped entry (``shipped``) also as the tuned row of the reports after it shipped
+    reports = [(c, row) for c in confirms if c["env"] == ROOM and (row := _as(c, name, shipped)) is not None]
     if len(reports) < 2:
         return []
-    seeds = [_seed_count(c["seeds"]) for c in reports]
-    mean = sum(n * c["rows"][name]["reward"] for n, c in zip(seeds, reports, strict=True)) / sum(seeds)
-    rounds = ", ".join(str(c["round"]) for c in reports)
+    seeds = [_seed_count(c["seeds"]) for c, _ in reports]
+    mean = sum(n * c["rows"][row]["reward"] for n, (c, row) in zip(seeds, reports, strict=True)) / sum(seeds)
+    rounds = ", ".join(str(c["round"]) for c, _ in reports)
     verdict = "met" if mean >= REWARD_TARGET else "not met"
+    who = f"{name}, the shipped entry since round {SHIPPED[1]} (the tuned row after it)," if shipped else name
     return [
         "",
-        f"{name} over all its held-out room reports (rounds {rounds}; {sum(seeds)} seeds, the means weighted"
+        f"{who} over all its held-out room reports (rounds {rounds}; {sum(seeds)} seeds, the means weighted"
         f" by seeds): {mean:.2f}, against the target {REWARD_TARGET}: {verdict}.",
     ]
 
@@ -304,8 +321,8 @@ def _against_reflex(confirms: list[dict]) -> list[str]:
 
 
 MEASURE_ROUNDS = (18, 21, 25)  # held-out measurements that choose and ship nothing by their protocol
-SHIP_ROUNDS = (8, 9, 10, 13, 15, 20, 23, 26, 28)  # the rounds with a rule to ship their choice
-RELATIVE_COLLISION_ROUNDS = (26, 28)  # round 26 on: runs with a collision against the tuned entry's
+SHIP_ROUNDS = (8, 9, 10, 13, 15, 20, 23, 26, 28, 29)  # the rounds with a rule to ship their choice
+RELATIVE_COLLISION_ROUNDS = (26, 28, 29)  # round 26 on: runs with a collision against the tuned entry's
 
 
 def _shipping(confirms: list[dict], number: int) -> list[str]:
