@@ -15,6 +15,7 @@ from stable_baselines3.common.utils import LinearSchedule
 from table1 import learner_kwargs
 
 from sb3_cq import ContinuousActionQ
+from sb3_cq.learners.reflex_column import near_action
 from sb3_cq.learners.td import TDLearner
 
 STEER = [-30.0, -15.0, 0.0, 15.0, 30.0]
@@ -114,11 +115,52 @@ def test_a_schedule_sets_each_steps_value_and_ends_where_learning_stopped():
     assert model.policy.learner.fixed_action_exploration == pytest.approx(final)
 
 
-def test_a_model_with_it_saves_loads_and_resumes_exactly_with_two_envs(tmp_path):
+@pytest.mark.parametrize("radius", [None, 1])
+def test_a_model_with_it_saves_loads_and_resumes_exactly_with_two_envs(tmp_path, radius):
     _, _, resumed = resumed_with_two_envs(
-        tmp_path, reflex_as_action=True, reflex_action_lead=0.3, fixed_action_exploration=0.1
-    )
+        tmp_path, reflex_as_action=True, reflex_action_lead=0.3, fixed_action_exploration=0.1,
+        fixed_action_exploration_radius=radius,
+    )  # fmt: skip
     assert resumed.fixed_action_exploration == 0.1 and resumed.policy.learner.fixed_action_exploration == 0.1
+    assert resumed.fixed_action_exploration_radius == radius
+    assert resumed.policy.learner.fixed_action_exploration_radius == radius
+
+
+@pytest.mark.parametrize(
+    ("centre", "radius", "candidates"),
+    [(2, 1, [1, 3]), (2, 2, [0, 1, 3, 4]), (0, 2, [1, 2]), (4, 1, [3]), (3, 9, [0, 1, 2, 4])],
+)
+def test_near_action_draws_uniformly_around_the_centre_itself_excluded(centre, radius, candidates):
+    rng = np.random.default_rng(5)
+    replay = copy.deepcopy(rng)
+    drawn = [near_action(centre, radius, 5, rng) for _ in range(200)]
+    assert drawn == [candidates[int(replay.integers(len(candidates)))] for _ in range(200)]
+    assert sorted(set(drawn)) == candidates  # each candidate is reached, nothing else
+
+
+@pytest.mark.parametrize("leader", ["R", "fixed"])
+def test_with_a_radius_each_exploratory_step_is_next_to_the_executed_action_by_hand(leader):
+    # r_f = 1, ε_f = 0.5. R leading (Q(0, R) = 3.5): the greedy choice executes the reflex's action 2, so an
+    # exploratory step draws among {1, 3}; a fixed action leading (Q(0, R) = 0.2, argmax Q(0, 3) = 2.5): the
+    # blend's best action is 3, so {2, 4}. Each step: one uniform u; u < ε_f then rng.integers(2), else greedy
+    learner = _learner(0.5, fixed_action_exploration_radius=1)
+    learner.start(np.array([0.2, 0.2]))
+    learner.itpm.q_values[0] = [1.0, 2.0, 0.5, 2.5, 0.0, 3.5 if leader == "R" else 0.2]
+    candidates = [1, 3] if leader == "R" else [2, 4]
+    greedy = learner._select_with_reflex(0, np.array([0.2, 0.2]), explore=False)
+    rng = copy.deepcopy(learner.rng)
+    explored = 0
+    for _ in range(40):
+        chosen = learner._select_with_reflex(0, np.array([0.2, 0.2]))
+        if rng.random() < 0.5:
+            tried = candidates[int(rng.integers(2))]
+            assert (chosen.pair, chosen.greedy, chosen.reflex_choice) == ((0, tried, 0.0, 0.0), False, -1)
+            assert chosen.q_value == learner.itpm.q_values[0, tried]
+            explored += 1
+        else:
+            assert chosen == greedy  # the greedy selection, blend and all
+    assert 0 < explored < 40
+    assert greedy.pair.best == (R if leader == "R" else 3)
 
 
 @pytest.mark.parametrize(
@@ -135,6 +177,21 @@ def test_a_model_with_it_saves_loads_and_resumes_exactly_with_two_envs(tmp_path)
         (
             {"reflex_as_action": True, "fixed_action_exploration": 0.1, "action_mode": "discrete"},
             r"in discrete mode exploration_rate \(ε\) already draws",
+        ),
+        *(
+            (
+                {
+                    "reflex_as_action": True,
+                    "fixed_action_exploration": 0.1,
+                    "fixed_action_exploration_radius": r,
+                },
+                r"fixed_action_exploration_radius \(r_f\) must be an integer >= 1",
+            )
+            for r in (0, -1, 1.5, True, "2", np.float64(2.0))
+        ),
+        (
+            {"reflex_as_action": True, "fixed_action_exploration_radius": 1},
+            r"r_f\) says where ε_f draws: it needs fixed_action_exploration > 0",
         ),
     ],
 )

@@ -201,6 +201,12 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         actions). Not used by ``predict``. Why: with R a unit's other fixed actions are never selected, so TD
         never values them, and the robot steered more than the reflex (``sb3_cq.learners.reflex_column``;
         learner_options round 24 ablates it).
+    :param fixed_action_exploration_radius: r_f, an integer >= 1, or None (the default: ε_f draws among all M
+        fixed actions): with ``fixed_action_exploration``, an exploratory step draws uniformly among the
+        fixed actions at most r_f steps from the one the greedy choice would execute (the reflex's action
+        where R leads, else the blend's best action l), that action itself excluded: noise around the
+        executed action (issue 20), so that a correction next to the reflex's choice is tried and valued
+        by TD without the far turns that made round 24's failures (learner_options round 30 ablates it).
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
@@ -254,6 +260,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         reflex_lead_at_failures: bool = True,
         reflex_yields_at_failures: bool = False,
         fixed_action_exploration: float | Schedule = 0.0,
+        fixed_action_exploration_radius: int | None = None,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
@@ -308,6 +315,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         self.reflex_lead_at_failures = reflex_lead_at_failures
         self.reflex_yields_at_failures = reflex_yields_at_failures
         self.fixed_action_exploration = fixed_action_exploration
+        self.fixed_action_exploration_radius = fixed_action_exploration_radius
         self.reflex = reflex
         self._n_units_at_dump = 0
         self._td_abs_sum = 0.0
@@ -381,6 +389,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
             "fixed_action_exploration": fixed_action_exploration_at(  # ε_f (the paper: 0)
                 self.fixed_action_exploration, self._current_progress_remaining
             ),
+            "fixed_action_exploration_radius": self.fixed_action_exploration_radius,  # r_f (None: all M)
             "observation_scale": resolve_observation_scale(self.observation_scale, self.observation_space),
         }
         self.policy = self.policy_class(  # type: ignore[assignment]

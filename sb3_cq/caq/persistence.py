@@ -123,6 +123,7 @@ class ModelFileMixin(_MixinBase):
         ("reflex_lead_at_failures", "reflex_lead_at_failures"),
         ("reflex_yields_at_failures", "reflex_yields_at_failures"),
         ("fixed_action_exploration", "fixed_action_exploration"),
+        ("fixed_action_exploration_radius", "fixed_action_exploration_radius"),
     )
 
     def save(

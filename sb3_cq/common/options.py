@@ -227,4 +227,16 @@ def check_reflex_column(hyperparameters: Mapping[str, Any]) -> bool:
                 "fixed_action_exploration (ε_f) is the continuous mode's exploration: in discrete mode"
                 " exploration_rate (ε) already draws over the M fixed actions and R"
             )
+    radius = hyperparameters["fixed_action_exploration_radius"]
+    if radius is not None:
+        if isinstance(radius, bool | np.bool_) or not isinstance(radius, Integral) or radius < 1:
+            raise ValueError(
+                "fixed_action_exploration_radius (r_f) must be an integer >= 1 (how many fixed actions away"
+                f" from the executed one ε_f may draw) or None (all M), got {brief(radius)}"
+            )
+        if not (callable(tries) or fixed_action_exploration_at(tries, 1.0) > 0.0):
+            raise ValueError(
+                "fixed_action_exploration_radius (r_f) says where ε_f draws: it needs"
+                " fixed_action_exploration > 0 (or a schedule)"
+            )
     return bool(column)

@@ -52,6 +52,16 @@ actions, valued by the same backups.
   the reflex (rounds 18 and 23). The draw uses the learner's RNG (one uniform per selection, one integer
   per exploratory step) and is not made in ``predict``. ``ContinuousActionQ`` also takes an SB3 schedule
   of the remaining progress (``set_fixed_action_exploration``).
+- ``fixed_action_exploration_radius`` r_f (learner_options round 30): the exploratory step draws uniformly
+  among the fixed actions at most r_f steps from the one the greedy choice executes (the reflex's action
+  index where R leads, else the blend's best l), that one excluded (:func:`near_action`; the uniform draw
+  comes after the greedy selection, so it costs one reflex call more where R leads). Noise around the
+  executed action, the issue's "noise around the blended action in continuous mode". Why: round 24's
+  uniform draws turned up to 60° away from the executed action; each draw that ended in a failure made a
+  unit that turned over its whole field (46 units without ε_f, up to 703 with it). A small r_f tries the
+  corrections next to the executed action, which round 29's diagnosis (``steering-29.md``) says the map
+  never values: the five fixed actions have no correction inside the straight band |a| <= 5°, and with
+  finer ones (``n_actions``) a new unit favours only the reflex's choice.
 
 Each robot keeps ``reflex_choice``, the reflex's action index in its current situation when its pair is R
 (else −1), saved with the model. Every step calls the reflex once and takes the learner's Python path. Not
@@ -74,7 +84,7 @@ if TYPE_CHECKING:
 from sb3_cq.learners.selection import blended_q, continuous_selection, discrete_selection, greedy_index
 from sb3_cq.map.kernels import Pair, smoothed_row_kernel
 
-__all__ = ["ReflexColumnMixin", "ReflexSelection", "reflex_column_row", "yield_reflex_lead"]
+__all__ = ["ReflexColumnMixin", "ReflexSelection", "near_action", "reflex_column_row", "yield_reflex_lead"]
 
 
 class ReflexSelection(NamedTuple):
@@ -132,6 +142,21 @@ def yield_reflex_lead(q: np.ndarray, traces: np.ndarray, units: np.ndarray) -> N
     q[units, -1] = rows[:, -1] - share * lead
 
 
+def near_action(centre: int, radius: int, n_actions: int, rng: np.random.Generator) -> int:
+    """A fixed action drawn uniformly among those at most ``radius`` steps from ``centre``, itself excluded
+    (``fixed_action_exploration_radius`` r_f): one ``rng.integers`` over the candidates in increasing order.
+
+    :param centre: the fixed action the greedy choice executes (the reflex's action index when it is R)
+    :param radius: r_f >= 1
+    :param n_actions: M
+    :param rng: the learner's RNG
+    """
+    candidates = [
+        a for a in range(max(0, centre - radius), min(n_actions, centre + radius + 1)) if a != centre
+    ]
+    return candidates[int(rng.integers(len(candidates)))]
+
+
 class ReflexColumnMixin(LearnerParts):
     """The ``reflex_as_action`` calls of ``sb3_cq.learners.td.TDLearner``."""
 
@@ -143,6 +168,7 @@ class ReflexColumnMixin(LearnerParts):
         initial_q: float
         other_q_fraction: float
         fixed_action_exploration: float
+        fixed_action_exploration_radius: int | None
         _predict_blend: tuple | None
 
     def _add_reflex_unit(self, x: np.ndarray, favoured: int, failure: bool) -> int:
@@ -200,16 +226,31 @@ class ReflexColumnMixin(LearnerParts):
         q = self.itpm.q_values[unit] if q is None else q
         if self.continuous:
             epsilon = self.fixed_action_exploration if explore else 0.0
-            if epsilon > 0.0 and self.rng.random() < epsilon:  # ε_f: a fixed action at random, exactly
+            radius = self.fixed_action_exploration_radius
+            explores = epsilon > 0.0 and self.rng.random() < epsilon
+            if explores and radius is None:  # ε_f: a fixed action at random, exactly
                 tried = int(self.rng.integers(m))
                 return ReflexSelection(Pair(unit, tried, 0.0, 0.0), False, float(q[tried]), -1)
-            if greedy_index(q) == m:  # R: the reflex's action exactly, one trace
-                choice = int(self.reflex_index(x_env))
-                return ReflexSelection(Pair(unit, m, 0.0, 0.0), True, float(q[m]), choice)
-            fixed = q[:m]
-            best, right, left = continuous_selection(fixed, self.blend_scale)
-            value = blended_q(fixed, best, right, left) if right or left else float(fixed[best])
-            return ReflexSelection(Pair(unit, best, right, left), True, value, -1)
+            chosen = self._greedy_with_reflex(unit, x_env, q)
+            if explores:  # r_f: a fixed action near the one the greedy choice executes
+                assert radius is not None
+                centre = chosen.reflex_choice if chosen.reflex_choice >= 0 else chosen.pair.best
+                tried = near_action(centre, radius, m, self.rng)
+                return ReflexSelection(Pair(unit, tried, 0.0, 0.0), False, float(q[tried]), -1)
+            return chosen
         best, greedy = discrete_selection(q, self.exploration_rate if explore else 0.0, self.rng)
         choice = int(self.reflex_index(x_env)) if best == m else -1
         return ReflexSelection(Pair(unit, best, 0.0, 0.0), bool(greedy), float(q[best]), choice)
+
+    def _greedy_with_reflex(self, unit: int, x_env: np.ndarray, q: np.ndarray) -> ReflexSelection:
+        # continuous step 5 without exploration: R (argmax over the M + 1, ties to the lowest index) executes
+        # the reflex's action exactly with one trace; a fixed l* is the section-3.2 blend of the M fixed ones
+        assert self.reflex_index is not None
+        m = self.n_actions
+        if greedy_index(q) == m:
+            choice = int(self.reflex_index(x_env))
+            return ReflexSelection(Pair(unit, m, 0.0, 0.0), True, float(q[m]), choice)
+        fixed = q[:m]
+        best, right, left = continuous_selection(fixed, self.blend_scale)
+        value = blended_q(fixed, best, right, left) if right or left else float(fixed[best])
+        return ReflexSelection(Pair(unit, best, right, left), True, value, -1)

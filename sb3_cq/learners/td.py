@@ -137,6 +137,8 @@ class TDLearner(
         best fixed action in proportion to its trace on R (``reflex_column.yield_reflex_lead``).
     :param fixed_action_exploration: ε_f in [0, 1] (continuous mode with ``reflex_as_action``): the chance
         that step 5 takes one of the M fixed actions at random, executed exactly (``reflex_column``).
+    :param fixed_action_exploration_radius: r_f >= 1 or None: ε_f draws among the fixed actions at most r_f
+        steps from the action the greedy choice executes, itself excluded (None: all M).
     """
 
     def __init__(
@@ -176,6 +178,7 @@ class TDLearner(
         reflex_lead_at_failures: bool = True,
         reflex_yields_at_failures: bool = False,
         fixed_action_exploration: float = 0.0,
+        fixed_action_exploration_radius: int | None = None,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -204,6 +207,8 @@ class TDLearner(
         self.reflex_lead_at_failures = bool(reflex_lead_at_failures)  # R's lead in units made at failures
         self.reflex_yields_at_failures = bool(reflex_yields_at_failures)  # a failure closes R's lead
         self.fixed_action_exploration = float(fixed_action_exploration)  # ε_f (the paper: 0)
+        radius = fixed_action_exploration_radius  # r_f: ε_f's draws near the greedy action (None: all M)
+        self.fixed_action_exploration_radius = None if radius is None else int(radius)
         self._columns = self.n_actions + self.reflex_as_action  # of Q, the traces and the blends' rows
         self._predict_blend = self._robot_blends(self._columns)[0] if self._smoothing else None
         self.exploration_bonus = float(exploration_bonus)  # c
