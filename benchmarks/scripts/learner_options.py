@@ -377,6 +377,21 @@ confirmed on 60 held-out seeds never used before (2610-2669) in both rooms (``co
 NAME [--env WallFollowingFurnished-v1]``) and ships in ``-conf tuned`` for the two continuous entries only
 under round 26's rule.
 
+Round 30 (``--round 30``), fixed before it ran (this docstring's commit precedes its reports), after round
+29: finer fixed actions alone do not let the map find the corrections inside the straight band, because a
+new unit favours only the reflex's choice and the paper's continuous selection never explores, while round
+24's ε_f, drawing uniformly among all M, turned up to 60° away from the executed action and each draw that
+ended in a failure made a unit. ``SETTINGS_30``: ``fixed_action_exploration_radius`` r_f, ε_f drawn among
+the fixed actions next to the one the greedy choice executes (the issue's "noise around the blended action
+in continuous mode"): on the five actions with r_f = 1 (the next action, 15° away) at ε_f = 0.1 (round 24's
+middle value), and on round 29's M = 25 with r_f = 2 (within 5° of the executed action, the straight band's
+width) at ε_f = 0.05, 0.1 and 0.2 (round 24's grid); with search #70 and round 29's M = 25 alone for
+reference. Listed nearest the paper first. No other grid. The same two-room screen and rule of choice as
+round 9 (``screen --round 30``, ``screen-30.md``, training seeds 1000-1004). The choice, if it is not the
+tuned entry, is confirmed on 60 held-out seeds never used before (2670-2729) in both rooms (``confirm
+--round 30 --choice NAME [--env WallFollowingFurnished-v1]``) and ships in ``-conf tuned`` for the two
+continuous entries only under round 26's rule. Its cost in learn() steps/s is in the screen's table.
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """

@@ -183,6 +183,16 @@ SETTINGS_28: dict[str, dict[str, Any]] = {BASELINE: {}, **_search_choice(27)}
 SETTINGS_29: dict[str, dict[str, Any]] = {BASELINE: {}}
 for _m in (9, 13, 25):
     SETTINGS_29[f"M={_m}"] = {"n_actions": _m}
+#: round 30: ε_f drawn next to the executed action (``fixed_action_exploration_radius`` r_f), on the five
+#: actions (r_f = 1: the next one, 15° away) and on round 29's M = 25 (r_f = 2: within 5°); smallest ε_f first
+SETTINGS_30: dict[str, dict[str, Any]] = {BASELINE: {}, "M=25": SETTINGS_29["M=25"]}
+SETTINGS_30["ε_f=0.1 r_f=1"] = {"fixed_action_exploration": 0.1, "fixed_action_exploration_radius": 1}
+for _eps in (0.05, 0.1, 0.2):
+    SETTINGS_30[f"M=25, ε_f={_eps:g} r_f=2"] = {
+        "n_actions": 25,
+        "fixed_action_exploration": _eps,
+        "fixed_action_exploration_radius": 2,
+    }
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
 ROUND_CONFIRM_SEEDS = {
     8: range(2010, 2040),
@@ -203,9 +213,10 @@ ROUND_CONFIRM_SEEDS = {
     26: range(2490, 2550),
     28: range(2550, 2610),
     29: range(2610, 2670),
+    30: range(2670, 2730),
 }
 #: rounds whose screen runs both rooms, the rule's conditions holding in each
-TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17, 19, 20, 24, 29)}
+TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17, 19, 20, 24, 29, 30)}
 ROUNDS = {
     1: SETTINGS,
     2: SETTINGS_2,
@@ -232,4 +243,5 @@ ROUNDS = {
     26: SETTINGS_26,
     28: SETTINGS_28,
     29: SETTINGS_29,
+    30: SETTINGS_30,
 }
