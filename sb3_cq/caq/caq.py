@@ -24,6 +24,7 @@ from sb3_cq.caq.stepping import (
     action_reader,
     check_failure_flag,
     env_stepper,
+    option_schedule_setters,
     schedule_setters,
 )
 from sb3_cq.common.validation import (
@@ -575,15 +576,10 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         if log_interval is not None and log_interval > 0 and self.num_timesteps > dumped_at:
             self.dump_logs()
         callback.on_training_end()
-        if callable(self.blend_scale):  # κ where learning stopped: as a model loaded from a file of it has
-            learner.set_blend_scale(blend_scale_at(self.blend_scale, self._current_progress_remaining))
-        if callable(self.exploration_bonus):  # c likewise
-            c = exploration_bonus_at(self.exploration_bonus, self._current_progress_remaining)
-            learner.set_exploration_bonus(c)
-        if callable(self.fixed_action_exploration):  # ε_f likewise
-            at = self._current_progress_remaining
-            tries = fixed_action_exploration_at(self.fixed_action_exploration, at)
-            learner.set_fixed_action_exploration(tries)
+        for set_at in option_schedule_setters(
+            self
+        ):  # κ, c, ε_f where learning stopped, as a loaded model has
+            set_at(self._current_progress_remaining)
         learner.use_robot(0)
         self._warn_if_tiny_map()
         return self

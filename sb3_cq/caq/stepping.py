@@ -42,6 +42,7 @@ __all__ = [
     "checked_vec_env_step",
     "env_stepper",
     "one_env_step",
+    "option_schedule_setters",
     "schedule_setters",
 ]
 
@@ -197,6 +198,17 @@ def schedule_setters(model: Any) -> list[Callable[[float], None]]:
         setters.append(
             lambda at: setattr(learner, "learning_rate", check_learning_rate(model.lr_schedule, at))
         )
+    return setters + option_schedule_setters(model)
+
+
+def option_schedule_setters(model: Any) -> list[Callable[[float], None]]:
+    """The setters of :func:`schedule_setters` for κ, c and ε_f alone: ``learn()`` also calls them once where
+    learning stopped, so the learner holds the values a model loaded from a file of it has.
+
+    :param model: the ``ContinuousActionQ`` that learns
+    """
+    learner = model.policy.learner
+    setters: list[Callable[[float], None]] = []
     if callable(model.blend_scale):
         setters.append(lambda at: learner.set_blend_scale(blend_scale_at(model.blend_scale, at)))
     if callable(model.exploration_bonus):
