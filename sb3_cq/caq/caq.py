@@ -168,6 +168,11 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
     :param insert_at_failures: Beyond the paper when False (True, the default, is section 2.3's step 4): a
         failure state inserts a unit only outside every receptive field, as any state does (why, and its
         ablation: docs/algorithm.md, "Options beyond the paper").
+    :param insert_at_exploratory_failures: Beyond the paper when False (True, the default, is step 4 for
+        every step): a failure reached by a step that was not greedy in Q (ε_f, ε or the count bonus chose
+        its action) inserts a unit only outside every receptive field; TD still learns from it. Why:
+        rounds 24 and 30 measured exploration's cost as the units its failures make, which turn over their
+        whole field (``benchmarks/scripts/learner_options.py`` round 31).
     :param failure_field: ϕ in (0, 1], beyond the paper (1, the default, is the paper's k_r for every unit):
         a unit made at a failure state has the receptive field ϕ k_r (``sb3_cq.learners.fields``: why).
     :param predict_failure_field: ϕ_p in (0, 1] or None (the default: ϕ), beyond the paper: that field in
@@ -253,6 +258,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         replay_updates: int = 0,
         reflex_advice: float = 0.0,
         insert_at_failures: bool = True,
+        insert_at_exploratory_failures: bool = True,
         failure_field: float = 1.0,
         predict_failure_field: float | None = None,
         max_units: int | None = None,
@@ -309,6 +315,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         self.replay_updates = int(replay_updates)
         self.reflex_advice = float(reflex_advice)
         self.insert_at_failures = insert_at_failures
+        self.insert_at_exploratory_failures = insert_at_exploratory_failures
         self.failure_field = float(failure_field)
         self.predict_failure_field = None if predict_failure_field is None else float(predict_failure_field)
         self.reflex_as_action = bool(reflex_as_action)
@@ -381,6 +388,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
             "replay_updates": self.replay_updates,  # n (the paper: 0)
             "reflex_advice": self.reflex_advice,  # ω (the paper: 0)
             "insert_at_failures": self.insert_at_failures,  # step 4 at failure states (the paper: True)
+            "insert_at_exploratory_failures": self.insert_at_exploratory_failures,  # after a non-greedy a too
             "failure_field": self.failure_field,  # ϕ (the paper: 1)
             "predict_failure_field": self.predict_failure_field,  # ϕ_p (None: ϕ)
             "reflex_as_action": self.reflex_as_action,  # R, the reflex as an action (the paper: False)

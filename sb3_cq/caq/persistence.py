@@ -116,6 +116,7 @@ class ModelFileMixin(_MixinBase):
         ("replay_updates", "replay_updates"),
         ("reflex_advice", "reflex_advice"),
         ("insert_at_failures", "insert_at_failures"),
+        ("insert_at_exploratory_failures", "insert_at_exploratory_failures"),
         ("failure_field", "failure_field"),
         ("predict_failure_field", "predict_failure_field"),
         ("reflex_as_action", "reflex_as_action"),

@@ -160,6 +160,14 @@ def check_options(hyperparameters: Mapping[str, Any]) -> None:
             "insert_at_failures must be True (the paper: a unit at every failure state) or False, got"
             f" {brief(hyperparameters['insert_at_failures'])}"
         )
+    explored = hyperparameters["insert_at_exploratory_failures"]
+    if not isinstance(explored, bool | np.bool_):
+        raise TypeError(f"insert_at_exploratory_failures must be True or False, got {brief(explored)}")
+    if not explored and not hyperparameters["insert_at_failures"]:
+        raise ValueError(
+            "insert_at_exploratory_failures=False keeps the units at greedy failures only: with"
+            " insert_at_failures=False no failure inserts one inside a field already"
+        )
     column = check_reflex_column(hyperparameters)
     smooth, count, advised = "neighbor_smoothing", "exploration_bonus", "reflex_advice"
     replays = "replay_size/replay_updates"

@@ -121,6 +121,8 @@ class TDLearner(
     :param replay_updates: n (0: the paper): after each step, n stored transitions drawn with the learner's
         RNG are replayed as one-step updates of Q at their nearest units (no move, unit, edge, trace or ρ).
     :param insert_at_failures: a unit at every failure state x' (True: the paper's step 4), else only outside.
+    :param insert_at_exploratory_failures: False: a failure state reached by a non-greedy action (ε, ε_f, the
+        count bonus) inserts a unit only outside every field (True: as any failure state).
     :param failure_field: ϕ in (0, 1] (1: the paper): ϕ k_r, the field of a unit made at a failure state.
     :param predict_failure_field: ϕ_p in (0, 1], or None (ϕ): that field in ``greedy_actions`` alone.
     :param reflex_advice: ω >= 0 (0: the paper): selection on Q + Φ and TD on the shaped error, with the
@@ -172,6 +174,7 @@ class TDLearner(
         reflex_advice: float = 0.0,
         predict_failure_field: float | None = None,
         insert_at_failures: bool = True,
+        insert_at_exploratory_failures: bool = True,
         failure_field: float = 1.0,
         reflex_as_action: bool = False,
         reflex_action_lead: float | None = None,
@@ -218,6 +221,7 @@ class TDLearner(
         self.reflex_advice = float(reflex_advice)  # ω (sb3_cq.learners.advice; the paper: 0)
         self._advised = self.reflex_advice > 0.0
         self.insert_at_failures = bool(insert_at_failures)  # step 4 at failure states (the paper: True)
+        self.insert_at_exploratory_failures = bool(insert_at_exploratory_failures)  # after a non-greedy a too
         self.failure_field = float(failure_field)  # ϕ (sb3_cq.learners.fields; the paper: 1)
         self.predict_failure_field = None if predict_failure_field is None else float(predict_failure_field)
         self._predict_phi = (
@@ -375,6 +379,8 @@ class TDLearner(
             )
         field = field_radius(self.made_at_failure, b1, self.failure_field, itpm.receptive_field)  # k_r, ϕ k_r
         at_failure = failure and self.insert_at_failures  # step 4's failure condition (the paper: always)
+        if not (self.insert_at_exploratory_failures or self.robot.greedy):  # a' follows a non-greedy a
+            at_failure = False  # the exploration's failure, not a gap in the map: only outside every field
         if needs_new_unit(b1, dist, field, at_failure) or self._reflex_disagrees(b1, dist, x_env):
             full = itpm.full_reason
             if full is not None:
