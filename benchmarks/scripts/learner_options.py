@@ -392,6 +392,31 @@ tuned entry, is confirmed on 60 held-out seeds never used before (2670-2729) in 
 --round 30 --choice NAME [--env WallFollowingFurnished-v1]``) and ships in ``-conf tuned`` for the two
 continuous entries only under round 26's rule. Its cost in learn() steps/s is in the screen's table.
 
+Round 31 (``--round 31``), fixed before it ran (this docstring's commit precedes its reports), after rounds
+24 and 30. Both measured the same cost of exploration: each explored step that ends in a failure makes a
+unit at the failure state (the paper's step 4), and those units turn over their whole field (46 units
+without ε_f, 130-703 with round 24's draws, 73-147 with round 30's). ``SETTINGS_31``: search #70 with
+``insert_at_exploratory_failures=False`` (a failure reached by a non-greedy action inserts a unit only
+outside every field; TD still learns from it) and ε_f = 0.05 and 0.1, ε_f decayed linearly from 0.2 to 0
+(round 24's schedule), and round 30's M = 25 with ε_f = 0.1, r_f = 2. One condition of the rule is
+revised before measuring, and the reason is issue 20's own target. Round 9's rule caps the failures while
+learning at the tuned entry's on the same seeds. Since round 26 that is search #70, which fails about a
+third as often while learning as the entry before it (40 against 134 in the room on these seeds). The
+issue's target is "no more than today's tuned CAQ", the entry before round 26. Capped at search #70's
+figure, every setting that explores is excluded before its final policy is read. So round 31 caps the
+failures while learning at the entry before round 26's: tune_caq's trial caq-furnished-v1-f#57, which
+the discrete entries keep (``learner_rounds.BEFORE_26``), measured in the same runs. Every other
+condition is kept. The screen (``screen --round 31``, ``screen-31.md``, both rooms, training seeds
+1000-1004) chooses the highest mean room reward among the settings other than that reference whose mean
+failures while learning are at most the reference's in each room and that collide in neither. If the
+choice is not the tuned entry, it is confirmed on 60 held-out seeds never used before (2730-2789) in both
+rooms, with the tuned entry and the reference (``confirm --round 31 --choice NAME [--env
+WallFollowingFurnished-v1]``). It ships in ``-conf tuned`` for the two continuous entries only if both hold:
+(1) in the room its evaluation reward is higher than the tuned entry's at Welch's p < 0.05, its failures
+while learning are not higher than the reference's, and it collides nowhere; (2) in the furnished room its
+failures while learning are not higher than the reference's, its evaluation failures are not higher than
+the tuned entry's, and its runs with a collision are no more than the tuned entry's.
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """
@@ -408,7 +433,13 @@ from typing import Any
 import numpy as np
 
 from benchmarks.paths import ROOT
-from benchmarks.scripts.learner_rounds import BASELINE, ROUND_CONFIRM_SEEDS, ROUNDS, TWO_ROOM_SCREENS
+from benchmarks.scripts.learner_rounds import (
+    BASELINE,
+    FAILURE_REFERENCE,
+    ROUND_CONFIRM_SEEDS,
+    ROUNDS,
+    TWO_ROOM_SCREENS,
+)
 from benchmarks.scripts.learner_tables import (
     COLLISIONS_FROM_ROUND,
     PAIRED_FROM_ROUND,
@@ -565,7 +596,10 @@ def main(argv: list[str] | None = None) -> int:
         if args.choice not in ROUNDS[args.round]:
             parser.error(f"--choice must be one of {list(ROUNDS[args.round])}")
         names, seeds = [BASELINE, args.choice], ROUND_CONFIRM_SEEDS.get(args.round, CONFIRM_SEEDS)
+        if args.round in FAILURE_REFERENCE:  # round 31: the failures' limit measured on the same seeds
+            names.insert(1, FAILURE_REFERENCE[args.round])
     job = _diagnosis if args.phase == "diagnose" else _job
+    reference = FAILURE_REFERENCE.get(args.round, BASELINE)  # whose failures while learning are the limit
     results = measure(names, seeds, args.workers, job, args.env)
     lines = [
         f"# Learner options on {args.env}: {args.phase}",
@@ -584,12 +618,12 @@ def main(argv: list[str] | None = None) -> int:
         if args.round in STEERING_RULE:  # round 24: the straightest at the reference's reward
             chosen = choose_straighter(results, names, also, STEERING_RULE[args.round])
         else:
-            chosen = choose(results, names, also)
+            chosen = choose(results, names, also, reference)
         lines += ["", f"Choice by the protocol's rule (both rooms): **{chosen}**."]
     elif args.phase == "screen":
         lines += ["", f"Choice by the protocol's rule: **{choose(results, names)}**."]
     if args.phase == "confirm" and args.round >= 3:
-        lines += ["", confirmed(results, args.choice)]
+        lines += ["", confirmed(results, args.choice, reference)]
     if args.phase == "confirm" and args.round >= PAIRED_FROM_ROUND:
         lines += against_reflex(results, names)
     if args.phase == "confirm" and args.round >= COLLISIONS_FROM_ROUND:

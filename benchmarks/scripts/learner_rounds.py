@@ -193,6 +193,44 @@ for _eps in (0.05, 0.1, 0.2):
         "fixed_action_exploration": _eps,
         "fixed_action_exploration_radius": 2,
     }
+#: the entry ``-conf tuned`` held before round 26 (tune_caq's trial caq-furnished-v1-f#57, which the discrete
+#: entries keep): issue 20's reference for the failures while learning ("no more than today's tuned CAQ")
+BEFORE_26 = "tuned before round 26"
+
+
+def _before_26() -> dict[str, Any]:
+    # the discrete entry's settings in continuous mode, every option of search #70 back at its default
+    from sb3_cq.zoo import hyperparameters
+
+    settings = hyperparameters("caq", "WallFollowingDiscrete-v1", conf="tuned")
+    fixed = ("policy", "n_timesteps", "monitor_kwargs", "callback", "action_mode", "reward_mode")
+    defaults = {"neighbor_smoothing": 0.0, "reflex_as_action": False, "reflex_action_lead": None}
+    return {
+        **defaults,
+        "reflex_yields_at_failures": False,
+        **{k: v for k, v in settings.items() if k not in fixed},
+    }
+
+
+#: round 31: ε_f on search #70 with ``insert_at_exploratory_failures=False`` (an explored failure makes no
+#: unit inside a field), beside the entry before round 26, whose failures while learning are the limit
+_NO_UNITS = {"insert_at_exploratory_failures": False}
+SETTINGS_31: dict[str, dict[str, Any]] = {BASELINE: {}, BEFORE_26: _before_26()}
+for _eps in (0.05, 0.1):
+    SETTINGS_31[f"ε_f={_eps:g}, no units at explored failures"] = {
+        "fixed_action_exploration": _eps,
+        **_NO_UNITS,
+    }
+SETTINGS_31["ε_f 0.2→0, no units at explored failures"] = {
+    "fixed_action_exploration": ("linear", 0.2),
+    **_NO_UNITS,
+}
+SETTINGS_31["M=25, ε_f=0.1 r_f=2, no units at explored failures"] = {
+    **SETTINGS_30["M=25, ε_f=0.1 r_f=2"],
+    **_NO_UNITS,
+}
+#: rounds whose rule limits the failures while learning by this setting's, not the tuned entry's
+FAILURE_REFERENCE = {31: BEFORE_26}
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
 ROUND_CONFIRM_SEEDS = {
     8: range(2010, 2040),
@@ -214,9 +252,10 @@ ROUND_CONFIRM_SEEDS = {
     28: range(2550, 2610),
     29: range(2610, 2670),
     30: range(2670, 2730),
+    31: range(2730, 2790),
 }
 #: rounds whose screen runs both rooms, the rule's conditions holding in each
-TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17, 19, 20, 24, 29, 30)}
+TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17, 19, 20, 24, 29, 30, 31)}
 ROUNDS = {
     1: SETTINGS,
     2: SETTINGS_2,
@@ -244,4 +283,5 @@ ROUNDS = {
     28: SETTINGS_28,
     29: SETTINGS_29,
     30: SETTINGS_30,
+    31: SETTINGS_31,
 }

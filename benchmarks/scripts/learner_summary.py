@@ -19,6 +19,7 @@ import re
 from pathlib import Path
 
 from benchmarks.paths import ROOT
+from benchmarks.scripts.learner_rounds import FAILURE_REFERENCE
 
 OUT = ROOT / "benchmarks" / "results" / "learner"
 ROOM = "WallFollowing-v1"
@@ -321,8 +322,14 @@ def _against_reflex(confirms: list[dict]) -> list[str]:
 
 
 MEASURE_ROUNDS = (18, 21, 25)  # held-out measurements that choose and ship nothing by their protocol
-SHIP_ROUNDS = (8, 9, 10, 13, 15, 20, 23, 26, 28, 29, 30)  # the rounds with a rule to ship their choice
-RELATIVE_COLLISION_ROUNDS = (26, 28, 29, 30)  # round 26 on: runs with a collision against the tuned entry's
+SHIP_ROUNDS = (8, 9, 10, 13, 15, 20, 23, 26, 28, 29, 30, 31)  # the rounds with a rule to ship their choice
+RELATIVE_COLLISION_ROUNDS = (
+    26,
+    28,
+    29,
+    30,
+    31,
+)  # round 26 on: runs with a collision against the tuned entry's
 
 
 def _shipping(confirms: list[dict], number: int) -> list[str]:
@@ -332,11 +339,15 @@ def _shipping(confirms: list[dict], number: int) -> list[str]:
     furnished = [c for c in confirms if c["round"] == number and c["env"] == FURNISHED]
     if not room or not furnished:
         return []
-    name = next(n for n in furnished[0]["rows"] if n != BASELINE)
+    reference = FAILURE_REFERENCE.get(number)  # round 31: the failures while learning against this setting's
+    name = next(n for n in furnished[0]["rows"] if n not in (BASELINE, reference))
     row, base = furnished[0]["rows"][name], furnished[0]["rows"][BASELINE]
+    limit = furnished[0]["rows"][reference] if reference else base
+    than = f" than {reference}'s" if reference else ""
     checks = {
         "confirmed in the room": _verdict(room[0]) == "confirmed",
-        "furnished room: failures while learning not higher": row["learn_failures"] <= base["learn_failures"],
+        f"furnished room: failures while learning not higher{than}": row["learn_failures"]
+        <= limit["learn_failures"],
         "furnished room: evaluation failures not higher": row["failures"] <= base["failures"],
     }
     if number in RELATIVE_COLLISION_ROUNDS:  # round 26's revised condition (learner_options' docstring)

@@ -96,22 +96,31 @@ def table(results: list[dict[str, Any]], names: list[str]) -> list[str]:
     return lines
 
 
-def _admissible(results: list[dict[str, Any]], name: str) -> bool:
-    # the rule's conditions in one room: mean failures while learning at most the tuned entry's, no collision
-    base = [r for r in results if r["setting"] == BASELINE]
+def _admissible(results: list[dict[str, Any]], name: str, reference: str = BASELINE) -> bool:
+    # the rule's conditions in one room: mean failures while learning at most the reference's (the tuned
+    # entry's, or round 31's BEFORE_26), no collision
+    base = [r for r in results if r["setting"] == reference]
     rows = [r for r in results if r["setting"] == name]
     collisions = collision_count(rows)
     limit = _column(base, "learn_failures_total").mean()
     return collisions == 0 and _column(rows, "learn_failures_total").mean() <= limit
 
 
-def choose(results: list[dict[str, Any]], names: list[str], also: list[dict[str, Any]] | None = None) -> str:
+def choose(
+    results: list[dict[str, Any]],
+    names: list[str],
+    also: list[dict[str, Any]] | None = None,
+    reference: str = BASELINE,
+) -> str:
     """The protocol's rule of choice (the module docstring); ``also``: the other room's results, where the
-    conditions must hold too (round 9)."""
+    conditions must hold too (round 9); ``reference``: the setting whose failures while learning are the
+    limit (round 31: the entry before round 26, itself no candidate)."""
     best, best_reward = BASELINE, -np.inf
     for name in names:  # in SETTINGS order: the paper's κ first, so a tie keeps the larger κ
+        if name == reference != BASELINE:
+            continue
         reward = _column([r for r in results if r["setting"] == name], "eval.reward").mean()
-        fits = _admissible(results, name) and (also is None or _admissible(also, name))
+        fits = _admissible(results, name, reference) and (also is None or _admissible(also, name, reference))
         if fits and reward > best_reward:
             best, best_reward = name, reward
     return best
@@ -158,20 +167,24 @@ def choose_straighter(
     return best
 
 
-def confirmed(results: list[dict[str, Any]], choice: str) -> str:
-    """The protocol's confirmation rule (the module docstring), as a sentence."""
+def confirmed(results: list[dict[str, Any]], choice: str, reference: str = BASELINE) -> str:
+    """The protocol's confirmation rule (the module docstring), as a sentence; the failures while learning
+    against ``reference``'s (round 31: the entry before round 26)."""
     base = [r for r in results if r["setting"] == BASELINE]
+    limit = [r for r in results if r["setting"] == reference]
     rows = [r for r in results if r["setting"] == choice]
     reward, base_reward = _column(rows, "eval.reward"), _column(base, "eval.reward")
     p = stats.ttest_ind(reward, base_reward, equal_var=False).pvalue
     higher = reward.mean() > base_reward.mean() and p < 0.05
-    failures = _column(rows, "learn_failures_total").mean() <= _column(base, "learn_failures_total").mean()
+    failures = _column(rows, "learn_failures_total").mean() <= _column(limit, "learn_failures_total").mean()
     collisions = collision_count(rows)
     verdict = "confirmed" if higher and failures and collisions == 0 else "not confirmed"
+    than = "" if reference == BASELINE else f" than {reference}'s"
     return (
         "Confirmation rule: evaluation reward higher at Welch's p < 0.05:"
         f" {'yes' if higher else 'no'} (p {p:.3g});"
-        f" failures while learning not higher: {'yes' if failures else 'no'}; collisions: {collisions:.0f}."
+        f" failures while learning not higher{than}:"
+        f" {'yes' if failures else 'no'}; collisions: {collisions:.0f}."
         f" **{choice}: {verdict}.**"
     )
 

@@ -1,0 +1,65 @@
+"""The rules of choice and confirmation of ``benchmarks.scripts.learner_options`` (``learner_tables``), on
+made-up runs: round 9's two-room rule, and round 31's limit on the failures while learning, read from the
+entry before round 26 rather than from the tuned entry."""
+
+from __future__ import annotations
+
+import pytest
+
+from benchmarks.scripts.learner_rounds import BASELINE, BEFORE_26, FAILURE_REFERENCE
+from benchmarks.scripts.learner_tables import choose, confirmed
+
+
+def _runs(name: str, rewards: list[float], failures: float, collisions: float = 0.0) -> list[dict]:
+    return [
+        {
+            "setting": name,
+            "seed": k,
+            "eval": {"reward": reward, "collisions": 0.0},
+            "learn_failures_total": failures,
+            "learn_collisions": collisions if k == 0 else 0.0,
+        }
+        for k, reward in enumerate(rewards)
+    ]
+
+
+# the tuned entry fails 40 times while learning, the entry before round 26 130; "explores" scores best and
+# fails 100 times (under the reference, over the tuned entry); "collides" scores higher still but collides
+ROOM = [
+    *_runs(BASELINE, [14.0, 15.0, 16.0], 40.0),
+    *_runs(BEFORE_26, [5.0, 6.0, 7.0], 130.0),
+    *_runs("explores", [17.0, 18.0, 19.0], 100.0),
+    *_runs("collides", [30.0, 30.0, 30.0], 10.0, collisions=1.0),
+]
+NAMES = [BASELINE, BEFORE_26, "explores", "collides"]
+
+
+def test_round_9s_rule_limits_the_failures_by_the_tuned_entrys():
+    assert choose(ROOM, NAMES, ROOM) == BASELINE  # "explores" fails more than 40, "collides" collides
+
+
+def test_round_31s_rule_limits_them_by_the_entry_before_round_26_and_never_chooses_it():
+    assert FAILURE_REFERENCE[31] == BEFORE_26
+    assert choose(ROOM, NAMES, ROOM, BEFORE_26) == "explores"
+    # the reference's own row is no candidate, even where it would be the best admissible one
+    lower = [
+        {**r, "eval": {"reward": 50.0, "collisions": 0.0}} if r["setting"] == BEFORE_26 else r for r in ROOM
+    ]
+    assert choose(lower, NAMES, lower, BEFORE_26) == "explores"
+    # the other room's conditions hold too: there "explores" fails more than the reference
+    other = [{**r, "learn_failures_total": 200.0} if r["setting"] == "explores" else r for r in ROOM]
+    assert choose(ROOM, NAMES, other, BEFORE_26) == BASELINE
+
+
+@pytest.mark.parametrize(
+    ("reference", "failures_ok", "said"),
+    [
+        (BASELINE, False, "failures while learning not higher: no"),
+        (BEFORE_26, True, f"failures while learning not higher than {BEFORE_26}'s: yes"),
+    ],
+)
+def test_the_confirmation_reads_the_failures_against_the_rounds_reference(reference, failures_ok, said):
+    # 17-19 against 14-16: Welch's t = 3 / sqrt(2/3) = 3.67 on 4 degrees of freedom, p 0.021 < 0.05
+    sentence = confirmed(ROOM, "explores", reference)
+    assert "evaluation reward higher at Welch's p < 0.05: yes (p 0.0213)" in sentence and said in sentence
+    assert sentence.endswith("**explores: confirmed.**" if failures_ok else "**explores: not confirmed.**")
