@@ -417,6 +417,19 @@ while learning are not higher than the reference's, and it collides nowhere; (2)
 failures while learning are not higher than the reference's, its evaluation failures are not higher than
 the tuned entry's, and its runs with a collision are no more than the tuned entry's.
 
+Round 32 (``--round 32``), fixed before it ran (this docstring's commit precedes its reports): a measurement
+that round 26 left open. Round 26 shipped search #70 in the continuous wall-following entries only, because
+it had never run in discrete mode; the discrete entries (WallFollowingDiscrete-v1,
+WallFollowingFurnishedDiscrete-v1) keep the settings from before round 26. ``SETTINGS_32``: the discrete
+entry and search #70's settings over it (its action_mode stays discrete: ε-greedy over the five actions
+and R, with Table 1's ε = 0). The same two-room screen and rule of choice as round 9, on the discrete
+rooms (``screen --round 32 --env WallFollowingDiscrete-v1``, ``screen-32-WallFollowingDiscrete-v1.md``,
+training seeds 1000-1004). If the choice is search #70, it is confirmed on 60 held-out seeds never used
+before (2790-2849) in both discrete rooms (``confirm --round 32 --choice "search #70" --env
+WallFollowingDiscrete-v1`` and ``--env WallFollowingFurnishedDiscrete-v1``). It ships in the two discrete
+entries of ``-conf tuned`` under round 26's rule, read with the discrete rooms in place of the continuous
+ones.
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """
