@@ -436,21 +436,27 @@ def test_the_shipped_wallfollow_entries_are_what_ship_search_writes():
     from benchmarks.scripts.tune_caq import TUNED_YAML, WALLFOLLOW_PART, read_part
 
     committed = read_part(TUNED_YAML, WALLFOLLOW_PART)
-    search, number = ship_search.shipped(committed)
-    part = ship_search.ship(number, search)
+    search, number, discrete = ship_search.shipped(committed)
+    assert discrete  # round 32 shipped search #70 in the discrete entries too
+    part = ship_search.ship(number, search, discrete)
     assert committed.strip("\n") == part.strip("\n"), (
         "caq_tuned.yml's wall-following part is not what `python -m benchmarks.scripts.ship_search` writes"
     )
     entries = yaml.safe_load(part)
     trials = json.loads(ship_search.search_file(search).read_text())["trials"]
     trial = next(t for t in trials if t["number"] == number)
-    for env_id in ("WallFollowing-v1", "WallFollowingFurnished-v1"):  # the search's trial, exactly as it ran
+    modes = {"WallFollowing-v1": "continuous", "WallFollowingFurnished-v1": "continuous"}
+    modes |= {"WallFollowingDiscrete-v1": "discrete", "WallFollowingFurnishedDiscrete-v1": "discrete"}
+    for env_id, mode in modes.items():  # the search's trial, exactly as it ran, in each entry's mode
         assert {k: v for k, v in entries[env_id].items() if k not in ship_search.FIXED} == trial["changes"]
-        assert entries[env_id]["action_mode"] == "continuous"
-    for env_id in ("WallFollowingDiscrete-v1", "WallFollowingFurnishedDiscrete-v1"):  # tune_caq's choice
-        settings = {k: v for k, v in entries[env_id].items() if k not in ship_search.FIXED}
-        assert settings["receptive_field"] == 0.306704 and "reflex_as_action" not in settings
-        assert entries[env_id]["action_mode"] == "discrete"
+        assert entries[env_id]["action_mode"] == mode
+    # without --discrete the discrete entries get tune_caq's choice, as its report records it
+    before = yaml.safe_load(ship_search.ship(number, search))
+    for env_id in ("WallFollowingDiscrete-v1", "WallFollowingFurnishedDiscrete-v1"):
+        settings = {k: v for k, v in before[env_id].items() if k not in ship_search.FIXED}
+        assert settings == ship_search.discrete_choice()[1] and settings["receptive_field"] == 0.306704
+        assert before[env_id]["action_mode"] == "discrete"
+    assert ship_search.shipped(ship_search.ship(number, search))[2] is False
 
 
 def test_the_summary_pools_the_shipped_entry_with_the_tuned_rows_after_it_shipped():

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 
 def test_baselines_old_groups_keep_their_run_ids_and_new_groups_exist():
-    from benchmarks.runner.zoo import zoo_hyperparams
+    from benchmarks.runner.zoo import tune_caq_choice, zoo_hyperparams
     from benchmarks.suites.baselines import baseline_specs
     from benchmarks.suites.paper import ROOM
     from benchmarks.suites.run import SUITES
@@ -32,10 +32,11 @@ def test_baselines_old_groups_keep_their_run_ids_and_new_groups_exist():
     }
     tuned, _, tuned_source = zoo_hyperparams("caq", ROOM, conf="tuned")
     sac, sac_envs, _ = zoo_hyperparams("sac", ROOM)
-    # caq-tuned keeps the settings it ran with (tune_caq's choice, which the discrete entries keep), the
-    # shipped entry (search #70 since issue 20's round 26) is caq-tuned-26
-    discrete, _, _ = zoo_hyperparams("caq", "WallFollowingDiscrete-v1", conf="tuned")
-    before = {**discrete, "action_mode": "continuous"}
+    # caq-tuned keeps the settings it ran with (tune_caq's choice, as its report records it: the room's entry
+    # until round 26, the discrete entries' until round 32), the shipped entry (search #70) is caq-tuned-26
+    _, choice = tune_caq_choice()
+    entry = {"policy": "ITPMPolicy", "action_mode": "continuous", "reward_mode": "discounted"}
+    before = {**entry, **choice}
     assert before["receptive_field"] == 0.306704 and tuned["reflex_as_action"] is True
     for budget, steps in (("10k", 10_000), ("100k", 100_000)):
         r = by_group[("residual-sac", budget)]

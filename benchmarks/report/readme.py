@@ -143,14 +143,16 @@ def summary_text() -> str:
             lines += [
                 "**Tuned settings before issue 20's round 26** (RL Zoo's optimizer, chosen on held-out"
                 " seeds in both rooms, [benchmarks/results/tuning/report.md]"
-                "(benchmarks/results/tuning/report.md); the discrete wall-following entries keep them),"
+                "(benchmarks/results/tuning/report.md); the discrete wall-following entries kept them until"
+                " round 32),"
                 " deployed through the stock `predict` loop after 10,000 steps: in the room"
                 f" {cells[2]} failures per episode (reflex in brackets), reward {cells[3]} over the"
                 f" reflex's; in the furnished room {cells[5]} failures, reward {cells[6]}; collisions"
                 f" {cells[4]} and {cells[7]}. Since round 26 the continuous entries (WallFollowing-v1,"
                 " WallFollowingFurnished-v1) are search #70, the reflex's column with the map's"
                 " hyperparameters searched again (`benchmarks.scripts.learner_search`; the learner"
-                " options' paragraph below and the baselines suite's caq-tuned-26 group).",
+                " options' paragraph below and the baselines suite's caq-tuned-26 group); since round 32"
+                " the discrete ones too, in discrete mode.",
                 "",
             ]
     if baselines.exists():

@@ -24,11 +24,27 @@ __all__ = [
     "preprocess_like_zoo",
     "rl_zoo_entry",
     "rl_zoo_file",
+    "tune_caq_choice",
     "wrap_caq",
     "zoo_hyperparams",
 ]
 
 HYPERPARAMS_DIR = ROOT / "sb3_cq" / "zoo" / "hyperparams"
+#: the report of ``benchmarks.scripts.tune_caq``, whose row marked **(chosen)** records its choice
+TUNE_CAQ_REPORT = ROOT / "benchmarks" / "results" / "tuning" / "report.md"
+
+
+def tune_caq_choice(report: Path = TUNE_CAQ_REPORT) -> tuple[str, dict[str, Any]]:
+    """The trial ``benchmarks.scripts.tune_caq`` chose and its settings, as its report records them: the
+    wall-following entries of ``-conf tuned`` before issue 20's round 26, the discrete ones until round 32
+    (``benchmarks.scripts.ship_search``), and the baselines suite's ``caq-tuned`` group."""
+    import ast
+
+    for line in report.read_text().splitlines():
+        if "**(chosen)**" in line:
+            cells = [c.strip() for c in line.strip().strip("|").split("|")]
+            return cells[0].split()[0], ast.literal_eval(cells[1])
+    raise ValueError(f"{report}: no row marked **(chosen)**")
 
 
 def zoo_hyperparams(algo: str, env_id: str, conf: str | None = None) -> tuple[dict[str, Any], int, str]:

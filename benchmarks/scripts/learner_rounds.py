@@ -199,17 +199,12 @@ BEFORE_26 = "tuned before round 26"
 
 
 def _before_26() -> dict[str, Any]:
-    # the discrete entry's settings in continuous mode, every option of search #70 back at its default
-    from sb3_cq.zoo import hyperparameters
+    # tune_caq's choice (as its report records it) in continuous mode, every option of search #70 back at its
+    # default: the entry -conf tuned held before round 26 (and its discrete entries until round 32)
+    from benchmarks.runner.zoo import tune_caq_choice
 
-    settings = hyperparameters("caq", "WallFollowingDiscrete-v1", conf="tuned")
-    fixed = ("policy", "n_timesteps", "monitor_kwargs", "callback", "action_mode", "reward_mode")
     defaults = {"neighbor_smoothing": 0.0, "reflex_as_action": False, "reflex_action_lead": None}
-    return {
-        **defaults,
-        "reflex_yields_at_failures": False,
-        **{k: v for k, v in settings.items() if k not in fixed},
-    }
+    return {**defaults, "reflex_yields_at_failures": False, **tune_caq_choice()[1]}
 
 
 #: round 31: ε_f on search #70 with ``insert_at_exploratory_failures=False`` (an explored failure makes no

@@ -26,6 +26,8 @@ ROOM = "WallFollowing-v1"
 FURNISHED = "WallFollowingFurnished-v1"
 REWARD_TARGET = 14.26  # issue 20: residual SAC's evaluation reward at 10,000 steps (baselines suite)
 BASELINE = "tuned (κ=1)"
+DISCRETE_ROOMS = ("WallFollowingDiscrete-v1", "WallFollowingFurnishedDiscrete-v1")
+DISCRETE_ROUNDS = (32,)  # rounds measured in the discrete rooms (their rule reads those in place of ours)
 
 
 def _round(path: Path) -> int:
@@ -144,8 +146,9 @@ def summary() -> list[str]:
             then = f"confirmed or not as round {number + 1}" if chose else "nothing to confirm"
             lines.append(f"| {number} | {cells} | {then} |")
             continue
+        room = DISCRETE_ROOMS[0] if number in DISCRETE_ROUNDS else ROOM
         verdicts = [
-            f"{_verdict(c)} ({c['seeds']})" for c in confirms if c["round"] == number and c["env"] == ROOM
+            f"{_verdict(c)} ({c['seeds']})" for c in confirms if c["round"] == number and c["env"] == room
         ]
         verdict = "; ".join(verdicts) or "nothing to confirm"
         screen = by_round.get(number)
@@ -322,21 +325,18 @@ def _against_reflex(confirms: list[dict]) -> list[str]:
 
 
 MEASURE_ROUNDS = (18, 21, 25)  # held-out measurements that choose and ship nothing by their protocol
-SHIP_ROUNDS = (8, 9, 10, 13, 15, 20, 23, 26, 28, 29, 30, 31)  # the rounds with a rule to ship their choice
-RELATIVE_COLLISION_ROUNDS = (
-    26,
-    28,
-    29,
-    30,
-    31,
-)  # round 26 on: runs with a collision against the tuned entry's
+#: the rounds with a rule to ship their choice
+SHIP_ROUNDS = (8, 9, 10, 13, 15, 20, 23, 26, 28, 29, 30, 31, 32)
+#: round 26 on: runs with a collision against the tuned entry's
+RELATIVE_COLLISION_ROUNDS = (26, 28, 29, 30, 31, 32)
 
 
 def _shipping(confirms: list[dict], number: int) -> list[str]:
     # rounds 8-9's rule to ship a setting in -conf tuned (learner_options' docstring): confirmed in the room;
     # in the furnished room failures while learning and evaluation failures not higher, and no collision
-    room = [c for c in confirms if c["round"] == number and c["env"] == ROOM]
-    furnished = [c for c in confirms if c["round"] == number and c["env"] == FURNISHED]
+    rooms = DISCRETE_ROOMS if number in DISCRETE_ROUNDS else (ROOM, FURNISHED)
+    room = [c for c in confirms if c["round"] == number and c["env"] == rooms[0]]
+    furnished = [c for c in confirms if c["round"] == number and c["env"] == rooms[1]]
     if not room or not furnished:
         return []
     reference = FAILURE_REFERENCE.get(number)  # round 31: the failures while learning against this setting's
@@ -365,9 +365,10 @@ def _shipping(confirms: list[dict], number: int) -> list[str]:
             f"Round {number} (a measurement: nothing ships by its protocol) read with round 8's rule for"
             f" {name}: {said}. **It would {'' if ships else 'not '}have shipped.**",
         ]
+    entries = " (the discrete entries, read in the discrete rooms)" if number in DISCRETE_ROUNDS else ""
     return [
         "",
-        f"Round {number}'s rule to ship {name} in `-conf tuned`: {said}."
+        f"Round {number}'s rule to ship {name} in `-conf tuned`{entries}: {said}."
         f" **{name} {'ships' if ships else 'does not ship'}.**",
     ]
 

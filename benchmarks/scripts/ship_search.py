@@ -22,10 +22,9 @@ import json
 import re
 from typing import Any
 
-import yaml
-
+from benchmarks.runner.zoo import tune_caq_choice
 from benchmarks.scripts.learner_rounds import search_file
-from benchmarks.scripts.tune_caq import ENTRY_TAIL, TUNED_YAML, WALLFOLLOW_PART, read_part, write_part
+from benchmarks.scripts.tune_caq import ENTRY_TAIL, TUNED_YAML, WALLFOLLOW_PART, write_part
 
 DISCRETE = "WallFollowingDiscrete-v1"
 #: the keys of an entry that are not the tuned hyperparameters
@@ -52,13 +51,9 @@ def entry(env_id: str, anchor: str, action_mode: str, params: dict[str, Any]) ->
     ]
 
 
-def discrete_choice(part: str) -> tuple[str, dict[str, Any]]:
-    """tune_caq's choice as the part holds it: its trial's name and the discrete entry's hyperparameters."""
-    name = re.search(r"trial[\s#]+(\S+) of RL Zoo's optimizer", part)  # over a comment's line break too
-    if name is None:
-        raise ValueError(f"{TUNED_YAML}: the wall-following part does not name tune_caq's trial")
-    settings = yaml.safe_load(part)[DISCRETE]
-    return name.group(1), {k: v for k, v in settings.items() if k not in FIXED}
+def discrete_choice() -> tuple[str, dict[str, Any]]:
+    """tune_caq's choice (the discrete entries' settings before round 32): its trial's name and settings."""
+    return tune_caq_choice()
 
 
 def label(search: int, number: int) -> str:
@@ -66,29 +61,45 @@ def label(search: int, number: int) -> str:
     return f"search #{number}" if search == 22 else f"search {search} #{number}"
 
 
-def shipped(part: str) -> tuple[int, int]:
-    """The (search round, trial) a wall-following part written by :func:`ship` holds."""
+#: the learner_options round that shipped a search's trial in the discrete entries (search #70: round 32)
+DISCRETE_ROUND = 32
+
+
+def shipped(part: str) -> tuple[int, int, bool]:
+    """The (search round, trial, whether the discrete entries hold it too) of a part :func:`ship` wrote."""
     found = re.search(r"WallFollowingFurnished-v1: search (?:(\d+) )?#(\d+) of", part)
     if found is None:
         raise ValueError(f"{TUNED_YAML}: the wall-following part names no learner search's trial")
-    return int(found.group(1) or 22), int(found.group(2))
+    return int(found.group(1) or 22), int(found.group(2)), "The discrete entries: the same trial" in part
 
 
-def ship(number: int, search: int = 22) -> str:
-    """The wall-following part with trial ``number`` of round ``search``'s search in the continuous ones."""
+def ship(number: int, search: int = 22, discrete: bool = False) -> str:
+    """The wall-following part with trial ``number`` of round ``search``'s search in the continuous entries
+    and, with ``discrete``, in the discrete ones too (else they keep tune_caq's choice)."""
     trials = json.loads(search_file(search).read_text())["trials"]
     changes = next(t["changes"] for t in trials if t["number"] == number)
     name = label(search, number)
-    old_name, old = discrete_choice(read_part(TUNED_YAML, WALLFOLLOW_PART))
+    old_name, old = discrete_choice()
+    if discrete:
+        about_discrete = [
+            "# The discrete entries: the same trial in discrete mode, shipped by learner_options round"
+            f" {DISCRETE_ROUND}",
+            "# (confirmed in the discrete rooms on held-out seeds). Everything not named here is Table 1's.",
+        ]
+    else:
+        about_discrete = [
+            f"# The discrete entries: trial {old_name} of RL Zoo's optimizer, chosen on held-out seeds in",
+            "# both rooms (benchmarks/results/tuning/report.md, benchmarks.scripts.tune_caq); the trial"
+            " shipped",
+            "# above was not measured in discrete mode. Everything not named here is Table 1's.",
+        ]
     lines = [
         "# ContinuousActionQ's `tuned` settings (rl-zoo format). WallFollowing-v1 and",
         f"# WallFollowingFurnished-v1: {name} of the learner search (issue 20; `python -m",
         f"# benchmarks.scripts.learner_search --round {search}`), shipped by learner_options round"
         f" {26 if search == 22 else search + 1}",
         "# (benchmarks/results/learner/summary.md), written by `python -m benchmarks.scripts.ship_search`.",
-        f"# The discrete entries: trial {old_name} of RL Zoo's optimizer, chosen on held-out seeds in",
-        "# both rooms (benchmarks/results/tuning/report.md, benchmarks.scripts.tune_caq); the trial shipped",
-        "# above was not measured in discrete mode. Everything not named here is Table 1's.",
+        *about_discrete,
         "#   python -m sb3_cq.zoo train --algo caq --env WallFollowing-v1 -conf tuned",
         "",
         *entry("WallFollowing-v1", "caq-tuned", "continuous", changes),
@@ -96,7 +107,7 @@ def ship(number: int, search: int = 22) -> str:
         "WallFollowingFurnished-v1:",
         "  <<: *caq-tuned",
         "",
-        *entry(DISCRETE, "caq-tuned-discrete", "discrete", old),
+        *entry(DISCRETE, "caq-tuned-discrete", "discrete", changes if discrete else old),
         "",
         "WallFollowingFurnishedDiscrete-v1:",
         "  <<: *caq-tuned-discrete",
@@ -109,8 +120,11 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--round", type=int, default=22, help="the search's round (learner_search --round)")
     parser.add_argument("--trial", type=int, default=70)
+    parser.add_argument(
+        "--discrete", action="store_true", help="the discrete entries too (round 32), not tune_caq's choice"
+    )
     args = parser.parse_args(argv)
-    write_part(TUNED_YAML, WALLFOLLOW_PART, ship(args.trial, args.round))
+    write_part(TUNED_YAML, WALLFOLLOW_PART, ship(args.trial, args.round, args.discrete))
     print(f"wrote {label(args.round, args.trial)} into {TUNED_YAML}'s continuous wall-following entries")
     return 0
 

@@ -19,7 +19,8 @@ import textwrap
 
 from benchmarks import stats
 from benchmarks.paths import ROOT
-from benchmarks.scripts.tune_caq import COMPARISON_PART, TUNED_YAML, write_part
+from benchmarks.scripts.ship_search import DISCRETE_ROUND, label, shipped
+from benchmarks.scripts.tune_caq import COMPARISON_PART, TUNED_YAML, WALLFOLLOW_PART, read_part, write_part
 
 BASELINES = ROOT / "benchmarks" / "results" / "baselines"
 GYM_RESULTS = ROOT / "benchmarks" / "results" / "gym-tasks" / "results.csv"
@@ -53,9 +54,25 @@ def room_sentences() -> list[str]:
         "WallFollowingFurnished-v1: the same settings; the baselines suite runs the room alone, so it is not"
         " compared with residual SAC there (benchmarks/results/learner/summary.md compares it with the entry"
         " before it and with its reflex on held-out seeds).",
-        f"{', '.join(DISCRETE_ENTRIES)}: the settings before issue 20's round 26 (tune_caq's choice), which"
-        " the baselines suite ran as caq-tuned in continuous mode; not compared with residual SAC.",
+        _discrete_sentence(),
     ]
+
+
+def _discrete_sentence() -> str:
+    # what the discrete entries hold (ship_search writes them): the shipped trial since round 32, or before
+    # that tune_caq's choice; the baselines suite runs CAQ in continuous mode only
+    search, number, discrete = shipped(read_part(TUNED_YAML, WALLFOLLOW_PART))
+    if discrete:
+        return (
+            f"{', '.join(DISCRETE_ENTRIES)}: {label(search, number)} in discrete mode since learner_options"
+            f" round {DISCRETE_ROUND}; the baselines suite runs CAQ in continuous mode only, so they are not"
+            " compared with residual SAC (benchmarks/results/learner/summary.md compares them with the entry"
+            " before them and with their reflex on held-out seeds)."
+        )
+    return (
+        f"{', '.join(DISCRETE_ENTRIES)}: the settings before issue 20's round 26 (tune_caq's choice), which"
+        " the baselines suite ran as caq-tuned in continuous mode; not compared with residual SAC."
+    )
 
 
 def _at(cells: dict[tuple[str, str], tuple[float, float]], label: str) -> str:

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from typing import Any
 
 from benchmarks.runner.specs import Phase, RunSpec
+from benchmarks.runner.zoo import tune_caq_choice as tuned_choice
 from benchmarks.runner.zoo import zoo_hyperparams
 from benchmarks.suites.paper import ROOM
 
@@ -75,11 +76,14 @@ TUNED_GROUP = "caq-tuned-26"
 
 
 def tune_caq_choice() -> tuple[dict[str, Any], str]:
-    """The settings the ``caq-tuned`` group ran with: tune_caq's choice, which caq_tuned.yml's discrete entry
-    keeps since round 26 shipped search #70 in the continuous ones (``benchmarks.scripts.ship_search``), read
-    back in continuous mode; and their source."""
-    settings, _, source = zoo_hyperparams("caq", ROOM_DISCRETE, conf="tuned")
-    return {**settings, "action_mode": "continuous"}, f"{source} (tune_caq's choice, before round 26)"
+    """The settings the ``caq-tuned`` group ran with: tune_caq's choice as its report records it
+    (``benchmarks.runner.zoo.tune_caq_choice``; caq_tuned.yml's wall-following entries held it until round
+    26, its discrete ones until round 32), in continuous mode, in the order the YAML entry gave them; and
+    their source, as the group's runs name it."""
+    _, params = tuned_choice()
+    settings = {"policy": "ITPMPolicy", "action_mode": "continuous", "reward_mode": "discounted"}
+    source = f"{zoo_hyperparams('caq', ROOM, conf='tuned')[2]} (tune_caq's choice, before round 26)"
+    return {**settings, **dict(sorted(params.items()))}, source
 
 
 def baseline_groups(sizes: BaselineSizes) -> list[Group]:

@@ -3,9 +3,8 @@
 # WallFollowingFurnished-v1: search #70 of the learner search (issue 20; `python -m
 # benchmarks.scripts.learner_search --round 22`), shipped by learner_options round 26
 # (benchmarks/results/learner/summary.md), written by `python -m benchmarks.scripts.ship_search`.
-# The discrete entries: trial caq-furnished-v1-f#57 of RL Zoo's optimizer, chosen on held-out seeds in
-# both rooms (benchmarks/results/tuning/report.md, benchmarks.scripts.tune_caq); the trial shipped
-# above was not measured in discrete mode. Everything not named here is Table 1's.
+# The discrete entries: the same trial in discrete mode, shipped by learner_options round 32
+# (confirmed in the discrete rooms on held-out seeds). Everything not named here is Table 1's.
 #   python -m sb3_cq.zoo train --algo caq --env WallFollowing-v1 -conf tuned
 
 WallFollowing-v1: &caq-tuned
@@ -41,14 +40,18 @@ WallFollowingDiscrete-v1: &caq-tuned-discrete
   policy: ITPMPolicy
   action_mode: discrete
   reward_mode: discounted
-  gamma: 0.98235
-  initial_q: 4.333092
-  learning_rate: 0.102754
-  nearest_lr: 0.000284
-  neighbor_lr: 1.6e-05
-  other_q_fraction: 0.150991
-  receptive_field: 0.306704
-  trace_decay: 0.939531
+  gamma: 0.990555795895276
+  initial_q: 4.301735790573616
+  learning_rate: 0.3936169478823685
+  nearest_lr: 0.0005191087388873813
+  neighbor_lr: 1.2047756508207469e-05
+  neighbor_smoothing: 0.25
+  other_q_fraction: 0.044386079495265074
+  receptive_field: 0.46733132286080875
+  reflex_action_lead: 0.9948897337942525
+  reflex_as_action: true
+  reflex_yields_at_failures: true
+  trace_decay: 0.8377772005349851
   monitor_kwargs: "dict(info_keywords=('failures', 'collisions', 'steer_total_deg'))"
   callback:
     - sb3_cq.tools.callbacks.EpisodeMetricsCallback:
@@ -166,9 +169,10 @@ Pendulum-v1:
 # WallFollowingFurnished-v1: the same settings; the baselines suite runs the room alone, so it is not
 # compared with residual SAC there (benchmarks/results/learner/summary.md compares it with the entry before
 # it and with its reflex on held-out seeds).
-# WallFollowingDiscrete-v1, WallFollowingFurnishedDiscrete-v1: the settings before issue 20's round 26
-# (tune_caq's choice), which the baselines suite ran as caq-tuned in continuous mode; not compared with
-# residual SAC.
+# WallFollowingDiscrete-v1, WallFollowingFurnishedDiscrete-v1: search #70 in discrete mode since
+# learner_options round 32; the baselines suite runs CAQ in continuous mode only, so they are not compared
+# with residual SAC (benchmarks/results/learner/summary.md compares them with the entry before them and with
+# their reflex on held-out seeds).
 # Pendulum-v1 (gym-tasks suite, IQM evaluation return): this entry -243.80 at 20,000 steps and -201.62 at
 # 200,000 steps; the reflex alone -241.83 at 20,000 steps and -241.83 at 200,000 steps; residual SAC -246.18
 # at 2,000 steps and -140.67 at 20,000 steps: at the full budget above its reflex, below residual SAC
