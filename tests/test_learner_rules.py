@@ -63,3 +63,35 @@ def test_the_confirmation_reads_the_failures_against_the_rounds_reference(refere
     sentence = confirmed(ROOM, "explores", reference)
     assert "evaluation reward higher at Welch's p < 0.05: yes (p 0.0213)" in sentence and said in sentence
     assert sentence.endswith("**explores: confirmed.**" if failures_ok else "**explores: not confirmed.**")
+
+
+def _steering_runs(name: str, steer: list[float], rewards: list[float], failures: float = 40.0) -> list[dict]:
+    runs = _runs(name, rewards, failures)
+    for run, value in zip(runs, steer, strict=True):
+        run["eval"]["steer"] = value
+    return runs
+
+
+@pytest.mark.parametrize(
+    ("rewards", "failures", "verdict", "said"),
+    [
+        (
+            [15.0, 15.0, 15.0],
+            40.0,
+            "confirmed",
+            "mean evaluation reward not lower: yes",
+        ),  # 15 = 15: not lower
+        ([13.0, 14.0, 15.0], 40.0, "not confirmed", "mean evaluation reward not lower: no"),  # 14 < 15
+        ([15.0, 15.0, 15.0], 41.0, "not confirmed", "failures while learning not higher: no"),
+    ],
+)
+def test_round_33s_confirmation_asks_for_less_steering_at_no_lower_reward(rewards, failures, verdict, said):
+    from benchmarks.scripts.learner_tables import STEERING_CONFIRMATIONS, confirmed_straighter
+
+    # steering 1,500-1,700 against 1,900-2,100: Welch's t = 400 / sqrt(2 × 10,000 / 3) = 4.90, 4 dof, p 0.008
+    runs = _steering_runs(BASELINE, [1900.0, 2000.0, 2100.0], [14.0, 15.0, 16.0])
+    runs += _steering_runs("straighter", [1500.0, 1600.0, 1700.0], rewards, failures)
+    sentence = confirmed_straighter(runs, "straighter")
+    assert 33 in STEERING_CONFIRMATIONS
+    assert "evaluation steering lower at Welch's p < 0.05: yes (p 0.00805)" in sentence and said in sentence
+    assert sentence.endswith(f"**straighter: {verdict}.**")

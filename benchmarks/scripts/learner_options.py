@@ -430,6 +430,22 @@ WallFollowingDiscrete-v1`` and ``--env WallFollowingFurnishedDiscrete-v1``). It 
 entries of ``-conf tuned`` under round 26's rule, read with the discrete rooms in place of the continuous
 ones.
 
+Round 33 (``--round 33``), fixed before it ran (this docstring's commit precedes its reports), after round 32:
+in discrete mode search #70 steered below the reflex on held-out seeds (1,556 against 1,574 degrees an
+episode), where in continuous mode it steers 1,879-1,985 against the reflex's 1,576-1,588 (rounds 25, 26,
+29, 30). The difference between the two is the section-3.2 blend, which moves the executed action up to
+half a step from the best action (the paper's own "slightly over 1° more per step", section 4); κ = 0
+executes the best action exactly, as discrete mode with ε = 0 does. ``SETTINGS_33``: the tuned entry and
+``search #70, κ=0``. No screen: the training seeds are those search #70 was chosen on (round 22), where its
+reward is above its held-out mean (15.87 against 14.11), so a screen there favours it. The one setting goes
+straight to 60 held-out seeds never used before (2850-2909) in both rooms (``confirm --round 33 --choice
+"search #70, κ=0" [--env WallFollowingFurnished-v1]``). Its rule is for the steering target, since a change
+aimed at steering need not raise the reward: in the room, evaluation steering lower than the tuned entry's at
+Welch's p < 0.05, the mean evaluation reward not lower, failures while learning not higher, and no
+collision (``learner_tables.confirmed_straighter``); in the furnished room, round 26's conditions (failures
+while learning and evaluation failures not higher, runs with a collision no more than the tuned entry's).
+If both hold, it ships in ``-conf tuned`` for the two continuous entries; otherwise nothing ships.
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """
@@ -456,6 +472,7 @@ from benchmarks.scripts.learner_rounds import (
 from benchmarks.scripts.learner_tables import (
     COLLISIONS_FROM_ROUND,
     PAIRED_FROM_ROUND,
+    STEERING_CONFIRMATIONS,
     STEERING_RULE,
     STEPS,
     against_reflex,
@@ -463,6 +480,7 @@ from benchmarks.scripts.learner_tables import (
     choose_straighter,
     collision_runs,
     confirmed,
+    confirmed_straighter,
     diagnosis_table,
     table,
 )
@@ -635,7 +653,9 @@ def main(argv: list[str] | None = None) -> int:
         lines += ["", f"Choice by the protocol's rule (both rooms): **{chosen}**."]
     elif args.phase == "screen":
         lines += ["", f"Choice by the protocol's rule: **{choose(results, names)}**."]
-    if args.phase == "confirm" and args.round >= 3:
+    if args.phase == "confirm" and args.round in STEERING_CONFIRMATIONS:  # round 33: for steering
+        lines += ["", confirmed_straighter(results, args.choice)]
+    elif args.phase == "confirm" and args.round >= 3:
         lines += ["", confirmed(results, args.choice, reference)]
     if args.phase == "confirm" and args.round >= PAIRED_FROM_ROUND:
         lines += against_reflex(results, names)

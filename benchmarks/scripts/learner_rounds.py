@@ -227,6 +227,9 @@ SETTINGS_31["M=25, ε_f=0.1 r_f=2, no units at explored failures"] = {
 #: round 32: search #70 in discrete mode (its settings over the discrete entry, whose action_mode stays),
 #: against the discrete entry, on WallFollowingDiscrete-v1 and WallFollowingFurnishedDiscrete-v1
 SETTINGS_32: dict[str, dict[str, Any]] = {BASELINE: {}, "search #70": dict(_SEARCH_70)}
+#: round 33: search #70 without the section-3.2 blend (κ = 0: the best action executed exactly, as round 32's
+#: discrete mode does), against the tuned entry on fresh held-out seeds, no screen
+SETTINGS_33: dict[str, dict[str, Any]] = {BASELINE: {}, "search #70, κ=0": {"blend_scale": 0.0}}
 #: rounds whose rule limits the failures while learning by this setting's, not the tuned entry's
 FAILURE_REFERENCE = {31: BEFORE_26}
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
@@ -252,6 +255,7 @@ ROUND_CONFIRM_SEEDS = {
     30: range(2670, 2730),
     31: range(2730, 2790),
     32: range(2790, 2850),
+    33: range(2850, 2910),
 }
 #: rounds whose screen runs both rooms, the rule's conditions holding in each
 TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17, 19, 20, 24, 29, 30, 31)}
@@ -285,4 +289,5 @@ ROUNDS = {
     30: SETTINGS_30,
     31: SETTINGS_31,
     32: SETTINGS_32,
+    33: SETTINGS_33,
 }
