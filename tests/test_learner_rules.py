@@ -95,3 +95,17 @@ def test_round_33s_confirmation_asks_for_less_steering_at_no_lower_reward(reward
     assert 33 in STEERING_CONFIRMATIONS
     assert "evaluation steering lower at Welch's p < 0.05: yes (p 0.00805)" in sentence and said in sentence
     assert sentence.endswith(f"**straighter: {verdict}.**")
+
+
+def test_round_34_caps_the_failures_while_learning_at_the_entry_before_round_26():
+    from benchmarks.scripts.learner_tables import STEERING_CONFIRMATIONS, confirmed_straighter
+
+    # 41 failures while learning: above the tuned entry's 40, below the reference's 130
+    runs = _steering_runs(BASELINE, [1900.0, 2000.0, 2100.0], [14.0, 15.0, 16.0])
+    runs += _steering_runs(BEFORE_26, [2500.0, 2600.0, 2700.0], [5.0, 6.0, 7.0], failures=130.0)
+    runs += _steering_runs("straighter", [1500.0, 1600.0, 1700.0], [15.0, 15.0, 15.0], failures=41.0)
+    assert 34 in STEERING_CONFIRMATIONS and FAILURE_REFERENCE[34] == BEFORE_26
+    assert confirmed_straighter(runs, "straighter").endswith("**straighter: not confirmed.**")
+    sentence = confirmed_straighter(runs, "straighter", BEFORE_26)
+    assert f"failures while learning not higher than {BEFORE_26}'s: yes" in sentence
+    assert sentence.endswith("**straighter: confirmed.**")

@@ -446,6 +446,22 @@ collision (``learner_tables.confirmed_straighter``); in the furnished room, roun
 while learning and evaluation failures not higher, runs with a collision no more than the tuned entry's).
 If both hold, it ships in ``-conf tuned`` for the two continuous entries; otherwise nothing ships.
 
+Round 34 (``--round 34``), a decision taken after seeing round 33 and said as such here, fixed before round
+34 ran (this docstring's commit precedes its reports). Round 33's setting met every condition of its rule in
+both rooms but one: in the room it failed 59.9 times while learning against the tuned entry's 50.5 (p
+0.048). Both figures lie far below issue 20's cap, "no more than today's tuned CAQ" (the entry before round
+26, 134 on the training seeds), which round 31 already made the cap for the same reason: capped at search
+#70's own figure, a change that trades a few failures while learning for a better final policy is rejected
+before that policy is read. Round 33's seeds are not reused. Round 34 takes the same setting (``search #70,
+κ=0``) to 60 held-out seeds never used before (2910-2969) in both rooms, with the tuned entry and round 31's
+reference (``learner_rounds.BEFORE_26``) measured in the same runs (``confirm --round 34 --choice "search
+#70, κ=0" [--env WallFollowingFurnished-v1]``). The rule is round 33's, with round 31's cap on the failures
+while learning in both rooms. In the room: evaluation steering lower than the tuned entry's at Welch's
+p < 0.05, the mean evaluation reward not lower, failures while learning not higher than the reference's, and
+no collision. In the furnished room: failures while learning not higher than the reference's, evaluation
+failures not higher than the tuned entry's, and runs with a collision no more than the tuned entry's. If
+both hold, it ships in ``-conf tuned`` for the two continuous entries; otherwise nothing ships.
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """
@@ -654,7 +670,7 @@ def main(argv: list[str] | None = None) -> int:
     elif args.phase == "screen":
         lines += ["", f"Choice by the protocol's rule: **{choose(results, names)}**."]
     if args.phase == "confirm" and args.round in STEERING_CONFIRMATIONS:  # round 33: for steering
-        lines += ["", confirmed_straighter(results, args.choice)]
+        lines += ["", confirmed_straighter(results, args.choice, reference)]
     elif args.phase == "confirm" and args.round >= 3:
         lines += ["", confirmed(results, args.choice, reference)]
     if args.phase == "confirm" and args.round >= PAIRED_FROM_ROUND:

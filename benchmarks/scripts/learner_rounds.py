@@ -230,8 +230,14 @@ SETTINGS_32: dict[str, dict[str, Any]] = {BASELINE: {}, "search #70": dict(_SEAR
 #: round 33: search #70 without the section-3.2 blend (κ = 0: the best action executed exactly, as round 32's
 #: discrete mode does), against the tuned entry on fresh held-out seeds, no screen
 SETTINGS_33: dict[str, dict[str, Any]] = {BASELINE: {}, "search #70, κ=0": {"blend_scale": 0.0}}
+#: round 34: round 33's setting again on fresh seeds, with round 31's cap on the failures while learning
+SETTINGS_34: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    BEFORE_26: _before_26(),
+    **dict(list(SETTINGS_33.items())[1:]),
+}
 #: rounds whose rule limits the failures while learning by this setting's, not the tuned entry's
-FAILURE_REFERENCE = {31: BEFORE_26}
+FAILURE_REFERENCE = {31: BEFORE_26, 34: BEFORE_26}
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
 ROUND_CONFIRM_SEEDS = {
     8: range(2010, 2040),
@@ -256,6 +262,7 @@ ROUND_CONFIRM_SEEDS = {
     31: range(2730, 2790),
     32: range(2790, 2850),
     33: range(2850, 2910),
+    34: range(2910, 2970),
 }
 #: rounds whose screen runs both rooms, the rule's conditions holding in each
 TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17, 19, 20, 24, 29, 30, 31)}
@@ -290,4 +297,5 @@ ROUNDS = {
     31: SETTINGS_31,
     32: SETTINGS_32,
     33: SETTINGS_33,
+    34: SETTINGS_34,
 }

@@ -190,27 +190,30 @@ def confirmed(results: list[dict[str, Any]], choice: str, reference: str = BASEL
 
 
 #: rounds whose confirmation is for steering (round 33): :func:`confirmed_straighter` in place of confirmed
-STEERING_CONFIRMATIONS = (33,)
+STEERING_CONFIRMATIONS = (33, 34)
 
 
-def confirmed_straighter(results: list[dict[str, Any]], choice: str) -> str:
+def confirmed_straighter(results: list[dict[str, Any]], choice: str, reference: str = BASELINE) -> str:
     """Round 33's confirmation rule, as a sentence: evaluation steering lower than the tuned entry's at
-    Welch's p < 0.05, mean evaluation reward not lower, failures while learning not higher, no collision."""
+    Welch's p < 0.05, mean evaluation reward not lower, failures while learning not higher than
+    ``reference``'s (round 34: the entry before round 26, round 31's cap), no collision."""
     base = [r for r in results if r["setting"] == BASELINE]
+    limit = [r for r in results if r["setting"] == reference]
     rows = [r for r in results if r["setting"] == choice]
     steer, base_steer = _column(rows, "eval.steer"), _column(base, "eval.steer")
     p = stats.ttest_ind(steer, base_steer, equal_var=False).pvalue
     lower = steer.mean() < base_steer.mean() and p < 0.05
     reward = _column(rows, "eval.reward").mean() >= _column(base, "eval.reward").mean()
-    failures = _column(rows, "learn_failures_total").mean() <= _column(base, "learn_failures_total").mean()
+    failures = _column(rows, "learn_failures_total").mean() <= _column(limit, "learn_failures_total").mean()
     collisions = collision_count(rows)
     verdict = "confirmed" if lower and reward and failures and collisions == 0 else "not confirmed"
+    than = "" if reference == BASELINE else f" than {reference}'s"
     return (
         "Confirmation rule (round 33): evaluation steering lower at Welch's p < 0.05:"
         f" {'yes' if lower else 'no'} (p {p:.3g});"
         f" mean evaluation reward not lower: {'yes' if reward else 'no'};"
-        f" failures while learning not higher: {'yes' if failures else 'no'}; collisions: {collisions:.0f}."
-        f" **{choice}: {verdict}.**"
+        f" failures while learning not higher{than}: {'yes' if failures else 'no'};"
+        f" collisions: {collisions:.0f}. **{choice}: {verdict}.**"
     )
 
 
