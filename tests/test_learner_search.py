@@ -67,10 +67,13 @@ def test_round_27_draws_the_blend_scale_too_and_starts_from_the_shipped_entry():
     assert 0.0 <= changes["blend_scale"] <= 1.0
     search = learner_search.SEARCHES[27]
     assert search.seeds == range(1000, 1010) and search.blend_scale and search.start["blend_scale"] == 1.0
-    from sb3_cq.zoo import convert_caq_params, hyperparameters
+    from benchmarks.runner.zoo import search_trial
+    from sb3_cq.zoo import convert_caq_params
 
     start = convert_caq_params({k: v for k, v in search.start.items() if k != "average_reward_lr"})
-    shipped = hyperparameters("caq", "WallFollowing-v1", conf="tuned")
-    for key, value in shipped.items():  # round 27's first trial is the tuned entry it is measured against
-        if key in start:
+    # round 27's first trial is the entry shipped when it ran (search #70, from round 26 to round 34)
+    shipped = search_trial(22, 70)
+    assert shipped["reflex_as_action"] is True and set(shipped) - set(start) == {"reflex_as_action"}  # fixed
+    for key, value in shipped.items():
+        if key != "reflex_as_action":
             assert start[key] == pytest.approx(value, rel=1e-12), key

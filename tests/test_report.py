@@ -50,8 +50,8 @@ def _moonshot_data(tuned_reward=20.0, tuned_failures=10.0, missing=(), budgets=(
     for budget in budgets:
         steps = int(budget[:-1]) * 1000
         # the shipped tuned entry's group (benchmarks.suites.baselines.TUNED_GROUP)
-        for group, algo, n in (("caq-tuned-26", "caq", 3), *((g, g.replace("-", "_"), 2) for g in values)):
-            reward, failures = (tuned_reward, tuned_failures) if group == "caq-tuned-26" else values[group]
+        for group, algo, n in (("caq-tuned-34", "caq", 3), *((g, g.replace("-", "_"), 2) for g in values)):
+            reward, failures = (tuned_reward, tuned_failures) if group == "caq-tuned-34" else values[group]
             for seed in range(n):
                 run_id = f"{group}-{budget}-s{seed}"
                 if run_id in missing:

@@ -436,9 +436,10 @@ def test_the_shipped_wallfollow_entries_are_what_ship_search_writes():
     from benchmarks.scripts.tune_caq import TUNED_YAML, WALLFOLLOW_PART, read_part
 
     committed = read_part(TUNED_YAML, WALLFOLLOW_PART)
-    search, number, discrete = ship_search.shipped(committed)
+    search, number, discrete, setting = ship_search.shipped(committed)
     assert discrete  # round 32 shipped search #70 in the discrete entries too
-    part = ship_search.ship(number, search, discrete)
+    assert setting == (34, "search #70, κ=0")  # round 34 shipped it with κ = 0 in the continuous ones
+    part = ship_search.ship(number, search, discrete, setting)
     assert committed.strip("\n") == part.strip("\n"), (
         "caq_tuned.yml's wall-following part is not what `python -m benchmarks.scripts.ship_search` writes"
     )
@@ -447,8 +448,10 @@ def test_the_shipped_wallfollow_entries_are_what_ship_search_writes():
     trial = next(t for t in trials if t["number"] == number)
     modes = {"WallFollowing-v1": "continuous", "WallFollowingFurnished-v1": "continuous"}
     modes |= {"WallFollowingDiscrete-v1": "discrete", "WallFollowingFurnishedDiscrete-v1": "discrete"}
+    on_top = {"blend_scale": 0.0}  # round 34's setting, in the continuous entries only
     for env_id, mode in modes.items():  # the search's trial, exactly as it ran, in each entry's mode
-        assert {k: v for k, v in entries[env_id].items() if k not in ship_search.FIXED} == trial["changes"]
+        expected = {**trial["changes"], **(on_top if mode == "continuous" else {})}
+        assert {k: v for k, v in entries[env_id].items() if k not in ship_search.FIXED} == expected
         assert entries[env_id]["action_mode"] == mode
     # without --discrete the discrete entries get tune_caq's choice, as its report records it
     before = yaml.safe_load(ship_search.ship(number, search))
@@ -456,7 +459,7 @@ def test_the_shipped_wallfollow_entries_are_what_ship_search_writes():
         settings = {k: v for k, v in before[env_id].items() if k not in ship_search.FIXED}
         assert settings == ship_search.discrete_choice()[1] and settings["receptive_field"] == 0.306704
         assert before[env_id]["action_mode"] == "discrete"
-    assert ship_search.shipped(ship_search.ship(number, search))[2] is False
+    assert ship_search.shipped(ship_search.ship(number, search)) == (search, number, False, None)
 
 
 def test_the_summary_pools_the_shipped_entry_with_the_tuned_rows_after_it_shipped():
@@ -478,9 +481,12 @@ def test_the_summary_pools_the_shipped_entry_with_the_tuned_rows_after_it_shippe
         room(29, "2060-2119", {"tuned (κ=1)": 12.0, "M=25": 30.0}),
         {**room(29, "2060-2119", {"tuned (κ=1)": 99.0}), "env": "WallFollowingFurnished-v1"},
     ]
-    said = learner_summary._pooled(reports, "search #70", shipped=True)[-1]
+    said = learner_summary._pooled(reports, "search #70", ("search #70", 26, None))[-1]
     assert "(rounds 23, 29; 90 seeds" in said and ": 13.00, against the target 14.26: not met." in said
+    assert "the shipped entry from round 26 (the tuned row after it)" in said
     assert learner_summary._pooled(reports, "search #70") == []  # by name alone: one report, no pooled line
+    # replaced after round 28: round 29's tuned row is another entry, so search #70 has one report left
+    assert learner_summary._pooled(reports, "search #70", ("search #70", 26, 28)) == []
 
 
 def test_steering_sources_reports_the_means_over_seeds_and_the_shares_of_steps():

@@ -8,7 +8,7 @@ from __future__ import annotations
 
 
 def test_baselines_old_groups_keep_their_run_ids_and_new_groups_exist():
-    from benchmarks.runner.zoo import tune_caq_choice, zoo_hyperparams
+    from benchmarks.runner.zoo import search_trial, tune_caq_choice, zoo_hyperparams
     from benchmarks.suites.baselines import baseline_specs
     from benchmarks.suites.paper import ROOM
     from benchmarks.suites.run import SUITES
@@ -27,21 +27,34 @@ def test_baselines_old_groups_keep_their_run_ids_and_new_groups_exist():
         by_group.setdefault((s.group, s.budget), []).append(s)
     assert set(by_group) == {
         (g, b)
-        for g in ("caq", "reflex", "dqn", "ppo", "sac", "caq-tuned", "residual-sac", "caq-tuned-26")
+        for g in (
+            "caq",
+            "reflex",
+            "dqn",
+            "ppo",
+            "sac",
+            "caq-tuned",
+            "residual-sac",
+            "caq-tuned-26",
+            "caq-tuned-34",
+        )
         for b in ("10k", "100k")
     }
     tuned, _, tuned_source = zoo_hyperparams("caq", ROOM, conf="tuned")
     sac, sac_envs, _ = zoo_hyperparams("sac", ROOM)
     # caq-tuned keeps the settings it ran with (tune_caq's choice, as its report records it: the room's entry
-    # until round 26, the discrete entries' until round 32), the shipped entry (search #70) is caq-tuned-26
+    # until round 26, the discrete entries' until round 32), caq-tuned-26 search #70's (rounds 26-34), and the
+    # shipped entry (search #70 with κ = 0 since round 34) is caq-tuned-34
     _, choice = tune_caq_choice()
     entry = {"policy": "ITPMPolicy", "action_mode": "continuous", "reward_mode": "discounted"}
     before = {**entry, **choice}
+    search_70 = {**entry, **search_trial(22, 70)}
     assert before["receptive_field"] == 0.306704 and tuned["reflex_as_action"] is True
+    assert tuned == {**search_70, "blend_scale": 0.0}
     for budget, steps in (("10k", 10_000), ("100k", 100_000)):
         r = by_group[("residual-sac", budget)]
         assert [s.seed for s in r] == list(range(5))
-        for group, settings in (("caq-tuned", before), ("caq-tuned-26", tuned)):
+        for group, settings in (("caq-tuned", before), ("caq-tuned-26", search_70), ("caq-tuned-34", tuned)):
             t = by_group[(group, budget)]
             assert [s.seed for s in t] == list(range(15))
             for s in t:

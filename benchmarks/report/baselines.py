@@ -9,7 +9,7 @@ import numpy as np
 
 from benchmarks import stats as st
 from benchmarks.report import plots
-from benchmarks.report.data import BASELINE_GROUPS, CAQ_GROUPS, PEER_GROUPS, TUNED, Data
+from benchmarks.report.data import BASELINE_GROUPS, CAQ_GROUPS, PEER_GROUPS, SEARCH_70_GROUP, TUNED, Data
 from benchmarks.report.text import fmt, fmt_p, table, verdict
 
 
@@ -112,7 +112,7 @@ def baselines_section(d: Data) -> tuple[str, str]:
                 *PEER_GROUPS,
                 "reflex",
                 *(["caq"] if mine != "caq" else []),
-                *(["caq-tuned"] if mine == TUNED else []),
+                *(["caq-tuned", SEARCH_70_GROUP] if mine == TUNED else []),
             )
             if mine in m and other in m
         ]
@@ -227,6 +227,11 @@ def baselines_findings(d: Data, budgets: list[str]) -> str:
             f"- {budget} steps: the best final policy (IQM evaluation reward) is {best}'s "
             f"({fmt(reward[best])}; CAQ {fmt(reward['caq'])}"
             + (f", CAQ tuned {fmt(reward[TUNED])}" if TUNED in reward else "")
+            + (
+                f", CAQ tuned rounds 26-34 {fmt(reward[SEARCH_70_GROUP])}"
+                if SEARCH_70_GROUP in reward
+                else ""
+            )
             + (f", CAQ tuned before round 26 {fmt(reward['caq-tuned'])}" if "caq-tuned" in reward else "")
             + ")"
         )

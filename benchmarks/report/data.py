@@ -11,7 +11,7 @@ from typing import Any
 import numpy as np
 import pandas as pd
 
-from benchmarks.suites.baselines import TUNED_GROUP
+from benchmarks.suites.baselines import SEARCH_70_GROUP, TUNED_GROUP
 
 WINDOW = 5
 METRICS = ("failures", "reward", "steer")
@@ -27,12 +27,20 @@ LOWER_IS_BETTER = {
 #: The paper's reflex-only robot (section 4), per 250-step episode.
 PAPER_REFLEX = {"failures": 7.0, "reward": -11.5, "steer": 1220.0}
 #: The baselines suite's groups, in the report's order (a group is one algorithm with one setting).
-BASELINE_GROUPS = ("caq", "caq-tuned", "caq-tuned-26", "dqn", "ppo", "sac", "residual-sac", "reflex")
+BASELINE_GROUPS = (
+    "caq", "caq-tuned", "caq-tuned-26", "caq-tuned-34", "dqn", "ppo", "sac", "residual-sac", "reflex"
+)  # fmt: skip
 #: The group of the shipped ``-conf tuned`` entry (``benchmarks.suites.baselines.TUNED_GROUP``): search #70
-#: since issue 20's round 26; ``caq-tuned`` holds the runs of the entry before it.
+#: with κ = 0 since issue 20's round 34; ``caq-tuned-26`` holds search #70's runs (rounds 26-34),
+#: ``caq-tuned`` those of the entry before it.
 TUNED = TUNED_GROUP
 #: CAQ's groups there, each compared with every other group.
-CAQ_GROUPS = {"caq": "CAQ", "caq-tuned": "CAQ tuned before round 26", TUNED: "CAQ tuned"}
+CAQ_GROUPS = {
+    "caq": "CAQ",
+    "caq-tuned": "CAQ tuned before round 26",
+    SEARCH_70_GROUP: "CAQ tuned rounds 26-34",
+    TUNED: "CAQ tuned",
+}
 #: The learners CAQ is measured against (the moonshot's "best baseline" is one of them).
 PEER_GROUPS = ("dqn", "ppo", "sac", "residual-sac")
 

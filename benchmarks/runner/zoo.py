@@ -24,6 +24,7 @@ __all__ = [
     "preprocess_like_zoo",
     "rl_zoo_entry",
     "rl_zoo_file",
+    "search_trial",
     "tune_caq_choice",
     "wrap_caq",
     "zoo_hyperparams",
@@ -32,6 +33,19 @@ __all__ = [
 HYPERPARAMS_DIR = ROOT / "sb3_cq" / "zoo" / "hyperparams"
 #: the report of ``benchmarks.scripts.tune_caq``, whose row marked **(chosen)** records its choice
 TUNE_CAQ_REPORT = ROOT / "benchmarks" / "results" / "tuning" / "report.md"
+
+
+def search_trial(search: int, number: int) -> dict[str, Any]:
+    """Trial ``number`` of ``benchmarks.scripts.learner_search``'s round ``search``: its ContinuousActionQ
+    settings as they ran (``benchmarks/results/learner/search-<round>.json``)."""
+    import json
+
+    path = ROOT / "benchmarks" / "results" / "learner" / f"search-{search}.json"
+    trials = json.loads(path.read_text())["trials"]
+    found = [t["changes"] for t in trials if t["number"] == number]
+    if not found:
+        raise ValueError(f"{path}: no trial {number}")
+    return dict(found[0])
 
 
 def tune_caq_choice(report: Path = TUNE_CAQ_REPORT) -> tuple[str, dict[str, Any]]:

@@ -112,7 +112,9 @@ def _verdict(report: dict) -> str:
 
 
 def _targets(report: dict, name: str) -> str:
-    row, base = report["rows"][name], report["rows"][BASELINE]
+    # failures while learning against the round's cap: the tuned entry's, or (rounds 31, 34) the reference's
+    row = report["rows"][name]
+    base = report["rows"].get(FAILURE_REFERENCE.get(report["round"], BASELINE), report["rows"][BASELINE])
     checks = (
         row["reward"] >= REWARD_TARGET,
         row["steer"] <= report["reflex_steer"],
@@ -168,7 +170,8 @@ def summary() -> list[str]:
         "",
         f"Targets (issue 20, fixed before measuring): evaluation reward >= {REWARD_TARGET} (residual SAC at"
         " 10,000 steps); steering at or below the reflex's on the same episodes; failures while learning no"
-        " more than the tuned entry's in the same report; no collision.",
+        " more than the tuned entry's in the same report (rounds 31 and 34: the entry before round 26's,"
+        " issue 20's own reference); no collision.",
         "",
         "| report | seeds | setting | eval reward | reflex reward | eval steer [deg] | reflex steer [deg]"
         " | failures while learning | reward >= target | steer <= reflex | failures <= tuned"
@@ -195,8 +198,10 @@ def summary() -> list[str]:
             f" {'above' if row['reward'] >= REWARD_TARGET else 'below'} the target {REWARD_TARGET} in that"
             " report (the pooled lines below read every report of a setting).",
         ]
-        lines += _pooled(confirms, name)
-        lines += _pooled(confirms, SHIPPED[0], shipped=True)
+        if name not in (era[0] for era in SHIPPED):
+            lines += _pooled(confirms, name)
+        for era in SHIPPED:
+            lines += _pooled(confirms, era[0], era)
     for number in SHIP_ROUNDS + MEASURE_ROUNDS:
         lines += _shipping(confirms, number)
     return lines + _tuned_collisions(confirms) + _against_reflex(confirms)
@@ -207,30 +212,40 @@ def _seed_count(seeds: str) -> int:
     return int(last) - int(first) + 1
 
 
-#: the shipped entry and the round that shipped it: from the next round on the reports' tuned row is it
-SHIPPED = ("search #70", 26)
+#: each entry shipped in -conf tuned by a round, the round that shipped it and the round that replaced it
+#: (None: still shipped): in the rounds between, the reports' tuned row is that entry
+SHIPPED: tuple[tuple[str, int, int | None], ...] = (("search #70", 26, 34), ("search #70, κ=0", 34, None))
 
 
-def _as(report: dict, name: str, shipped: bool) -> str | None:
-    # the row of ``report`` that measured ``name``: its own, or (shipped) the tuned row once it shipped
+def _as(report: dict, name: str, era: tuple[str, int, int | None] | None) -> str | None:
+    # the row of ``report`` that measured ``name``: its own, or (era) the tuned row while it was shipped
     if name in report["rows"]:
         return name
-    if shipped and report["round"] > SHIPPED[1] and BASELINE in report["rows"]:
-        return BASELINE
-    return None
+    if era is None or BASELINE not in report["rows"]:
+        return None
+    _, since, until = era
+    shipped = report["round"] > since and (until is None or report["round"] <= until)
+    return BASELINE if shipped else None
 
 
-def _pooled(confirms: list[dict], name: str, shipped: bool = False) -> list[str]:
-    # a setting over every held-out room report that measured it (seed-weighted), not its best one; the
-    # shipped entry (``shipped``) also as the tuned row of the reports after it shipped
-    reports = [(c, row) for c in confirms if c["env"] == ROOM and (row := _as(c, name, shipped)) is not None]
+def _pooled(confirms: list[dict], name: str, era: tuple[str, int, int | None] | None = None) -> list[str]:
+    # a setting over every held-out room report that measured it (seed-weighted), not its best one; a
+    # shipped entry (``era``) also as the tuned row of the reports while it was shipped
+    reports = [(c, row) for c in confirms if c["env"] == ROOM and (row := _as(c, name, era)) is not None]
     if len(reports) < 2:
         return []
     seeds = [_seed_count(c["seeds"]) for c, _ in reports]
     mean = sum(n * c["rows"][row]["reward"] for n, (c, row) in zip(seeds, reports, strict=True)) / sum(seeds)
     rounds = ", ".join(str(c["round"]) for c, _ in reports)
     verdict = "met" if mean >= REWARD_TARGET else "not met"
-    who = f"{name}, the shipped entry since round {SHIPPED[1]} (the tuned row after it)," if shipped else name
+    who = name
+    if era is not None:
+        until = (
+            " (the tuned row after it)"
+            if era[2] is None
+            else f" until round {era[2]} (the tuned row in between)"
+        )
+        who = f"{name}, the shipped entry from round {era[1]}{until},"
     return [
         "",
         f"{who} over all its held-out room reports (rounds {rounds}; {sum(seeds)} seeds, the means weighted"

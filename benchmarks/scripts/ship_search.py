@@ -20,10 +20,10 @@ from __future__ import annotations
 import argparse
 import json
 import re
-from typing import Any
+from typing import Any, NamedTuple
 
 from benchmarks.runner.zoo import tune_caq_choice
-from benchmarks.scripts.learner_rounds import search_file
+from benchmarks.scripts.learner_rounds import ROUNDS, search_file
 from benchmarks.scripts.tune_caq import ENTRY_TAIL, TUNED_YAML, WALLFOLLOW_PART, write_part
 
 DISCRETE = "WallFollowingDiscrete-v1"
@@ -65,20 +65,46 @@ def label(search: int, number: int) -> str:
 DISCRETE_ROUND = 32
 
 
-def shipped(part: str) -> tuple[int, int, bool]:
-    """The (search round, trial, whether the discrete entries hold it too) of a part :func:`ship` wrote."""
+class Shipped(NamedTuple):
+    """What a wall-following part written by :func:`ship` holds."""
+
+    search: int  # the search's round (learner_search --round)
+    number: int  # its trial
+    discrete: bool  # the discrete entries hold the trial too (round 32), not tune_caq's choice
+    setting: tuple[int, str] | None  # a learner_options round's setting on top of the trial, if any
+
+
+def shipped(part: str) -> Shipped:
+    """What a part :func:`ship` wrote holds, read back from its header."""
     found = re.search(r"WallFollowingFurnished-v1: search (?:(\d+) )?#(\d+) of", part)
     if found is None:
         raise ValueError(f"{TUNED_YAML}: the wall-following part names no learner search's trial")
-    return int(found.group(1) or 22), int(found.group(2)), "The discrete entries: the same trial" in part
+    on_top = re.search(r'with learner_options round (\d+)\'s setting "(.+?)"', part.replace("\n# ", " "))
+    setting = (int(on_top.group(1)), on_top.group(2)) if on_top else None
+    discrete = "The discrete entries: the same trial" in part
+    return Shipped(int(found.group(1) or 22), int(found.group(2)), discrete, setting)
 
 
-def ship(number: int, search: int = 22, discrete: bool = False) -> str:
+def ship(
+    number: int, search: int = 22, discrete: bool = False, setting: tuple[int, str] | None = None
+) -> str:
     """The wall-following part with trial ``number`` of round ``search``'s search in the continuous entries
-    and, with ``discrete``, in the discrete ones too (else they keep tune_caq's choice)."""
+    and, with ``discrete``, in the discrete ones too (else they keep tune_caq's choice); ``setting`` (round,
+    name): that learner_options round's setting on top of the trial in the continuous entries (it names its
+    changes from the tuned entry, which held the trial when the round ran)."""
     trials = json.loads(search_file(search).read_text())["trials"]
     changes = next(t["changes"] for t in trials if t["number"] == number)
     name = label(search, number)
+    continuous = changes
+    shipped_by = [f" {26 if search == 22 else search + 1}"]
+    if setting is not None:
+        extra = ROUNDS[setting[0]][setting[1]]
+        continuous = {**changes, **extra}
+        said = ", ".join(f"{key} {value!r}" for key, value in sorted(extra.items()))
+        shipped_by = [
+            f" {setting[0]} with",
+            f'# learner_options round {setting[0]}\'s setting "{setting[1]}" ({said}) on top',
+        ]
     old_name, old = discrete_choice()
     if discrete:
         about_discrete = [
@@ -97,12 +123,13 @@ def ship(number: int, search: int = 22, discrete: bool = False) -> str:
         "# ContinuousActionQ's `tuned` settings (rl-zoo format). WallFollowing-v1 and",
         f"# WallFollowingFurnished-v1: {name} of the learner search (issue 20; `python -m",
         f"# benchmarks.scripts.learner_search --round {search}`), shipped by learner_options round"
-        f" {26 if search == 22 else search + 1}",
+        + shipped_by[0],
+        *shipped_by[1:],
         "# (benchmarks/results/learner/summary.md), written by `python -m benchmarks.scripts.ship_search`.",
         *about_discrete,
         "#   python -m sb3_cq.zoo train --algo caq --env WallFollowing-v1 -conf tuned",
         "",
-        *entry("WallFollowing-v1", "caq-tuned", "continuous", changes),
+        *entry("WallFollowing-v1", "caq-tuned", "continuous", continuous),
         "",
         "WallFollowingFurnished-v1:",
         "  <<: *caq-tuned",
@@ -123,8 +150,19 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument(
         "--discrete", action="store_true", help="the discrete entries too (round 32), not tune_caq's choice"
     )
+    parser.add_argument(
+        "--setting",
+        metavar="ROUND:NAME",
+        help='a learner_options round\'s setting on top of the trial (round 34: 34:"search #70, κ=0")',
+    )
     args = parser.parse_args(argv)
-    write_part(TUNED_YAML, WALLFOLLOW_PART, ship(args.trial, args.round, args.discrete))
+    setting = None
+    if args.setting is not None:
+        number, _, name = args.setting.partition(":")
+        if not number.isdigit() or name not in ROUNDS.get(int(number), {}):
+            parser.error(f"--setting {args.setting!r}: expected ROUND:NAME, a setting of that round")
+        setting = (int(number), name)
+    write_part(TUNED_YAML, WALLFOLLOW_PART, ship(args.trial, args.round, args.discrete, setting))
     print(f"wrote {label(args.round, args.trial)} into {TUNED_YAML}'s continuous wall-following entries")
     return 0
 

@@ -27,7 +27,7 @@ GYM_RESULTS = ROOT / "benchmarks" / "results" / "gym-tasks" / "results.csv"
 ROOM = "WallFollowing-v1"
 #: the baselines suite's group of the shipped entry: benchmarks.suites.baselines.TUNED_GROUP (a script does
 #: not import the suites' layer; tests/test_results.py holds the two equal)
-TUNED = "caq-tuned-26"
+TUNED = "caq-tuned-34"
 DISCRETE_ENTRIES = ("WallFollowingDiscrete-v1", "WallFollowingFurnishedDiscrete-v1")
 
 

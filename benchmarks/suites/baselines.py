@@ -14,8 +14,8 @@ from dataclasses import dataclass
 from typing import Any
 
 from benchmarks.runner.specs import Phase, RunSpec
+from benchmarks.runner.zoo import search_trial, zoo_hyperparams
 from benchmarks.runner.zoo import tune_caq_choice as tuned_choice
-from benchmarks.runner.zoo import zoo_hyperparams
 from benchmarks.suites.paper import ROOM
 
 __all__ = [
@@ -70,9 +70,20 @@ class Group:
     extra: tuple[tuple[str, Any], ...] = ()
 
 
-#: The group of the shipped ``-conf tuned`` entry since issue 20's round 26 (search #70); ``caq-tuned`` keeps
-#: the runs of the entry before it (tune_caq's trial caq-furnished-v1-f#57, which the discrete entries keep).
-TUNED_GROUP = "caq-tuned-26"
+#: The group of the shipped ``-conf tuned`` entry since issue 20's round 34 (search #70 with κ = 0);
+#: ``caq-tuned-26`` keeps the runs of search #70 as round 26 shipped it, ``caq-tuned`` those of the entry
+#: before it (tune_caq's trial caq-furnished-v1-f#57).
+TUNED_GROUP = "caq-tuned-34"
+#: The group of search #70 as round 26 shipped it (the shipped entry until round 34)
+SEARCH_70_GROUP = "caq-tuned-26"
+
+
+def search_70_settings() -> tuple[dict[str, Any], str]:
+    """The settings the ``caq-tuned-26`` group ran with: search #70 as round 26 shipped it, read from its
+    search's record (``benchmarks.runner.zoo.search_trial``), in the entry's continuous mode; and their
+    source, as the group's runs name it."""
+    settings = {"policy": "ITPMPolicy", "action_mode": "continuous", "reward_mode": "discounted"}
+    return {**settings, **search_trial(22, 70)}, zoo_hyperparams("caq", ROOM, conf="tuned")[2]
 
 
 def tune_caq_choice() -> tuple[dict[str, Any], str]:
@@ -89,6 +100,7 @@ def tune_caq_choice() -> tuple[dict[str, Any], str]:
 def baseline_groups(sizes: BaselineSizes) -> list[Group]:
     """The suite's groups, in the order they were added (module docstring)."""
     before, before_source = tune_caq_choice()
+    search_70, search_70_source = search_70_settings()
     tuned, _, tuned_source = zoo_hyperparams("caq", ROOM, conf="tuned")
     sac, sac_envs, sac_source = zoo_hyperparams("sac", ROOM)
     table1 = (("action_mode", "continuous"), ("reward_mode", "discounted"))
@@ -119,7 +131,15 @@ def baseline_groups(sizes: BaselineSizes) -> list[Group]:
             source=f"{sac_source} (SAC's), on ResidualReflexWrapper(scale={RESIDUAL_SCALE})",
             extra=(("residual_scale", RESIDUAL_SCALE),),
         ),
-        # added with issue 20's round 26: the shipped tuned entry (search #70)
+        # added with issue 20's round 26: search #70, the shipped entry until round 34
+        Group(
+            "caq",
+            SEARCH_70_GROUP,
+            sizes.caq_seeds,
+            hyperparams=tuple(sorted(search_70.items())),
+            source=search_70_source,
+        ),
+        # added with issue 20's round 34: the shipped tuned entry (search #70 with κ = 0)
         Group(
             "caq", TUNED_GROUP, sizes.caq_seeds, hyperparams=tuple(sorted(tuned.items())), source=tuned_source
         ),

@@ -1,7 +1,8 @@
 # --- wallfollow (benchmarks.scripts.tune_caq) ---
 # ContinuousActionQ's `tuned` settings (rl-zoo format). WallFollowing-v1 and
 # WallFollowingFurnished-v1: search #70 of the learner search (issue 20; `python -m
-# benchmarks.scripts.learner_search --round 22`), shipped by learner_options round 26
+# benchmarks.scripts.learner_search --round 22`), shipped by learner_options round 34 with
+# learner_options round 34's setting "search #70, κ=0" (blend_scale 0.0) on top
 # (benchmarks/results/learner/summary.md), written by `python -m benchmarks.scripts.ship_search`.
 # The discrete entries: the same trial in discrete mode, shipped by learner_options round 32
 # (confirmed in the discrete rooms on held-out seeds). Everything not named here is Table 1's.
@@ -12,6 +13,7 @@ WallFollowing-v1: &caq-tuned
   policy: ITPMPolicy
   action_mode: continuous
   reward_mode: discounted
+  blend_scale: 0.0
   gamma: 0.990555795895276
   initial_q: 4.301735790573616
   learning_rate: 0.3936169478823685
