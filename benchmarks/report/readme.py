@@ -152,7 +152,8 @@ def summary_text() -> str:
                 " WallFollowingFurnished-v1) are search #70, the reflex's column with the map's"
                 " hyperparameters searched again (`benchmarks.scripts.learner_search`; the learner"
                 " options' paragraph below and the baselines suite's caq-tuned-26 group); since round 32"
-                " the discrete ones too, in discrete mode.",
+                " the discrete ones too, in discrete mode; since round 34 the continuous ones execute the"
+                " best action exactly (κ = 0, without the section-3.2 blend: the caq-tuned-34 group).",
                 "",
             ]
     if baselines.exists():

@@ -6,7 +6,7 @@ Writes the last part of ``sb3_cq/zoo/hyperparams/caq_tuned.yml`` (YAML comments 
 ``benchmarks.scripts.tune_caq``'s and ``benchmarks.scripts.tune_gym``'s) from the suites' committed results,
 nothing re-run: for the wall-following entries the baselines suite (``benchmarks/results/baselines``, the
 room WallFollowing-v1 at the entry's 10,000 steps: IQM evaluation reward per episode over runs of the
-``caq-tuned-26`` (the shipped entry), ``reflex`` and ``residual-sac`` groups), for the Gymnasium entries
+``caq-tuned-34`` (the shipped entry), ``reflex`` and ``residual-sac`` groups), for the Gymnasium entries
 the gym-tasks suite (``benchmarks/results/gym-tasks/results.csv``: IQM evaluation return of CAQ tuned, the
 reflex alone and residual SAC at both of the suite's budgets). A comparison the suites did not run is said to
 be missing.
@@ -61,7 +61,7 @@ def room_sentences() -> list[str]:
 def _discrete_sentence() -> str:
     # what the discrete entries hold (ship_search writes them): the shipped trial since round 32, or before
     # that tune_caq's choice; the baselines suite runs CAQ in continuous mode only
-    search, number, discrete = shipped(read_part(TUNED_YAML, WALLFOLLOW_PART))
+    search, number, discrete, _ = shipped(read_part(TUNED_YAML, WALLFOLLOW_PART))
     if discrete:
         return (
             f"{', '.join(DISCRETE_ENTRIES)}: {label(search, number)} in discrete mode since learner_options"

@@ -165,8 +165,8 @@ Pendulum-v1:
 # --- how each entry compares (benchmarks.scripts.tuned_comments) ---
 # Written by `python -m benchmarks.scripts.tuned_comments` from the suites' committed results (nothing
 # re-run): each entry above against its reflex alone and residual SAC on the same task.
-# WallFollowing-v1 (baselines suite, 10,000 steps, IQM evaluation reward per episode): this entry 13.88 (15
-# runs), the reflex alone -6.72 (5), residual SAC 14.26 (5): above its reflex, below residual SAC
+# WallFollowing-v1 (baselines suite, 10,000 steps, IQM evaluation reward per episode): this entry 16.20 (15
+# runs), the reflex alone -6.72 (5), residual SAC 14.26 (5): above its reflex, above residual SAC
 # (benchmarks/results/baselines/report.md).
 # WallFollowingFurnished-v1: the same settings; the baselines suite runs the room alone, so it is not
 # compared with residual SAC there (benchmarks/results/learner/summary.md compares it with the entry before
