@@ -187,6 +187,10 @@ ROOM_ID = "WallFollowing-v1"
         ("CartPole-v1", "| a | 420.00 ± 9.00 | +0.00 |  | 0.2 | 9 | 1,000 |", "no"),  # the reflex itself
         ("Pendulum-v1", "| a | -150.00 ± 9.00 | +80.00 | 0.01 | 0.2 | 9 | 1,000 |", "yes"),  # 80 above
         ("Pendulum-v1", "| a | -160.00 ± 9.00 | +70.00 | 0.01 | 0.2 | 9 | 1,000 |", "no"),
+        # MountainCar: no worse than the tuned entry (93.00 here): lower at Welch's p < 0.05 fails
+        ("MountainCarContinuous-v0", "| a | 90.00 ± 1.00 | +5.00 | 0.01 | 0.01 | 9 | 1,000 |", "no"),
+        ("MountainCarContinuous-v0", "| a | 90.00 ± 1.00 | +5.00 | 0.01 | 0.2 | 9 | 1,000 |", "yes"),
+        ("MountainCarContinuous-v0", "| a | 95.00 ± 1.00 | +10.00 | 0.01 | 0.01 | 9 | 1,000 |", "yes"),
     ],
 )
 def test_the_learner_summary_reads_the_gym_targets(tmp_path, env_id, row, met):
@@ -203,7 +207,7 @@ def test_the_learner_summary_reads_the_gym_targets(tmp_path, env_id, row, met):
     assert (report["env"], report["phase"], report["round"], report["seeds"], report["reflex"]) == (
         env_id, "confirm", 16, "2010-2019", 420.0,
     )  # fmt: skip
-    assert learner_summary._gym_target(env_id, report["rows"]["a"]) == met
+    assert learner_summary._gym_target(env_id, report["rows"]["a"], 93.0) == met
 
 
 def test_the_gym_options_table_reads_gain_and_welch_by_hand():

@@ -75,6 +75,26 @@ had (round 12: CartPole 384.34 against the reflex's 421.88 on the training seeds
   mean evaluation return is higher at Welch's p < 0.05; the issue's target (above the reflex at p < 0.05,
   paired on the same starting states) read from the same table. A confirmed setting is then shipped in
   that task's ``-conf tuned`` entry.
+
+The protocol of round 35 (``--round 35``; Pendulum-v1 and MountainCarContinuous-v0), fixed in this docstring's
+commit before either task was run with the option, after learner_options rounds 33-34. There, on the
+wall-following robot, executing the best action exactly (``blend_scale`` κ = 0) in place of the section-3.2
+blend cut the steering below the reflex's, and raised the reward. The two Gymnasium entries in continuous
+mode (both residual forms, whose fixed actions are corrections to the reflex's action) blend with the paper's
+κ = 1. On Pendulum the issue found the symmetric blend keeps the executed correction near 0, so κ can act
+there both ways.
+
+- **Settings** (``_ROUND_35``): the tuned entry, κ = 0.5 and κ = 0 (round 1's grid without its schedule),
+  nearest the paper first. CartPole-v1 and LunarLanderContinuous-v3 are not run: their entries are in
+  discrete mode, which has no blend.
+- **Screen** (``screen --round 35 --env ENV_ID``): the training seeds 1000-1004, 10 evaluation episodes
+  each. The choice is the highest mean evaluation return, ties to the setting listed first. Written to
+  ``gym-screen-35.md`` / ``gym-screen-mountaincar-35.md``.
+- **Confirm** (``confirm --round 35 --env ENV_ID --choice NAME``, run only if the choice is not the tuned
+  entry): the choice and the tuned entry on held-out seeds never used before, 2020-2029. It is confirmed if
+  its mean evaluation return is higher at Welch's p < 0.05. The issue's targets are read from the same
+  table: Pendulum at least 80 above the reflex on the same starting states, MountainCar no worse than today.
+  A confirmed setting ships in that task's ``-conf tuned`` entry; nothing else does.
 """
 
 from __future__ import annotations
@@ -121,15 +141,28 @@ _ROUND_16: dict[str, dict[str, Any]] = {
     "R lead μ=0.1 k_q": {"reflex_as_action": True, LEAD_OF_K_Q: 0.1},
     "R lead μ=0.5 k_q": {"reflex_as_action": True, LEAD_OF_K_Q: 0.5},
 }
+#: round 35: the section-3.2 blend scaled down (κ) on the two continuous-mode entries, nearest the paper first
+_ROUND_35: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "κ=0.5": {"blend_scale": 0.5},
+    "κ=0": {"blend_scale": 0.0},
+}
 #: round -> task -> setting name -> arguments (``SETTINGS`` is rounds 11 and 12, one task each)
 ROUNDS: dict[int, dict[str, dict[str, dict[str, Any]]]] = {
     11: SETTINGS,
     12: SETTINGS,
     16: {"CartPole-v1": _ROUND_16, "LunarLanderContinuous-v3": _ROUND_16},
+    35: {"Pendulum-v1": _ROUND_35, "MountainCarContinuous-v0": _ROUND_35},
 }
-CONFIRM_SEEDS_BY_ROUND = {16: range(2010, 2020)}  # held-out seeds of a round, when not CONFIRM_SEEDS
+#: held-out seeds of a round, when not CONFIRM_SEEDS
+CONFIRM_SEEDS_BY_ROUND = {16: range(2010, 2020), 35: range(2020, 2030)}
 #: task -> what its report files' names add to gym-screen / gym-confirm
-REPORT_SUFFIX = {"Pendulum-v1": "", "CartPole-v1": "-cartpole", "LunarLanderContinuous-v3": "-lunarlander"}
+REPORT_SUFFIX = {
+    "Pendulum-v1": "",
+    "CartPole-v1": "-cartpole",
+    "LunarLanderContinuous-v3": "-lunarlander",
+    "MountainCarContinuous-v0": "-mountaincar",
+}
 
 
 def setting_kwargs(env_id: str, name: str, number: int = 12) -> dict[str, Any]:
@@ -212,7 +245,8 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("phase", choices=("screen", "confirm"))
     parser.add_argument("--choice", help="confirm: the setting chosen by screen")
-    parser.add_argument("--env", default=ENV_ID, choices=list(SETTINGS), help=f"the task (default: {ENV_ID})")
+    tasks = sorted({task for tables in ROUNDS.values() for task in tables})
+    parser.add_argument("--env", default=ENV_ID, choices=tasks, help=f"the task (default: {ENV_ID})")
     parser.add_argument("--workers", type=int, default=2)
     parser.add_argument("--round", type=int, choices=sorted(ROUNDS), default=12, help="11, 12: one table")
     command = sys.argv[1:] if argv is None else argv

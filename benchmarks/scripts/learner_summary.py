@@ -393,6 +393,7 @@ GYM_TARGETS = {
     "Pendulum-v1": "at least 80 above the reflex within 50,000 decisions",
     "CartPole-v1": "above the reflex at p < 0.05, paired",
     "LunarLanderContinuous-v3": "above the reflex at p < 0.05, paired",
+    "MountainCarContinuous-v0": "no worse than today (the tuned entry: not lower at Welch's p < 0.05)",
 }
 
 
@@ -424,8 +425,13 @@ def read_gym_report(path: Path) -> dict:
     }
 
 
-def _gym_target(env_id: str, row: dict) -> str:
+def _gym_target(env_id: str, row: dict, tuned: float | None = None) -> str:
+    # tuned: the tuned entry's mean return in the same report (MountainCar's target is relative to it)
     gain = float(row["gain over the reflex"])
+    if env_id == "MountainCarContinuous-v0":
+        mean, p = float(row["eval return"].split(" ± ")[0]), row.get("p (vs tuned)", "")
+        lower = tuned is not None and mean < tuned and p != "" and float(p) < 0.05
+        return "no" if lower else "yes"
     if env_id == "Pendulum-v1":
         return "yes" if gain >= 80.0 else "no"
     paired = row.get("p (vs reflex, paired)", "")
@@ -453,11 +459,13 @@ def gym_summary() -> list[str]:
         "|---|---|---|---|---|---|---|---|---|",
     ]
     for report in reports:
+        base = report["rows"].get("tuned")
+        tuned = float(base["eval return"].split(" ± ")[0]) if base else None
         for name, row in report["rows"].items():
             lines.append(
                 f"| {report['env']} | {report['round']} | {report['phase']} ({report['seeds']}) | {name}"
                 f" | {row['eval return']} | {report['reflex']:.2f} | {row['gain over the reflex']}"
-                f" | {row.get('p (vs reflex, paired)', '')} | {_gym_target(report['env'], row)} |"
+                f" | {row.get('p (vs reflex, paired)', '')} | {_gym_target(report['env'], row, tuned)} |"
             )
     return lines
 
