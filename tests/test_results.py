@@ -516,3 +516,21 @@ def test_steering_sources_reports_the_means_over_seeds_and_the_shares_of_steps()
     assert f"| {straight} | 60.0% |" in text and f"| {turns} | 39.9% |" in text and rare not in text
     assert "seeds 0-1" in text and "Units after learning: 40.5" in text
     assert "WallFollowingFurnished-v1" not in text  # a room without runs gets no section
+
+
+def test_the_shipped_gym_settings_are_what_learner_gym_ship_writes():
+    from benchmarks.scripts import learner_gym
+    from benchmarks.scripts.tune_caq import GYM_PART, TUNED_YAML, read_part
+    from benchmarks.scripts.tune_gym import _entry_blocks
+
+    blocks = dict(_entry_blocks(read_part(TUNED_YAML, GYM_PART)))
+    car = blocks["MountainCarContinuous-v0"]
+    # round 35 shipped κ = 0 there (confirmed on held-out seeds); shipping again changes nothing
+    assert learner_gym.shipped_block(car, "MountainCarContinuous-v0", 35, "κ=0") == car
+    assert "  blend_scale: 0.0" in car and any("shipped by learner_gym round 35" in line for line in car)
+    from sb3_cq.zoo import hyperparameters
+
+    assert hyperparameters("caq", "MountainCarContinuous-v0", conf="tuned")["blend_scale"] == 0.0
+    assert "blend_scale" not in hyperparameters("caq", "Pendulum-v1", conf="tuned")  # its screen kept κ = 1
+    with pytest.raises(ValueError, match="does not confirm 'κ=0' on Pendulum-v1: nothing to ship"):
+        learner_gym.ship("Pendulum-v1", 35, "κ=0")

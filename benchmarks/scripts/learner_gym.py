@@ -4,6 +4,7 @@ and LunarLanderContinuous-v3 (rounds 12 and 16).
     python -m benchmarks.scripts.learner_gym screen  [--env ENV_ID] [--workers 2]
     python -m benchmarks.scripts.learner_gym confirm --choice NAME [--env ENV_ID] [--workers 2]
     python -m benchmarks.scripts.learner_gym {screen,confirm} --round 16 --env ENV_ID [--choice NAME]
+    python -m benchmarks.scripts.learner_gym ship --round 35 --env ENV_ID --choice NAME
 
 Each setting is one or two ContinuousActionQ arguments on top of the task's shipped ``-conf tuned`` entry
 (``sb3_cq/zoo/hyperparams/caq_tuned.yml``), learnt for the entry's budget, then 10 evaluation episodes
@@ -95,6 +96,11 @@ there both ways.
   its mean evaluation return is higher at Welch's p < 0.05. The issue's targets are read from the same
   table: Pendulum at least 80 above the reflex on the same starting states, MountainCar no worse than today.
   A confirmed setting ships in that task's ``-conf tuned`` entry; nothing else does.
+
+``ship --round N --env ENV_ID --choice NAME`` writes a confirmed setting into that task's entry of
+``caq_tuned.yml``'s Gymnasium part (:func:`shipped_block`), with a comment naming the round and its
+report; it refuses a setting whose confirmation report does not say it was confirmed. Running
+``benchmarks.scripts.tune_gym`` for that task again rewrites its entry without it.
 """
 
 from __future__ import annotations
@@ -241,9 +247,53 @@ def table(results: list[dict[str, Any]], names: list[str]) -> list[str]:
     return [f"The reflex alone on the same evaluation episodes: return {reflex.mean():.2f}.", "", *lines]
 
 
+def confirm_report(env_id: str, number: int) -> Any:
+    """The path of round ``number``'s confirmation report on ``env_id``."""
+    numbered = "" if number in (11, 12) else f"-{number}"
+    return OUT / f"gym-confirm{REPORT_SUFFIX[env_id]}{numbered}.md"
+
+
+def shipped_block(block: list[str], env_id: str, number: int, name: str) -> list[str]:
+    """A task's entry (its comment lines and YAML lines, as ``tune_gym`` writes them) with round ``number``'s
+    setting ``name`` shipped: the setting's arguments set at the end of the entry (replacing any of the same
+    name) and one comment line saying so; shipping again gives the same lines."""
+    changes = ROUNDS[number][env_id][name]
+    note = (
+        f"# + {name} shipped by learner_gym round {number} ({confirm_report(env_id, number).name}: confirmed)"
+    )
+    keys = {f"  {key}:" for key in changes}
+    kept = [line for line in block if line != note and not any(line.startswith(k) for k in keys)]
+    head = [line for line in kept if line.startswith("#")]
+    body = [line for line in kept if not line.startswith("#")]
+    import yaml
+
+    added = yaml.safe_dump(dict(changes), sort_keys=True, default_flow_style=False).rstrip("\n").splitlines()
+    return [*head, note, *body, *(f"  {line}" for line in added)]
+
+
+def ship(env_id: str, number: int, name: str) -> None:
+    """Write round ``number``'s confirmed setting ``name`` into ``env_id``'s ``-conf tuned`` entry."""
+    from benchmarks.scripts.tune_caq import GYM_PART, TUNED_YAML, read_part, write_part
+    from benchmarks.scripts.tune_gym import _entry_blocks
+
+    report = confirm_report(env_id, number)
+    if not report.exists() or f"**{name}: confirmed.**" not in report.read_text():
+        raise ValueError(f"{report.name} does not confirm {name!r} on {env_id}: nothing to ship")
+    part = read_part(TUNED_YAML, GYM_PART)
+    chunks = part.strip("\n").split("\n\n")
+    for k, chunk in enumerate(chunks):
+        blocks = _entry_blocks(chunk)
+        if blocks and blocks[0][0] == env_id:
+            chunks[k] = "\n".join(shipped_block(chunk.splitlines(), env_id, number, name))
+            break
+    else:
+        raise ValueError(f"{TUNED_YAML}: no {env_id} entry in the Gymnasium part")
+    write_part(TUNED_YAML, GYM_PART, "\n\n".join(chunks) + "\n")
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("phase", choices=("screen", "confirm"))
+    parser.add_argument("phase", choices=("screen", "confirm", "ship"))
     parser.add_argument("--choice", help="confirm: the setting chosen by screen")
     tasks = sorted({task for tables in ROUNDS.values() for task in tables})
     parser.add_argument("--env", default=ENV_ID, choices=tasks, help=f"the task (default: {ENV_ID})")
@@ -254,10 +304,19 @@ def main(argv: list[str] | None = None) -> int:
     if args.env not in ROUNDS[args.round]:
         parser.error(f"round {args.round} runs {sorted(ROUNDS[args.round])}, not {args.env}")
     settings = ROUNDS[args.round][args.env]
-    if args.phase == "confirm" and args.choice not in settings:
+    if args.phase in ("confirm", "ship") and args.choice not in settings:
         parser.error(f"--choice must be one of {list(settings)} on {args.env}")
     if args.workers < 1:
         parser.error("--workers must be a positive integer")
+    if args.phase == "ship":
+        if args.choice is None:
+            parser.error("ship needs --choice NAME")
+        try:
+            ship(args.env, args.round, args.choice)
+        except ValueError as error:
+            parser.error(str(error))
+        print(f"shipped {args.choice} (round {args.round}) in {args.env}'s -conf tuned entry")
+        return 0
     names = list(settings) if args.phase == "screen" else [BASELINE, args.choice]
     seeds = SCREEN_SEEDS if args.phase == "screen" else CONFIRM_SEEDS_BY_ROUND.get(args.round, CONFIRM_SEEDS)
     t0 = time.perf_counter()

@@ -71,6 +71,7 @@ WallFollowingFurnishedDiscrete-v1:
 # (caq.yml, or caq_<form>.yml for the residual forms).
 
 # residual form, candidate #28 (benchmarks/results/tuning/gym_tasks.md)
+# + κ=0 shipped by learner_gym round 35 (gym-confirm-mountaincar-35.md: confirmed)
 MountainCarContinuous-v0:
   n_timesteps: 50000
   policy: ITPMPolicy
@@ -88,6 +89,7 @@ MountainCarContinuous-v0:
   other_q_fraction: 0.20416
   gamma: 0.807152
   neighbor_lr: 3.3e-05
+  blend_scale: 0.0
 
 # paper form, candidate #53: level with the reflex on the held-out seeds, the mean above it (191.32 vs 190.76, Welch p 0.94) (benchmarks/results/tuning/gym_tasks-lunarlander.md)
 LunarLanderContinuous-v3:
