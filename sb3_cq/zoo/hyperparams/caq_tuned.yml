@@ -181,8 +181,8 @@ Pendulum-v1:
 # 200,000 steps; the reflex alone -241.83 at 20,000 steps and -241.83 at 200,000 steps; residual SAC -246.18
 # at 2,000 steps and -140.67 at 20,000 steps: at the full budget above its reflex, below residual SAC
 # (benchmarks/results/gym-tasks/report.md).
-# MountainCarContinuous-v0 (gym-tasks suite, IQM evaluation return): this entry 90.49 at 5,000 steps and
-# 93.21 at 50,000 steps; the reflex alone 89.34 at 5,000 steps and 89.34 at 50,000 steps; residual SAC 92.03
+# MountainCarContinuous-v0 (gym-tasks suite, IQM evaluation return): this entry 91.85 at 5,000 steps and
+# 94.78 at 50,000 steps; the reflex alone 89.34 at 5,000 steps and 89.34 at 50,000 steps; residual SAC 92.03
 # at 5,024 steps and 90.42 at 50,016 steps: at the full budget above its reflex, above residual SAC
 # (benchmarks/results/gym-tasks/report.md).
 # LunarLanderContinuous-v3 (gym-tasks suite, IQM evaluation return): this entry 185.63 at 5,000 steps and
