@@ -16,7 +16,9 @@ from typing import Any
 from benchmarks.paths import ROOT
 
 #: the shipped ``-conf tuned`` entry at the commit a round ran: tune_caq's trial caq-furnished-v1-f#57 for
-#: rounds 1-26, search #70 once round 26 shipped it (rerunning an older round's command now starts from it)
+#: rounds 1-26, search #70 for rounds 27-34, search #70 with κ = 0 once round 34 shipped it (rerunning an
+#: older round's command now starts from it). The label keeps round 1's "κ=1", which every report and
+#: learner_summary read the tuned row by, although since round 34 that entry has κ = 0
 BASELINE = "tuned (κ=1)"
 
 #: name -> the ContinuousActionQ arguments changed from the tuned entry
