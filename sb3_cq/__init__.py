@@ -24,6 +24,7 @@ if TYPE_CHECKING:
     )
     from sb3_cq.wrappers.action_grid import GridActionWrapper, GridReflex
     from sb3_cq.wrappers.action_repeat import ActionRepeat
+    from sb3_cq.wrappers.failures import TerminationFailure
     from sb3_cq.wrappers.residual import ResidualReflexWrapper
     from sb3_cq.wrappers.reward_scale import AffineReward
 
@@ -46,6 +47,7 @@ _EXPORTS = {
     "PendulumReflex": "sb3_cq.reflexes.gym_tasks",
     "REFLEXES": "sb3_cq.reflexes.gym_tasks",
     "ResidualReflexWrapper": "sb3_cq.wrappers.residual",
+    "TerminationFailure": "sb3_cq.wrappers.failures",
     "reflex_for": "sb3_cq.reflexes.gym_tasks",
 }
 
@@ -62,6 +64,7 @@ __all__ = [
     "MountainCarReflex",
     "PendulumReflex",
     "ResidualReflexWrapper",
+    "TerminationFailure",
     "__version__",
     "reflex_for",
 ]

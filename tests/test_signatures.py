@@ -16,6 +16,7 @@ API_TUPLES = {
     ("envs/wallfollow/env.py", "step"),
     ("sb3_cq/wrappers/action_repeat.py", "step"),  # Gymnasium wrappers
     ("sb3_cq/wrappers/residual.py", "step"),
+    ("sb3_cq/wrappers/failures.py", "step"),
     ("sb3_cq/caq/stepping.py", "one_env_step"),
     ("sb3_cq/caq/stepping.py", "checked_vec_env_step"),
 }

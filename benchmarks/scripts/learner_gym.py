@@ -97,6 +97,26 @@ there both ways.
   table: Pendulum at least 80 above the reflex on the same starting states, MountainCar no worse than today.
   A confirmed setting ships in that task's ``-conf tuned`` entry; nothing else does.
 
+The protocol of round 36 (``--round 36``; CartPole-v1), fixed in this docstring's commit before the task was
+run with the wrapper. CartPole-v1's tuned entry ends below its reflex in the gym-tasks suite (219 against
+403), and round 16's reflex's column R equals the reflex exactly. The reason: the reward is +1 a step, so
+Q(i, R) only grows and no fixed action is ever preferred. The task reports no failures, so
+``reflex_yields_at_failures``, which lets R's lead go where the reflex failed (learner_options round 20),
+never acts. Every CartPole termination is a failure (the pole fell or the cart left the track), and
+``sb3_cq.TerminationFailure`` reports it in ``info["failure"]``.
+
+- **Settings** (``_ROUND_36``): the tuned entry; round 16's R (the reflex's own return, for reference); R
+  with the yield at falls (through the wrapper); and the same with R's lead μ = 0.1 k_q and 0.5 k_q (round
+  16's grid: with the yield, μ says how long R holds where it does not fail). Nearest the paper first.
+- **Screen** (``screen --round 36 --env CartPole-v1``): the training seeds 1000-1004, 10 evaluation episodes
+  each. The choice is the highest mean evaluation return, ties to the setting listed first. Written to
+  ``gym-screen-cartpole-36.md``.
+- **Confirm** (``confirm --round 36 --env CartPole-v1 --choice NAME``, only if the choice is not the tuned
+  entry): the choice and the tuned entry on held-out seeds never used before, 2030-2039. It is confirmed if
+  its mean evaluation return is higher at Welch's p < 0.05. The issue's target is read from the same table:
+  above the reflex at p < 0.05, paired. A confirmed setting ships in CartPole-v1's ``-conf tuned`` entry,
+  its wrapper with it; nothing else does.
+
 ``ship --round N --env ENV_ID --choice NAME`` writes a confirmed setting into that task's entry of
 ``caq_tuned.yml``'s Gymnasium part (:func:`shipped_block`), with a comment naming the round and its
 report; it refuses a setting whose confirmation report does not say it was confirmed. Running
@@ -106,6 +126,7 @@ report; it refuses a setting whose confirmation report does not say it was confi
 from __future__ import annotations
 
 import argparse
+import importlib
 import multiprocessing as mp
 import sys
 import time
@@ -153,15 +174,28 @@ _ROUND_35: dict[str, dict[str, Any]] = {
     "κ=0.5": {"blend_scale": 0.5},
     "κ=0": {"blend_scale": 0.0},
 }
+#: a setting's wrappers around the task's tuned env, as the zoo's ``env_wrapper`` names them (not a
+#: ContinuousActionQ argument: ``run_one`` wraps the env with them, ``ship`` writes them into the entry)
+ENV_WRAPPER = "env_wrapper"
+_FALLS = {ENV_WRAPPER: ["sb3_cq.wrappers.failures.TerminationFailure"], "reflex_yields_at_failures": True}
+#: round 36: the reflex's column with the yield at CartPole's falls (``sb3_cq.TerminationFailure``)
+_ROUND_36: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "R": {"reflex_as_action": True},
+    "R, yields at falls": {"reflex_as_action": True, **_FALLS},
+    "R lead μ=0.1 k_q, yields at falls": {"reflex_as_action": True, LEAD_OF_K_Q: 0.1, **_FALLS},
+    "R lead μ=0.5 k_q, yields at falls": {"reflex_as_action": True, LEAD_OF_K_Q: 0.5, **_FALLS},
+}
 #: round -> task -> setting name -> arguments (``SETTINGS`` is rounds 11 and 12, one task each)
 ROUNDS: dict[int, dict[str, dict[str, dict[str, Any]]]] = {
     11: SETTINGS,
     12: SETTINGS,
     16: {"CartPole-v1": _ROUND_16, "LunarLanderContinuous-v3": _ROUND_16},
     35: {"Pendulum-v1": _ROUND_35, "MountainCarContinuous-v0": _ROUND_35},
+    36: {"CartPole-v1": _ROUND_36},
 }
 #: held-out seeds of a round, when not CONFIRM_SEEDS
-CONFIRM_SEEDS_BY_ROUND = {16: range(2010, 2020), 35: range(2020, 2030)}
+CONFIRM_SEEDS_BY_ROUND = {16: range(2010, 2020), 35: range(2020, 2030), 36: range(2030, 2040)}
 #: task -> what its report files' names add to gym-screen / gym-confirm
 REPORT_SUFFIX = {
     "Pendulum-v1": "",
@@ -180,6 +214,7 @@ def setting_kwargs(env_id: str, name: str, number: int = 12) -> dict[str, Any]:
     kwargs = hyperparameters("caq", env_id, "tuned")
     kwargs.pop("policy", None)
     changes = dict(ROUNDS[number][env_id][name])
+    changes.pop(ENV_WRAPPER, None)  # wrappers, not arguments: run_one applies them
     for key, argument in ((ADVICE_OF_K_Q, "reflex_advice"), (LEAD_OF_K_Q, "reflex_action_lead")):
         if key in changes:
             changes[argument] = changes.pop(key) * float(kwargs["initial_q"])
@@ -201,9 +236,11 @@ def run_one(job: tuple[str, str, int] | tuple[str, str, int, int]) -> dict[str, 
 
     kwargs = setting_kwargs(env_id, name, number)
     budget = int(entry("caq", env_id, "tuned")["n_timesteps"])
-    model = ContinuousActionQ(
-        "ITPMPolicy", wrap_env(gym.make(env_id), "caq", env_id, "tuned"), seed=seed, **kwargs
-    )
+    env = wrap_env(gym.make(env_id), "caq", env_id, "tuned")
+    for path in ROUNDS[number][env_id][name].get(ENV_WRAPPER, []):  # a setting's own wrappers, outermost
+        module, _, cls = path.rpartition(".")
+        env = getattr(importlib.import_module(module), cls)(env)
+    model = ContinuousActionQ("ITPMPolicy", env, seed=seed, **kwargs)
     start = time.process_time()
     with warnings.catch_warnings():
         warnings.simplefilter("ignore")
@@ -253,22 +290,48 @@ def confirm_report(env_id: str, number: int) -> Any:
     return OUT / f"gym-confirm{REPORT_SUFFIX[env_id]}{numbered}.md"
 
 
+def _key_groups(body: list[str]) -> list[tuple[str, list[str]]]:
+    # an entry's YAML lines grouped by top-level key: "  key: ..." and its "  - ..." / "    ..." lines
+    groups: list[tuple[str, list[str]]] = []
+    for line in body:
+        if line.startswith("  ") and not line.startswith(("  - ", "   ")) and groups:
+            groups.append((line.strip().split(":", 1)[0], [line]))
+        elif groups:
+            groups[-1][1].append(line)
+        else:
+            groups.append(("", [line]))  # the entry's own "env_id:" line
+    return groups
+
+
 def shipped_block(block: list[str], env_id: str, number: int, name: str) -> list[str]:
     """A task's entry (its comment lines and YAML lines, as ``tune_gym`` writes them) with round ``number``'s
     setting ``name`` shipped: the setting's arguments set at the end of the entry (replacing any of the same
-    name) and one comment line saying so; shipping again gives the same lines."""
-    changes = ROUNDS[number][env_id][name]
-    note = (
-        f"# + {name} shipped by learner_gym round {number} ({confirm_report(env_id, number).name}: confirmed)"
-    )
-    keys = {f"  {key}:" for key in changes}
-    kept = [line for line in block if line != note and not any(line.startswith(k) for k in keys)]
-    head = [line for line in kept if line.startswith("#")]
-    body = [line for line in kept if not line.startswith("#")]
+    name, a list with its items) and one comment line saying so; shipping again gives the same lines."""
     import yaml
 
+    changes = shipped_changes(env_id, number, name)
+    report = confirm_report(env_id, number).name
+    note = f"# + {name} shipped by learner_gym round {number} ({report}: confirmed)"
+    head = [line for line in block if line.startswith("#") and line != note]
+    groups = _key_groups([line for line in block if not line.startswith("#")])
+    entry = yaml.safe_load("\n".join(line for group in groups for line in group[1]))[env_id]
+    if ENV_WRAPPER in changes and entry.get(ENV_WRAPPER, changes[ENV_WRAPPER]) != changes[ENV_WRAPPER]:
+        raise ValueError(f"{env_id}'s entry has its own {ENV_WRAPPER}: add {changes[ENV_WRAPPER]} by hand")
+    kept = [line for key, lines in groups if key not in changes for line in lines]
     added = yaml.safe_dump(dict(changes), sort_keys=True, default_flow_style=False).rstrip("\n").splitlines()
-    return [*head, note, *body, *(f"  {line}" for line in added)]
+    return [*head, note, *kept, *(f"  {line}" for line in added)]
+
+
+def shipped_changes(env_id: str, number: int, name: str) -> dict[str, Any]:
+    """Setting ``name``'s changes as the entry writes them: μ and ω in units of the entry's k_q resolved to
+    numbers (``setting_kwargs``), its wrappers under the zoo's ``env_wrapper``."""
+    changes = dict(ROUNDS[number][env_id][name])
+    resolved = setting_kwargs(env_id, name, number)
+    for key, argument in ((ADVICE_OF_K_Q, "reflex_advice"), (LEAD_OF_K_Q, "reflex_action_lead")):
+        if key in changes:
+            del changes[key]
+            changes[argument] = resolved[argument]
+    return changes
 
 
 def ship(env_id: str, number: int, name: str) -> None:
