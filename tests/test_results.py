@@ -534,3 +534,15 @@ def test_the_shipped_gym_settings_are_what_learner_gym_ship_writes():
     assert "blend_scale" not in hyperparameters("caq", "Pendulum-v1", conf="tuned")  # its screen kept κ = 1
     with pytest.raises(ValueError, match="does not confirm 'κ=0' on Pendulum-v1: nothing to ship"):
         learner_gym.ship("Pendulum-v1", 35, "κ=0")
+    # round 36 shipped R with the yield at CartPole's falls: its wrapper, and μ = 0.5 k_q as a number
+    pole = blocks["CartPole-v1"]
+    chosen = "R lead μ=0.5 k_q, yields at falls"
+    assert learner_gym.shipped_block(pole, "CartPole-v1", 36, chosen) == pole
+    cartpole = hyperparameters("caq", "CartPole-v1", conf="tuned")
+    assert cartpole["reflex_action_lead"] == pytest.approx(0.5 * cartpole["initial_q"])
+    assert cartpole["reflex_as_action"] is True and cartpole["reflex_yields_at_failures"] is True
+    from sb3_cq.zoo import entry
+
+    assert entry("caq", "CartPole-v1", "tuned")["env_wrapper"] == [
+        "sb3_cq.wrappers.failures.TerminationFailure"
+    ]

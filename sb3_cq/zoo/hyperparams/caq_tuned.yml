@@ -120,6 +120,7 @@ LunarLanderContinuous-v3:
   neighbor_lr: 2.4e-05
 
 # paper form, candidate #6: the best found, below the reflex on the held-out seeds (348.83 vs 398.03, Welch p 0.34) (benchmarks/results/tuning/gym_tasks-cartpole-screened.md)
+# + R lead μ=0.5 k_q, yields at falls shipped by learner_gym round 36 (gym-confirm-cartpole-36.md: confirmed)
 CartPole-v1:
   n_timesteps: 50000
   policy: ITPMPolicy
@@ -139,6 +140,11 @@ CartPole-v1:
   other_q_fraction: 0.263749
   gamma: 0.991822
   neighbor_lr: 4.9e-05
+  env_wrapper:
+  - sb3_cq.wrappers.failures.TerminationFailure
+  reflex_action_lead: 1.8064695
+  reflex_as_action: true
+  reflex_yields_at_failures: true
 
 # residual_scaled form, candidate #89: beats the reflex on the held-out seeds (-195.55 vs -234.80, Welch p 0.031) (benchmarks/results/tuning/gym_tasks-pendulum-screened.md)
 Pendulum-v1:
