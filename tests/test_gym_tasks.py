@@ -159,15 +159,20 @@ def test_every_gymnasium_entry_of_a_named_configuration_builds_its_model(conf):
         assert set(table[env_id]) <= accepted | zoo_keys, env_id
         env = wrap_env(gym.make(env_id), "caq", env_id, conf)
         model = ContinuousActionQ(env=env, seed=0, **hyperparameters("caq", env_id, conf))
-        wrappers = [next(iter(w)) for w in table[env_id].get("env_wrapper", [])]
+        wrappers = [_wrapper_path(w) for w in table[env_id].get("env_wrapper", [])]
         if "sb3_cq.wrappers.residual.ResidualReflexWrapper" in wrappers:
             from sb3_cq.wrappers.residual import ZeroCorrection
 
             assert model.reflex == ZeroCorrection(1)
-        elif wrappers:  # a grid of discrete actions: the reflex's action as its grid index
+        elif "sb3_cq.wrappers.action_grid.GridActionWrapper" in wrappers:  # the reflex's action as its index
             assert model.reflex == env.get_wrapper_attr("reflex")
         model.learn(100)
         assert model.policy.itpm.n_units >= 1
+
+
+def _wrapper_path(wrapper: str | dict) -> str:
+    # an env_wrapper item as RL Zoo takes it: "module.Class", or {"module.Class": {its arguments}}
+    return wrapper if isinstance(wrapper, str) else next(iter(wrapper))
 
 
 @pytest.mark.parametrize("conf", [None, "residual", "residual_repeat", "residual_scaled", "tuned"])
@@ -186,7 +191,7 @@ def test_gym_make_of_the_spec_rebuilds_every_shipped_wrapper_chain(conf):
         env = wrap_env(gym.make(env_id), "caq", env_id, conf)
         again = gym.make(env.spec)
         assert str(again) == str(env)
-        names = [next(iter(w)).rsplit(".", 1)[1] for w in table[env_id]["env_wrapper"]]
+        names = [_wrapper_path(w).rsplit(".", 1)[1] for w in table[env_id]["env_wrapper"]]
         assert [w.name for w in env.spec.additional_wrappers] == names
         env.action_space.seed(0)
         actions = [env.action_space.sample() for _ in range(10)]
