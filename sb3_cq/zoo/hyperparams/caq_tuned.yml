@@ -195,6 +195,6 @@ Pendulum-v1:
 # 188.11 at 50,000 steps; the reflex alone 193.01 at 5,000 steps and 193.01 at 50,000 steps; residual SAC
 # 203.05 at 50,000 steps: at the full budget not above its reflex, residual SAC not run there
 # (benchmarks/results/gym-tasks/report.md).
-# CartPole-v1 (gym-tasks suite, IQM evaluation return): this entry 222.70 at 5,000 steps and 219.14 at
+# CartPole-v1 (gym-tasks suite, IQM evaluation return): this entry 410.26 at 5,000 steps and 409.61 at
 # 50,000 steps; the reflex alone 403.44 at 5,000 steps and 403.44 at 50,000 steps; residual SAC not run: at
-# the full budget not above its reflex, residual SAC not run there (benchmarks/results/gym-tasks/report.md).
+# the full budget above its reflex, residual SAC not run there (benchmarks/results/gym-tasks/report.md).
