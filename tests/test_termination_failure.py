@@ -71,3 +71,44 @@ def test_on_cartpole_the_yield_acts_at_the_falls_only_through_the_wrapper():
 
     assert (leads(learnt(False)) > 0.0).mean() > (leads(learnt(True)) > 0.0).mean()
     assert TerminationFailure(gym.make("CartPole-v1")).spec.id == "CartPole-v1"
+
+
+class _Rewarded(_Scripted):
+    """A scripted env whose steps also give the reward."""
+
+    def __init__(self, outcomes: list[tuple[bool, float]]) -> None:
+        super().__init__([(terminated, False, {}) for terminated, _ in outcomes])
+        self.rewards = [reward for _, reward in outcomes]
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        obs, _, terminated, truncated, info = super().step(action)
+        return obs, self.rewards.pop(0), terminated, truncated, info
+
+
+@pytest.mark.parametrize(
+    ("terminated", "reward", "failure"),
+    [
+        (True, -100.0, True),  # LunarLander's crash
+        (True, -50.0, None),  # at the threshold: not below it
+        (True, 100.0, None),  # a landing: a success
+        (False, -100.0, None),  # not a termination
+    ],
+)
+def test_with_failure_below_only_a_termination_paying_less_is_a_failure(terminated, reward, failure):
+    env = TerminationFailure(_Rewarded([(terminated, reward)]), failure_below=-50.0)
+    env.reset(seed=0)
+    assert env.step(0)[4].get("failure") is failure
+
+
+@pytest.mark.parametrize(
+    ("value", "error"), [("-50", TypeError), (True, TypeError), (float("nan"), ValueError)]
+)
+def test_a_bad_failure_below_is_refused(value, error):
+    with pytest.raises(error, match="failure_below must be"):
+        TerminationFailure(_Scripted([]), failure_below=value)
+
+
+def test_gym_make_of_the_spec_rebuilds_it_with_its_threshold():
+    env = TerminationFailure(gym.make("CartPole-v1"), failure_below=-5.0)
+    again = gym.make(env.spec)
+    assert isinstance(again, TerminationFailure) and again.failure_below == -5.0

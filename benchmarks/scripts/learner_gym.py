@@ -97,6 +97,22 @@ there both ways.
   table: Pendulum at least 80 above the reflex on the same starting states, MountainCar no worse than today.
   A confirmed setting ships in that task's ``-conf tuned`` entry; nothing else does.
 
+The protocol of round 37 (``--round 37``; LunarLanderContinuous-v3), fixed in this docstring's commit before
+the task was run with the wrapper, after round 36 (CartPole). LunarLander's tuned entry also ends below its
+reflex in the gym-tasks suite (188.11 against 193.01), and round 16's R there equals the reflex. Its
+terminations are not all failures: a crash or a flight off the screen pays −100, a landing at rest +100
+(the task's documentation). ``TerminationFailure(env, failure_below=-50)`` reports only the crashes, with
+the threshold read from that reward definition.
+
+- **Settings** (``_ROUND_37``): round 36's, with the crash wrapper in place of the fall wrapper.
+- **Screen** (``screen --round 37 --env LunarLanderContinuous-v3``): training seeds 1000-1004, 10 evaluation
+  episodes each, the highest mean evaluation return, ties to the setting listed first. Written to
+  ``gym-screen-lunarlander-37.md``.
+- **Confirm** (only if the choice is not the tuned entry): the choice and the tuned entry on held-out seeds
+  never used before, 2040-2049. Confirmed at Welch's p < 0.05, higher mean. The issue's target (above the
+  reflex at p < 0.05, paired) is read from the same table. A confirmed setting ships in the task's entry, its
+  wrapper after the entry's own GridActionWrapper.
+
 The protocol of round 36 (``--round 36``; CartPole-v1), fixed in this docstring's commit before the task was
 run with the wrapper. CartPole-v1's tuned entry ends below its reflex in the gym-tasks suite (219 against
 403), and round 16's reflex's column R equals the reflex exactly. The reason: the reward is +1 a step, so
@@ -186,6 +202,18 @@ _ROUND_36: dict[str, dict[str, Any]] = {
     "R lead μ=0.1 k_q, yields at falls": {"reflex_as_action": True, LEAD_OF_K_Q: 0.1, **_FALLS},
     "R lead μ=0.5 k_q, yields at falls": {"reflex_as_action": True, LEAD_OF_K_Q: 0.5, **_FALLS},
 }
+#: round 37: the same on LunarLander, whose crashes (not its landings) are failures: failure_below −50
+_CRASHES = {
+    ENV_WRAPPER: [{"sb3_cq.wrappers.failures.TerminationFailure": {"failure_below": -50.0}}],
+    "reflex_yields_at_failures": True,
+}
+_ROUND_37: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "R": {"reflex_as_action": True},
+    "R, yields at crashes": {"reflex_as_action": True, **_CRASHES},
+    "R lead μ=0.1 k_q, yields at crashes": {"reflex_as_action": True, LEAD_OF_K_Q: 0.1, **_CRASHES},
+    "R lead μ=0.5 k_q, yields at crashes": {"reflex_as_action": True, LEAD_OF_K_Q: 0.5, **_CRASHES},
+}
 #: round -> task -> setting name -> arguments (``SETTINGS`` is rounds 11 and 12, one task each)
 ROUNDS: dict[int, dict[str, dict[str, dict[str, Any]]]] = {
     11: SETTINGS,
@@ -193,9 +221,15 @@ ROUNDS: dict[int, dict[str, dict[str, dict[str, Any]]]] = {
     16: {"CartPole-v1": _ROUND_16, "LunarLanderContinuous-v3": _ROUND_16},
     35: {"Pendulum-v1": _ROUND_35, "MountainCarContinuous-v0": _ROUND_35},
     36: {"CartPole-v1": _ROUND_36},
+    37: {"LunarLanderContinuous-v3": _ROUND_37},
 }
 #: held-out seeds of a round, when not CONFIRM_SEEDS
-CONFIRM_SEEDS_BY_ROUND = {16: range(2010, 2020), 35: range(2020, 2030), 36: range(2030, 2040)}
+CONFIRM_SEEDS_BY_ROUND = {
+    16: range(2010, 2020),
+    35: range(2020, 2030),
+    36: range(2030, 2040),
+    37: range(2040, 2050),
+}
 #: task -> what its report files' names add to gym-screen / gym-confirm
 REPORT_SUFFIX = {
     "Pendulum-v1": "",
@@ -237,9 +271,10 @@ def run_one(job: tuple[str, str, int] | tuple[str, str, int, int]) -> dict[str, 
     kwargs = setting_kwargs(env_id, name, number)
     budget = int(entry("caq", env_id, "tuned")["n_timesteps"])
     env = wrap_env(gym.make(env_id), "caq", env_id, "tuned")
-    for path in ROUNDS[number][env_id][name].get(ENV_WRAPPER, []):  # a setting's own wrappers, outermost
+    for item in ROUNDS[number][env_id][name].get(ENV_WRAPPER, []):  # a setting's own wrappers, outermost
+        path, arguments = (item, {}) if isinstance(item, str) else next(iter(item.items()))
         module, _, cls = path.rpartition(".")
-        env = getattr(importlib.import_module(module), cls)(env)
+        env = getattr(importlib.import_module(module), cls)(env, **arguments)
     model = ContinuousActionQ("ITPMPolicy", env, seed=seed, **kwargs)
     start = time.process_time()
     with warnings.catch_warnings():
@@ -315,8 +350,9 @@ def shipped_block(block: list[str], env_id: str, number: int, name: str) -> list
     head = [line for line in block if line.startswith("#") and line != note]
     groups = _key_groups([line for line in block if not line.startswith("#")])
     entry = yaml.safe_load("\n".join(line for group in groups for line in group[1]))[env_id]
-    if ENV_WRAPPER in changes and entry.get(ENV_WRAPPER, changes[ENV_WRAPPER]) != changes[ENV_WRAPPER]:
-        raise ValueError(f"{env_id}'s entry has its own {ENV_WRAPPER}: add {changes[ENV_WRAPPER]} by hand")
+    if ENV_WRAPPER in changes:  # the entry's own wrappers first (innermost), then the setting's not there yet
+        own = list(entry.get(ENV_WRAPPER, []))
+        changes[ENV_WRAPPER] = own + [w for w in changes[ENV_WRAPPER] if w not in own]
     kept = [line for key, lines in groups if key not in changes for line in lines]
     added = yaml.safe_dump(dict(changes), sort_keys=True, default_flow_style=False).rstrip("\n").splitlines()
     return [*head, note, *kept, *(f"  {line}" for line in added)]
