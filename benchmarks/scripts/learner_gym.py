@@ -194,26 +194,35 @@ _ROUND_35: dict[str, dict[str, Any]] = {
 #: ContinuousActionQ argument: ``run_one`` wraps the env with them, ``ship`` writes them into the entry)
 ENV_WRAPPER = "env_wrapper"
 _FALLS = {ENV_WRAPPER: ["sb3_cq.wrappers.failures.TerminationFailure"], "reflex_yields_at_failures": True}
-#: round 36: the reflex's column with the yield at CartPole's falls (``sb3_cq.TerminationFailure``)
-_ROUND_36: dict[str, dict[str, Any]] = {
-    BASELINE: {},
-    "R": {"reflex_as_action": True},
-    "R, yields at falls": {"reflex_as_action": True, **_FALLS},
-    "R lead μ=0.1 k_q, yields at falls": {"reflex_as_action": True, LEAD_OF_K_Q: 0.1, **_FALLS},
-    "R lead μ=0.5 k_q, yields at falls": {"reflex_as_action": True, LEAD_OF_K_Q: 0.5, **_FALLS},
-}
-#: round 37: the same on LunarLander, whose crashes (not its landings) are failures: failure_below −50
+#: round 37: LunarLander's crashes (not its landings) are its failures: failure_below −50
 _CRASHES = {
     ENV_WRAPPER: [{"sb3_cq.wrappers.failures.TerminationFailure": {"failure_below": -50.0}}],
     "reflex_yields_at_failures": True,
 }
-_ROUND_37: dict[str, dict[str, Any]] = {
-    BASELINE: {},
-    "R": {"reflex_as_action": True},
-    "R, yields at crashes": {"reflex_as_action": True, **_CRASHES},
-    "R lead μ=0.1 k_q, yields at crashes": {"reflex_as_action": True, LEAD_OF_K_Q: 0.1, **_CRASHES},
-    "R lead μ=0.5 k_q, yields at crashes": {"reflex_as_action": True, LEAD_OF_K_Q: 0.5, **_CRASHES},
-}
+
+
+def _yields_at(events: str, failures: dict[str, Any]) -> dict[str, dict[str, Any]]:
+    # rounds 36-37: the tuned entry, round 16's R, and R with the yield at the task's failures (``events``,
+    # reported by ``failures``' wrapper) with R's lead μ at none, 0.1 k_q and 0.5 k_q; nearest the paper first
+    return {
+        BASELINE: {},
+        "R": {"reflex_as_action": True},
+        f"R, yields at {events}": {"reflex_as_action": True, **failures},
+        **{
+            f"R lead μ={mu:g} k_q, yields at {events}": {
+                "reflex_as_action": True,
+                LEAD_OF_K_Q: mu,
+                **failures,
+            }
+            for mu in (0.1, 0.5)
+        },
+    }
+
+
+#: round 36: the reflex's column with the yield at CartPole's falls (``sb3_cq.TerminationFailure``)
+_ROUND_36 = _yields_at("falls", _FALLS)
+#: round 37: the same at LunarLander's crashes
+_ROUND_37 = _yields_at("crashes", _CRASHES)
 #: round -> task -> setting name -> arguments (``SETTINGS`` is rounds 11 and 12, one task each)
 ROUNDS: dict[int, dict[str, dict[str, dict[str, Any]]]] = {
     11: SETTINGS,
