@@ -584,9 +584,8 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         if log_interval is not None and log_interval > 0 and self.num_timesteps > dumped_at:
             self.dump_logs()
         callback.on_training_end()
-        for set_at in option_schedule_setters(
-            self
-        ):  # κ, c, ε_f where learning stopped, as a loaded model has
+        # κ, c and ε_f where learning stopped, as a model loaded from a file of it has them
+        for set_at in option_schedule_setters(self):
             set_at(self._current_progress_remaining)
         learner.use_robot(0)
         self._warn_if_tiny_map()
