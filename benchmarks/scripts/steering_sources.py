@@ -1,6 +1,6 @@
 """Where the tuned entry's deployed steering comes from, and what its turns are worth (issue 20, round 29).
 
-    python -m benchmarks.scripts.steering_sources [--seeds 1000-1004] [--workers 2]
+    python -m benchmarks.scripts.steering_sources [--seeds 1000-1004] [--workers 2] [--round 29]
 
 A measurement, no choice. For each room, the shipped ``-conf tuned`` entry learns 10,000 steps on each
 training seed (as ``benchmarks.scripts.regime.run_one`` does), then its 10 evaluation episodes
@@ -15,7 +15,9 @@ training seed (as ``benchmarks.scripts.regime.run_one`` does), then its 10 evalu
   turns of 5° < |a| <= 20° (the ±15° actions and their blends) replaced by the same sign times 5°, 7.5° or
   10°; and the reflex alone. The env's recovery gives the reflexes the step after a failure in each.
 
-Written to ``benchmarks/results/learner/steering-29.md``; means over the seeds of the per-episode figures.
+Written to ``benchmarks/results/learner/steering-<round>.md`` (``--round``, 29 by default: the entry round
+29 measured, search #70; ``--round 34`` measured the entry round 34 shipped, search #70 with κ = 0); means
+over the seeds of the per-episode figures.
 """
 
 from __future__ import annotations
@@ -34,7 +36,7 @@ from benchmarks.scripts.learner_tables import STEPS
 from benchmarks.scripts.regime import CRITERIA, EVAL_SEED_OFFSET, EVAL_SEEDS, evaluate
 
 ROOMS = ("WallFollowing-v1", "WallFollowingFurnished-v1")
-OUT = ROOT / "benchmarks" / "results" / "learner" / "steering-29.md"
+OUT = ROOT / "benchmarks" / "results" / "learner"
 STRAIGHT = 5.0 / 30.0  # |a| <= 5° in the env's action units (the steering angle over 30°)
 TURN = 20.0 / 30.0  # the turns replaced by the softened policies: 5° < |a| <= 20°
 POLICIES = (
@@ -141,10 +143,10 @@ def _job(job: tuple[str, int]) -> dict[str, Any]:
     }
 
 
-def report(results: list[dict[str, Any]], command: str, seconds: float) -> str:
+def report(results: list[dict[str, Any]], command: str, seconds: float, number: int = 29) -> str:
     seeds = sorted({r["seed"] for r in results})
     lines = [
-        "# Where the tuned entry's deployed steering comes from (round 29's diagnosis)",
+        f"# Where the tuned entry's deployed steering comes from (round {number}'s diagnosis)",
         "",
         f"Written by `{command}` ({seconds:.0f} s): the shipped `-conf tuned` entry,"
         f" {STEPS:,} learning steps on each of the seeds {seeds[0]}-{seeds[-1]}, then"
@@ -189,6 +191,7 @@ def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--seeds", default="1000-1004", help="first-last training seeds")
     parser.add_argument("--workers", type=int, default=2)
+    parser.add_argument("--round", type=int, default=29, help="the round whose entry is measured (the file)")
     command = sys.argv[1:] if argv is None else argv
     args = parser.parse_args(command)
     first, last = (int(s) for s in args.seeds.split("-"))
@@ -203,8 +206,9 @@ def main(argv: list[str] | None = None) -> int:
         results,
         " ".join(["python -m benchmarks.scripts.steering_sources", *command]),
         time.perf_counter() - t0,
+        args.round,
     )
-    OUT.write_text(text)
+    (OUT / f"steering-{args.round}.md").write_text(text)
     print(text)
     return 0
 
