@@ -436,6 +436,7 @@ def test_the_tuned_entrys_comments_read_the_suites_shipped_group():
 def test_the_shipped_wallfollow_entries_are_what_ship_search_writes():
     import yaml
 
+    from benchmarks.runner.zoo import tune_caq_choice
     from benchmarks.scripts import ship_search
     from benchmarks.scripts.tune_caq import TUNED_YAML, WALLFOLLOW_PART, read_part
 
@@ -461,7 +462,7 @@ def test_the_shipped_wallfollow_entries_are_what_ship_search_writes():
     before = yaml.safe_load(ship_search.ship(number, search))
     for env_id in ("WallFollowingDiscrete-v1", "WallFollowingFurnishedDiscrete-v1"):
         settings = {k: v for k, v in before[env_id].items() if k not in ship_search.FIXED}
-        assert settings == ship_search.discrete_choice()[1] and settings["receptive_field"] == 0.306704
+        assert settings == tune_caq_choice()[1] and settings["receptive_field"] == 0.306704
         assert before[env_id]["action_mode"] == "discrete"
     assert ship_search.shipped(ship_search.ship(number, search)) == (search, number, False, None)
 

@@ -8,11 +8,12 @@ WallFollowingFurnished-v1: confirmed in the room on 60 held-out seeds, and in th
 more failures (learning and deployed) and no more runs with a collision than the entry it replaces
 (``benchmarks/results/learner/summary.md``). This script writes that trial's settings, read from
 ``benchmarks/results/learner/search-22.json``, into the wall-following part of
-``sb3_cq/zoo/hyperparams/caq_tuned.yml`` (``benchmarks.scripts.tune_caq.write_part``). The discrete entries
-(WallFollowingDiscrete-v1, WallFollowingFurnishedDiscrete-v1) keep the settings ``tune_caq`` chose, read
-back from the file's own discrete entry: the trial was never measured in discrete mode. Running
-``tune_caq`` again rewrites the whole part with its own choice; run this script after it to ship the trial
-again.
+``sb3_cq/zoo/hyperparams/caq_tuned.yml`` (``benchmarks.scripts.tune_caq.write_part``). Without ``--discrete``
+the discrete entries (WallFollowingDiscrete-v1, WallFollowingFurnishedDiscrete-v1) get the settings
+``tune_caq`` chose, as its report records them (``benchmarks.runner.zoo.tune_caq_choice``); with it (round
+32) the trial in discrete mode. ``--setting ROUND:NAME`` adds a learner_options round's setting on top of the
+trial in the continuous entries (round 34: κ = 0). Running ``tune_caq`` again rewrites the whole part with
+its own choice; run this script after it to ship the trial again.
 """
 
 from __future__ import annotations
@@ -49,11 +50,6 @@ def entry(env_id: str, anchor: str, action_mode: str, params: dict[str, Any]) ->
         *(f"  {key}: {_value(value)}" for key, value in sorted(params.items())),
         *ENTRY_TAIL,
     ]
-
-
-def discrete_choice() -> tuple[str, dict[str, Any]]:
-    """tune_caq's choice (the discrete entries' settings before round 32): its trial's name and settings."""
-    return tune_caq_choice()
 
 
 def label(search: int, number: int) -> str:
@@ -105,7 +101,7 @@ def ship(
             f" {setting[0]} with",
             f'# learner_options round {setting[0]}\'s setting "{setting[1]}" ({said}) on top',
         ]
-    old_name, old = discrete_choice()
+    old_name, old = tune_caq_choice()
     if discrete:
         about_discrete = [
             "# The discrete entries: the same trial in discrete mode, shipped by learner_options round"
