@@ -278,6 +278,25 @@ def test_the_gym_options_resolve_omega_from_the_entrys_initial_q():
                                                           "replay K=10000 n=4"]  # fmt: skip
 
 
+def test_the_gym_options_resolve_k_r_from_the_entrys_receptive_field():
+    from benchmarks.scripts import learner_gym
+    from sb3_cq.zoo import hyperparameters
+
+    env_id = "LunarLanderContinuous-v3"
+    own = hyperparameters("caq", env_id, "tuned")
+    name = "R lead μ=0.1 k_q, yields at crashes, k_r×3, ε=0.05"  # round 39: k_r in units of the entry's
+    kwargs = learner_gym.setting_kwargs(env_id, name, 39)
+    assert kwargs["receptive_field"] == pytest.approx(3 * own["receptive_field"])
+    assert kwargs["exploration_rate"] == 0.05 and kwargs["reflex_as_action"] is True
+    assert learner_gym.setting_kwargs(env_id, "tuned", 39)["receptive_field"] == own["receptive_field"]
+    changes = learner_gym.shipped_changes(env_id, 39, name)  # what ship would write: numbers, no multiples
+    assert changes["receptive_field"] == pytest.approx(3 * own["receptive_field"])
+    assert learner_gym.FIELD_OF_K_R not in changes
+    assert changes["reflex_action_lead"] == pytest.approx(0.1 * own["initial_q"])
+    pendulum = learner_gym.setting_kwargs("Pendulum-v1", "R, ε_f=0.2", 38)
+    assert pendulum["fixed_action_exploration"] == 0.2 and pendulum["reflex_as_action"] is True
+
+
 def test_the_tuned_entries_comparisons_are_the_generated_ones():
     from benchmarks.scripts import tuned_comments
     from benchmarks.scripts.tune_caq import COMPARISON_PART, TUNED_YAML, read_part

@@ -1,5 +1,5 @@
-"""The learner options beyond the paper on Gymnasium tasks (issue 20): Pendulum-v1 (round 11), CartPole-v1
-and LunarLanderContinuous-v3 (rounds 12 and 16).
+"""The learner options beyond the paper on Gymnasium tasks (issue 20): Pendulum-v1 (rounds 11, 35, 38),
+CartPole-v1 (12, 16, 36), LunarLanderContinuous-v3 (12, 16, 37, 39) and MountainCarContinuous-v0 (35).
 
     python -m benchmarks.scripts.learner_gym screen  [--env ENV_ID] [--workers 2]
     python -m benchmarks.scripts.learner_gym confirm --choice NAME [--env ENV_ID] [--workers 2]
@@ -133,6 +133,49 @@ never acts. Every CartPole termination is a failure (the pole fell or the cart l
   above the reflex at p < 0.05, paired. A confirmed setting ships in CartPole-v1's ``-conf tuned`` entry,
   its wrapper with it; nothing else does.
 
+The protocol of round 38 (``--round 38``; Pendulum-v1), fixed in this docstring's commit before the task was
+run with the option. The measured reason Pendulum stays about 37 above its reflex (round 35, +80 asked): the
+map keeps the reflex's zero correction in most units (55 of 64, issue 20), and continuous mode never
+explores, so TD never values the corrections the reflex does not take. The reflex's own docstring measures
+what one of them is worth: pumping with the full torque 2 scores -161.9 where the reflex's half torque
+scores -262.6 (100 episodes), and with the entry's ``ResidualReflexWrapper`` (scale 0.5) that is the fixed
+correction +1 along θ̇ while pumping. ``fixed_action_exploration`` ε_f (learner_options round 24: one of the
+M fixed actions at random, executed exactly, in place of the greedy choice) tries them; in the room it made
+failure units that turned, and Pendulum has no failures. It needs the reflex's column R, which on the
+residual form is the zero correction.
+
+- **Settings** (``_ROUND_38``): the tuned entry; R alone (the reference: R starts k_q (1 − f) above every
+  fixed action, so it is the tuned map's start with one more column); R with ε_f = 0.05, 0.1 and 0.2 (round
+  24's grid without its schedule, which the zoo's YAML cannot write). Nearest the paper first.
+- **Screen** (``screen --round 38 --env Pendulum-v1``): the training seeds 1000-1004, 10 evaluation episodes
+  each. The choice is the highest mean evaluation return, ties to the setting listed first. Written to
+  ``gym-screen-38.md``.
+- **Confirm** (only if the choice is not the tuned entry): the choice and the tuned entry on held-out seeds
+  never used before, 2050-2059, confirmed at Welch's p < 0.05 with the higher mean. The issue's target (at
+  least 80 above the reflex on the same starting states) is read from the same table. A confirmed setting
+  ships in Pendulum-v1's ``-conf tuned`` entry; nothing else does.
+
+The protocol of round 39 (``--round 39``; LunarLanderContinuous-v3), fixed in the same commit, before the task
+was run with a changed receptive field. The measured reason LunarLander stays at its reflex: its map holds
+1,556-2,109 units after 50,000 steps (round 37), so a unit sees about 24-32 decisions for its 25 actions and
+no fixed action can be valued against the reflex in it. A coarser map (a larger k_r) gives each unit more
+decisions; with the reflex's column R the reflex's own action is executed exactly wherever R leads, however
+coarse the map, so coarseness does not cost the reflex's competence (round 16: R alone scores the reflex's
+return exactly). The entry's discrete ε is 0: with R the fixed actions are tried only once R has fallen
+below them, so the same coarser maps are also run with section 3.1's ε = 0.05 (the ε-greedy over the M + 1
+values).
+
+- **Settings** (``_ROUND_39``): the tuned entry; round 37's choice (R lead μ = 0.1 k_q, yields at crashes) at
+  the entry's k_r; the same at k_r × 2 and × 3 (in units of the entry's own k_r); and the same two with
+  ε = 0.05. Nearest the paper first.
+- **Screen** (``screen --round 39 --env LunarLanderContinuous-v3``): the training seeds 1000-1004, 10
+  evaluation episodes each, the highest mean evaluation return, ties to the setting listed first. Written to
+  ``gym-screen-lunarlander-39.md``.
+- **Confirm** (only if the choice is not the tuned entry): the choice and the tuned entry on held-out seeds
+  never used before, 2060-2069. Confirmed at Welch's p < 0.05, higher mean. The issue's target (above the
+  reflex at p < 0.05, paired) is read from the same table. A confirmed setting ships in the task's entry
+  (k_r written as a number), its wrapper after the entry's own.
+
 ``ship --round N --env ENV_ID --choice NAME`` writes a confirmed setting into that task's entry of
 ``caq_tuned.yml``'s Gymnasium part (:func:`shipped_block`), with a comment naming the round and its
 report; it refuses a setting whose confirmation report does not say it was confirmed. Running
@@ -160,6 +203,13 @@ CONFIRM_SEEDS = range(2000, 2010)
 BASELINE = "tuned"
 ADVICE_OF_K_Q = "reflex_advice of k_q"  # a setting's ω as a multiple of the entry's initial_q (run_one)
 LEAD_OF_K_Q = "reflex_action_lead of k_q"  # a setting's μ as a multiple of the entry's initial_q
+FIELD_OF_K_R = "receptive_field of k_r"  # a setting's k_r as a multiple of the entry's receptive_field
+#: (a setting's key, the ContinuousActionQ argument it resolves to, the entry's argument it multiplies)
+MULTIPLES = (
+    (ADVICE_OF_K_Q, "reflex_advice", "initial_q"),
+    (LEAD_OF_K_Q, "reflex_action_lead", "initial_q"),
+    (FIELD_OF_K_R, "receptive_field", "receptive_field"),
+)
 
 _ROUND_11: dict[str, dict[str, Any]] = {
     BASELINE: {},
@@ -223,6 +273,30 @@ def _yields_at(events: str, failures: dict[str, Any]) -> dict[str, dict[str, Any
 _ROUND_36 = _yields_at("falls", _FALLS)
 #: round 37: the same at LunarLander's crashes
 _ROUND_37 = _yields_at("crashes", _CRASHES)
+#: round 38: the reflex's column R on Pendulum's residual form, with ε_f over the fixed corrections
+_ROUND_38: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "R": {"reflex_as_action": True},
+    **{
+        f"R, ε_f={eps:g}": {"reflex_as_action": True, "fixed_action_exploration": eps}
+        for eps in (0.05, 0.1, 0.2)
+    },
+}
+_LEAD_37 = "R lead μ=0.1 k_q, yields at crashes"
+#: round 39: round 37's choice on coarser maps (k_r in units of the entry's), without and with ε = 0.05
+_ROUND_39: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    _LEAD_37: _ROUND_37[_LEAD_37],
+    **{f"{_LEAD_37}, k_r×{k:g}": {**_ROUND_37[_LEAD_37], FIELD_OF_K_R: float(k)} for k in (2, 3)},
+    **{
+        f"{_LEAD_37}, k_r×{k:g}, ε=0.05": {
+            **_ROUND_37[_LEAD_37],
+            FIELD_OF_K_R: float(k),
+            "exploration_rate": 0.05,
+        }
+        for k in (2, 3)
+    },
+}
 #: round -> task -> setting name -> arguments (``SETTINGS`` is rounds 11 and 12, one task each)
 ROUNDS: dict[int, dict[str, dict[str, dict[str, Any]]]] = {
     11: SETTINGS,
@@ -231,6 +305,8 @@ ROUNDS: dict[int, dict[str, dict[str, dict[str, Any]]]] = {
     35: {"Pendulum-v1": _ROUND_35, "MountainCarContinuous-v0": _ROUND_35},
     36: {"CartPole-v1": _ROUND_36},
     37: {"LunarLanderContinuous-v3": _ROUND_37},
+    38: {"Pendulum-v1": _ROUND_38},
+    39: {"LunarLanderContinuous-v3": _ROUND_39},
 }
 #: held-out seeds of a round, when not CONFIRM_SEEDS
 CONFIRM_SEEDS_BY_ROUND = {
@@ -238,6 +314,8 @@ CONFIRM_SEEDS_BY_ROUND = {
     35: range(2020, 2030),
     36: range(2030, 2040),
     37: range(2040, 2050),
+    38: range(2050, 2060),
+    39: range(2060, 2070),
 }
 #: task -> what its report files' names add to gym-screen / gym-confirm
 REPORT_SUFFIX = {
@@ -250,17 +328,17 @@ REPORT_SUFFIX = {
 
 def setting_kwargs(env_id: str, name: str, number: int = 12) -> dict[str, Any]:
     """The ContinuousActionQ arguments of setting ``name`` of round ``number`` on ``env_id``: its tuned
-    entry's, with the setting's changes (ω and μ given as multiples of the entry's initial_q resolved to
-    numbers)."""
+    entry's, with the setting's changes (ω and μ given as multiples of the entry's initial_q, k_r as a
+    multiple of its receptive_field, resolved to numbers: ``MULTIPLES``)."""
     from sb3_cq.zoo import hyperparameters
 
     kwargs = hyperparameters("caq", env_id, "tuned")
     kwargs.pop("policy", None)
     changes = dict(ROUNDS[number][env_id][name])
     changes.pop(ENV_WRAPPER, None)  # wrappers, not arguments: run_one applies them
-    for key, argument in ((ADVICE_OF_K_Q, "reflex_advice"), (LEAD_OF_K_Q, "reflex_action_lead")):
+    for key, argument, base in MULTIPLES:
         if key in changes:
-            changes[argument] = changes.pop(key) * float(kwargs["initial_q"])
+            changes[argument] = changes.pop(key) * float(kwargs[base])
     return {**kwargs, **changes}
 
 
@@ -368,11 +446,12 @@ def shipped_block(block: list[str], env_id: str, number: int, name: str) -> list
 
 
 def shipped_changes(env_id: str, number: int, name: str) -> dict[str, Any]:
-    """Setting ``name``'s changes as the entry writes them: μ and ω in units of the entry's k_q resolved to
-    numbers (``setting_kwargs``), its wrappers under the zoo's ``env_wrapper``."""
+    """Setting ``name``'s changes as the entry writes them: μ and ω in units of the entry's k_q and k_r in
+    units of its own, resolved to numbers (``setting_kwargs``); its wrappers under the zoo's
+    ``env_wrapper``."""
     changes = dict(ROUNDS[number][env_id][name])
     resolved = setting_kwargs(env_id, name, number)
-    for key, argument in ((ADVICE_OF_K_Q, "reflex_advice"), (LEAD_OF_K_Q, "reflex_action_lead")):
+    for key, argument, _ in MULTIPLES:
         if key in changes:
             del changes[key]
             changes[argument] = resolved[argument]
