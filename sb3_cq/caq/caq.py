@@ -213,6 +213,16 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         where R leads, else the blend's best action l), that action itself excluded: noise around the
         executed action (issue 20), so that a correction next to the reflex's choice is tried and valued
         by TD without the far turns that made round 24's failures (learner_options round 30 ablates it).
+    :param fixed_action_optimism: False (the default: an ε_f draw leaves Q as it is) or True, with
+        ``fixed_action_exploration``: the first time ε_f draws a fixed action in a unit, its Q-value is raised
+        to the unit's Q(i, R) if it is below (optimistic initial values relative to the unit's own: Sutton &
+        Barto 2018, section 2.6; issue 20's "optimistic values for untried actions relative to the unit's
+        own"). Greedy steps then take it (a tie goes to the fixed action) until TD has valued it below R, so
+        it is tried on-policy as often as it takes to value it. Why: on Pendulum-v1 the tuned map's zero
+        correction is valued 2-39 after 50,000 decisions and the other corrections still near their start in
+        [0, f k_q], so ε_f's draws (α = 0.019) never lift one near R (learner_gym round 38,
+        ``benchmarks.scripts.learner_gym diagnose``). The draws are counted in ``itpm.visits``, saved with
+        the model. Not combined with ``neighbor_smoothing``.
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
@@ -268,6 +278,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         reflex_yields_at_failures: bool = False,
         fixed_action_exploration: float | Schedule = 0.0,
         fixed_action_exploration_radius: int | None = None,
+        fixed_action_optimism: bool = False,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
@@ -324,6 +335,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         self.reflex_yields_at_failures = reflex_yields_at_failures
         self.fixed_action_exploration = fixed_action_exploration
         self.fixed_action_exploration_radius = fixed_action_exploration_radius
+        self.fixed_action_optimism = bool(fixed_action_optimism)
         self.reflex = reflex
         self._n_units_at_dump = 0
         self._td_abs_sum = 0.0
@@ -399,6 +411,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
                 self.fixed_action_exploration, self._current_progress_remaining
             ),
             "fixed_action_exploration_radius": self.fixed_action_exploration_radius,  # r_f (None: all M)
+            "fixed_action_optimism": self.fixed_action_optimism,  # an ε_f draw's first lift to Q(i, R)
             "observation_scale": resolve_observation_scale(self.observation_scale, self.observation_space),
         }
         self.policy = self.policy_class(  # type: ignore[assignment]

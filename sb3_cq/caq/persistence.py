@@ -125,6 +125,7 @@ class ModelFileMixin(_MixinBase):
         ("reflex_yields_at_failures", "reflex_yields_at_failures"),
         ("fixed_action_exploration", "fixed_action_exploration"),
         ("fixed_action_exploration_radius", "fixed_action_exploration_radius"),
+        ("fixed_action_optimism", "fixed_action_optimism"),
     )
 
     def save(

@@ -247,4 +247,29 @@ def check_reflex_column(hyperparameters: Mapping[str, Any]) -> bool:
                 "fixed_action_exploration_radius (r_f) says where ε_f draws: it needs"
                 " fixed_action_exploration > 0 (or a schedule)"
             )
+    check_fixed_action_optimism(hyperparameters)
     return bool(column)
+
+
+def check_fixed_action_optimism(hyperparameters: Mapping[str, Any]) -> None:
+    """Check ``fixed_action_optimism`` (``sb3_cq.learners.reflex_column.lift_untried``): a bool, on only with
+    ε_f (which already needs R, in continuous mode) and not with ``neighbor_smoothing``.
+
+    :param hyperparameters: ContinuousActionQ's arguments by name.
+    :raises ValueError: naming the option (TypeError for a value of the wrong kind)
+    """
+    optimism, tries = hyperparameters["fixed_action_optimism"], hyperparameters["fixed_action_exploration"]
+    if not isinstance(optimism, bool | np.bool_):
+        raise TypeError(f"fixed_action_optimism must be True or False, got {brief(optimism)}")
+    if not optimism:
+        return
+    if not (callable(tries) or fixed_action_exploration_at(tries, 1.0) > 0.0):
+        raise ValueError(
+            "fixed_action_optimism lifts a fixed action when ε_f first draws it: it needs"
+            " fixed_action_exploration > 0 (or a schedule)"
+        )
+    if hyperparameters["neighbor_smoothing"]:
+        raise ValueError(
+            "fixed_action_optimism and neighbor_smoothing cannot be combined: the lift reads the unit's"
+            " own Q(i, R), not the smoothed row (set one of them to its default)"
+        )

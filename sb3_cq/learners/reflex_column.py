@@ -62,6 +62,12 @@ actions, valued by the same backups.
   corrections next to the executed action, which round 29's diagnosis (``steering-29.md``) says the map
   never values: the five fixed actions have no correction inside the straight band |a| <= 5°, and with
   finer ones (``n_actions``) a new unit favours only the reflex's choice.
+- ``fixed_action_optimism`` (learner_gym round 40): the first ε_f draw of a fixed action in a unit raises
+  its Q-value to the unit's Q(i, R) if it is below (:func:`lift_untried`): optimistic initial values
+  relative to the unit's own (Sutton & Barto 2018, section 2.6). With the paper's α an action tried a few
+  times stays near its start in [0, f k_q] while Q(i, R) has grown with the task's returns, so an ε_f draw
+  alone never makes it the unit's choice; lifted, it is taken greedily (ties go to the fixed action) until
+  TD has valued it below R. The draws are counted in ``itpm.visits`` (saved with the learner's state).
 
 Each robot keeps ``reflex_choice``, the reflex's action index in its current situation when its pair is R
 (else −1), saved with the model. Every step calls the reflex once and takes the learner's Python path. Not
@@ -84,7 +90,14 @@ if TYPE_CHECKING:
 from sb3_cq.learners.selection import blended_q, continuous_selection, discrete_selection, greedy_index
 from sb3_cq.map.kernels import Pair, smoothed_row_kernel
 
-__all__ = ["ReflexColumnMixin", "ReflexSelection", "near_action", "reflex_column_row", "yield_reflex_lead"]
+__all__ = [
+    "ReflexColumnMixin",
+    "ReflexSelection",
+    "lift_untried",
+    "near_action",
+    "reflex_column_row",
+    "yield_reflex_lead",
+]
 
 
 class ReflexSelection(NamedTuple):
@@ -142,6 +155,15 @@ def yield_reflex_lead(q: np.ndarray, traces: np.ndarray, units: np.ndarray) -> N
     q[units, -1] = rows[:, -1] - share * lead
 
 
+def lift_untried(q: np.ndarray, visits: np.ndarray, unit: int, tried: int, reflex_column: int) -> None:
+    """``fixed_action_optimism``: count ε_f's draw of fixed action ``tried`` in ``unit`` (N(i, a) += 1) and,
+    on its first draw there, raise Q(i, a) to Q(i, R) (column ``reflex_column``) if it is below. In place;
+    a later draw, or an action already at or above R, changes only the count."""
+    if visits[unit, tried] == 0.0:
+        q[unit, tried] = max(q[unit, tried], q[unit, reflex_column])
+    visits[unit, tried] += 1.0
+
+
 def near_action(centre: int, radius: int, n_actions: int, rng: np.random.Generator) -> int:
     """A fixed action drawn uniformly among those at most ``radius`` steps from ``centre``, itself excluded
     (``fixed_action_exploration_radius`` r_f): one ``rng.integers`` over the candidates in increasing order.
@@ -169,6 +191,7 @@ class ReflexColumnMixin(LearnerParts):
         other_q_fraction: float
         fixed_action_exploration: float
         fixed_action_exploration_radius: int | None
+        fixed_action_optimism: bool
         _predict_blend: tuple | None
 
     def _add_reflex_unit(self, x: np.ndarray, favoured: int, failure: bool) -> int:
@@ -230,17 +253,24 @@ class ReflexColumnMixin(LearnerParts):
             explores = epsilon > 0.0 and self.rng.random() < epsilon
             if explores and radius is None:  # ε_f: a fixed action at random, exactly
                 tried = int(self.rng.integers(m))
-                return ReflexSelection(Pair(unit, tried, 0.0, 0.0), False, float(q[tried]), -1)
+                return self._explored(unit, tried, q)
             chosen = self._greedy_with_reflex(unit, x_env, q)
             if explores:  # r_f: a fixed action near the one the greedy choice executes
                 assert radius is not None
                 centre = chosen.reflex_choice if chosen.reflex_choice >= 0 else chosen.pair.best
-                tried = near_action(centre, radius, m, self.rng)
-                return ReflexSelection(Pair(unit, tried, 0.0, 0.0), False, float(q[tried]), -1)
+                return self._explored(unit, near_action(centre, radius, m, self.rng), q)
             return chosen
         best, greedy = discrete_selection(q, self.exploration_rate if explore else 0.0, self.rng)
         choice = int(self.reflex_index(x_env)) if best == m else -1
         return ReflexSelection(Pair(unit, best, 0.0, 0.0), bool(greedy), float(q[best]), choice)
+
+    def _explored(self, unit: int, tried: int, q: np.ndarray) -> ReflexSelection:
+        # an ε_f step: fixed action ``tried`` executed exactly, one trace; with fixed_action_optimism its
+        # first draw in the unit lifts Q(i, tried) to Q(i, R) (lift_untried), so greedy steps then take it
+        # (a tie goes to the fixed action) until TD has valued it below R
+        if self.fixed_action_optimism:
+            lift_untried(self.itpm.arrays.q, self.itpm.arrays.visits, unit, tried, self.n_actions)
+        return ReflexSelection(Pair(unit, tried, 0.0, 0.0), False, float(q[tried]), -1)
 
     def _greedy_with_reflex(self, unit: int, x_env: np.ndarray, q: np.ndarray) -> ReflexSelection:
         # continuous step 5 without exploration: R (argmax over the M + 1, ties to the lowest index) executes

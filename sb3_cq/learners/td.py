@@ -141,6 +141,8 @@ class TDLearner(
         that step 5 takes one of the M fixed actions at random, executed exactly (``reflex_column``).
     :param fixed_action_exploration_radius: r_f >= 1 or None: ε_f draws among the fixed actions at most r_f
         steps from the action the greedy choice executes, itself excluded (None: all M).
+    :param fixed_action_optimism: with ε_f, the first draw of a fixed action in a unit raises its Q-value to
+        the unit's Q(i, R) if it is below (``reflex_column``; the draws counted in ``itpm.visits``).
     """
 
     def __init__(
@@ -182,6 +184,7 @@ class TDLearner(
         reflex_yields_at_failures: bool = False,
         fixed_action_exploration: float = 0.0,
         fixed_action_exploration_radius: int | None = None,
+        fixed_action_optimism: bool = False,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -212,10 +215,12 @@ class TDLearner(
         self.fixed_action_exploration = float(fixed_action_exploration)  # ε_f (the paper: 0)
         radius = fixed_action_exploration_radius  # r_f: ε_f's draws near the greedy action (None: all M)
         self.fixed_action_exploration_radius = None if radius is None else int(radius)
+        self.fixed_action_optimism = bool(fixed_action_optimism)  # an ε_f draw's first lift to Q(i, R)
         self._columns = self.n_actions + self.reflex_as_action  # of Q, the traces and the blends' rows
         self._predict_blend = self._robot_blends(self._columns)[0] if self._smoothing else None
         self.exploration_bonus = float(exploration_bonus)  # c
-        self.counts_visits = self.exploration_bonus > 0.0  # N(i, ϱ) kept (and saved) once c > 0
+        # N(i, ϱ) kept (and saved) once c > 0, or with fixed_action_optimism (ε_f's draws of each action)
+        self.counts_visits = self.exploration_bonus > 0.0 or self.fixed_action_optimism
         self.replay_size = int(replay_size)  # K (sb3_cq.learners.replay; the paper: 0)
         self.replay_updates = int(replay_updates)  # n
         self.reflex_advice = float(reflex_advice)  # ω (sb3_cq.learners.advice; the paper: 0)
