@@ -278,6 +278,14 @@ def test_the_gym_options_resolve_omega_from_the_entrys_initial_q():
                                                           "replay K=10000 n=4"]  # fmt: skip
 
 
+def test_the_gym_diagnosis_refuses_a_task_without_the_residual_form(capsys):
+    from benchmarks.scripts import learner_gym
+
+    with pytest.raises(SystemExit):
+        learner_gym.main(["diagnose", "--round", "39", "--env", "LunarLanderContinuous-v3"])
+    assert "is not a residual form: its reflex is not the zero correction" in capsys.readouterr().err
+
+
 def test_the_gym_options_resolve_k_r_from_the_entrys_receptive_field():
     from benchmarks.scripts import learner_gym
     from sb3_cq.zoo import hyperparameters

@@ -5,6 +5,7 @@ CartPole-v1 (12, 16, 36), LunarLanderContinuous-v3 (12, 16, 37, 39) and Mountain
     python -m benchmarks.scripts.learner_gym confirm --choice NAME [--env ENV_ID] [--workers 2]
     python -m benchmarks.scripts.learner_gym {screen,confirm} --round 16 --env ENV_ID [--choice NAME]
     python -m benchmarks.scripts.learner_gym ship --round 35 --env ENV_ID --choice NAME
+    python -m benchmarks.scripts.learner_gym diagnose --round 40 --env Pendulum-v1
 
 Each setting is one or two ContinuousActionQ arguments on top of the task's shipped ``-conf tuned`` entry
 (``sb3_cq/zoo/hyperparams/caq_tuned.yml``), learnt for the entry's budget, then 10 evaluation episodes
@@ -176,6 +177,27 @@ values).
   reflex at p < 0.05, paired) is read from the same table. A confirmed setting ships in the task's entry
   (k_r written as a number), its wrapper after the entry's own.
 
+The protocol of round 40 (``--round 40``; Pendulum-v1), fixed in this docstring's commit before the task was
+run with the option, after round 38. ``diagnose --round 40 --env Pendulum-v1`` (the tuned entry alone on
+the training seeds, :func:`diagnose`; written to ``gym-diagnose-40.md``) measures why ε_f did not help:
+after 50,000 decisions the zero correction's Q-value has grown with the task's returns (the offset of the
+entry's ``AffineReward`` makes the reflex's reward about 0 a step, and the learnt policy's above it) while
+the other corrections stay near their start in [0, f k_q]; an ε_f draw moves one by α = 0.019 of its TD
+error, so a correction tried a few dozen times in a unit stays far below R and is never the unit's choice.
+The option beyond the paper that acts on that, ``fixed_action_optimism`` (new, issue 20's "optimistic values
+for untried actions relative to the unit's own"), lifts a fixed action to the unit's Q(i, R) on its first
+ε_f draw there, so greedy steps take it until TD has valued it below R.
+
+- **Settings** (``_ROUND_40``): the tuned entry; round 38's R with ε_f = 0.1 (the reference without the
+  lift); R with ε_f = 0.05, 0.1 and 0.2 and the lift. Nearest the paper first.
+- **Screen** (``screen --round 40 --env Pendulum-v1``): the training seeds 1000-1004, 10 evaluation episodes
+  each; the choice is the highest mean evaluation return, ties to the setting listed first. Written to
+  ``gym-screen-40.md``.
+- **Confirm** (only if the choice is not the tuned entry): the choice and the tuned entry on held-out seeds
+  never used before, 2070-2079, confirmed at Welch's p < 0.05 with the higher mean; the issue's target (at
+  least 80 above the reflex on the same starting states) read from the same table. A confirmed setting
+  ships in Pendulum-v1's ``-conf tuned`` entry; nothing else does.
+
 ``ship --round N --env ENV_ID --choice NAME`` writes a confirmed setting into that task's entry of
 ``caq_tuned.yml``'s Gymnasium part (:func:`shipped_block`), with a comment naming the round and its
 report; it refuses a setting whose confirmation report does not say it was confirmed. Running
@@ -297,6 +319,19 @@ _ROUND_39: dict[str, dict[str, Any]] = {
         for k in (2, 3)
     },
 }
+#: round 40: ε_f with the lift of a fixed action to the unit's Q(i, R) on its first draw
+_ROUND_40: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "R, ε_f=0.1": _ROUND_38["R, ε_f=0.1"],
+    **{
+        f"R, ε_f={eps:g}, optimism": {
+            "reflex_as_action": True,
+            "fixed_action_exploration": eps,
+            "fixed_action_optimism": True,
+        }
+        for eps in (0.05, 0.1, 0.2)
+    },
+}
 #: round -> task -> setting name -> arguments (``SETTINGS`` is rounds 11 and 12, one task each)
 ROUNDS: dict[int, dict[str, dict[str, dict[str, Any]]]] = {
     11: SETTINGS,
@@ -307,6 +342,7 @@ ROUNDS: dict[int, dict[str, dict[str, dict[str, Any]]]] = {
     37: {"LunarLanderContinuous-v3": _ROUND_37},
     38: {"Pendulum-v1": _ROUND_38},
     39: {"LunarLanderContinuous-v3": _ROUND_39},
+    40: {"Pendulum-v1": _ROUND_40},
 }
 #: held-out seeds of a round, when not CONFIRM_SEEDS
 CONFIRM_SEEDS_BY_ROUND = {
@@ -316,6 +352,7 @@ CONFIRM_SEEDS_BY_ROUND = {
     37: range(2040, 2050),
     38: range(2050, 2060),
     39: range(2060, 2070),
+    40: range(2070, 2080),
 }
 #: task -> what its report files' names add to gym-screen / gym-confirm
 REPORT_SUFFIX = {
@@ -377,6 +414,70 @@ def run_one(job: tuple[str, str, int] | tuple[str, str, int, int]) -> dict[str, 
         "units": model.policy.itpm.n_units,
         "decisions_per_s": budget / cpu,
     }
+
+
+def map_values(job: tuple[str, str, int, int]) -> dict[str, Any]:
+    """Setting ``name`` of round ``number`` on a residual-form task (``env_id``) learnt for the tuned entry's
+    budget on ``seed``: per unit, the Q-value of the reflex's own action (R's column with
+    ``reflex_as_action``, else the zero correction, the middle one of the M) and the largest of the other
+    fixed actions', and how many units have the reflex's action best."""
+    import warnings
+
+    import gymnasium as gym
+
+    from sb3_cq import ContinuousActionQ
+    from sb3_cq.zoo import entry, wrap_env
+
+    env_id, name, seed, number = job
+    kwargs = setting_kwargs(env_id, name, number)
+    env = wrap_env(gym.make(env_id), "caq", env_id, "tuned")
+    model = ContinuousActionQ("ITPMPolicy", env, seed=seed, **kwargs)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        model.learn(int(entry("caq", env_id, "tuned")["n_timesteps"]))
+    q = np.array(model.policy.itpm.q_values)
+    m = int(kwargs.get("n_actions", 5))
+    own = m if kwargs.get("reflex_as_action") else m // 2  # R's column, or the zero correction
+    others = np.delete(q, own, axis=1)
+    return {
+        "setting": name,
+        "seed": seed,
+        "own": q[:, own].tolist(),
+        "others": others.max(axis=1).tolist(),
+        "own_best": int(np.sum(q.argmax(axis=1) == own)),
+        "f_k_q": float(kwargs["other_q_fraction"]) * float(kwargs["initial_q"]),
+    }
+
+
+def diagnose(env_id: str, number: int, workers: int) -> list[str]:
+    """``diagnose``'s report lines: :func:`map_values` for each setting of round ``number`` on the training
+    seeds, one row a setting and seed."""
+    from sb3_cq.zoo import entry
+
+    wrappers = [
+        next(iter(w)) if isinstance(w, dict) else w for w in entry("caq", env_id, "tuned")["env_wrapper"]
+    ]
+    if not any(w.endswith("ResidualReflexWrapper") for w in wrappers):
+        raise ValueError(
+            f"{env_id}'s tuned entry is not a residual form: its reflex is not the zero correction"
+        )
+    with mp.get_context("spawn").Pool(workers) as pool:
+        jobs = [(env_id, name, seed, number) for name in ROUNDS[number][env_id] for seed in SCREEN_SEEDS]
+        rows = pool.map(map_values, jobs)
+    lines = [
+        "| setting | seed | units | the reflex's action best | its Q: min / median / max"
+        " | the other fixed actions' largest Q: min / median / max | their start [0, f k_q] |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for row in rows:
+        own, others = np.array(row["own"]), np.array(row["others"])
+        lines.append(
+            f"| {row['setting']} | {row['seed']} | {len(own)} | {row['own_best']}"
+            f" | {own.min():.2f} / {np.median(own):.2f} / {own.max():.2f}"
+            f" | {others.min():.2f} / {np.median(others):.2f} / {others.max():.2f}"
+            f" | [0, {row['f_k_q']:.3f}] |"
+        )
+    return lines
 
 
 def table(results: list[dict[str, Any]], names: list[str]) -> list[str]:
@@ -480,7 +581,7 @@ def ship(env_id: str, number: int, name: str) -> None:
 
 def main(argv: list[str] | None = None) -> int:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    parser.add_argument("phase", choices=("screen", "confirm", "ship"))
+    parser.add_argument("phase", choices=("screen", "confirm", "ship", "diagnose"))
     parser.add_argument("--choice", help="confirm: the setting chosen by screen")
     tasks = sorted({task for tables in ROUNDS.values() for task in tables})
     parser.add_argument("--env", default=ENV_ID, choices=tasks, help=f"the task (default: {ENV_ID})")
@@ -503,6 +604,27 @@ def main(argv: list[str] | None = None) -> int:
         except ValueError as error:
             parser.error(str(error))
         print(f"shipped {args.choice} (round {args.round}) in {args.env}'s -conf tuned entry")
+        return 0
+    if args.phase == "diagnose":
+        t0 = time.perf_counter()
+        try:
+            rows = diagnose(args.env, args.round, args.workers)
+        except ValueError as error:
+            parser.error(str(error))
+        lines = [
+            f"# The tuned entry's map on {args.env}: where its Q-values stand after learning",
+            "",
+            f"Written by `python -m benchmarks.scripts.learner_gym {' '.join(command)}`"
+            f" ({time.perf_counter() - t0:.0f} s): each setting of the round for the tuned entry's budget on"
+            f" the training seeds {SCREEN_SEEDS.start}-{SCREEN_SEEDS.stop - 1}; per unit, the Q-value of the"
+            " reflex's own action (R's column with the reflex's column, else the zero correction of the"
+            " residual form) and the largest of the other fixed actions' (with R: all M).",
+            "",
+            *rows,
+        ]
+        path = OUT / f"gym-diagnose{REPORT_SUFFIX[args.env]}-{args.round}.md"
+        path.write_text("\n".join(lines) + "\n")
+        print("\n".join(lines))
         return 0
     names = list(settings) if args.phase == "screen" else [BASELINE, args.choice]
     seeds = SCREEN_SEEDS if args.phase == "screen" else CONFIRM_SEEDS_BY_ROUND.get(args.round, CONFIRM_SEEDS)

@@ -442,7 +442,7 @@ def gym_summary() -> list[str]:
     """The ``learner_gym`` rounds against issue 20's targets on the Gymnasium tasks: every setting of every
     screen (training seeds) and confirmation (held-out seeds)."""
     reports = sorted(
-        (read_gym_report(p) for p in OUT.glob("gym-*.md")),
+        (read_gym_report(p) for p in OUT.glob("gym-*.md") if not p.name.startswith("gym-diagnose")),
         key=lambda r: (r["env"], r["round"], r["phase"] == "confirm"),
     )
     lines = [
