@@ -219,10 +219,12 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         Barto 2018, section 2.6; issue 20's "optimistic values for untried actions relative to the unit's
         own"). Greedy steps then take it (a tie goes to the fixed action) until TD has valued it below R, so
         it is tried on-policy as often as it takes to value it. Why: on Pendulum-v1 the tuned map's zero
-        correction is valued 2-39 after 50,000 decisions and the other corrections still near their start in
-        [0, f k_q], so ε_f's draws (α = 0.019) never lift one near R (learner_gym round 38,
-        ``benchmarks.scripts.learner_gym diagnose``). The draws are counted in ``itpm.visits``, saved with
-        the model. Not combined with ``neighbor_smoothing``.
+        correction is valued up to 33-40 after 50,000 decisions while the other corrections' median stays
+        at 0.66, near their start in [0, f k_q] (``learner_gym diagnose --round 40``), so ε_f's draws alone
+        never make one a unit's choice (learner_gym round 38). Measured in round 40: with the lift R stays
+        best in only 3-12 of 71-83 units and the return falls (−211.5 to −230.8 against −180.9), so it is
+        not chosen. The draws are counted in ``itpm.visits``, saved with the model. Not combined with
+        ``neighbor_smoothing``.
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
