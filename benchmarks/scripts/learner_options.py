@@ -462,6 +462,25 @@ no collision. In the furnished room: failures while learning not higher than the
 failures not higher than the tuned entry's, and runs with a collision no more than the tuned entry's. If
 both hold, it ships in ``-conf tuned`` for the two continuous entries; otherwise nothing ships.
 
+Round 41 (``--round 41``), fixed before it ran (this docstring's commit precedes its reports), after round 34
+shipped κ = 0. Round 29 screened finer fixed actions (M = 9, 13, 25) under κ = 1. There the section-3.2
+blend moved the executed action up to half a step from the best action, so a fixed ±5° (M = 13) or ±2.5°
+(M = 25) was executed only blended with its neighbours. The measured reason the room's reward stops near 16
+(``steering-29.md``, ``steering-34.md``) is that the five actions offer no correction inside the straight
+band |a| <= 5°. Under κ = 0 a finer fixed action is executed exactly. ``SETTINGS_41``: the tuned entry
+(search #70, κ = 0), round 31's reference (``learner_rounds.BEFORE_26``), and the tuned entry with M = 9,
+13 and 25 (round 29's grid: each keeps the reflex's five actions among its own), fewest actions first. No
+other grid. The screen (``screen --round 41``, ``screen-41.md``, both rooms, training seeds 1000-1004)
+chooses by round 31's rule: the highest mean room reward among the settings other than the reference whose
+mean failures while learning are at most the reference's in each room and that collide in neither. If the
+choice is not the tuned entry, it is confirmed on 60 held-out seeds never used before (2970-3029) in both
+rooms, with the tuned entry and the reference (``confirm --round 41 --choice NAME [--env
+WallFollowingFurnished-v1]``). It ships in ``-conf tuned`` for the two continuous entries only under round
+31's rule: (1) in the room its evaluation reward is higher than the tuned entry's at Welch's p < 0.05, its
+failures while learning are not higher than the reference's, and it collides nowhere; (2) in the furnished
+room its failures while learning are not higher than the reference's, its evaluation failures are not
+higher than the tuned entry's, and its runs with a collision are no more than the tuned entry's.
+
 ``SETTINGS``: κ (``blend_scale``) constant at 1 (the tuned entry today, the paper's blend), 0.5, 0.25 and 0,
 and decayed linearly from 1 to 0 over learning (SB3's ``LinearSchedule``).
 """

@@ -238,8 +238,12 @@ SETTINGS_34: dict[str, dict[str, Any]] = {
     BEFORE_26: _before_26(),
     **dict(list(SETTINGS_33.items())[1:]),
 }
+#: round 41: the tuned entry (κ = 0 since round 34) with round 29's finer fixed actions, executed exactly
+SETTINGS_41: dict[str, dict[str, Any]] = {BASELINE: {}, BEFORE_26: _before_26()}
+for _m in (9, 13, 25):
+    SETTINGS_41[f"M={_m}"] = {"n_actions": _m}
 #: rounds whose rule limits the failures while learning by this setting's, not the tuned entry's
-FAILURE_REFERENCE = {31: BEFORE_26, 34: BEFORE_26}
+FAILURE_REFERENCE = {31: BEFORE_26, 34: BEFORE_26, 41: BEFORE_26}
 #: the held-out seeds of a round's confirmation, when not ``CONFIRM_SEEDS``
 ROUND_CONFIRM_SEEDS = {
     8: range(2010, 2040),
@@ -265,9 +269,12 @@ ROUND_CONFIRM_SEEDS = {
     32: range(2790, 2850),
     33: range(2850, 2910),
     34: range(2910, 2970),
+    41: range(2970, 3030),
 }
 #: rounds whose screen runs both rooms, the rule's conditions holding in each
-TWO_ROOM_SCREENS = {r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17, 19, 20, 24, 29, 30, 31)}
+TWO_ROOM_SCREENS = {
+    r: "WallFollowingFurnished-v1" for r in (9, 10, 13, 14, 15, 17, 19, 20, 24, 29, 30, 31, 41)
+}
 TWO_ROOM_SCREENS[32] = "WallFollowingFurnishedDiscrete-v1"  # round 32 runs the discrete rooms
 ROUNDS = {
     1: SETTINGS,
@@ -300,4 +307,5 @@ ROUNDS = {
     32: SETTINGS_32,
     33: SETTINGS_33,
     34: SETTINGS_34,
+    41: SETTINGS_41,
 }
