@@ -341,9 +341,9 @@ def _against_reflex(confirms: list[dict]) -> list[str]:
 
 MEASURE_ROUNDS = (18, 21, 25)  # held-out measurements that choose and ship nothing by their protocol
 #: the rounds with a rule to ship their choice
-SHIP_ROUNDS = (8, 9, 10, 13, 15, 20, 23, 26, 28, 29, 30, 31, 32, 33, 34)
+SHIP_ROUNDS = (8, 9, 10, 13, 15, 20, 23, 26, 28, 29, 30, 31, 32, 33, 34, 41)
 #: round 26 on: runs with a collision against the tuned entry's
-RELATIVE_COLLISION_ROUNDS = (26, 28, 29, 30, 31, 32, 33, 34)
+RELATIVE_COLLISION_ROUNDS = (26, 28, 29, 30, 31, 32, 33, 34, 41)
 
 
 def _shipping(confirms: list[dict], number: int) -> list[str]:
