@@ -574,3 +574,33 @@ def test_the_shipped_gym_settings_are_what_learner_gym_ship_writes():
     assert entry("caq", "CartPole-v1", "tuned")["env_wrapper"] == [
         "sb3_cq.wrappers.failures.TerminationFailure"
     ]
+
+
+def test_the_readme_gives_the_learner_summarys_shipping_verdicts_and_counts_the_rest():
+    from benchmarks.report.readme import learner_verdicts
+
+    summary = "\n".join(
+        [
+            "# title",
+            "Best held-out evaluation reward of one report in the room: **A**, 15.00.",
+            "A, the shipped entry from round 3 (the tuned row after it), over all its held-out room reports"
+            " (rounds 3; 60 seeds): 15.00, against the target 14.26: met.",
+            "Round 2's rule to ship B in `-conf tuned`: confirmed in the room: no. **B does not ship.**",
+            "Round 3's rule to ship A in `-conf tuned`: confirmed in the room: yes. **A ships.**",
+            "Round 4's rule to ship C in `-conf tuned`: confirmed in the room: no. **C does not ship.**",
+            "The furnished room's target (paired): met by tuned (κ=1) (round 2, seeds 1-2: reward +1.00,"
+            " p 0.01; failures -1.00 an episode, p 0.02); A (round 3, seeds 3-4: reward +2.00, p 0.001;"
+            " failures -2.00 an episode, p 0.002).",
+        ]
+    )
+    verdicts = learner_verdicts(summary)
+    lines = summary.splitlines()
+    assert verdicts[:3] == [*lines[1:3], lines[4]]  # the best report, the pooled line, the one that ships
+    assert (
+        verdicts[3]
+        == "The rules of 2 other rounds kept their setting out of `-conf tuned` (the summary gives each)."
+    )
+    assert verdicts[4] == (
+        "The furnished room's target (paired): met in 2 report rows, most recently by A (round 3, seeds 3-4:"
+        " reward +2.00, p 0.001; failures -2.00 an episode, p 0.002)."
+    )

@@ -39,6 +39,31 @@ _SEEDS = re.compile(r"Seeds (\d+)\.\.(\d+); per seed .*?, then (\d+) evaluation 
 _CHOSEN = re.compile(r"^\| (\S+) \| \*\*chosen: (\S+) (\S+)\*\* \((.*)\) \|")
 
 
+def learner_verdicts(summary: str) -> list[str]:
+    """The learner summary's sentences a newcomer reads first: the best held-out report, each shipped entry's
+    pooled line, the rounds whose rule shipped their setting (and how many did not), and the furnished
+    room's target with its most recent report (the summary lists every one)."""
+    text = summary.splitlines()
+    verdicts = [
+        line
+        for line in text
+        if line.startswith("Best held-out") or " over all its held-out room reports " in line
+    ]
+    rules = [line for line in text if re.match(r"Round \d+'s rule to ship", line)]
+    verdicts += [line for line in rules if line.endswith(" ships.**")]
+    kept = len(rules) - len([line for line in rules if line.endswith(" ships.**")])
+    verdicts.append(
+        f"The rules of {kept} other rounds kept their setting out of `-conf tuned` (the summary gives each)."
+    )
+    furnished = next((line for line in text if line.startswith("The furnished room's target")), None)
+    if furnished is not None:
+        head, _, met = furnished.partition(": met by ")
+        reports = re.split(r"(?<=\)); ", met.rstrip(".")) if met else []  # "name (round N, seeds …: …)"
+        if reports:
+            verdicts.append(f"{head}: met in {len(reports)} report rows, most recently by {reports[-1]}.")
+    return verdicts
+
+
 def confirmation_line(env_id: str, report: Path, link: str) -> str:
     """One confirmation, as the README states it: seeds, episodes, the entry and its verdict, all read
     from the ``tune_gym`` report ``report`` (a ValueError when the report has no verdict for ``env_id``)."""
@@ -162,17 +187,10 @@ def summary_text() -> str:
         lines += [*bullets, ""]
     learner = ROOT / "benchmarks" / "results" / "learner" / "summary.md"
     if learner.exists():
-        verdicts = [
-            line
-            for line in learner.read_text().splitlines()
-            if line.startswith(("Best held-out", "The furnished room's target"))
-            or " over all its held-out room reports " in line
-            or re.match(r"Round \d+'s rule to ship", line)
-        ]
         lines += [
             "**The learner options beyond the paper** (issue 20's search, each round's protocol fixed before"
             " it ran: [benchmarks/results/learner/summary.md](benchmarks/results/learner/summary.md)): "
-            + " ".join(verdicts),
+            + " ".join(learner_verdicts(learner.read_text())),
             "",
         ]
     if gym.exists():
