@@ -112,7 +112,8 @@ def test_the_learner_summary_is_the_generated_one():
     from benchmarks.scripts import learner_summary
 
     committed = (RESULTS / "learner" / "summary.md").read_text()
-    assert committed == "\n".join(learner_summary.summary() + learner_summary.gym_summary()) + "\n", (
+    expected = learner_summary.summary() + learner_summary.gym_summary() + learner_summary.missed_targets()
+    assert committed == "\n".join(expected) + "\n", (
         "benchmarks/results/learner/summary.md is not what"
         " `python -m benchmarks.scripts.learner_summary` writes"
     )
@@ -591,6 +592,9 @@ def test_the_readme_gives_the_learner_summarys_shipping_verdicts_and_counts_the_
             "The furnished room's target (paired): met by tuned (κ=1) (round 2, seeds 1-2: reward +1.00,"
             " p 0.01; failures -1.00 an episode, p 0.02); A (round 3, seeds 3-4: reward +2.00, p 0.001;"
             " failures -2.00 an episode, p 0.002).",
+            "## The targets not met, and the measured reason",
+            "- **Moonshot** (…): not met. Measured reason: …",
+            "- **Pendulum-v1** (…): not met. Measured reason: …",
         ]
     )
     verdicts = learner_verdicts(summary)
@@ -604,3 +608,43 @@ def test_the_readme_gives_the_learner_summarys_shipping_verdicts_and_counts_the_
         "The furnished room's target (paired): met in 2 report rows, most recently by A (round 3, seeds 3-4:"
         " reward +2.00, p 0.001; failures -2.00 an episode, p 0.002)."
     )
+    assert (
+        verdicts[5]
+        == "Not met, each with its measured reason in the summary's last section: Moonshot, Pendulum-v1."
+    )
+    assert len(verdicts) == 6
+
+
+def test_the_missed_targets_read_the_steering_and_diagnosis_tables_by_hand(tmp_path):
+    from benchmarks.scripts import learner_summary
+
+    steering = tmp_path / "steering.md"
+    steering.write_text(
+        "\n".join(
+            [
+                "## WallFollowing-v1",
+                "| column | nearest unit | executed | the reflex | share of steps |",
+                "|---|---|---|---|---|",
+                "| R | made at a failure | straight | straight | 50.0% |",
+                "| a_l = -15° | made at a failure | turns | straight | 12.5% |",
+                "| R | made at a failure | turns | turns | 30.0% |",
+                "| a_l = +0° | made at a failure | straight | turns | 7.5% |",
+                "## WallFollowingFurnished-v1",
+                "| a_l = -15° | made at a failure | turns | straight | 99.0% |",  # the other room: not read
+            ]
+        )
+    )
+    assert learner_summary._steering_shares(steering) == (12.5, 57.5)
+    diagnosis = tmp_path / "diagnose.md"
+    diagnosis.write_text(
+        "\n".join(
+            [
+                "| setting | seed | units | best | its Q | others | start |",
+                "| tuned | 1 | 60 | 50 | -1.00 / 12.00 / 30.00 | -1.00 / 0.60 / 5.00 | [0, 0.067] |",
+                "| tuned | 2 | 61 | 51 | -2.00 / 14.00 / 35.00 | -2.00 / 0.70 / 6.00 | [0, 0.067] |",
+                "| R, ε_f=0.1 | 1 | 70 | 40 | -3.00 / 4.00 / 99.00 | -3.00 / 0.40 / 9.00 | [0, 0.067] |",
+            ]
+        )
+    )
+    # over the tuned rows only: the largest Q's range, its median's range, the others' median's range
+    assert learner_summary._diagnosed_q(diagnosis) == ("30.00-35.00", "12.00-14.00", "0.60-0.70")

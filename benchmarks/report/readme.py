@@ -61,6 +61,12 @@ def learner_verdicts(summary: str) -> list[str]:
         reports = re.split(r"(?<=\)); ", met.rstrip(".")) if met else []  # "name (round N, seeds …: …)"
         if reports:
             verdicts.append(f"{head}: met in {len(reports)} report rows, most recently by {reports[-1]}.")
+    missed = summary.partition("## The targets not met, and the measured reason")[2]
+    names = re.findall(r"^- \*\*(.+?)\*\*", missed, re.MULTILINE)
+    if names:
+        verdicts.append(
+            f"Not met, each with its measured reason in the summary's last section: {', '.join(names)}."
+        )
     return verdicts
 
 

@@ -470,8 +470,139 @@ def gym_summary() -> list[str]:
     return lines
 
 
+#: the room rounds that screened finer fixed actions (``n_actions``), the moonshot's measured reason
+FINER_ACTION_ROUNDS = (29, 30, 41)
+BASELINES_SUMMARY = OUT.parent / "baselines" / "summary.md"
+
+
+def _steering_shares(path: Path) -> tuple[float, float]:
+    # steering_sources' room table: the share of deployed steps that turn where the reflex goes straight, and
+    # the share that go straight (|a| <= 5°, the only steps that earn the lane reward)
+    text = path.read_text().split("## WallFollowingFurnished-v1")[0]
+    turns_where_straight = straight = 0.0
+    for line in text.splitlines():
+        cells = [c.strip() for c in line.strip().strip("|").split("|")]
+        if len(cells) == 5 and cells[4].endswith("%"):
+            share = float(cells[4].rstrip("%"))
+            straight += share if cells[2] == "straight" else 0.0
+            turns_where_straight += share if (cells[2], cells[3]) == ("turns", "straight") else 0.0
+    return turns_where_straight, straight
+
+
+def _diagnosed_q(path: Path) -> tuple[str, str, str]:
+    # gym-diagnose's tuned rows: the ranges over seeds of the reflex's action's largest Q, its median, and of
+    # the other fixed actions' median
+    rows = [
+        [c.strip() for c in line.strip().strip("|").split("|")]
+        for line in path.read_text().splitlines()
+        if line.startswith("| tuned |")
+    ]
+    own = [[float(v) for v in row[4].split(" / ")] for row in rows]
+    others = [[float(v) for v in row[5].split(" / ")] for row in rows]
+
+    def span(values: list[float]) -> str:
+        return f"{min(values):.2f}-{max(values):.2f}" if min(values) != max(values) else f"{min(values):.2f}"
+
+    return span([o[2] for o in own]), span([o[1] for o in own]), span([o[1] for o in others])
+
+
+def _finer_actions() -> list[str]:
+    # each finer-action round's held-out room confirmation: the choice's reward against the tuned entry's
+    found = []
+    for path in sorted(OUT.glob("confirm-*.md")):
+        report = read_report(path)
+        if report["round"] not in FINER_ACTION_ROUNDS or report["env"] != ROOM:
+            continue
+        rows = report["rows"]
+        for name in rows:
+            if name in (BASELINE, FAILURE_REFERENCE.get(report["round"])):
+                continue
+            mine, tuned = rows[name]["reward"], rows[BASELINE]["reward"]
+            found.append(
+                f"round {report['round']}, {name}: {mine:.2f} against {tuned:.2f} ({report['verdict']})"
+            )
+    return found
+
+
+def _moonshot() -> list[str]:
+    lines = [line for line in BASELINES_SUMMARY.read_text().splitlines() if line.startswith("- Moonshot")]
+    if not lines or "does not hold" not in lines[0]:
+        return []
+    reward = re.search(r"Evaluation reward \(IQM \[95% CI\]\): (.*?): not reached", lines[0])
+    turns, straight = _steering_shares(OUT / "steering-34.md")
+    return [
+        "- **Moonshot** (the room's reward of SAC at 100,000 steps reached at 10,000 steps, with at most a"
+        " tenth of its failures while learning): not met"
+        + (f" ({reward.group(1)}, the baselines suite)." if reward else ".")
+        + f" Measured reason (`steering-34.md`, the shipped entry on the training seeds): {straight:.1f}% of"
+        " its deployed steps are straight (|a| <= 5°, the only steps that earn the lane reward), and"
+        f" {turns:.1f}% turn where the reflex goes straight. The five fixed actions offer no correction"
+        " inside the straight band. Finer fixed actions, which do, were not confirmed on held-out seeds: "
+        + "; ".join(_finer_actions())
+        + "."
+    ]
+
+
+GYM_BASELINE = "tuned"  # learner_gym's name for a task's tuned entry
+
+
+def _gym_gain(item: tuple[dict, str, dict]) -> float:
+    return float(item[2]["gain over the reflex"])
+
+
+def missed_targets() -> list[str]:
+    """The targets of issue 20 the search has not met, each with the measured reason, read from the
+    committed reports (the baselines suite's moonshot line, ``steering-34.md``, the finer-action rounds'
+    confirmations, ``gym-diagnose-40.md`` and the Gymnasium reports)."""
+    lines = ["", "## The targets not met, and the measured reason", "", *_moonshot()]
+    reports = [read_gym_report(p) for p in OUT.glob("gym-*.md") if not p.name.startswith("gym-diagnose")]
+    pendulum = [(r, n, row) for r in reports if r["env"] == "Pendulum-v1" for n, row in r["rows"].items()]
+    if pendulum:
+        tuned = [item for item in pendulum if item[1] == GYM_BASELINE]
+        report, _, row = max(tuned, key=lambda item: item[0]["round"])  # the latest report's tuned row
+        best = max((item for item in pendulum if item[1] != GYM_BASELINE), key=_gym_gain)
+        top, median, others = _diagnosed_q(OUT / "gym-diagnose-40.md")
+        lines.append(
+            "- **Pendulum-v1** (at least 80 above the reflex): not met. On the training seeds the tuned entry"
+            f" gains {row['gain over the reflex']} over the reflex (round {report['round']}); the best other"
+            f" setting screened, {best[1]} (round {best[0]['round']}), {best[2]['gain over the reflex']}."
+            " Measured reason (`gym-diagnose-40.md`): after 50,000 decisions the tuned map's zero correction"
+            f" (the reflex's own action) is valued up to {top} (median {median} over the units). The other"
+            f" corrections' largest Q-value has median {others}, near its start in [0, f k_q]: they are never"
+            " valued against it. Trying them (ε_f, round 38), or lifting them to R's value on their first"
+            " try (round 40), lowered the return."
+        )
+    lunar = sorted(
+        (r for r in reports if r["env"] == "LunarLanderContinuous-v3" and r["phase"] == "confirm"),
+        key=lambda r: r["round"],
+    )
+    if lunar:
+        confirms = "; ".join(
+            f"round {r['round']}, {n}: {row['gain over the reflex']}"
+            f" (paired p {row['p (vs reflex, paired)']})"
+            for r in lunar
+            for n, row in r["rows"].items()
+            if n != GYM_BASELINE
+        )
+        units = [
+            float(row["units"])
+            for r in reports
+            if r["env"] == "LunarLanderContinuous-v3" and r["phase"] == "screen"
+            for n, row in r["rows"].items()
+            if "units" in row and "k_r×" not in n
+        ]
+        lines.append(
+            "- **LunarLanderContinuous-v3** (above the reflex at p < 0.05, paired): not met. Each held-out"
+            f" confirmation's gain over the reflex: {confirms}. Measured reason: at the entry's k_r the map"
+            f" holds {min(units):,.0f}-{max(units):,.0f} units after 50,000 steps in every setting screened,"
+            f" about {50_000 / max(units):.0f}-{50_000 / min(units):.0f} decisions a unit for its 25"
+            " actions. A coarser map with the reflex's column (round 39, k_r × 2) was not confirmed either."
+        )
+    return lines
+
+
 def main() -> int:
-    lines = summary() + gym_summary()
+    lines = summary() + gym_summary() + missed_targets()
     (OUT / "summary.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
     return 0
