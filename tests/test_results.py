@@ -302,6 +302,12 @@ def test_the_gym_options_resolve_k_r_from_the_entrys_receptive_field():
     assert changes["receptive_field"] == pytest.approx(3 * own["receptive_field"])
     assert learner_gym.FIELD_OF_K_R not in changes
     assert changes["reflex_action_lead"] == pytest.approx(0.1 * own["initial_q"])
+    long = "R lead μ=0.1 k_q, yields at crashes, k_r×2, 200k steps"  # round 42: a budget, not an argument
+    assert "n_timesteps" not in learner_gym.setting_kwargs(env_id, long, 42)
+    assert learner_gym.setting_kwargs(env_id, long, 42)["receptive_field"] == pytest.approx(
+        2 * own["receptive_field"]
+    )
+    assert learner_gym.shipped_changes(env_id, 42, long)["n_timesteps"] == 200_000
     pendulum = learner_gym.setting_kwargs("Pendulum-v1", "R, ε_f=0.2", 38)
     assert pendulum["fixed_action_exploration"] == 0.2 and pendulum["reflex_as_action"] is True
 

@@ -198,6 +198,27 @@ for untried actions relative to the unit's own"), lifts a fixed action to the un
   least 80 above the reflex on the same starting states) read from the same table. A confirmed setting
   ships in Pendulum-v1's ``-conf tuned`` entry; nothing else does.
 
+The protocol of round 42 (``--round 42``; LunarLanderContinuous-v3), fixed in this docstring's commit before
+the task was run with a longer budget, after round 39. The measured reason LunarLander stays at its reflex is
+the number of decisions a unit sees (about 21-32 for its 25 actions at the entry's k_r, rounds 37 and 39);
+round 39's coarser map gave each unit more of them but also coarser fields, and was not confirmed. A longer
+budget gives each unit more decisions at the same resolution. With the reflex's column R the reflex's own
+action is executed wherever R leads, so more learning costs nothing of the reflex's competence; and CAQ's
+steps are cheap (round 37: about 6,600-7,200 learn() decisions a second with R, against residual SAC's 54
+steps a second in the gym-tasks suite), so four times the budget still costs a small part of one SAC run.
+
+- **Settings** (``_ROUND_42``): the tuned entry at its budget (50,000 steps); the tuned entry at 200,000
+  steps (four times: what the budget alone does to the paper's form); round 37's R lead μ = 0.1 k_q with the
+  yield at crashes at 200,000 steps; and the same with round 39's k_r × 2 at 200,000 steps. Nearest the
+  paper first.
+- **Screen** (``screen --round 42 --env LunarLanderContinuous-v3``): the training seeds 1000-1004, 10
+  evaluation episodes each, the highest mean evaluation return, ties to the setting listed first. Written to
+  ``gym-screen-lunarlander-42.md``.
+- **Confirm** (only if the choice is not the tuned entry): the choice and the tuned entry (at its own budget)
+  on held-out seeds never used before, 2080-2089. Confirmed at Welch's p < 0.05, higher mean; the issue's
+  target (above the reflex at p < 0.05, paired) read from the same table. A confirmed setting ships in the
+  task's entry with its budget (``n_timesteps``), its wrapper after the entry's own.
+
 ``ship --round N --env ENV_ID --choice NAME`` writes a confirmed setting into that task's entry of
 ``caq_tuned.yml``'s Gymnasium part (:func:`shipped_block`), with a comment naming the round and its
 report; it refuses a setting whose confirmation report does not say it was confirmed. Running
@@ -265,6 +286,9 @@ _ROUND_35: dict[str, dict[str, Any]] = {
 #: a setting's wrappers around the task's tuned env, as the zoo's ``env_wrapper`` names them (not a
 #: ContinuousActionQ argument: ``run_one`` wraps the env with them, ``ship`` writes them into the entry)
 ENV_WRAPPER = "env_wrapper"
+#: a setting's budget in steps, when not its tuned entry's ``n_timesteps`` (``run_one`` learns it, ``ship``
+#: writes it as the entry's n_timesteps)
+BUDGET = "n_timesteps"
 _FALLS = {ENV_WRAPPER: ["sb3_cq.wrappers.failures.TerminationFailure"], "reflex_yields_at_failures": True}
 #: round 37: LunarLander's crashes (not its landings) are its failures: failure_below −50
 _CRASHES = {
@@ -332,6 +356,14 @@ _ROUND_40: dict[str, dict[str, Any]] = {
         for eps in (0.05, 0.1, 0.2)
     },
 }
+#: round 42: LunarLander's tuned entry and round 37's / 39's R settings at four times the entry's budget
+_LONG = {BUDGET: 200_000}
+_ROUND_42: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "tuned, 200k steps": dict(_LONG),
+    f"{_LEAD_37}, 200k steps": {**_ROUND_37[_LEAD_37], **_LONG},
+    f"{_LEAD_37}, k_r×2, 200k steps": {**_ROUND_39[f"{_LEAD_37}, k_r×2"], **_LONG},
+}
 #: round -> task -> setting name -> arguments (``SETTINGS`` is rounds 11 and 12, one task each)
 ROUNDS: dict[int, dict[str, dict[str, dict[str, Any]]]] = {
     11: SETTINGS,
@@ -343,6 +375,7 @@ ROUNDS: dict[int, dict[str, dict[str, dict[str, Any]]]] = {
     38: {"Pendulum-v1": _ROUND_38},
     39: {"LunarLanderContinuous-v3": _ROUND_39},
     40: {"Pendulum-v1": _ROUND_40},
+    42: {"LunarLanderContinuous-v3": _ROUND_42},
 }
 #: held-out seeds of a round, when not CONFIRM_SEEDS
 CONFIRM_SEEDS_BY_ROUND = {
@@ -353,6 +386,7 @@ CONFIRM_SEEDS_BY_ROUND = {
     38: range(2050, 2060),
     39: range(2060, 2070),
     40: range(2070, 2080),
+    42: range(2080, 2090),
 }
 #: task -> what its report files' names add to gym-screen / gym-confirm
 REPORT_SUFFIX = {
@@ -373,6 +407,7 @@ def setting_kwargs(env_id: str, name: str, number: int = 12) -> dict[str, Any]:
     kwargs.pop("policy", None)
     changes = dict(ROUNDS[number][env_id][name])
     changes.pop(ENV_WRAPPER, None)  # wrappers, not arguments: run_one applies them
+    changes.pop(BUDGET, None)  # the budget, not an argument: run_one learns it
     for key, argument, base in MULTIPLES:
         if key in changes:
             changes[argument] = changes.pop(key) * float(kwargs[base])
@@ -393,7 +428,8 @@ def run_one(job: tuple[str, str, int] | tuple[str, str, int, int]) -> dict[str, 
     from sb3_cq.zoo import entry, wrap_env
 
     kwargs = setting_kwargs(env_id, name, number)
-    budget = int(entry("caq", env_id, "tuned")["n_timesteps"])
+    setting = ROUNDS[number][env_id][name]
+    budget = int(setting.get(BUDGET, entry("caq", env_id, "tuned")["n_timesteps"]))  # round 42: its own
     env = wrap_env(gym.make(env_id), "caq", env_id, "tuned")
     for item in ROUNDS[number][env_id][name].get(ENV_WRAPPER, []):  # a setting's own wrappers, outermost
         path, arguments = (item, {}) if isinstance(item, str) else next(iter(item.items()))
@@ -636,9 +672,9 @@ def main(argv: list[str] | None = None) -> int:
         f"# Learner options on {args.env}: {args.phase}",
         "",
         f"Written by `python -m benchmarks.scripts.learner_gym {' '.join(command)}`"
-        f" ({time.perf_counter() - t0:.0f} s): the tuned entry's budget, seeds"
-        f" {seeds.start}-{seeds.stop - 1}, {EVAL_EPISODES} evaluation episodes a seed; means over seeds. The"
-        " protocol is the script's docstring.",
+        f" ({time.perf_counter() - t0:.0f} s): the tuned entry's budget (a setting named with its steps:"
+        f" those), seeds {seeds.start}-{seeds.stop - 1}, {EVAL_EPISODES} evaluation episodes a seed; means"
+        " over seeds. The protocol is the script's docstring.",
         "",
         *table(results, names),
     ]
