@@ -589,14 +589,15 @@ def missed_targets() -> list[str]:
             for r in reports
             if r["env"] == "LunarLanderContinuous-v3" and r["phase"] == "screen"
             for n, row in r["rows"].items()
-            if "units" in row and "k_r×" not in n
+            if "units" in row and "k_r×" not in n and "steps" not in n  # the entry's k_r and budget
         ]
         lines.append(
             "- **LunarLanderContinuous-v3** (above the reflex at p < 0.05, paired): not met. Each held-out"
             f" confirmation's gain over the reflex: {confirms}. Measured reason: at the entry's k_r the map"
             f" holds {min(units):,.0f}-{max(units):,.0f} units after 50,000 steps in every setting screened,"
             f" about {50_000 / max(units):.0f}-{50_000 / min(units):.0f} decisions a unit for its 25"
-            " actions. A coarser map with the reflex's column (round 39, k_r × 2) was not confirmed either."
+            " actions. A coarser map with the reflex's column (round 39, k_r × 2) and four times the budget"
+            " (round 42, 200,000 steps) were not confirmed either."
         )
     return lines
 
