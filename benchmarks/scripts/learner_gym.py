@@ -219,6 +219,27 @@ steps a second in the gym-tasks suite), so four times the budget still costs a s
   target (above the reflex at p < 0.05, paired) read from the same table. A confirmed setting ships in the
   task's entry with its budget (``n_timesteps``), its wrapper after the entry's own.
 
+The protocol of round 43 (``--round 43``; Pendulum-v1), fixed in this docstring's commit before the task was
+run with the setting, after rounds 38 and 40. ``gym-diagnose-40.md`` measured the value scale: under the
+entry's discounted rule (γ = 0.995 a decision) the zero correction's Q-value grows to 33-40 while a new
+unit's other corrections start in [0, f k_q] = [0, 0.067], so the section-3.2 blend weights 1 / (2 + ΔQ²)
+give them about nothing and they are never tried; lifting them to R's value (round 40) made the map take
+them untested. The paper's own average-reward rule (R-learning, section 3.3) learns values relative to the
+average reward ρ, so a unit's Q-values stay near the scale of one decision's reward minus ρ, which a new
+unit's start [0, f k_q] is on. The tune_gym search never sampled ``reward_mode`` (``sb3_cq.zoo``'s sampler:
+the variant is chosen in the YAML), so the paper's other variant is unmeasured on this task.
+
+- **Settings** (``_ROUND_43``): the tuned entry; ``reward_mode="average"`` with Table 1's β0 = 0.1 and with
+  β0 = 0.01 (a ρ that moves ten times slower, as the entry's α = 0.019 is about a fifth of Table 1's 0.1).
+  Nearest the paper first.
+- **Screen** (``screen --round 43 --env Pendulum-v1``): the training seeds 1000-1004, 10 evaluation episodes
+  each; the choice is the highest mean evaluation return, ties to the setting listed first. Written to
+  ``gym-screen-43.md``.
+- **Confirm** (only if the choice is not the tuned entry): the choice and the tuned entry on held-out seeds
+  never used before, 2090-2099, confirmed at Welch's p < 0.05 with the higher mean; the issue's target (at
+  least 80 above the reflex on the same starting states) read from the same table. A confirmed setting
+  ships in Pendulum-v1's ``-conf tuned`` entry; nothing else does.
+
 ``ship --round N --env ENV_ID --choice NAME`` writes a confirmed setting into that task's entry of
 ``caq_tuned.yml``'s Gymnasium part (:func:`shipped_block`), with a comment naming the round and its
 report; it refuses a setting whose confirmation report does not say it was confirmed. Running
@@ -364,6 +385,14 @@ _ROUND_42: dict[str, dict[str, Any]] = {
     f"{_LEAD_37}, 200k steps": {**_ROUND_37[_LEAD_37], **_LONG},
     f"{_LEAD_37}, k_r×2, 200k steps": {**_ROUND_39[f"{_LEAD_37}, k_r×2"], **_LONG},
 }
+#: round 43: the paper's average-reward rule (R-learning, section 3.3) on Pendulum's tuned entry
+_ROUND_43: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    **{
+        f"R-learning, β0={beta:g}": {"reward_mode": "average", "average_reward_lr": beta}
+        for beta in (0.1, 0.01)
+    },
+}
 #: round -> task -> setting name -> arguments (``SETTINGS`` is rounds 11 and 12, one task each)
 ROUNDS: dict[int, dict[str, dict[str, dict[str, Any]]]] = {
     11: SETTINGS,
@@ -376,6 +405,7 @@ ROUNDS: dict[int, dict[str, dict[str, dict[str, Any]]]] = {
     39: {"LunarLanderContinuous-v3": _ROUND_39},
     40: {"Pendulum-v1": _ROUND_40},
     42: {"LunarLanderContinuous-v3": _ROUND_42},
+    43: {"Pendulum-v1": _ROUND_43},
 }
 #: held-out seeds of a round, when not CONFIRM_SEEDS
 CONFIRM_SEEDS_BY_ROUND = {
@@ -387,6 +417,7 @@ CONFIRM_SEEDS_BY_ROUND = {
     39: range(2060, 2070),
     40: range(2070, 2080),
     42: range(2080, 2090),
+    43: range(2090, 2100),
 }
 #: task -> what its report files' names add to gym-screen / gym-confirm
 REPORT_SUFFIX = {
