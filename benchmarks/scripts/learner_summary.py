@@ -569,8 +569,9 @@ def missed_targets() -> list[str]:
             " Measured reason (`gym-diagnose-40.md`): after 50,000 decisions the tuned map's zero correction"
             f" (the reflex's own action) is valued up to {top} (median {median} over the units). The other"
             f" corrections' largest Q-value has median {others}, near its start in [0, f k_q]: they are never"
-            " valued against it. Trying them (ε_f, round 38), or lifting them to R's value on their first"
-            " try (round 40), lowered the return."
+            " valued against it. Trying them (ε_f, round 38), lifting them to R's value on their first"
+            " try (round 40), or learning relative values (the paper's average-reward rule, round 43, whose"
+            " map keeps the zero correction best in most units: `gym-diagnose-43.md`) did not raise the return."
         )
     lunar = sorted(
         (r for r in reports if r["env"] == "LunarLanderContinuous-v3" and r["phase"] == "confirm"),
