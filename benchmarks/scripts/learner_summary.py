@@ -571,7 +571,8 @@ def missed_targets() -> list[str]:
             f" corrections' largest Q-value has median {others}, near its start in [0, f k_q]: they are never"
             " valued against it. Trying them (ε_f, round 38), lifting them to R's value on their first"
             " try (round 40), or learning relative values (the paper's average-reward rule, round 43, whose"
-            " map keeps the zero correction best in most units: `gym-diagnose-43.md`) did not raise the return."
+            " map keeps the zero correction best in most units: `gym-diagnose-43.md`) did not raise the"
+            " return."
         )
     lunar = sorted(
         (r for r in reports if r["env"] == "LunarLanderContinuous-v3" and r["phase"] == "confirm"),
