@@ -225,6 +225,15 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         best in only 3-12 of 71-83 units and the return falls (−211.5 to −230.8 against −180.9), so it is
         not chosen. The draws are counted in ``itpm.visits``, saved with the model. Not combined with
         ``neighbor_smoothing``.
+    :param fixed_action_sample_average: False (the default: every TD update moves Q by α δ e, the paper's
+        6.2) or True, with ``fixed_action_exploration``: the TD update of an ε_f step from (i, a) moves
+        Q(i, a) by δ / N(i, a), N the ε_f steps from a in unit i so far, while that is more than α: the
+        sample-average rate for an action's first tries (Sutton & Barto 2018, section 2.4), the paper's α
+        after. Why: with α = 0.019 a correction tried a dozen times in a unit stays near its start in
+        [0, f k_q] (``learner_gym diagnose --round 40``); averaged, its first tries value it, and unlike
+        ``fixed_action_optimism`` nothing is taken greedily before it has been tried (learner_gym round 44
+        ablates it). N is counted in ``itpm.visits``, saved with the model. Not combined with
+        ``neighbor_smoothing`` nor with ``fixed_action_optimism``.
     :param max_units: Cap on the number of units (None: unbounded, as in the paper). When it is reached no
         unit is inserted any more and the nearest unit is reused; a warning is issued once. Without a cap
         every observation outside all receptive fields (and every failure) inserts a unit, and a step's
@@ -281,6 +290,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         fixed_action_exploration: float | Schedule = 0.0,
         fixed_action_exploration_radius: int | None = None,
         fixed_action_optimism: bool = False,
+        fixed_action_sample_average: bool = False,
         policy_kwargs: dict[str, Any] | None = None,
         stats_window_size: int = 100,
         tensorboard_log: str | None = None,
@@ -338,6 +348,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
         self.fixed_action_exploration = fixed_action_exploration
         self.fixed_action_exploration_radius = fixed_action_exploration_radius
         self.fixed_action_optimism = bool(fixed_action_optimism)
+        self.fixed_action_sample_average = bool(fixed_action_sample_average)
         self.reflex = reflex
         self._n_units_at_dump = 0
         self._td_abs_sum = 0.0
@@ -414,6 +425,7 @@ class ContinuousActionQ(ModelFileMixin, LogsMixin, BaseAlgorithm):
             ),
             "fixed_action_exploration_radius": self.fixed_action_exploration_radius,  # r_f (None: all M)
             "fixed_action_optimism": self.fixed_action_optimism,  # an ε_f draw's first lift to Q(i, R)
+            "fixed_action_sample_average": self.fixed_action_sample_average,  # ε_f steps' rate δ / N
             "observation_scale": resolve_observation_scale(self.observation_scale, self.observation_space),
         }
         self.policy = self.policy_class(  # type: ignore[assignment]

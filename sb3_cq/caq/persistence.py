@@ -126,6 +126,7 @@ class ModelFileMixin(_MixinBase):
         ("fixed_action_exploration", "fixed_action_exploration"),
         ("fixed_action_exploration_radius", "fixed_action_exploration_radius"),
         ("fixed_action_optimism", "fixed_action_optimism"),
+        ("fixed_action_sample_average", "fixed_action_sample_average"),
     )
 
     def save(

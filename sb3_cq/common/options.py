@@ -251,25 +251,37 @@ def check_reflex_column(hyperparameters: Mapping[str, Any]) -> bool:
     return bool(column)
 
 
+#: the options that act on ε_f's draws: (name, what it does with a draw, what it reads)
+_DRAW_OPTIONS = (
+    ("fixed_action_optimism", "lifts a fixed action when ε_f first draws it", "the unit's own Q(i, R)"),
+    ("fixed_action_sample_average", "averages the TD targets of ε_f's draws", "the unit's own Q(i, a)"),
+)
+
+
 def check_fixed_action_optimism(hyperparameters: Mapping[str, Any]) -> None:
-    """Check ``fixed_action_optimism`` (``sb3_cq.learners.reflex_column.lift_untried``): a bool, on only with
-    ε_f (which already needs R, in continuous mode) and not with ``neighbor_smoothing``.
+    """Check ``fixed_action_optimism`` (``sb3_cq.learners.reflex_column.lift_untried``) and
+    ``fixed_action_sample_average`` (``average_explored``): bools, on only with ε_f (which already needs R, in
+    continuous mode) and not with ``neighbor_smoothing``.
 
     :param hyperparameters: ContinuousActionQ's arguments by name.
     :raises ValueError: naming the option (TypeError for a value of the wrong kind)
     """
-    optimism, tries = hyperparameters["fixed_action_optimism"], hyperparameters["fixed_action_exploration"]
-    if not isinstance(optimism, bool | np.bool_):
-        raise TypeError(f"fixed_action_optimism must be True or False, got {brief(optimism)}")
-    if not optimism:
-        return
-    if not (callable(tries) or fixed_action_exploration_at(tries, 1.0) > 0.0):
+    tries = hyperparameters["fixed_action_exploration"]
+    for name, does, reads in _DRAW_OPTIONS:
+        on = hyperparameters[name]
+        if not isinstance(on, bool | np.bool_):
+            raise TypeError(f"{name} must be True or False, got {brief(on)}")
+        if not on:
+            continue
+        if not (callable(tries) or fixed_action_exploration_at(tries, 1.0) > 0.0):
+            raise ValueError(f"{name} {does}: it needs fixed_action_exploration > 0 (or a schedule)")
+        if hyperparameters["neighbor_smoothing"]:
+            raise ValueError(
+                f"{name} and neighbor_smoothing cannot be combined: it reads {reads}, not the smoothed row"
+                " (set one of them to its default)"
+            )
+    if hyperparameters["fixed_action_optimism"] and hyperparameters["fixed_action_sample_average"]:
         raise ValueError(
-            "fixed_action_optimism lifts a fixed action when ε_f first draws it: it needs"
-            " fixed_action_exploration > 0 (or a schedule)"
-        )
-    if hyperparameters["neighbor_smoothing"]:
-        raise ValueError(
-            "fixed_action_optimism and neighbor_smoothing cannot be combined: the lift reads the unit's"
-            " own Q(i, R), not the smoothed row (set one of them to its default)"
+            "fixed_action_optimism and fixed_action_sample_average cannot be combined: both count ε_f's"
+            " draws in itpm.visits, one at the draw and one at its TD update (set one of them to its default)"
         )

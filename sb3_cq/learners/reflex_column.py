@@ -68,6 +68,13 @@ actions, valued by the same backups.
   times stays near its start in [0, f k_q] while Q(i, R) has grown with the task's returns, so an ε_f draw
   alone never makes it the unit's choice; lifted, it is taken greedily (ties go to the fixed action) until
   TD has valued it below R. The draws are counted in ``itpm.visits`` (saved with the learner's state).
+- ``fixed_action_sample_average`` (learner_gym round 44): the TD update of an ε_f step moves Q(i, a) by
+  δ / N(i, a), N the ε_f steps from it in the unit so far, while that is more than α
+  (:func:`average_explored`): the sample-average rate for an action's first tries (Sutton & Barto 2018,
+  section 2.4), then the paper's α (N counts those updates).
+  Why: with α = 0.019 an action tried a dozen times has moved a fifth of the way from its start in
+  [0, f k_q] (``gym-diagnose-40.md``); averaged, its first tries value it at once, and unlike
+  ``fixed_action_optimism`` nothing is taken greedily before it has been tried.
 
 Each robot keeps ``reflex_choice``, the reflex's action index in its current situation when its pair is R
 (else −1), saved with the model. Every step calls the reflex once and takes the learner's Python path. Not
@@ -93,6 +100,7 @@ from sb3_cq.map.kernels import Pair, smoothed_row_kernel
 __all__ = [
     "ReflexColumnMixin",
     "ReflexSelection",
+    "average_explored",
     "lift_untried",
     "near_action",
     "reflex_column_row",
@@ -164,6 +172,21 @@ def lift_untried(q: np.ndarray, visits: np.ndarray, unit: int, tried: int, refle
     visits[unit, tried] += 1.0
 
 
+def average_explored(
+    q: np.ndarray, visits: np.ndarray, unit: int, tried: int, delta: float, learning_rate: float
+) -> None:
+    """``fixed_action_sample_average``, after the TD update of an ε_f step from (``unit``, ``tried``): count
+    it (N(i, a) += 1 in ``visits``); that update moved Q(i, a) by α δ (its trace is 1), so while 1 / N > α add
+    (1 / N − α) δ: Q(i, a) has moved by δ / N, the sample-average rate (Sutton & Barto 2018, section 2.4),
+    and after its N-th such update Q(i, a) is the mean of their N TD targets when nothing else changed it.
+    In place. Counted at the update, not at the draw, so a draw of the same action at x' (made before this
+    update, step 5 before 6) is not counted yet."""
+    visits[unit, tried] += 1.0
+    n = visits[unit, tried]
+    if 1.0 / n > learning_rate:
+        q[unit, tried] += (1.0 / n - learning_rate) * delta
+
+
 def near_action(centre: int, radius: int, n_actions: int, rng: np.random.Generator) -> int:
     """A fixed action drawn uniformly among those at most ``radius`` steps from ``centre``, itself excluded
     (``fixed_action_exploration_radius`` r_f): one ``rng.integers`` over the candidates in increasing order.
@@ -192,6 +215,7 @@ class ReflexColumnMixin(LearnerParts):
         fixed_action_exploration: float
         fixed_action_exploration_radius: int | None
         fixed_action_optimism: bool
+        fixed_action_sample_average: bool
         _predict_blend: tuple | None
 
     def _add_reflex_unit(self, x: np.ndarray, favoured: int, failure: bool) -> int:
@@ -268,7 +292,7 @@ class ReflexColumnMixin(LearnerParts):
         # an ε_f step: fixed action ``tried`` executed exactly, one trace; with fixed_action_optimism its
         # first draw in the unit lifts Q(i, tried) to Q(i, R) (lift_untried), so greedy steps then take it
         # (a tie goes to the fixed action) until TD has valued it below R
-        if self.fixed_action_optimism:
+        if self.fixed_action_optimism:  # counts the draw too
             lift_untried(self.itpm.arrays.q, self.itpm.arrays.visits, unit, tried, self.n_actions)
         return ReflexSelection(Pair(unit, tried, 0.0, 0.0), False, float(q[tried]), -1)
 

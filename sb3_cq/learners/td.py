@@ -26,7 +26,7 @@ import numpy as np
 from sb3_cq.learners.advice import AdviceMixin
 from sb3_cq.learners.fields import field_radius
 from sb3_cq.learners.greedy import GreedyMixin
-from sb3_cq.learners.reflex_column import ReflexColumnMixin
+from sb3_cq.learners.reflex_column import ReflexColumnMixin, average_explored
 from sb3_cq.learners.replay import ReplayBuffer
 from sb3_cq.learners.robot import NonFiniteObservationError, Perception, Robot
 from sb3_cq.learners.selection import blended_action, blended_q, continuous_selection, discrete_selection
@@ -143,6 +143,8 @@ class TDLearner(
         steps from the action the greedy choice executes, itself excluded (None: all M).
     :param fixed_action_optimism: with ε_f, the first draw of a fixed action in a unit raises its Q-value to
         the unit's Q(i, R) if it is below (``reflex_column``; the draws counted in ``itpm.visits``).
+    :param fixed_action_sample_average: with ε_f, an ε_f step's TD update moves Q(i, a) by δ / N(i, a) while
+        that is more than α (``reflex_column.average_explored``; N counted in ``itpm.visits``).
     """
 
     def __init__(
@@ -185,6 +187,7 @@ class TDLearner(
         fixed_action_exploration: float = 0.0,
         fixed_action_exploration_radius: int | None = None,
         fixed_action_optimism: bool = False,
+        fixed_action_sample_average: bool = False,
     ) -> None:
         if action_mode not in ACTION_MODES:
             raise ValueError(f"unknown action_mode {action_mode!r}: expected one of {ACTION_MODES}")
@@ -216,11 +219,14 @@ class TDLearner(
         radius = fixed_action_exploration_radius  # r_f: ε_f's draws near the greedy action (None: all M)
         self.fixed_action_exploration_radius = None if radius is None else int(radius)
         self.fixed_action_optimism = bool(fixed_action_optimism)  # an ε_f draw's first lift to Q(i, R)
+        self.fixed_action_sample_average = bool(fixed_action_sample_average)  # ε_f steps' rate δ / N
         self._columns = self.n_actions + self.reflex_as_action  # of Q, the traces and the blends' rows
         self._predict_blend = self._robot_blends(self._columns)[0] if self._smoothing else None
         self.exploration_bonus = float(exploration_bonus)  # c
-        # N(i, ϱ) kept (and saved) once c > 0, or with fixed_action_optimism (ε_f's draws of each action)
-        self.counts_visits = self.exploration_bonus > 0.0 or self.fixed_action_optimism
+        # N(i, ϱ) kept (and saved) once c > 0, or with fixed_action_optimism / fixed_action_sample_average
+        # (ε_f's draws of each action)
+        drawn = self.fixed_action_optimism or self.fixed_action_sample_average
+        self.counts_visits = self.exploration_bonus > 0.0 or drawn
         self.replay_size = int(replay_size)  # K (sb3_cq.learners.replay; the paper: 0)
         self.replay_updates = int(replay_updates)  # n
         self.reflex_advice = float(reflex_advice)  # ω (sb3_cq.learners.advice; the paper: 0)
@@ -566,6 +572,11 @@ class TDLearner(
             delta = itpm.td_update(
                 robot.active_buf, n_decay, len(robot.active), pair, self.td_rule, self.learning_rate, target
             )
+            if self.fixed_action_sample_average and not robot.greedy and pair.best < self.n_actions:
+                # an ε_f step (continuous mode's only non-greedy one): δ / N in place of α δ
+                average_explored(
+                    itpm.arrays.q, itpm.arrays.visits, pair.unit, pair.best, delta, self.learning_rate
+                )
         if failure and self.reflex_yields_at_failures:  # reflex_as_action: a failure closes R's lead
             self._yield_reflex(n_decay)
         if seen is not None:
