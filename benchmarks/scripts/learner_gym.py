@@ -240,6 +240,24 @@ the variant is chosen in the YAML), so the paper's other variant is unmeasured o
   least 80 above the reflex on the same starting states) read from the same table. A confirmed setting
   ships in Pendulum-v1's ``-conf tuned`` entry; nothing else does.
 
+The protocol of round 44 (``--round 44``; Pendulum-v1), fixed in this docstring's commit before the task was
+run with the option, after rounds 38, 40 and 43. Round 38's ε_f draws were valued at α = 0.019 of their TD
+error, so a correction tried a dozen times in a unit stayed near its start ([0, f k_q], while R's value
+reached 33-40: ``gym-diagnose-40.md``). Round 40 lifted it to R's value and the map then took it untested.
+``fixed_action_sample_average`` (new) values an ε_f step by the mean of its TD targets (δ / N) for its
+first 1 / α updates, so each tried correction is compared with R on its measured value and nothing is taken
+greedily before it has been tried.
+
+- **Settings** (``_ROUND_44``): the tuned entry; round 38's R with ε_f = 0.1 (the reference without the
+  option); R with ε_f = 0.05, 0.1 and 0.2 and the option. Nearest the paper first.
+- **Screen** (``screen --round 44 --env Pendulum-v1``): the training seeds 1000-1004, 10 evaluation episodes
+  each; the choice is the highest mean evaluation return, ties to the setting listed first. Written to
+  ``gym-screen-44.md``. ``diagnose --round 44`` then reads the maps.
+- **Confirm** (only if the choice is not the tuned entry): the choice and the tuned entry on held-out seeds
+  never used before, 2100-2109, confirmed at Welch's p < 0.05 with the higher mean; the issue's target (at
+  least 80 above the reflex on the same starting states) read from the same table. A confirmed setting
+  ships in Pendulum-v1's ``-conf tuned`` entry; nothing else does.
+
 ``ship --round N --env ENV_ID --choice NAME`` writes a confirmed setting into that task's entry of
 ``caq_tuned.yml``'s Gymnasium part (:func:`shipped_block`), with a comment naming the round and its
 report; it refuses a setting whose confirmation report does not say it was confirmed. Running
@@ -393,6 +411,19 @@ _ROUND_43: dict[str, dict[str, Any]] = {
         for beta in (0.1, 0.01)
     },
 }
+#: round 44: ε_f with the sample-average rate for each tried correction's first updates
+_ROUND_44: dict[str, dict[str, Any]] = {
+    BASELINE: {},
+    "R, ε_f=0.1": _ROUND_38["R, ε_f=0.1"],
+    **{
+        f"R, ε_f={eps:g}, sample average": {
+            "reflex_as_action": True,
+            "fixed_action_exploration": eps,
+            "fixed_action_sample_average": True,
+        }
+        for eps in (0.05, 0.1, 0.2)
+    },
+}
 #: round -> task -> setting name -> arguments (``SETTINGS`` is rounds 11 and 12, one task each)
 ROUNDS: dict[int, dict[str, dict[str, dict[str, Any]]]] = {
     11: SETTINGS,
@@ -406,6 +437,7 @@ ROUNDS: dict[int, dict[str, dict[str, dict[str, Any]]]] = {
     40: {"Pendulum-v1": _ROUND_40},
     42: {"LunarLanderContinuous-v3": _ROUND_42},
     43: {"Pendulum-v1": _ROUND_43},
+    44: {"Pendulum-v1": _ROUND_44},
 }
 #: held-out seeds of a round, when not CONFIRM_SEEDS
 CONFIRM_SEEDS_BY_ROUND = {
@@ -418,6 +450,7 @@ CONFIRM_SEEDS_BY_ROUND = {
     40: range(2070, 2080),
     42: range(2080, 2090),
     43: range(2090, 2100),
+    44: range(2100, 2110),
 }
 #: task -> what its report files' names add to gym-screen / gym-confirm
 REPORT_SUFFIX = {
