@@ -570,9 +570,9 @@ def missed_targets() -> list[str]:
             f" (the reflex's own action) is valued up to {top} (median {median} over the units). The other"
             f" corrections' largest Q-value has median {others}, near its start in [0, f k_q]: they are never"
             " valued against it. Trying them (ε_f, round 38), lifting them to R's value on their first"
-            " try (round 40), or learning relative values (the paper's average-reward rule, round 43, whose"
-            " map keeps the zero correction best in most units: `gym-diagnose-43.md`) did not raise the"
-            " return."
+            " try (round 40), averaging their first tries (round 44, whose maps then prefer them in most"
+            " units: `gym-diagnose-44.md`), or learning relative values (the paper's average-reward rule,"
+            " round 43: `gym-diagnose-43.md`) did not raise the return."
         )
     lunar = sorted(
         (r for r in reports if r["env"] == "LunarLanderContinuous-v3" and r["phase"] == "confirm"),
