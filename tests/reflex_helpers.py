@@ -18,6 +18,25 @@ class SwitchingReflex:
         return 3 if self.turn else 2
 
 
+#: the five steering actions of the ε_f tests' learner (the reflex's column R is their column 5)
+STEER = [-30.0, -15.0, 0.0, 15.0, 30.0]
+
+
+def column_learner(epsilon: float, **kwargs):
+    """A continuous 2-D TDLearner with the reflex's column and ε_f = ``epsilon``, whose reflex always goes
+    straight (action 2): k_q = 3, f = 0 and one field for the whole square, so a new unit is
+    Q = [0, 0, 0, 0, 0, 3] on R. ``kwargs``: Table 1's overrides and the learner's ε_f options."""
+    from table1 import learner_kwargs
+
+    from sb3_cq.learners.td import TDLearner
+
+    kwargs = {"other_q_fraction": 0.0, "initial_q": 3.0, "receptive_field": 5.0, **kwargs}
+    return TDLearner(
+        2, STEER, "continuous", reflex_index=lambda x: 2, seed=0, reflex_as_action=True,
+        fixed_action_exploration=epsilon, **learner_kwargs(**kwargs),
+    )  # fmt: skip
+
+
 def one_unit_model(row: list[float], **options) -> tuple[ContinuousActionQ, SwitchingReflex, np.ndarray]:
     """A discrete model on WallFollowingDiscrete-v1 with ``options`` whose only unit, made at ``obs`` where
     the reflex goes straight, has the Q-values ``row``: (model, its reflex, obs)."""

@@ -11,24 +11,14 @@ import numpy as np
 import pytest
 import wallfollow  # noqa: F401  (registers the env ids)
 from model_files import resumed_with_two_envs
+from reflex_helpers import STEER
+from reflex_helpers import column_learner as _learner
 from stable_baselines3.common.utils import LinearSchedule
-from table1 import learner_kwargs
 
 from sb3_cq import ContinuousActionQ
 from sb3_cq.learners.reflex_column import near_action
-from sb3_cq.learners.td import TDLearner
 
-STEER = [-30.0, -15.0, 0.0, 15.0, 30.0]
 R = 5  # the reflex's column: M = 5
-
-
-def _learner(epsilon: float, **kwargs) -> TDLearner:
-    # k_q = 3, f = 0: a new unit is Q = [0, 0, 0, 0, 0, 3] on R (the reflex: action 2, straight)
-    kwargs = {"other_q_fraction": 0.0, "initial_q": 3.0, "receptive_field": 5.0, **kwargs}
-    return TDLearner(
-        2, STEER, "continuous", reflex_index=lambda x: 2, seed=0, reflex_as_action=True,
-        fixed_action_exploration=epsilon, **learner_kwargs(**kwargs),
-    )  # fmt: skip
 
 
 @pytest.mark.parametrize("epsilon", [0.3, 0.7])

@@ -11,24 +11,19 @@ import numpy as np
 import pytest
 import wallfollow  # noqa: F401  (registers the env ids)
 from model_files import resumed_with_two_envs
-from table1 import learner_kwargs
+from reflex_helpers import column_learner
 
 from sb3_cq import ContinuousActionQ
 from sb3_cq.learners.reflex_column import average_explored
 from sb3_cq.learners.td import TDLearner
 
-STEER = [-30.0, -15.0, 0.0, 15.0, 30.0]
 R = 5  # the reflex's column: M = 5
 X = np.array([0.2, 0.2])
 
 
 def _learner(epsilon: float, average: bool = True, **kwargs) -> TDLearner:
-    # k_q = 3, f = 0: a new unit is Q = [0, 0, 0, 0, 0, 3] on R (the reflex: action 2, straight)
-    kwargs = {"other_q_fraction": 0.0, "initial_q": 3.0, "receptive_field": 5.0, **kwargs}
-    return TDLearner(
-        2, STEER, "continuous", reflex_index=lambda x: 2, seed=0, reflex_as_action=True,
-        fixed_action_exploration=epsilon, fixed_action_sample_average=average, **learner_kwargs(**kwargs),
-    )  # fmt: skip
+    # a new unit is Q = [0, 0, 0, 0, 0, 3] on R (reflex_helpers.column_learner)
+    return column_learner(epsilon, fixed_action_sample_average=average, **kwargs)
 
 
 @pytest.mark.parametrize(

@@ -382,19 +382,27 @@ _ROUND_39: dict[str, dict[str, Any]] = {
         for k in (2, 3)
     },
 }
+
+
+def _with_draws(option: str, label: str) -> dict[str, dict[str, Any]]:
+    # rounds 40 and 44: the tuned entry, round 38's R with ε_f = 0.1 (the reference without ``option``), and
+    # R with ε_f = 0.05, 0.1 and 0.2 and ``option`` (named "..., label"); nearest the paper first
+    return {
+        BASELINE: {},
+        "R, ε_f=0.1": _ROUND_38["R, ε_f=0.1"],
+        **{
+            f"R, ε_f={eps:g}, {label}": {
+                "reflex_as_action": True,
+                "fixed_action_exploration": eps,
+                option: True,
+            }
+            for eps in (0.05, 0.1, 0.2)
+        },
+    }
+
+
 #: round 40: ε_f with the lift of a fixed action to the unit's Q(i, R) on its first draw
-_ROUND_40: dict[str, dict[str, Any]] = {
-    BASELINE: {},
-    "R, ε_f=0.1": _ROUND_38["R, ε_f=0.1"],
-    **{
-        f"R, ε_f={eps:g}, optimism": {
-            "reflex_as_action": True,
-            "fixed_action_exploration": eps,
-            "fixed_action_optimism": True,
-        }
-        for eps in (0.05, 0.1, 0.2)
-    },
-}
+_ROUND_40 = _with_draws("fixed_action_optimism", "optimism")
 #: round 42: LunarLander's tuned entry and round 37's / 39's R settings at four times the entry's budget
 _LONG = {BUDGET: 200_000}
 _ROUND_42: dict[str, dict[str, Any]] = {
@@ -412,18 +420,7 @@ _ROUND_43: dict[str, dict[str, Any]] = {
     },
 }
 #: round 44: ε_f with the sample-average rate for each tried correction's first updates
-_ROUND_44: dict[str, dict[str, Any]] = {
-    BASELINE: {},
-    "R, ε_f=0.1": _ROUND_38["R, ε_f=0.1"],
-    **{
-        f"R, ε_f={eps:g}, sample average": {
-            "reflex_as_action": True,
-            "fixed_action_exploration": eps,
-            "fixed_action_sample_average": True,
-        }
-        for eps in (0.05, 0.1, 0.2)
-    },
-}
+_ROUND_44 = _with_draws("fixed_action_sample_average", "sample average")
 #: round -> task -> setting name -> arguments (``SETTINGS`` is rounds 11 and 12, one task each)
 ROUNDS: dict[int, dict[str, dict[str, dict[str, Any]]]] = {
     11: SETTINGS,
