@@ -50,8 +50,9 @@ def learner_verdicts(summary: str) -> list[str]:
         if line.startswith("Best held-out") or " over all its held-out room reports " in line
     ]
     rules = [line for line in text if re.match(r"Round \d+'s rule to ship", line)]
-    verdicts += [line for line in rules if line.endswith(" ships.**")]
-    kept = len(rules) - len([line for line in rules if line.endswith(" ships.**")])
+    shipped = [line for line in rules if line.endswith(" ships.**")]
+    verdicts += shipped
+    kept = len(rules) - len(shipped)
     verdicts.append(
         f"The rules of {kept} other rounds kept their setting out of `-conf tuned` (the summary gives each)."
     )

@@ -425,6 +425,11 @@ def read_gym_report(path: Path) -> dict:
     }
 
 
+def gym_reports() -> list[dict]:
+    """Every ``learner_gym`` screen and confirmation report in this folder (its diagnoses left out)."""
+    return [read_gym_report(p) for p in sorted(OUT.glob("gym-*.md")) if not p.name.startswith("gym-diagnose")]
+
+
 def _gym_target(env_id: str, row: dict, tuned: float | None = None) -> str:
     # tuned: the tuned entry's mean return in the same report (MountainCar's target is relative to it)
     gain = float(row["gain over the reflex"])
@@ -442,7 +447,7 @@ def gym_summary() -> list[str]:
     """The ``learner_gym`` rounds against issue 20's targets on the Gymnasium tasks: every setting of every
     screen (training seeds) and confirmation (held-out seeds)."""
     reports = sorted(
-        (read_gym_report(p) for p in OUT.glob("gym-*.md") if not p.name.startswith("gym-diagnose")),
+        gym_reports(),
         key=lambda r: (r["env"], r["round"], r["phase"] == "confirm"),
     )
     lines = [
@@ -555,7 +560,7 @@ def missed_targets() -> list[str]:
     committed reports (the baselines suite's moonshot line, ``steering-34.md``, the finer-action rounds'
     confirmations, ``gym-diagnose-40.md`` and the Gymnasium reports)."""
     lines = ["", "## The targets not met, and the measured reason", "", *_moonshot()]
-    reports = [read_gym_report(p) for p in OUT.glob("gym-*.md") if not p.name.startswith("gym-diagnose")]
+    reports = gym_reports()
     pendulum = [(r, n, row) for r in reports if r["env"] == "Pendulum-v1" for n, row in r["rows"].items()]
     if pendulum:
         tuned = [item for item in pendulum if item[1] == GYM_BASELINE]

@@ -247,7 +247,7 @@ def check_reflex_column(hyperparameters: Mapping[str, Any]) -> bool:
                 "fixed_action_exploration_radius (r_f) says where ε_f draws: it needs"
                 " fixed_action_exploration > 0 (or a schedule)"
             )
-    check_fixed_action_optimism(hyperparameters)
+    check_draw_options(hyperparameters)
     return bool(column)
 
 
@@ -258,7 +258,7 @@ _DRAW_OPTIONS = (
 )
 
 
-def check_fixed_action_optimism(hyperparameters: Mapping[str, Any]) -> None:
+def check_draw_options(hyperparameters: Mapping[str, Any]) -> None:
     """Check ``fixed_action_optimism`` (``sb3_cq.learners.reflex_column.lift_untried``) and
     ``fixed_action_sample_average`` (``average_explored``): bools, on only with ε_f (which already needs R, in
     continuous mode) and not with ``neighbor_smoothing``.
